@@ -1,0 +1,71 @@
+// heightface-cli synth: the synthetic 4D scanner.
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/cli.h"
+#include "model/synth/synth.h"
+
+namespace hf::cli {
+namespace {
+
+const char* kHelp =
+    "usage: heightface-cli synth OUT_DIR [--frames N] [--texture-size PX] [--seed S]\n"
+    "                            [--vertices V] [--fps F] [--noise MM] [--no-holes]\n\n"
+    "Writes a synthetic scan folder with ground truth (ground_truth/points.json and\n"
+    "the clean surface of every frame) from the LeePerrySmith head scan animated by a\n"
+    "short performance: jaw opening, smile, frown, pucker, brow raise, blinks, and\n"
+    "small rigid head motion. Every frame is resampled and triangulated afresh, with\n"
+    "holes and scanner noise. Deterministic for a seed.\n\n"
+    "  --frames N         number of frames (default 60)\n"
+    "  --texture-size PX  texture width and height (default 512)\n"
+    "  --seed S           random seed (default 1)\n"
+    "  --vertices V       approximate vertices per scan frame (default 20000)\n"
+    "  --fps F            frames per second written to sequence.json (default 30)\n"
+    "  --noise MM         scanner noise, standard deviation in mm (default 0.15)\n"
+    "  --no-holes         no random drop-outs (eyes and inner mouth stay open)\n";
+
+int run(const std::vector<std::string>& argv, const Globals& g) {
+  Args a(argv, {"--frames", "--texture-size", "--seed", "--vertices", "--fps", "--noise"},
+         {"--no-holes"});
+  if (a.positional().size() > 1) throw UsageError("synth takes one OUT_DIR");
+  std::string out = a.positional_at(0, "OUT_DIR");
+  synth::Options o;
+  o.frames = a.get_int("--frames", o.frames);
+  o.texture_size = a.get_int("--texture-size", o.texture_size);
+  o.seed = static_cast<std::uint64_t>(a.get_int("--seed", static_cast<int>(o.seed)));
+  o.vertices = a.get_int("--vertices", o.vertices);
+  o.fps = a.get_double("--fps", o.fps);
+  o.noise_mm = static_cast<float>(a.get_double("--noise", o.noise_mm));
+  o.holes = !a.has("--no-holes");
+  if (o.frames < 1) throw UsageError("--frames must be at least 1");
+  if (o.texture_size < 64 || o.texture_size > 8192)
+    throw UsageError("--texture-size must be between 64 and 8192");
+  if (o.vertices < 500 || o.vertices > 2000000)
+    throw UsageError("--vertices must be between 500 and 2000000");
+  if (o.fps <= 0) throw UsageError("--fps must be positive");
+  if (o.noise_mm < 0) throw UsageError("--noise must not be negative");
+
+  synth::Summary s = synth::generate(out, o, make_progress(g));
+  finish_progress(g);
+  if (g.json) {
+    nlohmann::json j = {{"out_dir", out},
+                        {"frames", s.frames},
+                        {"min_vertices", s.min_vertices},
+                        {"max_vertices", s.max_vertices},
+                        {"named_points", s.named_points},
+                        {"material_points", s.material_points},
+                        {"seconds", s.seconds}};
+    print_json(j.dump(2));
+  } else if (!g.quiet) {
+    std::printf("wrote %d frames to %s (%d..%d vertices, %d named + %d material points) in %.1f s\n",
+                s.frames, out.c_str(), s.min_vertices, s.max_vertices, s.named_points,
+                s.material_points, s.seconds);
+  }
+  return kOk;
+}
+
+const Command kCommand{"synth", "write a synthetic scan sequence with ground truth", kHelp, &run, 10};
+
+}  // namespace
+}  // namespace hf::cli

@@ -1,0 +1,13 @@
+# model: the science. No GL, no window: Eigen, OpenCV, OpenMesh, Embree, TBB.
+# Every stage lives in its own sub-folder; sources are picked up by glob so a
+# new stage only adds files.
+file(GLOB_RECURSE HEIGHTFACE_MODEL_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(heightface_model STATIC ${HEIGHTFACE_MODEL_SOURCES})
+target_include_directories(heightface_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(heightface_model SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} /usr/include/stb)
+target_link_libraries(heightface_model
+  PUBLIC Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE heightface_warnings OpenMeshCore TinyGLTF::TinyGLTF embree TBB::tbb)
+target_compile_definitions(heightface_model PUBLIC
+  HEIGHTFACE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

@@ -1,0 +1,33 @@
+#pragma once
+// Landmarks a person placed on the first frame's texture: landmarks.json and
+// the iBUG 68-point .pts format. Pixels, origin top-left, x right, y down.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace hf {
+
+struct Landmark {
+  std::string name;
+  Eigen::Vector2f px;
+};
+
+struct LandmarkSet {
+  int image_width = 0, image_height = 0;  // 0 when the file does not say
+  std::vector<Landmark> landmarks;
+};
+
+// Reads landmarks.json or a .pts file (by extension). Throws hf::Error naming
+// the file, the line (where there is one) and the problem.
+LandmarkSet read_landmarks(const std::filesystem::path& path);
+LandmarkSet parse_landmarks_json(std::string_view text, const std::filesystem::path& name);
+LandmarkSet parse_pts(std::string_view text, const std::filesystem::path& name);
+
+// Writes landmarks.json atomically.
+void write_landmarks_json(const std::filesystem::path& path, const LandmarkSet& set);
+// Writes an iBUG .pts file atomically.
+void write_pts(const std::filesystem::path& path, const LandmarkSet& set);
+
+}  // namespace hf

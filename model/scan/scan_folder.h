@@ -1,0 +1,77 @@
+#pragma once
+// A scan folder (see README "Scan folder format"): one OBJ or PLY per frame
+// plus its texture, sequence.json, landmarks.json, mask.png. Opening a folder
+// reads only the small files and lists the frames; frames are then read one at
+// a time (streamed), never all held in memory.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "model/scan/cylinder.h"
+#include "model/scan/landmarks.h"
+#include "model/scan/mesh.h"
+
+namespace hf {
+
+enum class TextureProjection { Cylindrical, Atlas };
+
+struct SequenceInfo {
+  double fps = 30.0;
+  std::string units = "mm";
+  TextureProjection projection = TextureProjection::Cylindrical;
+  Cylinder cylinder;           // y range filled from frame 0 when the file omits it
+  bool y_range_given = false;  // whether sequence.json gave cylinder.y_range
+};
+
+struct FrameFiles {
+  int number = 0;                 // the number in the file name
+  std::filesystem::path mesh;     // .obj or .ply
+  std::filesystem::path texture;  // resolved through .mtl map_Kd, or same stem
+};
+
+// One frame as read from disk.
+struct Frame {
+  int index = 0;   // position in the sequence, 0-based
+  FrameFiles files;
+  Mesh mesh;
+  cv::Mat texture;  // CV_8UC3, BGR, rows = height
+};
+
+class ScanFolder {
+ public:
+  // Lists and validates the folder. Throws hf::Error when it is not a scan
+  // folder (no frames), or sequence.json / landmarks.json are malformed.
+  explicit ScanFolder(const std::filesystem::path& dir);
+
+  const std::filesystem::path& dir() const { return dir_; }
+  const SequenceInfo& info() const { return info_; }
+  int num_frames() const { return static_cast<int>(frames_.size()); }
+  const FrameFiles& frame_files(int i) const { return frames_.at(i); }
+
+  // Reads frame i (mesh + texture). Throws hf::Error naming the file.
+  Frame read_frame(int i) const;
+  // Reads only the texture of frame i (cheap path for 2D tracking).
+  cv::Mat read_texture(int i) const;
+
+  // landmarks.json (or landmarks.pts) if the folder has one.
+  const std::optional<LandmarkSet>& landmarks() const { return landmarks_; }
+  // mask.png as CV_8UC1 (255 = leave out of the model), empty when absent.
+  cv::Mat read_mask() const;
+  // Texture size of frame 0 (width, height).
+  cv::Size texture_size() const { return texture_size_; }
+
+ private:
+  std::filesystem::path dir_;
+  SequenceInfo info_;
+  std::vector<FrameFiles> frames_;
+  std::optional<LandmarkSet> landmarks_;
+  cv::Size texture_size_;
+};
+
+// Reads an image file as CV_8UC3 BGR. Throws hf::Error naming the file.
+cv::Mat read_texture_file(const std::filesystem::path& path);
+
+}  // namespace hf

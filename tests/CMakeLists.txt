@@ -1,0 +1,43 @@
+# Tests mirror the source tree: tests/model/<stage>.cpp for model/<stage>/.
+file(GLOB_RECURSE HEIGHTFACE_TEST_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_executable(heightface_tests main.cpp ${HEIGHTFACE_TEST_SOURCES})
+target_link_libraries(heightface_tests PRIVATE heightface_model Catch2::Catch2 heightface_warnings)
+target_compile_definitions(heightface_tests PRIVATE
+  HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  HEIGHTFACE_CLI_PATH="$<TARGET_FILE:heightface-cli>")
+add_dependencies(heightface_tests heightface-cli)
+catch_discover_tests(heightface_tests TEST_PREFIX "model: " PROPERTIES TIMEOUT 600)
+
+if(TARGET heightface_engine)
+  file(GLOB_RECURSE HEIGHTFACE_GL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp)
+  if(HEIGHTFACE_GL_TEST_SOURCES)
+    add_executable(heightface_gl_tests main.cpp ${HEIGHTFACE_GL_TEST_SOURCES})
+    target_link_libraries(heightface_gl_tests PRIVATE heightface_engine Catch2::Catch2 heightface_warnings)
+    target_compile_definitions(heightface_gl_tests PRIVATE
+      HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    catch_discover_tests(heightface_gl_tests TEST_PREFIX "engine: "
+      PROPERTIES TIMEOUT 600 ENVIRONMENT "MESA_SHADER_CACHE_DIR=${CMAKE_BINARY_DIR}/mesa-cache")
+  endif()
+endif()
+
+if(HEIGHTFACE_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG)
+  if(benchmark_FOUND)
+    file(GLOB HEIGHTFACE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+    foreach(src ${HEIGHTFACE_BENCH_SOURCES})
+      get_filename_component(name ${src} NAME_WE)
+      add_executable(bench_${name} ${src})
+      target_link_libraries(bench_${name} PRIVATE heightface_model benchmark::benchmark heightface_warnings)
+    endforeach()
+  endif()
+endif()
+
+if(HEIGHTFACE_BUILD_FUZZERS)
+  file(GLOB HEIGHTFACE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*.cpp)
+  foreach(src ${HEIGHTFACE_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(fuzz_${name} ${src})
+    target_link_libraries(fuzz_${name} PRIVATE heightface_model -fsanitize=fuzzer)
+  endforeach()
+endif()
