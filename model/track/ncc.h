@@ -1,0 +1,78 @@
+#pragma once
+// The NCC point tracker: templates registered frame to frame by normalised
+// cross-correlation (TM_CCOEFF_NORMED) over a search window, coarse to fine
+// on a Gaussian pyramid, with sub-pixel refinement of the peak. Works on
+// images alone (no scan files), so it is tested on synthetic warps.
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "model/track/tracks.h"
+
+namespace hf::track {
+
+// Grey Gaussian pyramids of every frame of a sequence, CV_8UC1 (uint8 keeps
+// hundreds of 1024² frames in memory; interpolation is done in float).
+// pyramid(f)[0] is frame f at full resolution, level l is 2^-l of it, and a
+// point x at level 0 is x / 2^l at level l.
+class Sequence {
+ public:
+  Sequence() = default;
+  explicit Sequence(int max_levels) : max_levels_(max_levels) {}
+  // Builds from frames: CV_8UC1, CV_8UC3 (BGR) or CV_32FC1 in [0, 255]; all
+  // of one size.
+  Sequence(const std::vector<cv::Mat>& frames, int max_levels);
+
+  // Appends one frame (same types as above). Throws hf::Error when its size
+  // differs from frame 0's.
+  void add_frame(const cv::Mat& frame);
+
+  int num_frames() const { return static_cast<int>(pyr_.size()); }
+  int max_levels() const { return max_levels_; }
+  cv::Size size() const { return pyr_.empty() ? cv::Size() : pyr_[0][0].size(); }
+  const cv::Mat& level(int frame, int l) const { return pyr_.at(frame).at(l); }
+
+ private:
+  int max_levels_ = 4;
+  std::vector<std::vector<cv::Mat>> pyr_;
+};
+
+// Converts a frame to CV_8UC1 grey (BGR, grey, or float in [0, 255]).
+cv::Mat to_grey_u8(const cv::Mat& frame);
+
+// One pass of one point: its position and match score in every frame of the
+// pass, in pass order (element 0 is the start frame).
+struct PassTrack {
+  std::vector<Eigen::Vector2f> px;  // texture pixels
+  std::vector<float> score;         // NCC in [-1, 1]; 1 at the start frame
+};
+
+// Tracks points from frame `from` to frame `to` (either direction, one frame
+// at a time) with `params`. start[i] is point i's position in `from`; the
+// template is taken there. Points run in parallel (TBB). Requires
+// params.levels <= seq.max_levels() and from, to in range.
+std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                                  int from, int to, const TrackerParams& params);
+
+// Forward-backward tracking of points seeded in frame 0: forward 0..N-1,
+// then backward N-1..0 starting where the forward pass ended.
+struct RoundTrip {
+  std::vector<PassTrack> forward;   // frame order 0..N-1
+  std::vector<PassTrack> backward;  // frame order 0..N-1 as well (re-indexed)
+  std::vector<float> round_trip_error;  // |backward[0] - start|, px
+  std::vector<float> fb_error;          // max_f |forward[f] - backward[f]|, px
+};
+RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                           const TrackerParams& params);
+
+// Registers the template `templ` (float, odd square) in `image` around
+// `centre` (integer search over +-radius, then sub-pixel refinement by a
+// parabola fit, re-centred by bilinear resampling until the step is below
+// 0.02 px). Returns the refined position and writes the NCC there to *score.
+// Exposed for tests.
+Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
+                                  const Eigen::Vector2f& centre, int radius, float* score,
+                                  bool subpixel = true);
+
+}  // namespace hf::track

@@ -1,0 +1,251 @@
+#include "model/track/tracks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "model/core/atomic_file.h"
+#include "model/core/error.h"
+
+namespace hf::track {
+
+using nlohmann::json;
+
+bool Track::locked(int frame) const {
+  return std::binary_search(locks.begin(), locks.end(), frame);
+}
+
+int Tracks::find(std::string_view name) const {
+  for (size_t i = 0; i < tracks.size(); ++i)
+    if (tracks[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+const char* to_string(LandmarkKind k) { return k == LandmarkKind::Hand ? "hand" : "auto"; }
+const char* to_string(TrackStatus s) { return s == TrackStatus::Kept ? "kept" : "rejected"; }
+const char* to_string(UpdatePolicy p) {
+  switch (p) {
+    case UpdatePolicy::Fixed: return "fixed";
+    case UpdatePolicy::Previous: return "previous";
+    case UpdatePolicy::Anchored: return "anchored";
+  }
+  return "anchored";
+}
+
+namespace {
+
+// Rounds to 1/1000 px so files stay small and diff-able; far below tracking accuracy.
+double r3(double v) { return std::round(v * 1000.0) / 1000.0; }
+
+}  // namespace
+
+std::string tracks_to_json(const Tracks& t) {
+  json j;
+  j["format"] = "heightface-tracks";
+  j["version"] = 1;
+  j["frames"] = t.num_frames;
+  j["image_size"] = {t.image_width, t.image_height};
+  j["tracker"] = {{"template_size", t.params.template_size},
+                  {"search_radius", t.params.search_radius},
+                  {"levels", t.params.levels},
+                  {"update", to_string(t.params.update)},
+                  {"max_round_trip_error", r3(t.max_round_trip_error)}};
+  json lms = json::array();
+  for (const Track& tr : t.tracks) {
+    json px = json::array(), conf = json::array();
+    for (const auto& p : tr.px) px.push_back({r3(p.x()), r3(p.y())});
+    for (float c : tr.confidence) conf.push_back(r3(c));
+    lms.push_back({{"name", tr.name},
+                   {"kind", to_string(tr.kind)},
+                   {"status", to_string(tr.status)},
+                   {"round_trip_error", r3(tr.round_trip_error)},
+                   {"fb_error", r3(tr.fb_error)},
+                   {"px", px},
+                   {"confidence", conf},
+                   {"weak_frames", tr.weak_frames},
+                   {"locks", tr.locks}});
+  }
+  j["landmarks"] = lms;
+  return j.dump(1) + "\n";
+}
+
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(const std::filesystem::path& name) : name_(name) {}
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw Error(name_.string() + ": " + (where.empty() ? "" : where + ": ") + what +
+                "; write the file with heightface-cli track, or fix it by hand as "
+                "docs/tracks-format.md describes");
+  }
+
+  const json& member(const json& obj, const char* key, const std::string& where) const {
+    auto it = obj.find(key);
+    if (it == obj.end()) fail(where, std::string("missing key \"") + key + "\"");
+    return *it;
+  }
+
+  void only_keys(const json& obj, std::initializer_list<const char*> keys,
+                 const std::string& where) const {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      bool ok = false;
+      for (const char* k : keys) ok = ok || it.key() == k;
+      if (!ok) fail(where, "unknown key \"" + it.key() + "\"");
+    }
+  }
+
+  const json& object(const json& v, const std::string& where) const {
+    if (!v.is_object()) fail(where, "expected an object");
+    return v;
+  }
+  const json& array(const json& v, const std::string& where) const {
+    if (!v.is_array()) fail(where, "expected an array");
+    return v;
+  }
+  double number(const json& v, const std::string& where) const {
+    if (!v.is_number()) fail(where, "expected a number");
+    double d = v.get<double>();
+    if (!std::isfinite(d)) fail(where, "expected a finite number");
+    return d;
+  }
+  int integer(const json& v, const std::string& where, long lo, long hi) const {
+    if (!v.is_number_integer()) fail(where, "expected an integer");
+    long long x = v.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(
+                                               v.get<std::uint64_t>(), INT64_MAX))
+                                         : v.get<long long>();
+    if (x < lo || x > hi)
+      fail(where, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]");
+    return static_cast<int>(x);
+  }
+  std::string string(const json& v, const std::string& where) const {
+    if (!v.is_string()) fail(where, "expected a string");
+    return v.get<std::string>();
+  }
+  std::vector<int> frame_list(const json& v, const std::string& where, int frames) const {
+    array(v, where);
+    std::vector<int> out;
+    for (size_t i = 0; i < v.size(); ++i) {
+      std::string w = where + "[" + std::to_string(i) + "]";
+      int f = integer(v[i], w, 0, frames - 1);
+      if (!out.empty() && f <= out.back()) fail(w, "frames must be sorted and unique");
+      out.push_back(f);
+    }
+    return out;
+  }
+
+ private:
+  std::filesystem::path name_;
+};
+
+}  // namespace
+
+Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& name) {
+  Reader r(name);
+  json j;
+  try {
+    j = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    r.fail("", std::string("not valid JSON (") + e.what() + ")");
+  }
+  r.object(j, "");
+  r.only_keys(j, {"format", "version", "frames", "image_size", "tracker", "landmarks"}, "");
+  if (r.string(r.member(j, "format", ""), "format") != "heightface-tracks")
+    r.fail("format", "expected \"heightface-tracks\"");
+  int version = r.integer(r.member(j, "version", ""), "version", 0, 1000000);
+  if (version != 1)
+    r.fail("version", "version " + std::to_string(version) + " is not supported (this reader reads 1)");
+
+  Tracks t;
+  t.num_frames = r.integer(r.member(j, "frames", ""), "frames", 1, 10000000);
+  const json& size = r.array(r.member(j, "image_size", ""), "image_size");
+  if (size.size() != 2) r.fail("image_size", "expected [width, height]");
+  t.image_width = r.integer(size[0], "image_size[0]", 1, 1 << 20);
+  t.image_height = r.integer(size[1], "image_size[1]", 1, 1 << 20);
+
+  const json& tr = r.object(r.member(j, "tracker", ""), "tracker");
+  r.only_keys(tr, {"template_size", "search_radius", "levels", "update", "max_round_trip_error"},
+              "tracker");
+  t.params.template_size = r.integer(r.member(tr, "template_size", "tracker"),
+                                     "tracker.template_size", 3, 1001);
+  if (t.params.template_size % 2 == 0) r.fail("tracker.template_size", "must be odd");
+  t.params.search_radius = r.integer(r.member(tr, "search_radius", "tracker"),
+                                     "tracker.search_radius", 1, 1000);
+  t.params.levels = r.integer(r.member(tr, "levels", "tracker"), "tracker.levels", 1, 16);
+  std::string up = r.string(r.member(tr, "update", "tracker"), "tracker.update");
+  if (up == "fixed") t.params.update = UpdatePolicy::Fixed;
+  else if (up == "previous") t.params.update = UpdatePolicy::Previous;
+  else if (up == "anchored") t.params.update = UpdatePolicy::Anchored;
+  else r.fail("tracker.update", "\"" + up + "\" is not one of fixed, previous, anchored");
+  t.max_round_trip_error = static_cast<float>(
+      r.number(r.member(tr, "max_round_trip_error", "tracker"), "tracker.max_round_trip_error"));
+  if (t.max_round_trip_error < 0) r.fail("tracker.max_round_trip_error", "must not be negative");
+
+  const json& lms = r.array(r.member(j, "landmarks", ""), "landmarks");
+  std::set<std::string> names;
+  const int n = t.num_frames;
+  for (size_t i = 0; i < lms.size(); ++i) {
+    std::string w = "landmarks[" + std::to_string(i) + "]";
+    const json& l = r.object(lms[i], w);
+    Track k;
+    k.name = r.string(r.member(l, "name", w), w + ".name");
+    if (k.name.empty()) r.fail(w + ".name", "must not be empty");
+    w += " \"" + k.name + "\"";
+    if (!names.insert(k.name).second) r.fail(w, "duplicate name");
+    r.only_keys(l, {"name", "kind", "status", "round_trip_error", "fb_error", "px", "confidence",
+                    "weak_frames", "locks"},
+                w);
+    std::string kind = r.string(r.member(l, "kind", w), w + ".kind");
+    if (kind == "hand") k.kind = LandmarkKind::Hand;
+    else if (kind == "auto") k.kind = LandmarkKind::Auto;
+    else r.fail(w + ".kind", "\"" + kind + "\" is not one of hand, auto");
+    std::string status = r.string(r.member(l, "status", w), w + ".status");
+    if (status == "kept") k.status = TrackStatus::Kept;
+    else if (status == "rejected") k.status = TrackStatus::Rejected;
+    else r.fail(w + ".status", "\"" + status + "\" is not one of kept, rejected");
+    k.round_trip_error =
+        static_cast<float>(r.number(r.member(l, "round_trip_error", w), w + ".round_trip_error"));
+    k.fb_error = static_cast<float>(r.number(r.member(l, "fb_error", w), w + ".fb_error"));
+    if (k.round_trip_error < 0 || k.fb_error < 0) r.fail(w, "errors must not be negative");
+
+    const json& px = r.array(r.member(l, "px", w), w + ".px");
+    if (static_cast<int>(px.size()) != n)
+      r.fail(w + ".px", "has " + std::to_string(px.size()) + " entries, expected " +
+                            std::to_string(n) + " (one per frame)");
+    for (int f = 0; f < n; ++f) {
+      std::string wf = w + ".px[" + std::to_string(f) + "]";
+      const json& p = r.array(px[f], wf);
+      if (p.size() != 2) r.fail(wf, "expected [x, y]");
+      k.px.emplace_back(static_cast<float>(r.number(p[0], wf)),
+                        static_cast<float>(r.number(p[1], wf)));
+    }
+    const json& conf = r.array(r.member(l, "confidence", w), w + ".confidence");
+    if (static_cast<int>(conf.size()) != n)
+      r.fail(w + ".confidence", "has " + std::to_string(conf.size()) + " entries, expected " +
+                                    std::to_string(n) + " (one per frame)");
+    for (int f = 0; f < n; ++f) {
+      std::string wf = w + ".confidence[" + std::to_string(f) + "]";
+      double c = r.number(conf[f], wf);
+      if (c < -1.0001 || c > 1.0001) r.fail(wf, "must lie in [-1, 1]");
+      k.confidence.push_back(static_cast<float>(c));
+    }
+    if (l.contains("weak_frames")) k.weak_frames = r.frame_list(l["weak_frames"], w + ".weak_frames", n);
+    if (l.contains("locks")) k.locks = r.frame_list(l["locks"], w + ".locks", n);
+    t.tracks.push_back(std::move(k));
+  }
+  return t;
+}
+
+Tracks read_tracks(const std::filesystem::path& path) {
+  return parse_tracks_json(read_file(path), path);
+}
+
+void write_tracks(const std::filesystem::path& path, const Tracks& tracks) {
+  write_file_atomic(path, tracks_to_json(tracks));
+}
+
+}  // namespace hf::track

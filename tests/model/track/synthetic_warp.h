@@ -1,0 +1,59 @@
+#pragma once
+// Synthetic image sequences with known motion, for testing the trackers on
+// images alone: a smooth random texture warped by a known affine map per frame.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace hf::track::testing {
+
+// A smooth random grey texture (blurred noise at two scales), CV_8UC1.
+inline cv::Mat random_texture(int size, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat fine(size, size, CV_32F), coarse(size / 8, size / 8, CV_32F);
+  rng.fill(fine, cv::RNG::UNIFORM, 0.0, 255.0);
+  rng.fill(coarse, cv::RNG::UNIFORM, 0.0, 255.0);
+  cv::GaussianBlur(fine, fine, cv::Size(0, 0), 1.5);
+  cv::resize(coarse, coarse, cv::Size(size, size), 0, 0, cv::INTER_CUBIC);
+  cv::Mat mix = 0.5 * fine + 0.5 * coarse;
+  cv::normalize(mix, mix, 10, 245, cv::NORM_MINMAX);
+  cv::Mat out;
+  mix.convertTo(out, CV_8U);
+  return out;
+}
+
+// Frame f of a sequence is `base` warped by A_f x + b_f, where the map turns
+// by `deg_per_frame` and scales by `scale_per_frame` about the image centre
+// and translates by `shift_per_frame` px; point x of frame 0 is at A_f x + b_f.
+struct WarpSequence {
+  std::vector<cv::Mat> frames;
+  std::vector<cv::Matx23d> maps;  // frame 0 -> frame f
+  Eigen::Vector2f apply(int f, const Eigen::Vector2f& p) const {
+    const cv::Matx23d& m = maps[f];
+    return {static_cast<float>(m(0, 0) * p.x() + m(0, 1) * p.y() + m(0, 2)),
+            static_cast<float>(m(1, 0) * p.x() + m(1, 1) * p.y() + m(1, 2))};
+  }
+};
+
+inline WarpSequence warp_sequence(const cv::Mat& base, int frames, Eigen::Vector2d shift_per_frame,
+                                  double deg_per_frame, double scale_per_frame) {
+  WarpSequence s;
+  cv::Point2f c(base.cols * 0.5f, base.rows * 0.5f);
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat r = cv::getRotationMatrix2D(c, deg_per_frame * f, std::pow(scale_per_frame, f));
+    cv::Matx23d m(r);
+    m(0, 2) += shift_per_frame.x() * f;
+    m(1, 2) += shift_per_frame.y() * f;
+    cv::Mat out;
+    cv::warpAffine(base, out, cv::Mat(m), base.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+    s.frames.push_back(out);
+    s.maps.push_back(m);
+  }
+  return s;
+}
+
+}  // namespace hf::track::testing
