@@ -233,6 +233,12 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
 
 }  // namespace
 
+Eigen::Vector2f track_step(const Sequence& seq, int from, const Eigen::Vector2f& p_from, int to,
+                           const Eigen::Vector2f& pred, const TrackerParams& params, float* score) {
+  Templates t = extract(seq, from, p_from, params.template_size, params.levels);
+  return match(seq, to, t, pred, params, score);
+}
+
 std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                   int from, int to, const TrackerParams& params) {
   assert(params.levels >= 1 && params.levels <= seq.max_levels());

@@ -66,6 +66,12 @@ struct RoundTrip {
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                            const TrackerParams& params);
 
+// One coarse-to-fine step: registers the template of frame `from` at `p_from`
+// (params.template_size, every level) in frame `to`, starting the search at
+// `pred`. Returns the position in `to` and writes the NCC there to *score.
+Eigen::Vector2f track_step(const Sequence& seq, int from, const Eigen::Vector2f& p_from, int to,
+                           const Eigen::Vector2f& pred, const TrackerParams& params, float* score);
+
 // Registers the template `templ` (float, odd square) in `image` around
 // `centre` (integer search over +-radius, then sub-pixel refinement by a
 // parabola fit, re-centred by bilinear resampling until the step is below

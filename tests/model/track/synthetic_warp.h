@@ -56,4 +56,46 @@ inline WarpSequence warp_sequence(const cv::Mat& base, int frames, Eigen::Vector
   return s;
 }
 
+// A non-rigid "mouth opening": frame f stretches the texture vertically
+// around `c` by a Gaussian bump of width sigma whose amplitude grows by
+// `amp_per_frame` px per frame, plus a global shift. truth(f, p) solves
+// x - d_f(x) = p by fixed-point iteration (the warp is invertible: |grad d| < 1).
+struct StretchSequence {
+  std::vector<cv::Mat> frames;
+  Eigen::Vector2f c;
+  float sigma = 20.0f, amp_per_frame = 0.5f;
+  Eigen::Vector2f shift_per_frame{0.7f, 0.3f};
+  Eigen::Vector2f d(int f, const Eigen::Vector2f& x) const {
+    Eigen::Vector2f r = x - c;
+    float g = std::exp(-r.squaredNorm() / (2 * sigma * sigma));
+    return Eigen::Vector2f(0.0f, amp_per_frame * f * g * r.y() / sigma) + shift_per_frame * f;
+  }
+  Eigen::Vector2f truth(int f, const Eigen::Vector2f& p) const {
+    Eigen::Vector2f x = p;
+    for (int it = 0; it < 100; ++it) x = p + d(f, x);
+    return x;
+  }
+};
+
+inline StretchSequence stretch_sequence(const cv::Mat& base, int frames, Eigen::Vector2f c,
+                                        float amp_per_frame) {
+  StretchSequence s;
+  s.c = c;
+  s.amp_per_frame = amp_per_frame;
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat mx(base.size(), CV_32F), my(base.size(), CV_32F);
+    for (int y = 0; y < base.rows; ++y)
+      for (int x = 0; x < base.cols; ++x) {
+        Eigen::Vector2f q(static_cast<float>(x), static_cast<float>(y));
+        Eigen::Vector2f src = q - s.d(f, q);
+        mx.at<float>(y, x) = src.x();
+        my.at<float>(y, x) = src.y();
+      }
+    cv::Mat out;
+    cv::remap(base, out, mx, my, cv::INTER_CUBIC, cv::BORDER_REFLECT);
+    s.frames.push_back(out);
+  }
+  return s;
+}
+
 }  // namespace hf::track::testing

@@ -1,0 +1,167 @@
+#include "model/track/hand.h"
+
+#include <cassert>
+#include <cmath>
+
+#include <Eigen/LU>
+#include <tbb/parallel_for.h>
+
+namespace hf::track {
+
+namespace {
+
+// Bilinear sample of a CV_8UC1 image, clamped at the border.
+inline float sample(const cv::Mat& img, float x, float y) {
+  x = std::clamp(x, 0.0f, static_cast<float>(img.cols - 1));
+  y = std::clamp(y, 0.0f, static_cast<float>(img.rows - 1));
+  int x0 = std::min(static_cast<int>(x), img.cols - 2 < 0 ? 0 : img.cols - 2);
+  int y0 = std::min(static_cast<int>(y), img.rows - 2 < 0 ? 0 : img.rows - 2);
+  float fx = x - x0, fy = y - y0;
+  int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
+  const uchar* r0 = img.ptr<uchar>(y0);
+  const uchar* r1 = img.ptr<uchar>(y1);
+  float a = r0[x0] + fx * (r0[x1] - r0[x0]);
+  float b = r1[x0] + fx * (r1[x1] - r1[x0]);
+  return a + fy * (b - a);
+}
+
+struct Warp {
+  Eigen::Vector2f c;
+  Eigen::Matrix2f A;
+};
+
+// The patch grid: offsets x in [-r, r]^2 and Gaussian weights (sigma 0.6 r)
+// that favour the centre, where the landmark is.
+struct Grid {
+  std::vector<Eigen::Vector2f> x;
+  std::vector<float> w;
+  explicit Grid(int r) {
+    float s = 0.6f * r;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        x.emplace_back(static_cast<float>(dx), static_cast<float>(dy));
+        w.push_back(std::exp(-(dx * dx + dy * dy) / (2 * s * s)));
+      }
+  }
+};
+
+std::vector<float> sample_patch(const cv::Mat& img, const Grid& g, const Warp& w) {
+  std::vector<float> v(g.x.size());
+  for (size_t i = 0; i < g.x.size(); ++i) {
+    Eigen::Vector2f p = w.c + w.A * g.x[i];
+    v[i] = sample(img, p.x(), p.y());
+  }
+  return v;
+}
+
+// Zero-mean, unit weighted norm: then NCC(t, s) = sum w t s / norm_w(s - mean_w(s)).
+struct Normalised {
+  std::vector<float> v;
+  bool flat = false;
+};
+Normalised normalise(const std::vector<float>& v, const std::vector<float>& w) {
+  double sw = 0, m = 0;
+  for (size_t i = 0; i < v.size(); ++i) sw += w[i], m += w[i] * v[i];
+  m /= sw;
+  double ss = 0;
+  for (size_t i = 0; i < v.size(); ++i) ss += w[i] * (v[i] - m) * (v[i] - m);
+  Normalised n;
+  n.v.resize(v.size());
+  n.flat = ss < 1e-6;
+  double inv = n.flat ? 0.0 : 1.0 / std::sqrt(ss);
+  for (size_t i = 0; i < v.size(); ++i) n.v[i] = static_cast<float>((v[i] - m) * inv);
+  return n;
+}
+float ncc(const Normalised& t, const Normalised& s, const std::vector<float>& w) {
+  if (t.flat || s.flat) return 0.0f;
+  double acc = 0;
+  for (size_t i = 0; i < w.size(); ++i) acc += w[i] * t.v[i] * s.v[i];
+  return static_cast<float>(acc);
+}
+
+int num_params(HandWarp k) { return k == HandWarp::Translation ? 2 : k == HandWarp::Similarity ? 4 : 6; }
+
+// Parameters are relative to a base warp (the previous frame's): centre
+// offset, and (similarity) log-scale and angle or (affine) additive matrix
+// entries applied as A = (I + D) A_base.
+Warp to_warp(const Eigen::VectorXd& q, const Warp& base, HandWarp k) {
+  Warp w{base.c + Eigen::Vector2f(static_cast<float>(q[0]), static_cast<float>(q[1])), base.A};
+  if (k == HandWarp::Similarity) {
+    float s = std::exp(static_cast<float>(q[2])), a = static_cast<float>(q[3]);
+    Eigen::Matrix2f R;
+    R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+    w.A = s * R * base.A;
+  } else if (k == HandWarp::Affine) {
+    Eigen::Matrix2f D;
+    D << static_cast<float>(q[2]), static_cast<float>(q[3]), static_cast<float>(q[4]),
+        static_cast<float>(q[5]);
+    w.A = (Eigen::Matrix2f::Identity() + D) * base.A;
+  }
+  return w;
+}
+
+HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
+                   const HandOptions& o, const Grid& g) {
+  const int dir = to >= from ? 1 : -1;
+  const int steps = std::abs(to - from);
+  const int np = num_params(o.warp);
+  HandPass out;
+  Warp cur{start, Eigen::Matrix2f::Identity()};
+  out.px.push_back(start);
+  out.score.push_back(1.0f);
+  out.warp.push_back(cur.A);
+  const Normalised anchor = normalise(sample_patch(seq.level(from, 0), g, cur), g.w);
+  for (int k = 1; k <= steps; ++k) {
+    const int f = from + k * dir, fp = f - dir;
+    const cv::Mat& img = seq.level(f, 0);
+    const Normalised prev = normalise(sample_patch(seq.level(fp, 0), g, cur), g.w);
+    const float wa = o.anchor_weight;
+    auto cost = [&](const Eigen::VectorXd& q) -> double {
+      Warp w = to_warp(q, cur, o.warp);
+      float det = w.A.determinant();
+      if (!(det > 0.4f && det < 2.5f)) return std::numeric_limits<double>::infinity();
+      Normalised s = normalise(sample_patch(img, g, w), g.w);
+      double score = wa * ncc(anchor, s, g.w) + (1.0f - wa) * ncc(prev, s, g.w);
+      return -score + o.smoothness * (w.A - cur.A).squaredNorm();
+    };
+    Eigen::VectorXd step(np);
+    step.setConstant(0.05);
+    step[0] = step[1] = 0.75;
+    // Start 1: where the previous frame's warp was. Start 2: an NCC
+    // translation search with the previous frame's patch (large motion).
+    Eigen::VectorXd q0 = Eigen::VectorXd::Zero(np);
+    NelderMeadResult best = nelder_mead(cost, q0, step, o.simplex);
+    float s_coarse = -1.0f;
+    Eigen::Vector2f c2 = track_step(seq, fp, cur.c, f, cur.c, o.coarse, &s_coarse);
+    if ((c2 - cur.c).norm() > 0.5f) {
+      Eigen::VectorXd q1 = q0;
+      q1[0] = c2.x() - cur.c.x();
+      q1[1] = c2.y() - cur.c.y();
+      NelderMeadResult r = nelder_mead(cost, q1, step, o.simplex);
+      if (r.f < best.f) best = r;
+    }
+    Warp w = to_warp(best.x, cur, o.warp);
+    Normalised s = normalise(sample_patch(img, g, w), g.w);
+    float score = wa * ncc(anchor, s, g.w) + (1.0f - wa) * ncc(prev, s, g.w);
+    cur = w;
+    out.px.push_back(cur.c);
+    out.score.push_back(score);
+    out.warp.push_back(cur.A);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<HandPass> track_hand_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                                      int from, int to, const HandOptions& options) {
+  assert(options.coarse.levels <= seq.max_levels());
+  const Grid g(options.patch_radius);
+  std::vector<HandPass> out(start.size());
+  tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
+    out[i] = track_one(seq, start[i], from, to, options, g);
+  });
+  return out;
+}
+
+}  // namespace hf::track

@@ -1,0 +1,100 @@
+#pragma once
+// The tracking stage (paper section 3.1): candidate landmarks seeded on frame
+// 0 are tracked forward 1..N-1 and back by the NCC tracker; the round trip
+// rejects the unreliable ones and chooses the tracker's parameters for the
+// sequence; hand-placed landmarks are tracked by Nelder-Mead and always kept;
+// the survivors are thinned to a well-spread set.
+#include <optional>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "model/core/progress.h"
+#include "model/scan/landmarks.h"
+#include "model/track/hand.h"
+#include "model/track/ncc.h"
+#include "model/track/seed.h"
+#include "model/track/tracks.h"
+
+namespace hf::track {
+
+// Which forward-backward error rejects a candidate and drives the search.
+enum class ErrorMeasure {
+  RoundTrip,           // |start - end| at frame 0 after 0..N-1..0 (the paper's)
+  MaxForwardBackward,  // max over frames |forward - backward| (also catches errors mid-way)
+};
+
+// The tracker's parameters chosen per sequence by minimising a quantile of
+// the forward-backward error over a grid of settings, on a subset of candidates.
+struct ParameterSearch {
+  bool enabled = true;
+  std::vector<int> template_sizes{11, 15, 21};
+  std::vector<std::pair<int, int>> levels_and_radius{{2, 6}, {3, 4}};  // levels, coarsest radius
+  std::vector<UpdatePolicy> policies{UpdatePolicy::Fixed, UpdatePolicy::Previous,
+                                     UpdatePolicy::Anchored};
+  int subset = 150;       // candidates tracked per setting (an even stride through all)
+  double quantile = 0.8;  // of the error over the subset, minimised
+};
+
+enum class Thinning { Spacing, None };
+
+struct TrackOptions {
+  SeedOptions seeding;
+  TrackerParams params;  // used as is when the search is disabled
+  ParameterSearch search;
+  ErrorMeasure measure = ErrorMeasure::MaxForwardBackward;
+  float max_error = 1.0f;     // px: candidates whose error (by `measure`) is above are rejected
+  Thinning thinning = Thinning::Spacing;
+  int target_count = 100;     // auto + hand landmarks after thinning
+  float weak_auto_score = 0.7f;  // auto frames whose NCC is below are listed as weak
+  HandOptions hand;
+};
+
+// What the stage is given: frames and everything known on frame 0.
+struct TrackInput {
+  cv::Mat region;  // CV_8UC1 on frame 0, 255 = the scan covers it (empty: the whole image)
+  cv::Mat mask;    // CV_8UC1, 255 = leave out (mask.png); may be empty
+  std::vector<Landmark> hand;  // hand-placed on frame 0 (landmarks.json)
+  std::optional<std::vector<Landmark>> candidates;  // given candidates instead of seeding
+};
+
+struct SearchRow {
+  TrackerParams params;
+  double statistic = 0.0;  // the quantile of the error, px
+};
+
+struct TrackReport {
+  int candidates = 0, survivors = 0, hand = 0, final_count = 0;
+  float error_p50 = 0, error_p80 = 0, error_p95 = 0;  // over all candidates, px, by `measure`
+  TrackerParams chosen;
+  std::vector<SearchRow> search;  // one row per setting tried (empty when disabled)
+  int weak_hand_frames = 0;
+  double seconds = 0.0;
+};
+
+struct TrackResult {
+  Tracks tracks;      // hand landmarks first, then the thinned survivors
+  Tracks candidates;  // hand landmarks, then every candidate in input order (kept or rejected)
+  TrackReport report;
+};
+
+// Runs the stage on a sequence (at least 1 frame; 5 pyramid levels are
+// enough for every setting). Throws hf::Error when a hand landmark or given
+// candidate lies outside the image, or nothing can be seeded.
+TrackResult track_sequence(const Sequence& seq, const TrackInput& input,
+                           const TrackOptions& options = {},
+                           const Progress& progress = no_progress());
+
+// Tracks auto candidates forward and back with fixed parameters and fills
+// tracks (kind Auto) with their forward positions, scores, errors and status.
+std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                                    const TrackerParams& params, const TrackOptions& options);
+
+// Tracks hand landmarks forward and back (Nelder-Mead); kind Hand, always kept.
+std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                                        const HandOptions& options);
+
+// The value quantile q in [0, 1] of v (nearest rank); 0 for an empty v.
+float quantile(std::vector<float> v, double q);
+
+}  // namespace hf::track

@@ -1,0 +1,60 @@
+#include "model/track/hand.h"
+
+#include <algorithm>
+
+#include <catch2/catch.hpp>
+
+#include "tests/model/track/synthetic_warp.h"
+
+using namespace hf::track;
+
+TEST_CASE("hand tracker: follows points in a region that stretches as a mouth opens",
+          "[track][hand]") {
+  cv::Mat base = testing::random_texture(160, 21);
+  // 10 frames; the bump grows to 4.5 px of stretch at sigma 20: the patch's
+  // vertical scale changes by ~20 % near the centre.
+  auto seq = testing::stretch_sequence(base, 10, {80.0f, 80.0f}, 0.5f);
+  Sequence s(seq.frames, 3);
+  std::vector<Eigen::Vector2f> pts{{95.0f, 70.0f}, {68.0f, 92.0f}, {80.0f, 62.0f}, {80.0f, 101.0f}};
+  auto pass = track_hand_pass(s, pts, 0, 9);
+  std::vector<float> err;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (int f = 0; f < 10; ++f) err.push_back((pass[i].px[f] - seq.truth(f, pts[i])).norm());
+  std::sort(err.begin(), err.end());
+  CHECK(err[err.size() / 2] < 0.3f);
+  CHECK(err.back() < 1.0f);
+  for (const auto& p : pass) CHECK(*std::min_element(p.score.begin(), p.score.end()) > 0.75f);
+
+  // Backward from the last frame arrives where the point started.
+  std::vector<Eigen::Vector2f> ends;
+  for (const auto& p : pass) ends.push_back(p.px.back());
+  auto back = track_hand_pass(s, ends, 9, 0);
+  for (size_t i = 0; i < pts.size(); ++i) CHECK((back[i].px.back() - pts[i]).norm() < 0.6f);
+}
+
+TEST_CASE("hand tracker: every warp model follows a rotating, zooming texture", "[track][hand]") {
+  cv::Mat base = testing::random_texture(160, 4);
+  auto seq = testing::warp_sequence(base, 8, {1.2, 0.4}, 1.0, 1.01);
+  Sequence s(seq.frames, 3);
+  std::vector<Eigen::Vector2f> pts{{60.0f, 70.0f}, {100.0f, 90.0f}};
+  for (HandWarp w : {HandWarp::Translation, HandWarp::Similarity, HandWarp::Affine}) {
+    HandOptions o;
+    o.warp = w;
+    auto pass = track_hand_pass(s, pts, 0, 7, o);
+    float worst = 0;
+    for (size_t i = 0; i < pts.size(); ++i)
+      for (int f = 0; f < 8; ++f) worst = std::max(worst, (pass[i].px[f] - seq.apply(f, pts[i])).norm());
+    INFO("warp " << static_cast<int>(w));
+    CHECK(worst < (w == HandWarp::Translation ? 1.0f : 0.5f));
+  }
+}
+
+TEST_CASE("hand tracker: a covered patch scores low", "[track][hand]") {
+  cv::Mat base = testing::random_texture(128, 8);
+  auto seq = testing::warp_sequence(base, 6, {0.5, 0.5}, 0.0, 1.0);
+  seq.frames[3](cv::Rect(40, 40, 50, 50)).setTo(90);
+  Sequence s(seq.frames, 3);
+  auto pass = track_hand_pass(s, {{64.0f, 64.0f}}, 0, 5);
+  CHECK(pass[0].score[2] > 0.9f);
+  CHECK(pass[0].score[3] < 0.5f);
+}
