@@ -83,7 +83,7 @@ std::vector<Eigen::Vector2f> seed_candidates(const cv::Mat& grey, const cv::Mat&
       cand.push_back(p);
     }
   std::shuffle(cand.begin(), cand.end(), rng);
-  for (float scale : {1.0f, 0.75f}) {
+  for (float scale : {1.0f, 0.75f, 0.55f}) {
     SpacingGrid g2(d * scale, grey.size());
     for (const auto& p : out) g2.add(p);
     for (const auto& p : cand) {
@@ -130,6 +130,20 @@ std::vector<int> thin_by_spacing(const std::vector<Eigen::Vector2f>& points,
     else hi = mid;
   }
   return pick(lo);
+}
+
+cv::Mat face_region(const cv::Mat& tex) {
+  cv::Mat m;
+  if (tex.channels() == 1) m = tex > 0;
+  else {
+    std::vector<cv::Mat> ch;
+    cv::split(tex, ch);
+    m = (ch[0] > 0) | (ch[1] > 0) | (ch[2] > 0);
+  }
+  auto k = [](int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)); };
+  cv::morphologyEx(m, m, cv::MORPH_CLOSE, k(2));
+  cv::morphologyEx(m, m, cv::MORPH_OPEN, k(2));
+  return m;
 }
 
 }  // namespace hf::track

@@ -1,0 +1,130 @@
+#include "model/track/track.h"
+
+#include <algorithm>
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "model/core/error.h"
+#include "model/track/preview.h"
+#include "model/track/scan_input.h"
+#include "tests/model/track/synthetic_warp.h"
+
+using namespace hf::track;
+
+TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, keeps hand points",
+          "[track][pipeline]") {
+  cv::Mat base = testing::random_texture(192, 17);
+  auto seq = testing::warp_sequence(base, 8, {1.2, 0.5}, 0.6, 1.0);
+  // An occluder flickering over one corner in frames 3..5: points there must be rejected.
+  cv::Rect box(120, 20, 50, 50);
+  for (int f = 3; f <= 5; ++f) testing::random_texture(192, 50 + f)(box).copyTo(seq.frames[f](box));
+  Sequence s(seq.frames, 5);
+  TrackInput in;
+  in.region = cv::Mat(192, 192, CV_8UC1, cv::Scalar(0));
+  cv::circle(in.region, {96, 96}, 85, cv::Scalar(255), cv::FILLED);
+  in.mask = cv::Mat(192, 192, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(in.mask, cv::Rect(40, 120, 30, 30), cv::Scalar(255), cv::FILLED);
+  in.hand = {{"corner", {70.0f, 60.0f}}, {"chin", {100.0f, 140.0f}}};
+  TrackOptions o;
+  o.seeding.count = 200;
+  o.target_count = 40;
+  o.search.template_sizes = {11, 15};
+  o.search.policies = {UpdatePolicy::Fixed, UpdatePolicy::Previous};
+  o.search.subset = 40;
+  TrackResult r = track_sequence(s, in, o);
+
+  CHECK(r.report.candidates >= 180);
+  CHECK(r.report.search.size() == 2 * 2 * 2);
+  REQUIRE(r.candidates.tracks.size() == static_cast<size_t>(r.report.candidates) + 2);
+  int in_box = 0, in_box_kept = 0, kept = 0;
+  std::vector<float> err;
+  for (const Track& t : r.candidates.tracks) {
+    if (t.kind == LandmarkKind::Hand) continue;
+    const Eigen::Vector2f p0 = t.px[0];
+    CHECK(in.region.at<uchar>(cvRound(p0.y()), cvRound(p0.x())) == 255);
+    CHECK(in.mask.at<uchar>(cvRound(p0.y()), cvRound(p0.x())) == 0);
+    bool covered = false;
+    for (int f = 3; f <= 5; ++f) {
+      Eigen::Vector2f q = seq.apply(f, p0);
+      covered |= box.contains(cv::Point(cvRound(q.x()), cvRound(q.y())));
+    }
+    if (covered) {
+      ++in_box;
+      in_box_kept += t.status == TrackStatus::Kept;
+    }
+    if (t.status == TrackStatus::Kept) {
+      ++kept;
+      for (int f = 0; f < 8; ++f) err.push_back((t.px[f] - seq.apply(f, p0)).norm());
+    }
+  }
+  CHECK(in_box > 5);
+  CHECK(in_box_kept <= in_box / 5);
+  CHECK(kept == r.report.survivors);
+  CHECK(kept > 0.75 * (r.report.candidates - in_box));
+  CHECK(quantile(err, 0.5) < 0.2f);
+  CHECK(quantile(err, 0.95) < 0.6f);
+
+  // Final set: the hand points first, then about target_count well spread.
+  REQUIRE(r.tracks.tracks.size() >= 40);
+  CHECK(r.tracks.tracks.size() <= 48);
+  CHECK(r.tracks.tracks[0].name == "corner");
+  CHECK(r.tracks.tracks[1].name == "chin");
+  CHECK(r.tracks.tracks[0].kind == LandmarkKind::Hand);
+  for (int f = 0; f < 8; ++f)
+    CHECK((r.tracks.tracks[0].px[f] - seq.apply(f, {70.0f, 60.0f})).norm() < 0.5f);
+  for (size_t i = 2; i < r.tracks.tracks.size(); ++i) CHECK(r.tracks.tracks[i].status == TrackStatus::Kept);
+
+  // The file round-trips.
+  Tracks back = parse_tracks_json(tracks_to_json(r.tracks), "t.json");
+  CHECK(back.tracks.size() == r.tracks.tracks.size());
+  CHECK(back.params == r.report.chosen);
+
+  // The preview has one tile per drawn frame and draws in colour.
+  cv::Mat sheet = draw_preview(r.candidates, [&](int f) {
+    cv::Mat c;
+    cv::cvtColor(seq.frames[f], c, cv::COLOR_GRAY2BGR);
+    return c;
+  });
+  CHECK(sheet.type() == CV_8UC3);
+  CHECK(sheet.cols == 2 * 512);
+  CHECK(sheet.rows == 2 * 512);
+  std::vector<cv::Mat> ch;
+  cv::split(sheet, ch);
+  CHECK(cv::countNonZero(ch[1] - ch[2] > 100) > 200);  // green markers
+}
+
+TEST_CASE("tracking stage: given candidates are tracked as given; bad input is refused",
+          "[track][pipeline]") {
+  cv::Mat base = testing::random_texture(128, 2);
+  auto seq = testing::warp_sequence(base, 4, {1.0, 1.0}, 0.0, 1.0);
+  Sequence s(seq.frames, 5);
+  TrackInput in;
+  in.candidates = std::vector<hf::Landmark>{{"p1", {40.0f, 50.0f}}, {"p2", {80.0f, 60.0f}}};
+  TrackOptions o;
+  o.search.enabled = false;
+  TrackResult r = track_sequence(s, in, o);
+  REQUIRE(r.candidates.tracks.size() == 2);
+  CHECK(r.candidates.tracks[1].name == "p2");
+  CHECK((r.candidates.tracks[1].px[3] - Eigen::Vector2f(83.0f, 63.0f)).norm() < 0.2f);
+  CHECK(r.report.chosen == o.params);
+
+  in.candidates->push_back({"off", {200.0f, 10.0f}});
+  CHECK_THROWS_WITH(track_sequence(s, in, o), Catch::Contains("\"off\"") && Catch::Contains("outside"));
+  TrackInput empty;
+  empty.region = cv::Mat(128, 128, CV_8UC1, cv::Scalar(0));
+  CHECK_THROWS_AS(track_sequence(s, empty, o), hf::Error);
+}
+
+TEST_CASE("face region: the non-black texels of a texture, without specks", "[track][pipeline]") {
+  cv::Mat tex(100, 100, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::circle(tex, {50, 50}, 30, cv::Scalar(10, 80, 200), cv::FILLED);
+  tex.at<cv::Vec3b>(5, 5) = cv::Vec3b(200, 200, 200);  // a speck
+  tex.at<cv::Vec3b>(50, 50) = cv::Vec3b(0, 0, 0);      // a black pixel inside the face
+  cv::Mat m = face_region(tex);
+  CHECK(m.at<uchar>(50, 50) == 255);
+  CHECK(m.at<uchar>(5, 5) == 0);
+  CHECK(m.at<uchar>(50, 25) == 255);
+  CHECK(m.at<uchar>(50, 85) == 0);
+  CHECK(std::abs(cv::countNonZero(m) - 3.14159 * 900) < 150);
+}
