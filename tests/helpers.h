@@ -1,0 +1,50 @@
+#pragma once
+// Shared test helpers. Keep this small.
+#include <atomic>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <unistd.h>
+
+#include "model/core/atomic_file.h"
+
+namespace hf::test {
+
+// A fresh, empty folder under HEIGHTFACE_TEST_TMP (the build tree), unique per
+// call; removed again when the object goes out of scope.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& label = "t") {
+    static std::atomic<int> counter{0};
+#ifdef HEIGHTFACE_TEST_TMP
+    std::filesystem::path root = HEIGHTFACE_TEST_TMP;
+#else
+    std::filesystem::path root = std::filesystem::temp_directory_path() / "heightface-tests";
+#endif
+    path_ = root / (label + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+  // Writes a file inside the folder and returns its path.
+  std::filesystem::path write(const std::string& name, std::string_view bytes) const {
+    std::filesystem::path p = path_ / name;
+    hf::write_file_atomic(p, bytes);
+    return p;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace hf::test
