@@ -1,5 +1,6 @@
 #include "app/cli/cli.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -96,8 +97,30 @@ BarState& bar() {
 }
 }  // namespace
 
+namespace {
+std::atomic<bool> g_cancel{false};
+extern "C" void on_sigint(int) {
+  // First Ctrl-C asks the running stage to stop cleanly (files stay whole);
+  // a second one kills the process the usual way.
+  if (g_cancel.exchange(true)) {
+    ::signal(SIGINT, SIG_DFL);
+    ::raise(SIGINT);
+  }
+}
+}  // namespace
+
+const std::atomic<bool>* cancel_flag() {
+  static bool installed = [] {
+    ::signal(SIGINT, on_sigint);
+    ::signal(SIGTERM, on_sigint);
+    return true;
+  }();
+  (void)installed;
+  return &g_cancel;
+}
+
 Progress make_progress(const Globals& g) {
-  if (g.quiet) return Progress();
+  if (g.quiet) return Progress(nullptr, cancel_flag());
   const bool tty = ::isatty(STDERR_FILENO);
   return Progress([tty](std::string_view stage, double f) {
     BarState& b = bar();
@@ -127,7 +150,7 @@ Progress make_progress(const Globals& g) {
       }
     }
     std::fflush(stderr);
-  });
+  }, cancel_flag());
 }
 
 void finish_progress(const Globals& g) {

@@ -1,6 +1,7 @@
 #pragma once
 // Shared pieces of heightface-cli: argument parsing, the progress bar, exit
 // codes. One file per command (cmd_<name>.cpp) implements `int run_<name>(Args&)`.
+#include <atomic>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -47,6 +48,10 @@ struct Globals {
   bool quiet = false;
   bool json = false;
 };
+
+// The flag set by Ctrl-C (SIGINT) or SIGTERM; long stages stop at their next
+// progress step and the command exits 1 with "cancelled".
+const std::atomic<bool>* cancel_flag();
 
 // A progress bar on stderr: redrawn in place on a terminal, plain lines (one
 // per 10 %) otherwise, nothing with --quiet.
