@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz/*.cpp) with clang and runs each for a
+# bounded time (HEIGHTFACE_FUZZ_SECONDS in all, default 120), starting from its
+# corpus in tests/fuzz/corpus/<name>/. Every input in tests/fuzz/regressions/<name>/
+# (inputs that once crashed) is replayed first.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+.ci/install-deps.sh
+BUILD_DIR=build-fuzz
+TOTAL=${HEIGHTFACE_FUZZ_SECONDS:-120}
+targets=(tests/fuzz/*.cpp)
+[ -e "${targets[0]}" ] || { echo "no fuzz targets"; exit 0; }
+LAUNCHER=()
+command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DHEIGHTFACE_BUILD_FUZZERS=ON -DHEIGHTFACE_BUILD_TESTS=OFF -DHEIGHTFACE_BUILD_GUI=OFF \
+  -DHEIGHTFACE_BUILD_BENCHMARKS=OFF "${LAUNCHER[@]}" >/dev/null
+names=()
+for t in "${targets[@]}"; do names+=("fuzz_$(basename "$t" .cpp)"); done
+cmake --build "$BUILD_DIR" -j"$(nproc)" --target "${names[@]}"
+per=$(( TOTAL / ${#names[@]} )); [ "$per" -lt 5 ] && per=5
+export ASAN_OPTIONS=detect_leaks=1
+for n in "${names[@]}"; do
+  short=${n#fuzz_}
+  if [ -d "tests/fuzz/regressions/$short" ] && [ -n "$(ls -A "tests/fuzz/regressions/$short")" ]; then
+    "$BUILD_DIR/tests/$n" -runs=0 "tests/fuzz/regressions/$short"/* >/dev/null 2>&1 ||
+      { echo "fuzz regression failed: $short"; "$BUILD_DIR/tests/$n" -runs=0 "tests/fuzz/regressions/$short"/*; exit 1; }
+  fi
+  work="$BUILD_DIR/corpus/$short"
+  mkdir -p "$work"
+  [ -d "tests/fuzz/corpus/$short" ] && cp -n "tests/fuzz/corpus/$short"/* "$work"/ 2>/dev/null || true
+  echo "fuzzing $short for ${per}s"
+  "$BUILD_DIR/tests/$n" -max_total_time="$per" -timeout=10 -rss_limit_mb=2048 \
+    -artifact_prefix="$BUILD_DIR/crash-$short-" "$work" 2>&1 | tail -n 3
+done
