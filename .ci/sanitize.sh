@@ -12,5 +12,4 @@ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEIGHTFA
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target heightface_tests heightface-cli
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" -L sanitize "$@" ||
-  ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
