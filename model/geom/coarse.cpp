@@ -1,0 +1,365 @@
+#include "model/geom/coarse.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include <opencv2/imgproc.hpp>
+
+#include "model/core/error.h"
+
+namespace hf::geom {
+
+Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
+                                          const Eigen::VectorXf& weight) {
+  // 2D least-squares similarity in closed form: with centred points x, y the
+  // optimum s*R has a = sum w x.y / sum w |x|^2 on the diagonal and
+  // b = sum w (x cross y) / sum w |x|^2 off it.
+  double W = 0;
+  Eigen::Vector2d mf = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
+  for (Eigen::Index i = 0; i < from.rows(); ++i) {
+    if (weight(i) <= 0) continue;
+    W += weight(i);
+    mf += weight(i) * from.row(i).transpose().cast<double>();
+    mt += weight(i) * to.row(i).transpose().cast<double>();
+  }
+  Eigen::Matrix<float, 2, 3> T;
+  T.setZero();
+  T(0, 0) = T(1, 1) = 1.f;
+  if (W <= 0) return T;
+  mf /= W;
+  mt /= W;
+  double sxx = 0, dot = 0, crs = 0;
+  for (Eigen::Index i = 0; i < from.rows(); ++i) {
+    if (weight(i) <= 0) continue;
+    Eigen::Vector2d x = from.row(i).transpose().cast<double>() - mf;
+    Eigen::Vector2d y = to.row(i).transpose().cast<double>() - mt;
+    sxx += weight(i) * x.squaredNorm();
+    dot += weight(i) * x.dot(y);
+    crs += weight(i) * (x.x() * y.y() - x.y() * y.x());
+  }
+  double a = 1, b = 0;
+  if (sxx > 1e-12) {
+    a = dot / sxx;
+    b = crs / sxx;
+  }
+  Eigen::Matrix2d A;
+  A << a, -b, b, a;
+  Eigen::Vector2d t = mt - A * mf;
+  T.leftCols<2>() = A.cast<float>();
+  T.col(2) = t.cast<float>();
+  return T;
+}
+
+namespace {
+
+MatX2f apply(const Eigen::Matrix<float, 2, 3>& T, const MatX2f& p) {
+  MatX2f out(p.rows(), 2);
+  for (Eigen::Index i = 0; i < p.rows(); ++i)
+    out.row(i) = (T.leftCols<2>() * p.row(i).transpose() + T.col(2)).transpose();
+  return out;
+}
+
+Eigen::Matrix<float, 2, 3> fit_transform(const MatX2f& from, const MatX2f& to,
+                                         const Eigen::VectorXf& w,
+                                         ProcrustesOptions::Transform kind) {
+  Eigen::Matrix<float, 2, 3> T = fit_similarity(from, to, w);
+  if (kind == ProcrustesOptions::Transform::ScaleTranslation) {
+    // Drop the rotation, keep the scale: refit s and t alone.
+    double W = 0, sxx = 0, dot = 0;
+    Eigen::Vector2d mf = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
+    for (Eigen::Index i = 0; i < from.rows(); ++i) {
+      if (w(i) <= 0) continue;
+      W += w(i);
+      mf += w(i) * from.row(i).transpose().cast<double>();
+      mt += w(i) * to.row(i).transpose().cast<double>();
+    }
+    if (W <= 0) return T;
+    mf /= W;
+    mt /= W;
+    for (Eigen::Index i = 0; i < from.rows(); ++i) {
+      if (w(i) <= 0) continue;
+      Eigen::Vector2d x = from.row(i).transpose().cast<double>() - mf;
+      Eigen::Vector2d y = to.row(i).transpose().cast<double>() - mt;
+      sxx += w(i) * x.squaredNorm();
+      dot += w(i) * x.dot(y);
+    }
+    double s = sxx > 1e-12 ? dot / sxx : 1.0;
+    T.setZero();
+    T(0, 0) = T(1, 1) = static_cast<float>(s);
+    T.col(2) = (mt - s * mf).cast<float>();
+  }
+  return T;
+}
+
+bool is_valid(const std::vector<ValidMask>& valid, size_t f, Eigen::Index i) {
+  if (valid.empty() || valid[f].size() == 0) return true;
+  return valid[f](i);
+}
+
+float cross2(const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+float min_angle_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c) {
+  auto ang = [](const Eigen::Vector2f& p, const Eigen::Vector2f& q, const Eigen::Vector2f& r) {
+    Eigen::Vector2f u = q - p, v = r - p;
+    float nu = u.norm(), nv = v.norm();
+    if (nu <= 0 || nv <= 0) return 0.f;
+    float c = std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f);
+    return std::acos(c) * 180.f / std::numbers::pi_v<float>;
+  };
+  return std::min({ang(a, b, c), ang(b, c, a), ang(c, a, b)});
+}
+
+}  // namespace
+
+MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<ValidMask>& valid,
+                       const ProcrustesOptions& options) {
+  if (frames.empty()) throw Error("procrustes_mean: no frames given; track at least one frame.");
+  const Eigen::Index L = frames[0].rows();
+  for (size_t f = 0; f < frames.size(); ++f) {
+    if (frames[f].rows() != L)
+      throw Error("procrustes_mean: frame " + std::to_string(f) + " has " +
+                  std::to_string(frames[f].rows()) + " landmarks, frame 0 has " +
+                  std::to_string(L) + "; every frame needs the same landmark list.");
+    if (!valid.empty() && valid[f].size() != 0 && valid[f].size() != L)
+      throw Error("procrustes_mean: validity mask of frame " + std::to_string(f) +
+                  " has the wrong size.");
+  }
+  if (!valid.empty() && valid.size() != frames.size())
+    throw Error("procrustes_mean: one validity mask per frame is needed.");
+
+  // Reference: the frame with the most valid landmarks (its pose is the gauge).
+  size_t ref = 0;
+  Eigen::Index best = -1;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    Eigen::Index n = 0;
+    for (Eigen::Index i = 0; i < L; ++i) n += is_valid(valid, f, i);
+    if (n > best) best = n, ref = f;
+  }
+  MatX2f mean = frames[ref];
+  Eigen::VectorXf known(L);
+  for (Eigen::Index i = 0; i < L; ++i) known(i) = is_valid(valid, ref, i) ? 1.f : 0.f;
+  Eigen::VectorXf ref_w = known;
+
+  for (int it = 0; it < std::max(1, options.iterations); ++it) {
+    MatX2f sum = MatX2f::Zero(L, 2);
+    Eigen::VectorXf cnt = Eigen::VectorXf::Zero(L);
+    for (size_t f = 0; f < frames.size(); ++f) {
+      Eigen::VectorXf w(L);
+      for (Eigen::Index i = 0; i < L; ++i) w(i) = (is_valid(valid, f, i) && known(i) > 0) ? 1.f : 0.f;
+      if (w.sum() < 2) continue;
+      MatX2f aligned = apply(fit_transform(frames[f], mean, w, options.transform), frames[f]);
+      for (Eigen::Index i = 0; i < L; ++i)
+        if (is_valid(valid, f, i)) sum.row(i) += aligned.row(i), cnt(i) += 1;
+    }
+    for (Eigen::Index i = 0; i < L; ++i) {
+      if (cnt(i) > 0) {
+        mean.row(i) = sum.row(i) / cnt(i);
+        known(i) = 1.f;
+      }
+    }
+    // Keep the gauge: express the mean in the reference frame's pose, so it
+    // neither drifts nor shrinks over the iterations.
+    Eigen::VectorXf w = ref_w.cwiseProduct(known);
+    if (w.sum() >= 2) mean = apply(fit_transform(mean, frames[ref], w, options.transform), mean);
+  }
+  return mean;
+}
+
+CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options) {
+  const int L = static_cast<int>(mean_px.rows());
+  if (L < 3) throw Error("coarse topology: need at least 3 landmarks, got " + std::to_string(L) + ".");
+  if (options.image_size < 8) throw Error("coarse topology: image size must be at least 8 texels.");
+  Eigen::Vector2f lo = mean_px.colwise().minCoeff().transpose();
+  Eigen::Vector2f hi = mean_px.colwise().maxCoeff().transpose();
+  const float pad = 10.f + 0.1f * (hi - lo).maxCoeff();
+  cv::Rect rect(static_cast<int>(std::floor(lo.x() - pad)), static_cast<int>(std::floor(lo.y() - pad)),
+                static_cast<int>(std::ceil(hi.x() - lo.x() + 2 * pad)) + 1,
+                static_cast<int>(std::ceil(hi.y() - lo.y() + 2 * pad)) + 1);
+  cv::Subdiv2D subdiv(rect);
+  std::map<std::pair<float, float>, int> index_of;
+  for (int i = 0; i < L; ++i) {
+    std::pair<float, float> key{mean_px(i, 0), mean_px(i, 1)};
+    if (index_of.count(key)) continue;  // a duplicate position: the first landmark keeps it
+    index_of[key] = i;
+    subdiv.insert(cv::Point2f(key.first, key.second));
+  }
+  if (index_of.size() < 3) throw Error("coarse topology: need at least 3 distinct landmark positions.");
+
+  std::vector<cv::Vec6f> list;
+  subdiv.getTriangleList(list);
+  auto P = [&](int i) { return Eigen::Vector2f(mean_px(i, 0), mean_px(i, 1)); };
+  std::vector<Eigen::Vector3i> tris;
+  for (const cv::Vec6f& t : list) {
+    int id[3];
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      auto it = index_of.find({t[2 * k], t[2 * k + 1]});
+      if (it == index_of.end()) ok = false;  // a triangle on Subdiv2D's virtual outer vertices
+      else id[k] = it->second;
+    }
+    if (!ok) continue;
+    float c = cross2(P(id[1]) - P(id[0]), P(id[2]) - P(id[0]));
+    if (c == 0.f) continue;
+    if (c > 0) std::swap(id[1], id[2]);  // counter-clockwise as viewed, y down (see header)
+    tris.emplace_back(id[0], id[1], id[2]);
+  }
+  // Canonical order (each triangle rotated to start at its smallest index,
+  // list sorted) so that the result does not depend on Subdiv2D's internals.
+  for (auto& t : tris) {
+    int m = 0;
+    if (t[1] < t[m]) m = 1;
+    if (t[2] < t[m]) m = 2;
+    t = Eigen::Vector3i(t[m], t[(m + 1) % 3], t[(m + 2) % 3]);
+  }
+  std::sort(tris.begin(), tris.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+
+  std::vector<char> keep(tris.size(), 1);
+  // Coverage: a triangle whose centroid is off the face goes, wherever it is.
+  if (!options.coverage.empty()) {
+    cv::Mat cov;
+    options.coverage.convertTo(cov, CV_8U);
+    for (size_t k = 0; k < tris.size(); ++k) {
+      Eigen::Vector2f c = (P(tris[k][0]) + P(tris[k][1]) + P(tris[k][2])) / 3.f;
+      int x = static_cast<int>(std::floor(c.x())), y = static_cast<int>(std::floor(c.y()));
+      if (x < 0 || y < 0 || x >= cov.cols || y >= cov.rows || cov.at<uint8_t>(y, x) == 0) keep[k] = 0;
+    }
+  }
+  // Median edge length of the Delaunay triangulation, the scale of "too long".
+  std::vector<float> lengths;
+  for (size_t k = 0; k < tris.size(); ++k)
+    for (int e = 0; e < 3; ++e) lengths.push_back((P(tris[k][e]) - P(tris[k][(e + 1) % 3])).norm());
+  float median = 0;
+  if (!lengths.empty()) {
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    median = lengths[lengths.size() / 2];
+  }
+  // Peel from the boundary inward: never opens a hole inside the mesh, and
+  // only triangles near the hull are affected, which keeps the topology local.
+  auto edge_key = [](int a, int b) { return std::pair<int, int>(std::min(a, b), std::max(a, b)); };
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::map<std::pair<int, int>, int> count;
+    for (size_t k = 0; k < tris.size(); ++k)
+      if (keep[k])
+        for (int e = 0; e < 3; ++e) count[edge_key(tris[k][e], tris[k][(e + 1) % 3])]++;
+    for (size_t k = 0; k < tris.size(); ++k) {
+      if (!keep[k]) continue;
+      const Eigen::Vector3i& t = tris[k];
+      float len[3];
+      int longest = 0;
+      for (int e = 0; e < 3; ++e) {
+        len[e] = (P(t[e]) - P(t[(e + 1) % 3])).norm();
+        if (len[e] > len[longest]) longest = e;
+      }
+      float ang = min_angle_deg(P(t[0]), P(t[1]), P(t[2]));
+      bool drop = false;
+      for (int e = 0; e < 3; ++e) {
+        if (count[edge_key(t[e], t[(e + 1) % 3])] != 1) continue;  // interior edge
+        if (median > 0 && len[e] > options.max_edge_factor * median) drop = true;
+        // A hull sliver: flat against its boundary edge (which is its longest).
+        if (e == longest && ang < options.min_angle_deg) drop = true;
+      }
+      if (drop) keep[k] = 0, changed = true;
+    }
+  }
+
+  CoarseTopology topo;
+  topo.mean_px = mean_px;
+  topo.image_size = options.image_size;
+  int n = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
+  topo.triangles.resize(n, 3);
+  topo.used = ValidMask::Constant(L, false);
+  int r = 0;
+  for (size_t k = 0; k < tris.size(); ++k) {
+    if (!keep[k]) continue;
+    topo.triangles.row(r++) = tris[k].transpose();
+    for (int e = 0; e < 3; ++e) topo.used(tris[k][e]) = true;
+  }
+  if (n == 0) throw Error("coarse topology: every triangle was removed as off the face or a sliver; "
+                          "check the landmarks and the coverage mask.");
+  // Place the used landmarks' bounding box in the R x R image with a margin.
+  Eigen::Vector2f ulo = Eigen::Vector2f::Constant(1e30f), uhi = Eigen::Vector2f::Constant(-1e30f);
+  for (int i = 0; i < L; ++i) {
+    if (!topo.used(i)) continue;
+    ulo = ulo.cwiseMin(P(i));
+    uhi = uhi.cwiseMax(P(i));
+  }
+  const float R = static_cast<float>(options.image_size);
+  const float span = std::max((uhi - ulo).maxCoeff(), 1e-6f);
+  topo.img_scale = R * (1.f - 2.f * options.margin_fraction) / span;
+  topo.img_offset = Eigen::Vector2f::Constant(R / 2) - topo.img_scale * (ulo + uhi) / 2;
+  topo.mean_img.resize(L, 2);
+  for (int i = 0; i < L; ++i)
+    topo.mean_img.row(i) = (P(i) * topo.img_scale + topo.img_offset).transpose();
+  return topo;
+}
+
+CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
+                                     const std::vector<ValidMask>& valid,
+                                     const TopologyOptions& options) {
+  return triangulate_mean_shape(procrustes_mean(frames, valid, options.procrustes), options);
+}
+
+bool barycentric_2d(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b,
+                    const Eigen::Vector2f& c, Eigen::Vector3f& out) {
+  const double d = static_cast<double>(b.x() - a.x()) * (c.y() - a.y()) -
+                   static_cast<double>(c.x() - a.x()) * (b.y() - a.y());
+  if (std::abs(d) < 1e-12) return false;
+  const double l1 = (static_cast<double>(p.x() - a.x()) * (c.y() - a.y()) -
+                     static_cast<double>(c.x() - a.x()) * (p.y() - a.y())) / d;
+  const double l2 = (static_cast<double>(b.x() - a.x()) * (p.y() - a.y()) -
+                     static_cast<double>(p.x() - a.x()) * (b.y() - a.y())) / d;
+  out = Eigen::Vector3f(static_cast<float>(1.0 - l1 - l2), static_cast<float>(l1),
+                        static_cast<float>(l2));
+  return true;
+}
+
+TexelMap rasterise_triangles(const MatX3i& triangles, const MatX2f& pos, int width, int height) {
+  TexelMap map;
+  map.size = width;
+  map.triangle = cv::Mat(height, width, CV_32SC1, cv::Scalar(-1));
+  map.barycentric = cv::Mat(height, width, CV_32FC3, cv::Scalar(0, 0, 0));
+  constexpr float kEps = -1e-5f;  // texel centres on an edge belong to the first triangle
+  for (int t = 0; t < triangles.rows(); ++t) {
+    Eigen::Vector2f a = pos.row(triangles(t, 0)).transpose();
+    Eigen::Vector2f b = pos.row(triangles(t, 1)).transpose();
+    Eigen::Vector2f c = pos.row(triangles(t, 2)).transpose();
+    Eigen::Vector3f probe;
+    if (!barycentric_2d(a, a, b, c, probe)) continue;  // degenerate: covers no texel
+    Eigen::Vector2f lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    int j0 = std::max(0, static_cast<int>(std::floor(lo.x() - 0.5f)));
+    int j1 = std::min(width - 1, static_cast<int>(std::ceil(hi.x() - 0.5f)));
+    int i0 = std::max(0, static_cast<int>(std::floor(lo.y() - 0.5f)));
+    int i1 = std::min(height - 1, static_cast<int>(std::ceil(hi.y() - 0.5f)));
+    for (int i = i0; i <= i1; ++i) {
+      int* tri_row = map.triangle.ptr<int>(i);
+      cv::Vec3f* bar_row = map.barycentric.ptr<cv::Vec3f>(i);
+      for (int j = j0; j <= j1; ++j) {
+        if (tri_row[j] >= 0) continue;
+        Eigen::Vector3f w;
+        barycentric_2d({j + 0.5f, i + 0.5f}, a, b, c, w);
+        if (w.minCoeff() < kEps) continue;
+        w = w.cwiseMax(0.f);
+        w /= w.sum();
+        tri_row[j] = t;
+        bar_row[j] = cv::Vec3f(w[0], w[1], w[2]);
+      }
+    }
+  }
+  return map;
+}
+
+TexelMap build_texel_map(const CoarseTopology& topology) {
+  return rasterise_triangles(topology.triangles, topology.mean_img, topology.image_size,
+                             topology.image_size);
+}
+
+}  // namespace hf::geom

@@ -1,0 +1,76 @@
+#pragma once
+// The coarse topology (paper section 3): a Delaunay triangulation of the
+// landmarks on their mean 2D shape, and its rasterisation into the mean-shape
+// image space (TexelMap).
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "model/geom/encoded_frame.h"
+
+namespace hf::geom {
+
+struct ProcrustesOptions {
+  int iterations = 10;
+  // Similarity (scale, rotation, translation) or translation + scale only.
+  enum class Transform { Similarity, ScaleTranslation } transform = Transform::Similarity;
+};
+
+// Generalised Procrustes mean of per-frame 2D landmark shapes.
+//   frames  F shapes, each #L x 2 texture pixels
+//   valid   F masks of #L (true = tracked in that frame); may be empty (all valid),
+//           or hold empty masks for frames where every landmark is valid
+// Returns the #L x 2 mean shape expressed in the pose of the frame with the most
+// valid landmarks (so it stays in texture pixels of the source textures). A
+// landmark valid in no frame gets the position predicted from its reference
+// frame pixel. Throws hf::Error when no frame is given or shapes differ in size.
+MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<ValidMask>& valid = {},
+                       const ProcrustesOptions& options = {});
+
+// A similarity s*R*p + t fitted to map `from` onto `to` over the rows where
+// `weight` > 0 (least squares, Umeyama). Returns the 2 x 3 matrix [sR | t].
+Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
+                                          const Eigen::VectorXf& weight);
+
+struct TopologyOptions {
+  int image_size = 512;        // R of the mean-shape image
+  float margin_fraction = 0.04f;  // free border of the mean shape in the image, fraction of R
+  // Boundary triangles are peeled off (repeatedly, from the outside in, so no
+  // hole is ever opened inside the mesh) while one of these holds:
+  float min_angle_deg = 12.f;    // a sliver: smallest angle below this
+  float max_edge_factor = 3.f;   // an edge on the boundary longer than this times the median edge
+  // Optional coverage in the mean_px frame (source texture pixels, CV_8UC1,
+  // non-zero = face): a triangle whose centroid is outside it is removed
+  // wherever it lies (also inside the mesh).
+  cv::Mat coverage;
+  ProcrustesOptions procrustes;
+};
+
+// Builds the topology from per-frame landmark pixels: Procrustes mean,
+// Delaunay triangulation (cv::Subdiv2D), removal of triangles outside the face
+// and of boundary slivers, placement of the mean shape in the R x R image.
+// Triangles are local: adding or removing one landmark changes only the
+// triangles around it. Landmarks not used by any triangle are marked in `used`.
+// Throws hf::Error with fewer than 3 distinct landmarks.
+CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
+                                     const std::vector<ValidMask>& valid = {},
+                                     const TopologyOptions& options = {});
+
+// Same from an already computed mean shape (#L x 2 pixels).
+CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {});
+
+// Rasterises the triangles over the vertex positions `pos_px` (#L x 2, pixel
+// convention of encoded_frame.h) into a width x height map: per texel centre,
+// the covering triangle and its barycentrics. Used for the mean-shape image
+// (pos = mean_img) and for inverse warps (pos = a frame's landmark pixels).
+TexelMap rasterise_triangles(const MatX3i& triangles, const MatX2f& pos_px, int width, int height);
+
+// The TexelMap of the mean-shape image (R x R, pos = topology.mean_img).
+TexelMap build_texel_map(const CoarseTopology& topology);
+
+// Barycentric coordinates of p in triangle (a, b, c); returns false when the
+// triangle is degenerate.
+bool barycentric_2d(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b,
+                    const Eigen::Vector2f& c, Eigen::Vector3f& out);
+
+}  // namespace hf::geom

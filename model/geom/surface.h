@@ -1,0 +1,51 @@
+#pragma once
+// Small geometric helpers shared by the geometry stage: the coarse mesh's
+// interpolated surface (base point and normal at a barycentric position),
+// per-vertex normals, and bilinear sampling of float images in the pixel
+// convention of encoded_frame.h.
+#include <opencv2/core.hpp>
+
+#include "model/geom/encoded_frame.h"
+
+namespace hf::geom {
+
+// Area-weighted per-vertex normals (libigl per_vertex_normals, AREA): the sum
+// of the unnormalised face normals (b-a) x (c-a) around each vertex, then
+// normalised. V #V x 3, F #F x 3; returns #V x 3 unit vectors (zero for a
+// vertex on no face).
+MatX3f vertex_normals(const MatX3f& V, const MatX3i& F);
+
+// The same for a Mesh (uses mesh.V and mesh.F).
+MatX3f vertex_normals(const Mesh& mesh);
+
+// The coarse mesh of one frame, ready for interpolation: its landmarks in 3D
+// (mm) and their area-weighted normals.
+struct CoarseSurface {
+  const MatX3i* triangles = nullptr;  // the topology's triangles (not owned)
+  MatX3f V;                           // #L x 3 mm
+  MatX3f N;                           // #L x 3 unit normals
+};
+CoarseSurface make_coarse_surface(const CoarseTopology& topology, const MatX3f& shape3d);
+
+// Base point sum_k b_k V_k and the normalised interpolated normal of coarse
+// triangle t at barycentrics b (paper section 3.2).
+inline void base_and_normal(const CoarseSurface& s, int t, const Eigen::Vector3f& b,
+                            Eigen::Vector3f& base, Eigen::Vector3f& normal) {
+  const auto& T = *s.triangles;
+  base = b[0] * s.V.row(T(t, 0)).transpose() + b[1] * s.V.row(T(t, 1)).transpose() +
+         b[2] * s.V.row(T(t, 2)).transpose();
+  normal = b[0] * s.N.row(T(t, 0)).transpose() + b[1] * s.N.row(T(t, 1)).transpose() +
+           b[2] * s.N.row(T(t, 2)).transpose();
+  float n = normal.norm();
+  if (n > 0) normal /= n;
+}
+
+// Bilinear sample of a CV_32FC1 image at continuous pixel position (x, y)
+// (texel centres at +0.5), clamped to the border (like GL_CLAMP_TO_EDGE).
+float sample_bilinear(const cv::Mat& image, float x, float y);
+
+// Average ratio of 3D coarse edge length (mm) to its mean-shape image length
+// (texels): the scale of the mean-shape image on the face, in mm per texel.
+float mm_per_texel(const CoarseTopology& topology, const MatX3f& shape3d);
+
+}  // namespace hf::geom

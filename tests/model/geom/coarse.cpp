@@ -1,0 +1,266 @@
+#include "model/geom/coarse.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <random>
+#include <set>
+
+#include "model/core/error.h"
+#include "tests/model/geom/fixtures.h"
+
+using namespace hf;
+using namespace hf::geom;
+
+namespace {
+
+MatX2f transform(const MatX2f& p, float s, float angle, Eigen::Vector2f t) {
+  Eigen::Matrix2f R;
+  R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  MatX2f out(p.rows(), 2);
+  for (Eigen::Index i = 0; i < p.rows(); ++i) out.row(i) = (s * R * p.row(i).transpose() + t).transpose();
+  return out;
+}
+
+std::set<std::array<int, 3>> triangle_set(const MatX3i& T) {
+  std::set<std::array<int, 3>> s;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) s.insert({T(t, 0), T(t, 1), T(t, 2)});
+  return s;
+}
+
+float cross_px(const MatX2f& P, int a, int b, int c) {
+  Eigen::Vector2f u = P.row(b) - P.row(a), v = P.row(c) - P.row(a);
+  return u.x() * v.y() - u.y() * v.x();
+}
+
+}  // namespace
+
+TEST_CASE("procrustes: the mean of similarity-transformed copies is the shape in frame 0's pose",
+          "[geom][coarse]") {
+  MatX2f base = test::jittered_disc(50, 12, 3, 1);
+  std::vector<MatX2f> frames;
+  frames.push_back(transform(base, 2.f, 0.1f, {256, 250}));
+  frames.push_back(transform(base, 2.2f, -0.05f, {240, 260}));
+  frames.push_back(transform(base, 1.9f, 0.2f, {270, 245}));
+  MatX2f mean = procrustes_mean(frames);
+  REQUIRE(mean.rows() == base.rows());
+  CHECK((mean - frames[0]).cwiseAbs().maxCoeff() < 1e-3f);
+}
+
+TEST_CASE("procrustes: lost landmarks do not bias the mean", "[geom][coarse]") {
+  MatX2f base = test::jittered_disc(50, 12, 3, 2);
+  const Eigen::Index L = base.rows();
+  std::vector<MatX2f> frames;
+  std::vector<ValidMask> valid;
+  std::mt19937 rng(3);
+  for (int f = 0; f < 6; ++f) {
+    MatX2f p = transform(base, 2.f + 0.05f * f, 0.03f * f, {250.f + f, 250.f - 2 * f});
+    ValidMask v = ValidMask::Constant(L, true);
+    if (f > 0)
+      for (int k = 0; k < 4; ++k) {
+        Eigen::Index i = rng() % L;
+        v(i) = false;
+        p.row(i) << -1000.f, 5000.f;  // garbage where lost
+      }
+    frames.push_back(p);
+    valid.push_back(v);
+  }
+  MatX2f mean = procrustes_mean(frames, valid);
+  CHECK((mean - frames[0]).cwiseAbs().maxCoeff() < 1e-3f);
+}
+
+TEST_CASE("procrustes: frames of different landmark counts are an error", "[geom][coarse]") {
+  std::vector<MatX2f> frames{MatX2f::Zero(5, 2), MatX2f::Zero(6, 2)};
+  CHECK_THROWS_AS(procrustes_mean(frames), hf::Error);
+  CHECK_THROWS_AS(procrustes_mean({}), hf::Error);
+}
+
+TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image with a margin",
+          "[geom][coarse]") {
+  MatX2f px = test::jittered_disc(100, 20, 5, 4).array() + 300.f;
+  TopologyOptions opt;
+  opt.image_size = 256;
+  CoarseTopology topo = triangulate_mean_shape(px, opt);
+  REQUIRE(topo.num_triangles() > 30);
+  const MatX3i& T = topo.triangles;
+  std::map<std::pair<int, int>, int> edges;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    CHECK(cross_px(px, T(t, 0), T(t, 1), T(t, 2)) < 0);
+    // Empty circumcircle against every other landmark.
+    Eigen::Vector2d a = px.row(T(t, 0)).cast<double>(), b = px.row(T(t, 1)).cast<double>(),
+                    c = px.row(T(t, 2)).cast<double>();
+    double d = 2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
+    Eigen::Vector2d o((a.squaredNorm() * (b.y() - c.y()) + b.squaredNorm() * (c.y() - a.y()) +
+                       c.squaredNorm() * (a.y() - b.y())) / d,
+                      (a.squaredNorm() * (c.x() - b.x()) + b.squaredNorm() * (a.x() - c.x()) +
+                       c.squaredNorm() * (b.x() - a.x())) / d);
+    double r = (a - o).norm();
+    for (Eigen::Index i = 0; i < px.rows(); ++i) {
+      if (i == T(t, 0) || i == T(t, 1) || i == T(t, 2)) continue;
+      CHECK((px.row(i).cast<double>().transpose() - o).norm() > r - 1e-3);
+    }
+    for (int e = 0; e < 3; ++e) {
+      // Consistent orientation: each directed edge appears once.
+      CHECK(++edges[{T(t, e), T(t, (e + 1) % 3)}] == 1);
+    }
+  }
+  for (Eigen::Index i = 0; i < px.rows(); ++i) CHECK(topo.used(i));
+  const float m = opt.margin_fraction * opt.image_size;
+  CHECK(topo.mean_img.minCoeff() >= m - 1e-3f);
+  CHECK(topo.mean_img.maxCoeff() <= opt.image_size - m + 1e-3f);
+  // Exactly one of width / height spans the full free extent.
+  Eigen::Vector2f span = topo.mean_img.colwise().maxCoeff() - topo.mean_img.colwise().minCoeff();
+  CHECK(span.maxCoeff() == Approx(opt.image_size - 2 * m).margin(1e-2));
+}
+
+TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", "[geom][coarse]") {
+  // A square grid plus one point just outside the middle of its bottom edge:
+  // the triangles it makes with the edge are flat slivers on the hull.
+  std::vector<Eigen::Vector2f> pts;
+  for (int i = 0; i <= 5; ++i)
+    for (int j = 0; j <= 5; ++j) pts.emplace_back(100.f + 20.f * j + 0.3f * i, 100.f + 20.f * i + 0.2f * j);
+  const int extra = static_cast<int>(pts.size());
+  pts.emplace_back(151.5f, 201.3f);  // 0.8 px below the bottom row, between columns 2 and 3
+  MatX2f px(static_cast<Eigen::Index>(pts.size()), 2);
+  for (size_t i = 0; i < pts.size(); ++i) px.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  CoarseTopology topo = triangulate_mean_shape(px);
+  // The 25 grid cells give 50 triangles; the sliver(s) with the extra point go.
+  CHECK(topo.num_triangles() == 50);
+  CHECK_FALSE(topo.used(extra));
+}
+
+TEST_CASE("coarse topology: triangles off the coverage mask are removed", "[geom][coarse]") {
+  MatX2f px = test::jittered_disc(100, 20, 5, 5).array() + 150.f;
+  CoarseTopology full = triangulate_mean_shape(px);
+  TopologyOptions opt;
+  opt.coverage = cv::Mat(300, 300, CV_8UC1, cv::Scalar(255));
+  cv::rectangle(opt.coverage, cv::Rect(120, 120, 60, 60), cv::Scalar(0), cv::FILLED);  // a "mouth"
+  CoarseTopology cut = triangulate_mean_shape(px, opt);
+  int removed = 0;
+  auto cut_set = triangle_set(cut.triangles);
+  for (Eigen::Index t = 0; t < full.triangles.rows(); ++t) {
+    Eigen::Vector2f c = (px.row(full.triangles(t, 0)) + px.row(full.triangles(t, 1)) +
+                         px.row(full.triangles(t, 2))).transpose() / 3.f;
+    bool inside = c.x() >= 120 && c.x() < 180 && c.y() >= 120 && c.y() < 180;
+    bool kept = cut_set.count({full.triangles(t, 0), full.triangles(t, 1), full.triangles(t, 2)}) > 0;
+    CHECK(kept == !inside);
+    removed += inside;
+  }
+  CHECK(removed >= 4);
+}
+
+namespace {
+
+std::vector<MatX2f> noisy_frames(const MatX2f& shape, const std::vector<int>& ids) {
+  // Several frames with a per-landmark wobble (keyed by the landmark's id, so
+  // the same landmark moves the same way whatever the list), so the
+  // Procrustes mean moves a little too.
+  std::vector<MatX2f> frames;
+  for (int f = 0; f < 4; ++f) {
+    MatX2f p = transform(shape, 1.f + 0.02f * f, 0.01f * f, {3.f * f, -2.f * f});
+    for (Eigen::Index i = 0; i < p.rows(); ++i) {
+      p(i, 0) += 0.2f * std::sin(1.3f * ids[i] + f);
+      p(i, 1) += 0.2f * std::cos(0.7f * ids[i] + f);
+    }
+    frames.push_back(p);
+  }
+  return frames;
+}
+
+// Every triangle of `a` (ids via a_ids) well away from `where` is in `b`.
+void check_local_change(const CoarseTopology& a, const std::vector<int>& a_ids,
+                        const CoarseTopology& b, const std::vector<int>& b_ids,
+                        const MatX2f& a_px, const Eigen::Vector2f& where) {
+  std::set<std::array<int, 3>> bs;
+  for (Eigen::Index t = 0; t < b.triangles.rows(); ++t) {
+    std::array<int, 3> k{b_ids[b.triangles(t, 0)], b_ids[b.triangles(t, 1)], b_ids[b.triangles(t, 2)]};
+    std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
+    bs.insert(k);
+  }
+  int far = 0, near_changed = 0, kept = 0;
+  for (Eigen::Index t = 0; t < a.triangles.rows(); ++t) {
+    std::array<int, 3> k{a_ids[a.triangles(t, 0)], a_ids[a.triangles(t, 1)], a_ids[a.triangles(t, 2)]};
+    std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
+    Eigen::Vector2f c = Eigen::Vector2f::Zero();
+    for (int e = 0; e < 3; ++e) c += a_px.row(a.triangles(t, e)).transpose() / 3.f;
+    bool in_b = bs.count(k) > 0;
+    kept += in_b;
+    if ((c - where).norm() > 45.f) {
+      ++far;
+      CHECK(in_b);
+    } else {
+      near_changed += !in_b;
+    }
+  }
+  CHECK(far > 30);
+  CHECK(near_changed > 0);
+  CHECK(a.triangles.rows() - kept < 12);
+}
+
+}  // namespace
+
+TEST_CASE("coarse topology: adding or removing a landmark changes only triangles near it",
+          "[geom][coarse]") {
+  MatX2f base = test::jittered_disc(100, 16, 4, 6).array() + 200.f;
+  const int L = static_cast<int>(base.rows());
+  std::vector<int> ids(L);
+  for (int i = 0; i < L; ++i) ids[i] = i;
+  CoarseTopology before = build_coarse_topology(noisy_frames(base, ids));
+
+  SECTION("adding") {
+    const Eigen::Vector2f added(207.f, 195.f);
+    MatX2f more(L + 1, 2);
+    more.topRows(L) = base;
+    more.row(L) = added.transpose();
+    std::vector<int> more_ids = ids;
+    more_ids.push_back(L);
+    CoarseTopology after = build_coarse_topology(noisy_frames(more, more_ids));
+    check_local_change(before, ids, after, more_ids, base, added);
+    CHECK(after.used(L));
+  }
+  SECTION("removing") {
+    // The landmark nearest the centre goes; the others keep their ids.
+    int r = 0;
+    for (int i = 0; i < L; ++i)
+      if ((base.row(i).array() - 200.f).matrix().norm() < (base.row(r).array() - 200.f).matrix().norm()) r = i;
+    MatX2f fewer(L - 1, 2);
+    std::vector<int> fewer_ids;
+    for (int i = 0, k = 0; i < L; ++i)
+      if (i != r) fewer.row(k++) = base.row(i), fewer_ids.push_back(i);
+    CoarseTopology after = build_coarse_topology(noisy_frames(fewer, fewer_ids));
+    check_local_change(before, ids, after, fewer_ids, base, base.row(r).transpose());
+  }
+}
+
+TEST_CASE("texel map: every texel centre inside the mesh knows its triangle and barycentrics",
+          "[geom][texelmap]") {
+  MatX2f px = test::jittered_disc(100, 25, 5, 9).array() + 150.f;
+  TopologyOptions opt;
+  opt.image_size = 128;
+  CoarseTopology topo = triangulate_mean_shape(px, opt);
+  TexelMap map = build_texel_map(topo);
+  REQUIRE(map.size == 128);
+  double area = 0;
+  for (Eigen::Index t = 0; t < topo.triangles.rows(); ++t)
+    area += -0.5 * cross_px(topo.mean_img, topo.triangles(t, 0), topo.triangles(t, 1), topo.triangles(t, 2));
+  int inside = 0;
+  for (int i = 0; i < 128; ++i)
+    for (int j = 0; j < 128; ++j) {
+      int t = map.triangle.at<int>(i, j);
+      if (t < 0) continue;
+      ++inside;
+      cv::Vec3f b = map.barycentric.at<cv::Vec3f>(i, j);
+      CHECK(b[0] + b[1] + b[2] == Approx(1.f).margin(1e-5));
+      Eigen::Vector2f p = Eigen::Vector2f::Zero();
+      for (int k = 0; k < 3; ++k) {
+        CHECK(b[k] >= 0.f);
+        p += b[k] * topo.mean_img.row(topo.triangles(t, k)).transpose();
+      }
+      CHECK((p - Eigen::Vector2f(j + 0.5f, i + 0.5f)).norm() < 1e-3f);
+    }
+  // The texel count is the mesh area, up to the boundary texels.
+  CHECK(std::abs(inside - area) < 0.02 * area);
+  CHECK(map.triangle.at<int>(0, 0) == -1);
+}
