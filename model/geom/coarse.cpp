@@ -261,12 +261,16 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
       }
       float ang = min_angle_deg(P(t[0]), P(t[1]), P(t[2]));
       bool drop = false;
+      int boundary_edges = 0;
       for (int e = 0; e < 3; ++e) {
         if (count[edge_key(t[e], t[(e + 1) % 3])] != 1) continue;  // interior edge
+        ++boundary_edges;
         if (median > 0 && len[e] > options.max_edge_factor * median) drop = true;
         // A hull sliver: flat against its boundary edge (which is its longest).
         if (e == longest && ang < options.min_angle_deg) drop = true;
       }
+      // An ear (two boundary edges) that is a sliver: its apex sticks out.
+      if (boundary_edges >= 2 && ang < options.min_angle_deg) drop = true;
       if (drop) keep[k] = 0, changed = true;
     }
   }

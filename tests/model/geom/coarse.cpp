@@ -2,6 +2,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <array>
 #include <map>
@@ -116,19 +118,55 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
 }
 
 TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", "[geom][coarse]") {
-  // A square grid plus one point just outside the middle of its bottom edge:
-  // the triangles it makes with the edge are flat slivers on the hull.
+  // A sheared grid plus a bottom row whose odd points sit 1 px inside the
+  // line of the even ones: Delaunay puts flat slivers (even, odd, even) on the hull.
   std::vector<Eigen::Vector2f> pts;
   for (int i = 0; i <= 5; ++i)
-    for (int j = 0; j <= 5; ++j) pts.emplace_back(100.f + 20.f * j + 0.3f * i, 100.f + 20.f * i + 0.2f * j);
-  const int extra = static_cast<int>(pts.size());
-  pts.emplace_back(151.5f, 201.3f);  // 0.8 px below the bottom row, between columns 2 and 3
+    for (int j = 0; j <= 6; ++j) pts.emplace_back(100.f + 20.f * j + 0.3f * i, 100.f + 20.f * i + 0.2f * j);
+  const int first = static_cast<int>(pts.size());
+  for (int j = 0; j <= 6; ++j) pts.emplace_back(101.f + 20.f * j, 216.f - (j % 2 ? 1.f : 0.f));
   MatX2f px(static_cast<Eigen::Index>(pts.size()), 2);
   for (size_t i = 0; i < pts.size(); ++i) px.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  TopologyOptions keep_all;
+  keep_all.min_angle_deg = 0;
+  keep_all.max_edge_factor = 1e9f;
+  auto all = triangle_set(triangulate_mean_shape(px, keep_all).triangles);
   CoarseTopology topo = triangulate_mean_shape(px);
-  // The 25 grid cells give 50 triangles; the sliver(s) with the extra point go.
-  CHECK(topo.num_triangles() == 50);
-  CHECK_FALSE(topo.used(extra));
+  auto kept = triangle_set(topo.triangles);
+  std::vector<std::array<int, 3>> removed;
+  for (const auto& t : all)
+    if (!kept.count(t)) removed.push_back(t);
+  for (const auto& t : kept) CHECK(all.count(t));
+  auto min_angle = [&](const std::array<int, 3>& t) {
+    float lo = 180;
+    for (int e = 0; e < 3; ++e) {
+      Eigen::Vector2f u = px.row(t[(e + 1) % 3]) - px.row(t[e]), v = px.row(t[(e + 2) % 3]) - px.row(t[e]);
+      lo = std::min(lo, std::acos(u.dot(v) / (u.norm() * v.norm())) * 57.2958f);
+    }
+    return lo;
+  };
+  // The flat (even, odd, even) triangles of the bottom row are among the removed.
+  int bottom_slivers = 0;
+  for (const auto& t : removed) {
+    CHECK(min_angle(t) < 12.f);
+    int odd = 0, even = 0;
+    for (int v : t)
+      if (v >= first) ((v - first) % 2 ? odd : even)++;
+    bottom_slivers += odd == 1 && even == 2;
+  }
+  CHECK(bottom_slivers >= 1);
+  CHECK(removed.size() <= 5);
+  for (Eigen::Index i = 0; i < px.rows(); ++i) CHECK(topo.used(i));
+  // No sliver is left on the boundary.
+  std::map<std::pair<int, int>, int> count;
+  for (const auto& t : kept)
+    for (int e = 0; e < 3; ++e) count[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}]++;
+  for (const auto& t : kept) {
+    bool boundary = false;
+    for (int e = 0; e < 3; ++e)
+      boundary |= count[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}] == 1;
+    if (boundary) CHECK(min_angle(t) >= 12.f);
+  }
 }
 
 TEST_CASE("coarse topology: triangles off the coverage mask are removed", "[geom][coarse]") {

@@ -58,7 +58,10 @@ TEST_CASE("lod grid: counts, shared edges and no cracks at every level", "[geom]
     // Orientation is kept: each directed edge once.
     std::set<std::pair<int, int>> directed;
     for (Eigen::Index f = 0; f < g.faces.rows(); ++f)
-      for (int k = 0; k < 3; ++k) CHECK(directed.insert({g.faces(f, k), g.faces(f, (k + 1) % 3))}).second);
+      for (int k = 0; k < 3; ++k) {
+        bool fresh = directed.insert(std::make_pair(g.faces(f, k), g.faces(f, (k + 1) % 3))).second;
+        CHECK(fresh);
+      }
     // The uv is the barycentric image of the owner triangle.
     for (int p = 0; p < g.num_points(); ++p) {
       CHECK(g.bary.row(p).sum() == Approx(1.f).margin(1e-5));
