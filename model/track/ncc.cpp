@@ -47,12 +47,95 @@ void Sequence::add_frame(const cv::Mat& frame) {
 
 namespace {
 
-cv::Point2f cvp(const Eigen::Vector2f& p) { return {p.x(), p.y()}; }
+// A template ready for matching: its pixels made zero-mean with unit norm,
+// so NCC(T, W) = sum(T * W) / sqrt(sum W^2 - (sum W)^2 / n).
+struct Templ {
+  int t = 0;               // side
+  std::vector<float> z;    // t*t normalised pixels, row-major
+  bool flat = true;
+};
 
-cv::Mat patch(const cv::Mat& image, int size, const Eigen::Vector2f& centre) {
-  cv::Mat out;
-  cv::getRectSubPix(image, cv::Size(size, size), cvp(centre), out, CV_32F);
-  return out;
+Templ make_templ(const float* px, int t) {
+  Templ T;
+  T.t = t;
+  const int n = t * t;
+  T.z.assign(px, px + n);
+  double m = 0;
+  for (float v : T.z) m += v;
+  m /= n;
+  double ss = 0;
+  for (float& v : T.z) {
+    v = static_cast<float>(v - m);
+    ss += static_cast<double>(v) * v;
+  }
+  T.flat = ss < 1e-6 * n;
+  const float inv = T.flat ? 0.0f : static_cast<float>(1.0 / std::sqrt(ss));
+  for (float& v : T.z) v *= inv;
+  return T;
+}
+
+// Copies the w x h block of a CV_8UC1 image whose top-left pixel is (x0, y0)
+// into out (float), replicating the border outside the image.
+void int_block(const cv::Mat& img, int x0, int y0, int w, int h, float* out) {
+  const bool inside = x0 >= 0 && y0 >= 0 && x0 + w <= img.cols && y0 + h <= img.rows;
+  for (int y = 0; y < h; ++y) {
+    const int yy = inside ? y0 + y : std::clamp(y0 + y, 0, img.rows - 1);
+    const uchar* row = img.ptr<uchar>(yy);
+    float* o = out + static_cast<size_t>(y) * w;
+    if (inside) {
+      for (int x = 0; x < w; ++x) o[x] = row[x0 + x];
+    } else {
+      for (int x = 0; x < w; ++x) o[x] = row[std::clamp(x0 + x, 0, img.cols - 1)];
+    }
+  }
+}
+
+// The w x h block centred at (cx, cy) (getRectSubPix's convention: its
+// top-left pixel is at centre - (size - 1) / 2), bilinearly interpolated.
+// The fraction is the same for every pixel, so this is one blend of four
+// integer blocks.
+void sub_block(const cv::Mat& img, float cx, float cy, int w, int h, float* out,
+               std::vector<float>& scratch) {
+  const float xs = cx - 0.5f * (w - 1), ys = cy - 0.5f * (h - 1);
+  const int ix = static_cast<int>(std::floor(xs)), iy = static_cast<int>(std::floor(ys));
+  const float fx = xs - ix, fy = ys - iy;
+  const int W = w + 1, H = h + 1;
+  scratch.resize(static_cast<size_t>(W) * H);
+  int_block(img, ix, iy, W, H, scratch.data());
+  const float a = (1 - fx) * (1 - fy), b = fx * (1 - fy), c = (1 - fx) * fy, d = fx * fy;
+  for (int y = 0; y < h; ++y) {
+    const float* r0 = scratch.data() + static_cast<size_t>(y) * W;
+    const float* r1 = r0 + W;
+    float* o = out + static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) o[x] = a * r0[x] + b * r0[x + 1] + c * r1[x] + d * r1[x + 1];
+  }
+}
+
+Templ extract_templ(const cv::Mat& img, const Eigen::Vector2f& p, int t, std::vector<float>& buf,
+                    std::vector<float>& scratch) {
+  buf.resize(static_cast<size_t>(t) * t);
+  sub_block(img, p.x(), p.y(), t, t, buf.data(), scratch);
+  return make_templ(buf.data(), t);
+}
+
+// NCC of T against every offset of a (t + 2r)^2 window: scores (2r+1)^2, row-major.
+void ncc_scores(const Templ& T, const float* win, int r, float* scores) {
+  const int t = T.t, ws = t + 2 * r, n = t * t;
+  for (int oy = 0; oy <= 2 * r; ++oy)
+    for (int ox = 0; ox <= 2 * r; ++ox) {
+      float c = 0, s1 = 0, s2 = 0;
+      for (int y = 0; y < t; ++y) {
+        const float* w = win + static_cast<size_t>(oy + y) * ws + ox;
+        const float* z = T.z.data() + static_cast<size_t>(y) * t;
+        for (int x = 0; x < t; ++x) {
+          c += z[x] * w[x];
+          s1 += w[x];
+          s2 += w[x] * w[x];
+        }
+      }
+      float var = s2 - s1 * s1 / n;
+      scores[oy * (2 * r + 1) + ox] = (T.flat || var < 1e-3f * n) ? 0.0f : c / std::sqrt(var);
+    }
 }
 
 // Vertex offset of the parabola through (-1, a), (0, b), (1, c), within [-0.5, 0.5].
@@ -68,90 +151,97 @@ Eigen::Vector2f clamp_to(const cv::Mat& image, Eigen::Vector2f p) {
   return p;
 }
 
-float finite_or(float v, float fallback) { return std::isfinite(v) ? v : fallback; }
+struct Scratch {
+  std::vector<float> win, scores, sub, buf;
+};
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
 // bias b, P the image patch at p: the local optimum of NCC, without the
 // parabola's pull toward whole pixels. Returns the refined position and the
 // NCC there in *score.
-Eigen::Vector2f refine_lk(const cv::Mat& image, const cv::Mat& templ, Eigen::Vector2f pos,
-                          float* score) {
-  const int t = templ.cols;
-  const int n = t * t;
-  cv::Mat win;
+Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, float* score,
+                          Scratch& sc) {
+  const int t = T.t, w = t + 2, n = t * t;
   float ncc = -1.0f;
+  sc.win.resize(static_cast<size_t>(w) * w);
   for (int it = 0; it < 8; ++it) {
-    cv::getRectSubPix(image, cv::Size(t + 2, t + 2), cvp(pos), win, CV_32F);
-    Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-    double sp = 0, spp = 0, st = 0, stt = 0, spt = 0;
+    sub_block(image, pos.x(), pos.y(), w, w, sc.win.data(), sc.sub);
+    // Normal equations of [gx gy -T -1] [dx dy a b]^T = -P (symmetric 4x4).
+    // Float sums over at most a few thousand pixels of 0..255 values are exact
+    // enough for a 2-parameter step; T is zero-mean with unit norm, so its own
+    // sums (sum T^2 = 1, sum T = 0) need no accumulating.
+    float a00 = 0, a01 = 0, a02 = 0, a03 = 0, a11 = 0, a12 = 0, a13 = 0;
+    float r0 = 0, r1 = 0, r2 = 0, r3 = 0, spp = 0;
     for (int y = 0; y < t; ++y) {
-      const float* wm = win.ptr<float>(y);
-      const float* w0 = win.ptr<float>(y + 1);
-      const float* wp = win.ptr<float>(y + 2);
-      const float* tr = templ.ptr<float>(y);
+      const float* wm = sc.win.data() + static_cast<size_t>(y) * w;
+      const float* w0 = wm + w;
+      const float* wp = w0 + w;
+      const float* tr = T.z.data() + static_cast<size_t>(y) * t;
       for (int x = 0; x < t; ++x) {
-        double p = w0[x + 1];
-        double gx = 0.5 * (w0[x + 2] - w0[x]);
-        double gy = 0.5 * (wp[x + 1] - wm[x + 1]);
-        double tv = tr[x];
-        Eigen::Vector4d j(gx, gy, -tv, -1.0);
-        A.noalias() += j * j.transpose();
-        rhs -= j * p;
-        sp += p, spp += p * p, st += tv, stt += tv * tv, spt += p * tv;
+        const float p = w0[x + 1];
+        const float gx = 0.5f * (w0[x + 2] - w0[x]);
+        const float gy = 0.5f * (wp[x + 1] - wm[x + 1]);
+        const float tv = tr[x];
+        a00 += gx * gx, a01 += gx * gy, a02 -= gx * tv, a03 -= gx;
+        a11 += gy * gy, a12 -= gy * tv, a13 -= gy;
+        r0 -= gx * p, r1 -= gy * p, r2 += tv * p, r3 += p;
+        spp += p * p;
       }
     }
-    double vp = spp - sp * sp / n, vt = stt - st * st / n;
-    ncc = (vp > 1e-9 && vt > 1e-9) ? static_cast<float>((spt - sp * st / n) / std::sqrt(vp * vt))
-                                   : -1.0f;
+    Eigen::Matrix4d A;
+    A << a00, a01, a02, a03, a01, a11, a12, a13, a02, a12, 1.0, 0.0, a03, a13, 0.0, n;
+    Eigen::Vector4d rhs(r0, r1, r2, r3);
+    const double sp = r3, spt = r2;
+    double vp = spp - sp * sp / n;
+    ncc = (vp > 1e-3 * n && !T.flat) ? static_cast<float>(spt / std::sqrt(vp)) : 0.0f;
     Eigen::Vector4d sol = A.ldlt().solve(rhs);
     if (!sol.allFinite()) break;
     Eigen::Vector2f d(static_cast<float>(sol[0]), static_cast<float>(sol[1]));
     if (d.lpNorm<Eigen::Infinity>() > 1.0f) d *= 1.0f / d.lpNorm<Eigen::Infinity>();
     pos = clamp_to(image, pos + d);
-    if (d.lpNorm<Eigen::Infinity>() < 0.003f) break;
+    if (d.lpNorm<Eigen::Infinity>() < 0.005f) break;
   }
   if (score) *score = ncc;
   return pos;
 }
 
-}  // namespace
-
-Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
-                                  const Eigen::Vector2f& centre, int radius, float* score,
-                                  bool subpixel) {
-  assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
-  const int t = templ.cols;
+// Integer NCC search over +-radius around round(centre) (searching again
+// around a peak that lands on the window's edge, a bounded number of times),
+// then, when `subpixel`, a parabola through the 3x3 scores and LK.
+Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen::Vector2f& centre,
+                               int radius, float* score, bool subpixel, Scratch& sc) {
+  const int t = T.t;
+  const int r = std::max(radius, 1);
+  const int side = 2 * r + 1, ws = t + 2 * r;
   Eigen::Vector2f pos = clamp_to(image, centre);
-  cv::Mat win, res;
-  double best = -1.0;
-  // Integer search; when the peak sits on the window's border, search again
-  // around it (a bounded number of times) rather than accept a cut-off peak.
+  int cx = static_cast<int>(std::lround(pos.x())), cy = static_cast<int>(std::lround(pos.y()));
+  sc.win.resize(static_cast<size_t>(ws) * ws);
+  sc.scores.resize(static_cast<size_t>(side) * side);
+  int bx = r, by = r;
+  float best = -2.0f;
   for (int attempt = 0; attempt < 3; ++attempt) {
-    cv::getRectSubPix(image, cv::Size(t + 2 * radius, t + 2 * radius), cvp(pos), win, CV_32F);
-    cv::matchTemplate(win, templ, res, cv::TM_CCOEFF_NORMED);
-    cv::Point at;
-    cv::minMaxLoc(res, nullptr, &best, nullptr, &at);
-    pos += Eigen::Vector2f(static_cast<float>(at.x - radius), static_cast<float>(at.y - radius));
-    pos = clamp_to(image, pos);
-    bool border = at.x == 0 || at.y == 0 || at.x == 2 * radius || at.y == 2 * radius;
-    if (!border || radius == 0) break;
+    int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win.data());
+    ncc_scores(T, sc.win.data(), r, sc.scores.data());
+    best = -2.0f;
+    for (int k = 0; k < side * side; ++k)
+      if (sc.scores[k] > best) best = sc.scores[k], bx = k % side, by = k / side;
+    bool border = bx == 0 || by == 0 || bx == 2 * r || by == 2 * r;
+    cx = std::clamp(cx + bx - r, 0, image.cols - 1);
+    cy = std::clamp(cy + by - r, 0, image.rows - 1);
+    if (!border) break;
   }
-  float s = finite_or(static_cast<float>(best), -1.0f);
+  pos = Eigen::Vector2f(static_cast<float>(cx), static_cast<float>(cy));
+  float s = best;
   if (subpixel) {
-    // Parabola through the 3x3 NCC values for a first sub-pixel estimate
-    // (biased toward whole pixels), then Lucas-Kanade with gain and bias to
-    // remove that bias.
-    cv::getRectSubPix(image, cv::Size(t + 2, t + 2), cvp(pos), win, CV_32F);
-    cv::matchTemplate(win, templ, res, cv::TM_CCOEFF_NORMED);
-    const float* r0 = res.ptr<float>(0);
-    const float* r1 = res.ptr<float>(1);
-    const float* r2 = res.ptr<float>(2);
+    auto at = [&](int dx, int dy) {
+      int x = std::clamp(bx + dx, 0, side - 1), y = std::clamp(by + dy, 0, side - 1);
+      return sc.scores[y * side + x];
+    };
     Eigen::Vector2f integer_peak = pos;
-    pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(r1[0], r1[1], r1[2]),
-                                                parabola_peak(r0[1], r1[1], r2[1])));
+    pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(at(-1, 0), at(0, 0), at(1, 0)),
+                                                parabola_peak(at(0, -1), at(0, 0), at(0, 1))));
     float s_lk = -1.0f;
-    Eigen::Vector2f q = refine_lk(image, templ, pos, &s_lk);
+    Eigen::Vector2f q = refine_lk(image, T, pos, &s_lk, sc);
     if ((q - integer_peak).lpNorm<Eigen::Infinity>() <= 1.0f && s_lk >= s - 0.02f) {
       pos = q;
       s = s_lk;
@@ -161,28 +251,43 @@ Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
   return pos;
 }
 
+}  // namespace
+
+Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
+                                  const Eigen::Vector2f& centre, int radius, float* score,
+                                  bool subpixel) {
+  assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
+  cv::Mat c = templ.isContinuous() ? templ : templ.clone();
+  Scratch sc;
+  return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score,
+                        subpixel, sc);
+}
+
 namespace {
 
 struct Templates {
-  std::vector<cv::Mat> level;  // one per pyramid level
+  std::vector<Templ> level;  // one per pyramid level
 };
 
-Templates extract(const Sequence& seq, int frame, const Eigen::Vector2f& p, int size, int levels) {
+Templates extract(const Sequence& seq, int frame, const Eigen::Vector2f& p, int size, int levels,
+                  Scratch& sc) {
   Templates t;
   for (int l = 0; l < levels; ++l)
-    t.level.push_back(patch(seq.level(frame, l), size, p / static_cast<float>(1 << l)));
+    t.level.push_back(
+        extract_templ(seq.level(frame, l), p / static_cast<float>(1 << l), size, sc.buf, sc.sub));
   return t;
 }
 
 // Coarse to fine: the full search radius at the coarsest level, +-2 below
 // (the coarser level's estimate is within a pixel or two), sub-pixel at level 0.
 Eigen::Vector2f match(const Sequence& seq, int frame, const Templates& t,
-                      const Eigen::Vector2f& pred, const TrackerParams& p, float* score) {
+                      const Eigen::Vector2f& pred, const TrackerParams& p, float* score,
+                      Scratch& sc) {
   const int top = p.levels - 1;
   Eigen::Vector2f pos = pred / static_cast<float>(1 << top);
   for (int l = top; l >= 0; --l) {
     int r = l == top ? p.search_radius : 2;
-    pos = register_template(seq.level(frame, l), t.level[l], pos, r, score, l == 0);
+    pos = register_templ(seq.level(frame, l), t.level[l], pos, r, score, l == 0, sc);
     if (l > 0) pos *= 2.0f;
   }
   return pos;
@@ -192,12 +297,13 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
                     const TrackerParams& p) {
   const int dir = to >= from ? 1 : -1;
   const int steps = std::abs(to - from);
+  Scratch sc;
   PassTrack out;
   out.px.reserve(steps + 1);
   out.score.reserve(steps + 1);
   out.px.push_back(start);
   out.score.push_back(1.0f);
-  const Templates anchor = extract(seq, from, start, p.template_size, p.levels);
+  const Templates anchor = extract(seq, from, start, p.template_size, p.levels, sc);
   Templates current = anchor;
   Eigen::Vector2f pos = start;
   for (int k = 1; k <= steps; ++k) {
@@ -205,23 +311,23 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
     float s = -1.0f;
     switch (p.update) {
       case UpdatePolicy::Fixed:
-        pos = match(seq, f, anchor, pos, p, &s);
+        pos = match(seq, f, anchor, pos, p, &s, sc);
         break;
       case UpdatePolicy::Previous:
-        pos = match(seq, f, current, pos, p, &s);
-        current = extract(seq, f, pos, p.template_size, p.levels);
+        pos = match(seq, f, current, pos, p, &s, sc);
+        current = extract(seq, f, pos, p.template_size, p.levels, sc);
         break;
       case UpdatePolicy::Anchored: {
-        Eigen::Vector2f q = match(seq, f, current, pos, p, &s);
+        Eigen::Vector2f q = match(seq, f, current, pos, p, &s, sc);
         float s0 = -1.0f;
-        Eigen::Vector2f r = register_template(seq.level(f, 0), anchor.level[0], q, 2, &s0);
+        Eigen::Vector2f r = register_templ(seq.level(f, 0), anchor.level[0], q, 2, &s0, true, sc);
         // Correct the drift back to the anchor's template when both agree.
         if ((r - q).norm() <= 1.0f && s0 >= 0.5f) {
           q = r;
           s = s0;
         }
         pos = q;
-        current = extract(seq, f, pos, p.template_size, p.levels);
+        current = extract(seq, f, pos, p.template_size, p.levels, sc);
         break;
       }
     }
@@ -235,8 +341,9 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
 
 Eigen::Vector2f track_step(const Sequence& seq, int from, const Eigen::Vector2f& p_from, int to,
                            const Eigen::Vector2f& pred, const TrackerParams& params, float* score) {
-  Templates t = extract(seq, from, p_from, params.template_size, params.levels);
-  return match(seq, to, t, pred, params, score);
+  Scratch sc;
+  Templates t = extract(seq, from, p_from, params.template_size, params.levels, sc);
+  return match(seq, to, t, pred, params, score, sc);
 }
 
 std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
