@@ -61,7 +61,7 @@ inline double roc_auc(const std::vector<float>& score, const std::vector<bool>& 
   return (rank_sum - npos * (npos + 1) / 2) / (npos * nneg);
 }
 
-// The figures for auto tracks seeded at truth points [first, first + n).
+// The figures for auto tracks seeded at truth points.
 struct AutoScore {
   int candidates = 0, unoccluded = 0, unoccluded_kept = 0, kept = 0;
   float median = 0, p95 = 0;  // true error over (kept track, visible frame), px
@@ -70,17 +70,17 @@ struct AutoScore {
   double survival() const { return unoccluded ? double(unoccluded_kept) / unoccluded : 0.0; }
 };
 
-// tracks[k] was seeded at truth point first + k. `error` picks the track's
+// tracks[k] was seeded at truth point gt_index[k]. `error` picks the track's
 // forward-backward error used for the AUC.
 template <class ErrorOf>
-AutoScore score_auto(const std::vector<Track>& tracks, const GroundTruthPoints& gt, int first,
-                     ErrorOf error) {
+AutoScore score_auto(const std::vector<Track>& tracks, const GroundTruthPoints& gt,
+                     const std::vector<int>& gt_index, ErrorOf error) {
   AutoScore s;
   std::vector<float> kept_err, score;
   std::vector<bool> bad;
   for (size_t k = 0; k < tracks.size(); ++k) {
     const Track& t = tracks[k];
-    TrackTruth tt = truth_of(t, gt, first + static_cast<int>(k));
+    TrackTruth tt = truth_of(t, gt, gt_index[k]);
     ++s.candidates;
     bool kept = t.status == TrackStatus::Kept;
     if (tt.always_visible) {
