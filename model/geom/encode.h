@@ -1,0 +1,42 @@
+#pragma once
+// One scan frame encoded in the mean-shape image space (paper section 3):
+// landmarks lifted to 3D, shape-free texture, processed height image.
+#include <opencv2/core.hpp>
+
+#include "model/core/progress.h"
+#include "model/geom/encoded_frame.h"
+#include "model/geom/height.h"
+#include "model/geom/height_process.h"
+#include "model/geom/lift.h"
+#include "model/scan/mesh.h"
+
+namespace hf::geom {
+
+struct EncodeOptions {
+  LiftOptions lift;
+  HeightOptions height;
+  HeightProcessOptions process;
+  // The mean-shape mask (carry_mask of frame 0's mask.png), copied into every
+  // encoded frame; empty: none.
+  cv::Mat mask;
+};
+
+// Wall-clock milliseconds of each step of one encode.
+struct EncodeTimings {
+  double lift_ms = 0, warp_ms = 0, scene_ms = 0, bake_ms = 0, process_ms = 0, total_ms = 0;
+};
+
+// Encodes one frame.
+//   scan     the frame's mesh (mm, per-corner UVs)
+//   texture  the frame's texture (CV_8UC3 BGR); its size converts UVs to pixels
+//   px       #L x 2 the frame's landmark pixels (tracker output)
+//   valid    #L tracked flags (empty: all tracked); lost landmarks are placed
+//            from their neighbours (complete_landmarks) and flagged NotTracked
+// The topology and texel map are shared by all frames. Throws hf::Error on
+// mismatched sizes or a mesh without UVs.
+EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f& px,
+                          const CoarseTopology& topology, const TexelMap& texel_map,
+                          const EncodeOptions& options = {}, const ValidMask& valid = {},
+                          EncodeTimings* timings = nullptr, const Progress& progress = no_progress());
+
+}  // namespace hf::geom

@@ -1,0 +1,245 @@
+#include "model/geom/lift.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+#include <Eigen/Dense>
+
+#include "model/core/error.h"
+#include "model/geom/coarse.h"
+#include "model/scan/cylinder.h"
+
+namespace hf::geom {
+
+UvTriangleIndex::UvTriangleIndex(const Mesh& scan, int W, int H) : mesh_(&scan) {
+  if (!scan.has_uv())
+    throw Error("landmark lifting: the scan mesh has no texture coordinates; landmarks cannot be "
+                "placed on it. Re-export the frame with UVs.");
+  const int nf = scan.num_faces();
+  corner_px_.resize(3 * static_cast<size_t>(nf));
+  std::vector<char> keep(nf, 1);
+  Eigen::Vector2f lo = Eigen::Vector2f::Constant(1e30f), hi = Eigen::Vector2f::Constant(-1e30f);
+  double area = 0;
+  int kept = 0;
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      int t = scan.FUV(f, k);
+      if (t < 0 || t >= scan.UV.rows())
+        throw Error("landmark lifting: face " + std::to_string(f) + " indexes texture coordinate " +
+                    std::to_string(t) + " of " + std::to_string(scan.UV.rows()) + "; the mesh is corrupt.");
+      corner_px_[3 * f + k] = uv_to_pixel(scan.UV.row(t).transpose(), W, H);
+    }
+    const Eigen::Vector2f &a = corner_px_[3 * f], &b = corner_px_[3 * f + 1], &c = corner_px_[3 * f + 2];
+    Eigen::Vector2f flo = a.cwiseMin(b).cwiseMin(c), fhi = a.cwiseMax(b).cwiseMax(c);
+    if (fhi.x() - flo.x() > 0.5f * W) {  // wraps around the cylindrical seam
+      keep[f] = 0;
+      continue;
+    }
+    lo = lo.cwiseMin(flo);
+    hi = hi.cwiseMax(fhi);
+    area += (fhi - flo).prod();
+    ++kept;
+  }
+  if (kept == 0) {
+    origin_ = Eigen::Vector2f::Zero();
+    start_.assign(2, 0);
+    return;
+  }
+  origin_ = lo;
+  // About two triangles' boxes per cell.
+  cell_ = std::max(0.25f, static_cast<float>(std::sqrt(2.0 * area / kept)));
+  nx_ = std::clamp(static_cast<int>((hi.x() - lo.x()) / cell_) + 1, 1, 4096);
+  ny_ = std::clamp(static_cast<int>((hi.y() - lo.y()) / cell_) + 1, 1, 4096);
+  cell_ = std::max(cell_, std::max((hi.x() - lo.x()) / nx_, (hi.y() - lo.y()) / ny_) * 1.0001f);
+  std::vector<int> count(static_cast<size_t>(nx_) * ny_ + 1, 0);
+  auto cells_of = [&](int f, auto&& fn) {
+    const Eigen::Vector2f &a = corner_px_[3 * f], &b = corner_px_[3 * f + 1], &c = corner_px_[3 * f + 2];
+    Eigen::Vector2f flo = (a.cwiseMin(b).cwiseMin(c) - origin_) / cell_;
+    Eigen::Vector2f fhi = (a.cwiseMax(b).cwiseMax(c) - origin_) / cell_;
+    int x0 = std::clamp(static_cast<int>(flo.x()), 0, nx_ - 1), x1 = std::clamp(static_cast<int>(fhi.x()), 0, nx_ - 1);
+    int y0 = std::clamp(static_cast<int>(flo.y()), 0, ny_ - 1), y1 = std::clamp(static_cast<int>(fhi.y()), 0, ny_ - 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) fn(y * nx_ + x);
+  };
+  for (int f = 0; f < nf; ++f)
+    if (keep[f]) cells_of(f, [&](int c) { count[c + 1]++; });
+  for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+  start_ = count;
+  items_.resize(static_cast<size_t>(count.back()));
+  std::vector<int> fill(count.begin(), count.end() - 1);
+  for (int f = 0; f < nf; ++f)
+    if (keep[f]) cells_of(f, [&](int c) { items_[fill[c]++] = f; });
+}
+
+UvTriangleIndex::Hit UvTriangleIndex::locate(const Eigen::Vector2f& px) const {
+  Hit hit;
+  if (items_.empty()) return hit;
+  Eigen::Vector2f g = (px - origin_) / cell_;
+  int x = static_cast<int>(std::floor(g.x())), y = static_cast<int>(std::floor(g.y()));
+  if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return hit;
+  const int c = y * nx_ + x;
+  float best = -1e-4f;
+  for (int k = start_[c]; k < start_[c + 1]; ++k) {
+    int f = items_[k];
+    Eigen::Vector3f b;
+    if (!barycentric_2d(px, corner_px_[3 * f], corner_px_[3 * f + 1], corner_px_[3 * f + 2], b)) continue;
+    if (b.minCoeff() >= best) {
+      best = b.minCoeff();
+      hit.face = f;
+      hit.bary = b.cwiseMax(0.f) / b.cwiseMax(0.f).sum();
+    }
+  }
+  return hit;
+}
+
+std::vector<std::pair<int, Eigen::Vector2f>> UvTriangleIndex::neighbours(
+    const Eigen::Vector2f& px, int max_points, float max_radius_px) const {
+  std::unordered_map<int, Eigen::Vector2f> found;  // vertex -> nearest corner position
+  if (items_.empty()) return {};
+  Eigen::Vector2f g = (px - origin_) / cell_;
+  const int cx = static_cast<int>(std::floor(g.x())), cy = static_cast<int>(std::floor(g.y()));
+  const int max_ring = static_cast<int>(std::ceil(max_radius_px / cell_)) + 1;
+  auto visit_cell = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return;
+    const int c = y * nx_ + x;
+    for (int k = start_[c]; k < start_[c + 1]; ++k) {
+      int f = items_[k];
+      for (int j = 0; j < 3; ++j) {
+        int v = mesh_->F(f, j);
+        const Eigen::Vector2f& p = corner_px_[3 * f + j];
+        auto it = found.find(v);
+        if (it == found.end()) found.emplace(v, p);
+        else if ((p - px).squaredNorm() < (it->second - px).squaredNorm()) it->second = p;
+      }
+    }
+  };
+  for (int r = 0; r <= max_ring; ++r) {
+    if (r == 0) visit_cell(cx, cy);
+    else
+      for (int d = -r; d <= r; ++d) {
+        visit_cell(cx + d, cy - r);
+        visit_cell(cx + d, cy + r);
+        if (d != -r && d != r) visit_cell(cx - r, cy + d), visit_cell(cx + r, cy + d);
+      }
+    // Everything within r * cell of px has been seen: stop once enough lie there.
+    const float sure = r * cell_;
+    int within = 0;
+    for (const auto& [v, p] : found) within += (p - px).norm() <= sure;
+    if (within >= max_points) break;
+  }
+  std::vector<std::pair<int, Eigen::Vector2f>> out(found.begin(), found.end());
+  std::sort(out.begin(), out.end(), [&](const auto& a, const auto& b) {
+    return (a.second - px).squaredNorm() < (b.second - px).squaredNorm();
+  });
+  while (!out.empty() && (out.back().second - px).norm() > max_radius_px) out.pop_back();
+  if (static_cast<int>(out.size()) > max_points) out.resize(static_cast<size_t>(max_points));
+  return out;
+}
+
+namespace {
+
+// Weighted least-squares fit of pixel -> 3D around px over the given vertices,
+// evaluated at px.
+Eigen::Vector3f fit_from_neighbours(const Mesh& scan,
+                                    const std::vector<std::pair<int, Eigen::Vector2f>>& nb,
+                                    const Eigen::Vector2f& px) {
+  const int n = static_cast<int>(nb.size());
+  float scale = 0;
+  Eigen::Vector2f dir_sum = Eigen::Vector2f::Zero();
+  for (const auto& [v, p] : nb) {
+    scale = std::max(scale, (p - px).norm());
+    if ((p - px).norm() > 0) dir_sum += (p - px).normalized();
+  }
+  scale = std::max(scale, 1e-3f);
+  // One-sided neighbours (a landmark off the edge of the scan): a quadratic
+  // would extrapolate wildly, an affine map is safer.
+  const bool surrounded = dir_sum.norm() < 0.5f * n;
+  const int terms = (surrounded && n >= 10) ? 6 : (n >= 3 ? 3 : 1);
+  Eigen::MatrixXd A(n, terms);
+  Eigen::MatrixXd B(n, 3);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector2d d = ((nb[i].second - px) / scale).cast<double>();
+    double w = 1.0 / (d.squaredNorm() + 0.05);
+    double sw = std::sqrt(w);
+    double basis[6] = {1, d.x(), d.y(), d.x() * d.x(), d.x() * d.y(), d.y() * d.y()};
+    for (int k = 0; k < terms; ++k) A(i, k) = sw * basis[k];
+    B.row(i) = sw * scan.V.row(nb[i].first).cast<double>();
+  }
+  Eigen::MatrixXd X = A.colPivHouseholderQr().solve(B);
+  return X.row(0).transpose().cast<float>();
+}
+
+}  // namespace
+
+LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const MatX2f& px,
+                          const LiftOptions& options) {
+  const int L = static_cast<int>(px.rows());
+  LiftResult r;
+  r.xyz.resize(L, 3);
+  r.status.assign(L, LiftStatus::OnSurface);
+  r.face = VecXi::Constant(L, -1);
+  for (int i = 0; i < L; ++i) {
+    const Eigen::Vector2f p = px.row(i).transpose();
+    UvTriangleIndex::Hit h = index.locate(p);
+    if (h.face >= 0) {
+      Eigen::Vector3f x = Eigen::Vector3f::Zero();
+      for (int k = 0; k < 3; ++k) x += h.bary[k] * scan.V.row(scan.F(h.face, k)).transpose();
+      r.xyz.row(i) = x.transpose();
+      r.face(i) = h.face;
+      continue;
+    }
+    auto nb = index.neighbours(p, options.fit_points, options.max_search_px);
+    if (nb.empty())
+      throw Error("landmark " + std::to_string(i) + " at pixel (" + std::to_string(p.x()) + ", " +
+                  std::to_string(p.y()) + ") has no scan surface within " +
+                  std::to_string(static_cast<int>(options.max_search_px)) +
+                  " px; check the tracking of this frame.");
+    r.xyz.row(i) = fit_from_neighbours(scan, nb, p).transpose();
+    r.status[i] = LiftStatus::InHole;
+  }
+  return r;
+}
+
+LiftResult lift_landmarks(const Mesh& scan, int W, int H, const MatX2f& px,
+                          const LiftOptions& options) {
+  return lift_landmarks(UvTriangleIndex(scan, W, H), scan, px, options);
+}
+
+MatX2f complete_landmarks(const MatX2f& px, const ValidMask& valid, const MatX2f& mean_px,
+                          int neighbours) {
+  MatX2f out = px;
+  if (valid.size() == 0) return out;
+  const int L = static_cast<int>(px.rows());
+  std::vector<int> good;
+  for (int i = 0; i < L; ++i)
+    if (valid(i)) good.push_back(i);
+  if (good.empty()) return out;
+  for (int i = 0; i < L; ++i) {
+    if (valid(i)) continue;
+    std::vector<int> nb = good;
+    std::sort(nb.begin(), nb.end(), [&](int a, int b) {
+      return (mean_px.row(a) - mean_px.row(i)).squaredNorm() < (mean_px.row(b) - mean_px.row(i)).squaredNorm();
+    });
+    if (static_cast<int>(nb.size()) > std::max(3, neighbours)) nb.resize(static_cast<size_t>(std::max(3, neighbours)));
+    const int n = static_cast<int>(nb.size());
+    Eigen::Vector2f offset = Eigen::Vector2f::Zero();
+    for (int j : nb) offset += (px.row(j) - mean_px.row(j)).transpose() / static_cast<float>(n);
+    Eigen::Vector2f guess = mean_px.row(i).transpose() + offset;
+    if (n >= 3) {
+      Eigen::MatrixXd A(n, 3), B(n, 2);
+      for (int k = 0; k < n; ++k) {
+        A.row(k) << mean_px(nb[k], 0) - mean_px(i, 0), mean_px(nb[k], 1) - mean_px(i, 1), 1.0;
+        B.row(k) = px.row(nb[k]).cast<double>();
+      }
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      if (svd.singularValues()(2) > 1e-6 * svd.singularValues()(0))
+        guess = svd.solve(B).row(2).transpose().cast<float>();
+    }
+    out.row(i) = guess.transpose();
+  }
+  return out;
+}
+
+}  // namespace hf::geom

@@ -1,0 +1,78 @@
+#pragma once
+// Lifting landmarks from texture pixels to 3D (paper section 3.1): the scan
+// triangle containing each landmark in texture space, and its barycentric
+// coordinates carried to the triangle's 3D corners.
+#include <vector>
+
+#include "model/geom/encoded_frame.h"
+#include "model/scan/mesh.h"
+
+namespace hf::geom {
+
+// A uniform grid over texture-pixel space of a scan's triangles (per-corner
+// UVs converted to pixels), for point location. Triangles spanning more than
+// half the texture width (the cylindrical seam at the back of the head) are
+// left out. Build once per frame: O(#F); a query tests the few triangles of
+// one cell.
+class UvTriangleIndex {
+ public:
+  // Throws hf::Error when the mesh has no UVs.
+  UvTriangleIndex(const Mesh& scan, int texture_width, int texture_height);
+
+  struct Hit {
+    int face = -1;            // -1 when no triangle contains the point
+    Eigen::Vector3f bary{0, 0, 0};
+  };
+  // The triangle containing the pixel position px (pixel convention of
+  // encoded_frame.h), with a tolerance of 1e-4 in barycentric units.
+  Hit locate(const Eigen::Vector2f& px) const;
+
+  // Up to `max_points` distinct scan vertices around px (by the pixel position
+  // of their UV corners), nearest first, searched up to `max_radius_px`.
+  // Returns (vertex id, pixel position) pairs.
+  std::vector<std::pair<int, Eigen::Vector2f>> neighbours(const Eigen::Vector2f& px, int max_points,
+                                                          float max_radius_px) const;
+
+  const Eigen::Vector2f& corner_px(int face, int k) const { return corner_px_[3 * face + k]; }
+
+ private:
+  const Mesh* mesh_;
+  std::vector<Eigen::Vector2f> corner_px_;  // 3 per face
+  Eigen::Vector2f origin_;
+  float cell_ = 1.f;
+  int nx_ = 1, ny_ = 1;
+  std::vector<int> start_;  // CSR: faces of cell c are items_[start_[c] .. start_[c+1])
+  std::vector<int> items_;
+};
+
+struct LiftOptions {
+  // Landmarks in holes: a weighted least-squares fit of pixel -> 3D over the
+  // nearest scan vertices (quadratic when they surround the point, affine when
+  // they lie to one side of it).
+  int fit_points = 24;
+  float max_search_px = 200.f;
+};
+
+struct LiftResult {
+  MatX3f xyz;                      // #L x 3 mm
+  std::vector<LiftStatus> status;  // OnSurface or InHole
+  VecXi face;                      // #L the containing scan face, -1 in a hole
+};
+
+// Lifts each landmark pixel (#L x 2, texture pixels of this frame) onto the
+// frame's scan. Throws hf::Error when a landmark has no scan vertex within
+// max_search_px.
+LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const MatX2f& px,
+                          const LiftOptions& options = {});
+LiftResult lift_landmarks(const Mesh& scan, int texture_width, int texture_height, const MatX2f& px,
+                          const LiftOptions& options = {});
+
+// Pixel positions for landmarks lost by the tracker: each invalid landmark is
+// placed by the affine map, fitted from the mean shape to this frame, of its
+// nearest valid neighbours in the mean shape (at least 3; all valid ones when
+// fewer). px #L x 2, valid #L (empty: nothing to do). Returns the completed
+// #L x 2 positions.
+MatX2f complete_landmarks(const MatX2f& px, const ValidMask& valid, const MatX2f& mean_px,
+                          int neighbours = 6);
+
+}  // namespace hf::geom

@@ -1,0 +1,80 @@
+#include "model/geom/lift.h"
+
+#include <catch2/catch.hpp>
+
+#include "model/core/error.h"
+#include "tests/model/geom/fixtures.h"
+
+using namespace hf;
+using namespace hf::geom;
+
+TEST_CASE("lift: landmarks on the scan get the barycentric point of their texture triangle",
+          "[geom][lift]") {
+  auto f = [](float x, float y) { return test::bump_z(x, y); };
+  test::OrthoUV ortho;
+  Mesh scan = test::height_field_mesh(f, 50, 0.7f, ortho);
+  MatX2f xy = test::jittered_disc(45, 7, 3, 21);
+  LiftResult r = lift_landmarks(scan, ortho.size, ortho.size, test::to_pixels(xy, ortho));
+  REQUIRE(r.xyz.rows() == xy.rows());
+  for (Eigen::Index i = 0; i < xy.rows(); ++i) {
+    CHECK(r.status[static_cast<size_t>(i)] == LiftStatus::OnSurface);
+    CHECK(r.face(i) >= 0);
+    CHECK(std::abs(r.xyz(i, 0) - xy(i, 0)) < 1e-3f);
+    CHECK(std::abs(r.xyz(i, 1) - xy(i, 1)) < 1e-3f);
+    CHECK(std::abs(r.xyz(i, 2) - f(xy(i, 0), xy(i, 1))) < 0.02f);  // facet error of a 0.7 mm grid
+  }
+}
+
+TEST_CASE("lift: a landmark in a hole is fitted from the surrounding surface and flagged",
+          "[geom][lift]") {
+  auto f = [](float x, float y) { return 0.004f * (x * x + 0.5f * y * y) + 0.1f * x; };
+  test::OrthoUV ortho;
+  auto hole = [](float x, float y) { return x * x + y * y < 64.f; };  // 8 mm radius
+  Mesh scan = test::height_field_mesh(f, 40, 1.f, ortho, hole);
+  MatX2f xy(3, 2);
+  xy << 0.f, 0.f, 3.f, -2.f, 20.f, 5.f;
+  LiftResult r = lift_landmarks(scan, ortho.size, ortho.size, test::to_pixels(xy, ortho));
+  CHECK(r.status[0] == LiftStatus::InHole);
+  CHECK(r.status[1] == LiftStatus::InHole);
+  CHECK(r.status[2] == LiftStatus::OnSurface);
+  for (int i = 0; i < 2; ++i) {
+    Eigen::Vector3f expect(xy(i, 0), xy(i, 1), f(xy(i, 0), xy(i, 1)));
+    CHECK((r.xyz.row(i).transpose() - expect).norm() < 0.1f);
+  }
+  // Far from any surface: an error naming the landmark.
+  MatX2f lost(1, 2);
+  lost << 5000.f, 5000.f;
+  LiftOptions tight;
+  tight.max_search_px = 50;
+  CHECK_THROWS_AS(lift_landmarks(scan, ortho.size, ortho.size, lost, tight), hf::Error);
+}
+
+TEST_CASE("lift: triangles across the cylindrical seam are not matched", "[geom][lift]") {
+  Mesh m;
+  m.V.resize(3, 3);
+  m.V << 0, 0, -1, 1, 0, -1, 0, 1, -1;
+  m.UV.resize(3, 2);
+  m.UV << 0.98f, 0.5f, 0.02f, 0.5f, 0.98f, 0.6f;  // wraps from u = 0.98 to u = 0.02
+  m.F.resize(1, 3);
+  m.F << 0, 1, 2;
+  m.FUV = m.F;
+  UvTriangleIndex index(m, 100, 100);
+  CHECK(index.locate({50.f, 47.f}).face == -1);
+  Mesh no_uv = m;
+  no_uv.UV.resize(0, 2);
+  CHECK_THROWS_AS(UvTriangleIndex(no_uv, 100, 100), hf::Error);
+}
+
+TEST_CASE("lift: lost landmarks are placed by their neighbours' affine motion", "[geom][lift]") {
+  MatX2f mean = test::jittered_disc(50, 10, 2, 5).array() + 200.f;
+  Eigen::Matrix2f A;
+  A << 1.1f, 0.05f, -0.08f, 0.95f;
+  Eigen::Vector2f t(7.f, -4.f);
+  MatX2f px(mean.rows(), 2);
+  for (Eigen::Index i = 0; i < mean.rows(); ++i) px.row(i) = (A * mean.row(i).transpose() + t).transpose();
+  ValidMask valid = ValidMask::Constant(mean.rows(), true);
+  MatX2f damaged = px;
+  for (Eigen::Index i : {3, 10, 17}) valid(i) = false, damaged.row(i) << -1.f, -1.f;
+  MatX2f done = complete_landmarks(damaged, valid, mean);
+  CHECK((done - px).cwiseAbs().maxCoeff() < 1e-2f);
+}
