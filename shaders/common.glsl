@@ -1,11 +1,13 @@
 // Shared GLSL helpers (included by other shaders; no #version here).
+// Pixel convention (model/geom/encoded_frame.h): continuous coordinates, origin
+// at the top-left corner, x right, y down; texel (row i, column j) covers
+// [j, j+1) x [i, i+1), its centre is (j + 0.5, i + 0.5).
 
-// Image-space texel centre (x, y) of an R x R image -> texture coordinate.
-vec2 texel_to_uv(vec2 texel, float size) { return (texel + 0.5) / size; }
+// Continuous pixel position in a W x H image -> texture coordinate (v down:
+// images upload top row first).
+vec2 pixel_to_uv(vec2 p, vec2 size) { return p / size; }
 
-// Image-space position (x right, y down, texel units, centres at integers) of
-// an R x R render target -> clip space, such that image row r lands in GL
-// framebuffer row r (so glReadPixels returns the image unflipped).
-vec4 image_to_clip(vec2 p, float size) {
-  return vec4((p + 0.5) / size * 2.0 - 1.0, 0.0, 1.0);
-}
+// Continuous pixel position in a W x H render target -> clip space, such that
+// image row i lands in GL framebuffer row i (glReadPixels then returns the
+// image unflipped).
+vec4 pixel_to_clip(vec2 p, vec2 size) { return vec4(p / size * 2.0 - 1.0, 0.0, 1.0); }

@@ -128,14 +128,16 @@ GLenum shader_stage_of(const std::string& name) {
 }
 
 Program Program::from_files(const std::vector<std::string>& names,
-                            const std::vector<std::string>& defines) {
+                            const std::vector<std::string>& defines,
+                            const std::vector<std::string>& feedback) {
   std::vector<ShaderSource> sources;
   for (const auto& n : names) sources.push_back({shader_stage_of(n), n, shader_text(n)});
-  return from_sources(sources, defines);
+  return from_sources(sources, defines, feedback);
 }
 
 Program Program::from_sources(const std::vector<ShaderSource>& sources,
-                              const std::vector<std::string>& defines) {
+                              const std::vector<std::string>& defines,
+                              const std::vector<std::string>& feedback) {
   std::vector<GLuint> shaders;
   auto cleanup = [&] {
     for (GLuint s : shaders) glDeleteShader(s);
@@ -152,6 +154,12 @@ Program Program::from_sources(const std::vector<ShaderSource>& sources,
   }
   GLuint prog = glCreateProgram();
   for (GLuint s : shaders) glAttachShader(prog, s);
+  if (!feedback.empty()) {
+    std::vector<const char*> names_c;
+    for (const auto& f : feedback) names_c.push_back(f.c_str());
+    glTransformFeedbackVaryings(prog, static_cast<GLsizei>(names_c.size()), names_c.data(),
+                                GL_INTERLEAVED_ATTRIBS);
+  }
   glLinkProgram(prog);
   cleanup();
   GLint ok = 0;

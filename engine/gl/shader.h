@@ -35,13 +35,17 @@ class Program {
  public:
   // Compiles and links the named files of shaders/. `defines` are inserted
   // after #version as "#define NAME" lines (e.g. "WIREFRAME 1").
+  // `feedback` names vertex outputs captured by transform feedback
+  // (interleaved, in order).
   static Program from_files(const std::vector<std::string>& names,
-                            const std::vector<std::string>& defines = {});
+                            const std::vector<std::string>& defines = {},
+                            const std::vector<std::string>& feedback = {});
   // Compiles and links sources given in memory (includes still resolve
   // against shaders/). Throws hf::Error with the compiler's log rewritten to
   // "shaders/NAME:LINE: ..." lines.
   static Program from_sources(const std::vector<ShaderSource>& sources,
-                              const std::vector<std::string>& defines = {});
+                              const std::vector<std::string>& defines = {},
+                              const std::vector<std::string>& feedback = {});
 
   Program() = default;
   ~Program();

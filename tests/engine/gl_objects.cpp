@@ -138,7 +138,7 @@ TEST_CASE("shader: errors inside an included file name that file and its line", 
   const char* src =
       "#version 330 core\n"
       "#include \"common.glsl\"\n"
-      "out vec4 c; void main() { c = vec4(texel_to_uv(vec2(1.0), 4.0), nope, 1.0); }\n";
+      "out vec4 c; void main() { c = vec4(pixel_to_uv(vec2(1.0), vec2(4.0)), nope, 1.0); }\n";
   try {
     Program::from_sources(
         {{GL_VERTEX_SHADER, "fullscreen.vert.glsl", shader_text("fullscreen.vert.glsl")},

@@ -1,0 +1,54 @@
+#pragma once
+// What the face renderer takes from an appearance model and a LOD grid, in
+// engine terms (glm + images). Filled from the model's types in one place
+// (engine/render/model_interop.h); the renderer never sees model/ structs.
+#include <glm/glm.hpp>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace hf::engine {
+
+// The model: mean plus K joint modes of shape, height and texture
+// (f(b) = mean + sum_k b_k mode_k; Sidorov et al. 2007, section 4).
+//   image_size     R: the mean-shape image space is R x R texels
+//   triangles      #T coarse triangles, indices into the landmarks
+//   mean_img       #L landmark positions in the mean-shape image, texels
+//                  (origin at the top-left corner, texel centres at +0.5)
+//   mean_shape     #L coarse 3D shape, mm (model coordinates)
+//   shape_modes    K x #L, mm per unit parameter
+//   mean_height    R x R CV_32FC1 mm (0 outside the face and at masked texels)
+//   height_modes   K x (R x R CV_32FC1), mm per unit parameter
+//   mean_texture   R x R CV_32FC3 BGR in [0, 1]
+//   texture_modes  K x (R x R CV_32FC3) per unit parameter
+//   mask           R x R CV_8UC1, 255 = masked (inner mouth, eyes: left out
+//                  of the model, substituted at synthesis); may be empty
+//   sd             K standard deviations of the parameters (sqrt eigenvalues)
+struct FaceData {
+  int image_size = 0;
+  std::vector<glm::ivec3> triangles;
+  std::vector<glm::vec2> mean_img;
+  std::vector<glm::vec3> mean_shape;
+  std::vector<std::vector<glm::vec3>> shape_modes;
+  cv::Mat mean_height;
+  std::vector<cv::Mat> height_modes;
+  cv::Mat mean_texture;
+  std::vector<cv::Mat> texture_modes;
+  cv::Mat mask;
+  std::vector<float> sd;
+
+  int num_modes() const { return static_cast<int>(shape_modes.size()); }
+  int num_landmarks() const { return static_cast<int>(mean_shape.size()); }
+};
+
+// A level-of-detail grid (geom::LodGrid): per sample its owner coarse
+// triangle, barycentrics there and uv in the mean-shape image ([0, 1], v
+// down like image rows); faces index the samples.
+struct GridData {
+  int level = 1;
+  std::vector<int> triangle;
+  std::vector<glm::vec3> bary;
+  std::vector<glm::vec2> uv;
+  std::vector<glm::ivec3> faces;
+};
+
+}  // namespace hf::engine

@@ -1,0 +1,432 @@
+#include "engine/render/face_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "engine/gl/context.h"
+#include "model/core/error.h"
+
+namespace hf::engine {
+
+namespace {
+
+constexpr GLuint kWeightsBinding = 0;
+
+std::unique_ptr<Texture> make_target(int w, int h, GLenum format, Framebuffer& fb) {
+  auto t = std::make_unique<Texture>(Texture::make_2d(w, h, format));
+  t->set_filter(GL_NEAREST, GL_NEAREST);
+  fb.attach_color(0, *t);
+  fb.check_complete();
+  return t;
+}
+
+// Fills the masked texels (mask > 0) of a float image from the unmasked ones
+// by normalised convolution at growing scales. Linear in `image` for a fixed
+// mask, so filling the mean and every mode separately equals filling their
+// weighted sum: the substituted region follows the parameters.
+cv::Mat fill_masked(const cv::Mat& image, const cv::Mat& known_weight, const cv::Mat& mask) {
+  cv::Mat out = image.clone();
+  cv::Mat todo = mask > 0;
+  const int cn = image.channels();
+  cv::Mat weighted;
+  {
+    std::vector<cv::Mat> w(static_cast<size_t>(cn), known_weight);
+    cv::Mat wc;
+    cv::merge(w, wc);
+    weighted = image.mul(wc);
+  }
+  for (double sigma = 2.0; sigma <= 256.0 && cv::countNonZero(todo) > 0; sigma *= 2.0) {
+    cv::Mat num, den;
+    cv::GaussianBlur(weighted, num, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
+    cv::GaussianBlur(known_weight, den, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
+    for (int y = 0; y < out.rows; ++y)
+      for (int x = 0; x < out.cols; ++x) {
+        if (!todo.at<uchar>(y, x)) continue;
+        const float d = den.at<float>(y, x);
+        if (d < 0.05f) continue;
+        const float* n = num.ptr<float>(y) + x * cn;
+        float* o = out.ptr<float>(y) + x * cn;
+        for (int c = 0; c < cn; ++c) o[c] = n[c] / d;
+        todo.at<uchar>(y, x) = 0;
+      }
+  }
+  return out;
+}
+
+void check_image(const cv::Mat& m, int size, int type, const std::string& what) {
+  if (m.rows != size || m.cols != size || m.type() != type)
+    throw Error("face renderer: " + what + " must be " + std::to_string(size) + "x" +
+                std::to_string(size) + " of type " + std::to_string(type) + ", got " +
+                std::to_string(m.cols) + "x" + std::to_string(m.rows) + " type " +
+                std::to_string(m.type()));
+}
+
+}  // namespace
+
+int auto_lod(float mean_coarse_edge_mm, float pixels_per_mm, float target_px) {
+  const float edge_px = mean_coarse_edge_mm * pixels_per_mm;
+  const int l = static_cast<int>(std::lround(edge_px / std::max(target_px, 0.5f)));
+  return std::clamp(l, 1, 64);
+}
+
+FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
+  size_ = d.image_size;
+  modes_ = d.num_modes();
+  landmarks_ = d.num_landmarks();
+  triangles_ = static_cast<int>(d.triangles.size());
+  if (size_ < 1) throw Error("face renderer: image_size must be positive");
+  if (landmarks_ < 3 || triangles_ < 1) throw Error("face renderer: the model has no coarse mesh");
+  if (modes_ > kMaxModes)
+    throw Error("face renderer: " + std::to_string(modes_) + " modes, at most " +
+                std::to_string(kMaxModes) + " are supported");
+  if (static_cast<int>(d.mean_img.size()) != landmarks_)
+    throw Error("face renderer: mean_img and mean_shape differ in landmark count");
+  if (static_cast<int>(d.height_modes.size()) != modes_ ||
+      static_cast<int>(d.texture_modes.size()) != modes_)
+    throw Error("face renderer: shape, height and texture mode counts differ");
+  for (const auto& t : d.triangles)
+    for (int c = 0; c < 3; ++c)
+      if (t[c] < 0 || t[c] >= landmarks_)
+        throw Error("face renderer: a coarse triangle indexes landmark " + std::to_string(t[c]) +
+                    " of " + std::to_string(landmarks_));
+  check_image(d.mean_height, size_, CV_32FC1, "mean_height");
+  check_image(d.mean_texture, size_, CV_32FC3, "mean_texture");
+  for (int k = 0; k < modes_; ++k) {
+    if (static_cast<int>(d.shape_modes[k].size()) != landmarks_)
+      throw Error("face renderer: shape mode " + std::to_string(k) + " has the wrong size");
+    check_image(d.height_modes[k], size_, CV_32FC1, "height mode " + std::to_string(k));
+    check_image(d.texture_modes[k], size_, CV_32FC3, "texture mode " + std::to_string(k));
+  }
+  const bool has_mask = !d.mask.empty();
+  if (has_mask) check_image(d.mask, size_, CV_8UC1, "mask");
+
+  // Masked texels: the fill weights (1 = a known texel) and the cavity.
+  cv::Mat known, cavity(size_, size_, CV_32FC2, cv::Scalar(1.0f, 0.0f));
+  if (has_mask) {
+    cv::Mat m;
+    d.mask.convertTo(m, CV_32F, 1.0 / 255.0);
+    known = 1.0f - m;
+    cv::Mat soft = m;
+    if (opt.feather_px > 0) cv::GaussianBlur(m, soft, cv::Size(0, 0), opt.feather_px);
+    for (int y = 0; y < size_; ++y)
+      for (int x = 0; x < size_; ++x) {
+        if (m.at<float>(y, x) <= 0) continue;
+        // Inside the mask only: from 0 at its edge (blur ~0.5) to 1 deep inside.
+        const float s = std::clamp(2.0f * soft.at<float>(y, x) - 1.0f, 0.0f, 1.0f);
+        cavity.at<cv::Vec2f>(y, x) = {1.0f - (1.0f - opt.cavity_shade) * s, -opt.cavity_mm * s};
+      }
+  }
+
+  // Layers: rgb texture (BGR, as given), a height.
+  layers_ = std::make_unique<Texture>(Texture::make_array(size_, size_, modes_ + 1, GL_RGBA32F));
+  layers_->set_filter(GL_NEAREST, GL_NEAREST);
+  auto upload_layer = [&](const cv::Mat& tex, const cv::Mat& h, int layer) {
+    cv::Mat t = tex, hh = h;
+    if (has_mask) {
+      t = fill_masked(tex, known, d.mask);
+      hh = fill_masked(h, known, d.mask);
+    }
+    std::vector<cv::Mat> ch;
+    cv::split(t, ch);
+    ch.push_back(hh);
+    cv::Mat rgba;
+    cv::merge(ch, rgba);
+    layers_->upload(rgba, layer);
+  };
+  upload_layer(d.mean_texture, d.mean_height, 0);
+  for (int k = 0; k < modes_; ++k) upload_layer(d.texture_modes[k], d.height_modes[k], k + 1);
+  cavity_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_RG32F));
+  cavity_->set_filter(GL_NEAREST, GL_NEAREST);
+  cavity_->upload(cavity);
+
+  // Coarse shape: row 0 mean, row k+1 mode k.
+  {
+    cv::Mat s(modes_ + 1, landmarks_, CV_32FC4, cv::Scalar(0, 0, 0, 0));
+    for (int i = 0; i < landmarks_; ++i) {
+      const glm::vec3 p = d.mean_shape[i];
+      s.at<cv::Vec4f>(0, i) = {p.x, p.y, p.z, 1.0f};
+      bmin_ = i ? glm::min(bmin_, p) : p;
+      bmax_ = i ? glm::max(bmax_, p) : p;
+      for (int k = 0; k < modes_; ++k) {
+        const glm::vec3 m = d.shape_modes[k][i];
+        s.at<cv::Vec4f>(k + 1, i) = {m.x, m.y, m.z, 0.0f};
+      }
+    }
+    shape_ = std::make_unique<Texture>(Texture::make_2d(landmarks_, modes_ + 1, GL_RGBA32F));
+    shape_->set_filter(GL_NEAREST, GL_NEAREST);
+    shape_->upload(s);
+    cv::Mat img(1, landmarks_, CV_32FC2);
+    for (int i = 0; i < landmarks_; ++i)
+      img.at<cv::Vec2f>(0, i) = {d.mean_img[i].x, d.mean_img[i].y};
+    img_ = std::make_unique<Texture>(Texture::make_2d(landmarks_, 1, GL_RG32F));
+    img_->set_filter(GL_NEAREST, GL_NEAREST);
+    img_->upload(img);
+    cv::Mat tri(1, triangles_, CV_32SC4);
+    std::vector<GLuint> idx;
+    for (int t = 0; t < triangles_; ++t) {
+      const glm::ivec3 v = d.triangles[t];
+      tri.at<cv::Vec4i>(0, t) = {v.x, v.y, v.z, 0};
+      // Each edge once per triangle, as lines (shared edges drawn twice: harmless).
+      const GLuint a = v.x, b = v.y, c = v.z;
+      idx.insert(idx.end(), {a, b, b, c, c, a});
+    }
+    tris_ = std::make_unique<Texture>(Texture::make_2d(triangles_, 1, GL_RGBA32I));
+    tris_->set_filter(GL_NEAREST, GL_NEAREST);
+    tris_->upload(tri);
+    coarse_index_.allocate(GL_ELEMENT_ARRAY_BUFFER, idx.size() * sizeof(GLuint), idx.data());
+    coarse_vao_.elements(coarse_index_);
+    glBindVertexArray(0);
+  }
+
+  coarse_pos_ = make_target(landmarks_, 1, GL_RGBA32F, fb_pos_);
+  coarse_nrm_ = make_target(landmarks_, 1, GL_RGBA32F, fb_nrm_);
+  synth_ = make_target(size_, size_, GL_RGBA32F, fb_synth_);
+  synth_->set_filter(GL_LINEAR, GL_LINEAR);  // the face samples height bilinearly
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+
+  params_.assign(static_cast<size_t>(modes_), 0.0f);
+  weights_.allocate(GL_UNIFORM_BUFFER, kMaxModes * sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  std::vector<float> zeros(kMaxModes, 0.0f);
+  weights_.update(GL_UNIFORM_BUFFER, 0, zeros.size() * sizeof(float), zeros.data());
+
+  prog_shape_ = Program::from_files({"fullscreen.vert.glsl", "coarse_shape.frag.glsl"});
+  prog_normals_ = Program::from_files({"coarse_normals.vert.glsl", "coarse_normals.frag.glsl"});
+  prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
+  prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"}, {}, {"v_model"});
+  prog_coarse_ = Program::from_files({"coarse_overlay.vert.glsl", "flat_color.frag.glsl"});
+  prog_shape_.bind_block("Weights", kWeightsBinding);
+  prog_synth_.bind_block("Weights", kWeightsBinding);
+  check_gl("FaceRenderer upload");
+}
+
+FaceRenderer::~FaceRenderer() = default;
+
+void FaceRenderer::set_params(const std::vector<float>& params) {
+  std::vector<float> p(static_cast<size_t>(modes_), 0.0f);
+  std::copy_n(params.begin(), std::min(params.size(), p.size()), p.begin());
+  if (p == params_ && !dirty_) return;
+  params_ = std::move(p);
+  if (modes_ > 0)
+    weights_.update(GL_UNIFORM_BUFFER, 0, params_.size() * sizeof(float), params_.data());
+  dirty_ = true;
+}
+
+void FaceRenderer::set_grid(const GridData& g) {
+  const size_t n = g.triangle.size();
+  if (g.bary.size() != n || g.uv.size() != n) throw Error("face renderer: inconsistent LOD grid");
+  struct Vertex {
+    int triangle;
+    float bary[3];
+    float uv[2];
+  };
+  std::vector<Vertex> v(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (g.triangle[i] < 0 || g.triangle[i] >= triangles_)
+      throw Error("face renderer: LOD grid sample on coarse triangle " +
+                  std::to_string(g.triangle[i]));
+    v[i] = {g.triangle[i], {g.bary[i].x, g.bary[i].y, g.bary[i].z}, {g.uv[i].x, g.uv[i].y}};
+  }
+  grid_vb_.allocate(GL_ARRAY_BUFFER, v.size() * sizeof(Vertex), v.data());
+  grid_ib_.allocate(GL_ELEMENT_ARRAY_BUFFER, g.faces.size() * sizeof(glm::ivec3), g.faces.data());
+  grid_vao_.attribute_int(0, grid_vb_, 1, sizeof(Vertex), offsetof(Vertex, triangle));
+  grid_vao_.attribute(1, grid_vb_, 3, sizeof(Vertex), offsetof(Vertex, bary));
+  grid_vao_.attribute(2, grid_vb_, 2, sizeof(Vertex), offsetof(Vertex, uv));
+  grid_vao_.elements(grid_ib_);
+  glBindVertexArray(0);
+  grid_level_ = g.level;
+  grid_faces_ = static_cast<int>(g.faces.size());
+  grid_points_ = static_cast<int>(n);
+  check_gl("FaceRenderer::set_grid");
+}
+
+void FaceRenderer::update() {
+  if (!dirty_) return;
+  dirty_ = false;
+  GLint prev_fb = 0, vp[4];
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
+  glGetIntegerv(GL_VIEWPORT, vp);
+  glBindBufferBase(GL_UNIFORM_BUFFER, kWeightsBinding, weights_.id());
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_SCISSOR_TEST);
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+  empty_vao_.bind();
+
+  // 1. coarse shape
+  fb_pos_.bind();
+  glViewport(0, 0, landmarks_, 1);
+  prog_shape_.use();
+  shape_->bind(0);
+  prog_shape_.set("u_shape", 0);
+  prog_shape_.set("u_modes", modes_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+
+  // 2. area-weighted normals: additive blending of face normals at corners
+  fb_nrm_.bind();
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendFunc(GL_ONE, GL_ONE);
+  prog_normals_.use();
+  coarse_pos_->bind(0);
+  tris_->bind(1);
+  prog_normals_.set("u_pos", 0);
+  prog_normals_.set("u_tris", 1);
+  prog_normals_.set("u_landmarks", landmarks_);
+  glDrawArrays(GL_POINTS, 0, 3 * triangles_);
+  glDisable(GL_BLEND);
+
+  // 3. texture + height synthesis
+  fb_synth_.bind();
+  glViewport(0, 0, size_, size_);
+  prog_synth_.use();
+  layers_->bind(0);
+  cavity_->bind(1);
+  prog_synth_.set("u_layers", 0);
+  prog_synth_.set("u_cavity", 1);
+  prog_synth_.set("u_modes", modes_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+
+  glBindVertexArray(0);
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
+  glViewport(vp[0], vp[1], vp[2], vp[3]);
+}
+
+void FaceRenderer::bind_face_inputs(const Program& p) {
+  coarse_pos_->bind(0);
+  coarse_nrm_->bind(1);
+  img_->bind(2);
+  tris_->bind(3);
+  synth_->bind(4);
+  p.set("u_pos", 0);
+  p.set("u_nrm", 1);
+  p.set("u_img", 2);
+  p.set("u_tris", 3);
+  p.set("u_synth", 4);
+  p.set("u_size", static_cast<float>(size_));
+}
+
+void FaceRenderer::draw(const glm::mat4& view_proj, const glm::mat4& model, const glm::mat4& view,
+                        const DrawOptions& o) {
+  update();
+  if (grid_faces_ == 0) return;
+  const glm::mat4 mvp = view_proj * model;
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  prog_face_.use();
+  bind_face_inputs(prog_face_);
+  prog_face_.set("u_mvp", mvp);
+  prog_face_.set("u_model", model);
+  prog_face_.set("u_view", view);
+  prog_face_.set("u_lighting", o.lighting ? 1 : 0);
+  prog_face_.set("u_light_vs", glm::normalize(o.light_dir));
+  prog_face_.set("u_height_range", std::max(o.height_range_mm, 1e-3f));
+  prog_face_.set("u_shading", static_cast<int>(o.shading));
+  grid_vao_.bind();
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.0f, 1.0f);
+  glDrawElements(GL_TRIANGLES, 3 * grid_faces_, GL_UNSIGNED_INT, nullptr);
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  if (o.wireframe) {
+    glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+    prog_face_.set("u_shading", 4);
+    prog_face_.set("u_color", glm::vec4(0.05f, 0.05f, 0.05f, 1.0f));
+    glDrawElements(GL_TRIANGLES, 3 * grid_faces_, GL_UNSIGNED_INT, nullptr);
+    glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+  }
+  if (o.coarse_overlay) {
+    // Drawn over the surface (the coarse mesh lies partly below it).
+    glDisable(GL_DEPTH_TEST);
+    prog_coarse_.use();
+    coarse_pos_->bind(0);
+    prog_coarse_.set("u_pos", 0);
+    prog_coarse_.set("u_mvp", mvp);
+    coarse_vao_.bind();
+    prog_coarse_.set("u_color", glm::vec4(1.0f, 0.85f, 0.1f, 1.0f));
+    glDrawElements(GL_LINES, 6 * triangles_, GL_UNSIGNED_INT, nullptr);
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    prog_coarse_.set("u_color", glm::vec4(0.1f, 1.0f, 0.3f, 1.0f));
+    glDrawArrays(GL_POINTS, 0, landmarks_);
+    glDisable(GL_PROGRAM_POINT_SIZE);
+    glEnable(GL_DEPTH_TEST);
+  }
+  glBindVertexArray(0);
+}
+
+cv::Mat FaceRenderer::read_height() {
+  update();
+  cv::Mat rgba = read_pixels(fb_synth_.id(), 0, 0, 0, size_, size_, CV_32FC4);
+  cv::Mat h;
+  cv::extractChannel(rgba, h, 3);
+  return h;
+}
+
+cv::Mat FaceRenderer::read_texture() {
+  update();
+  cv::Mat rgba = read_pixels(fb_synth_.id(), 0, 0, 0, size_, size_, CV_32FC4);
+  cv::Mat t;
+  cv::cvtColor(rgba, t, cv::COLOR_BGRA2BGR);  // drops alpha, keeps channel order
+  return t;
+}
+
+std::vector<glm::vec3> FaceRenderer::read_coarse_shape() {
+  update();
+  cv::Mat m = read_pixels(fb_pos_.id(), 0, 0, 0, landmarks_, 1, CV_32FC4);
+  std::vector<glm::vec3> out(static_cast<size_t>(landmarks_));
+  for (int i = 0; i < landmarks_; ++i) {
+    const cv::Vec4f v = m.at<cv::Vec4f>(0, i);
+    out[i] = {v[0], v[1], v[2]};
+  }
+  return out;
+}
+
+std::vector<glm::vec3> FaceRenderer::read_coarse_normals() {
+  update();
+  cv::Mat m = read_pixels(fb_nrm_.id(), 0, 0, 0, landmarks_, 1, CV_32FC4);
+  std::vector<glm::vec3> out(static_cast<size_t>(landmarks_));
+  for (int i = 0; i < landmarks_; ++i) {
+    const cv::Vec4f v = m.at<cv::Vec4f>(0, i);
+    const glm::vec3 n{v[0], v[1], v[2]};
+    const float len = glm::length(n);
+    out[i] = len > 0 ? n / len : glm::vec3(0.0f);
+  }
+  return out;
+}
+
+std::vector<glm::vec3> FaceRenderer::capture_vertices() {
+  update();
+  std::vector<glm::vec3> out(static_cast<size_t>(grid_points_));
+  if (grid_points_ == 0) return out;
+  Buffer tf;
+  tf.allocate(GL_TRANSFORM_FEEDBACK_BUFFER, out.size() * sizeof(glm::vec3), nullptr,
+              GL_STREAM_READ);
+  prog_face_.use();
+  bind_face_inputs(prog_face_);
+  const glm::mat4 id(1.0f);
+  prog_face_.set("u_mvp", id);
+  prog_face_.set("u_model", id);
+  prog_face_.set("u_view", id);
+  grid_vao_.bind();
+  // A draw needs a complete framebuffer even with rasterisation discarded
+  // (a headless context has no default one): any of ours will do.
+  GLint prev_fb = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
+  fb_pos_.bind();
+  glEnable(GL_RASTERIZER_DISCARD);
+  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tf.id());
+  glBeginTransformFeedback(GL_POINTS);
+  glDrawArrays(GL_POINTS, 0, grid_points_);
+  glEndTransformFeedback();
+  glDisable(GL_RASTERIZER_DISCARD);
+  glGetBufferSubData(GL_TRANSFORM_FEEDBACK_BUFFER, 0, out.size() * sizeof(glm::vec3), out.data());
+  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
+  glBindVertexArray(0);
+  check_gl("FaceRenderer::capture_vertices");
+  return out;
+}
+
+}  // namespace hf::engine

@@ -1,0 +1,136 @@
+#pragma once
+// The live face on the GPU (Sidorov et al. 2007, section 5): the model's mean
+// and modes are uploaded once as texture arrays; a parameter change uploads
+// K floats (a uniform buffer) and re-runs three small passes:
+//   1. coarse shape: mean shape + sum_k b_k shape mode_k per landmark
+//      (an #L x 1 float render target),
+//   2. coarse normals: area-weighted vertex normals, by additive blending of
+//      each triangle's (b-a) x (c-a) into its three corners' texels,
+//   3. synthesis: R x R RGBA32F, rgb = texture (BGR order, as the model),
+//      a = height (mm), mean + sum_k b_k mode_k from one texture array,
+//      masked texels substituted (see FaceRenderer::Options).
+// The LOD grid's vertices are then displaced in the vertex shader: base point
+// and interpolated, normalised normal on the coarse mesh plus the bilinearly
+// sampled height along it, the same formula as geom::regenerate_mesh.
+#include <glm/glm.hpp>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "engine/gl/objects.h"
+#include "engine/gl/shader.h"
+#include "engine/render/face_data.h"
+
+namespace hf::engine {
+
+enum class Shading {
+  Textured,  // synthesized texture, lit
+  Clay,      // uniform grey, lit: shows the geometry
+  Height,    // height colour map, lit
+  Normals,   // surface normal as colour
+};
+
+struct DrawOptions {
+  Shading shading = Shading::Textured;
+  bool lighting = true;
+  bool wireframe = false;                 // LOD grid edges over the face
+  bool coarse_overlay = false;            // coarse mesh edges and landmarks
+  glm::vec3 light_dir{0.3f, 0.4f, 1.0f};  // towards the light, view space
+  float height_range_mm = 3.0f;           // colour map range for Shading::Height
+};
+
+class FaceRenderer {
+ public:
+  static constexpr int kMaxModes = 256;
+
+  struct Options {
+    // Substitution of masked texels (paper Figure 2): the model's values are
+    // filled in from the surrounding face, then set back by cavity_mm and
+    // darkened by cavity_shade, with a soft edge of feather_px.
+    float cavity_mm = 2.5f;
+    float cavity_shade = 0.25f;
+    float feather_px = 3.0f;
+  };
+
+  // Uploads the model (mean, modes, mask, topology). Needs a current GL 3.3
+  // context; throws hf::Error for inconsistent data (sizes, counts, K > 256).
+  explicit FaceRenderer(const FaceData& data, const Options& options);
+  explicit FaceRenderer(const FaceData& data) : FaceRenderer(data, Options{}) {}
+  ~FaceRenderer();
+  FaceRenderer(const FaceRenderer&) = delete;
+  FaceRenderer& operator=(const FaceRenderer&) = delete;
+
+  int num_modes() const { return modes_; }
+  int image_size() const { return size_; }
+  int num_landmarks() const { return landmarks_; }
+
+  // Sets the K parameters (missing ones are 0, extra ones ignored): uploads
+  // K floats and marks the synthesis dirty. No GL work if unchanged.
+  void set_params(const std::vector<float>& params);
+  const std::vector<float>& params() const { return params_; }
+
+  // Uploads a LOD grid (vertex and index buffers).
+  void set_grid(const GridData& grid);
+  int grid_level() const { return grid_level_; }
+  int num_grid_triangles() const { return grid_faces_; }
+
+  // Runs the three synthesis passes if the parameters changed since the last
+  // call. Leaves viewport and framebuffer changed: call before binding the
+  // target of draw().
+  void update();
+
+  // Draws the face into the bound framebuffer (depth test on) with
+  // `view_proj` * `model` (model: the rigid pose, model -> world).
+  void draw(const glm::mat4& view_proj, const glm::mat4& model, const glm::mat4& view,
+            const DrawOptions& options);
+
+  // Results of the last update(), read back (slow: for tests and the CLI).
+  cv::Mat read_height();                         // R x R CV_32FC1 mm
+  cv::Mat read_texture();                        // R x R CV_32FC3 BGR
+  std::vector<glm::vec3> read_coarse_shape();    // #L mm
+  std::vector<glm::vec3> read_coarse_normals();  // #L unit
+  // The displaced grid vertices of the current grid and parameters, captured
+  // by transform feedback from the face vertex shader (model coordinates).
+  std::vector<glm::vec3> capture_vertices();
+
+  // The synthesis target: rgb = texture (BGR), a = height mm. For views.
+  const Texture& synthesized() const { return *synth_; }
+  // Axis-aligned bounds of the mean shape (model coordinates), for cameras.
+  glm::vec3 bounds_min() const { return bmin_; }
+  glm::vec3 bounds_max() const { return bmax_; }
+
+ private:
+  void draw_grid(const Program& prog, const glm::mat4& mvp, const glm::mat4& model,
+                 const glm::mat4& view, const DrawOptions& o, int mode);
+  void bind_face_inputs(const Program& prog);
+
+  int size_ = 0, modes_ = 0, landmarks_ = 0, triangles_ = 0;
+  std::vector<float> params_;
+  bool dirty_ = true;
+  glm::vec3 bmin_{0}, bmax_{0};
+
+  std::unique_ptr<Texture> layers_;      // R x R x (K+1) RGBA32F: rgb texture, a height
+  std::unique_ptr<Texture> cavity_;      // R x R RG32F: (shade, offset mm)
+  std::unique_ptr<Texture> shape_;       // #L x (K+1) RGBA32F: row 0 mean, row k+1 mode k
+  std::unique_ptr<Texture> tris_;        // #T x 1 RGBA32I landmark indices
+  std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)
+  std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F
+  std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)
+  std::unique_ptr<Texture> synth_;       // R x R RGBA32F
+  Framebuffer fb_pos_, fb_nrm_, fb_synth_;
+  Buffer weights_;       // uniform block Weights
+  Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
+  VertexArray empty_vao_, coarse_vao_;
+  Program prog_shape_, prog_normals_, prog_synth_, prog_face_, prog_coarse_;
+
+  Buffer grid_vb_, grid_ib_;
+  VertexArray grid_vao_;
+  int grid_level_ = 0, grid_faces_ = 0, grid_points_ = 0;
+};
+
+// The automatic level of detail: the subdivision L in 1..64 that makes a
+// grid edge about `target_px` pixels on screen, given the mean coarse edge
+// length in mm and the projected size of 1 mm at the face (pixels per mm).
+int auto_lod(float mean_coarse_edge_mm, float pixels_per_mm, float target_px = 6.0f);
+
+}  // namespace hf::engine

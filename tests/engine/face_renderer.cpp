@@ -1,0 +1,182 @@
+// The GPU synthesis and displacement agree with the CPU formulas.
+#include "engine/render/face_renderer.h"
+
+#include <catch2/catch.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "gl_fixture.h"
+#include "model/core/error.h"
+#include "test_face.h"
+
+using namespace hf::engine;
+
+namespace {
+
+struct CpuSynth {
+  std::vector<glm::vec3> shape, normals;
+  cv::Mat height, texture;
+};
+
+CpuSynth cpu_synth(const FaceData& d, const std::vector<float>& w) {
+  CpuSynth s;
+  s.shape = d.mean_shape;
+  s.height = d.mean_height.clone();
+  s.texture = d.mean_texture.clone();
+  for (int k = 0; k < d.num_modes(); ++k) {
+    for (int i = 0; i < d.num_landmarks(); ++i) s.shape[i] += w[k] * d.shape_modes[k][i];
+    s.height += w[k] * d.height_modes[k];
+    s.texture += w[k] * d.texture_modes[k];
+  }
+  s.normals.assign(s.shape.size(), glm::vec3(0.0f));
+  for (const auto& t : d.triangles) {
+    const glm::vec3 n = glm::cross(s.shape[t.y] - s.shape[t.x], s.shape[t.z] - s.shape[t.x]);
+    for (int c = 0; c < 3; ++c) s.normals[t[c]] += n;
+  }
+  for (auto& n : s.normals) n = glm::normalize(n);
+  return s;
+}
+
+float bilinear(const cv::Mat& im, float x, float y) {
+  const float fx = std::clamp(x - 0.5f, 0.f, float(im.cols - 1)),
+              fy = std::clamp(y - 0.5f, 0.f, float(im.rows - 1));
+  const int x0 = std::min(int(fx), im.cols - 1), y0 = std::min(int(fy), im.rows - 1);
+  const int x1 = std::min(x0 + 1, im.cols - 1), y1 = std::min(y0 + 1, im.rows - 1);
+  const float ax = fx - x0, ay = fy - y0;
+  return (1 - ay) * ((1 - ax) * im.at<float>(y0, x0) + ax * im.at<float>(y0, x1)) +
+         ay * ((1 - ax) * im.at<float>(y1, x0) + ax * im.at<float>(y1, x1));
+}
+
+}  // namespace
+
+TEST_CASE("face renderer: GPU synthesis of shape, normals, height and texture matches the CPU sums",
+          "[render]") {
+  hf::test::gl();
+  const FaceData d = hf::test::make_test_face(32, 4, 3);
+  FaceRenderer r(d);
+  for (const std::vector<float>& w :
+       {std::vector<float>{0, 0, 0}, {1.5f, -2.0f, 0.7f}, {-3.0f, 0.2f, 2.5f}}) {
+    r.set_params(w);
+    const CpuSynth c = cpu_synth(d, w);
+    const auto shape = r.read_coarse_shape();
+    const auto normals = r.read_coarse_normals();
+    float max_p = 0, max_n = 0;
+    for (int i = 0; i < d.num_landmarks(); ++i) {
+      max_p = std::max(max_p, glm::length(shape[i] - c.shape[i]));
+      max_n = std::max(max_n, glm::length(normals[i] - c.normals[i]));
+    }
+    CHECK(max_p < 1e-4f);
+    CHECK(max_n < 1e-5f);
+    CHECK(cv::norm(r.read_height(), c.height, cv::NORM_INF) < 1e-5);
+    CHECK(cv::norm(r.read_texture(), c.texture, cv::NORM_INF) < 1e-5);
+  }
+}
+
+TEST_CASE("face renderer: displaced grid vertices equal base + h * normal on the CPU", "[render]") {
+  hf::test::gl();
+  const FaceData d = hf::test::make_test_face(32, 4, 3);
+  FaceRenderer r(d);
+  const GridData g = hf::test::make_test_grid(d, 4);
+  r.set_grid(g);
+  CHECK(r.num_grid_triangles() == 18 * 16);
+  const std::vector<float> w{0.8f, -1.2f, 2.0f};
+  r.set_params(w);
+  const CpuSynth c = cpu_synth(d, w);
+  const auto v = r.capture_vertices();
+  REQUIRE(v.size() == g.triangle.size());
+  float worst = 0;
+  for (size_t i = 0; i < v.size(); ++i) {
+    const glm::ivec3 t = d.triangles[g.triangle[i]];
+    const glm::vec3 b = g.bary[i];
+    const glm::vec3 base = b.x * c.shape[t.x] + b.y * c.shape[t.y] + b.z * c.shape[t.z];
+    const glm::vec3 n =
+        glm::normalize(b.x * c.normals[t.x] + b.y * c.normals[t.y] + b.z * c.normals[t.z]);
+    const float h = bilinear(c.height, g.uv[i].x * d.image_size, g.uv[i].y * d.image_size);
+    worst = std::max(worst, glm::length(v[i] - (base + h * n)));
+  }
+  CHECK(worst < 1e-3f);  // mm, on a face of ~70 mm
+}
+
+TEST_CASE("face renderer: masked texels are filled from the face, set back and darkened",
+          "[render]") {
+  hf::test::gl();
+  FaceData d = hf::test::make_test_face(32, 4, 2);
+  d.mask = cv::Mat::zeros(32, 32, CV_8UC1);
+  cv::rectangle(d.mask, cv::Rect(12, 12, 8, 8), cv::Scalar(255), cv::FILLED);
+  // The model stores 0 at masked texels.
+  d.mean_height.setTo(0.0f, d.mask);
+  d.mean_texture.setTo(cv::Scalar::all(0.0), d.mask);
+  FaceRenderer::Options o;
+  o.cavity_mm = 3.0f;
+  o.feather_px = 1.0f;
+  FaceRenderer r(d, o);
+  const std::vector<float> w{1.0f, -1.0f};
+  r.set_params(w);
+  const CpuSynth c = cpu_synth(d, w);
+  const cv::Mat h = r.read_height(), t = r.read_texture();
+  cv::Mat unmasked = d.mask == 0;
+  cv::Mat diff = cv::abs(h - c.height);
+  double worst_unmasked;
+  cv::minMaxLoc(diff, nullptr, &worst_unmasked, nullptr, nullptr, unmasked);
+  CHECK(worst_unmasked < 1e-5);  // unmasked texels untouched
+  // Deep inside the mask: about the surrounding height minus the cavity depth.
+  const float around = 0.25f * (c.height.at<float>(11, 16) + c.height.at<float>(20, 16) +
+                                c.height.at<float>(16, 11) + c.height.at<float>(16, 20));
+  CHECK(h.at<float>(16, 16) == Approx(around - 3.0f).margin(1.0));
+  CHECK(cv::norm(t.at<cv::Vec3f>(16, 16)) < 0.5 * cv::norm(c.texture.at<cv::Vec3f>(11, 16)));
+}
+
+TEST_CASE("face renderer: moving a parameter changes the rendered pixels", "[render]") {
+  hf::test::gl();
+  const FaceData d = hf::test::make_test_face(32, 4, 3);
+  FaceRenderer r(d);
+  r.set_grid(hf::test::make_test_grid(d, 8));
+  const int n = 128;
+  Texture color = Texture::make_2d(n, n, GL_RGBA8);
+  Renderbuffer depth(n, n, GL_DEPTH_COMPONENT24);
+  Framebuffer fb;
+  fb.attach_color(0, color);
+  fb.attach_depth(depth);
+  fb.check_complete();
+  const glm::mat4 view = glm::lookAt(glm::vec3(0, 0, 200), glm::vec3(0, 0, 50), glm::vec3(0, 1, 0));
+  const glm::mat4 proj = glm::perspective(glm::radians(35.0f), 1.0f, 10.0f, 1000.0f);
+  auto render = [&](const std::vector<float>& w, Shading s) {
+    r.set_params(w);
+    r.update();
+    fb.bind();
+    glViewport(0, 0, n, n);
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    DrawOptions o;
+    o.shading = s;
+    r.draw(proj * view, glm::mat4(1.0f), view, o);
+    return read_pixels(fb.id(), 0, 0, 0, n, n, CV_8UC4);
+  };
+  const cv::Mat a = render({0, 0, 0}, Shading::Textured);
+  const cv::Mat b = render({2.0f, 0, 0}, Shading::Textured);
+  const cv::Mat a2 = render({0, 0, 0}, Shading::Textured);
+  cv::Mat lit;
+  cv::extractChannel(a, lit, 0);
+  CHECK(cv::countNonZero(lit) > n * n / 8);   // the face is on screen
+  CHECK(cv::norm(a, a2, cv::NORM_INF) == 0);  // deterministic
+  cv::Mat changed = cv::abs(a - b);
+  cv::cvtColor(changed, changed, cv::COLOR_BGRA2GRAY);
+  CHECK(cv::countNonZero(changed > 8) > 100);
+}
+
+TEST_CASE("face renderer: rejects inconsistent models with a message", "[render]") {
+  hf::test::gl();
+  FaceData d = hf::test::make_test_face(16, 3, 2);
+  d.height_modes.pop_back();
+  CHECK_THROWS_AS(FaceRenderer(d), hf::Error);
+  d = hf::test::make_test_face(16, 3, 2);
+  d.triangles.push_back({0, 1, 99});
+  CHECK_THROWS_WITH(FaceRenderer(d), Catch::Contains("landmark 99"));
+}
+
+TEST_CASE("face renderer: automatic LOD grows with screen size and stays in 1..64", "[render]") {
+  CHECK(auto_lod(20.0f, 0.01f) == 1);
+  CHECK(auto_lod(20.0f, 3.0f) == 10);
+  CHECK(auto_lod(20.0f, 1000.0f) == 64);
+  CHECK(auto_lod(20.0f, 2.0f) < auto_lod(20.0f, 4.0f));
+}
