@@ -21,3 +21,17 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
+
+# Test tools from the npm registry (Khronos glTF-Validator, three.js) for the
+# glTF export checks.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq nodejs npm >/dev/null
+fi
+HERE="$(cd "$(dirname "$0")/.." && pwd)"
+if [ -f "$HERE/tests/js/package-lock.json" ] &&
+   { [ ! -d "$HERE/tests/js/node_modules/gltf-validator" ] || [ ! -d "$HERE/tests/js/node_modules/three" ]; }; then
+  npm ci --prefix "$HERE/tests/js" --no-audit --no-fund --loglevel=error >/dev/null
+fi
