@@ -16,6 +16,8 @@ namespace hf::geom {
 struct ScanRayCaster::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
+  MatX3f V;  // copies for the closest-point callback
+  MatX3i F;
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -30,6 +32,8 @@ ScanRayCaster::ScanRayCaster(const Mesh& scan) : impl_(std::make_unique<Impl>())
         throw Error("height baking: face " + std::to_string(f) + " of the scan indexes vertex " +
                     std::to_string(scan.F(f, k)) + " of " + std::to_string(nv) +
                     "; the mesh is corrupt, re-export it.");
+  impl_->V = scan.V;
+  impl_->F = scan.F;
   impl_->device = rtcNewDevice("threads=0");
   if (!impl_->device) throw Error("height baking: Embree could not create a device.");
   impl_->scene = rtcNewScene(impl_->device);
@@ -89,6 +93,73 @@ float ScanRayCaster::signed_hit(const Eigen::Vector3f& base, const Eigen::Vector
   if (down >= 0 && (up < 0 || down < up)) return -down;
   if (up >= 0) return up;
   return std::numeric_limits<float>::quiet_NaN();
+}
+
+namespace {
+
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
+Eigen::Vector3f closest_on_triangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a,
+                                    const Eigen::Vector3f& b, const Eigen::Vector3f& c) {
+  const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3f bp = p - b;
+  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Eigen::Vector3f cp = p - c;
+  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const float denom = 1.f / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+struct ClosestQuery {
+  const MatX3f* V;
+  const MatX3i* F;
+  Eigen::Vector3f p;
+  Eigen::Vector3f best;
+  float dist;
+};
+
+bool closest_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<ClosestQuery*>(args->userPtr);
+  const unsigned f = args->primID;
+  const auto& F = *q->F;
+  const auto& V = *q->V;
+  Eigen::Vector3f c = closest_on_triangle(q->p, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
+                                          V.row(F(f, 2)).transpose());
+  const float d = (c - q->p).norm();
+  if (d < q->dist) {
+    q->dist = d;
+    q->best = c;
+    args->query->radius = d;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+float ScanRayCaster::distance(const Eigen::Vector3f& p, float max_dist, Eigen::Vector3f* closest) const {
+  RTCPointQuery query;
+  query.x = p.x();
+  query.y = p.y();
+  query.z = p.z();
+  query.time = 0.f;
+  query.radius = max_dist;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  ClosestQuery q{&impl_->V, &impl_->F, p, p, std::numeric_limits<float>::infinity()};
+  rtcPointQuery(impl_->scene, &query, &ctx, closest_callback, &q);
+  if (closest && std::isfinite(q.dist)) *closest = q.best;
+  return q.dist <= max_dist ? q.dist : std::numeric_limits<float>::infinity();
 }
 
 HeightImage bake_heights(const ScanRayCaster& scan, const CoarseTopology& topology,

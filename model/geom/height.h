@@ -13,7 +13,8 @@
 
 namespace hf::geom {
 
-// Ray caster over one scan mesh (an Embree scene, built once per frame).
+// Ray caster and closest-point oracle over one scan mesh (an Embree scene,
+// built once per frame).
 // A class for its invariant: the scene stays valid for the mesh it was built
 // from; it copies the vertex and index data, so the mesh may go away.
 class ScanRayCaster {
@@ -33,6 +34,11 @@ class ScanRayCaster {
   // Signed distance along the unit `normal` from `base` to the nearest hit
   // within +-bound (both directions cast); NaN when neither hits.
   float signed_hit(const Eigen::Vector3f& base, const Eigen::Vector3f& normal, float bound) const;
+
+  // Point-to-surface distance (mm): the distance from p to the closest point
+  // of the mesh, searched within max_dist; +inf when nothing is that close.
+  // `closest` (optional) receives the closest point. Thread-safe.
+  float distance(const Eigen::Vector3f& p, float max_dist, Eigen::Vector3f* closest = nullptr) const;
 
  private:
   struct Impl;

@@ -119,3 +119,20 @@ TEST_CASE("height image: a hole in the scan and a surface beyond the bound are m
   HeightImage found = bake_heights(scan, s.topo, s.map, shifted);
   CHECK(cv::mean(found.height, found.missing == 0 & s.map.triangle >= 0)[0] == Approx(-3.0).margin(0.5));
 }
+
+TEST_CASE("scan distance: point-to-surface distance to a sphere mesh is the radial distance",
+          "[geom][height]") {
+  auto f = [](float x, float y) { return test::sphere_z(x, y); };
+  test::OrthoUV ortho;
+  ScanRayCaster scan(test::height_field_mesh(f, 40, 1.f, ortho));
+  for (float off : {-2.f, -0.3f, 0.f, 0.5f, 3.f}) {
+    for (Eigen::Vector3f dir : {Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0.2f, -0.3f, 1).normalized(),
+                                Eigen::Vector3f(-0.35f, 0.1f, 1).normalized()}) {
+      Eigen::Vector3f p = dir * (80.f + off), c;
+      float d = scan.distance(p, 10.f, &c);
+      CHECK(d == Approx(std::abs(off)).margin(0.01));
+      CHECK(c.norm() == Approx(80.f).margin(0.01));
+    }
+  }
+  CHECK(std::isinf(scan.distance({0, 0, 100}, 5.f)));
+}
