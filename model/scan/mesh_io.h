@@ -39,4 +39,12 @@ void write_obj(const std::filesystem::path& path, const Mesh& mesh,
                const std::string& texture_name = "");
 void write_ply_binary(const std::filesystem::path& path, const Mesh& mesh);
 
+// PLY in any of its three encodings: vertex x y z (float), face vertex_indices
+// (uchar count, int indices) and, when the mesh has uv, a per-face `texcoord`
+// list (6 floats: u v of each corner, MeshLab's convention). ASCII floats are
+// written with the shortest text that reads back exactly.
+enum class PlyFormat { Ascii, BinaryLittleEndian, BinaryBigEndian };
+std::string format_ply(const Mesh& mesh, PlyFormat format);
+void write_ply(const std::filesystem::path& path, const Mesh& mesh, PlyFormat format);
+
 }  // namespace hf
