@@ -3,6 +3,7 @@
 // the iBUG 68-point .pts format. Pixels, origin top-left, x right, y down.
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,6 +25,12 @@ struct LandmarkSet {
 LandmarkSet read_landmarks(const std::filesystem::path& path);
 LandmarkSet parse_landmarks_json(std::string_view text, const std::filesystem::path& name);
 LandmarkSet parse_pts(std::string_view text, const std::filesystem::path& name);
+
+// Throws hf::Error naming the first landmark (index and name) that lies off a
+// width x height image, i.e. outside [0, width] x [0, height] px. `name` is the
+// file the landmarks came from.
+void check_landmarks_on_image(const LandmarkSet& set, int width, int height,
+                              const std::filesystem::path& name);
 
 // Writes landmarks.json atomically.
 void write_landmarks_json(const std::filesystem::path& path, const LandmarkSet& set);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -62,6 +63,8 @@ class ScanFolder {
   cv::Mat read_mask() const;
   // Texture size of frame 0 (width, height).
   cv::Size texture_size() const { return texture_size_; }
+  // Whether the folder has a mask.png (checked at open: readable, frame 0's size).
+  bool has_mask() const { return has_mask_; }
 
  private:
   std::filesystem::path dir_;
@@ -69,7 +72,14 @@ class ScanFolder {
   std::vector<FrameFiles> frames_;
   std::optional<LandmarkSet> landmarks_;
   cv::Size texture_size_;
+  bool has_mask_ = false;
 };
+
+// Parses sequence.json text (all fields optional; see the scan folder format):
+// fps > 0, units "mm", texture_projection "cylindrical" | "atlas",
+// cylinder.center [cx, cz], cylinder.y_range [y0, y1] with y0 < y1. Unknown
+// fields are ignored. Throws hf::Error naming `name` and the field.
+SequenceInfo parse_sequence_json(std::string_view text, const std::filesystem::path& name);
 
 // Reads an image file as CV_8UC3 BGR. Throws hf::Error naming the file.
 cv::Mat read_texture_file(const std::filesystem::path& path);
