@@ -2,6 +2,7 @@
 // Internal helpers of the scan readers for JSON files: parsing with errors
 // that name the file, line and column, checked field access, and compact
 // exact output of floats.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -36,6 +37,22 @@ inline nlohmann::json parse_json(std::string_view text, const std::filesystem::p
     throw parse_error(name, line,
                       "invalid JSON at column " + std::to_string(at - line_start + 1) + " (" + what +
                           "); fix the file");
+  } catch (const nlohmann::json::exception& e) {
+    // Found by fuzzing: a number too large for a double ("1e999") is an out_of_range
+    // error, not a parse_error, and carries no position. The message quotes the
+    // number: find its line.
+    std::string what = e.what();
+    long line = 0;
+    if (auto q = what.find('\''); q != std::string::npos) {
+      auto q2 = what.find('\'', q + 1);
+      if (q2 != std::string::npos && q2 > q + 1) {
+        const std::string number = what.substr(q + 1, q2 - q - 1);
+        if (auto at = text.find(number); at != std::string_view::npos)
+          line = 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+      }
+    }
+    if (auto k = what.find("] "); k != std::string::npos) what = what.substr(k + 2);
+    throw parse_error(name, line, "invalid JSON (" + what + "); fix the file");
   }
 }
 

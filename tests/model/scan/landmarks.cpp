@@ -81,6 +81,9 @@ TEST_CASE("landmarks: malformed files name the file, the line or landmark, and t
   auto pts_err = [](const std::string& t) { return error_of([&] { hf::parse_pts(t, "f.pts"); }); };
   CHECK_THAT(json_err("{\n \"landmarks\": [\n  {\"name\": \"a\", \"x\": 1, \"y\": }\n]}"),
              Contains("landmarks.json:3:") && Contains("invalid JSON"));
+  // Found by fuzzing: nlohmann reports a too-large number as out_of_range, not parse_error.
+  CHECK_THAT(json_err("{\n\"landmarks\": [1e999999]}"),
+             Contains("landmarks.json:2:") && Contains("number overflow"));
   CHECK_THAT(json_err("[1, 2]"), Contains("landmarks.json") && Contains("object"));
   CHECK_THAT(json_err(R"({"landmarks": [{"name": "a", "x": "1", "y": 2}]})"),
              Contains("landmarks[0] ('a').x") && Contains("number"));

@@ -1,0 +1,92 @@
+// heightface-cli info on a small folder written by hand: the --json summary
+// holds what the folder holds; a broken folder exits 1 naming the problem.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "model/core/atomic_file.h"
+#include "model/scan/mesh_io.h"
+#include "tests/helpers.h"
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out;
+};
+
+// Runs the CLI with `args`; stdout (and stderr when `merge_err`) captured.
+Run run_cli(const std::string& args, bool merge_err = false) {
+  std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " " + args + (merge_err ? " 2>&1" : " 2>/dev/null");
+  Run r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+hf::Mesh triangle_fan(int n, float y0) {
+  hf::Mesh m;
+  m.V.resize(n + 1, 3);
+  m.UV.resize(n + 1, 2);
+  m.V.row(0) << 0.f, y0, 90.f;
+  m.UV.row(0) << 0.5f, 0.5f;
+  for (int i = 0; i < n; ++i) {
+    float a = 6.2831853f * i / n;
+    m.V.row(i + 1) << 20.f * std::cos(a), y0 + 20.f * std::sin(a), 88.f;
+    m.UV.row(i + 1) << 0.5f + 0.1f * std::cos(a), 0.5f + 0.1f * std::sin(a);
+  }
+  m.F.resize(n, 3);
+  for (int i = 0; i < n; ++i) m.F.row(i) << 0, i + 1, (i + 1) % n + 1;
+  m.FUV = m.F;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("cli info: summarises a scan folder as json", "[cli][info]") {
+  hf::test::TempDir dir("info");
+  hf::write_obj(dir / "frame_0000.obj", triangle_fan(8, 0.f));
+  hf::write_obj(dir / "frame_0001.obj", triangle_fan(12, 5.f));
+  for (const char* t : {"frame_0000.png", "frame_0001.png"})
+    hf::write_image_atomic(dir / t, cv::Mat(24, 48, CV_8UC3, cv::Scalar(1, 2, 3)));
+  dir.write("sequence.json", R"({"fps": 25, "cylinder": {"y_range": [-50, 50]}})");
+  dir.write("landmarks.json", R"({"landmarks": [{"name": "a", "x": 1, "y": 2}, {"name": "b", "x": 3, "y": 4}]})");
+
+  Run r = run_cli("--json info " + dir.path().string());
+  REQUIRE(r.status == 0);
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["frames"] == 2);
+  CHECK(j["fps"] == 25.0);
+  CHECK(j["texture_projection"] == "cylindrical");
+  CHECK(j["texture_size"] == nlohmann::json({48, 24}));
+  CHECK(j["landmarks"] == 2);
+  CHECK(j["mask"] == false);
+  CHECK(j["cylinder"]["y_range"] == nlohmann::json({-50.0, 50.0}));
+  REQUIRE(j["frame_details"].size() == 2);
+  CHECK(j["frame_details"][0]["vertices"] == 9);
+  CHECK(j["frame_details"][1]["faces"] == 12);
+
+  Run one = run_cli("--json info " + dir.path().string() + " --frame 1");
+  REQUIRE(one.status == 0);
+  nlohmann::json k = nlohmann::json::parse(one.out);
+  REQUIRE(k["frame_details"].size() == 1);
+  CHECK(k["frame_details"][0]["index"] == 1);
+  CHECK(k["frame_details"][0]["vertices"] == 13);
+
+  CHECK(run_cli("info " + dir.path().string() + " --frame 2").status == 2);
+
+  hf::write_file_atomic(dir / "frame_0001.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n");
+  Run bad = run_cli("info " + dir.path().string(), true);
+  CHECK(bad.status == 1);
+  CHECK_THAT(bad.out, Catch::Matchers::Contains("frame_0001.obj:3:"));
+}
