@@ -10,10 +10,12 @@
 //    distortion in front of the face, each with its own exposure and colour
 //    balance, imaging the textured mesh (the input of hf::ingest::fuse_cameras).
 #include <cstdint>
+#include <filesystem>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "model/core/progress.h"
 #include "model/ingest/cameras.h"
 #include "model/scan/cylinder.h"
 #include "model/scan/mesh.h"
@@ -70,5 +72,38 @@ std::vector<SimCamera> frontal_rig(const Eigen::Vector3f& centre, const RigOptio
 // simulated gains, `background` where no surface is seen. CV_8UC3, camera size.
 cv::Mat render_camera(const Mesh& mesh, const cv::Mat& cylindrical_texture, const SimCamera& camera,
                       const cv::Scalar& background = cv::Scalar(40, 40, 40));
+
+enum class ScanVariant {
+  Atlas,   // frames with an atlas texture ("texture_projection": "atlas")
+  Cameras  // frames without texture + K camera images + cameras.json ("cameras")
+};
+
+struct VariantOptions {
+  ScanVariant variant = ScanVariant::Atlas;
+  int atlas_size = 0;  // atlas texture size, px; 0: the cylindrical texture's size
+  int gutter_px = 4;
+  RigOptions rig;      // cameras: K, image size, ...; the image size 0 x 0 means
+                       // 1.25 x the texture size
+};
+
+struct VariantSummary {
+  int frames = 0;
+  int min_charts = 0, max_charts = 0;  // atlas
+  int cameras = 0;
+};
+
+// Rewrites, in place, a cylindrical scan folder with ground truth (as
+// hf::synth::generate writes it) as the atlas or the camera variant of the
+// same capture (docs/scan-format-cameras.md): every frame's true cylindrical
+// texture moves to ground_truth/frame_XXXX_cylindrical.png (the clean
+// surfaces' .mtl then name it); atlas: frame_XXXX.obj gets per-corner atlas
+// vt and frame_XXXX.png the atlas texture, landmarks.json and mask.png move
+// onto frame 0's atlas; cameras: frame_XXXX.obj loses its vt and texture,
+// frame_XXXX_camK.png are the rig's images, cameras.json its calibration, and
+// sequence.json says "cameras" with the "texture_size" to fuse into
+// (landmarks and mask stay on the cylindrical texture). ground_truth/
+// points.json keeps cylindrical texture pixels. Throws hf::Error.
+VariantSummary rewrite_scan_variant(const std::filesystem::path& dir, const VariantOptions& options,
+                                    const Progress& progress = no_progress());
 
 }  // namespace hf::ingest

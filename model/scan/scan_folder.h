@@ -16,7 +16,10 @@
 
 namespace hf {
 
-enum class TextureProjection { Cylindrical, Atlas };
+// Cylindrical: vt are the cylindrical projection; Atlas: arbitrary UV atlas;
+// Cameras: meshes without texture + camera images + cameras.json
+// (docs/scan-format-cameras.md). The last two are converted by model/ingest.
+enum class TextureProjection { Cylindrical, Atlas, Cameras };
 
 struct SequenceInfo {
   double fps = 30.0;

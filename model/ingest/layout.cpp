@@ -1,0 +1,105 @@
+#include "model/ingest/layout.h"
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "model/ingest/image_ops.h"
+#include "model/scan/cylinder.h"
+
+namespace hf::ingest {
+namespace {
+
+std::array<Eigen::Vector2f, 3> corners(const Mesh& m, int f) {
+  std::array<Eigen::Vector2f, 3> t;
+  float lo = 1e9f, hi = -1e9f;
+  for (int k = 0; k < 3; ++k) {
+    t[k] = m.UV.row(m.FUV(f, k)).transpose();
+    lo = std::min(lo, t[k].x());
+    hi = std::max(hi, t[k].x());
+  }
+  if (hi - lo > 0.5f)
+    for (auto& c : t)
+      if (c.x() < hi - 0.5f) c.x() += 1.f;
+  return t;
+}
+
+// Barycentric coordinates of p in triangle t (any winding); nullopt if degenerate.
+std::optional<Eigen::Vector3f> bary(const std::array<Eigen::Vector2f, 3>& t, const Eigen::Vector2f& p) {
+  const Eigen::Vector2f e1 = t[1] - t[0], e2 = t[2] - t[0], d = p - t[0];
+  const float det = e1.x() * e2.y() - e2.x() * e1.y();
+  if (std::abs(det) < 1e-14f) return std::nullopt;
+  const float b1 = (d.x() * e2.y() - e2.x() * d.y()) / det;
+  const float b2 = (e1.x() * d.y() - d.x() * e1.y()) / det;
+  return Eigen::Vector3f(1 - b1 - b2, b1, b2);
+}
+
+}  // namespace
+
+std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector2f& uv, float tolerance) {
+  std::optional<SurfaceLocation> best;
+  float best_out = std::numeric_limits<float>::infinity();
+  for (int f = 0; f < layout.num_faces(); ++f) {
+    const auto t = corners(layout, f);
+    for (float shift : {0.f, 1.f}) {
+      const Eigen::Vector2f p(uv.x() + shift, uv.y());
+      const auto b = bary(t, p);
+      if (!b) continue;
+      // How far outside (in UV units, roughly): the most negative coordinate
+      // scaled by the triangle's size.
+      const float size = std::max((t[1] - t[0]).norm(), (t[2] - t[0]).norm());
+      const float out = std::max(0.f, -b->minCoeff()) * size;
+      if (out < best_out) {
+        best_out = out;
+        Eigen::Vector3f c = b->cwiseMax(0.f);
+        best = SurfaceLocation{f, c / c.sum()};
+      }
+    }
+    if (best_out == 0.f) break;
+  }
+  if (!best || best_out > tolerance) return std::nullopt;
+  return best;
+}
+
+Eigen::Vector2f uv_at(const Mesh& layout, const SurfaceLocation& where) {
+  const auto t = corners(layout, where.face);
+  return where.bary[0] * t[0] + where.bary[1] * t[1] + where.bary[2] * t[2];
+}
+
+cv::Mat transfer_image(const Mesh& from, const cv::Mat& image, bool from_wraps, const Mesh& to,
+                       cv::Size to_size) {
+  CV_Assert(image.type() == CV_8UC1 || image.type() == CV_8UC3);
+  CV_Assert(from.F.rows() == to.F.rows());
+  cv::Mat src;
+  if (image.channels() == 1) cv::cvtColor(image, src, cv::COLOR_GRAY2BGR);
+  else src = image;
+  cv::Mat out(to_size, CV_8UC3, cv::Scalar(0, 0, 0));
+  const int W = to_size.width, H = to_size.height;
+  for (int f = 0; f < to.num_faces(); ++f) {
+    const auto ts = corners(to, f);
+    const auto fs = corners(from, f);
+    Eigen::Vector2f p[3];
+    bool past = false;
+    for (int k = 0; k < 3; ++k) {
+      p[k] = uv_to_pixel(ts[k], W, H);
+      past |= ts[k].x() > 1.f;
+    }
+    for (float dx : {0.f, -static_cast<float>(W)}) {
+      if (dx != 0.f && !past) break;
+      const Eigen::Vector2f o(dx, 0.f);
+      rasterise_triangle(p[0] + o, p[1] + o, p[2] + o, W, H, [&](int x, int y, float b0, float b1, float b2) {
+        const Eigen::Vector2f u = b0 * fs[0] + b1 * fs[1] + b2 * fs[2];
+        const Eigen::Vector2f q = uv_to_pixel(u, src.cols, src.rows);
+        const Eigen::Vector3f c = sample_bilinear(src, q.x(), q.y(), from_wraps ? Wrap::RepeatX : Wrap::Clamp);
+        out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                                            cv::saturate_cast<uchar>(c[2]));
+      });
+    }
+  }
+  if (image.channels() == 1) cv::cvtColor(out, out, cv::COLOR_BGR2GRAY);
+  return out;
+}
+
+}  // namespace hf::ingest
