@@ -110,7 +110,7 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
       names.push_back(l.name);
     }
   } else {
-    progress.step("seeding", 0.0);
+    progress.step("seeding candidates", 0.0);
     cv::Mat region = in.region.empty() ? cv::Mat(size, CV_8UC1, cv::Scalar(255)) : in.region.clone();
     CV_Assert(region.size() == size && region.type() == CV_8UC1);
     // Keep templates inside the scanned area: erode by the largest half-template.
@@ -149,7 +149,7 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
           if (levels <= seq.max_levels()) grid.push_back({t, radius, levels, u});
     double best = std::numeric_limits<double>::infinity();
     for (size_t g = 0; g < grid.size(); ++g) {
-      progress.step("choosing tracker parameters", static_cast<double>(g) / grid.size());
+      progress.step("choosing tracker parameters", 0.02 + 0.55 * static_cast<double>(g) / grid.size());
       RoundTrip rt = track_round_trip(seq, subset, grid[g]);
       std::vector<float> e;
       for (size_t i = 0; i < subset.size(); ++i) e.push_back(error_of(rt, i, o.measure));
@@ -160,10 +160,10 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
   }
   rep.chosen = chosen;
 
-  progress.step("tracking candidates", 0.0);
+  progress.step("tracking candidates", 0.57);
   std::vector<Track> cands = track_candidates(seq, start, chosen, o);
   for (size_t i = 0; i < cands.size(); ++i) cands[i].name = names[i];
-  progress.step("tracking hand landmarks", 0.0);
+  progress.step("tracking hand landmarks", 0.9);
   std::vector<Eigen::Vector2f> hand_start;
   for (const Landmark& l : in.hand) hand_start.push_back(l.px);
   std::vector<Track> hand = track_hand_landmarks(seq, hand_start, o.hand);

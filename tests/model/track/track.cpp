@@ -116,15 +116,20 @@ TEST_CASE("tracking stage: given candidates are tracked as given; bad input is r
   CHECK_THROWS_AS(track_sequence(s, empty, o), hf::Error);
 }
 
-TEST_CASE("face region: the non-black texels of a texture, without specks", "[track][pipeline]") {
-  cv::Mat tex(100, 100, CV_8UC3, cv::Scalar(0, 0, 0));
+TEST_CASE("face region: the texels not of the background colour, without specks",
+          "[track][pipeline]") {
+  // The generator's background is (10, 10, 10), not black.
+  cv::Mat tex(100, 100, CV_8UC3, cv::Scalar(10, 10, 10));
   cv::circle(tex, {50, 50}, 30, cv::Scalar(10, 80, 200), cv::FILLED);
   tex.at<cv::Vec3b>(5, 5) = cv::Vec3b(200, 200, 200);  // a speck
-  tex.at<cv::Vec3b>(50, 50) = cv::Vec3b(0, 0, 0);      // a black pixel inside the face
+  tex.at<cv::Vec3b>(50, 50) = cv::Vec3b(10, 10, 10);   // a background-coloured pixel inside
   cv::Mat m = face_region(tex);
   CHECK(m.at<uchar>(50, 50) == 255);
   CHECK(m.at<uchar>(5, 5) == 0);
   CHECK(m.at<uchar>(50, 25) == 255);
   CHECK(m.at<uchar>(50, 85) == 0);
   CHECK(std::abs(cv::countNonZero(m) - 3.14159 * 900) < 150);
+  // A texture without background is face everywhere.
+  cv::Mat full = testing::random_texture(64, 1);
+  CHECK(cv::countNonZero(face_region(full)) == 64 * 64);
 }
