@@ -24,6 +24,8 @@ using nlohmann::json;
 
 namespace {
 
+constexpr float kMaxCoordinateMm = 1e5f;
+
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -272,6 +274,12 @@ Frame ScanFolder::read_frame(int i) const {
   if (fr.mesh.num_faces() == 0)
     throw Error(fr.files.mesh.string() + ": frame " + std::to_string(i) +
                 " has an empty mesh (no faces); re-export the frame or remove it from the folder");
+  // A face scan in millimetres spans a few hundred mm; coordinates beyond 100 m mean
+  // other units or a broken export, and would wreck every later stage.
+  if (const float extent = fr.mesh.V.cwiseAbs().maxCoeff(); extent > kMaxCoordinateMm)
+    throw Error(fr.files.mesh.string() + ": frame " + std::to_string(i) + " has a coordinate of " +
+                std::to_string(extent) + " mm, more than " + std::to_string(int(kMaxCoordinateMm)) +
+                " mm from the origin; export the scan in millimetres");
   if (!fr.mesh.has_uv()) {
     if (info_.projection == TextureProjection::Atlas)
       throw Error(fr.files.mesh.string() + ": frame " + std::to_string(i) +

@@ -52,7 +52,12 @@ class ScanFolder {
   int num_frames() const { return static_cast<int>(frames_.size()); }
   const FrameFiles& frame_files(int i) const { return frames_.at(i); }
 
-  // Reads frame i (mesh + texture). Throws hf::Error naming the file.
+  // Reads frame i (mesh + texture). Throws hf::Error naming the file and the
+  // frame when the mesh is malformed or empty (no faces), has a coordinate
+  // more than 100 m from the origin (not millimetres), has no uv while the
+  // projection is atlas, or the texture is missing or of another size than
+  // frame 0's. A frame without uv under the cylindrical projection gets
+  // per-vertex uv from info().cylinder (FUV = F).
   Frame read_frame(int i) const;
   // Reads only the texture of frame i (cheap path for 2D tracking).
   cv::Mat read_texture(int i) const;

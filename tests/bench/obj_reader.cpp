@@ -92,6 +92,18 @@ void BM_WriteObj(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteObj)->Unit(benchmark::kMillisecond);
 
+// The same mesh as binary PLY with per-face texcoords, for comparison.
+void BM_ParsePlyBinaryFromMemory(benchmark::State& state) {
+  const std::string bytes =
+      hf::format_ply(hf::parse_obj(obj_text(), "bench.obj").mesh, hf::PlyFormat::BinaryLittleEndian);
+  for (auto _ : state) {
+    hf::Mesh m = hf::parse_ply(bytes, "bench.ply");
+    benchmark::DoNotOptimize(m.F.data());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(bytes.size()));
+}
+BENCHMARK(BM_ParsePlyBinaryFromMemory)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {

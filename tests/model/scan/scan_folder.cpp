@@ -210,10 +210,21 @@ TEST_CASE("scan folder: malformed folders give errors naming the file and the pr
     hf::write_file_atomic(f.dir / "frame_0001.obj", "# nothing\nv 0 0 0\n");
     CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj") && Contains("frame 1") &&
                                                        Contains("empty mesh"));
+    hf::write_file_atomic(f.dir / "frame_0001.obj", "v 0 0 0\nv 1 0 0\nv 0 1e7 0\nf 1 2 3\n");
+    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj") && Contains("frame 1") &&
+                                                       Contains("millimetres"));
     std::string ply = hf::read_file(f.dir / "scan_2.ply");
     hf::write_file_atomic(f.dir / "scan_2.ply", ply.substr(0, ply.size() - 10));
     CHECK_THAT(error_of([&] { s.read_frame(2); }), Contains("scan_2.ply") && Contains("face 31") &&
                                                        Contains("ends early"));
+  }
+  SECTION("a frame removed after the folder was opened names the file") {
+    Folder f;
+    hf::ScanFolder s(f.dir.path());
+    fs::remove(f.dir / "frame_0001.obj");
+    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj") && Contains("exists"));
+    fs::remove(f.dir / "frame_10.png");
+    CHECK_THAT(error_of([&] { s.read_texture(3); }), Contains("frame_10.png") && Contains("does not exist"));
   }
   SECTION("a texture of another size than frame 0's names the frame") {
     Folder f;
