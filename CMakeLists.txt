@@ -49,7 +49,8 @@ if(HEIGHTFACE_BUILD_GUI)
 endif()
 add_subdirectory(app)
 
-if(HEIGHTFACE_BUILD_TESTS)
+# tests/ also holds the libFuzzer targets: .ci/fuzz.sh builds them with tests off.
+if(HEIGHTFACE_BUILD_TESTS OR HEIGHTFACE_BUILD_FUZZERS)
   enable_testing()
   find_package(Catch2 2 REQUIRED CONFIG)
   include(Catch)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 
@@ -18,12 +19,59 @@ namespace {
 namespace tg = tinygltf;
 using RowMatXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// Keeps the encoded image bytes; decoding is ours (OpenCV).
-bool keep_image_bytes(tg::Image* image, const int, std::string*, std::string*, int, int,
-                      const unsigned char* bytes, int size, void*) {
+// Keeps the encoded image bytes; decoding is ours (OpenCV). tinygltf 2.7
+// hands over an image's bufferView bytes without checking that the view lies
+// inside its buffer: accept them only when they do (user data: the model
+// being loaded).
+bool keep_image_bytes(tg::Image* image, const int, std::string* err, std::string*, int, int,
+                      const unsigned char* bytes, int size, void* user) {
+  if (size <= 0 || bytes == nullptr) {
+    if (err) *err += "an image is empty\n";
+    return false;
+  }
+  if (image->bufferView >= 0) {
+    const auto* model = static_cast<const tg::Model*>(user);
+    const auto p = reinterpret_cast<std::uintptr_t>(bytes);
+    bool inside = false;
+    for (const auto& b : model->buffers) {
+      const auto lo = reinterpret_cast<std::uintptr_t>(b.data.data());
+      if (p >= lo && p - lo <= b.data.size() &&
+          static_cast<size_t>(size) <= b.data.size() - (p - lo))
+        inside = true;
+    }
+    if (!inside) {
+      if (err) *err += "an image's bufferView reaches past the end of its buffer\n";
+      return false;
+    }
+  }
   image->as_is = true;
-  image->image.assign(bytes, bytes + std::max(size, 0));
+  image->image.assign(bytes, bytes + size);
   return true;
+}
+
+// The GLB container (header, JSON chunk, optional BIN chunk) checked before
+// tinygltf sees it. Returns an empty string when it is sound, else the problem.
+std::string check_glb(std::string_view b) {
+  auto u32 = [&](size_t at) {
+    uint32_t x;
+    std::memcpy(&x, b.data() + at, 4);
+    return x;
+  };
+  if (b.size() < 20) return "shorter than a GLB header";
+  if (u32(4) != 2) return "GLB version " + std::to_string(u32(4)) + ", expected 2";
+  if (u32(8) != b.size()) return "the GLB header's length differs from the file's";
+  const uint64_t json_len = u32(12);
+  if (u32(16) != 0x4E4F534Au) return "the first GLB chunk is not JSON";
+  if (json_len == 0 || 20 + json_len > b.size())
+    return "the JSON chunk reaches past the end of the file";
+  size_t at = 20 + json_len;
+  if (at == b.size()) return "";
+  if (at % 4) return "the JSON chunk's length is not a multiple of 4";
+  if (at + 8 > b.size()) return "a truncated chunk header after the JSON chunk";
+  const uint64_t bin_len = u32(at);
+  if (u32(at + 4) != 0x004E4942u) return "the second GLB chunk is not BIN";
+  if (at + 8 + bin_len > b.size()) return "the BIN chunk reaches past the end of the file";
+  return "";
 }
 
 // File access for tinygltf: no shell expansion (tinygltf's default runs
@@ -339,7 +387,8 @@ Asset decode(const tg::Model& m, const std::string& where) {
       const auto& s = ga.samplers[c.sampler];
       const bool ours = (c.target_node == mesh_node && c.target_path == "weights") ||
                         (c.target_node == parent && parent >= 0 &&
-                         (c.target_path == "translation" || c.target_path == "rotation"));
+                         (c.target_path == "translation" || c.target_path == "rotation" ||
+                          c.target_path == "scale"));
       if (!ours) continue;
       if (input < 0) {
         input = s.input;
@@ -362,6 +411,10 @@ Asset decode(const tg::Model& m, const std::string& where) {
         if (out_v.rows() != N || out_v.cols() != 3)
           d.fail("a translation channel needs one VEC3 per time");
         a.translation = to_mat3(out_v);
+      } else if (c.target_path == "scale") {
+        if (out_v.rows() != N || out_v.cols() != 3)
+          d.fail("a scale channel needs one VEC3 per time");
+        for (int i = 0; i < N; ++i) a.scale.push_back(out_v(i, 0));
       } else {
         if (out_v.rows() != N || out_v.cols() != 4)
           d.fail("a rotation channel needs one VEC4 per time");
@@ -380,7 +433,7 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
                  const std::filesystem::path& base_dir) {
   tg::Model model;
   tg::TinyGLTF loader;
-  loader.SetImageLoader(&keep_image_bytes, nullptr);
+  loader.SetImageLoader(&keep_image_bytes, &model);
   FsContext ctx{base_dir};
   tg::FsCallbacks fs{&fs_exists, &fs_expand, &fs_read, &fs_write, &ctx};
   loader.SetFsCallbacks(fs);
@@ -390,6 +443,8 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
   bool ok;
   if (glb) {
     if (bytes.size() > 0xffffffffu) throw Error(name.string() + ": the file is too large");
+    if (const std::string bad = check_glb(bytes); !bad.empty())
+      throw Error(name.string() + ": not a readable GLB file (" + bad + ")");
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(bytes.data()),
                                      static_cast<unsigned int>(bytes.size()), dir);

@@ -299,6 +299,7 @@ Built build(const Asset& asset, const WriteOptions& opt, const std::string& png_
   for (const auto& a : asset.animations) {
     if (a.translation.rows() && head.translation.empty())
       head.translation = {a.translation(0, 0), a.translation(0, 1), a.translation(0, 2)};
+    if (!a.scale.empty() && head.scale.empty()) head.scale = {a.scale[0], a.scale[0], a.scale[0]};
     if (!a.rotation.empty() && head.rotation.empty()) {
       const Eigen::Quaternionf q = a.rotation[0].normalized();
       head.rotation = {q.x(), q.y(), q.z(), q.w()};
@@ -359,6 +360,12 @@ Built build(const Asset& asset, const WriteOptions& opt, const std::string& png_
       const int v = b.view(q.data(), q.size() * sizeof(float));
       add_channel(b.accessor(v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, N), 1,
                   "rotation");
+    }
+    if (!a.scale.empty()) {
+      std::vector<float> s3;
+      for (float x : a.scale) s3.insert(s3.end(), {x, x, x});
+      const int v = b.view(s3.data(), s3.size() * sizeof(float));
+      add_channel(b.accessor(v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, N), 1, "scale");
     }
     if (!ga.channels.empty()) m.animations.push_back(ga);
   }
@@ -457,6 +464,10 @@ void check_asset(const Asset& asset) {
       throw Error(an + "has a translation that is not finite");
     if (!a.rotation.empty() && static_cast<int>(a.rotation.size()) != N)
       throw Error(an + "needs one rotation per frame");
+    if (!a.scale.empty() && static_cast<int>(a.scale.size()) != N)
+      throw Error(an + "needs one scale per frame");
+    for (float x : a.scale)
+      if (!(x > 0) || !std::isfinite(x)) throw Error(an + "has a scale that is not positive");
     for (const auto& q : a.rotation)
       if (!q.coeffs().allFinite() || q.norm() < 1e-6f)
         throw Error(an + "has a rotation that is not a quaternion");

@@ -68,13 +68,15 @@ struct MorphMesh {
 //   weights      #N x K, or empty: no weights channel
 //   translation  #N x 3 mm, or empty: no translation channel
 //   rotation     #N unit quaternions, or empty: no rotation channel
-// The pose moves the whole face: x_world = R x + t (x in the mesh's frame).
+//   scale        #N uniform scales, or empty: no scale channel
+// The pose moves the whole face: x_world = s R x + t (x in the mesh's frame).
 struct Animation {
   std::string name = "performance";
   std::vector<float> times;
   Eigen::MatrixXf weights;
   MatX3f translation;
   std::vector<Eigen::Quaternionf> rotation;
+  std::vector<float> scale;
 
   int num_frames() const { return static_cast<int>(times.size()); }
   float duration() const { return times.empty() ? 0.0f : times.back(); }

@@ -31,6 +31,7 @@ gltf::Animation performance(const gltf::LinearFace& f, gltf::WeightMapping mappi
     for (int k = 0; k < K; ++k) params(i, k) = 0.9f * f.upper[k] * std::sin(0.3f * i + k);
     a.weights.row(i) = gltf::to_weights(f, mapping, params.row(i).transpose()).transpose();
     a.translation.row(i) << 2.0f * std::sin(0.1f * i), 0.5f * i / frames, -3.0f;
+    a.scale.push_back(1.0f + 0.01f * std::sin(0.5f * i));
     a.rotation.push_back(
         Eigen::Quaternionf(Eigen::AngleAxisf(0.2f * std::sin(0.2f * i), Eigen::Vector3f::UnitY()) *
                            Eigen::AngleAxisf(0.05f * i / frames, Eigen::Vector3f::UnitX())));
@@ -143,6 +144,7 @@ TEST_CASE("glTF: a float .glb round-trips through tinygltf within 1e-3 mm", "[gl
   CHECK(back.animations[0].duration() == Approx(11 / 25.0f));
   CHECK(back.animations[0].rotation.size() == 12);
   CHECK(back.animations[0].translation(3, 0) == Approx(2.0f * std::sin(0.3f)));
+  CHECK(back.animations[0].scale[2] == Approx(1.0f + 0.01f * std::sin(1.0f)));
   CHECK(max_abs_diff(back.mesh.uvs, f.uvs) == 0.0f);
 }
 
@@ -293,7 +295,7 @@ TEST_CASE("glTF: three.js GLTFLoader sees the morph targets, their names and the
     REQUIRE(j["animations"].size() == 1);
     CHECK(j["animations"][0]["name"] == "performance");
     CHECK(j["animations"][0]["duration"].get<double>() == Approx(29 / 25.0));
-    CHECK(j["animations"][0]["tracks"].size() == 3);
+    CHECK(j["animations"][0]["tracks"].size() == 4);  // weights, translation, rotation, scale
   }
 }
 
@@ -314,4 +316,18 @@ TEST_CASE("morph mesh: colour factors above 1 move into the texture", "[gltf]") 
   CHECK(int(px[0]) == 91);
   CHECK(int(px[1]) == 121);
   CHECK(int(px[2]) == 202);
+}
+
+TEST_CASE("glTF reader: refuses an image whose bufferView leaves the buffer (fuzz regression)",
+          "[gltf]") {
+  // Once a heap use-after-free inside tinygltf 2.7, which trusts the view.
+  const auto file = std::filesystem::path(HEIGHTFACE_ASSETS_DIR).parent_path() / "tests" / "fuzz" /
+                    "regressions" / "gltf_import" / "image_bufferview_past_buffer.glb";
+  CHECK_THROWS_AS(gltf::parse_gltf(read_file(file), file.filename()), Error);
+  // A GLB whose header lies about its length.
+  gltf::Asset a;
+  a.mesh = gltf::to_morph_mesh(test::synthetic_face(4, 1), gltf::WeightMapping::ShiftToLower);
+  std::string glb = gltf::encode_glb(a);
+  glb[8] ^= 1;
+  CHECK_THROWS_WITH(gltf::parse_gltf(glb, "lie.glb"), Contains("length"));
 }
