@@ -11,3 +11,9 @@ target_link_libraries(heightface_model
   PRIVATE heightface_warnings OpenMeshCore TinyGLTF::TinyGLTF embree TBB::tbb)
 target_compile_definitions(heightface_model PUBLIC
   HEIGHTFACE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+# Optional: EXT_meshopt_compression in the glTF export (Debian: libmeshoptimizer-dev).
+find_package(meshoptimizer CONFIG QUIET)
+if(meshoptimizer_FOUND)
+  target_link_libraries(heightface_model PRIVATE meshoptimizer::meshoptimizer)
+  target_compile_definitions(heightface_model PRIVATE HEIGHTFACE_HAVE_MESHOPT=1)
+endif()

@@ -29,10 +29,15 @@ namespace hf::gltf {
 // separate files beside it (NAME.bin, NAME_basecolor.png). Auto: by extension.
 enum class Container { Auto, Glb, GltfSeparate };
 enum class Encoding { Float, Quantized };
+// EXT_meshopt_compression of the vertex and index data (needs a build with
+// libmeshoptimizer: meshopt_supported()). Khronos' validator does not know the
+// extension; three.js (with its MeshoptDecoder), Babylon.js and gltfpack do.
+enum class Compression { None, Meshopt };
 
 struct WriteOptions {
   Container container = Container::Auto;
   Encoding encoding = Encoding::Float;
+  Compression compression = Compression::None;
   double metres_per_unit = 0.001;  // the data are mm
   std::string generator = "Heightface";
   bool pretty_json = false;  // indent the JSON (.gltf only)
@@ -54,6 +59,9 @@ struct WriteReport {
 // Limits of common engines, for the warnings.
 inline constexpr int kGuaranteedMorphedAttributes = 8;  // glTF 2.0's implementation note
 inline constexpr int kCommonMaxTargets = 256;
+
+// Whether this build writes and reads EXT_meshopt_compression.
+bool meshopt_supported();
 
 // Warnings about the target count (empty when none applies).
 std::vector<std::string> target_warnings(const MorphMesh& mesh);
@@ -81,7 +89,8 @@ std::string encode_glb(const Asset& asset, const WriteOptions& options = {},
 // Throws hf::Error naming the file for anything malformed or unsupported.
 Asset read_gltf(const std::filesystem::path& path);
 // The same from bytes already in memory: .glb, or .gltf JSON whose buffers are
-// data URIs (external files are resolved against `base_dir`).
+// data URIs (external files are resolved against `base_dir`). A .glb with
+// EXT_meshopt_compression is decompressed first (meshopt builds only).
 Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
                  const std::filesystem::path& base_dir = {});
 

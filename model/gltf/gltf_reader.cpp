@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/gltf/glb_meshopt.h"
 #include "model/gltf/gltf_io.h"
 
 namespace hf::gltf {
@@ -445,6 +447,18 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
     if (bytes.size() > 0xffffffffu) throw Error(name.string() + ": the file is too large");
     if (const std::string bad = check_glb(bytes); !bad.empty())
       throw Error(name.string() + ": not a readable GLB file (" + bad + ")");
+    if (bytes.find("EXT_meshopt_compression") != std::string_view::npos) {
+      nlohmann::json j;
+      std::vector<unsigned char> bin;
+      detail::split_glb(bytes, name.string(), j, bin);
+      bool used = false;
+      if (j.contains("extensionsUsed") && j["extensionsUsed"].is_array())
+        for (const auto& e : j["extensionsUsed"]) used = used || e == "EXT_meshopt_compression";
+      if (used) {
+        detail::meshopt_decompress(j, bin, name.string());
+        return parse_gltf(detail::assemble_glb(j, bin), name, base_dir);
+      }
+    }
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn,
                                      reinterpret_cast<const unsigned char*>(bytes.data()),
                                      static_cast<unsigned int>(bytes.size()), dir);
@@ -459,6 +473,8 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
   }
   return decode(model, name.string());
 }
+
+bool meshopt_supported() { return detail::meshopt_available(); }
 
 Asset read_gltf(const std::filesystem::path& path) {
   const std::string bytes = read_file(path);

@@ -13,6 +13,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/gltf/glb_meshopt.h"
 #include "model/gltf/gltf_io.h"
 
 namespace hf::gltf {
@@ -377,15 +378,28 @@ Built build(const Asset& asset, const WriteOptions& opt, const std::string& png_
   return out;
 }
 
-std::string serialise(const tg::Model& model, bool binary, bool pretty) {
+// The model's JSON (by tinygltf) and its binary buffer. tinygltf would embed
+// the buffer of a JSON glTF as a data URI: the bytes are taken out first and
+// buffers[0] is set by the caller.
+struct Serialised {
+  nlohmann::json json;
+  std::vector<unsigned char> bin;
+};
+
+Serialised serialise(Built& built, const WriteOptions& opt) {
+  Serialised s;
+  s.bin.swap(built.model.buffers[0].data);
   tg::TinyGLTF gltf;
   // Images are either in the buffer or already named by uri: tinygltf must not
   // re-encode them.
   gltf.SetImageWriter(nullptr, nullptr);
   std::ostringstream os(std::ios::binary);
-  if (!gltf.WriteGltfSceneToStream(&model, os, pretty, binary))
+  if (!gltf.WriteGltfSceneToStream(&built.model, os, false, false))
     throw Error("glTF export: tinygltf could not serialise the model");
-  return os.str();
+  s.json = nlohmann::json::parse(os.str());
+  s.json["buffers"][0] = {{"byteLength", s.bin.size()}};
+  if (opt.compression == Compression::Meshopt) detail::meshopt_compress(s.json, s.bin);
+  return s;
 }
 
 }  // namespace
@@ -478,7 +492,8 @@ std::string encode_glb(const Asset& asset, const WriteOptions& options,
                        std::vector<std::string>* warnings) {
   Built built = build(asset, options, "");
   if (warnings) *warnings = target_warnings(asset.mesh);
-  return serialise(built.model, true, false);
+  const Serialised s = serialise(built, options);
+  return detail::assemble_glb(s.json, s.bin);
 }
 
 WriteReport write_gltf(const std::filesystem::path& path, const Asset& asset,
@@ -505,19 +520,15 @@ WriteReport write_gltf(const std::filesystem::path& path, const Asset& asset,
   const std::string bin_name = stem + ".bin";
   const std::string png_name = stem + "_basecolor.png";
   Built built = build(asset, options, png_name);
-  // tinygltf embeds buffers of a JSON glTF as data URIs; take the bytes out,
-  // serialise, then point the buffer at the .bin file.
-  std::vector<unsigned char> bin;
-  bin.swap(built.model.buffers[0].data);
-  nlohmann::json j = nlohmann::json::parse(serialise(built.model, false, false));
-  j["buffers"][0] = {{"byteLength", bin.size()}, {"uri", bin_name}};
+  Serialised s = serialise(built, options);
+  s.json["buffers"][0]["uri"] = bin_name;
   const std::filesystem::path dir = path.parent_path();
-  add(dir / bin_name, std::string_view(reinterpret_cast<const char*>(bin.data()), bin.size()));
+  add(dir / bin_name, std::string_view(reinterpret_cast<const char*>(s.bin.data()), s.bin.size()));
   if (!built.png.empty())
     add(dir / png_name,
         std::string_view(reinterpret_cast<const char*>(built.png.data()), built.png.size()));
   // The JSON last: it is the file that names the others.
-  add(path, j.dump(options.pretty_json ? 2 : -1));
+  add(path, s.json.dump(options.pretty_json ? 2 : -1));
   return r;
 }
 

@@ -1,8 +1,8 @@
 // glTF export at the size issue 7 asks to report: a 20-mode face at about 50k
 // vertices (a 224 x 224 grid: 50,176 vertices, 99,458 triangles), 512 x 512
 // texture, a 10 s performance at 30 fps with head pose. Counters: the .glb's
-// size in bytes (plain floats and KHR_mesh_quantization) and its gzip-free
-// size per vertex.
+// size in bytes (plain floats, KHR_mesh_quantization, EXT_meshopt_compression)
+// and bytes per vertex.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
@@ -64,6 +64,13 @@ void BM_EncodeGlb(benchmark::State& state) {
   const hf::gltf::Asset a = asset(mapping);
   hf::gltf::WriteOptions o;
   o.encoding = enc;
+  if (state.range(2)) {
+    if (!hf::gltf::meshopt_supported()) {
+      state.SkipWithError("this build has no libmeshoptimizer");
+      return;
+    }
+    o.compression = hf::gltf::Compression::Meshopt;
+  }
   size_t bytes = 0;
   for (auto _ : state) {
     const std::string glb = hf::gltf::encode_glb(a, o);
@@ -75,13 +82,17 @@ void BM_EncodeGlb(benchmark::State& state) {
   state.counters["targets"] = a.mesh.num_targets();
   state.counters["bytes_per_vertex"] = static_cast<double>(bytes) / a.mesh.num_vertices();
   state.SetLabel(std::string(state.range(0) ? "quantized" : "float") +
-                 (state.range(1) ? ", split-signed" : ""));
+                 (state.range(1) ? ", split-signed" : "") + (state.range(2) ? ", meshopt" : ""));
 }
+// Args: quantized, split-signed, meshopt.
 BENCHMARK(BM_EncodeGlb)
-    ->Args({0, 0})
-    ->Args({1, 0})
-    ->Args({0, 1})
-    ->Args({1, 1})
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
+    ->Args({0, 0, 1})
+    ->Args({1, 0, 1})
+    ->Args({0, 1, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -12,6 +12,7 @@ import path from 'node:path';
 import { resolveObjectURL } from 'node:buffer';
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 
 globalThis.self = globalThis;
 
@@ -70,6 +71,7 @@ THREE.FileLoader.prototype.load = function (url, onLoad, onProgress, onError) {
 const data = fs.readFileSync(file);
 const buffer = data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength);
 const loader = new GLTFLoader();
+loader.setMeshoptDecoder(MeshoptDecoder);  // EXT_meshopt_compression
 loader.parse(
   buffer,
   baseDir + '/',

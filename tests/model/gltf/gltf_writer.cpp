@@ -1,6 +1,7 @@
 // glTF writer: round trips through tinygltf, the Khronos validator and three.js.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "model/core/atomic_file.h"
@@ -330,4 +331,52 @@ TEST_CASE("glTF reader: refuses an image whose bufferView leaves the buffer (fuz
   std::string glb = gltf::encode_glb(a);
   glb[8] ^= 1;
   CHECK_THROWS_WITH(gltf::parse_gltf(glb, "lie.glb"), Contains("length"));
+}
+
+TEST_CASE("glTF: EXT_meshopt_compression shrinks the file and decodes to the same mesh",
+          "[gltf][meshopt]") {
+  if (!gltf::meshopt_supported()) {
+    WARN("this build has no libmeshoptimizer: EXT_meshopt_compression is not tested");
+    return;
+  }
+  test::TempDir dir("gltf_meshopt");
+  const gltf::LinearFace f = test::synthetic_face(40, 4);
+  gltf::Asset a;
+  a.mesh = gltf::to_morph_mesh(f, gltf::WeightMapping::ShiftToLower);
+  a.animations.push_back(performance(f, gltf::WeightMapping::ShiftToLower, 10));
+  gltf::WriteOptions o;
+  o.encoding = gltf::Encoding::Quantized;
+  gltf::write_gltf(dir / "q.glb", a, o);
+  o.compression = gltf::Compression::Meshopt;
+  gltf::write_gltf(dir / "qc.glb", a, o);
+  const auto plain = std::filesystem::file_size(dir / "q.glb");
+  const auto packed = std::filesystem::file_size(dir / "qc.glb");
+  INFO("quantized " << plain << " bytes, + meshopt " << packed << " bytes");
+  CHECK(packed < plain / 2);
+  const gltf::Asset q = gltf::read_gltf(dir / "q.glb");
+  const gltf::Asset qc = gltf::read_gltf(dir / "qc.glb");
+  CHECK(max_abs_diff(q.mesh.positions, qc.mesh.positions) == 0.0f);
+  CHECK(max_abs_diff(q.mesh.normals, qc.mesh.normals) == 0.0f);
+  CHECK(q.mesh.triangles == qc.mesh.triangles);
+  for (int k = 0; k < 4; ++k)
+    CHECK(max_abs_diff(q.mesh.targets[k].d_position, qc.mesh.targets[k].d_position) == 0.0f);
+  CHECK(qc.animations[0].weights == q.animations[0].weights);
+  CHECK(qc.mesh.base_color.cols == 64);
+  // A stream with a broken header (the BIN chunk starts with the positions'
+  // stream, whose first byte is the codec's 0xa0) is refused.
+  std::string bytes = read_file(dir / "qc.glb");
+  uint32_t json_len;
+  std::memcpy(&json_len, bytes.data() + 12, 4);
+  REQUIRE(static_cast<unsigned char>(bytes[20 + json_len + 8]) == 0xa0);
+  bytes[20 + json_len + 8] = 0x13;
+  CHECK_THROWS_WITH(gltf::parse_gltf(bytes, "broken.glb"), Contains("does not decode"));
+  if (test::node_tools_ready(dir.path())) {
+    const test::CommandResult r =
+        test::run_node("load_three.mjs", dir / "qc.glb", dir / "three.log");
+    INFO(r.output);
+    REQUIRE(r.status == 0);
+    const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+    CHECK(j["meshes"][0]["vertices"] == 1600);
+    CHECK(j["meshes"][0]["morphTargets"] == 4);
+  }
 }
