@@ -361,6 +361,28 @@ TexelMap rasterise_triangles(const MatX3i& triangles, const MatX2f& pos, int wid
   return map;
 }
 
+cv::Mat scan_coverage(const Mesh& scan, int width, int height) {
+  cv::Mat cov(height + 2, width + 2, CV_8UC1, cv::Scalar(0));  // 1 px frame for the flood fill
+  if (!scan.has_uv()) throw Error("scan coverage: the scan mesh has no texture coordinates.");
+  for (Eigen::Index f = 0; f < scan.F.rows(); ++f) {
+    cv::Point pts[3];
+    float lo = 1e30f, hi = -1e30f;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector2f uv = scan.UV.row(scan.FUV(f, k)).transpose();
+      float x = uv.x() * width, y = (1.f - uv.y()) * height;
+      lo = std::min(lo, x), hi = std::max(hi, x);
+      pts[k] = cv::Point(static_cast<int>(std::lround(x * 16)) + 16, static_cast<int>(std::lround(y * 16)) + 16);
+    }
+    if (hi - lo > 0.5f * width) continue;  // across the seam
+    cv::fillConvexPoly(cov, pts, 3, cv::Scalar(255), cv::LINE_8, 4);
+  }
+  // Holes: whatever the outside cannot reach is inside the face.
+  cv::Mat outside = cov.clone();
+  cv::floodFill(outside, cv::Point(0, 0), cv::Scalar(128));
+  cv::Mat filled = outside != 128;
+  return filled(cv::Rect(1, 1, width, height)).clone();
+}
+
 TexelMap build_texel_map(const CoarseTopology& topology) {
   return rasterise_triangles(topology.triangles, topology.mean_img, topology.image_size,
                              topology.image_size);

@@ -59,6 +59,13 @@ CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
 // Same from an already computed mean shape (#L x 2 pixels).
 CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {});
 
+// The face region of a scan in its texture (for TopologyOptions::coverage):
+// its UV triangles (per-corner UVs to pixels) filled into a width x height
+// CV_8UC1 mask (255 = covered), with the holes inside it (eyes, mouth,
+// drop-outs) filled too, so only the outer border of the scan limits the
+// coarse mesh. Triangles across the cylindrical seam are skipped.
+cv::Mat scan_coverage(const Mesh& scan, int width, int height);
+
 // Rasterises the triangles over the vertex positions `pos_px` (#L x 2, pixel
 // convention of encoded_frame.h) into a width x height map: per texel centre,
 // the covering triangle and its barycentrics. Used for the mean-shape image

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace hf::geom {
 
@@ -18,24 +20,33 @@ struct Grid {
 
 void relax(Grid& g, int iterations) {
   // Red-black SOR of the 5-point Laplacian on the unknown texels; missing
-  // neighbours (image border) are left out (Neumann).
+  // neighbours (image border) are left out (Neumann). Within one colour the
+  // updates are independent, so rows run in parallel.
   const float omega = 1.85f;
+  auto sweep_row = [&](int y, int colour) {
+    const int row = y * g.w;
+    for (int x = (y + colour) & 1; x < g.w; x += 2) {
+      const int i = row + x;
+      if (!g.unknown[i]) continue;
+      float s = 0;
+      int n = 0;
+      if (x > 0) s += g.v[i - 1], ++n;
+      if (x + 1 < g.w) s += g.v[i + 1], ++n;
+      if (y > 0) s += g.v[i - g.w], ++n;
+      if (y + 1 < g.h) s += g.v[i + g.w], ++n;
+      if (n) g.v[i] += omega * (s / n - g.v[i]);
+    }
+  };
+  const bool parallel = static_cast<size_t>(g.w) * g.h >= 128 * 128;
   for (int it = 0; it < iterations; ++it)
-    for (int colour = 0; colour < 2; ++colour)
-      for (int y = 0; y < g.h; ++y) {
-        const int row = y * g.w;
-        for (int x = (y + colour) & 1; x < g.w; x += 2) {
-          const int i = row + x;
-          if (!g.unknown[i]) continue;
-          float s = 0;
-          int n = 0;
-          if (x > 0) s += g.v[i - 1], ++n;
-          if (x + 1 < g.w) s += g.v[i + 1], ++n;
-          if (y > 0) s += g.v[i - g.w], ++n;
-          if (y + 1 < g.h) s += g.v[i + g.w], ++n;
-          if (n) g.v[i] += omega * (s / n - g.v[i]);
-        }
-      }
+    for (int colour = 0; colour < 2; ++colour) {
+      if (parallel)
+        tbb::parallel_for(tbb::blocked_range<int>(0, g.h, 16), [&](const tbb::blocked_range<int>& r) {
+          for (int y = r.begin(); y < r.end(); ++y) sweep_row(y, colour);
+        });
+      else
+        for (int y = 0; y < g.h; ++y) sweep_row(y, colour);
+    }
 }
 
 void solve(Grid& g, int iterations) {
@@ -117,15 +128,19 @@ cv::Mat process_height(const cv::Mat& height, const cv::Mat& missing, const Texe
   cv::Mat h = height.clone();
   cv::Mat inside = texel_map.triangle >= 0;
   cv::Mat hole = missing.empty() ? cv::Mat(h.size(), CV_8UC1, cv::Scalar(0)) : (missing & inside);
-  // Holes inside the face first, with the outside free (not zero), so the
-  // empty outside never pulls the face's border down.
-  if (cv::countNonZero(hole) > 0) {
-    cv::Mat tmp = h.clone();
-    harmonic_fill(tmp, hole | ~inside, options.fill_iterations);
-    tmp.copyTo(h, hole);
+  // Holes and outside are solved together, with the face's measured texels
+  // as the only boundary data: the outside is free, never pinned to zero, so
+  // it does not pull the face's border down.
+  if (options.fill_outside) {
+    harmonic_fill(h, hole | ~inside, options.fill_iterations);
+  } else {
+    if (cv::countNonZero(hole) > 0) {
+      cv::Mat tmp = h.clone();
+      harmonic_fill(tmp, hole | ~inside, options.fill_iterations);
+      tmp.copyTo(h, hole);
+    }
+    h.setTo(0, ~inside);
   }
-  if (options.fill_outside) harmonic_fill(h, ~inside, options.fill_iterations);
-  else h.setTo(0, ~inside);
 
   if (options.denoise != Denoise::None) {
     cv::Mat d;

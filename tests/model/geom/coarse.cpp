@@ -302,3 +302,15 @@ TEST_CASE("texel map: every texel centre inside the mesh knows its triangle and 
   CHECK(std::abs(inside - area) < 0.02 * area);
   CHECK(map.triangle.at<int>(0, 0) == -1);
 }
+
+TEST_CASE("scan coverage: the scan's texture footprint with its inner holes filled", "[geom][coarse]") {
+  test::OrthoUV ortho;
+  ortho.size = 256;
+  auto hole = [](float x, float y) { return x * x + y * y < 100.f; };
+  Mesh scan = test::height_field_mesh([](float, float) { return 0.f; }, 30, 1.f, ortho, hole);
+  cv::Mat cov = scan_coverage(scan, 256, 256);
+  // [-30, 30] mm of the [-60, 60] mm texture: the middle half, 128 x 128 px.
+  CHECK(std::abs(cv::countNonZero(cov) - 128 * 128) < 2 * 128 * 2);
+  CHECK(cov.at<uint8_t>(128, 128) == 255);  // the hole is inside
+  CHECK(cov.at<uint8_t>(10, 10) == 0);
+}
