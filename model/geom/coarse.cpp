@@ -171,12 +171,21 @@ MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<Vali
   return mean;
 }
 
-CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options) {
+CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options,
+                                      const ValidMask& include) {
   const int L = static_cast<int>(mean_px.rows());
   if (L < 3) throw Error("coarse topology: need at least 3 landmarks, got " + std::to_string(L) + ".");
+  if (include.size() != 0 && include.size() != L)
+    throw Error("coarse topology: the include mask has the wrong size.");
+  auto included = [&](int i) { return include.size() == 0 || include(i); };
   if (options.image_size < 8) throw Error("coarse topology: image size must be at least 8 texels.");
-  Eigen::Vector2f lo = mean_px.colwise().minCoeff().transpose();
-  Eigen::Vector2f hi = mean_px.colwise().maxCoeff().transpose();
+  Eigen::Vector2f lo = Eigen::Vector2f::Constant(1e30f), hi = Eigen::Vector2f::Constant(-1e30f);
+  for (int i = 0; i < L; ++i)
+    if (included(i)) {
+      lo = lo.cwiseMin(mean_px.row(i).transpose());
+      hi = hi.cwiseMax(mean_px.row(i).transpose());
+    }
+  if (lo.x() > hi.x()) throw Error("coarse topology: no landmark was ever tracked.");
   const float pad = 10.f + 0.1f * (hi - lo).maxCoeff();
   cv::Rect rect(static_cast<int>(std::floor(lo.x() - pad)), static_cast<int>(std::floor(lo.y() - pad)),
                 static_cast<int>(std::ceil(hi.x() - lo.x() + 2 * pad)) + 1,
@@ -184,6 +193,7 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   cv::Subdiv2D subdiv(rect);
   std::map<std::pair<float, float>, int> index_of;
   for (int i = 0; i < L; ++i) {
+    if (!included(i)) continue;
     std::pair<float, float> key{mean_px(i, 0), mean_px(i, 1)};
     if (index_of.count(key)) continue;  // a duplicate position: the first landmark keeps it
     index_of[key] = i;
@@ -297,19 +307,32 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     uhi = uhi.cwiseMax(P(i));
   }
   const float R = static_cast<float>(options.image_size);
-  const float span = std::max((uhi - ulo).maxCoeff(), 1e-6f);
-  topo.img_scale = R * (1.f - 2.f * options.margin_fraction) / span;
-  topo.img_offset = Eigen::Vector2f::Constant(R / 2) - topo.img_scale * (ulo + uhi) / 2;
+  const float free_span = R * (1.f - 2.f * options.margin_fraction);
+  const Eigen::Vector2f span = (uhi - ulo).cwiseMax(1e-6f);
+  if (options.placement == TopologyOptions::Placement::Uniform)
+    topo.img_scale = Eigen::Vector2f::Constant(free_span / span.maxCoeff());
+  else
+    topo.img_scale = Eigen::Vector2f(free_span / span.x(), free_span / span.y());
+  topo.img_offset = Eigen::Vector2f::Constant(R / 2) - topo.img_scale.cwiseProduct((ulo + uhi) / 2);
   topo.mean_img.resize(L, 2);
   for (int i = 0; i < L; ++i)
-    topo.mean_img.row(i) = (P(i) * topo.img_scale + topo.img_offset).transpose();
+    topo.mean_img.row(i) = (P(i).cwiseProduct(topo.img_scale) + topo.img_offset).transpose();
   return topo;
 }
 
 CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
                                      const std::vector<ValidMask>& valid,
                                      const TopologyOptions& options) {
-  return triangulate_mean_shape(procrustes_mean(frames, valid, options.procrustes), options);
+  // Landmarks tracked in no frame have no position to triangulate.
+  ValidMask ever;
+  if (!valid.empty()) {
+    ever = ValidMask::Constant(frames.empty() ? 0 : frames[0].rows(), false);
+    for (const ValidMask& v : valid) {
+      if (v.size() == 0) ever.setConstant(true);
+      else if (v.size() == ever.size()) ever = ever || v;
+    }
+  }
+  return triangulate_mean_shape(procrustes_mean(frames, valid, options.procrustes), options, ever);
 }
 
 bool barycentric_2d(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Eigen::Vector2f& b,

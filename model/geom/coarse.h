@@ -43,6 +43,11 @@ struct TopologyOptions {
   // non-zero = face): a triangle whose centroid is outside it is removed
   // wherever it lies (also inside the mesh).
   cv::Mat coverage;
+  // How the mean shape is laid into the R x R image: Uniform keeps its aspect
+  // (one scale); Fill scales x and y separately to fill the square, which
+  // spends the texels evenly on a face that is narrow in a cylindrical
+  // texture (the piecewise-affine warp absorbs the stretch).
+  enum class Placement { Uniform, Fill } placement = Placement::Fill;
   ProcrustesOptions procrustes;
 };
 
@@ -56,8 +61,11 @@ CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
                                      const std::vector<ValidMask>& valid = {},
                                      const TopologyOptions& options = {});
 
-// Same from an already computed mean shape (#L x 2 pixels).
-CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {});
+// Same from an already computed mean shape (#L x 2 pixels). Landmarks with
+// include(i) false (e.g. never tracked) are left out (marked unused); an empty
+// `include` takes them all.
+CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {},
+                                      const ValidMask& include = {});
 
 // The face region of a scan in its texture (for TopologyOptions::coverage):
 // its UV triangles (per-corner UVs to pixels) filled into a width x height

@@ -37,14 +37,14 @@ using ValidMask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 //              (Procrustes mean, expressed in the pose of the reference frame)
 //   image_size R: the mean-shape image space is R x R texels
 //   mean_img   #L x 2 the mean shape placed in the R x R image (texel units):
-//              mean_img = mean_px * img_scale + img_offset
+//              mean_img = mean_px .* img_scale + img_offset (per axis)
 //   used       #L true when the landmark is a vertex of some kept triangle
 struct CoarseTopology {
   MatX3i triangles;
   MatX2f mean_px;
   int image_size = 512;
   MatX2f mean_img;
-  float img_scale = 1.f;
+  Eigen::Vector2f img_scale = Eigen::Vector2f::Ones();
   Eigen::Vector2f img_offset = Eigen::Vector2f::Zero();
   ValidMask used;
 

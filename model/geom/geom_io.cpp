@@ -67,7 +67,7 @@ cv::Mat read_image(const fs::path& path, int flags) {
 void write_topology(const fs::path& path, const CoarseTopology& t) {
   json j;
   j["image_size"] = t.image_size;
-  j["img_scale"] = t.img_scale;
+  j["img_scale"] = {t.img_scale.x(), t.img_scale.y()};
   j["img_offset"] = {t.img_offset.x(), t.img_offset.y()};
   j["triangles"] = rows_to_json(t.triangles);
   j["mean_px"] = rows_to_json(t.mean_px);
@@ -83,7 +83,9 @@ CoarseTopology read_topology(const fs::path& path) {
   CoarseTopology t;
   try {
     t.image_size = j.at("image_size").get<int>();
-    t.img_scale = j.at("img_scale").get<float>();
+    const json& sc = j.at("img_scale");
+    t.img_scale = sc.is_array() ? Eigen::Vector2f(sc.at(0).get<float>(), sc.at(1).get<float>())
+                                : Eigen::Vector2f::Constant(sc.get<float>());
     t.img_offset = Eigen::Vector2f(j.at("img_offset").at(0).get<float>(), j.at("img_offset").at(1).get<float>());
     t.triangles = rows_from_json<MatX3i>(j.at("triangles"), path, "triangles");
     t.mean_px = rows_from_json<MatX2f>(j.at("mean_px"), path, "mean_px");

@@ -112,9 +112,17 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
   const float m = opt.margin_fraction * opt.image_size;
   CHECK(topo.mean_img.minCoeff() >= m - 1e-3f);
   CHECK(topo.mean_img.maxCoeff() <= opt.image_size - m + 1e-3f);
-  // Exactly one of width / height spans the full free extent.
+  // Fill (the default): both width and height span the free extent.
   Eigen::Vector2f span = topo.mean_img.colwise().maxCoeff() - topo.mean_img.colwise().minCoeff();
+  CHECK(span.x() == Approx(opt.image_size - 2 * m).margin(1e-2));
+  CHECK(span.y() == Approx(opt.image_size - 2 * m).margin(1e-2));
+  // Uniform keeps the aspect: one of them does, with a single scale.
+  opt.placement = TopologyOptions::Placement::Uniform;
+  CoarseTopology uni = triangulate_mean_shape(px, opt);
+  span = uni.mean_img.colwise().maxCoeff() - uni.mean_img.colwise().minCoeff();
   CHECK(span.maxCoeff() == Approx(opt.image_size - 2 * m).margin(1e-2));
+  CHECK(uni.img_scale.x() == uni.img_scale.y());
+  CHECK(uni.triangles == topo.triangles);
 }
 
 TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", "[geom][coarse]") {

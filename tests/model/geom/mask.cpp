@@ -43,12 +43,12 @@ TEST_CASE("mask: mask.png is carried to the mean shape through frame 0's warp", 
   Face f = make_face();
   cv::Mat m = carry_mask(face_mask(), f.map, f.topo, f.px0);
   REQUIRE(m.size() == cv::Size(256, 256));
-  // The mean image is the texture scaled by img_scale: areas scale by its square.
-  const double s = f.topo.img_scale;
-  const double expect = (2 * 3.14159 * 22 * 22 + 3.14159 * 50 * 16) * s * s;
+  // The mean image is the texture scaled by img_scale: areas scale by its product.
+  const double s2 = f.topo.img_scale.prod();
+  const double expect = (2 * 3.14159 * 22 * 22 + 3.14159 * 50 * 16) * s2;
   CHECK(std::abs(cv::countNonZero(m) - expect) < 0.05 * expect);
   // The eye's centre lands where the mean-shape placement puts it.
-  Eigen::Vector2f c = Eigen::Vector2f(190.5f, 200.5f) * f.topo.img_scale + f.topo.img_offset;
+  Eigen::Vector2f c = Eigen::Vector2f(190.5f, 200.5f).cwiseProduct(f.topo.img_scale) + f.topo.img_offset;
   CHECK(m.at<uint8_t>(static_cast<int>(c.y()), static_cast<int>(c.x())) == 255);
   CHECK(carry_mask(cv::Mat(), f.map, f.topo, f.px0).empty());
 }
@@ -62,7 +62,7 @@ TEST_CASE("mask: regions are told apart as two eyes and a mouth", "[geom][mask]"
     if (r.kind == MaskRegionKind::Eye) {
       ++eyes;
       CHECK(r.centre.y() < 128);
-      CHECK(r.radius == Approx(22 * f.topo.img_scale).epsilon(0.1));
+      CHECK(r.radius == Approx(22 * std::sqrt(f.topo.img_scale.prod())).epsilon(0.1));
     } else {
       ++mouths;
       CHECK(r.centre.y() > 128);
