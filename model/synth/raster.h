@@ -1,0 +1,42 @@
+#pragma once
+// Rasterising a deformed head in cylindrical texture space (SCAN_FORMAT's
+// projection): per pixel, the outermost triangle (largest distance from the
+// axis, what a camera outside sees) and the barycentric coordinates there.
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "model/scan/cylinder.h"
+#include "model/scan/mesh.h"
+#include "model/synth/head.h"
+#include "model/synth/skin.h"
+
+namespace hf::synth {
+
+struct CylRaster {
+  int width = 0, height = 0;
+  MatX2f px;                 // #V x 2 projected vertices, (col, row) in this raster's pixels
+  std::vector<int> tri;      // width*height, -1 where no surface
+  std::vector<float> l0, l1; // barycentrics of corners 0 and 1 (corner 2: 1 - l0 - l1)
+  std::vector<float> radius; // distance from the axis, mm
+
+  int at(int col, int row) const { return tri[static_cast<size_t>(row) * width + col]; }
+};
+
+// Samples at pixel centres (col + 0.5, row + 0.5). Triangles are tested
+// without culling; the largest radius wins.
+CylRaster rasterise(const MatX3f& V, const MatX3i& F, const Cylinder& cyl, int width, int height);
+
+// Barycentric coordinates of image point q in triangle f of the raster
+// (unclamped; may be negative outside).
+Eigen::Vector3f raster_bary(const CylRaster& r, const MatX3i& F, int f, const Eigen::Vector2f& q);
+
+// The frame's texture: each raster pixel takes the material colour at the
+// rest position its barycentrics interpolate (so the texture is exact, not
+// resampled), lit softly by the deformed normals, then box-filtered down by
+// `factor` (antialiasing). Returns CV_8UC3 BGR of (width/factor) x (height/factor).
+cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& normals,
+                       const SkinMaterial& skin, int factor);
+
+}  // namespace hf::synth

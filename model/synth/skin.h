@@ -1,0 +1,42 @@
+#pragma once
+// The skin's procedural material, defined in the head's own material space:
+// a function of the rest-pose position (mm), so it moves with the skin under
+// any deformation. Pores, freckles, moles, colour variation, redder cheeks and
+// nose, lips, brows, stubble, lash lines, and a dark mouth cavity.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/synth/head.h"
+
+namespace hf::synth {
+
+class SkinMaterial {
+ public:
+  SkinMaterial(const Anatomy& anatomy, std::uint64_t seed);
+
+  // Linear RGB in [0, 1] of the skin at rest position p (mm).
+  Eigen::Vector3f skin(const Eigen::Vector3f& p) const;
+  // Colour of the mouth cavity at rest position p.
+  Eigen::Vector3f inner_mouth(const Eigen::Vector3f& p) const;
+
+  // Value noise in [0, 1] at p (in lattice units), one of several tables.
+  float noise(const Eigen::Vector3f& p, int table) const;
+
+ private:
+  float fbm(Eigen::Vector3f p, int octaves, int table) const;
+  std::array<std::uint8_t, 512> perm_[4];
+  std::array<float, 256> value_[4];
+  Anatomy an_;
+  Polyline2 eye_sorted_[2];
+  std::uint64_t seed_;
+  struct Mole {
+    Eigen::Vector3f c;
+    float r, dark;
+  };
+  std::vector<Mole> moles_;
+};
+
+}  // namespace hf::synth
