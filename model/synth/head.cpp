@@ -345,6 +345,19 @@ Head load_head(const fs::path& glb_in) {
     else lower = n.y() >= 0.f;
     head.jaw_side[i] = lower ? 1.f : 0.f;
   }
+  // Triangles joining the upper and the lower lip's side (inside the mouth,
+  // behind the lips) tear open with the jaw: they are the mouth's inside.
+  for (int f = 0; f < head.F.rows(); ++f) {
+    float lo = 1.f, hi = 0.f;
+    Eigen::Vector3f c(0, 0, 0);
+    for (int k = 0; k < 3; ++k) {
+      lo = std::min(lo, head.jaw_side[head.F(f, k)]);
+      hi = std::max(hi, head.jaw_side[head.F(f, k)]);
+      c += head.V.row(head.F(f, k)).transpose() / 3.f;
+    }
+    if (hi - lo > 0.5f && std::abs(c.x() - an.mouth_center.x()) < an.mouth_half_width + 1.f)
+      head.kind[f] = TriangleKind::InnerMouth;
+  }
   head.anatomy.nose_tip = V.row(tip).transpose();
   add_mouth_backdrop(head);
 

@@ -114,11 +114,13 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
   }
 
   // Stubble below the nose, around the mouth, on the chin and jaw.
-  float beard = smoothstep(-2.f, -10.f, p.y()) * smoothstep(-95.f, -70.f, p.y()) *
+  // Its upper edge runs from under the nose down the cheeks to the jaw's angle.
+  float beard_top = -4.f - 0.018f * p.x() * p.x();
+  float beard = smoothstep(beard_top + 3.f, beard_top - 8.f, p.y()) * smoothstep(-95.f, -70.f, p.y()) *
                 (1.f - smoothstep(60.f, 78.f, std::abs(std::atan2(p.x(), p.z())) * 57.2958f));
   if (beard > 0.f) {
     float dots = smoothstep(0.55f, 0.8f, noise(p * (1.f / 0.45f), 1));
-    c = lerp(c, Eigen::Vector3f(0.42f, 0.36f, 0.35f), beard * (0.12f + 0.3f * dots));
+    c = lerp(c, Eigen::Vector3f(0.42f, 0.36f, 0.35f), beard * (0.08f + 0.3f * dots));
   }
 
   // Lips: the vermilion between borders above and below the lip line.

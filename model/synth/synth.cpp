@@ -1,48 +1,279 @@
 // The synthetic 4D scanner: orchestration and files (synth.h).
 #include "model/synth/synth.h"
 
+#include <algorithm>
 #include <atomic>
-#include <cstdio>
 #include <chrono>
+#include <cstdio>
 #include <mutex>
+#include <regex>
 
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/scan/ground_truth.h"
+#include "model/scan/landmarks.h"
+#include "model/scan/mesh_io.h"
 #include "model/synth/head.h"
 #include "model/synth/performance.h"
+#include "model/synth/random.h"
 #include "model/synth/raster.h"
+#include "model/synth/scanner.h"
 #include "model/synth/skin.h"
+#include "model/synth/truth.h"
 
 namespace hf::synth {
 namespace fs = std::filesystem;
+namespace {
+
+constexpr int kSupersample = 2;       // texture antialiasing: 2 x 2 samples per pixel
+constexpr int kMaterialPoints = 300;
+constexpr const char* kGeneratorTag = "heightface synth";
+
+std::string frame_name(int f, const char* suffix) {
+  char b[64];
+  std::snprintf(b, sizeof b, "frame_%04d%s", f, suffix);
+  return b;
+}
+
+// Refuses to write over a scan folder the generator did not write; clears the
+// frames a previous run of the generator left (a shorter run must not leave
+// stale frames behind).
+void prepare_out_dir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir)) {
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(dir.string() + ": cannot create the folder (" + ec.message() + ")");
+    return;
+  }
+  if (!fs::is_directory(dir)) throw Error(dir.string() + ": exists and is not a folder; choose another OUT_DIR");
+  const std::regex ours(R"(frame_\d{4}(\.obj|\.mtl|\.png|_clean\.obj|_clean\.mtl))");
+  bool has_frames = false;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (std::regex_match(e.path().filename().string(), ours)) has_frames = true;
+  if (!has_frames) return;
+  bool generated = false;
+  try {
+    auto j = nlohmann::json::parse(read_file(dir / "sequence.json"));
+    generated = j.value("generator", "") == kGeneratorTag;
+  } catch (const std::exception&) {
+  }
+  if (!generated)
+    throw Error(dir.string() + ": already holds scan frames not written by `synth`; choose an empty "
+                "or new OUT_DIR");
+  for (const fs::path& d : {dir, dir / "ground_truth"}) {
+    if (!fs::is_directory(d)) continue;
+    for (const auto& e : fs::directory_iterator(d))
+      if (std::regex_match(e.path().filename().string(), ours)) fs::remove(e.path(), ec);
+  }
+}
+
+// Mesh of the skin only (no mouth backdrop), with cylindrical UVs.
+struct SkinSubset {
+  std::vector<int> vertices;  // head vertex of each output vertex
+  MatX3i F;
+};
+
+SkinSubset skin_subset(const Head& head) {
+  SkinSubset s;
+  std::vector<int> remap(head.V.rows(), -1);
+  std::vector<Eigen::Vector3i> faces;
+  for (int f = 0; f < head.F.rows(); ++f) {
+    if (head.kind[f] != TriangleKind::Skin) continue;
+    Eigen::Vector3i t;
+    for (int k = 0; k < 3; ++k) {
+      int v = head.F(f, k);
+      if (remap[v] < 0) {
+        remap[v] = static_cast<int>(s.vertices.size());
+        s.vertices.push_back(v);
+      }
+      t[k] = remap[v];
+    }
+    faces.push_back(t);
+  }
+  s.F.resize(static_cast<int>(faces.size()), 3);
+  for (size_t i = 0; i < faces.size(); ++i) s.F.row(i) = faces[i].transpose();
+  return s;
+}
+
+// mask.png: eyes and the closed mouth's lip band (the inner mouth) on frame 0's texture.
+cv::Mat make_mask(const Head& head, const CylRaster& r, int factor) {
+  cv::Mat hi(r.height, r.width, CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      size_t k = static_cast<size_t>(y) * r.width + x;
+      int f = r.tri[k];
+      if (f < 0) continue;
+      bool hole = head.kind[f] == TriangleKind::InnerMouth;
+      if (!hole) {
+        float l0 = r.l0[k], l1 = r.l1[k];
+        Eigen::Vector3f rest = l0 * head.V.row(head.F(f, 0)) + l1 * head.V.row(head.F(f, 1)) +
+                               (1.f - l0 - l1) * head.V.row(head.F(f, 2));
+        hole = is_eye_hole(head.anatomy, rest) || is_lip_band(head.anatomy, rest);
+      }
+      if (hole) hi.at<uchar>(y, x) = 255;
+    }
+  cv::Mat lo(r.height / factor, r.width / factor, CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < lo.rows; ++y)
+    for (int x = 0; x < lo.cols; ++x) {
+      uchar m = 0;
+      for (int dy = 0; dy < factor; ++dy)
+        for (int dx = 0; dx < factor; ++dx) m = std::max(m, hi.at<uchar>(y * factor + dy, x * factor + dx));
+      lo.at<uchar>(y, x) = m;
+    }
+  cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  return lo;
+}
+
+// Until the scan readers' writers are on main: the same formats, written here.
+void write_points_json(const fs::path& path, const GroundTruthPoints& gt) {
+  using nlohmann::json;
+  std::string out = "{\n  \"names\": " + json(gt.names).dump() + ",\n  \"frames\": [\n";
+  for (size_t f = 0; f < gt.uv_px.size(); ++f) {
+    json uv = json::array(), xyz = json::array();
+    for (size_t i = 0; i < gt.uv_px[f].size(); ++i) {
+      const auto& a = gt.uv_px[f][i];
+      const auto& b = gt.xyz[f][i];
+      uv.push_back(a ? json{a->x(), a->y()} : json(nullptr));
+      xyz.push_back(b ? json{b->x(), b->y(), b->z()} : json(nullptr));
+    }
+    out += "    " + json{{"uv_px", uv}, {"xyz", xyz}}.dump() + (f + 1 < gt.uv_px.size() ? ",\n" : "\n");
+  }
+  out += "  ]\n}\n";
+  write_file_atomic(path, out);
+}
+
+void write_landmarks(const fs::path& path, const LandmarkSet& set) {
+  using nlohmann::json;
+  json list = json::array();
+  for (const auto& l : set.landmarks) list.push_back({{"name", l.name}, {"x", l.px.x()}, {"y", l.px.y()}});
+  json j = {{"image_size", {set.image_width, set.image_height}}, {"landmarks", list}};
+  write_file_atomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace
 
 Summary generate(const fs::path& out_dir, const Options& o, const Progress& progress) {
-  auto t0 = std::chrono::steady_clock::now();
-  Head head = load_head(o.head_glb);
-  Rig rig = make_rig(head);
-  { int nb=0; for (auto k: head.kind) nb += k==TriangleKind::InnerMouth; std::fprintf(stderr,"V %d F %d bag %d\n",(int)head.V.rows(),(int)head.F.rows(),nb);
-    for (auto& f: head.features) { auto p=head.point(f.where); std::fprintf(stderr,"%s %.1f %.1f %.1f\n",f.name.c_str(),p.x(),p.y(),p.z()); } }
-  std::vector<FrameState> perf = make_performance(o.frames, o.seed);
-  SkinMaterial skin(head.anatomy, o.seed);
-  const int W = o.texture_size, ss = 2;
+  if (o.frames < 1 || o.texture_size < 16 || o.vertices < 3)
+    throw Error("synth: frames, texture size and vertices must be positive");
+  const auto t0 = std::chrono::steady_clock::now();
+  progress.step("synth: loading the head", 0.0);
+  const Head head = load_head(o.head_glb);
+  const Rig rig = make_rig(head);
+  const std::vector<FrameState> perf = make_performance(o.frames, o.seed);
+  const SkinMaterial skin(head.anatomy, o.seed);
+  const SkinSubset clean_subset = skin_subset(head);
+  const int W = o.texture_size;
+  const int RW = W * kSupersample;
+
+  std::vector<SurfacePoint> points;
+  std::vector<std::string> names;
+  for (const auto& nf : head.features) {
+    points.push_back(nf.where);
+    names.push_back(nf.name);
+  }
+  const int named = static_cast<int>(points.size());
+  for (const auto& s : select_material_points(head, kMaterialPoints, o.seed)) {
+    points.push_back(s);
+    char b[32];
+    std::snprintf(b, sizeof b, "m%03d", static_cast<int>(points.size()) - named - 1);
+    names.push_back(b);
+  }
+
+  prepare_out_dir(out_dir);
+  nlohmann::json seq = {
+      {"fps", o.fps},
+      {"units", "mm"},
+      {"texture_projection", "cylindrical"},
+      {"cylinder",
+       {{"center", {head.cylinder.cx, head.cylinder.cz}}, {"y_range", {head.cylinder.y0, head.cylinder.y1}}}},
+      {"generator", kGeneratorTag},
+      {"seed", o.seed},
+      {"frames", o.frames}};
+  write_file_atomic(out_dir / "sequence.json", seq.dump(2) + "\n");
+
+  GroundTruthPoints gt;
+  gt.names = names;
+  gt.uv_px.resize(o.frames);
+  gt.xyz.resize(o.frames);
+  std::vector<int> nverts(o.frames, 0);
   std::mutex mu;
   std::atomic<int> done{0};
+  ScanOptions so;
+  so.vertices = o.vertices;
+  so.noise_mm = o.noise_mm;
+  so.random_holes = o.holes;
+  const std::uint64_t seed = o.seed;
+
   tbb::parallel_for(0, o.frames, [&](int f) {
-    MatX3f V = deform(head, rig, perf[f]);
-    MatX3f N = vertex_normals(V, head.F);
-    CylRaster r = rasterise(V, head.F, head.cylinder, W * ss, W * ss);
-    cv::Mat tex = render_texture(r, head, N, skin, ss);
-    char name[64];
-    std::snprintf(name, sizeof name, "frame_%04d.png", f);
-    write_image_atomic(out_dir / name, tex);
+    progress.check_cancel();
+    const MatX3f V = deform(head, rig, perf[f]);
+    const MatX3f N = vertex_normals(V, head.F);
+    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RW);
+    cv::Mat tex = render_texture(r, head, N, skin, kSupersample);
+    const std::string png = frame_name(f, ".png");
+    write_image_atomic(out_dir / png, tex);
+
+    Mesh scan = scan_frame(head, V, N, r, so, mix64(seed, static_cast<std::uint64_t>(f), 0x6672ull));
+    if (scan.num_faces() == 0)
+      throw Error("synth: frame " + std::to_string(f) + " scanned empty; raise --vertices");
+    write_obj(out_dir / frame_name(f, ".obj"), scan, png);
+    nverts[f] = scan.num_vertices();
+
+    Mesh clean;
+    clean.V.resize(static_cast<int>(clean_subset.vertices.size()), 3);
+    clean.UV.resize(clean.V.rows(), 2);
+    for (int i = 0; i < clean.V.rows(); ++i) {
+      Eigen::Vector3f p = V.row(clean_subset.vertices[i]);
+      clean.V.row(i) = p.transpose();
+      clean.UV.row(i) = head.cylinder.uv(p).transpose();
+    }
+    clean.F = clean_subset.F;
+    clean.FUV = clean.F;
+    write_obj(out_dir / "ground_truth" / frame_name(f, "_clean.obj"), clean, "../" + png);
+
+    auto& uv = gt.uv_px[f];
+    auto& xyz = gt.xyz[f];
+    uv.resize(points.size());
+    xyz.resize(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (!point_visible(head, V, N, r, points[i])) continue;
+      Eigen::Vector3f p = surface_point(head.F, V, points[i]);
+      xyz[i] = p;
+      uv[i] = head.cylinder.pixel(p, W, W);
+    }
+    if (f == 0) write_image_atomic(out_dir / "mask.png", make_mask(head, r, kSupersample));
+
     int d = ++done;
     std::lock_guard lock(mu);
-    progress.step("synth", static_cast<double>(d) / o.frames);
+    progress.step("synth: frames", static_cast<double>(d) / o.frames);
   });
+
+  write_points_json(out_dir / "ground_truth" / "points.json", gt);
+
+  // landmarks.json: the named features on frame 0, placed as a person would
+  // click them (about 1 px of scatter).
+  LandmarkSet lm;
+  lm.image_width = W;
+  lm.image_height = W;
+  Rng click(mix64(seed, 0x6C6D6Bull));  // "lmk"
+  for (int i = 0; i < named; ++i) {
+    if (!gt.uv_px[0][i]) continue;
+    Eigen::Vector2f px = *gt.uv_px[0][i];
+    px += Eigen::Vector2f(static_cast<float>(click.normal(0.0, 0.7)), static_cast<float>(click.normal(0.0, 0.7)));
+    lm.landmarks.push_back({names[i], px});
+  }
+  write_landmarks(out_dir / "landmarks.json", lm);
+
   Summary s;
   s.frames = o.frames;
+  s.min_vertices = *std::min_element(nverts.begin(), nverts.end());
+  s.max_vertices = *std::max_element(nverts.begin(), nverts.end());
+  s.named_points = named;
+  s.material_points = static_cast<int>(points.size()) - named;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }
