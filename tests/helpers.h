@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "model/core/atomic_file.h"
+#include "model/synth/synth.h"
 
 namespace hf::test {
 
@@ -46,5 +47,23 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// A small synthetic scan sequence (model/synth: 6 frames, 256 x 256
+// textures, ~8000 vertices, seed 1) with ground_truth/, generated once per
+// test process and shared by every test that reads it (do not modify it).
+inline const std::filesystem::path& small_synth_sequence() {
+  static const TempDir dir("synth_small");
+  static const bool made = [] {
+    hf::synth::Options o;
+    o.frames = 6;
+    o.texture_size = 256;
+    o.vertices = 8000;
+    o.seed = 1;
+    hf::synth::generate(dir.path(), o);
+    return true;
+  }();
+  (void)made;
+  return dir.path();
+}
 
 }  // namespace hf::test

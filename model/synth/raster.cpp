@@ -72,6 +72,8 @@ cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& norma
                        const SkinMaterial& skin, int factor) {
   cv::Mat hi(r.height, r.width, CV_32FC3, cv::Scalar(0.04f, 0.04f, 0.04f));
   const Eigen::Vector3f light = Eigen::Vector3f(0.25f, 0.45f, 1.f).normalized();
+  // Sample spacing on the face (radius ~100 mm around the axis; v is finer).
+  const float footprint = 2.f * 3.14159265f * 100.f / r.width;
   for (int y = 0; y < r.height; ++y) {
     cv::Vec3f* row = hi.ptr<cv::Vec3f>(y);
     for (int x = 0; x < r.width; ++x) {
@@ -82,9 +84,9 @@ cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& norma
       int a = head.F(f, 0), b = head.F(f, 1), c = head.F(f, 2);
       Eigen::Vector3f rest = l0 * head.V.row(a) + l1 * head.V.row(b) + l2 * head.V.row(c);
       Eigen::Vector3f col = head.kind[f] == TriangleKind::InnerMouth ? skin.inner_mouth(rest)
-                                                                     : skin.skin(rest);
+                                                                     : skin.skin(rest, footprint);
       Eigen::Vector3f n = (l0 * normals.row(a) + l1 * normals.row(b) + l2 * normals.row(c)).normalized();
-      float shade = 0.8f + 0.2f * std::max(0.f, n.dot(light));
+      float shade = 0.88f + 0.12f * std::max(0.f, n.dot(light));
       col *= shade;
       row[x] = cv::Vec3f(col.z(), col.y(), col.x());  // BGR
     }

@@ -73,7 +73,9 @@ float SkinMaterial::fbm(Eigen::Vector3f p, int octaves, int table) const {
   return s / norm;
 }
 
-Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
+Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
+  // How much of a feature of size s (mm) the footprint resolves.
+  auto resolved = [fp](float s) { return smoothstep(1.2f * fp, 2.5f * fp, s); };
   Eigen::Vector3f c(0.86f, 0.66f, 0.55f);
   // Low-frequency tone and redness variation.
   float tone = fbm(p * (1.f / 30.f), 2, 0) - 0.5f;
@@ -88,8 +90,8 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
                                  (2 * 9.f * 9.f));
   c += cheeks * Eigen::Vector3f(0.04f, -0.05f, -0.03f);
   // Blotches and pores.
-  c *= 1.f + 0.12f * (noise(p * (1.f / 5.5f), 2) - 0.5f);
-  c *= 1.f + 0.16f * (noise(p * (1.f / 0.7f), 3) - 0.5f);
+  c *= 1.f + 0.22f * (fbm(p * (1.f / 7.f), 2, 2) - 0.5f);
+  if (float a = resolved(0.7f); a > 0.f) c *= 1.f + a * 0.16f * (noise(p * (1.f / 0.7f), 3) - 0.5f);
 
   // Freckles: at most one spot per lattice cell, in two offset lattices.
   auto freckles = [&](float cell, Eigen::Vector3f off, float prob, float rmin, float rmax, int ch) {
@@ -103,7 +105,7 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
     float r = (rmin + (rmax - rmin) * hash01(seed_, ix, iy, iz, ch + 4)) / cell;
     float d = (q - centre).norm();
     float dark = 0.25f + 0.3f * hash01(seed_, ix, iy, iz, ch + 5);
-    return dark * (1.f - smoothstep(0.55f * r, r, d));
+    return dark * resolved(2.f * r * cell) * (1.f - smoothstep(0.55f * r, r, d));
   };
   float fr = std::max(freckles(6.f, {0, 0, 0}, 0.45f, 0.6f, 1.4f, 10),
                       freckles(4.1f, {1.7f, 2.3f, 0.9f}, 0.3f, 0.4f, 0.9f, 20));
@@ -119,7 +121,9 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
   float beard = smoothstep(beard_top + 3.f, beard_top - 8.f, p.y()) * smoothstep(-95.f, -70.f, p.y()) *
                 (1.f - smoothstep(60.f, 78.f, std::abs(std::atan2(p.x(), p.z())) * 57.2958f));
   if (beard > 0.f) {
-    float dots = smoothstep(0.55f, 0.8f, noise(p * (1.f / 0.45f), 1));
+    // The dots' mean coverage is about 0.25.
+    float a = resolved(0.45f);
+    float dots = 0.25f + (a > 0.f ? a * (smoothstep(0.55f, 0.8f, noise(p * (1.f / 0.45f), 1)) - 0.25f) : 0.f);
     c = lerp(c, Eigen::Vector3f(0.42f, 0.36f, 0.35f), beard * (0.08f + 0.3f * dots));
   }
 
@@ -132,7 +136,7 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
     float lip = smoothstep(top + 0.8f, top - 0.8f, p.y()) * smoothstep(bottom - 0.8f, bottom + 0.8f, p.y()) *
                 smoothstep(1.f, 0.9f, std::abs(dxm));
     if (lip > 0.f) {
-      float lines = noise(Eigen::Vector3f(p.x() / 0.8f, p.y() / 5.f, p.z() / 0.8f), 2);
+      float lines = 0.5f + resolved(0.8f) * (noise(Eigen::Vector3f(p.x() / 0.8f, p.y() / 5.f, p.z() / 0.8f), 2) - 0.5f);
       Eigen::Vector3f lc = Eigen::Vector3f(0.70f, 0.36f, 0.37f) * (0.88f + 0.24f * lines);
       c = lerp(c, lc, lip);
     }
@@ -151,7 +155,7 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p) const {
                     smoothstep(-0.12f, 0.02f, along);
     Eigen::Vector2f dir = (b.back() - b.front()).normalized();
     float s = (xy - b.front()).dot(dir), n = (xy - b.front()).dot(Eigen::Vector2f(-dir.y(), dir.x()));
-    float hair = smoothstep(0.4f, 0.7f, noise(Eigen::Vector3f(s / 3.5f, n / 0.45f, p.z() / 3.f), 3));
+    float hair = 0.45f + resolved(0.45f) * (smoothstep(0.4f, 0.7f, noise(Eigen::Vector3f(s / 3.5f, n / 0.45f, p.z() / 3.f), 3)) - 0.45f);
     c = lerp(c, Eigen::Vector3f(0.22f, 0.16f, 0.12f), density * (0.5f + 0.45f * hair));
   }
 

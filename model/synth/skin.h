@@ -17,8 +17,12 @@ class SkinMaterial {
  public:
   SkinMaterial(const Anatomy& anatomy, std::uint64_t seed);
 
-  // Linear RGB in [0, 1] of the skin at rest position p (mm).
-  Eigen::Vector3f skin(const Eigen::Vector3f& p) const;
+  // RGB in [0, 1] of the skin at rest position p (mm), band-limited for a
+  // sampling footprint of `footprint_mm` (the spacing of the samples that will
+  // be averaged into a pixel): detail finer than about twice the footprint is
+  // replaced by its mean, so it cannot alias into noise that changes from
+  // frame to frame as the skin moves under the pixel grid.
+  Eigen::Vector3f skin(const Eigen::Vector3f& p, float footprint_mm) const;
   // Colour of the mouth cavity at rest position p.
   Eigen::Vector3f inner_mouth(const Eigen::Vector3f& p) const;
 

@@ -91,8 +91,16 @@ bool point_visible(const Head& head, const MatX3f& V, const MatX3f& N, const Cyl
   int f = r.at(col, row);
   if (f < 0 || head.kind[f] != TriangleKind::Skin) return false;
   if (f == s.tri) return true;
+  // Another triangle covers the pixel's centre: the same sheet of skin if its
+  // plane passes through the point's radius (an occluder is millimetres out).
+  Eigen::Vector3f b = raster_bary(r, head.F, f, q);
+  float rad_there = 0.f;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3f v = V.row(head.F(f, k));
+    rad_there += b[k] * std::hypot(v.x() - head.cylinder.cx, v.z() - head.cylinder.cz);
+  }
   float rad = std::hypot(p.x() - head.cylinder.cx, p.z() - head.cylinder.cz);
-  return std::abs(r.radius[static_cast<size_t>(row) * r.width + col] - rad) < 0.3f;
+  return rad_there - rad < 0.3f;
 }
 
 }  // namespace hf::synth
