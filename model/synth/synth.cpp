@@ -128,32 +128,6 @@ cv::Mat make_mask(const Head& head, const CylRaster& r, int factor) {
   return lo;
 }
 
-// Until the scan readers' writers are on main: the same formats, written here.
-void write_points_json(const fs::path& path, const GroundTruthPoints& gt) {
-  using nlohmann::json;
-  std::string out = "{\n  \"names\": " + json(gt.names).dump() + ",\n  \"frames\": [\n";
-  for (size_t f = 0; f < gt.uv_px.size(); ++f) {
-    json uv = json::array(), xyz = json::array();
-    for (size_t i = 0; i < gt.uv_px[f].size(); ++i) {
-      const auto& a = gt.uv_px[f][i];
-      const auto& b = gt.xyz[f][i];
-      uv.push_back(a ? json{a->x(), a->y()} : json(nullptr));
-      xyz.push_back(b ? json{b->x(), b->y(), b->z()} : json(nullptr));
-    }
-    out += "    " + json{{"uv_px", uv}, {"xyz", xyz}}.dump() + (f + 1 < gt.uv_px.size() ? ",\n" : "\n");
-  }
-  out += "  ]\n}\n";
-  write_file_atomic(path, out);
-}
-
-void write_landmarks(const fs::path& path, const LandmarkSet& set) {
-  using nlohmann::json;
-  json list = json::array();
-  for (const auto& l : set.landmarks) list.push_back({{"name", l.name}, {"x", l.px.x()}, {"y", l.px.y()}});
-  json j = {{"image_size", {set.image_width, set.image_height}}, {"landmarks", list}};
-  write_file_atomic(path, j.dump(2) + "\n");
-}
-
 }  // namespace
 
 Summary generate(const fs::path& out_dir, const Options& o, const Progress& progress) {
@@ -252,7 +226,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     progress.step("synth: frames", static_cast<double>(d) / o.frames);
   });
 
-  write_points_json(out_dir / "ground_truth" / "points.json", gt);
+  write_ground_truth_points(out_dir / "ground_truth" / "points.json", gt);
 
   // landmarks.json: the named features on frame 0, placed as a person would
   // click them (about 1 px of scatter).
@@ -266,7 +240,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     px += Eigen::Vector2f(static_cast<float>(click.normal(0.0, 0.7)), static_cast<float>(click.normal(0.0, 0.7)));
     lm.landmarks.push_back({names[i], px});
   }
-  write_landmarks(out_dir / "landmarks.json", lm);
+  write_landmarks_json(out_dir / "landmarks.json", lm);
 
   Summary s;
   s.frames = o.frames;

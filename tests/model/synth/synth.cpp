@@ -17,6 +17,8 @@
 
 #include "model/core/atomic_file.h"
 #include "model/scan/cylinder.h"
+#include "model/scan/ground_truth.h"
+#include "model/scan/scan_folder.h"
 #include "model/scan/mesh_io.h"
 #include "model/synth/synth.h"
 #include "tests/helpers.h"
@@ -33,6 +35,7 @@ std::string frame_file(int f, const char* suffix) {
   return b;
 }
 
+// The scan readers' own parser reads the generator's points.json.
 struct Truth {
   std::vector<std::string> names;
   std::vector<std::vector<std::optional<Vector2f>>> uv;
@@ -40,18 +43,8 @@ struct Truth {
 };
 
 Truth read_truth(const fs::path& dir) {
-  auto j = nlohmann::json::parse(hf::read_file(dir / "ground_truth" / "points.json"));
-  Truth t;
-  t.names = j["names"].get<std::vector<std::string>>();
-  for (const auto& fr : j["frames"]) {
-    auto& uv = t.uv.emplace_back();
-    auto& xyz = t.xyz.emplace_back();
-    for (const auto& p : fr["uv_px"])
-      uv.push_back(p.is_null() ? std::nullopt : std::optional<Vector2f>(Vector2f(p[0], p[1])));
-    for (const auto& p : fr["xyz"])
-      xyz.push_back(p.is_null() ? std::nullopt : std::optional<Vector3f>(Vector3f(p[0], p[1], p[2])));
-  }
-  return t;
+  hf::GroundTruthPoints g = hf::read_ground_truth_points(dir / "ground_truth" / "points.json");
+  return {g.names, g.uv_px, g.xyz};
 }
 
 hf::Cylinder read_cylinder(const fs::path& dir) {
@@ -167,6 +160,19 @@ TEST_CASE("synth: writes a complete scan folder with ground truth", "[synth]") {
   CHECK(lm["image_size"][0] == 256);
   CHECK(lm["landmarks"].size() >= 12);
   CHECK(lm["landmarks"].size() <= 20);
+
+  // The project's scan-folder reader takes it as it is.
+  hf::ScanFolder folder(dir);
+  CHECK(folder.num_frames() == 6);
+  CHECK(folder.info().y_range_given);
+  CHECK(folder.info().cylinder.y0 == cyl.y0);
+  CHECK(folder.texture_size() == cv::Size(256, 256));
+  REQUIRE(folder.landmarks().has_value());
+  CHECK(folder.landmarks()->landmarks.size() == lm["landmarks"].size());
+  CHECK(folder.read_mask().size() == cv::Size(256, 256));
+  hf::Frame fr = folder.read_frame(1);
+  CHECK(fr.mesh.has_uv());
+  CHECK(fr.texture.size() == cv::Size(256, 256));
 
   Truth t = read_truth(dir);
   REQUIRE(t.uv.size() == 6);
