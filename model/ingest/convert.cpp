@@ -17,24 +17,6 @@ namespace hf::ingest {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-cv::Size fused_texture_size(const fs::path& scan_dir) {
-  const fs::path seq = scan_dir / "sequence.json";
-  cv::Size size(1024, 1024);
-  if (!fs::exists(seq)) return size;
-  json j;
-  try {
-    j = json::parse(read_file(seq));
-  } catch (const json::parse_error& e) {
-    throw Error(seq.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!j.is_object() || !j.contains("texture_size")) return size;
-  const json& t = j["texture_size"];
-  if (!t.is_array() || t.size() != 2 || !t[0].is_number_integer() || !t[1].is_number_integer() ||
-      t[0].get<int>() < 16 || t[1].get<int>() < 16 || t[0].get<int>() > 16384 || t[1].get<int>() > 16384)
-    throw Error(seq.string() + ": \"texture_size\" must be [width, height], 16 to 16384 px");
-  return {t[0].get<int>(), t[1].get<int>()};
-}
-
 IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& out_dir,
                                      const IngestOptions& options, const Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -31,10 +31,6 @@ struct IngestSummary {
   double seconds = 0;
 };
 
-// The size of the cylindrical texture a camera folder asks for: sequence.json
-// "texture_size": [w, h], default 1024 x 1024. Throws hf::Error when malformed.
-cv::Size fused_texture_size(const std::filesystem::path& scan_dir);
-
 // Writes into `out_dir` (created; files written atomically) the cylindrical
 // version of the atlas or camera folder `scan_dir`: frame_XXXX.obj with
 // cylindrical vt + frame_XXXX.png, sequence.json ("cylindrical", with the

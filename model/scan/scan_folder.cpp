@@ -15,6 +15,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/ingest/cameras.h"
 #include "model/scan/json_util.h"
 #include "model/scan/mesh_io.h"
 
@@ -149,7 +150,10 @@ SequenceInfo parse_sequence_json(std::string_view text, const fs::path& name) {
     const std::string p = it->get<std::string>();
     if (p == "cylindrical") info.projection = TextureProjection::Cylindrical;
     else if (p == "atlas") info.projection = TextureProjection::Atlas;
-    else throw field_error("texture_projection", "is '" + p + "' but must be \"cylindrical\" or \"atlas\"");
+    else if (p == "cameras") info.projection = TextureProjection::Cameras;
+    else
+      throw field_error("texture_projection",
+                        "is '" + p + "' but must be \"cylindrical\", \"atlas\" or \"cameras\"");
   }
   if (auto it = j.find("cylinder"); it != j.end()) {
     if (!it->is_object()) throw field_error("cylinder", "must be an object {\"center\", \"y_range\"}");
@@ -221,17 +225,20 @@ ScanFolder::ScanFolder(const fs::path& dir) : dir_(dir) {
     throw Error(dir.string() +
                 ": no frames found; a scan folder holds frame_0000.obj (or .ply), frame_0001.obj, ... "
                 "each with its texture");
+  if (fs::path seq = dir / "sequence.json"; fs::exists(seq)) info_ = parse_sequence_json(read_file(seq), seq);
+  // A camera folder's frames have camera images instead of a texture
+  // (docs/scan-format-cameras.md); model/ingest fuses them.
+  const bool cameras = info_.projection == TextureProjection::Cameras;
+
   for (const auto& [n, p] : by_number) {
     FrameFiles f;
     f.number = static_cast<int>(n);
     f.mesh = p;
-    f.texture = resolve_texture(p);
+    if (!cameras) f.texture = resolve_texture(p);
     frames_.push_back(std::move(f));
   }
 
-  if (fs::path seq = dir / "sequence.json"; fs::exists(seq)) info_ = parse_sequence_json(read_file(seq), seq);
-
-  texture_size_ = read_texture_file(frames_[0].texture).size();
+  texture_size_ = cameras ? ingest::fused_texture_size(dir) : read_texture_file(frames_[0].texture).size();
 
   if (!info_.y_range_given) {
     // SCAN_FORMAT: the first frame's bounding box in y, padded by 5 % at both ends.
@@ -282,12 +289,15 @@ Frame ScanFolder::read_frame(int i) const {
       fr.mesh.UV.row(v) = info_.cylinder.uv(fr.mesh.V.row(v).transpose()).transpose();
     fr.mesh.FUV = fr.mesh.F;
   }
-  fr.texture = read_texture(i);
+  if (info_.projection != TextureProjection::Cameras) fr.texture = read_texture(i);
   return fr;
 }
 
 cv::Mat ScanFolder::read_texture(int i) const {
   const FrameFiles& f = frames_.at(static_cast<size_t>(i));
+  if (info_.projection == TextureProjection::Cameras)
+    throw Error(dir_.string() + ": frame " + std::to_string(i) + " has camera images, not a texture; "
+                "fuse them first with `heightface-cli ingest " + dir_.string() + " OUT_DIR`");
   cv::Mat img = read_texture_file(f.texture);
   if (img.size() != texture_size_)
     throw Error(f.texture.string() + ": the texture of frame " + std::to_string(i) + " is " +

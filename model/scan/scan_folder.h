@@ -41,7 +41,7 @@ struct Frame {
   int index = 0;   // position in the sequence, 0-based
   FrameFiles files;
   Mesh mesh;
-  cv::Mat texture;  // CV_8UC3, BGR, rows = height
+  cv::Mat texture;  // CV_8UC3, BGR, rows = height; empty for a Cameras folder
 };
 
 class ScanFolder {

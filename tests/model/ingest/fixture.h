@@ -110,3 +110,47 @@ inline TestHead make_test_head(int texture_size, int rows, int cols, float theta
 }
 
 }  // namespace hf::test_ingest
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "model/core/atomic_file.h"
+#include "model/scan/landmarks.h"
+#include "model/scan/mesh_io.h"
+
+namespace hf::test_ingest {
+
+// Writes a small cylindrical scan folder of the analytic head, as a
+// generator would: `frames` frames (each sampled afresh), sequence.json with
+// the cylinder, landmarks.json and mask.png on frame 0's texture. Returns the
+// frames' meshes and the (common) true texture.
+inline std::vector<TestHead> write_test_folder(const std::filesystem::path& dir, int frames, int texture_size) {
+  std::filesystem::remove_all(dir);
+  std::vector<TestHead> heads;
+  for (int f = 0; f < frames; ++f) {
+    TestHead h = make_test_head(texture_size, 50, 80, 3.0f, true, 11 + f);
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "frame_%04d", f);
+    write_obj(dir / (std::string(stem) + ".obj"), h.mesh, std::string(stem) + ".png");
+    write_image_atomic(dir / (std::string(stem) + ".png"), h.texture);
+    heads.push_back(std::move(h));
+  }
+  const Cylinder& c = heads[0].cylinder;
+  nlohmann::json seq = {{"fps", 30}, {"cylinder", {{"center", {c.cx, c.cz}}, {"y_range", {c.y0, c.y1}}}}};
+  write_file_atomic(dir / "sequence.json", seq.dump(2));
+  LandmarkSet lm;
+  lm.image_width = lm.image_height = texture_size;
+  const float s = texture_size / 256.f;
+  lm.landmarks = {{"nose_tip", {128.3f * s, 128.7f * s}}, {"mouth_left", {140.2f * s, 170.4f * s}},
+                  {"brow_right", {101.6f * s, 90.1f * s}}};
+  write_landmarks_json(dir / "landmarks.json", lm);
+  cv::Mat mask(texture_size, texture_size, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(mask, cv::Rect(int(110 * s), int(150 * s), int(36 * s), int(14 * s)), cv::Scalar(255), cv::FILLED);
+  write_image_atomic(dir / "mask.png", mask);
+  return heads;
+}
+
+}  // namespace hf::test_ingest
