@@ -71,11 +71,19 @@ TEST_CASE("encode end to end: generated frames rebuild to their clean surface an
     std::snprintf(name, sizeof name, "frame_%04d_clean.obj", fr.files.number);
     ScanRayCaster clean(read_obj(dir / "ground_truth" / name).mesh);
     std::vector<float> all, measured;
-    for (int p = 0; p < m.num_vertices(); ++p) {
-      const int x = std::min(R - 1, static_cast<int>(grid.uv(p, 0) * R));
-      const int y = std::min(R - 1, static_cast<int>(grid.uv(p, 1) * R));
+    // Point-to-surface distances at the faces' centroids (between the nodes,
+    // so facet error counts), over the unmasked face.
+    for (int q = 0; q < m.num_faces(); ++q) {
+      Eigen::Vector2f uv = Eigen::Vector2f::Zero();
+      Eigen::Vector3f c = Eigen::Vector3f::Zero();
+      for (int k = 0; k < 3; ++k) {
+        uv += grid.uv.row(m.F(q, k)).transpose() / 3.f;
+        c += m.V.row(m.F(q, k)).transpose() / 3.f;
+      }
+      const int x = std::min(R - 1, static_cast<int>(uv.x() * R));
+      const int y = std::min(R - 1, static_cast<int>(uv.y() * R));
       if (eo.mask.at<uint8_t>(y, x)) continue;
-      const float d = std::min(clean.distance(m.V.row(p).transpose(), 20.f), 20.f);
+      const float d = std::min(clean.distance(c, 20.f), 20.f);
       all.push_back(d);
       if (!enc.missing.at<uint8_t>(y, x)) measured.push_back(d);
     }
