@@ -21,7 +21,10 @@ if(HEIGHTFACE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(HEIGHTFACE_BUILD_FUZZERS)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  # One clang build serves both the sanitizer run of the test suite and the
+  # fuzzers: everything is instrumented for libFuzzer, ASan and UBSan.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

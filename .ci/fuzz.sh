@@ -1,20 +1,16 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (tests/fuzz/*.cpp) with clang and runs each for a
+# Runs the libFuzzer targets (tests/fuzz/*.cpp, built by .ci/sanitize.sh) each for a
 # bounded time (HEIGHTFACE_FUZZ_SECONDS in all, default 120), starting from its
 # corpus in tests/fuzz/corpus/<name>/. Every input in tests/fuzz/regressions/<name>/
 # (inputs that once crashed) is replayed first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 .ci/install-deps.sh
-BUILD_DIR=build-fuzz
+BUILD_DIR=${HEIGHTFACE_SANITIZE_DIR:-build-sanitize}
 TOTAL=${HEIGHTFACE_FUZZ_SECONDS:-120}
 targets=(tests/fuzz/*.cpp)
 [ -e "${targets[0]}" ] || { echo "no fuzz targets"; exit 0; }
-LAUNCHER=()
-command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DHEIGHTFACE_BUILD_FUZZERS=ON -DHEIGHTFACE_BUILD_TESTS=OFF -DHEIGHTFACE_BUILD_GUI=OFF \
-  -DHEIGHTFACE_BUILD_BENCHMARKS=OFF "${LAUNCHER[@]}" >/dev/null
+[ -f "$BUILD_DIR/build.ninja" ] || .ci/sanitize.sh -R '^$'
 names=()
 for t in "${targets[@]}"; do names+=("fuzz_$(basename "$t" .cpp)"); done
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target "${names[@]}"
