@@ -69,7 +69,7 @@ Eigen::Vector3f raster_bary(const CylRaster& r, const MatX3i& F, int f, const Ei
 }
 
 cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& normals,
-                       const SkinMaterial& skin, int factor) {
+                       const SkinMaterial& skin, cv::Size size) {
   cv::Mat hi(r.height, r.width, CV_32FC3, cv::Scalar(0.04f, 0.04f, 0.04f));
   const Eigen::Vector3f light = Eigen::Vector3f(0.25f, 0.45f, 1.f).normalized();
   // Sample spacing on the face (radius ~100 mm around the axis; v is finer).
@@ -92,8 +92,8 @@ cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& norma
     }
   }
   cv::Mat lo;
-  if (factor > 1)
-    cv::resize(hi, lo, cv::Size(r.width / factor, r.height / factor), 0, 0, cv::INTER_AREA);
+  if (size != hi.size())
+    cv::resize(hi, lo, size, 0, 0, cv::INTER_AREA);
   else
     lo = hi;
   cv::Mat out;

@@ -34,9 +34,10 @@ Eigen::Vector3f raster_bary(const CylRaster& r, const MatX3i& F, int f, const Ei
 
 // The frame's texture: each raster pixel takes the material colour at the
 // rest position its barycentrics interpolate (so the texture is exact, not
-// resampled), lit softly by the deformed normals, then box-filtered down by
-// `factor` (antialiasing). Returns CV_8UC3 BGR of (width/factor) x (height/factor).
+// resampled), lit softly by the deformed normals, then box-filtered down to
+// `size` (antialiasing; the raster is an integer multiple of it in each
+// direction). Returns CV_8UC3 BGR of that size.
 cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& normals,
-                       const SkinMaterial& skin, int factor);
+                       const SkinMaterial& skin, cv::Size size);
 
 }  // namespace hf::synth

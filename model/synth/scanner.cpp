@@ -201,13 +201,16 @@ Mesh scan_frame(const Head& head, const MatX3f& V, const MatX3f& N, const CylRas
     if (!ok) continue;
     // Over a hole: the centroid or an edge midpoint lies where nothing is scanned.
     Eigen::Vector2f q0 = where[id[0]], q1 = where[id[1]], q2 = where[id[2]];
-    if (sample_at((q0 + q1 + q2) / 3.f).tri < 0 || sample_at(0.5f * (q0 + q1)).tri < 0 ||
-        sample_at(0.5f * (q1 + q2)).tri < 0 || sample_at(0.5f * (q2 + q0)).tri < 0)
+    float e01 = (clean.row(id[0]) - clean.row(id[1])).norm(), e12 = (clean.row(id[1]) - clean.row(id[2])).norm(),
+          e20 = (clean.row(id[2]) - clean.row(id[0])).norm();
+    if (std::max({e01, e12, e20}) > max_edge) continue;
+    if (sample_at((q0 + q1 + q2) / 3.f).tri < 0) continue;
+    // Long edges may run along a hole's rim: check their middles too.
+    const float long_edge = static_cast<float>(2.0 * h_mm);
+    if ((e01 > long_edge && sample_at(0.5f * (q0 + q1)).tri < 0) ||
+        (e12 > long_edge && sample_at(0.5f * (q1 + q2)).tri < 0) ||
+        (e20 > long_edge && sample_at(0.5f * (q2 + q0)).tri < 0))
       continue;
-    float e = std::max({(clean.row(id[0]) - clean.row(id[1])).norm(),
-                        (clean.row(id[1]) - clean.row(id[2])).norm(),
-                        (clean.row(id[2]) - clean.row(id[0])).norm()});
-    if (e > max_edge) continue;
     // Counter-clockwise seen from outside: in (u, v-up), i.e. clockwise in (col, row).
     float cross = (q1.x() - q0.x()) * (q2.y() - q0.y()) - (q1.y() - q0.y()) * (q2.x() - q0.x());
     if (cross > 0) std::swap(id[1], id[2]);

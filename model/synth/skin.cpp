@@ -84,10 +84,13 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
   c += Eigen::Vector3f(0.06f, -0.02f, -0.02f) * red;
   // Redder cheeks and nose.
   Eigen::Vector2f xy(p.x(), p.y());
-  float cheeks = std::exp(-((xy - Eigen::Vector2f(-36, 2)).squaredNorm()) / (2 * 16.f * 16.f)) +
-                 std::exp(-((xy - Eigen::Vector2f(36, 2)).squaredNorm()) / (2 * 16.f * 16.f)) +
-                 0.8f * std::exp(-((xy - Eigen::Vector2f(an_.nose_tip.x(), an_.nose_tip.y())).squaredNorm()) /
-                                 (2 * 9.f * 9.f));
+  // (Gaussians cut at 3.5 sigma: exp is the costliest call here.)
+  auto gauss = [&](Eigen::Vector2f c0, float sigma) {
+    float d2 = (xy - c0).squaredNorm() / (2 * sigma * sigma);
+    return d2 > 6.f ? 0.f : std::exp(-d2);
+  };
+  float cheeks = gauss({-36.f, 2.f}, 16.f) + gauss({36.f, 2.f}, 16.f) +
+                 0.8f * gauss({an_.nose_tip.x(), an_.nose_tip.y()}, 9.f);
   c += cheeks * Eigen::Vector3f(0.04f, -0.05f, -0.03f);
   // Blotches and pores.
   c *= 1.f + 0.22f * (fbm(p * (1.f / 7.f), 2, 2) - 0.5f);
@@ -111,6 +114,7 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
                       freckles(4.1f, {1.7f, 2.3f, 0.9f}, 0.3f, 0.4f, 0.9f, 20));
   c = lerp(c, Eigen::Vector3f(0.55f, 0.36f, 0.26f), fr);
   for (const auto& m : moles_) {
+    if (std::abs(p.x() - m.c.x()) > m.r || std::abs(p.y() - m.c.y()) > m.r) continue;
     float d = (p - m.c).norm();
     if (d < m.r) c = lerp(c, Eigen::Vector3f(0.30f, 0.19f, 0.14f), m.dark * (1.f - smoothstep(0.6f * m.r, m.r, d)));
   }
@@ -118,8 +122,8 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
   // Stubble below the nose, around the mouth, on the chin and jaw.
   // Its upper edge runs from under the nose down the cheeks to the jaw's angle.
   float beard_top = -4.f - 0.018f * p.x() * p.x();
-  float beard = smoothstep(beard_top + 3.f, beard_top - 8.f, p.y()) * smoothstep(-95.f, -70.f, p.y()) *
-                (1.f - smoothstep(60.f, 78.f, std::abs(std::atan2(p.x(), p.z())) * 57.2958f));
+  float beard = smoothstep(beard_top + 3.f, beard_top - 8.f, p.y()) * smoothstep(-95.f, -70.f, p.y());
+  if (beard > 0.f) beard *= 1.f - smoothstep(60.f, 78.f, std::abs(std::atan2(p.x(), p.z())) * 57.2958f);
   if (beard > 0.f) {
     // The dots' mean coverage is about 0.25.
     float a = resolved(0.45f);
@@ -147,6 +151,7 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
   // Brows: hair streaks along each brow, thicker at the inner end.
   for (int k = 0; k < 2; ++k) {
     const Polyline2& b = an_.brow[k];
+    if (p.y() < b.front().y() - 12.f || p.y() > b.front().y() + 20.f) continue;
     float d = polyline_distance(b, xy);
     if (d > 7.f) continue;
     float along = (xy - b.front()).norm() / (b.back() - b.front()).norm();
@@ -161,6 +166,7 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
 
   // Eyes: a dark lash line along each slit and a slight shadow around it.
   for (int k = 0; k < 2; ++k) {
+    if (p.y() < an_.eye_slit[k].back().y() - 12.f || p.y() > an_.eye_slit[k].front().y() + 12.f) continue;
     float d = polyline_distance(an_.eye_slit[k], xy);
     if (d > 9.f) continue;
     c *= 1.f - 0.12f * (1.f - smoothstep(2.f, 9.f, d));

@@ -29,7 +29,9 @@ namespace hf::synth {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr int kSupersample = 2;       // texture antialiasing: 2 x 2 samples per pixel
+// Texture antialiasing: 2 samples per pixel along u. Along v the pixels are
+// already about 3 times finer on the face (0.4 mm against 1.2 mm at 512^2).
+constexpr int kSupersampleU = 2, kSupersampleV = 1;
 constexpr int kMaterialPoints = 300;
 constexpr const char* kGeneratorTag = "heightface synth";
 
@@ -100,7 +102,7 @@ SkinSubset skin_subset(const Head& head) {
 }
 
 // mask.png: eyes and the closed mouth's lip band (the inner mouth) on frame 0's texture.
-cv::Mat make_mask(const Head& head, const CylRaster& r, int factor) {
+cv::Mat make_mask(const Head& head, const CylRaster& r, cv::Size size) {
   cv::Mat hi(r.height, r.width, CV_8UC1, cv::Scalar(0));
   for (int y = 0; y < r.height; ++y)
     for (int x = 0; x < r.width; ++x) {
@@ -116,12 +118,13 @@ cv::Mat make_mask(const Head& head, const CylRaster& r, int factor) {
       }
       if (hole) hi.at<uchar>(y, x) = 255;
     }
-  cv::Mat lo(r.height / factor, r.width / factor, CV_8UC1, cv::Scalar(0));
+  const int fx = r.width / size.width, fy = r.height / size.height;
+  cv::Mat lo(size, CV_8UC1, cv::Scalar(0));
   for (int y = 0; y < lo.rows; ++y)
     for (int x = 0; x < lo.cols; ++x) {
       uchar m = 0;
-      for (int dy = 0; dy < factor; ++dy)
-        for (int dx = 0; dx < factor; ++dx) m = std::max(m, hi.at<uchar>(y * factor + dy, x * factor + dx));
+      for (int dy = 0; dy < fy; ++dy)
+        for (int dx = 0; dx < fx; ++dx) m = std::max(m, hi.at<uchar>(y * fy + dy, x * fx + dx));
       lo.at<uchar>(y, x) = m;
     }
   cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
@@ -141,7 +144,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   const SkinMaterial skin(head.anatomy, o.seed);
   const SkinSubset clean_subset = skin_subset(head);
   const int W = o.texture_size;
-  const int RW = W * kSupersample;
+  const int RW = W * kSupersampleU, RH = W * kSupersampleV;
 
   std::vector<SurfacePoint> points;
   std::vector<std::string> names;
@@ -186,8 +189,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     progress.check_cancel();
     const MatX3f V = deform(head, rig, perf[f]);
     const MatX3f N = vertex_normals(V, head.F);
-    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RW);
-    cv::Mat tex = render_texture(r, head, N, skin, kSupersample);
+    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RH);
+    cv::Mat tex = render_texture(r, head, N, skin, cv::Size(W, W));
     const std::string png = frame_name(f, ".png");
     write_image_atomic(out_dir / png, tex);
 
@@ -219,7 +222,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
       xyz[i] = p;
       uv[i] = head.cylinder.pixel(p, W, W);
     }
-    if (f == 0) write_image_atomic(out_dir / "mask.png", make_mask(head, r, kSupersample));
+    if (f == 0) write_image_atomic(out_dir / "mask.png", make_mask(head, r, cv::Size(W, W)));
 
     int d = ++done;
     std::lock_guard lock(mu);
