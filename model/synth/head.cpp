@@ -103,6 +103,83 @@ Anatomy make_anatomy() {
   return a;
 }
 
+// One step of Loop subdivision (Loop 1987; Warren's weights), with the
+// boundary rules of Hoppe et al. 1994 so the crop's rim and the holes keep
+// their place; vertices on non-manifold edges stay fixed. Children inherit
+// their parent's kind.
+void loop_subdivide(MatX3f& V, MatX3i& F, std::vector<TriangleKind>& kind) {
+  const int nv = static_cast<int>(V.rows()), nf = static_cast<int>(F.rows());
+  struct EdgeInfo {
+    int id = -1;
+    int opp[2] = {-1, -1};
+    int count = 0;
+  };
+  std::unordered_map<std::uint64_t, EdgeInfo> edges;
+  edges.reserve(nf * 2);
+  auto key = [](int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+  };
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      EdgeInfo& e = edges[key(F(f, k), F(f, (k + 1) % 3))];
+      if (e.count < 2) e.opp[e.count] = F(f, (k + 2) % 3);
+      ++e.count;
+    }
+  // Neighbours and boundary neighbours of each vertex.
+  std::vector<std::vector<int>> nbr(nv), bnbr(nv);
+  std::vector<bool> fixed(nv, false);
+  for (auto& [k, e] : edges) {
+    int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
+    nbr[a].push_back(b);
+    nbr[b].push_back(a);
+    if (e.count == 1) {
+      bnbr[a].push_back(b);
+      bnbr[b].push_back(a);
+    } else if (e.count > 2) {
+      fixed[a] = fixed[b] = true;
+    }
+  }
+  int next = nv;
+  for (auto& [k, e] : edges) e.id = next++;
+  MatX3f out(next, 3);
+  for (int i = 0; i < nv; ++i) {
+    Eigen::RowVector3f v = V.row(i);
+    if (fixed[i] || (!bnbr[i].empty() && bnbr[i].size() != 2)) {
+      out.row(i) = v;
+    } else if (bnbr[i].size() == 2) {
+      out.row(i) = 0.75f * v + 0.125f * (V.row(bnbr[i][0]) + V.row(bnbr[i][1]));
+    } else {
+      const int n = static_cast<int>(nbr[i].size());
+      const float beta = n > 3 ? 3.f / (8.f * n) : 3.f / 16.f;
+      Eigen::RowVector3f sum = Eigen::RowVector3f::Zero();
+      for (int j : nbr[i]) sum += V.row(j);
+      out.row(i) = (1.f - n * beta) * v + beta * sum;
+    }
+  }
+  for (auto& [k, e] : edges) {
+    int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
+    if (e.count == 2)
+      out.row(e.id) = 0.375f * (V.row(a) + V.row(b)) + 0.125f * (V.row(e.opp[0]) + V.row(e.opp[1]));
+    else
+      out.row(e.id) = 0.5f * (V.row(a) + V.row(b));
+  }
+  MatX3i G(nf * 4, 3);
+  std::vector<TriangleKind> gk(nf * 4);
+  for (int f = 0; f < nf; ++f) {
+    int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    int ab = edges[key(a, b)].id, bc = edges[key(b, c)].id, ca = edges[key(c, a)].id;
+    G.row(4 * f + 0) = Eigen::RowVector3i(a, ab, ca);
+    G.row(4 * f + 1) = Eigen::RowVector3i(ab, b, bc);
+    G.row(4 * f + 2) = Eigen::RowVector3i(ca, bc, c);
+    G.row(4 * f + 3) = Eigen::RowVector3i(ab, bc, ca);
+    for (int k = 0; k < 4; ++k) gk[4 * f + k] = kind[f];
+  }
+  V = std::move(out);
+  F = std::move(G);
+  kind = std::move(gk);
+}
+
 // The asset's mouth cavity is shallow and open at the back: an opened jaw
 // would show through to nothing. A curved backdrop behind the lips (hidden at
 // rest) split at the lip line gives the opened mouth its dark inside.
@@ -327,9 +404,11 @@ Head load_head(const fs::path& glb_in) {
   head.F.resize(static_cast<int>(out_tris.size()), 3);
   for (size_t t = 0; t < out_tris.size(); ++t) head.F.row(t) = out_tris[t].transpose();
   head.kind = std::move(kinds);
-  head.N = MatX3f(kept, 3);
-  for (int i = 0; i < nv; ++i)
-    if (remap[i] >= 0) head.N.row(remap[i]) = N.row(i);
+  // The asset's triangles are 2 to 8 mm on the face: one Loop step makes the
+  // true surface smooth at the scanner's sampling scale (~1.5 mm).
+  loop_subdivide(head.V, head.F, head.kind);
+  head.N = vertex_normals(head.V, head.F);
+  kept = static_cast<int>(head.V.rows());
 
   // Which side of the lip line each vertex is on. Upper and lower lip are
   // separate sheets meeting at the line (joined only through the mouth
