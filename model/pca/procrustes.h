@@ -1,0 +1,59 @@
+#pragma once
+// Rigid (optionally similarity) alignment of coarse 3D shapes: Umeyama's
+// closed-form least-squares Procrustes ("Least-squares estimation of
+// transformation parameters between two point patterns", PAMI 1991) and its
+// iterated, generalised form that aligns every frame to the evolving mean.
+// The pose of each frame is kept apart from its expression (DESIGN.md).
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/scan/mesh.h"
+
+namespace hf::pca {
+
+// A frame's pose: x_frame = scale * R * x_model + t (mm). R is a proper
+// rotation (det +1); scale is 1 for rigid alignment.
+struct Pose {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+
+  // Applies the pose to #L x 3 points in model coordinates (mm).
+  MatX3f apply(const MatX3f& model_points) const;
+  // The inverse: frame coordinates back to model coordinates.
+  MatX3f remove(const MatX3f& frame_points) const;
+};
+
+enum class Scaling { Rigid, Similarity };
+
+// Umeyama: the pose minimising sum_i |dst_i - (s R src_i + t)|^2 over
+// rotations R (reflections excluded), translations t and, with
+// Scaling::Similarity, scales s > 0. src, dst: #L x 3, same order, L >= 3.
+// Degenerate input (all points coincident) gives the identity rotation.
+Pose umeyama(const MatX3f& src, const MatX3f& dst, Scaling scaling);
+
+struct AlignOptions {
+  Scaling scaling = Scaling::Rigid;
+  int max_iterations = 30;
+  // Stops when the mean shape moves by less than this (RMS over landmarks, mm).
+  double tolerance_mm = 1e-6;
+};
+
+struct Alignment {
+  MatX3f mean;              // #L x 3 mean shape in model coordinates (mm), centred at the origin
+  std::vector<Pose> poses;  // per frame: frame = pose.apply(aligned)
+  std::vector<MatX3f> aligned;  // per frame: the shape in model coordinates
+  int iterations = 0;
+  double rms_mm = 0.0;  // RMS distance of the aligned shapes to the mean, mm
+};
+
+// Generalised Procrustes analysis: the mean starts as frame 0 centred at the
+// origin; every frame is aligned to the mean (umeyama), the mean recomputed
+// and itself aligned back onto the previous mean (rigid, and rescaled to its
+// RMS size under Similarity) so the gauge cannot drift, until it stops moving.
+// The model coordinates are therefore frame 0's orientation and scale, centred.
+// shapes: N >= 1 shapes of #L x 3, equal L >= 3. Throws hf::Error otherwise.
+Alignment align_shapes(const std::vector<MatX3f>& shapes, const AlignOptions& options = {});
+
+}  // namespace hf::pca
