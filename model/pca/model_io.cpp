@@ -1,0 +1,445 @@
+#include "model/pca/model_io.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "model/core/atomic_file.h"
+#include "model/core/error.h"
+
+namespace hf::pca {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr char kFormat[] = "heightface-model";
+constexpr char kGramMagic[8] = {'H', 'F', 'G', 'R', 'A', 'M', '1', '\0'};
+
+// --- writing -----------------------------------------------------------------
+
+json pose_json(const Pose& p) {
+  json r = json::array();
+  for (int i = 0; i < 3; ++i) r.push_back({p.R(i, 0), p.R(i, 1), p.R(i, 2)});
+  return {{"rotation", r}, {"translation", {p.t.x(), p.t.y(), p.t.z()}}, {"scale", p.scale}};
+}
+
+template <class M>
+json rows_json(const M& m) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json r = json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) r.push_back(m(i, c));
+    a.push_back(std::move(r));
+  }
+  return a;
+}
+
+json vec_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+json vec_json(const Eigen::VectorXf& v) { return std::vector<float>(v.data(), v.data() + v.size()); }
+
+json ref_json(const ImageRef& r) { return {{"file", r.file}, {"scale", r.scale}, {"offset", r.offset}}; }
+
+void write_gram(const fs::path& path, const TrainingGram& g) {
+  const int32_t n = g.num_frames(), blocks = 3;
+  std::string bytes(kGramMagic, 8);
+  bytes.append(reinterpret_cast<const char*>(&n), 4);
+  bytes.append(reinterpret_cast<const char*>(&blocks), 4);
+  for (const Eigen::MatrixXd* m : {&g.shape, &g.height, &g.texture}) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = *m;
+    bytes.append(reinterpret_cast<const char*>(r.data()), sizeof(double) * static_cast<std::size_t>(r.size()));
+  }
+  write_file_atomic(path, bytes);
+}
+
+// --- reading -----------------------------------------------------------------
+
+struct Reader {
+  fs::path name;
+  [[noreturn]] void fail(const std::string& what) const { throw parse_error(name, 0, what); }
+
+  const json& field(const json& j, const char* key, const std::string& where) const {
+    if (!j.is_object()) fail(where + " must be an object");
+    auto it = j.find(key);
+    if (it == j.end()) {
+      std::string msg = "\"";
+      msg.append(key).append("\" is missing");
+      if (!where.empty()) msg.append(" in ").append(where);
+      fail(msg);
+    }
+    return *it;
+  }
+  double number(const json& j, const std::string& what) const {
+    if (!j.is_number()) fail(what + " must be a number");
+    double v = j.get<double>();
+    if (!std::isfinite(v)) fail(what + " must be finite");
+    return v;
+  }
+  int integer(const json& j, const std::string& what) const {
+    if (!j.is_number_integer()) fail(what + " must be an integer");
+    return static_cast<int>(std::clamp<int64_t>(j.get<int64_t>(), INT32_MIN, INT32_MAX));
+  }
+  std::string string(const json& j, const std::string& what) const {
+    if (!j.is_string()) fail(what + " must be a string");
+    return j.get<std::string>();
+  }
+  const json& array(const json& j, const std::string& what, std::size_t size) const {
+    if (!j.is_array()) fail(what + " must be an array");
+    if (size != static_cast<std::size_t>(-1) && j.size() != size)
+      fail(what + " has " + std::to_string(j.size()) + " entries, expected " + std::to_string(size));
+    return j;
+  }
+  // A rows x cols array of arrays of numbers into an Eigen matrix.
+  template <class M>
+  void matrix(const json& j, const std::string& what, std::size_t rows, int cols, M& out) const {
+    array(j, what, rows);
+    out.resize(static_cast<Eigen::Index>(j.size()), cols);
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const json& r = array(j[i], what + "[" + std::to_string(i) + "]", static_cast<std::size_t>(cols));
+      for (int c = 0; c < cols; ++c)
+        out(static_cast<Eigen::Index>(i), c) =
+            static_cast<typename M::Scalar>(number(r[static_cast<std::size_t>(c)], what));
+    }
+  }
+  Eigen::VectorXd vector(const json& j, const std::string& what, std::size_t size) const {
+    array(j, what, size);
+    Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+    for (std::size_t i = 0; i < j.size(); ++i) v[static_cast<Eigen::Index>(i)] = number(j[i], what);
+    return v;
+  }
+  ImageRef ref(const json& j, const std::string& what) const {
+    ImageRef r;
+    r.file = string(field(j, "file", what), what + ".file");
+    if (r.file.empty() || r.file.find("..") != std::string::npos || r.file[0] == '/')
+      fail(what + ".file must be a relative path inside the model folder");
+    r.scale = number(field(j, "scale", what), what + ".scale");
+    r.offset = number(field(j, "offset", what), what + ".offset");
+    return r;
+  }
+};
+
+ModelHeader parse_checked(std::string_view text, const fs::path& name) {
+  Reader rd{name};
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    rd.fail(std::string("not valid JSON (") + e.what() + ")");
+  }
+  if (!j.is_object()) rd.fail("the top level must be an object");
+  if (auto it = j.find("format"); it == j.end() || !it->is_string() || *it != kFormat)
+    rd.fail("this is not a Heightface model (\"format\" must be \"heightface-model\")");
+  int version = rd.integer(rd.field(j, "version", ""), "\"version\"");
+  if (version != kModelFormatVersion)
+    rd.fail("model format version " + std::to_string(version) + " is not supported (this build reads version " +
+            std::to_string(kModelFormatVersion) + "); rebuild the model with this version of heightface-cli");
+
+  ModelHeader h;
+  AppearanceModel& m = h.model;
+  const int R = rd.integer(rd.field(j, "image_size", ""), "\"image_size\"");
+  if (R < 1 || R > 16384) rd.fail("\"image_size\" " + std::to_string(R) + " is out of range (1..16384)");
+  const int L = rd.integer(rd.field(j, "num_landmarks", ""), "\"num_landmarks\"");
+  const int K = rd.integer(rd.field(j, "num_modes", ""), "\"num_modes\"");
+  const int N = rd.integer(rd.field(j, "num_frames", ""), "\"num_frames\"");
+  h.num_texels = rd.integer(rd.field(j, "num_texels", ""), "\"num_texels\"");
+  if (L < 3) rd.fail("\"num_landmarks\" must be at least 3");
+  if (K < 0 || N < 0) rd.fail("\"num_modes\" and \"num_frames\" must not be negative");
+  if (h.num_texels < 1 || static_cast<int64_t>(h.num_texels) > static_cast<int64_t>(R) * R)
+    rd.fail("\"num_texels\" " + std::to_string(h.num_texels) + " does not fit an image of " + std::to_string(R) + "^2");
+  m.fps = rd.number(rd.field(j, "fps", ""), "\"fps\"");
+
+  const json& topo = rd.field(j, "topology", "");
+  m.topology.image_size = R;
+  const json& tris = rd.array(rd.field(topo, "triangles", "topology"), "topology.triangles", static_cast<std::size_t>(-1));
+  rd.matrix(tris, "topology.triangles", tris.size(), 3, m.topology.triangles);
+  if (m.topology.triangles.size() && (m.topology.triangles.minCoeff() < 0 || m.topology.triangles.maxCoeff() >= L))
+    rd.fail("topology.triangles index a landmark outside 0.." + std::to_string(L - 1));
+  rd.matrix(rd.field(topo, "mean_px", "topology"), "topology.mean_px", static_cast<std::size_t>(L), 2,
+            m.topology.mean_px);
+  rd.matrix(rd.field(topo, "mean_img", "topology"), "topology.mean_img", static_cast<std::size_t>(L), 2,
+            m.topology.mean_img);
+
+  const json& al = rd.field(j, "alignment", "");
+  std::string sc = rd.string(rd.field(al, "scaling", "alignment"), "alignment.scaling");
+  if (sc == "rigid") m.scaling = Scaling::Rigid;
+  else if (sc == "similarity") m.scaling = Scaling::Similarity;
+  else rd.fail("alignment.scaling must be \"rigid\" or \"similarity\"");
+
+  const json& bw = rd.field(j, "block_weights", "");
+  std::string wt = rd.string(rd.field(bw, "weighting", "block_weights"), "block_weights.weighting");
+  if (wt == "equal_variance") m.weighting = BlockWeighting::EqualVariance;
+  else if (wt == "manual") m.weighting = BlockWeighting::Manual;
+  else rd.fail("block_weights.weighting must be \"equal_variance\" or \"manual\"");
+  m.weights.shape = rd.number(rd.field(bw, "shape", "block_weights"), "block_weights.shape");
+  m.weights.height = rd.number(rd.field(bw, "height", "block_weights"), "block_weights.height");
+  m.weights.texture = rd.number(rd.field(bw, "texture", "block_weights"), "block_weights.texture");
+  if (m.weights.shape < 0 || m.weights.height < 0 || m.weights.texture < 0) rd.fail("block weights must not be negative");
+  const json& bv = rd.field(j, "block_variance", "");
+  m.block_variance = {rd.number(rd.field(bv, "shape", "block_variance"), "block_variance.shape"),
+                      rd.number(rd.field(bv, "height", "block_variance"), "block_variance.height"),
+                      rd.number(rd.field(bv, "texture", "block_variance"), "block_variance.texture")};
+
+  rd.matrix(rd.field(j, "mean_shape", ""), "mean_shape", static_cast<std::size_t>(L), 3, m.mean_shape);
+  const json& sm = rd.array(rd.field(j, "shape_modes", ""), "shape_modes", static_cast<std::size_t>(K));
+  m.shape_modes.resize(3 * L, K);
+  for (int k = 0; k < K; ++k) {
+    MatX3f d;
+    rd.matrix(sm[static_cast<std::size_t>(k)], "shape_modes[" + std::to_string(k) + "]", static_cast<std::size_t>(L), 3, d);
+    m.shape_modes.col(k) = Eigen::Map<const Eigen::VectorXf>(d.data(), 3 * L);
+  }
+  m.eigenvalues = rd.vector(rd.field(j, "eigenvalues", ""), "eigenvalues", static_cast<std::size_t>(K));
+  m.all_eigenvalues = rd.vector(rd.field(j, "all_eigenvalues", ""), "all_eigenvalues", static_cast<std::size_t>(-1));
+  if (m.all_eigenvalues.size() < K) rd.fail("all_eigenvalues has fewer entries than there are modes");
+  if (m.all_eigenvalues.size() && m.all_eigenvalues.minCoeff() < 0) rd.fail("eigenvalues must not be negative");
+  for (int k = 0; k < K; ++k)
+    if (m.eigenvalues[k] != m.all_eigenvalues[k]) rd.fail("eigenvalues must be the first num_modes of all_eigenvalues");
+
+  h.mask_file = rd.string(rd.field(j, "mask", ""), "\"mask\"");
+  const json& im = rd.field(j, "images", "");
+  h.mean_texture = rd.ref(rd.field(im, "mean_texture", "images"), "images.mean_texture");
+  h.mean_height = rd.ref(rd.field(im, "mean_height", "images"), "images.mean_height");
+  const json& modes = rd.array(rd.field(im, "modes", "images"), "images.modes", static_cast<std::size_t>(K));
+  for (int k = 0; k < K; ++k) {
+    std::string w = "images.modes[" + std::to_string(k) + "]";
+    h.mode_texture.push_back(rd.ref(rd.field(modes[static_cast<std::size_t>(k)], "texture", w), w + ".texture"));
+    h.mode_height.push_back(rd.ref(rd.field(modes[static_cast<std::size_t>(k)], "height", w), w + ".height"));
+  }
+
+  const json& frames = rd.array(rd.field(j, "frames", ""), "frames", static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i) {
+    const json& f = frames[static_cast<std::size_t>(i)];
+    std::string w = "frames[" + std::to_string(i) + "]";
+    TrainingFrame t;
+    t.frame = rd.integer(rd.field(f, "frame", w), w + ".frame");
+    const json& p = rd.field(f, "pose", w);
+    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> Rm;
+    rd.matrix(rd.field(p, "rotation", w + ".pose"), w + ".pose.rotation", 3, 3, Rm);
+    t.pose.R = Rm;
+    if ((t.pose.R * t.pose.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-4)
+      rd.fail(w + ".pose.rotation is not a rotation matrix");
+    t.pose.t = rd.vector(rd.field(p, "translation", w + ".pose"), w + ".pose.translation", 3);
+    t.pose.scale = rd.number(rd.field(p, "scale", w + ".pose"), w + ".pose.scale");
+    if (!(t.pose.scale > 0)) rd.fail(w + ".pose.scale must be positive");
+    t.params = rd.vector(rd.field(f, "params", w), w + ".params", static_cast<std::size_t>(K)).cast<float>();
+    t.residual = rd.number(rd.field(f, "residual", w), w + ".residual");
+    m.frames.push_back(std::move(t));
+  }
+  if (auto g = j.find("gram"); g != j.end() && !g->is_null()) h.gram_file = rd.string(rd.field(*g, "file", "gram"), "gram.file");
+  return h;
+}
+
+cv::Mat read_png16(const fs::path& dir, const ImageRef& ref, int channels, int R, const fs::path& json_name) {
+  fs::path p = dir / ref.file;
+  if (!fs::exists(p))
+    throw Error(p.string() + ": this image named in " + json_name.string() +
+                " is missing; the model folder is incomplete, rebuild it");
+  cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  if (img.empty()) throw Error(p.string() + ": cannot decode the image; the model folder is damaged, rebuild it");
+  if (img.depth() != CV_16U || img.channels() != channels || img.rows != R || img.cols != R)
+    throw Error(p.string() + ": expected a " + std::to_string(R) + " x " + std::to_string(R) + " 16-bit image with " +
+                std::to_string(channels) + " channel(s), found " + std::to_string(img.cols) + " x " +
+                std::to_string(img.rows) + " with " + std::to_string(img.channels()) + " channel(s) of depth " +
+                std::to_string(img.depth()) + "; the model folder is damaged, rebuild it");
+  cv::Mat f;
+  img.convertTo(f, CV_32F, ref.scale, ref.offset);
+  return f;
+}
+
+TrainingGram read_gram(const fs::path& p, int N) {
+  std::string bytes = read_file(p);
+  const std::size_t need = 16 + 3 * sizeof(double) * static_cast<std::size_t>(N) * static_cast<std::size_t>(N);
+  if (bytes.size() < 16 || std::memcmp(bytes.data(), kGramMagic, 8) != 0)
+    throw Error(p.string() + ": not a Heightface Gram file (bad header); rebuild the model");
+  int32_t n = 0, blocks = 0;
+  std::memcpy(&n, bytes.data() + 8, 4);
+  std::memcpy(&blocks, bytes.data() + 12, 4);
+  if (n != N || blocks != 3 || bytes.size() != need)
+    throw Error(p.string() + ": holds " + std::to_string(n) + " frames x " + std::to_string(blocks) +
+                " blocks, model.json has " + std::to_string(N) + " frames; rebuild the model");
+  TrainingGram g;
+  const char* src = bytes.data() + 16;
+  for (Eigen::MatrixXd* m : {&g.shape, &g.height, &g.texture}) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r(N, N);
+    std::memcpy(r.data(), src, sizeof(double) * static_cast<std::size_t>(N) * N);
+    src += sizeof(double) * static_cast<std::size_t>(N) * N;
+    *m = r;
+  }
+  return g;
+}
+
+}  // namespace
+
+cv::Mat quantise16(const cv::Mat& image, const cv::Mat& mask, bool symmetric, ImageRef& ref) {
+  const int ch = image.channels();
+  double lo = 0, hi = 0;
+  bool any = false;
+  for (int y = 0; y < image.rows; ++y) {
+    const float* p = image.ptr<float>(y);
+    const uchar* mk = mask.ptr<uchar>(y);
+    for (int x = 0; x < image.cols; ++x) {
+      if (mk[x]) continue;
+      for (int c = 0; c < ch; ++c) {
+        double v = p[x * ch + c];
+        if (!any) lo = hi = v, any = true;
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    }
+  }
+  if (symmetric) {
+    double a = std::max(std::abs(lo), std::abs(hi));
+    lo = -a, hi = a;
+  }
+  if (!(hi > lo)) hi = lo + 1.0;  // constant image: any positive scale works
+  ref.offset = lo;
+  ref.scale = (hi - lo) / 65535.0;
+  cv::Mat q;
+  image.convertTo(q, CV_16U, 1.0 / ref.scale, -lo / ref.scale);  // rounds and saturates
+  // Masked texels show the value 0 (mid-grey in a mode, black-ish in a mean).
+  double zero_q = std::clamp(std::round(-lo / ref.scale), 0.0, 65535.0);
+  q.setTo(cv::Scalar::all(zero_q), mask);
+  return q;
+}
+
+void save_model(const fs::path& dir_in, const AppearanceModel& m) {
+  const fs::path dir = dir_in.has_filename() ? dir_in : dir_in.parent_path();
+  const int K = m.num_modes(), L = m.num_landmarks(), R = m.image_size();
+  std::random_device rd;
+  fs::path tmp = dir;
+  tmp += ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(rd());
+  std::error_code ec;
+  try {
+    fs::create_directories(tmp / "modes");
+    json j;
+    j["format"] = kFormat;
+    j["version"] = kModelFormatVersion;
+    j["image_size"] = R;
+    j["num_landmarks"] = L;
+    j["num_texels"] = m.num_texels();
+    j["num_modes"] = K;
+    j["num_frames"] = m.num_frames();
+    j["fps"] = m.fps;
+    j["topology"] = {{"triangles", rows_json(m.topology.triangles)},
+                     {"mean_px", rows_json(m.topology.mean_px)},
+                     {"mean_img", rows_json(m.topology.mean_img)}};
+    j["alignment"] = {{"scaling", m.scaling == Scaling::Rigid ? "rigid" : "similarity"}};
+    j["block_weights"] = {{"weighting", m.weighting == BlockWeighting::EqualVariance ? "equal_variance" : "manual"},
+                          {"shape", m.weights.shape},
+                          {"height", m.weights.height},
+                          {"texture", m.weights.texture}};
+    j["block_variance"] = {
+        {"shape", m.block_variance[0]}, {"height", m.block_variance[1]}, {"texture", m.block_variance[2]}};
+    j["mean_shape"] = rows_json(m.mean_shape);
+    json sm = json::array();
+    for (int k = 0; k < K; ++k) {
+      Eigen::VectorXf c = m.shape_modes.col(k);
+      sm.push_back(rows_json(Eigen::Map<const MatX3f>(c.data(), L, 3)));
+    }
+    j["shape_modes"] = sm;
+    j["eigenvalues"] = vec_json(m.eigenvalues);
+    j["all_eigenvalues"] = vec_json(m.all_eigenvalues);
+
+    write_image_atomic(tmp / "mask.png", m.mask);
+    j["mask"] = "mask.png";
+    auto put = [&](const cv::Mat& img, const std::string& file, bool symmetric) {
+      ImageRef ref;
+      cv::Mat q = quantise16(img, m.mask, symmetric, ref);
+      ref.file = file;
+      write_image_atomic(tmp / file, q);
+      return ref_json(ref);
+    };
+    json images;
+    images["mean_texture"] = put(mean_texture_image(m), "mean_texture.png", false);
+    images["mean_height"] = put(mean_height_image(m), "mean_height.png", false);
+    json modes = json::array();
+    for (int k = 0; k < K; ++k) {
+      char t[64], h[64];
+      std::snprintf(t, sizeof t, "modes/texture_%03d.png", k);
+      std::snprintf(h, sizeof h, "modes/height_%03d.png", k);
+      modes.push_back({{"texture", put(mode_texture_image(m, k), t, true)},
+                       {"height", put(mode_height_image(m, k), h, true)}});
+    }
+    images["modes"] = modes;
+    j["images"] = images;
+
+    json frames = json::array();
+    for (const TrainingFrame& f : m.frames)
+      frames.push_back(
+          {{"frame", f.frame}, {"pose", pose_json(f.pose)}, {"params", vec_json(f.params)}, {"residual", f.residual}});
+    j["frames"] = frames;
+    if (!m.gram.empty()) {
+      write_gram(tmp / "gram.bin", m.gram);
+      j["gram"] = {{"file", "gram.bin"}};
+    }
+    write_file_atomic(tmp / "model.json", j.dump(1));
+
+    // Swap the folder into place.
+    if (fs::exists(dir)) {
+      fs::path old = dir;
+      old += ".old" + std::to_string(::getpid()) + "_" + std::to_string(rd());
+      fs::rename(dir, old);
+      fs::rename(tmp, dir);
+      fs::remove_all(old, ec);
+    } else {
+      if (dir.has_parent_path()) fs::create_directories(dir.parent_path());
+      fs::rename(tmp, dir);
+    }
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(tmp, ec);
+    throw Error(dir.string() + ": cannot write the model folder (" + e.code().message() +
+                "); check that the parent folder is writable");
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+ModelHeader parse_model_json(std::string_view text, const fs::path& name) {
+  try {
+    return parse_checked(text, name);
+  } catch (const json::exception& e) {
+    throw parse_error(name, 0, std::string("malformed model description (") + e.what() + ")");
+  }
+}
+
+AppearanceModel load_model(const fs::path& dir) {
+  const fs::path jpath = dir / "model.json";
+  if (!fs::is_directory(dir)) throw Error(dir.string() + ": no such model folder");
+  if (!fs::exists(jpath))
+    throw Error(jpath.string() + ": missing; " + dir.string() + " is not a model folder (build one with heightface-cli build)");
+  ModelHeader h = parse_model_json(read_file(jpath), jpath);
+  AppearanceModel m = std::move(h.model);
+  const int R = m.image_size(), K = m.num_modes();
+
+  fs::path mp = dir / h.mask_file;
+  if (!fs::exists(mp)) throw Error(mp.string() + ": the mask named in model.json is missing; rebuild the model");
+  m.mask = cv::imread(mp.string(), cv::IMREAD_UNCHANGED);
+  if (m.mask.type() != CV_8UC1 || m.mask.rows != R || m.mask.cols != R)
+    throw Error(mp.string() + ": the mask must be an " + std::to_string(R) + " x " + std::to_string(R) +
+                " 8-bit grey image; rebuild the model");
+  m.texels = unmasked_texels(m.mask);
+  if (m.num_texels() != h.num_texels)
+    throw Error(mp.string() + ": the mask leaves " + std::to_string(m.num_texels()) + " texels but model.json says " +
+                std::to_string(h.num_texels) + "; the folder is inconsistent, rebuild the model");
+  const Eigen::Index M = m.num_texels();
+  auto gather = [&](const cv::Mat& img, int ch, float* out) { image_to_texels(img, ch, m.texels, out); };
+  m.mean_texture.resize(3 * M);
+  m.mean_height.resize(M);
+  gather(read_png16(dir, h.mean_texture, 3, R, jpath), 3, m.mean_texture.data());
+  gather(read_png16(dir, h.mean_height, 1, R, jpath), 1, m.mean_height.data());
+  m.texture_modes.resize(3 * M, K);
+  m.height_modes.resize(M, K);
+  for (int k = 0; k < K; ++k) {
+    gather(read_png16(dir, h.mode_texture[k], 3, R, jpath), 3, m.texture_modes.col(k).data());
+    gather(read_png16(dir, h.mode_height[k], 1, R, jpath), 1, m.height_modes.col(k).data());
+  }
+  if (!h.gram_file.empty()) m.gram = read_gram(dir / h.gram_file, m.num_frames());
+  return m;
+}
+
+}  // namespace hf::pca

@@ -1,0 +1,48 @@
+#pragma once
+// The model folder (docs/model-format.md): model.json plus 16-bit PNG images
+// of the mean and of every mode's texture and height, the mask, and the
+// training Gram matrices (gram.bin). Written atomically as a whole folder;
+// read back with every size checked.
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "model/pca/appearance_model.h"
+
+namespace hf::pca {
+
+// A 16-bit PNG of the folder and how to decode it: value = offset + scale * q,
+// q the stored 0..65535 sample.
+struct ImageRef {
+  std::string file;  // relative to the model folder
+  double scale = 1.0, offset = 0.0;
+};
+
+// model.json parsed and checked, before the images are read.
+struct ModelHeader {
+  AppearanceModel model;  // everything but the mean/mode texel vectors, mask and texels
+  std::string mask_file;
+  ImageRef mean_texture, mean_height;
+  std::vector<ImageRef> mode_texture, mode_height;  // K each
+  std::string gram_file;                            // "" when absent
+  int num_texels = 0;                               // M as model.json states it
+};
+
+// Writes the model folder `dir` atomically: everything goes into a temporary
+// sibling folder, which then replaces `dir` (an existing `dir` is removed
+// only after the new one is in place). Throws hf::Error.
+void save_model(const std::filesystem::path& dir, const AppearanceModel& model);
+
+// Reads a model folder; checks the format version, every size and every
+// image. Throws hf::Error naming the file and what is wrong.
+AppearanceModel load_model(const std::filesystem::path& dir);
+
+// Parses model.json text; `name` is used in messages. Throws only hf::Error.
+ModelHeader parse_model_json(std::string_view text, const std::filesystem::path& name);
+
+// Quantisation of a float image (any channels) to 16 bits over its range at
+// the unmasked texels (mask 0); `symmetric` centres zero at mid-grey (modes).
+cv::Mat quantise16(const cv::Mat& image, const cv::Mat& mask, bool symmetric, ImageRef& ref);
+
+}  // namespace hf::pca
