@@ -1,0 +1,54 @@
+#pragma once
+// Reconstruction error of the training frames against clean surfaces (the
+// generator's ground_truth/frame_NNNN_clean.obj): each frame is synthesised
+// from its first k model parameters, posed, regenerated at an LOD level
+// (geom::regenerate_mesh over the shared LodGrid) and every regenerated vertex
+// is measured to the clean surface (point to triangle, mm). Vertices whose
+// texel is masked (eyes, inner mouth: substituted, not modelled) are skipped.
+#include <filesystem>
+#include <vector>
+
+#include "model/core/progress.h"
+#include "model/pca/appearance_model.h"
+#include "model/scan/mesh.h"
+
+namespace hf::pca {
+
+// Closest-point queries on a triangle mesh (uniform grid of triangles).
+class SurfaceDistance {
+ public:
+  explicit SurfaceDistance(const Mesh& surface);
+  // Distance (mm) from p to the nearest point of the surface; +inf when the
+  // surface is empty.
+  float distance(const Eigen::Vector3f& p) const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
+};
+
+struct SurfaceError {
+  int modes = 0;
+  double rms_mm = 0.0, mean_mm = 0.0, p95_mm = 0.0, max_mm = 0.0;
+  long points = 0;
+};
+
+struct SurfaceEvalOptions {
+  int lod_level = 8;        // subdivisions per coarse edge
+  std::vector<int> modes;   // numbers of modes to measure; empty: the model's K
+  int frame_stride = 1;     // measure every n-th training frame
+};
+
+// The clean surfaces of a scan folder's ground truth, in frame order
+// (ground_truth/frame_*_clean.obj sorted by number); empty when there are none.
+std::vector<std::filesystem::path> clean_surface_files(const std::filesystem::path& scan_dir);
+
+// Errors for each entry of options.modes, over the training frames whose clean
+// surface is given (clean[i] for training frame i; frames past the list are
+// skipped). Throws hf::Error when no frame can be measured.
+std::vector<SurfaceError> surface_errors(const AppearanceModel& model,
+                                         const std::vector<std::filesystem::path>& clean,
+                                         const SurfaceEvalOptions& options = {},
+                                         const Progress& progress = no_progress());
+
+}  // namespace hf::pca
