@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -16,7 +17,10 @@
 
 namespace hf {
 
-enum class TextureProjection { Cylindrical, Atlas };
+// Cylindrical: vt are the cylindrical projection; Atlas: arbitrary UV atlas;
+// Cameras: meshes without texture + camera images + cameras.json
+// (docs/scan-format-cameras.md). The last two are converted by model/ingest.
+enum class TextureProjection { Cylindrical, Atlas, Cameras };
 
 struct SequenceInfo {
   double fps = 30.0;
@@ -51,7 +55,12 @@ class ScanFolder {
   int num_frames() const { return static_cast<int>(frames_.size()); }
   const FrameFiles& frame_files(int i) const { return frames_.at(i); }
 
-  // Reads frame i (mesh + texture). Throws hf::Error naming the file.
+  // Reads frame i (mesh + texture). Throws hf::Error naming the file and the
+  // frame when the mesh is malformed or empty (no faces), has a coordinate
+  // more than 100 m from the origin (not millimetres), has no uv while the
+  // projection is atlas, or the texture is missing or of another size than
+  // frame 0's. A frame without uv under the cylindrical projection gets
+  // per-vertex uv from info().cylinder (FUV = F).
   Frame read_frame(int i) const;
   // Reads only the texture of frame i (cheap path for 2D tracking).
   cv::Mat read_texture(int i) const;
@@ -62,6 +71,8 @@ class ScanFolder {
   cv::Mat read_mask() const;
   // Texture size of frame 0 (width, height).
   cv::Size texture_size() const { return texture_size_; }
+  // Whether the folder has a mask.png (checked at open: readable, frame 0's size).
+  bool has_mask() const { return has_mask_; }
 
  private:
   std::filesystem::path dir_;
@@ -69,7 +80,14 @@ class ScanFolder {
   std::vector<FrameFiles> frames_;
   std::optional<LandmarkSet> landmarks_;
   cv::Size texture_size_;
+  bool has_mask_ = false;
 };
+
+// Parses sequence.json text (all fields optional; see the scan folder format):
+// fps > 0, units "mm", texture_projection "cylindrical" | "atlas",
+// cylinder.center [cx, cz], cylinder.y_range [y0, y1] with y0 < y1. Unknown
+// fields are ignored. Throws hf::Error naming `name` and the field.
+SequenceInfo parse_sequence_json(std::string_view text, const std::filesystem::path& name);
 
 // Reads an image file as CV_8UC3 BGR. Throws hf::Error naming the file.
 cv::Mat read_texture_file(const std::filesystem::path& path);
