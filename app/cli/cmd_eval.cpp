@@ -1,18 +1,22 @@
 // heightface-cli eval: the model's evaluation curves, as a table and PNG plots.
 #include <cstdio>
 
+#include "model/core/error.h"
+
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
 #include "model/pca/evaluate.h"
 #include "model/pca/model_io.h"
 #include "model/pca/report.h"
+#include "model/pca/surface_eval.h"
 
 namespace hf::cli {
 namespace {
 
 const char* kHelp =
-    "usage: heightface-cli eval MODEL_DIR [-o PLOT_DIR] [--max-modes K] [--samples S] [--seed S]\n\n"
+    "usage: heightface-cli eval MODEL_DIR [SCAN_DIR] [-o PLOT_DIR] [--max-modes K] [--samples S]\n"
+    "                           [--seed S] [--lod L] [--stride N]\n\n"
     "Evaluates an appearance model from its training Gram matrices (gram.bin):\n"
     "  compactness     cumulative fraction of the variance against the number of modes\n"
     "  generalisation  leave-one-out: RMS error of each training frame reconstructed\n"
@@ -23,14 +27,21 @@ const char* kHelp =
     "each for the coarse shape (mm, aligned), the heights (mm) and the texture (PSNR\n"
     "over the unmasked texels, peak 1). Prints a table and writes compactness.png,\n"
     "generalisation.png, specificity.png and reconstruction.png.\n\n"
+    "With SCAN_DIR (a folder with the generator's ground_truth/frame_*_clean.obj),\n"
+    "also the reconstruction error of the training frames against their clean\n"
+    "surfaces: each frame regenerated from its parameters and pose at LOD level L,\n"
+    "every vertex measured to the clean surface (point to surface, mm; vertices on\n"
+    "masked texels skipped), for several numbers of modes (surface_error.png).\n\n"
     "  -o PLOT_DIR     where the plots go (default MODEL_DIR/eval)\n"
     "  --max-modes K   curves up to K modes (default 30)\n"
     "  --samples S     specificity samples per mode count (default 200)\n"
-    "  --seed S        specificity's random seed (default 1)\n";
+    "  --seed S        specificity's random seed (default 1)\n"
+    "  --lod L         LOD level of the regenerated surfaces (default 8)\n"
+    "  --stride N      measure every N-th training frame against its surface (default 1)\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
-  Args a(argv, {"-o", "--max-modes", "--samples", "--seed"}, {});
-  if (a.positional().size() > 1) throw UsageError("eval takes one MODEL_DIR");
+  Args a(argv, {"-o", "--max-modes", "--samples", "--seed", "--lod", "--stride"}, {});
+  if (a.positional().size() > 2) throw UsageError("eval takes MODEL_DIR and an optional SCAN_DIR");
   std::string dir = a.positional_at(0, "MODEL_DIR");
   pca::EvalOptions o;
   o.max_modes = a.get_int("--max-modes", o.max_modes);
@@ -44,16 +55,38 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   pca::Evaluation ev = pca::evaluate(model, o, make_progress(g));
   finish_progress(g);
   std::vector<std::filesystem::path> files = pca::write_evaluation_plots(ev, plots);
+
+  std::vector<pca::SurfaceError> surf;
+  if (a.positional().size() == 2) {
+    std::filesystem::path scan = a.positional()[1];
+    std::vector<std::filesystem::path> clean = pca::clean_surface_files(scan);
+    if (clean.empty())
+      throw Error(scan.string() + ": no ground_truth/frame_*_clean.obj; the surface error needs a generated " +
+                  "scan folder's clean surfaces");
+    pca::SurfaceEvalOptions so;
+    so.lod_level = a.get_int("--lod", so.lod_level);
+    so.frame_stride = a.get_int("--stride", so.frame_stride);
+    if (so.lod_level < 1 || so.lod_level > 64) throw UsageError("--lod must be between 1 and 64");
+    if (so.frame_stride < 1) throw UsageError("--stride must be at least 1");
+    for (int k : {0, 1, 2, 5, 10, 20, 40})
+      if (k < model.num_modes()) so.modes.push_back(k);
+    so.modes.push_back(model.num_modes());
+    surf = pca::surface_errors(model, clean, so, make_progress(g));
+    finish_progress(g);
+    files.push_back(pca::write_surface_plot(surf, plots));
+  }
   if (g.json) {
     nlohmann::json j = pca::evaluation_json(ev);
     j["model"] = pca::model_summary_json(model);
     std::vector<std::string> names;
     for (const auto& f : files) names.push_back(f.string());
     j["plots"] = names;
+    if (!surf.empty()) j["surface_error"] = pca::surface_errors_json(surf);
     print_json(j.dump(2));
   } else if (!g.quiet) {
-    std::printf("%s\n%s\nplots in %s\n", pca::model_summary(model).c_str(), pca::evaluation_table(ev).c_str(),
-                plots.string().c_str());
+    std::printf("%s\n%s\n", pca::model_summary(model).c_str(), pca::evaluation_table(ev).c_str());
+    if (!surf.empty()) std::printf("%s\n", pca::surface_error_table(surf).c_str());
+    std::printf("plots in %s\n", plots.string().c_str());
   }
   return kOk;
 }

@@ -126,4 +126,41 @@ std::vector<fs::path> write_evaluation_plots(const Evaluation& ev, const fs::pat
   return written;
 }
 
+std::string surface_error_table(const std::vector<SurfaceError>& errors) {
+  std::string out = "surface error against the clean surfaces (point to surface, mm)\n"
+                    "modes      RMS     mean      p95      max   points\n";
+  char buf[256];
+  for (const SurfaceError& e : errors) {
+    std::snprintf(buf, sizeof buf, "%5d %8.3f %8.3f %8.3f %8.3f %8ld\n", e.modes, e.rms_mm, e.mean_mm, e.p95_mm,
+                  e.max_mm, e.points);
+    out += buf;
+  }
+  return out;
+}
+
+json surface_errors_json(const std::vector<SurfaceError>& errors) {
+  json a = json::array();
+  for (const SurfaceError& e : errors)
+    a.push_back({{"modes", e.modes},
+                 {"rms_mm", e.rms_mm},
+                 {"mean_mm", e.mean_mm},
+                 {"p95_mm", e.p95_mm},
+                 {"max_mm", e.max_mm},
+                 {"points", e.points}});
+  return a;
+}
+
+fs::path write_surface_plot(const std::vector<SurfaceError>& errors, const fs::path& dir) {
+  PlotPanel p{"reconstruction against the clean surfaces", "number of modes", "error (mm)", {}, true};
+  PlotSeries rms{"RMS", {}, {}, kShape}, p95{"95th percentile", {}, {}, kHeight};
+  for (const SurfaceError& e : errors) {
+    rms.x.push_back(e.modes), rms.y.push_back(e.rms_mm);
+    p95.x.push_back(e.modes), p95.y.push_back(e.p95_mm);
+  }
+  p.series = {rms, p95};
+  fs::path out = dir / "surface_error.png";
+  write_image_atomic(out, draw_plot({p}));
+  return out;
+}
+
 }  // namespace hf::pca

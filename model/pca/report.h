@@ -9,6 +9,7 @@
 
 #include "model/pca/appearance_model.h"
 #include "model/pca/evaluate.h"
+#include "model/pca/surface_eval.h"
 
 namespace hf::pca {
 
@@ -23,5 +24,10 @@ nlohmann::json evaluation_json(const Evaluation& ev);
 // Writes compactness.png, generalisation.png, specificity.png and
 // reconstruction.png into `dir` (atomically); returns their paths.
 std::vector<std::filesystem::path> write_evaluation_plots(const Evaluation& ev, const std::filesystem::path& dir);
+
+// Surface errors against clean surfaces: table, JSON, and surface_error.png in `dir`.
+std::string surface_error_table(const std::vector<SurfaceError>& errors);
+nlohmann::json surface_errors_json(const std::vector<SurfaceError>& errors);
+std::filesystem::path write_surface_plot(const std::vector<SurfaceError>& errors, const std::filesystem::path& dir);
 
 }  // namespace hf::pca

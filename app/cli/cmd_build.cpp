@@ -1,0 +1,117 @@
+// heightface-cli build: the whole pipeline from a scan folder to a model folder.
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/cli.h"
+#include "model/pipeline/build.h"
+
+namespace hf::cli {
+namespace {
+
+const char* kHelp =
+    "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
+    "                            [--resolution R] [--modes K | --variance F]\n"
+    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n\n"
+    "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
+    "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
+    "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
+    "frame in memory at a time), aligns the coarse shapes (Procrustes) and runs PCA\n"
+    "of the block-weighted state vectors by the N x N Gram method. Writes the model\n"
+    "folder (docs/model-format.md).\n\n"
+    "  -o MODEL_DIR        output folder (default SCAN_DIR.model)\n"
+    "  --tracks F          use these landmark tracks instead of tracking\n"
+    "  --save-tracks F     write the tracks used to F\n"
+    "  --resolution R      mean-shape image size, texels (default 512)\n"
+    "  --modes K           keep K modes\n"
+    "  --variance F        keep the fewest modes explaining the fraction F of the\n"
+    "                      variance (default 0.98)\n"
+    "  --weights S,H,T     manual block weights for shape, height, texture (default:\n"
+    "                      each block scaled to unit total variance)\n"
+    "  --similarity        align the coarse shapes with scale too (default rigid)\n"
+    "  --memory-limit GIB  memory for the training data and modes (default half the RAM);\n"
+    "                      beyond it the training data go to a scratch file\n"
+    "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n";
+
+int run(const std::vector<std::string>& argv, const Globals& g) {
+  Args a(argv,
+         {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
+          "--scratch"},
+         {"--similarity"});
+  if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
+  std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
+  std::filesystem::path out = a.get_or("-o", "");
+  if (out.empty()) {
+    out = scan.has_filename() ? scan : scan.parent_path();
+    out += ".model";
+  }
+  pipeline::BuildOptions o;
+  o.tracks_file = a.get_or("--tracks", "");
+  o.save_tracks = a.get_or("--save-tracks", "");
+  o.topology.image_size = a.get_int("--resolution", o.topology.image_size);
+  if (o.topology.image_size < 32 || o.topology.image_size > 8192)
+    throw UsageError("--resolution must be between 32 and 8192");
+  if (a.has("--modes") && a.has("--variance")) throw UsageError("give --modes or --variance, not both");
+  o.pca.modes = a.get_int("--modes", 0);
+  if (a.has("--modes") && o.pca.modes < 1) throw UsageError("--modes must be at least 1");
+  o.pca.variance_fraction = a.get_double("--variance", o.pca.variance_fraction);
+  if (!(o.pca.variance_fraction > 0 && o.pca.variance_fraction <= 1))
+    throw UsageError("--variance must be in (0, 1]");
+  if (auto w = a.get("--weights")) {
+    std::stringstream ss(*w);
+    std::string part;
+    std::vector<double> v;
+    while (std::getline(ss, part, ',')) {
+      try {
+        v.push_back(std::stod(part));
+      } catch (const std::exception&) {
+        throw UsageError("--weights expects three numbers S,H,T");
+      }
+    }
+    if (v.size() != 3 || v[0] < 0 || v[1] < 0 || v[2] < 0)
+      throw UsageError("--weights expects three non-negative numbers S,H,T");
+    o.pca.weighting = pca::BlockWeighting::Manual;
+    o.pca.weights = {v[0], v[1], v[2]};
+  }
+  if (a.has("--similarity")) o.pca.align.scaling = pca::Scaling::Similarity;
+  if (a.has("--memory-limit")) {
+    double gib = a.get_double("--memory-limit", 0);
+    if (!(gib > 0)) throw UsageError("--memory-limit must be positive (GiB)");
+    o.pca.memory_limit_bytes = static_cast<std::size_t>(gib * 1024.0 * 1024.0 * 1024.0);
+  }
+  o.pca.scratch_dir = a.get_or("--scratch", "");
+
+  pipeline::BuildSummary s = pipeline::build_model(scan, out, o, make_progress(g));
+  finish_progress(g);
+  if (g.json) {
+    nlohmann::json times = nlohmann::json::object();
+    for (const auto& t : s.times) times[t.stage] = t.seconds;
+    nlohmann::json j = {{"model_dir", s.model_dir.string()},
+                        {"frames", s.frames},
+                        {"landmarks", s.landmarks},
+                        {"triangles", s.triangles},
+                        {"image_size", s.image_size},
+                        {"texels", s.texels},
+                        {"modes", s.modes},
+                        {"rank", s.rank},
+                        {"variance_kept", s.variance_kept},
+                        {"store_on_disk", s.store_on_disk},
+                        {"stage_seconds", times},
+                        {"seconds", s.seconds},
+                        {"peak_rss_mib", s.peak_rss_mib}};
+    print_json(j.dump(2));
+  } else if (!g.quiet) {
+    std::printf("wrote %s: %d frames, %d landmarks, %d triangles, %d x %d image (%d texels), %d modes of %d "
+                "(%.1f %% of the variance) in %.1f s, peak memory %.0f MiB\n",
+                s.model_dir.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size,
+                s.texels, s.modes, s.rank, 100.0 * s.variance_kept, s.seconds, s.peak_rss_mib);
+    for (const auto& t : s.times) std::printf("  %-18s %7.1f s\n", t.stage.c_str(), t.seconds);
+  }
+  return kOk;
+}
+
+const Command kCommand{"build", "build an appearance model from a scan folder", kHelp, &run, 30};
+
+}  // namespace
+}  // namespace hf::cli
