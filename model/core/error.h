@@ -24,8 +24,9 @@ class Cancelled : public std::runtime_error {
 // "FILE:LINE: PROBLEM" for parse errors; line 0 means "no line".
 inline Error parse_error(const std::filesystem::path& file, long line, const std::string& problem) {
   std::string where = file.string();
-  if (line > 0) where += ":" + std::to_string(line);
-  return Error(where + ": " + problem);
+  if (line > 0) where.append(":").append(std::to_string(line));
+  where.append(": ").append(problem);
+  return Error(where);
 }
 
 }  // namespace hf
