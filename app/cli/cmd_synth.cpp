@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
+#include "model/ingest/rig_sim.h"
 #include "model/synth/synth.h"
 
 namespace hf::cli {
@@ -11,7 +12,8 @@ namespace {
 
 const char* kHelp =
     "usage: heightface-cli synth OUT_DIR [--frames N] [--texture-size PX] [--seed S]\n"
-    "                            [--vertices V] [--fps F] [--noise MM] [--no-holes]\n\n"
+    "                            [--vertices V] [--fps F] [--noise MM] [--no-holes]\n"
+    "                            [--atlas [--atlas-size PX] | --cameras K]\n\n"
     "Writes a synthetic scan folder with ground truth (ground_truth/points.json and\n"
     "the clean surface of every frame) from the LeePerrySmith head scan animated by a\n"
     "short performance: jaw opening, smile, frown, pucker, brow raise, blinks, and\n"
@@ -23,11 +25,19 @@ const char* kHelp =
     "  --vertices V       approximate vertices per scan frame (default 20000)\n"
     "  --fps F            frames per second written to sequence.json (default 30)\n"
     "  --noise MM         scanner noise, standard deviation in mm (default 0.15)\n"
-    "  --no-holes         no random drop-outs (eyes and inner mouth stay open)\n";
+    "  --no-holes         no random drop-outs (eyes and inner mouth stay open)\n"
+    "  --atlas            write each texture as a UV atlas (\"texture_projection\": \"atlas\"),\n"
+    "                     as many scanners do; the true cylindrical textures go to\n"
+    "                     ground_truth/frame_XXXX_cylindrical.png\n"
+    "  --atlas-size PX    atlas width and height (default: --texture-size)\n"
+    "  --cameras K        write no textures but K calibrated camera images per frame\n"
+    "                     and cameras.json (\"texture_projection\": \"cameras\"); see\n"
+    "                     docs/scan-format-cameras.md\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
-  Args a(argv, {"--frames", "--texture-size", "--seed", "--vertices", "--fps", "--noise"},
-         {"--no-holes"});
+  Args a(argv, {"--frames", "--texture-size", "--seed", "--vertices", "--fps", "--noise", "--cameras",
+          "--atlas-size"},
+         {"--no-holes", "--atlas"});
   if (a.positional().size() > 1) throw UsageError("synth takes one OUT_DIR");
   std::string out = a.positional_at(0, "OUT_DIR");
   synth::Options o;
@@ -45,8 +55,22 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     throw UsageError("--vertices must be between 500 and 2000000");
   if (o.fps <= 0) throw UsageError("--fps must be positive");
   if (o.noise_mm < 0) throw UsageError("--noise must not be negative");
+  if (a.has("--atlas") && a.has("--cameras")) throw UsageError("give --atlas or --cameras, not both");
+  if (a.has("--atlas-size") && !a.has("--atlas")) throw UsageError("--atlas-size needs --atlas");
+  ingest::VariantOptions variant;
+  variant.variant = a.has("--cameras") ? ingest::ScanVariant::Cameras : ingest::ScanVariant::Atlas;
+  variant.atlas_size = a.get_int("--atlas-size", o.texture_size);
+  variant.rig.cameras = a.get_int("--cameras", 3);
+  variant.rig.image_size = {};  // 1.25 x the texture size
+  variant.rig.seed = o.seed;
+  if (variant.atlas_size < 64 || variant.atlas_size > 8192)
+    throw UsageError("--atlas-size must be between 64 and 8192");
+  if (variant.rig.cameras < 1 || variant.rig.cameras > 16)
+    throw UsageError("--cameras must be between 1 and 16");
 
-  synth::Summary s = synth::generate(out, o, make_progress(g));
+  const Progress progress = make_progress(g);
+  synth::Summary s = synth::generate(out, o, progress);
+  if (a.has("--atlas") || a.has("--cameras")) ingest::rewrite_scan_variant(out, variant, progress);
   finish_progress(g);
   if (g.json) {
     nlohmann::json j = {{"out_dir", out},

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -16,6 +17,9 @@
 namespace hf::ingest {
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+// How far off the surface (texels) a landmark may be and still be carried.
+constexpr float kLandmarkReachPx = 12.f;
 
 IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& out_dir,
                                      const IngestOptions& options, const Progress& progress) {
@@ -91,7 +95,9 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
     if (!cams) {
       const cv::Size atlas_size = scan.texture_size();
       for (Landmark& l : lm.landmarks) {
-        const auto where = locate_uv(first_atlas, pixel_to_uv(l.px, atlas_size.width, atlas_size.height));
+        // A landmark at the edge of a hole (eye corners) may sit just off the surface.
+        const auto where = locate_uv(first_atlas, pixel_to_uv(l.px, atlas_size.width, atlas_size.height),
+                                     kLandmarkReachPx / atlas_size.width);
         if (!where)
           throw Error((scan_dir / "landmarks.json").string() + ": landmark \"" + l.name + "\" at (" +
                       std::to_string(l.px.x()) + ", " + std::to_string(l.px.y()) +
@@ -110,6 +116,7 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
     if (!cams) {
       mask = transfer_image(first_atlas, mask, false, first_cyl, size);
       mask = mask >= 128;
+      mask_holes(mask, rasterise_cylindrical(first_cyl, info.cylinder, size).covered());
     }
     write_image_atomic(out_dir / "mask.png", mask);
     sum.mask = true;

@@ -37,7 +37,8 @@ struct IngestSummary {
 // cylinder that was used written out), landmarks.json carried from frame 0's
 // atlas to its cylindrical texture through the surface point under each
 // landmark (camera folders: copied, they are placed on the fused texture),
-// mask.png reprojected likewise, ground_truth/ copied. Throws hf::Error (a
+// mask.png reprojected likewise (and holes of the surface whose rim is
+// largely masked, such as open eyes, masked whole), ground_truth/ copied. Throws hf::Error (a
 // cylindrical folder, a landmark on no triangle, any reader error).
 IngestSummary convert_to_cylindrical(const std::filesystem::path& scan_dir,
                                      const std::filesystem::path& out_dir,

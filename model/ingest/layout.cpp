@@ -53,8 +53,7 @@ std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector
       const float out = std::max(0.f, -b->minCoeff()) * size;
       if (out < best_out) {
         best_out = out;
-        Eigen::Vector3f c = b->cwiseMax(0.f);
-        best = SurfaceLocation{f, c / c.sum()};
+        best = SurfaceLocation{f, *b};
       }
     }
     if (best_out == 0.f) break;
@@ -100,6 +99,46 @@ cv::Mat transfer_image(const Mesh& from, const cv::Mat& image, bool from_wraps, 
   }
   if (image.channels() == 1) cv::cvtColor(out, out, cv::COLOR_BGR2GRAY);
   return out;
+}
+
+void mask_holes(cv::Mat& mask, const cv::Mat& covered) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(covered == 0, labels, stats, centroids, 8, CV_32S);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5});
+  for (int l = 1; l < n; ++l) {
+    const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
+    if (x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows) continue;
+    const cv::Rect box = cv::Rect(x - 3, y - 3, w + 6, h + 6) & cv::Rect(0, 0, mask.cols, mask.rows);
+    const cv::Mat comp = labels(box) == l;
+    cv::Mat rim;
+    cv::dilate(comp, rim, kernel);
+    rim &= covered(box);
+    const int ring = cv::countNonZero(rim);
+    if (ring > 0 && cv::countNonZero(rim & mask(box)) >= ring / 4) mask(box).setTo(255, comp);
+  }
+}
+
+
+void mark_hole_rims(cv::Mat& mask, const cv::Mat& covered) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(covered == 0, labels, stats, centroids, 8, CV_32S);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::Mat out = mask.clone();
+  for (int l = 1; l < n; ++l) {
+    const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
+    if (x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows) continue;
+    const cv::Rect box = cv::Rect(x - 2, y - 2, w + 4, h + 4) & cv::Rect(0, 0, mask.cols, mask.rows);
+    const cv::Mat comp = labels(box) == l;
+    const int area = cv::countNonZero(comp);
+    if (cv::countNonZero(comp & mask(box)) * 2 < area) continue;
+    cv::Mat rim;
+    cv::dilate(comp, rim, kernel);
+    rim &= covered(box);
+    out(box).setTo(255, rim);
+  }
+  mask = out;
 }
 
 }  // namespace hf::ingest

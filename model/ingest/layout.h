@@ -17,7 +17,10 @@ struct SurfaceLocation {
 };
 
 // The triangle (and barycentric coordinates) whose UVs contain `uv`, or the
-// nearest one within `tolerance` (UV units) of it; nullopt when none. A
+// nearest one within about `tolerance` (UV units) of it, its barycentric
+// coordinates then extrapolated (some negative: a point just off the
+// surface, in a hole, keeps its place relative to the nearest triangle);
+// nullopt when none. A
 // triangle whose u span exceeds 1/2 is taken as wrapping around u = 1 (the
 // cylindrical seam). Linear in the number of faces.
 std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector2f& uv,
@@ -32,5 +35,18 @@ Eigen::Vector2f uv_at(const Mesh& layout, const SurfaceLocation& where);
 // `from_wraps`) at the same surface point; 0 elsewhere.
 cv::Mat transfer_image(const Mesh& from, const cv::Mat& image, bool from_wraps, const Mesh& to,
                        cv::Size to_size);
+
+// Masks (CV_8UC1, 255 = leave out) meant for the eyes and the inner mouth,
+// which scans often leave as holes, while a mask in an atlas can mark only
+// the surface. Both take `covered` (CV_8UC1, where the surface is, in the
+// mask's layout); a hole is a connected uncovered region not reaching the
+// image border.
+// mark_hole_rims: a hole at least half masked gets its one-texel rim on the
+// surface masked too (before the mask moves into an atlas).
+void mark_hole_rims(cv::Mat& mask, const cv::Mat& covered);
+// mask_holes: a hole whose rim (2 texels) is at least a quarter masked is
+// masked whole (after a mask came back from an atlas). Conservative: the
+// result masks the original mask's holes plus at most their rims.
+void mask_holes(cv::Mat& mask, const cv::Mat& covered);
 
 }  // namespace hf::ingest

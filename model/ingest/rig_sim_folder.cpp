@@ -6,6 +6,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/ingest/cylindrical.h"
 #include "model/ingest/layout.h"
 #include "model/ingest/rig_sim.h"
 #include "model/scan/landmarks.h"
@@ -65,7 +66,8 @@ VariantSummary rewrite_scan_variant(const std::filesystem::path& dir, const Vari
         if (scan.landmarks()) {
           LandmarkSet lm = *scan.landmarks();
           for (Landmark& l : lm.landmarks) {
-            const auto where = locate_uv(cyl, pixel_to_uv(l.px, tex.width, tex.height));
+            // A landmark at the edge of a hole (eye corners) may sit just off the surface.
+            const auto where = locate_uv(cyl, pixel_to_uv(l.px, tex.width, tex.height), 6.f / tex.width);
             if (!where)
               throw Error(dir.string() + ": landmark \"" + l.name + "\" lies on no triangle of frame 0");
             l.px = uv_to_pixel(uv_at(a.mesh, *where), lo.size, lo.size);
@@ -74,7 +76,9 @@ VariantSummary rewrite_scan_variant(const std::filesystem::path& dir, const Vari
           write_landmarks_json(dir / "landmarks.json", lm);
         }
         if (const cv::Mat mask = scan.read_mask(); !mask.empty()) {
-          cv::Mat m = transfer_image(cyl, mask, true, a.mesh, {lo.size, lo.size});
+          cv::Mat marked = mask.clone();
+          mark_hole_rims(marked, rasterise_cylindrical(cyl, info.cylinder, tex).covered());
+          cv::Mat m = transfer_image(cyl, marked, true, a.mesh, {lo.size, lo.size});
           write_image_atomic(dir / "mask.png", cv::Mat(m >= 128));
         }
       }
