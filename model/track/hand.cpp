@@ -34,13 +34,14 @@ struct Warp {
 // that favour the centre, where the landmark is.
 struct Grid {
   std::vector<Eigen::Vector2f> x;
-  std::vector<float> w;
-  explicit Grid(int r) {
-    float s = 0.6f * r;
+  std::vector<float> w, wf;  // wide and narrow (fine) weights
+  Grid(int r, float fine_sigma) {
+    float s = 0.6f * r, sf = std::max(fine_sigma, 0.5f);
     for (int dy = -r; dy <= r; ++dy)
       for (int dx = -r; dx <= r; ++dx) {
         x.emplace_back(static_cast<float>(dx), static_cast<float>(dy));
         w.push_back(std::exp(-(dx * dx + dy * dy) / (2 * s * s)));
+        wf.push_back(std::exp(-(dx * dx + dy * dy) / (2 * sf * sf)));
       }
   }
 };
@@ -100,6 +101,14 @@ Warp to_warp(const Eigen::VectorXd& q, const Warp& base, HandWarp k) {
   return w;
 }
 
+// A patch normalised under both weightings.
+struct Patch {
+  Normalised wide, fine;
+};
+Patch make_patch(const std::vector<float>& v, const Grid& g, const std::vector<float>& wf) {
+  return {normalise(v, g.w), normalise(v, wf)};
+}
+
 HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
                    const HandOptions& o, const Grid& g) {
   const int dir = to >= from ? 1 : -1;
@@ -110,18 +119,33 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
   out.px.push_back(start);
   out.score.push_back(1.0f);
   out.warp.push_back(cur.A);
-  const Normalised anchor = normalise(sample_patch(seq.level(from, 0), g, cur), g.w);
+  const std::vector<float> anchor_px = sample_patch(seq.level(from, 0), g, cur);
+  std::vector<float> wfine = g.wf;
+  if (o.fine_grey_sigma > 0) {
+    // The landmark's own grey level: the centre pixel (the grid is odd, centred).
+    const float c = anchor_px[anchor_px.size() / 2];
+    const float k = 1.0f / (2.0f * o.fine_grey_sigma * o.fine_grey_sigma);
+    for (size_t i = 0; i < wfine.size(); ++i)
+      wfine[i] *= std::exp(-(anchor_px[i] - c) * (anchor_px[i] - c) * k);
+  }
+  const Patch anchor = make_patch(anchor_px, g, wfine);
+  const float wf = o.fine_sigma > 0 ? o.fine_weight : 0.0f;
+  auto similarity = [&](const Patch& a, const Patch& b) {
+    float s = (1.0f - wf) * ncc(a.wide, b.wide, g.w);
+    if (wf > 0) s += wf * ncc(a.fine, b.fine, wfine);
+    return s;
+  };
   for (int k = 1; k <= steps; ++k) {
     const int f = from + k * dir, fp = f - dir;
     const cv::Mat& img = seq.level(f, 0);
-    const Normalised prev = normalise(sample_patch(seq.level(fp, 0), g, cur), g.w);
+    const Patch prev = make_patch(sample_patch(seq.level(fp, 0), g, cur), g, wfine);
     const float wa = o.anchor_weight;
     auto cost = [&](const Eigen::VectorXd& q) -> double {
       Warp w = to_warp(q, cur, o.warp);
       float det = w.A.determinant();
       if (!(det > 0.4f && det < 2.5f)) return std::numeric_limits<double>::infinity();
-      Normalised s = normalise(sample_patch(img, g, w), g.w);
-      double score = wa * ncc(anchor, s, g.w) + (1.0f - wa) * ncc(prev, s, g.w);
+      Patch s = make_patch(sample_patch(img, g, w), g, wfine);
+      double score = wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
       return -score + o.smoothness * (w.A - cur.A).squaredNorm();
     };
     Eigen::VectorXd step(np);
@@ -141,8 +165,8 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       if (r.f < best.f) best = r;
     }
     Warp w = to_warp(best.x, cur, o.warp);
-    Normalised s = normalise(sample_patch(img, g, w), g.w);
-    float score = wa * ncc(anchor, s, g.w) + (1.0f - wa) * ncc(prev, s, g.w);
+    Patch s = make_patch(sample_patch(img, g, w), g, wfine);
+    float score = wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
     cur = w;
     out.px.push_back(cur.c);
     out.score.push_back(score);
@@ -156,7 +180,7 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
 std::vector<HandPass> track_hand_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                       int from, int to, const HandOptions& options) {
   assert(options.coarse.levels <= seq.max_levels());
-  const Grid g(options.patch_radius);
+  const Grid g(options.patch_radius, options.fine_sigma);
   std::vector<HandPass> out(start.size());
   tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
     out[i] = track_one(seq, start[i], from, to, options, g);

@@ -27,6 +27,17 @@ struct HandOptions {
   float anchor_weight = 0.5f;    // weight of the start frame's patch; 1 - this for the previous frame's
   float weak_threshold = 0.75f;  // frames whose score falls below are flagged weak
   float smoothness = 0.5f;       // penalty weight on |A - A_previous|^2 (score units)
+  // A second, narrow Gaussian weighting (sigma px) of the same samples, mixed
+  // into the score with this weight: it keeps the landmark on the right side
+  // of an edge that the wide patch cannot tell apart (the two lips at a
+  // mouth corner move apart; the wide patch follows whichever lip has more
+  // texture, the narrow one the edge's polarity at the point itself).
+  float fine_sigma = 2.5f;
+  float fine_weight = 0.5f;
+  // The narrow weights also fall off with the start frame's grey-level
+  // difference from the landmark's own (adaptive support weights, Yoon &
+  // Kweon 2006): grey levels; 0 = spatial weights only.
+  float fine_grey_sigma = 20.0f;
   // Coarse translation search that gives the simplex its second start.
   TrackerParams coarse{21, 4, 3, UpdatePolicy::Previous};
   NelderMeadOptions simplex{300, 1e-6, 1e-3};

@@ -1,0 +1,227 @@
+// Tracking against truth on a generated sequence (issue 3's Done-when
+// figures), ours against OpenCV's pyramidal Lucas-Kanade under the same
+// forward-backward rejection, then the speed of both.
+//
+// The sequence: `heightface-cli synth` with 60 frames at 512^2, seed 1001 (a
+// seed never used to tune the tracker), generated once into
+// $HEIGHTFACE_BENCH_TRACK_DIR or /tmp/heightface-bench-track-1001. Every
+// track is seeded at a ground_truth/points.json material point's frame-0
+// position and compared with the same point in every frame where it is
+// visible; the named features are tracked as hand landmarks from their true
+// frame-0 positions.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <regex>
+
+#include <opencv2/video/tracking.hpp>
+
+#include "model/scan/ground_truth.h"
+#include "model/scan/scan_folder.h"
+#include "model/synth/synth.h"
+#include "model/track/scan_input.h"
+#include "model/track/track.h"
+#include "tests/model/track/evaluate.h"
+
+namespace fs = std::filesystem;
+using namespace hf::track;
+
+namespace {
+
+constexpr int kFrames = 60, kSize = 512;
+constexpr std::uint64_t kSeed = 1001;
+
+struct Fixture {
+  fs::path dir;
+  Sequence seq;
+  hf::GroundTruthPoints gt;
+  std::vector<hf::Landmark> material, named;  // truth frame-0 positions
+  std::vector<int> material_index, named_index;  // into gt
+  TrackerParams chosen;
+  std::vector<Eigen::Vector2f> seeds1000;
+};
+
+Fixture& fixture() {
+  static Fixture fx = [] {
+    Fixture f;
+    const char* env = std::getenv("HEIGHTFACE_BENCH_TRACK_DIR");
+    f.dir = env ? fs::path(env) : fs::temp_directory_path() / "heightface-bench-track-1001";
+    if (!fs::exists(f.dir / "ground_truth" / "points.json")) {
+      hf::synth::Options o;
+      o.frames = kFrames;
+      o.texture_size = kSize;
+      o.seed = kSeed;
+      std::fprintf(stderr, "generating %s ...\n", f.dir.c_str());
+      hf::synth::generate(f.dir, o);
+    }
+    hf::ScanFolder folder(f.dir);
+    ScanTrackingInput in = read_for_tracking(folder);
+    f.seq = std::move(in.sequence);
+    f.gt = hf::read_ground_truth_points(f.dir / "ground_truth" / "points.json");
+    const std::regex material_name("m[0-9]+");
+    for (size_t i = 0; i < f.gt.names.size(); ++i) {
+      const auto& p0 = f.gt.uv_px[0][i];
+      if (!p0) continue;
+      bool mat = std::regex_match(f.gt.names[i], material_name);
+      (mat ? f.material : f.named).push_back({f.gt.names[i], *p0});
+      (mat ? f.material_index : f.named_index).push_back(static_cast<int>(i));
+    }
+    f.seeds1000 = seed_candidates(f.seq.level(0, 0), in.input.region, {});
+    return f;
+  }();
+  return fx;
+}
+
+// Forward-backward pyramidal LK, frame to frame (21x21 window, 4 levels), the
+// same error and threshold as ours.
+std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                            const TrackOptions& o) {
+  const int n = seq.num_frames();
+  auto pass = [&](std::vector<cv::Point2f> pts, int from, int to, std::vector<std::vector<cv::Point2f>>& out,
+                  std::vector<char>& lost) {
+    const int dir = to >= from ? 1 : -1;
+    out.assign(n, {});
+    out[from] = pts;
+    for (int f = from + dir; f != to + dir; f += dir) {
+      std::vector<cv::Point2f> next;
+      std::vector<uchar> status;
+      std::vector<float> err;
+      cv::calcOpticalFlowPyrLK(seq.level(f - dir, 0), seq.level(f, 0), pts, next, status, err,
+                               cv::Size(21, 21), 3,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+      for (size_t i = 0; i < pts.size(); ++i)
+        if (!status[i]) lost[i] = 1, next[i] = pts[i];
+      out[f] = next;
+      pts = next;
+    }
+  };
+  std::vector<cv::Point2f> p0;
+  for (const auto& p : start) p0.emplace_back(p.x(), p.y());
+  std::vector<std::vector<cv::Point2f>> fwd, bwd;
+  std::vector<char> lost(start.size(), 0);
+  pass(p0, 0, n - 1, fwd, lost);
+  pass(fwd[n - 1], n - 1, 0, bwd, lost);
+  std::vector<Track> tracks(start.size());
+  for (size_t i = 0; i < start.size(); ++i) {
+    Track& t = tracks[i];
+    float m = 0;
+    for (int f = 0; f < n; ++f) {
+      t.px.emplace_back(fwd[f][i].x, fwd[f][i].y);
+      Eigen::Vector2f b(bwd[f][i].x, bwd[f][i].y);
+      m = std::max(m, (t.px.back() - b).norm());
+    }
+    t.fb_error = m;
+    t.round_trip_error = (Eigen::Vector2f(bwd[0][i].x, bwd[0][i].y) - start[i]).norm();
+    float e = o.measure == ErrorMeasure::RoundTrip ? t.round_trip_error : t.fb_error;
+    t.status = !lost[i] && e <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
+  }
+  return tracks;
+}
+
+void print_auto(const char* who, const testing::AutoScore& s) {
+  std::printf("%-5s kept %3d/%3d  unoccluded survival %5.1f %% (%d/%d)  true error of kept: median %.3f  p95 %.3f px  "
+              "ROC AUC %.3f (%d tracks > 1 px)\n",
+              who, s.kept, s.candidates, 100.0 * s.survival(), s.unoccluded_kept, s.unoccluded, s.median,
+              s.p95, s.auc, s.positives);
+}
+
+void report_accuracy() {
+  Fixture& fx = fixture();
+  TrackOptions o;
+  TrackInput in;
+  in.candidates = fx.material;
+  in.hand = fx.named;
+  auto t0 = std::chrono::steady_clock::now();
+  TrackResult r = track_sequence(fx.seq, in, o);
+  double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fx.chosen = r.report.chosen;
+  std::printf("\nsequence %s: %d frames %dx%d, %zu material points visible in frame 0, %zu named\n",
+              fx.dir.c_str(), fx.seq.num_frames(), fx.seq.size().width, fx.seq.size().height,
+              fx.material.size(), fx.named.size());
+  std::printf("chosen: template %d, radius %d, levels %d, update %s; stage took %.1f s\n",
+              r.report.chosen.template_size, r.report.chosen.search_radius, r.report.chosen.levels,
+              to_string(r.report.chosen.update), secs);
+  for (const SearchRow& row : r.report.search)
+    std::printf("  search: template %2d radius %d levels %d %-8s -> q%.0f %.3f px\n",
+                row.params.template_size, row.params.search_radius, row.params.levels,
+                to_string(row.params.update), 100 * o.search.quantile, row.statistic);
+  std::vector<Track> autos(r.candidates.tracks.begin() + fx.named.size(), r.candidates.tracks.end());
+  auto fb = [](const Track& t) { return t.fb_error; };
+  auto rt = [](const Track& t) { return t.round_trip_error; };
+  testing::AutoScore ours = testing::score_auto(autos, fx.gt, fx.material_index, fb);
+  print_auto("ours", ours);
+  std::printf("      ROC AUC of the frame-0 round-trip error alone: %.3f\n",
+              testing::score_auto(autos, fx.gt, fx.material_index, rt).auc);
+  std::vector<Eigen::Vector2f> start;
+  for (const auto& l : fx.material) start.push_back(l.px);
+  testing::AutoScore lk = testing::score_auto(track_lk(fx.seq, start, o), fx.gt, fx.material_index, fb);
+  print_auto("LK", lk);
+
+  std::vector<float> all;
+  float worst = 0;
+  for (size_t h = 0; h < fx.named.size(); ++h) {
+    testing::TrackTruth tt = testing::truth_of(r.candidates.tracks[h], fx.gt, fx.named_index[h]);
+    all.insert(all.end(), tt.err.begin(), tt.err.end());
+    worst = std::max(worst, tt.max_err());
+    std::printf("  hand %-16s median %.3f  max %.3f px  weak frames %zu\n", fx.named[h].name.c_str(),
+                testing::pct(tt.err, 0.5), tt.max_err(), r.candidates.tracks[h].weak_frames.size());
+  }
+  std::printf("hand landmarks: median %.3f px, max %.3f px\n", testing::pct(all, 0.5), worst);
+  std::printf("done-when: auto median <= 0.5 [%s], p95 <= 1.5 [%s], survival >= 70 %% [%s], "
+              "AUC >= 0.9 [%s], hand median <= 1 [%s], hand max <= 3 [%s], ours at least as accurate as LK [%s]\n\n",
+              ours.median <= 0.5 ? "ok" : "NO", ours.p95 <= 1.5 ? "ok" : "NO",
+              ours.survival() >= 0.7 ? "ok" : "NO", ours.auc >= 0.9 ? "ok" : "NO",
+              testing::pct(all, 0.5) <= 1.0 ? "ok" : "NO", worst <= 3.0 ? "ok" : "NO",
+              ours.median <= lk.median && ours.p95 <= lk.p95 ? "ok" : "NO");
+  std::fflush(stdout);
+}
+
+// Round trips of 1000 seeded candidates (forward 59 frames + back 59).
+void BM_TrackOursRoundTrip(benchmark::State& state) {
+  Fixture& fx = fixture();
+  for (auto _ : state) {
+    RoundTrip rt = track_round_trip(fx.seq, fx.seeds1000, fx.chosen);
+    benchmark::DoNotOptimize(rt.fb_error.data());
+  }
+  state.counters["points"] = static_cast<double>(fx.seeds1000.size());
+  state.counters["frames_per_s"] = benchmark::Counter(2.0 * (fx.seq.num_frames() - 1) * state.iterations(),
+                                                      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrackOursRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+
+void BM_TrackLKRoundTrip(benchmark::State& state) {
+  Fixture& fx = fixture();
+  TrackOptions o;
+  for (auto _ : state) {
+    auto t = track_lk(fx.seq, fx.seeds1000, o);
+    benchmark::DoNotOptimize(t.data());
+  }
+  state.counters["points"] = static_cast<double>(fx.seeds1000.size());
+  state.counters["frames_per_s"] = benchmark::Counter(2.0 * (fx.seq.num_frames() - 1) * state.iterations(),
+                                                      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrackLKRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+
+// The whole stage (parameter search included) on 1000 seeded candidates.
+void BM_TrackStage(benchmark::State& state) {
+  Fixture& fx = fixture();
+  for (auto _ : state) {
+    TrackInput in;
+    TrackResult r = track_sequence(fx.seq, in, {});
+    benchmark::DoNotOptimize(r.report.survivors);
+  }
+}
+BENCHMARK(BM_TrackStage)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  report_accuracy();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
