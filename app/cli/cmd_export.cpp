@@ -1,0 +1,187 @@
+// heightface-cli export: the model as animated glTF (or per-frame meshes), or
+// the tracked landmarks as .pts / JSON.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "app/cli/cli.h"
+#include "model/core/error.h"
+#include "model/export/frame_meshes.h"
+#include "model/export/landmarks_export.h"
+#include "model/gltf/face_export.h"
+#include "model/gltf/gltf_io.h"
+#include "model/pca/model_io.h"
+#include "model/track/tracks.h"
+
+namespace hf::cli {
+namespace {
+
+const char* kHelp =
+    "usage: heightface-cli export MODEL_DIR -o face.glb [--lod L] [--modes K]\n"
+    "                             [--animation training|none|FILE] [--split-signed]\n"
+    "                             [--color-morphs] [--quantize] [--range SD]\n"
+    "       heightface-cli export MODEL_DIR -o DIR --meshes obj|ply [--lod L] [--modes K]\n"
+    "                             [--animation training|FILE] [--model-space]\n"
+    "       heightface-cli export --tracks TRACKS.json -o DIR [--format pts|json|both]\n"
+    "                             [--include-rejected]\n\n"
+    "Writes what the user takes away from Heightface.\n\n"
+    "glTF (-o NAME.glb, or NAME.gltf with NAME.bin and NAME_basecolor.png beside it):\n"
+    "the face regenerated at LOD L as the base mesh, one morph target per mode\n"
+    "(POSITION and NORMAL deltas, named mode_1.. in mesh.extras.targetNames), the\n"
+    "mean texture as the base colour, and the performance as animation (morph weights\n"
+    "at the sequence's fps, the head pose as translation and rotation). Weights stay\n"
+    "in [0, 1], which Blender and Godot require: the base is the face with every mode\n"
+    "at its lower limit and each target spans the mode's range. Positions are mm in\n"
+    "the buffers; the root node scales the scene to glTF's metres.\n\n"
+    "  -o FILE|DIR        output (.glb, .gltf, or a folder with --meshes / --tracks)\n"
+    "  --lod L            subdivisions per coarse edge, 1..64 (default 8)\n"
+    "  --modes K          export the first K modes (default: all)\n"
+    "  --animation A      training (default): the training performance; none; or a\n"
+    "                     parameter track FILE (JSON, docs/export.md)\n"
+    "  --range SD         each target spans +-SD standard deviations, widened to the\n"
+    "                     animation's parameters (default 3)\n"
+    "  --split-signed     two targets per mode (+ and -) on the mean face instead\n"
+    "  --color-morphs     COLOR_0 deltas from the texture modes (per vertex)\n"
+    "  --quantize         KHR_mesh_quantization: 16-bit positions, 8-bit normals\n"
+    "  --meshes obj|ply   one exactly regenerated mesh per animation frame into DIR\n"
+    "  --model-space      with --meshes: leave out the head pose\n"
+    "  --tracks FILE      write the tracked landmarks of FILE per frame into DIR\n"
+    "  --format F         with --tracks: pts, json or both (default both)\n"
+    "  --include-rejected with --tracks: also the tracks the tracker rejected\n";
+
+int run_landmarks(const Args& a, const Globals& g) {
+  if (!a.positional().empty()) throw UsageError("export --tracks takes no MODEL_DIR");
+  const std::string out = a.get_or("-o", "");
+  if (out.empty()) throw UsageError("export --tracks needs -o DIR");
+  exports::LandmarkExportOptions o;
+  const std::string fmt = a.get_or("--format", "both");
+  if (fmt == "pts")
+    o.format = exports::LandmarkFormat::Pts;
+  else if (fmt == "json")
+    o.format = exports::LandmarkFormat::Json;
+  else if (fmt != "both")
+    throw UsageError("--format must be pts, json or both");
+  o.include_rejected = a.has("--include-rejected");
+  const track::Tracks tracks = track::read_tracks(*a.get("--tracks"));
+  const auto r = exports::export_landmarks(tracks, out, o, make_progress(g));
+  finish_progress(g);
+  if (g.json)
+    print_json(nlohmann::json({{"out", out},
+                               {"frames", r.frames},
+                               {"landmarks", r.landmarks},
+                               {"files", r.files.size()}})
+                   .dump(2));
+  else if (!g.quiet)
+    std::printf("wrote %d landmarks x %d frames (%zu files) to %s\n", r.landmarks, r.frames,
+                r.files.size(), out.c_str());
+  return kOk;
+}
+
+int run(const std::vector<std::string>& argv, const Globals& g) {
+  Args a(argv,
+         {"-o", "--lod", "--modes", "--animation", "--range", "--meshes", "--tracks", "--format"},
+         {"--split-signed", "--color-morphs", "--quantize", "--model-space", "--include-rejected"});
+  if (a.has("--tracks")) return run_landmarks(a, g);
+  if (a.positional().size() > 1) throw UsageError("export takes one MODEL_DIR");
+  const std::string model_dir = a.positional_at(0, "MODEL_DIR");
+  const std::string out = a.get_or("-o", "");
+  if (out.empty())
+    throw UsageError("export needs -o OUTPUT (.glb, .gltf, or a folder with --meshes)");
+
+  gltf::FaceExportOptions o;
+  o.lod = a.get_int("--lod", o.lod);
+  if (o.lod < 1 || o.lod > 64) throw UsageError("--lod must be between 1 and 64");
+  o.modes = a.get_int("--modes", -1);
+  if (a.has("--modes") && o.modes < 1) throw UsageError("--modes must be at least 1");
+  o.range_sd = static_cast<float>(a.get_double("--range", o.range_sd));
+  if (!(o.range_sd > 0)) throw UsageError("--range must be positive");
+  if (a.has("--split-signed")) o.mapping = gltf::WeightMapping::SplitSigned;
+  o.color_morphs = a.has("--color-morphs");
+  const std::string anim = a.get_or("--animation", "training");
+  gltf::ParamTrack track;
+  if (anim == "none") {
+    o.animation = gltf::AnimationSource::None;
+  } else if (anim == "training") {
+    o.animation = gltf::AnimationSource::Training;
+  } else {
+    o.animation = gltf::AnimationSource::Track;
+    track = gltf::read_param_track(anim);
+  }
+
+  exports::FrameMeshOptions mo;
+  if (a.has("--meshes")) {
+    const std::string f = *a.get("--meshes");
+    if (f == "ply")
+      mo.format = exports::MeshFormat::Ply;
+    else if (f != "obj")
+      throw UsageError("--meshes must be obj or ply");
+    if (o.animation == gltf::AnimationSource::None)
+      throw UsageError("--meshes needs an animation: training or FILE");
+  }
+
+  const pca::AppearanceModel model = pca::load_model(model_dir);
+  const Progress progress = make_progress(g);
+
+  if (a.has("--meshes")) {
+    mo.lod = o.lod;
+    mo.modes = o.modes;
+    mo.posed = !a.has("--model-space");
+    const gltf::ParamSequence seq = o.animation == gltf::AnimationSource::Training
+                                        ? gltf::training_sequence(model, o.modes)
+                                        : gltf::track_sequence(model, track, o.modes);
+    const auto r = exports::export_frame_meshes(model, seq, out, mo, progress);
+    finish_progress(g);
+    if (g.json)
+      print_json(
+          nlohmann::json(
+              {{"out", out}, {"frames", r.frames}, {"vertices", r.vertices}, {"faces", r.faces}})
+              .dump(2));
+    else if (!g.quiet)
+      std::printf("wrote %d meshes (%d vertices, %d triangles each) to %s\n", r.frames, r.vertices,
+                  r.faces, out.c_str());
+    return kOk;
+  }
+
+  const gltf::FaceExport e = gltf::build_face_export(
+      model, o, o.animation == gltf::AnimationSource::Track ? &track : nullptr,
+      progress.sub(0.0, 0.8));
+  gltf::WriteOptions w;
+  if (a.has("--quantize")) w.encoding = gltf::Encoding::Quantized;
+  const gltf::WriteReport r = gltf::write_gltf(out, e.asset, w);
+  finish_progress(g);
+  for (const auto& msg : e.warnings) std::fprintf(stderr, "warning: %s\n", msg.c_str());
+  const double duration = e.asset.animations.empty() ? 0.0 : e.asset.animations[0].duration();
+  if (g.json) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& f : r.files) files.push_back({{"path", f.path.string()}, {"bytes", f.bytes}});
+    nlohmann::json j = {
+        {"out", out},
+        {"lod", e.lod},
+        {"vertices", e.vertices},
+        {"triangles", e.triangles},
+        {"modes", e.modes},
+        {"targets", r.targets},
+        {"quantized", a.has("--quantize")},
+        {"bytes", r.total_bytes},
+        {"files", files},
+        {"animation_frames", e.asset.animations.empty() ? 0 : e.asset.animations[0].num_frames()},
+        {"duration_s", duration},
+        {"linear_vs_exact_max_mm", e.linearity.max_mm},
+        {"linear_vs_exact_rms_mm", e.linearity.rms_mm},
+        {"warnings", e.warnings}};
+    print_json(j.dump(2));
+  } else if (!g.quiet) {
+    std::printf(
+        "wrote %s: %d vertices, %d triangles, %d morph targets, %.1f s of animation, %.2f MiB\n",
+        out.c_str(), e.vertices, e.triangles, r.targets, duration, r.total_bytes / 1048576.0);
+    if (e.linearity.samples)
+      std::printf("morph targets vs exact regeneration over %d frames: max %.4f mm, rms %.4f mm\n",
+                  e.linearity.samples, e.linearity.max_mm, e.linearity.rms_mm);
+  }
+  return kOk;
+}
+
+const Command kCommand{"export", "write the model as animated glTF, meshes or landmark files",
+                       kHelp, &run, 50};
+
+}  // namespace
+}  // namespace hf::cli

@@ -1,0 +1,38 @@
+#pragma once
+// A parameter sequence as one mesh per frame (issue 7): the face exactly
+// regenerated at a level of detail (no linearisation), as OBJ (with the mean
+// texture, v/vt faces, an .mtl per frame) or binary PLY (per-face texcoords).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "model/core/progress.h"
+#include "model/gltf/face_export.h"
+#include "model/pca/appearance_model.h"
+
+namespace hf::exports {
+
+enum class MeshFormat { Obj, Ply };
+
+struct FrameMeshOptions {
+  MeshFormat format = MeshFormat::Obj;
+  int lod = 8;
+  int modes = -1;                 // the first K modes (-1: all)
+  bool posed = true;              // apply each frame's pose (when the sequence has one)
+  std::string prefix = "frame_";  // PREFIX0000.obj, ...
+};
+
+struct FrameMeshReport {
+  int frames = 0, vertices = 0, faces = 0;
+  std::vector<std::filesystem::path> files;
+};
+
+// Writes every frame of `seq` into `dir` (created; files atomic), plus
+// texture.png (the filled mean texture) for OBJ. Throws hf::Error.
+FrameMeshReport export_frame_meshes(const pca::AppearanceModel& model,
+                                    const gltf::ParamSequence& seq,
+                                    const std::filesystem::path& dir,
+                                    const FrameMeshOptions& options = {},
+                                    const Progress& progress = no_progress());
+
+}  // namespace hf::exports

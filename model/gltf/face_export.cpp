@@ -1,0 +1,377 @@
+#include "model/gltf/face_export.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "model/core/error.h"
+#include "model/geom/coarse.h"
+#include "model/geom/lod.h"
+#include "model/gltf/gltf_io.h"
+
+namespace hf::gltf {
+namespace {
+
+int mode_count(const pca::AppearanceModel& m, int modes) {
+  const int K = m.num_modes();
+  return modes < 0 ? K : std::min(modes, K);
+}
+
+float sd(const pca::AppearanceModel& m, int k) {
+  return static_cast<float>(std::sqrt(std::max(m.eigenvalues[k], 0.0)));
+}
+
+// Texels with no model data: masked, or not covered by any coarse triangle.
+cv::Mat unknown_texels(const pca::AppearanceModel& m) {
+  const int R = m.image_size();
+  cv::Mat unknown(R, R, CV_8UC1, cv::Scalar(255));
+  for (int t : m.texels) unknown.data[t] = 0;
+  const geom::TexelMap tm = geom::build_texel_map(m.topology);
+  for (int y = 0; y < R; ++y)
+    for (int x = 0; x < R; ++x)
+      if (tm.triangle.at<int>(y, x) < 0) unknown.at<uint8_t>(y, x) = 255;
+  return unknown;
+}
+
+// Fills the unknown texels of a CV_32FC(n) image by pull-push (Gortler et
+// al. 1996): known values are averaged down a pyramid, then every level fills
+// its unknown part from the smoothly upsampled coarser one. The result is
+// linear in the image's values (the weights depend only on the mask), so
+// filling the mean and each mode separately equals filling their sum.
+cv::Mat fill_unknown(const cv::Mat& img, const cv::Mat& unknown) {
+  if (cv::countNonZero(unknown) == 0) return img;
+  cv::Mat w;
+  cv::compare(unknown, 0, w, cv::CMP_EQ);
+  w.convertTo(w, CV_32F, 1.0 / 255.0);
+  std::vector<cv::Mat> V{cv::Mat()}, W{w};
+  std::vector<cv::Mat> wc(img.channels(), w);
+  cv::Mat wn;
+  cv::merge(wc, wn);
+  V[0] = img.mul(wn);
+  while (V.back().cols > 1 || V.back().rows > 1) {
+    const cv::Size s((V.back().cols + 1) / 2, (V.back().rows + 1) / 2);
+    cv::Mat v, ww;
+    cv::resize(V.back(), v, s, 0, 0, cv::INTER_AREA);
+    cv::resize(W.back(), ww, s, 0, 0, cv::INTER_AREA);
+    V.push_back(v);
+    W.push_back(ww);
+  }
+  // Coarsest level: the mean of the known values.
+  auto normalise = [&](const cv::Mat& v, const cv::Mat& ww) {
+    cv::Mat out = v.clone();
+    const int n = v.channels();
+    for (int y = 0; y < v.rows; ++y)
+      for (int x = 0; x < v.cols; ++x) {
+        const float a = ww.at<float>(y, x);
+        for (int c = 0; c < n; ++c)
+          out.ptr<float>(y)[x * n + c] = a > 0 ? v.ptr<float>(y)[x * n + c] / a : 0.0f;
+      }
+    return out;
+  };
+  cv::Mat C = normalise(V.back(), W.back());
+  for (int l = static_cast<int>(V.size()) - 2; l >= 0; --l) {
+    cv::Mat up;
+    cv::resize(C, up, V[l].size(), 0, 0, cv::INTER_LINEAR);
+    // Premultiplied at this level: value = V/W where enough is known, blended
+    // toward the coarser estimate where little is (W is the known fraction).
+    const cv::Mat known = normalise(V[l], W[l]);
+    C = up.clone();
+    const int n = C.channels();
+    for (int y = 0; y < C.rows; ++y)
+      for (int x = 0; x < C.cols; ++x) {
+        const float a = std::min(1.0f, W[l].at<float>(y, x));
+        for (int c = 0; c < n; ++c) {
+          float& o = C.ptr<float>(y)[x * n + c];
+          o = a * known.ptr<float>(y)[x * n + c] + (1 - a) * o;
+        }
+      }
+  }
+  return C;
+}
+
+// Bilinear sample of a CV_32FC(n) image at uv in [0, 1] (x / R, y / R).
+template <int N>
+Eigen::Matrix<float, N, 1> sample(const cv::Mat& img, float u, float v) {
+  const float x = std::clamp(u * img.cols - 0.5f, 0.0f, img.cols - 1.0f);
+  const float y = std::clamp(v * img.rows - 0.5f, 0.0f, img.rows - 1.0f);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
+  const float fx = x - x0, fy = y - y0;
+  Eigen::Matrix<float, N, 1> r;
+  for (int c = 0; c < N; ++c) {
+    auto at = [&](int yy, int xx) { return img.ptr<float>(yy)[xx * N + c]; };
+    r[c] = (1 - fy) * ((1 - fx) * at(y0, x0) + fx * at(y0, x1)) +
+           fy * ((1 - fx) * at(y1, x0) + fx * at(y1, x1));
+  }
+  return r;
+}
+
+float srgb_to_linear(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+MatX3f shape_at(const pca::AppearanceModel& m, const Eigen::VectorXf& b) {
+  MatX3f s = m.mean_shape;
+  const int K = static_cast<int>(b.size());
+  if (K == 0) return s;
+  const Eigen::VectorXf d = m.shape_modes.leftCols(K) * b;
+  for (int l = 0; l < s.rows(); ++l) s.row(l) += d.segment<3>(3 * l).transpose();
+  return s;
+}
+
+struct NodeHeights {
+  geom::VecXf mean;
+  std::vector<geom::VecXf> modes;
+};
+
+NodeHeights node_heights(const geom::LodGrid& grid, const FilledImages& img, int K) {
+  NodeHeights h;
+  h.mean = geom::node_heights(grid, img.mean_height);
+  for (int k = 0; k < K; ++k) h.modes.push_back(geom::node_heights(grid, img.height_modes[k]));
+  return h;
+}
+
+MatX3f regenerate(const pca::AppearanceModel& m, const geom::LodGrid& grid, const NodeHeights& h,
+                  const Eigen::VectorXf& b) {
+  geom::VecXf heights = h.mean;
+  for (int k = 0; k < b.size(); ++k) heights += b[k] * h.modes[k];
+  return geom::regenerate_mesh_from_nodes(grid, m.topology, shape_at(m, b), heights).V;
+}
+
+void check_model(const pca::AppearanceModel& m) {
+  if (m.num_modes() == 0 || m.num_landmarks() == 0 || m.topology.num_triangles() == 0)
+    throw Error(
+        "glTF export: the model has no modes or no coarse mesh; build it with `heightface-cli "
+        "build` first");
+  if (m.shape_modes.rows() != 3 * m.num_landmarks() || m.height_modes.rows() != m.num_texels() ||
+      m.texture_modes.rows() != 3 * m.num_texels())
+    throw Error(
+        "glTF export: the model's modes do not match its landmarks and texels; the model folder is "
+        "damaged");
+}
+
+}  // namespace
+
+ParamSequence training_sequence(const pca::AppearanceModel& m, int modes) {
+  if (m.frames.empty())
+    throw Error(
+        "glTF export: the model keeps no training frames, so there is no performance to export; "
+        "use --animation none or --animation FILE");
+  const int K = mode_count(m, modes);
+  std::vector<const pca::TrainingFrame*> f;
+  for (const auto& fr : m.frames) f.push_back(&fr);
+  std::stable_sort(f.begin(), f.end(), [](auto* a, auto* b) { return a->frame < b->frame; });
+  ParamSequence s;
+  s.params.resize(static_cast<Eigen::Index>(f.size()), K);
+  int n = 0;
+  for (const auto* fr : f) {
+    const float t = static_cast<float>(fr->frame / m.fps);
+    if (n > 0 && !(t > s.times.back())) continue;  // a repeated frame number
+    s.times.push_back(t);
+    for (int k = 0; k < K; ++k) s.params(n, k) = k < fr->params.size() ? fr->params[k] : 0.0f;
+    s.poses.push_back(fr->pose);
+    ++n;
+  }
+  s.params.conservativeResize(n, K);
+  // The performance starts at t = 0 wherever the training started.
+  const float t0 = s.times.front();
+  for (float& t : s.times) t -= t0;
+  return s;
+}
+
+ParamSequence track_sequence(const pca::AppearanceModel& m, const ParamTrack& track, int modes,
+                             std::vector<std::string>* warnings) {
+  const int K = mode_count(m, modes);
+  const int N = track.num_frames(), P = static_cast<int>(track.params.cols());
+  if (P > K && warnings)
+    warnings->push_back("the parameter track has " + std::to_string(P) + " modes, the export " +
+                        std::to_string(K) + ": modes " + std::to_string(K + 1) + ".." +
+                        std::to_string(P) + " are dropped");
+  ParamSequence s;
+  s.times = track.times;
+  s.params = Eigen::MatrixXf::Zero(N, K);
+  for (int k = 0; k < std::min(P, K); ++k) {
+    const float unit = track.units == ParamUnits::StdDev ? sd(m, k) : 1.0f;
+    s.params.col(k) = track.params.col(k) * unit;
+  }
+  if (track.has_pose())
+    for (int i = 0; i < N; ++i) {
+      pca::Pose p;
+      p.R = track.rotation[i].normalized().toRotationMatrix().cast<double>();
+      if (track.translation.rows()) p.t = track.translation.row(i).transpose().cast<double>();
+      if (!track.scale.empty()) p.scale = track.scale[i];
+      s.poses.push_back(p);
+    }
+  return s;
+}
+
+FilledImages fill_model_images(const pca::AppearanceModel& m, int modes, bool textures) {
+  check_model(m);
+  const int K = mode_count(m, modes);
+  const cv::Mat unknown = unknown_texels(m);
+  FilledImages out;
+  out.mean_texture = fill_unknown(pca::mean_texture_image(m), unknown);
+  out.mean_height = fill_unknown(pca::mean_height_image(m), unknown);
+  out.height_modes.resize(K);
+  if (textures) out.texture_modes.resize(K);
+  tbb::parallel_for(0, K, [&](int k) {
+    out.height_modes[k] = fill_unknown(pca::mode_height_image(m, k), unknown);
+    if (textures) out.texture_modes[k] = fill_unknown(pca::mode_texture_image(m, k), unknown);
+  });
+  return out;
+}
+
+MatX3f regenerate_positions(const pca::AppearanceModel& m, const geom::LodGrid& grid,
+                            const FilledImages& img, const Eigen::VectorXf& params) {
+  return regenerate(m, grid, node_heights(grid, img, static_cast<int>(params.size())), params);
+}
+
+LinearFace linearise(const pca::AppearanceModel& m, const geom::LodGrid& grid,
+                     const FilledImages& img, const FaceExportOptions& o,
+                     const Eigen::MatrixXf* cover) {
+  const int K = static_cast<int>(img.height_modes.size());
+  if (!(o.range_sd > 0)) throw Error("glTF export: the mode range must be positive (--range)");
+  const NodeHeights h = node_heights(grid, img, K);
+  LinearFace f;
+  f.mean = regenerate(m, grid, h, Eigen::VectorXf::Zero(K));
+  f.uvs = grid.uv;
+  f.triangles = grid.faces;
+  f.modes.resize(K);
+  f.lower.resize(K);
+  f.upper.resize(K);
+  tbb::parallel_for(0, K, [&](int k) {
+    float d = sd(m, k);
+    if (!(d > 0)) d = 1.0f;
+    Eigen::VectorXf b = Eigen::VectorXf::Zero(K);
+    b[k] = d;
+    const MatX3f plus = regenerate(m, grid, h, b);
+    b[k] = -d;
+    const MatX3f minus = regenerate(m, grid, h, b);
+    f.modes[k] = (plus - minus) / (2 * d);
+  });
+  for (int k = 0; k < K; ++k) {
+    f.names.push_back("mode_" + std::to_string(k + 1));
+    const float d = sd(m, k) > 0 ? sd(m, k) : 1.0f;
+    f.lower[k] = -o.range_sd * d;
+    f.upper[k] = o.range_sd * d;
+    if (cover && cover->rows() > 0 && k < cover->cols()) {
+      f.lower[k] = std::min(f.lower[k], cover->col(k).minCoeff());
+      f.upper[k] = std::max(f.upper[k], cover->col(k).maxCoeff());
+    }
+  }
+  // glTF stores the texture once: the mean, 8-bit.
+  img.mean_texture.convertTo(f.texture, CV_8UC3, 255.0);
+  if (o.color_morphs) {
+    const int V = static_cast<int>(f.mean.rows());
+    f.mean_color = MatX3f::Ones(V, 3);
+    f.color_modes.assign(K, MatX3f::Zero(V, 3));
+    tbb::parallel_for(0, V, [&](int v) {
+      const float u = grid.uv(v, 0), w = grid.uv(v, 1);
+      const Eigen::Vector3f mean = sample<3>(img.mean_texture, u, w);  // BGR
+      for (int k = 0; k < K; ++k) {
+        const float d = sd(m, k) > 0 ? sd(m, k) : 1.0f;
+        const Eigen::Vector3f t = sample<3>(img.texture_modes[k], u, w) * d;
+        for (int c = 0; c < 3; ++c) {
+          // COLOR_0 multiplies the texture in linear light: the relative
+          // change of the linear colour per unit b_k (central difference).
+          const float base = std::max(srgb_to_linear(mean[c]), 1e-3f);
+          const float diff = srgb_to_linear(mean[c] + t[c]) - srgb_to_linear(mean[c] - t[c]);
+          f.color_modes[k](v, 2 - c) = diff / (2 * d * base);  // BGR -> RGB
+        }
+      }
+    });
+  }
+  return f;
+}
+
+LinearityReport linearisation_error(const pca::AppearanceModel& m, const geom::LodGrid& grid,
+                                    const FilledImages& img, const LinearFace& face,
+                                    const Eigen::MatrixXf& params) {
+  LinearityReport r;
+  const int K = face.num_modes();
+  const NodeHeights h = node_heights(grid, img, K);
+  double sum2 = 0;
+  for (Eigen::Index i = 0; i < params.rows(); ++i) {
+    const Eigen::VectorXf b = params.row(i).transpose().head(K);
+    const MatX3f exact = regenerate(m, grid, h, b);
+    const MatX3f lin = linear_positions(face, b);
+    const Eigen::VectorXf d = (exact - lin).rowwise().norm();
+    r.max_mm = std::max(r.max_mm, static_cast<double>(d.maxCoeff()));
+    sum2 += d.squaredNorm();
+    for (int k = 0; k < K; ++k)
+      if (sd(m, k) > 0)
+        r.max_params_sd = std::max(r.max_params_sd, std::abs(b[k] / sd(m, k)) * 1.0);
+    ++r.samples;
+  }
+  if (r.samples) r.rms_mm = std::sqrt(sum2 / (static_cast<double>(r.samples) * face.mean.rows()));
+  return r;
+}
+
+Animation to_animation(const LinearFace& face, WeightMapping mapping, const ParamSequence& s,
+                       const std::string& name) {
+  Animation a;
+  a.name = name;
+  a.times = s.times;
+  const int N = static_cast<int>(s.times.size());
+  const int T = mapping == WeightMapping::SplitSigned ? 2 * face.num_modes() : face.num_modes();
+  a.weights.resize(N, T);
+  for (int i = 0; i < N; ++i)
+    a.weights.row(i) = to_weights(face, mapping, s.params.row(i).transpose()).transpose();
+  if (!s.poses.empty()) {
+    a.translation.resize(N, 3);
+    bool scaled = false;
+    for (int i = 0; i < N; ++i) {
+      a.translation.row(i) = s.poses[i].t.transpose().cast<float>();
+      a.rotation.emplace_back(Eigen::Quaterniond(s.poses[i].R).normalized().cast<float>());
+      a.scale.push_back(static_cast<float>(s.poses[i].scale));
+      scaled = scaled || std::abs(s.poses[i].scale - 1.0) > 1e-9;
+    }
+    if (!scaled) a.scale.clear();
+  }
+  return a;
+}
+
+FaceExport build_face_export(const pca::AppearanceModel& m, const FaceExportOptions& o,
+                             const ParamTrack* track, const Progress& progress) {
+  check_model(m);
+  FaceExport out;
+  const int K = mode_count(m, o.modes);
+  if (K < 1) throw Error("glTF export: --modes must be at least 1");
+  ParamSequence seq;
+  const bool animated = o.animation != AnimationSource::None;
+  if (o.animation == AnimationSource::Training) seq = training_sequence(m, K);
+  if (o.animation == AnimationSource::Track) {
+    if (!track) throw Error("glTF export: --animation FILE needs a parameter track");
+    seq = track_sequence(m, *track, K, &out.warnings);
+  }
+  progress.step("filling masked texels", 0.0);
+  const FilledImages img = fill_model_images(m, K, o.color_morphs);
+  progress.step("linearising the modes", 0.3);
+  const geom::LodGrid grid = geom::build_lod_grid(m.topology, o.lod);
+  out.face = linearise(m, grid, img, o, animated && o.cover_animation ? &seq.params : nullptr);
+  progress.step("morph targets", 0.6);
+  out.asset.mesh = to_morph_mesh(out.face, o.mapping);
+  if (animated) {
+    out.asset.animations.push_back(to_animation(out.face, o.mapping, seq));
+    progress.step("linearity check", 0.8);
+    // At most 60 frames spread over the performance: enough for the report.
+    const int N = static_cast<int>(seq.params.rows());
+    const int step = std::max(1, N / 60);
+    Eigen::MatrixXf sample((N + step - 1) / step, K);
+    for (int i = 0, r = 0; i < N; i += step) sample.row(r++) = seq.params.row(i);
+    out.linearity = linearisation_error(m, grid, img, out.face, sample);
+  }
+  for (auto& w : target_warnings(out.asset.mesh)) out.warnings.push_back(w);
+  out.lod = o.lod;
+  out.vertices = grid.num_points();
+  out.triangles = grid.num_faces();
+  out.modes = K;
+  progress.step("morph targets", 1.0);
+  return out;
+}
+
+}  // namespace hf::gltf

@@ -1,0 +1,134 @@
+// heightface-cli export on a hand-built model folder: glTF (validated), per-frame
+// meshes, landmark files, and usage errors.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "model/core/atomic_file.h"
+#include "model/pca/model_io.h"
+#include "model/scan/landmarks.h"
+#include "model/scan/mesh_io.h"
+#include "model/track/tracks.h"
+#include "tests/helpers.h"
+#include "tests/model/gltf/node_tools.h"
+#include "tests/model/gltf/test_model.h"
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out;
+};
+
+Run run_cli(const std::string& args) {
+  const std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " " + args + " 2>&1";
+  Run r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+nlohmann::json last_json(const std::string& out) {
+  return nlohmann::json::parse(out.substr(out.find('{')));
+}
+
+}  // namespace
+
+TEST_CASE("cli export: a model folder becomes a validated, animated .glb", "[cli][export]") {
+  hf::test::TempDir dir("cli_export");
+  hf::pca::save_model(dir / "model", hf::test::make_model());
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  const Run r = run_cli("--json --quiet export " + q + "/model -o " + q + "/face.glb --lod 6");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  const auto j = last_json(r.out);
+  CHECK(j["targets"] == 3);
+  CHECK(j["modes"] == 3);
+  CHECK(j["lod"] == 6);
+  CHECK(j["animation_frames"] == 20);
+  CHECK(j["duration_s"].get<double>() == Approx(19 / 25.0));
+  CHECK(j["linear_vs_exact_max_mm"].get<double>() < 0.5);
+  CHECK(j["bytes"].get<std::uintmax_t>() == std::filesystem::file_size(dir / "face.glb"));
+  if (hf::test::node_tools_ready(dir.path())) {
+    const auto v = hf::test::run_node("validate.mjs", dir / "face.glb", dir / "v.log");
+    INFO(v.output);
+    CHECK(v.status == 0);
+  }
+}
+
+TEST_CASE("cli export: .gltf with separate files, quantized, colour morphs, two modes",
+          "[cli][export]") {
+  hf::test::TempDir dir("cli_export");
+  hf::pca::save_model(dir / "model", hf::test::make_model());
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  const Run r =
+      run_cli("--json --quiet export " + q + "/model -o " + q +
+              "/out/face.gltf --lod 4 --modes 2 --quantize --color-morphs --split-signed");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  CHECK(last_json(r.out)["targets"] == 4);
+  CHECK(std::filesystem::exists(dir / "out" / "face.bin"));
+  CHECK(std::filesystem::exists(dir / "out" / "face_basecolor.png"));
+  const auto g = nlohmann::json::parse(hf::read_file(dir / "out" / "face.gltf"));
+  CHECK(g["extensionsRequired"][0] == "KHR_mesh_quantization");
+  CHECK(g["meshes"][0]["extras"]["targetNames"][1] == "mode_1-");
+}
+
+TEST_CASE("cli export: per-frame meshes are the exactly regenerated, posed frames", "[cli][export]") {
+  hf::test::TempDir dir("cli_export");
+  const hf::pca::AppearanceModel model = hf::test::make_model();
+  hf::pca::save_model(dir / "model", model);
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  Run r = run_cli("--quiet export " + q + "/model -o " + q + "/frames --meshes obj --lod 3");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  r = run_cli("--quiet export " + q + "/model -o " + q + "/ply --meshes ply --lod 3 --model-space");
+  REQUIRE(r.status == 0);
+  CHECK(std::filesystem::exists(dir / "frames" / "texture.png"));
+  const hf::Mesh posed = hf::read_obj(dir / "frames" / "frame_0004.obj").mesh;
+  const hf::Mesh local = hf::read_ply(dir / "ply" / "frame_0004.ply");
+  CHECK(posed.num_faces() == 2 * 16 * 9);
+  REQUIRE(local.num_vertices() == posed.num_vertices());
+  // Frame 4 of the model: pose R = rot_y(0.1 sin 0.8), t = (2, 0, -2) mm.
+  const hf::pca::Pose& pose = model.frames[4].pose;
+  CHECK((pose.apply(local.V) - posed.V).cwiseAbs().maxCoeff() < 1e-3f);
+  CHECK((local.V - posed.V).cwiseAbs().maxCoeff() > 1.0f);
+  // Every frame is written.
+  CHECK(hf::read_ply(dir / "ply" / "frame_0019.ply").num_faces() == 2 * 16 * 9);
+}
+
+TEST_CASE("cli export: tracked landmarks as .pts and JSON", "[cli][export]") {
+  hf::test::TempDir dir("cli_export");
+  hf::track::Tracks t;
+  t.num_frames = 2;
+  t.image_width = t.image_height = 256;
+  hf::track::Track tr;
+  tr.name = "nose";
+  tr.px = {{10.0f, 20.0f}, {11.0f, 21.0f}};
+  tr.confidence = {1.0f, 0.9f};
+  t.tracks.push_back(tr);
+  hf::track::write_tracks(dir / "tracks.json", t);
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  const Run r = run_cli("--quiet export --tracks " + q + "/tracks.json -o " + q + "/lm");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  CHECK(hf::read_landmarks(dir / "lm" / "frame_0001.pts").landmarks[0].px.x() == Approx(11.0f));
+  CHECK(hf::read_landmarks(dir / "lm" / "frame_0001.json").landmarks[0].name == "nose");
+}
+
+TEST_CASE("cli export: bad usage exits 2, a missing model exits 1", "[cli][export]") {
+  hf::test::TempDir dir("cli_export");
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  CHECK(run_cli("export " + q + " -o " + q + "/x.glb --lod 0").status == 2);
+  CHECK(run_cli("export " + q + "/nope -o " + q + "/x.glb --meshes fbx").status == 2);
+  CHECK(run_cli("export " + q).status == 2);
+  const Run r = run_cli("export " + q + "/nope -o " + q + "/x.glb");
+  CHECK(r.status == 1);
+}
