@@ -1,6 +1,11 @@
 #include "model/pca/model_io.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
 
 #include <cmath>
 #include <cstdint>
@@ -273,6 +278,54 @@ TrainingGram read_gram(const fs::path& p, int N) {
   return g;
 }
 
+// fsync of a folder, so that a rename inside it survives a power cut.
+void sync_folder(const fs::path& folder) {
+  int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+// The writer's process id in a sibling "<name>.tmp<pid>_<n>" or
+// "<name>.old<pid>_<n>" of the model folder `name`; -1 for other names.
+long sibling_pid(const std::string& sibling, const std::string& name) {
+  for (const char* tag : {".tmp", ".old"}) {
+    std::string prefix = name + tag;
+    if (sibling.size() <= prefix.size() || sibling.compare(0, prefix.size(), prefix) != 0) continue;
+    std::size_t us = sibling.find('_', prefix.size());
+    if (us == std::string::npos || us == prefix.size()) return -1;
+    long pid = 0;
+    for (std::size_t i = prefix.size(); i < us; ++i) {
+      if (sibling[i] < '0' || sibling[i] > '9' || pid > 1000000000L) return -1;
+      pid = pid * 10 + (sibling[i] - '0');
+    }
+    return pid;
+  }
+  return -1;
+}
+
+// Removes the temporary siblings that writers killed mid-write left beside
+// `dir` (their process is gone), so repeated crashes do not fill the disk;
+// an orphaned ".old" sibling is renamed back to `dir` when `dir` is missing.
+void remove_stale_siblings(const fs::path& dir) {
+  const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+  const std::string name = dir.filename().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    long pid = sibling_pid(it->path().filename().string(), name);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // its writer may still run
+    std::error_code rm;
+    const bool old = it->path().filename().string().compare(name.size(), 4, ".old") == 0;
+    if (old && !fs::exists(dir, rm)) {
+      fs::rename(it->path(), dir, rm);  // the previous model, orphaned between two renames
+      continue;
+    }
+    fs::remove_all(it->path(), rm);
+  }
+}
+
 }  // namespace
 
 cv::Mat quantise16(const cv::Mat& image, const cv::Mat& mask, bool symmetric, ImageRef& ref) {
@@ -310,6 +363,7 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m) {
   const fs::path dir = dir_in.has_filename() ? dir_in : dir_in.parent_path();
   const int K = m.num_modes(), L = m.num_landmarks(), R = m.image_size();
   std::random_device rd;
+  remove_stale_siblings(dir);
   fs::path tmp = dir;
   tmp += ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(rd());
   std::error_code ec;
@@ -378,16 +432,28 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m) {
     }
     write_file_atomic(tmp / "model.json", j.dump(1));
 
-    // Swap the folder into place.
+    // Swap the folder into place. An existing model is exchanged with the
+    // new one in one atomic step (renameat2 RENAME_EXCHANGE), so `dir` holds
+    // a complete model at every moment, even when the process is killed;
+    // the previous model, now under the temporary name, is removed after.
     if (fs::exists(dir)) {
-      fs::path old = dir;
-      old += ".old" + std::to_string(::getpid()) + "_" + std::to_string(rd());
-      fs::rename(dir, old);
-      fs::rename(tmp, dir);
-      fs::remove_all(old, ec);
+      if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
+        sync_folder(dir.has_parent_path() ? dir.parent_path() : fs::path("."));
+        fs::remove_all(tmp, ec);
+      } else {
+        // A file system without RENAME_EXCHANGE: two renames, with a short
+        // window where only the ".old" sibling holds the previous model (the
+        // next save_model() puts it back first if a crash hit that window).
+        fs::path old = dir;
+        old += ".old" + std::to_string(::getpid()) + "_" + std::to_string(rd());
+        fs::rename(dir, old);
+        fs::rename(tmp, dir);
+        fs::remove_all(old, ec);
+      }
     } else {
       if (dir.has_parent_path()) fs::create_directories(dir.parent_path());
       fs::rename(tmp, dir);
+      sync_folder(dir.has_parent_path() ? dir.parent_path() : fs::path("."));
     }
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(tmp, ec);
