@@ -331,9 +331,20 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
   const double dof = static_cast<double>(N - 1);
   model.block_variance = {model.gram.shape.trace() / dof, model.gram.height.trace() / dof,
                           model.gram.texture.trace() / dof};
+  // A block whose variance is at the level of float rounding of its values
+  // (identical frames: Procrustes leaves ~1e-6 mm of noise in the shapes) is
+  // constant; scaling it to unit variance would model that noise.
+  const double power[3] = {mean_s.squaredNorm(), mean_img.head(M).cast<double>().squaredNorm(),
+                           mean_img.tail(3 * M).cast<double>().squaredNorm()};
+  bool constant[3];
+  for (int b = 0; b < 3; ++b) constant[b] = !(model.block_variance[b] > std::max(1e-30, 1e-10 * power[b]));
+  if (constant[0] && constant[1] && constant[2])
+    throw Error("model build: the " + std::to_string(N) +
+                " training frames are all identical (no variance beyond rounding); there is nothing to model, "
+                "use a sequence in which the face moves");
   if (m.options.weighting == BlockWeighting::EqualVariance) {
-    auto w = [](double v) { return v > 1e-30 ? 1.0 / std::sqrt(v) : 1.0; };
-    model.weights = {w(model.block_variance[0]), w(model.block_variance[1]), w(model.block_variance[2])};
+    auto w = [&](int b) { return constant[b] ? 0.0 : 1.0 / std::sqrt(model.block_variance[b]); };
+    model.weights = {w(0), w(1), w(2)};
   } else {
     model.weights = m.options.weights;
     if (!(model.weights.shape >= 0 && model.weights.height >= 0 && model.weights.texture >= 0))
@@ -352,7 +363,9 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
   int rank = 0;
   while (rank < std::min<int>(N - 1, static_cast<int>(lam.size())) && lam[rank] > lmax * 1e-12 && lam[rank] > 1e-300)
     ++rank;
-  if (rank == 0) throw Error("model build: the training frames are all identical; there is nothing to model");
+  if (rank == 0)
+    throw Error("model build: the training frames are all identical (zero variance); there is nothing to model, "
+                "use a sequence in which the face moves");
   model.all_eigenvalues = lam.head(rank) / dof;
   const int K = select_modes(model.all_eigenvalues, m.options.modes, m.options.variance_fraction);
   model.eigenvalues = model.all_eigenvalues.head(K);
