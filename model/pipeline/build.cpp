@@ -9,6 +9,7 @@
 #include "model/core/error.h"
 #include "model/geom/mask.h"
 #include "model/pca/model_io.h"
+#include "model/pipeline/memory.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/scan_input.h"
 #include "model/track/tracks.h"
@@ -65,7 +66,20 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   Stopwatch sw(sum);
   ScanFolder folder(scan_dir);
   const int N = folder.num_frames();
-  if (N < 2) throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " + std::to_string(N));
+  if (N < 2)
+    throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " + std::to_string(N) +
+                "; add frames to the folder");
+  {
+    // Refuse up front what the machine cannot hold, before hours of work.
+    std::error_code ec;
+    const auto mesh_bytes = fs::file_size(folder.frame_files(0).mesh, ec);
+    MemoryEstimate est = estimate_build_memory(N, folder.texture_size().width, folder.texture_size().height,
+                                               ec ? 0 : static_cast<std::size_t>(mesh_bytes),
+                                               o.topology.image_size, o.tracks_file.empty(), o.pca);
+    sum.estimated_mib = static_cast<double>(est.total()) / (1024.0 * 1024.0);
+    check_build_memory(est, o.available_memory_bytes ? o.available_memory_bytes : available_memory(), scan_dir, N,
+                       o.topology.image_size);
+  }
 
   // 1. Landmark tracks.
   track::Tracks tracks;
@@ -75,6 +89,25 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       throw Error(o.tracks_file.string() + ": the tracks cover " + std::to_string(tracks.num_frames) +
                   " frames but " + scan_dir.string() + " has " + std::to_string(N) +
                   "; track this folder again or pass the matching tracks file");
+    const cv::Size tex = folder.texture_size();
+    if (tracks.image_width != tex.width || tracks.image_height != tex.height)
+      throw Error(o.tracks_file.string() + ": the tracks are on " + std::to_string(tracks.image_width) + " x " +
+                  std::to_string(tracks.image_height) + " textures but " + scan_dir.string() + "'s are " +
+                  std::to_string(tex.width) + " x " + std::to_string(tex.height) +
+                  "; track this folder again or pass the matching tracks file");
+    // A position off the texture would sample outside the scan: refuse it
+    // rather than build a model from it.
+    for (const track::Track& t : tracks.tracks) {
+      if (t.status != track::TrackStatus::Kept) continue;
+      for (int f = 0; f < N; ++f) {
+        const Eigen::Vector2f& p = t.px[static_cast<std::size_t>(f)];
+        if (p.x() < 0 || p.y() < 0 || p.x() > tex.width || p.y() > tex.height)
+          throw Error(o.tracks_file.string() + ": landmark \"" + t.name + "\" is at (" + std::to_string(p.x()) +
+                      ", " + std::to_string(p.y()) + ") in frame " + std::to_string(f) + ", off the " +
+                      std::to_string(tex.width) + " x " + std::to_string(tex.height) +
+                      " texture; correct it or mark the track rejected");
+      }
+    }
     sum.times.push_back({"reading textures", 0.0});
   } else {
     track::ScanTrackingInput in = track::read_for_tracking(folder, 5, progress.sub(0.0, 0.1));
@@ -118,7 +151,12 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   sw.lap("encoding");
 
   // 4. PCA.
-  pca::AppearanceModel model = builder.build(progress.sub(0.85, 0.97));
+  pca::AppearanceModel model;
+  try {
+    model = builder.build(progress.sub(0.85, 0.97));
+  } catch (const Error& e) {
+    throw Error(scan_dir.string() + ": " + e.what());  // name the folder the frames came from
+  }
   model.fps = folder.info().fps;
   sw.lap("PCA");
 
@@ -135,7 +173,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   sum.texels = model.num_texels();
   sum.modes = model.num_modes();
   sum.rank = static_cast<int>(model.all_eigenvalues.size());
-  sum.variance_kept = model.eigenvalues.sum() / model.all_eigenvalues.sum();
+  const double total_variance = model.all_eigenvalues.sum();
+  sum.variance_kept = total_variance > 0 ? model.eigenvalues.sum() / total_variance : 0.0;
   sum.store_on_disk = builder.on_disk();
   sum.seconds = sw.total();
   sum.peak_rss_mib = peak_rss_mib();

@@ -4,6 +4,7 @@
 // the landmarks (or load a tracks file), build the coarse topology, encode
 // every frame (streamed: one frame in memory at a time), PCA, write the model
 // folder. Cancellable through the Progress's cancel flag (hf::Cancelled).
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ struct BuildOptions {
   // the model, so bilinear sampling at the face's border (LOD regeneration,
   // the GPU renderer) reads modelled heights, not zeros.
   int border_band_px = 2;
+  // Memory the build may use, checked before any work starts
+  // (model/pipeline/memory.h); 0: MemAvailable of /proc/meminfo.
+  std::size_t available_memory_bytes = 0;
 };
 
 struct StageTime {
@@ -43,6 +47,7 @@ struct BuildSummary {
   std::vector<StageTime> times;
   double seconds = 0.0;
   double peak_rss_mib = 0.0;  // the process's peak resident memory so far
+  double estimated_mib = 0.0; // the up-front memory estimate (model/pipeline/memory.h)
 };
 
 // The model's mask in mean-shape image space (R x R CV_8UC1, 255 = left out):
