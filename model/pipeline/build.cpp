@@ -123,6 +123,27 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   if (L < 3)
     throw Error(scan_dir.string() + ": only " + std::to_string(L) +
                 " landmarks survived tracking; at least 3 are needed (place a few by hand in landmarks.json)");
+  {
+    // Hand landmarks are kept whatever their matches; a frame where nearly
+    // all kept landmarks match weakly has lost the face (a black or noisy
+    // texture, a cut): a model of it would be silently wrong.
+    std::vector<int> weak(static_cast<std::size_t>(N), 0);
+    for (const track::Track* t : kept)
+      for (int f : t->weak_frames)
+        if (f >= 0 && f < N) ++weak[static_cast<std::size_t>(f)];
+    std::vector<int> lost;
+    for (int f = 0; f < N; ++f)
+      if (4 * weak[static_cast<std::size_t>(f)] >= 3 * L) lost.push_back(f);
+    if (!lost.empty()) {
+      std::string list;
+      for (std::size_t i = 0; i < lost.size() && i < 8; ++i) list += (i ? ", " : "") + std::to_string(lost[i]);
+      if (lost.size() > 8) list += ", ... (" + std::to_string(lost.size()) + " frames)";
+      throw Error(scan_dir.string() + ": the landmarks are lost in frame(s) " + list + " (at least 3/4 of the " +
+                  std::to_string(L) +
+                  " kept landmarks match weakly there); check those frames' textures, correct the landmarks "
+                  "and pass --tracks, or leave those frames out of the folder");
+    }
+  }
   std::vector<MatX2f> px(N, MatX2f(L, 2));
   for (int f = 0; f < N; ++f)
     for (int l = 0; l < L; ++l) px[f].row(l) = kept[l]->px[f].transpose();
