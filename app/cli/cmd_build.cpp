@@ -99,7 +99,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"store_on_disk", s.store_on_disk},
                         {"stage_seconds", times},
                         {"seconds", s.seconds},
-                        {"peak_rss_mib", s.peak_rss_mib}};
+                        {"peak_rss_mib", s.peak_rss_mib},
+                        {"estimated_mib", s.estimated_mib}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
     std::printf("wrote %s: %d frames, %d landmarks, %d triangles, %d x %d image (%d texels), %d modes of %d "
