@@ -65,6 +65,14 @@ int siblings(const fs::path& dir) {
   return n;
 }
 
+// Whether the writer `pid` left a temporary sibling of the model folder.
+bool has_sibling_of(const fs::path& dir, pid_t pid) {
+  const std::string prefix = dir.filename().string() + ".tmp" + std::to_string(pid) + "_";
+  for (const auto& e : fs::directory_iterator(dir.parent_path()))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
 }  // namespace
 
 TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous model loadable",
@@ -96,7 +104,8 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
     status = wait_status(pid);
     if (WIFSIGNALED(status)) {
       ++killed;
-      if (siblings(model) > 0) ++killed_mid_write;  // it was writing the new model folder
+      if (has_sibling_of(model, pid))
+        ++killed_mid_write;  // it was writing the new model folder
     } else {
       CHECK(WEXITSTATUS(status) == 0);
     }
