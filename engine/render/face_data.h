@@ -21,7 +21,16 @@ namespace hf::engine {
 //   mean_texture   R x R CV_32FC3 BGR in [0, 1]
 //   texture_modes  K x (R x R CV_32FC3) per unit parameter
 //   mask           R x R CV_8UC1, 255 = masked (inner mouth, eyes: left out
-//                  of the model, substituted at synthesis); may be empty
+//                  of the model); may be empty. For display and editing.
+//   substitute     R x R CV_32FC4 or empty: the masked texels' substitute
+//                  (paper Figure 2) as a per-texel affine map of the
+//                  synthesized values, texture' = a * texture + c,
+//                  height' = height + offset, with (c.b, c.g, c.r, a) here and
+//                  offset in substitute_height (R x R CV_32FC1). Identity
+//                  (c = 0, a = 1, offset 0) outside the mask. The mean and
+//                  mode images must then hold at masked texels the fill from
+//                  their surroundings (a linear fill, so it follows the
+//                  parameters); see model_interop.h.
 //   sd             K standard deviations of the parameters (sqrt eigenvalues)
 struct FaceData {
   int image_size = 0;
@@ -34,6 +43,7 @@ struct FaceData {
   cv::Mat mean_texture;
   std::vector<cv::Mat> texture_modes;
   cv::Mat mask;
+  cv::Mat substitute, substitute_height;
   std::vector<float> sd;
 
   int num_modes() const { return static_cast<int>(shape_modes.size()); }

@@ -22,39 +22,6 @@ std::unique_ptr<Texture> make_target(int w, int h, GLenum format, Framebuffer& f
   return t;
 }
 
-// Fills the masked texels (mask > 0) of a float image from the unmasked ones
-// by normalised convolution at growing scales. Linear in `image` for a fixed
-// mask, so filling the mean and every mode separately equals filling their
-// weighted sum: the substituted region follows the parameters.
-cv::Mat fill_masked(const cv::Mat& image, const cv::Mat& known_weight, const cv::Mat& mask) {
-  cv::Mat out = image.clone();
-  cv::Mat todo = mask > 0;
-  const int cn = image.channels();
-  cv::Mat weighted;
-  {
-    std::vector<cv::Mat> w(static_cast<size_t>(cn), known_weight);
-    cv::Mat wc;
-    cv::merge(w, wc);
-    weighted = image.mul(wc);
-  }
-  for (double sigma = 2.0; sigma <= 256.0 && cv::countNonZero(todo) > 0; sigma *= 2.0) {
-    cv::Mat num, den;
-    cv::GaussianBlur(weighted, num, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
-    cv::GaussianBlur(known_weight, den, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
-    for (int y = 0; y < out.rows; ++y)
-      for (int x = 0; x < out.cols; ++x) {
-        if (!todo.at<uchar>(y, x)) continue;
-        const float d = den.at<float>(y, x);
-        if (d < 0.05f) continue;
-        const float* n = num.ptr<float>(y) + x * cn;
-        float* o = out.ptr<float>(y) + x * cn;
-        for (int c = 0; c < cn; ++c) o[c] = n[c] / d;
-        todo.at<uchar>(y, x) = 0;
-      }
-  }
-  return out;
-}
-
 void check_image(const cv::Mat& m, int size, int type, const std::string& what) {
   if (m.rows != size || m.cols != size || m.type() != type)
     throw Error("face renderer: " + what + " must be " + std::to_string(size) + "x" +
@@ -71,7 +38,7 @@ int auto_lod(float mean_coarse_edge_mm, float pixels_per_mm, float target_px) {
   return std::clamp(l, 1, 64);
 }
 
-FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
+FaceRenderer::FaceRenderer(const FaceData& d) {
   size_ = d.image_size;
   modes_ = d.num_modes();
   landmarks_ = d.num_landmarks();
@@ -102,44 +69,38 @@ FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
   const bool has_mask = !d.mask.empty();
   if (has_mask) check_image(d.mask, size_, CV_8UC1, "mask");
 
-  // Masked texels: the fill weights (1 = a known texel) and the cavity.
-  cv::Mat known, cavity(size_, size_, CV_32FC2, cv::Scalar(1.0f, 0.0f));
+  cv::Mat sub_color(size_, size_, CV_32FC4, cv::Scalar(0, 0, 0, 1)), sub_height(size_, size_, CV_32FC1, cv::Scalar(0));
+  if (!d.substitute.empty()) {
+    check_image(d.substitute, size_, CV_32FC4, "substitute");
+    check_image(d.substitute_height, size_, CV_32FC1, "substitute_height");
+    sub_color = d.substitute;
+    sub_height = d.substitute_height;
+  }
+  sub_color_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_RGBA32F));
+  sub_color_->set_filter(GL_NEAREST, GL_NEAREST);
+  sub_color_->upload(sub_color);
+  sub_height_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_R32F));
+  sub_height_->set_filter(GL_NEAREST, GL_NEAREST);
+  sub_height_->upload(sub_height);
   if (has_mask) {
-    cv::Mat m;
-    d.mask.convertTo(m, CV_32F, 1.0 / 255.0);
-    known = 1.0f - m;
-    cv::Mat soft = m;
-    if (opt.feather_px > 0) cv::GaussianBlur(m, soft, cv::Size(0, 0), opt.feather_px);
-    for (int y = 0; y < size_; ++y)
-      for (int x = 0; x < size_; ++x) {
-        if (m.at<float>(y, x) <= 0) continue;
-        // Inside the mask only: from 0 at its edge (blur ~0.5) to 1 deep inside.
-        const float s = std::clamp(2.0f * soft.at<float>(y, x) - 1.0f, 0.0f, 1.0f);
-        cavity.at<cv::Vec2f>(y, x) = {1.0f - (1.0f - opt.cavity_shade) * s, -opt.cavity_mm * s};
-      }
+    mask_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_R8));
+    mask_->set_filter(GL_NEAREST, GL_NEAREST);
+    mask_->upload(d.mask);
   }
 
   // Layers: rgb texture (BGR, as given), a height.
   layers_ = std::make_unique<Texture>(Texture::make_array(size_, size_, modes_ + 1, GL_RGBA32F));
   layers_->set_filter(GL_NEAREST, GL_NEAREST);
   auto upload_layer = [&](const cv::Mat& tex, const cv::Mat& h, int layer) {
-    cv::Mat t = tex, hh = h;
-    if (has_mask) {
-      t = fill_masked(tex, known, d.mask);
-      hh = fill_masked(h, known, d.mask);
-    }
     std::vector<cv::Mat> ch;
-    cv::split(t, ch);
-    ch.push_back(hh);
+    cv::split(tex, ch);
+    ch.push_back(h);
     cv::Mat rgba;
     cv::merge(ch, rgba);
     layers_->upload(rgba, layer);
   };
   upload_layer(d.mean_texture, d.mean_height, 0);
   for (int k = 0; k < modes_; ++k) upload_layer(d.texture_modes[k], d.height_modes[k], k + 1);
-  cavity_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_RG32F));
-  cavity_->set_filter(GL_NEAREST, GL_NEAREST);
-  cavity_->upload(cavity);
 
   // Coarse shape: row 0 mean, row k+1 mode k.
   {
@@ -284,9 +245,11 @@ void FaceRenderer::update() {
   glViewport(0, 0, size_, size_);
   prog_synth_.use();
   layers_->bind(0);
-  cavity_->bind(1);
+  sub_color_->bind(1);
+  sub_height_->bind(2);
   prog_synth_.set("u_layers", 0);
-  prog_synth_.set("u_cavity", 1);
+  prog_synth_.set("u_sub_color", 1);
+  prog_synth_.set("u_sub_height", 2);
   prog_synth_.set("u_modes", modes_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 

@@ -8,7 +8,7 @@
 //      each triangle's (b-a) x (c-a) into its three corners' texels,
 //   3. synthesis: R x R RGBA32F, rgb = texture (BGR order, as the model),
 //      a = height (mm), mean + sum_k b_k mode_k from one texture array,
-//      masked texels substituted (see FaceRenderer::Options).
+//      masked texels substituted (FaceData::substitute).
 // The LOD grid's vertices are then displaced in the vertex shader: base point
 // and interpolated, normalised normal on the coarse mesh plus the bilinearly
 // sampled height along it, the same formula as geom::regenerate_mesh.
@@ -43,19 +43,9 @@ class FaceRenderer {
  public:
   static constexpr int kMaxModes = 256;
 
-  struct Options {
-    // Substitution of masked texels (paper Figure 2): the model's values are
-    // filled in from the surrounding face, then set back by cavity_mm and
-    // darkened by cavity_shade, with a soft edge of feather_px.
-    float cavity_mm = 2.5f;
-    float cavity_shade = 0.25f;
-    float feather_px = 3.0f;
-  };
-
   // Uploads the model (mean, modes, mask, topology). Needs a current GL 3.3
   // context; throws hf::Error for inconsistent data (sizes, counts, K > 256).
-  explicit FaceRenderer(const FaceData& data, const Options& options);
-  explicit FaceRenderer(const FaceData& data) : FaceRenderer(data, Options{}) {}
+  explicit FaceRenderer(const FaceData& data);
   ~FaceRenderer();
   FaceRenderer(const FaceRenderer&) = delete;
   FaceRenderer& operator=(const FaceRenderer&) = delete;
@@ -95,6 +85,8 @@ class FaceRenderer {
 
   // The synthesis target: rgb = texture (BGR), a = height mm. For views.
   const Texture& synthesized() const { return *synth_; }
+  // The mask (R8, 255 = masked), null when the model has none.
+  const Texture* mask_texture() const { return mask_.get(); }
   // Axis-aligned bounds of the mean shape (model coordinates), for cameras.
   glm::vec3 bounds_min() const { return bmin_; }
   glm::vec3 bounds_max() const { return bmax_; }
@@ -110,7 +102,9 @@ class FaceRenderer {
   glm::vec3 bmin_{0}, bmax_{0};
 
   std::unique_ptr<Texture> layers_;      // R x R x (K+1) RGBA32F: rgb texture, a height
-  std::unique_ptr<Texture> cavity_;      // R x R RG32F: (shade, offset mm)
+  std::unique_ptr<Texture> sub_color_;   // R x R RGBA32F: (c.bgr, a)
+  std::unique_ptr<Texture> sub_height_;  // R x R R32F: offset mm
+  std::unique_ptr<Texture> mask_;        // R x R R8 (255 masked) or null
   std::unique_ptr<Texture> shape_;       // #L x (K+1) RGBA32F: row 0 mean, row k+1 mode k
   std::unique_ptr<Texture> tris_;        // #T x 1 RGBA32I landmark indices
   std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)

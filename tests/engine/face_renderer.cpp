@@ -97,33 +97,28 @@ TEST_CASE("face renderer: displaced grid vertices equal base + h * normal on the
   CHECK(worst < 1e-3f);  // mm, on a face of ~70 mm
 }
 
-TEST_CASE("face renderer: masked texels are filled from the face, set back and darkened",
-          "[render]") {
+TEST_CASE("face renderer: masked texels get the per-texel affine substitute", "[render]") {
   hf::test::gl();
   FaceData d = hf::test::make_test_face(32, 4, 2);
   d.mask = cv::Mat::zeros(32, 32, CV_8UC1);
   cv::rectangle(d.mask, cv::Rect(12, 12, 8, 8), cv::Scalar(255), cv::FILLED);
-  // The model stores 0 at masked texels.
-  d.mean_height.setTo(0.0f, d.mask);
-  d.mean_texture.setTo(cv::Scalar::all(0.0), d.mask);
-  FaceRenderer::Options o;
-  o.cavity_mm = 3.0f;
-  o.feather_px = 1.0f;
-  FaceRenderer r(d, o);
+  d.substitute = cv::Mat(32, 32, CV_32FC4, cv::Scalar(0, 0, 0, 1));
+  d.substitute_height = cv::Mat::zeros(32, 32, CV_32FC1);
+  d.substitute.setTo(cv::Scalar(0.1, 0.2, 0.3, 0.25), d.mask);
+  d.substitute_height.setTo(cv::Scalar(-3.0), d.mask);
+  FaceRenderer r(d);
   const std::vector<float> w{1.0f, -1.0f};
   r.set_params(w);
   const CpuSynth c = cpu_synth(d, w);
   const cv::Mat h = r.read_height(), t = r.read_texture();
   cv::Mat unmasked = d.mask == 0;
-  cv::Mat diff = cv::abs(h - c.height);
   double worst_unmasked;
-  cv::minMaxLoc(diff, nullptr, &worst_unmasked, nullptr, nullptr, unmasked);
+  cv::minMaxLoc(cv::abs(h - c.height), nullptr, &worst_unmasked, nullptr, nullptr, unmasked);
   CHECK(worst_unmasked < 1e-5);  // unmasked texels untouched
-  // Deep inside the mask: about the surrounding height minus the cavity depth.
-  const float around = 0.25f * (c.height.at<float>(11, 16) + c.height.at<float>(20, 16) +
-                                c.height.at<float>(16, 11) + c.height.at<float>(16, 20));
-  CHECK(h.at<float>(16, 16) == Approx(around - 3.0f).margin(1.0));
-  CHECK(cv::norm(t.at<cv::Vec3f>(16, 16)) < 0.5 * cv::norm(c.texture.at<cv::Vec3f>(11, 16)));
+  CHECK(h.at<float>(15, 16) == Approx(c.height.at<float>(15, 16) - 3.0f).margin(1e-4));
+  const cv::Vec3f expect = 0.25f * c.texture.at<cv::Vec3f>(15, 16) + cv::Vec3f(0.1f, 0.2f, 0.3f);
+  CHECK(cv::norm(t.at<cv::Vec3f>(15, 16) - expect) < 1e-5);
+  REQUIRE(r.mask_texture() != nullptr);
 }
 
 TEST_CASE("face renderer: moving a parameter changes the rendered pixels", "[render]") {
