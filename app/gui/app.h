@@ -1,0 +1,135 @@
+#pragma once
+// The Heightface GUI's state and its panels. main.cpp sets up the window and
+// ImGui, then every frame calls App::tick() and the panels; each panel is its
+// own file (panel_*.cpp) and only reads and writes the App it is given.
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/render/camera.h"
+#include "engine/render/face_renderer.h"
+#include "engine/render/image_view.h"
+#include "model/pca/appearance_model.h"
+
+namespace hf::gui {
+
+// Command-line options (also the UI tests' handles).
+struct Options {
+  std::filesystem::path input;       // SCAN_DIR or MODEL_DIR; empty: the demo
+  std::filesystem::path screenshot;  // save the window after `frames` frames, then exit
+  int frames = 30;
+  std::vector<std::pair<int, float>> modes;  // --mode i=v (in standard deviations)
+  int lod = 16;
+  int frame = -1;                    // --frame F: show training frame F
+  bool auto_lod = false;
+  int width = 1280, height = 720;
+};
+
+// Parses argv; throws hf::Error with the usage text on bad arguments.
+Options parse_options(int argc, char** argv);
+
+// A model loaded on a worker thread, ready to upload on the GL thread.
+struct LoadedModel {
+  std::filesystem::path model_dir, scan_dir;
+  std::shared_ptr<const pca::AppearanceModel> model;
+  engine::FaceData face;
+};
+
+// A background job (build or load) with progress and cancel. The worker
+// writes progress under the mutex; the GL thread polls.
+struct Job {
+  std::thread thread;
+  std::atomic<bool> cancel{false};
+  std::atomic<bool> done{false};
+  std::mutex mutex;
+  std::string stage = "starting";
+  double fraction = 0.0;
+  std::string error;                    // set when it failed
+  std::optional<LoadedModel> result;    // set when it succeeded
+  std::string title;
+  ~Job() {
+    cancel = true;
+    if (thread.joinable()) thread.join();
+  }
+};
+
+enum class ImagePanel { Texture, Height, Mask };
+
+struct App {
+  Options options;
+
+  // The model and its GPU copy.
+  std::optional<LoadedModel> loaded;
+  std::unique_ptr<engine::FaceRenderer> renderer;
+  std::map<int, engine::GridData> grids;  // LOD grids built so far (CPU copies)
+  std::vector<float> params;              // K parameters (model units)
+  float mean_edge_mm = 10.0f;
+
+  // Playback of the training trajectory.
+  bool playing = false, loop = true, rigid_pose = false;
+  float speed = 1.0f;
+  double play_time = 0.0;   // seconds into the sequence
+  int frame = -1;           // shown training frame, -1: free sliders
+
+  // View.
+  engine::OrbitCamera camera;
+  engine::DrawOptions draw;
+  int lod = 16;
+  bool auto_lod = false;
+  int viewport[4] = {0, 0, 1, 1};  // x, y, w, h of the 3D view in the window (GL pixels)
+  std::unique_ptr<engine::ImageView> image_view;
+  ImagePanel image_panel = ImagePanel::Texture;
+
+  // Mask editing (mean-shape image space; applied to the preview renderer).
+  bool mask_paint = true;
+  float brush_px = 8.0f;
+  bool mask_dirty = false;
+
+  // Work in the background, and errors for the modal.
+  std::unique_ptr<Job> job;
+  std::vector<std::string> errors;
+
+  // Timing.
+  std::vector<float> frame_ms;  // ring of recent frame times
+  size_t frame_ms_next = 0;
+  std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
+  double first_frame_s = -1.0;  // start to the first face on screen
+
+  // --- session.cpp
+  // Starts loading or building `input` (empty: the demo) in the background.
+  void open(const std::filesystem::path& input);
+  // Polls the job; uploads its result. Advances playback. Call once a frame.
+  void tick(double dt);
+  // Uploads a loaded model (GL thread).
+  void upload(LoadedModel m);
+  void set_params(const std::vector<float>& p);
+  void reset_params();
+  void random_params(unsigned seed);
+  void show_frame(int f);
+  // The grid at level L, built on first use.
+  const engine::GridData& grid(int level);
+  void apply_lod();
+  glm::mat4 pose_matrix() const;
+  int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
+  void report(const std::string& error) { errors.push_back(error); }
+};
+
+// Panels (one file each).
+void panel_model(App& app);      // panel_model.cpp: open, build progress, info
+void panel_modes(App& app);      // panel_modes.cpp: sliders, reset, random
+void panel_playback(App& app);   // panel_playback.cpp
+void panel_display(App& app);    // panel_display.cpp: LOD, shading, overlays
+void panel_images(App& app);     // panel_images.cpp: texture/height/mask views, mask editor
+void panel_plots(App& app);      // panel_plots.cpp
+void panel_errors(App& app);     // panel_errors.cpp: the error modal
+void viewport_input(App& app);   // viewport.cpp: orbit/pan/zoom
+void viewport_draw(App& app, int fb_width, int fb_height);
+
+}  // namespace hf::gui

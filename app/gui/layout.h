@@ -1,0 +1,19 @@
+#pragma once
+// Where the panels sit on first use: a column on each side of the 3D view.
+#include <imgui.h>
+
+namespace hf::gui {
+
+inline constexpr float kLeftWidth = 360.0f;
+inline constexpr float kRightWidth = 330.0f;
+
+// Places the next window in the left (or right) column, from y0 to y1 as
+// fractions of the display height.
+inline void place(bool left, float y0, float y1) {
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  const float w = left ? kLeftWidth : kRightWidth;
+  ImGui::SetNextWindowPos(ImVec2(left ? 0.0f : d.x - w, d.y * y0), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(w, d.y * (y1 - y0)), ImGuiCond_FirstUseEver);
+}
+
+}  // namespace hf::gui

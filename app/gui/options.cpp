@@ -1,0 +1,65 @@
+// Command-line options of the GUI.
+#include <cstdlib>
+#include <string>
+
+#include "app/gui/app.h"
+#include "model/core/error.h"
+
+namespace hf::gui {
+
+Options parse_options(int argc, char** argv) {
+  Options o;
+  auto value = [&](int& i, const std::string& flag) -> std::string {
+    if (i + 1 >= argc) throw Error(flag + " needs a value");
+    return argv[++i];
+  };
+  auto to_int = [](const std::string& s, const std::string& flag) {
+    char* end = nullptr;
+    const long v = std::strtol(s.c_str(), &end, 10);
+    if (!end || *end || s.empty()) throw Error(flag + ": '" + s + "' is not an integer");
+    return static_cast<int>(v);
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      o.input = "--help";
+      return o;
+    } else if (a == "--screenshot") {
+      o.screenshot = value(i, a);
+    } else if (a == "--frames" || a == "--after-frames") {
+      o.frames = to_int(value(i, a), a);
+      if (o.frames < 1) throw Error(a + " must be at least 1");
+    } else if (a == "--lod") {
+      o.lod = to_int(value(i, a), a);
+      if (o.lod < 1 || o.lod > 64) throw Error("--lod must be between 1 and 64");
+    } else if (a == "--auto-lod") {
+      o.auto_lod = true;
+    } else if (a == "--frame") {
+      o.frame = to_int(value(i, a), a);
+    } else if (a == "--mode") {
+      const std::string v = value(i, a);
+      const auto eq = v.find('=');
+      if (eq == std::string::npos) throw Error("--mode takes I=V (mode index = standard deviations)");
+      char* end = nullptr;
+      const float sd = std::strtof(v.c_str() + eq + 1, &end);
+      if (!end || *end) throw Error("--mode " + v + ": the value is not a number");
+      o.modes.emplace_back(to_int(v.substr(0, eq), a), sd);
+    } else if (a == "--size") {
+      const std::string v = value(i, a);
+      const auto x = v.find('x');
+      if (x == std::string::npos) throw Error("--size takes WxH, e.g. 1280x720");
+      o.width = to_int(v.substr(0, x), a);
+      o.height = to_int(v.substr(x + 1), a);
+      if (o.width < 320 || o.height < 240) throw Error("--size must be at least 320x240");
+    } else if (!a.empty() && a[0] == '-') {
+      throw Error("unknown option " + a);
+    } else if (o.input.empty()) {
+      o.input = a;
+    } else {
+      throw Error("one folder only (got " + o.input.string() + " and " + a + ")");
+    }
+  }
+  return o;
+}
+
+}  // namespace hf::gui

@@ -1,0 +1,64 @@
+// Plots with ImGui's own widgets: the eigenvalue spectrum (share of the
+// variance per mode, and cumulative), the per-frame reconstruction error
+// (the residual the kept modes leave), and the frame time.
+#include <cmath>
+
+#include <imgui.h>
+
+#include "app/gui/app.h"
+#include "app/gui/layout.h"
+
+namespace hf::gui {
+
+void panel_plots(App& app) {
+  place(false, 0.58f, 1.0f);
+  ImGui::Begin("Plots");
+  if (!app.loaded) {
+    ImGui::TextDisabled("no model");
+    ImGui::End();
+    return;
+  }
+  const auto& m = *app.loaded->model;
+  const Eigen::VectorXd& ev = m.all_eigenvalues.size() ? m.all_eigenvalues : m.eigenvalues;
+  const double total = ev.sum();
+  if (ev.size() > 0 && total > 0) {
+    std::vector<float> share(static_cast<size_t>(ev.size())), cum(share.size());
+    double acc = 0;
+    for (Eigen::Index i = 0; i < ev.size(); ++i) {
+      share[i] = static_cast<float>(100.0 * ev[i] / total);
+      acc += ev[i];
+      cum[i] = static_cast<float>(100.0 * acc / total);
+    }
+    const float w = ImGui::GetContentRegionAvail().x;
+    char over[64];
+    std::snprintf(over, sizeof over, "mode 1: %.1f%%", share[0]);
+    ImGui::PlotHistogram("##spectrum", share.data(), static_cast<int>(share.size()), 0, over, 0.0f,
+                         share[0] * 1.05f, ImVec2(w, 70));
+    std::snprintf(over, sizeof over, "%d modes kept: %.1f%% of the variance", m.num_modes(),
+                  m.num_modes() > 0 ? cum[std::min<size_t>(m.num_modes(), cum.size()) - 1] : 0.0f);
+    ImGui::PlotLines("##cumulative", cum.data(), static_cast<int>(cum.size()), 0, over, 0.0f, 100.0f,
+                     ImVec2(w, 50));
+    ImGui::TextDisabled("eigenvalue spectrum (%%), cumulative");
+  }
+  if (!m.frames.empty()) {
+    std::vector<float> err;
+    float hi = 0;
+    for (const auto& f : m.frames) {
+      err.push_back(static_cast<float>(f.residual));
+      hi = std::max(hi, err.back());
+    }
+    char over[64];
+    std::snprintf(over, sizeof over, "max %.3g", hi);
+    ImGui::PlotLines("##residual", err.data(), static_cast<int>(err.size()), 0, over, 0.0f, hi * 1.1f + 1e-9f,
+                     ImVec2(ImGui::GetContentRegionAvail().x, 60));
+    ImGui::TextDisabled("per-frame reconstruction error (weighted residual)");
+  }
+  if (!app.frame_ms.empty()) {
+    ImGui::PlotLines("##frametime", app.frame_ms.data(), static_cast<int>(app.frame_ms.size()),
+                     static_cast<int>(app.frame_ms_next), "frame time (ms)", 0.0f, 50.0f,
+                     ImVec2(ImGui::GetContentRegionAvail().x, 40));
+  }
+  ImGui::End();
+}
+
+}  // namespace hf::gui

@@ -1,0 +1,240 @@
+// Opening, building and loading models in the background; playback; the
+// parameters. Everything here runs on the GL thread except Job workers.
+#include <cstdlib>
+#include <random>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "app/gui/app.h"
+#include "engine/render/model_interop.h"
+#include "model/core/error.h"
+#include "model/geom/lod.h"
+#include "model/pca/model_io.h"
+#include "model/synth/synth.h"
+#if __has_include("model/pipeline/build.h")
+#include "model/pipeline/build.h"
+#define HEIGHTFACE_HAS_PIPELINE 1
+#endif
+
+namespace hf::gui {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path demo_dir() {
+  if (const char* d = std::getenv("HEIGHTFACE_DEMO_DIR"); d && *d) return d;
+  const char* home = std::getenv("HOME");
+  return fs::path(home ? home : ".") / ".cache" / "heightface" / "demo";
+}
+
+bool is_model_dir(const fs::path& p) { return fs::exists(p / "model.json"); }
+
+// Loads a model folder and converts it for the renderer (CPU work: the
+// substitutes' fills), on the worker thread.
+LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Progress& progress) {
+  progress.step("loading the model", 0.0);
+  LoadedModel m;
+  m.model_dir = model_dir;
+  m.scan_dir = scan_dir;
+  auto model = std::make_shared<pca::AppearanceModel>(pca::load_model(model_dir));
+  progress.step("preparing the GPU data", 0.6);
+  m.face = engine::face_data_from_model(*model);
+  m.model = std::move(model);
+  progress.step("uploading", 1.0);
+  return m;
+}
+
+void build(const fs::path& scan_dir, const fs::path& model_dir, const Progress& progress) {
+#ifdef HEIGHTFACE_HAS_PIPELINE
+  pipeline::build_model(scan_dir, model_dir, {}, progress);
+#else
+  throw Error("cannot build " + scan_dir.string() +
+              ": this build of heightface has no model pipeline (model/pipeline); "
+              "open a model folder instead");
+#endif
+}
+
+}  // namespace
+
+void App::open(const fs::path& input) {
+  if (job && !job->done) {
+    report("a job is already running: cancel it first");
+    return;
+  }
+  job = std::make_unique<Job>();
+  Job* j = job.get();
+  fs::path model_dir, scan_dir;
+  bool need_synth = false, need_build = false;
+  if (input.empty()) {
+    const fs::path demo = demo_dir();
+    scan_dir = demo / "scan";
+    model_dir = demo / "model";
+    need_synth = !fs::exists(scan_dir / "sequence.json");
+    need_build = !is_model_dir(model_dir);
+    j->title = need_build ? "Building the demo (once; cached in " + demo.string() + ")" : "Loading the demo";
+  } else if (is_model_dir(input)) {
+    model_dir = input;
+    j->title = "Loading " + input.filename().string();
+  } else {
+    scan_dir = input;
+    model_dir = input / ".heightface" / "model";
+    need_build = !is_model_dir(model_dir);
+    j->title = (need_build ? "Building a model of " : "Loading the model of ") + input.filename().string();
+  }
+  j->thread = std::thread([j, model_dir, scan_dir, need_synth, need_build] {
+    const Progress progress(
+        [j](std::string_view stage, double f) {
+          std::lock_guard lock(j->mutex);
+          j->stage = std::string(stage);
+          j->fraction = f;
+        },
+        &j->cancel);
+    try {
+      double at = 0.0;
+      if (need_synth) {
+        synth::Options o;
+        o.frames = 40;
+        synth::generate(scan_dir, o, progress.sub(0.0, 0.3));
+        at = 0.3;
+      }
+      if (need_build) {
+        build(scan_dir, model_dir, progress.sub(at, 0.9));
+        at = 0.9;
+      }
+      LoadedModel m = load(model_dir, scan_dir, progress.sub(at, 1.0));
+      std::lock_guard lock(j->mutex);
+      j->result = std::move(m);
+    } catch (const Cancelled&) {
+      std::lock_guard lock(j->mutex);
+      j->error = "cancelled";
+    } catch (const std::exception& e) {
+      std::lock_guard lock(j->mutex);
+      j->error = e.what();
+    }
+    j->done = true;
+  });
+}
+
+void App::tick(double dt) {
+  if (job && job->done) {
+    if (job->thread.joinable()) job->thread.join();
+    std::optional<LoadedModel> result;
+    std::string error;
+    {
+      std::lock_guard lock(job->mutex);
+      result = std::move(job->result);
+      error = job->error;
+    }
+    job.reset();
+    if (!error.empty() && error != "cancelled") report(error);
+    if (result) {
+      try {
+        upload(std::move(*result));
+      } catch (const std::exception& e) {
+        report(std::string("cannot show the model: ") + e.what());
+      }
+    }
+  }
+  if (!loaded) return;
+  const auto& frames = loaded->model->frames;
+  if (playing && !frames.empty()) {
+    const double fps = loaded->model->fps > 0 ? loaded->model->fps : 30.0;
+    play_time += dt * speed;
+    const double length = frames.size() / fps;
+    if (play_time >= length) play_time = loop ? std::fmod(play_time, length) : length - 1e-6;
+    if (!loop && play_time >= length - 1e-6) playing = false;
+    show_frame(std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
+  }
+  if (auto_lod) apply_lod();
+}
+
+void App::upload(LoadedModel m) {
+  renderer = std::make_unique<engine::FaceRenderer>(m.face);
+  grids.clear();
+  loaded = std::move(m);
+  const auto& model = *loaded->model;
+  // Mean coarse edge (mm) of the mean shape, for the automatic LOD.
+  double sum = 0;
+  int n = 0;
+  for (const auto& t : loaded->face.triangles)
+    for (int c = 0; c < 3; ++c) {
+      sum += glm::length(loaded->face.mean_shape[t[c]] - loaded->face.mean_shape[t[(c + 1) % 3]]);
+      ++n;
+    }
+  mean_edge_mm = n ? static_cast<float>(sum / n) : 10.0f;
+  params.assign(static_cast<size_t>(model.num_modes()), 0.0f);
+  for (const auto& [i, v] : options.modes)
+    if (i >= 0 && i < model.num_modes()) params[i] = v * loaded->face.sd[i];
+  renderer->set_params(params);
+  image_view = std::make_unique<engine::ImageView>(model.image_size());
+  camera.frame(renderer->bounds_min(), renderer->bounds_max());
+  apply_lod();
+  if (options.frame >= 0) show_frame(options.frame);
+}
+
+void App::set_params(const std::vector<float>& p) {
+  params = p;
+  if (renderer) renderer->set_params(params);
+}
+
+void App::reset_params() {
+  frame = -1;
+  playing = false;
+  set_params(std::vector<float>(params.size(), 0.0f));
+}
+
+void App::random_params(unsigned seed) {
+  if (!loaded) return;
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::vector<float> p(params.size());
+  // A plausible sample: each parameter ~ N(0, eigenvalue), clipped at 3 sd.
+  for (size_t k = 0; k < p.size(); ++k)
+    p[k] = std::clamp(g(rng), -3.0f, 3.0f) * loaded->face.sd[k];
+  frame = -1;
+  playing = false;
+  set_params(p);
+}
+
+void App::show_frame(int f) {
+  if (!loaded) return;
+  const auto& frames = loaded->model->frames;
+  if (f < 0 || f >= static_cast<int>(frames.size())) return;
+  frame = f;
+  const Eigen::VectorXf& b = frames[f].params;
+  set_params(std::vector<float>(b.data(), b.data() + b.size()));
+}
+
+const engine::GridData& App::grid(int level) {
+  auto it = grids.find(level);
+  if (it == grids.end())
+    it = grids.emplace(level, engine::grid_from_lod(geom::build_lod_grid(loaded->model->topology, level))).first;
+  return it->second;
+}
+
+void App::apply_lod() {
+  if (!renderer) return;
+  int level = lod;
+  if (auto_lod) level = engine::auto_lod(mean_edge_mm, camera.pixels_per_mm(static_cast<float>(viewport[3])));
+  level = std::clamp(level, 1, 64);
+  if (auto_lod) lod = level;
+  if (renderer->grid_level() != level) renderer->set_grid(grid(level));
+}
+
+glm::mat4 App::pose_matrix() const {
+  if (!rigid_pose || !loaded || frame < 0) return glm::mat4(1.0f);
+  const pca::Pose& p = loaded->model->frames[frame].pose;
+  glm::mat4 m(1.0f);
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) m[c][r] = static_cast<float>(p.scale * p.R(r, c));
+  for (int r = 0; r < 3; ++r) m[3][r] = static_cast<float>(p.t[r]);
+  // Keep the face where the camera looks: remove the mean pose's translation.
+  glm::vec3 mean_t(0.0f);
+  for (const auto& fr : loaded->model->frames)
+    mean_t += glm::vec3(float(fr.pose.t[0]), float(fr.pose.t[1]), float(fr.pose.t[2]));
+  mean_t /= static_cast<float>(std::max<size_t>(1, loaded->model->frames.size()));
+  return glm::translate(glm::mat4(1.0f), -mean_t) * m;
+}
+
+}  // namespace hf::gui
