@@ -60,6 +60,10 @@ void main() {
   float t = 1.0 / u_size;
   float hx = 0.5 * (texture(u_synth, a_uv + vec2(t, 0)).a - texture(u_synth, a_uv - vec2(t, 0)).a);
   float hy = 0.5 * (texture(u_synth, a_uv + vec2(0, t)).a - texture(u_synth, a_uv - vec2(0, t)).a);
+  // Tangents projected off the smooth normal, so the base normal is the
+  // interpolated one (no facets at coarse edges) and the height adds detail.
+  bx -= dot(bx, n) * n;
+  by -= dot(by, n) * n;
   vec3 sn = cross(bx + hx * n, by + hy * n);
   if (dot(sn, n) < 0.0) sn = -sn;
   float len = length(sn);

@@ -27,7 +27,7 @@ struct Options {
   int frames = 30;
   std::vector<std::pair<int, float>> modes;  // --mode i=v (in standard deviations)
   int lod = 16;
-  int frame = -1;                    // --frame F: show training frame F
+  int frame = -1;  // --frame F: show training frame F
   bool auto_lod = false;
   int width = 1280, height = 720;
 };
@@ -51,8 +51,8 @@ struct Job {
   std::mutex mutex;
   std::string stage = "starting";
   double fraction = 0.0;
-  std::string error;                    // set when it failed
-  std::optional<LoadedModel> result;    // set when it succeeded
+  std::string error;                  // set when it failed
+  std::optional<LoadedModel> result;  // set when it succeeded
   std::string title;
   ~Job() {
     cancel = true;
@@ -75,8 +75,8 @@ struct App {
   // Playback of the training trajectory.
   bool playing = false, loop = true, rigid_pose = false;
   float speed = 1.0f;
-  double play_time = 0.0;   // seconds into the sequence
-  int frame = -1;           // shown training frame, -1: free sliders
+  double play_time = 0.0;  // seconds into the sequence
+  int frame = -1;          // shown training frame, -1: free sliders
 
   // View.
   engine::OrbitCamera camera;
@@ -122,14 +122,14 @@ struct App {
 };
 
 // Panels (one file each).
-void panel_model(App& app);      // panel_model.cpp: open, build progress, info
-void panel_modes(App& app);      // panel_modes.cpp: sliders, reset, random
-void panel_playback(App& app);   // panel_playback.cpp
-void panel_display(App& app);    // panel_display.cpp: LOD, shading, overlays
-void panel_images(App& app);     // panel_images.cpp: texture/height/mask views, mask editor
-void panel_plots(App& app);      // panel_plots.cpp
-void panel_errors(App& app);     // panel_errors.cpp: the error modal
-void viewport_input(App& app);   // viewport.cpp: orbit/pan/zoom
+void panel_model(App& app);     // panel_model.cpp: open, build progress, info
+void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random
+void panel_playback(App& app);  // panel_playback.cpp
+void panel_display(App& app);   // panel_display.cpp: LOD, shading, overlays
+void panel_images(App& app);    // panel_images.cpp: texture/height/mask views, mask editor
+void panel_plots(App& app);     // panel_plots.cpp
+void panel_errors(App& app);    // panel_errors.cpp: the error modal
+void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
 void viewport_draw(App& app, int fb_width, int fb_height);
 
 }  // namespace hf::gui

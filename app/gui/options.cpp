@@ -39,7 +39,8 @@ Options parse_options(int argc, char** argv) {
     } else if (a == "--mode") {
       const std::string v = value(i, a);
       const auto eq = v.find('=');
-      if (eq == std::string::npos) throw Error("--mode takes I=V (mode index = standard deviations)");
+      if (eq == std::string::npos)
+        throw Error("--mode takes I=V (mode index = standard deviations)");
       char* end = nullptr;
       const float sd = std::strtof(v.c_str() + eq + 1, &end);
       if (!end || *end) throw Error("--mode " + v + ": the value is not a number");

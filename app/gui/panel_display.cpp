@@ -1,8 +1,8 @@
 // Level of detail and display: the LOD slider (1..64) or automatic LOD,
 // shading, lighting, wireframe and coarse-mesh overlays, frame time.
-#include <algorithm>
-
 #include <imgui.h>
+
+#include <algorithm>
 
 #include "app/gui/app.h"
 #include "app/gui/layout.h"
@@ -18,12 +18,14 @@ void panel_display(App& app) {
   ImGui::Checkbox("auto", &app.auto_lod);
   if (app.renderer) {
     app.apply_lod();
-    ImGui::Text("%d triangles (L = %d)", app.renderer->num_grid_triangles(), app.renderer->grid_level());
+    ImGui::Text("%d triangles (L = %d)", app.renderer->num_grid_triangles(),
+                app.renderer->grid_level());
   }
   const char* shadings[] = {"Textured", "Clay", "Height", "Normals"};
   int s = static_cast<int>(app.draw.shading);
   ImGui::SetNextItemWidth(120);
-  if (ImGui::Combo("##shading", &s, shadings, 4)) app.draw.shading = static_cast<engine::Shading>(s);
+  if (ImGui::Combo("##shading", &s, shadings, 4))
+    app.draw.shading = static_cast<engine::Shading>(s);
   ImGui::SameLine();
   ImGui::Checkbox("Light", &app.draw.lighting);
   ImGui::Checkbox("Wireframe", &app.draw.wireframe);

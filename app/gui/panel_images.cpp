@@ -2,9 +2,9 @@
 // map, the mask) and the mask editor: paint (left button) or erase (right
 // button) the mask, then preview the substituted mouth and eyes (paper
 // Figure 2) on the live face.
-#include <cmath>
-
 #include <imgui.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "app/gui/app.h"
@@ -63,7 +63,8 @@ void panel_images(App& app) {
   if (app.image_panel == ImagePanel::Mask) {
     static cv::Mat edit;
     if (edit.empty() || edit.rows != R) {
-      edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1) : app.loaded->face.mask.clone();
+      edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
+                                           : app.loaded->face.mask.clone();
     }
     ImGui::SetNextItemWidth(-110);
     ImGui::SliderFloat("brush", &app.brush_px, 1.0f, 40.0f, "%.0f texels");
@@ -71,7 +72,8 @@ void panel_images(App& app) {
       const ImVec2 mouse = ImGui::GetIO().MousePos;
       const float u = (mouse.x - origin.x) / side, v = (mouse.y - origin.y) / side;
       if (u >= 0 && u < 1 && v >= 0 && v < 1) {
-        ImGui::GetWindowDrawList()->AddCircle(mouse, app.brush_px * side / R, IM_COL32(255, 255, 0, 200));
+        ImGui::GetWindowDrawList()->AddCircle(mouse, app.brush_px * side / R,
+                                              IM_COL32(255, 255, 0, 200));
         const bool paint = ImGui::IsMouseDown(ImGuiMouseButton_Left);
         const bool erase = ImGui::IsMouseDown(ImGuiMouseButton_Right);
         if (paint || erase) {
@@ -106,7 +108,8 @@ void panel_images(App& app) {
     }
     ImGui::SameLine();
     if (ImGui::Button("Revert")) {
-      edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1) : app.loaded->face.mask.clone();
+      edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
+                                           : app.loaded->face.mask.clone();
       app.mask_dirty = false;
     }
     ImGui::TextDisabled("left: paint, right: erase");

@@ -1,7 +1,7 @@
 // The model panel: what is open, the background job's progress and cancel.
-#include <cstring>
-
 #include <imgui.h>
+
+#include <cstring>
 
 #include "app/gui/app.h"
 #include "app/gui/layout.h"

@@ -1,9 +1,9 @@
 // Plots with ImGui's own widgets: the eigenvalue spectrum (share of the
 // variance per mode, and cumulative), the per-frame reconstruction error
 // (the residual the kept modes leave), and the frame time.
-#include <cmath>
-
 #include <imgui.h>
+
+#include <cmath>
 
 #include "app/gui/app.h"
 #include "app/gui/layout.h"
@@ -36,8 +36,8 @@ void panel_plots(App& app) {
                          share[0] * 1.05f, ImVec2(w, 70));
     std::snprintf(over, sizeof over, "%d modes kept: %.1f%% of the variance", m.num_modes(),
                   m.num_modes() > 0 ? cum[std::min<size_t>(m.num_modes(), cum.size()) - 1] : 0.0f);
-    ImGui::PlotLines("##cumulative", cum.data(), static_cast<int>(cum.size()), 0, over, 0.0f, 100.0f,
-                     ImVec2(w, 50));
+    ImGui::PlotLines("##cumulative", cum.data(), static_cast<int>(cum.size()), 0, over, 0.0f,
+                     100.0f, ImVec2(w, 50));
     ImGui::TextDisabled("eigenvalue spectrum (%%), cumulative");
   }
   if (!m.frames.empty()) {
@@ -49,8 +49,8 @@ void panel_plots(App& app) {
     }
     char over[64];
     std::snprintf(over, sizeof over, "max %.3g", hi);
-    ImGui::PlotLines("##residual", err.data(), static_cast<int>(err.size()), 0, over, 0.0f, hi * 1.1f + 1e-9f,
-                     ImVec2(ImGui::GetContentRegionAvail().x, 60));
+    ImGui::PlotLines("##residual", err.data(), static_cast<int>(err.size()), 0, over, 0.0f,
+                     hi * 1.1f + 1e-9f, ImVec2(ImGui::GetContentRegionAvail().x, 60));
     ImGui::TextDisabled("per-frame reconstruction error (weighted residual)");
   }
   if (!app.frame_ms.empty()) {

@@ -1,9 +1,8 @@
 // Opening, building and loading models in the background; playback; the
 // parameters. Everything here runs on the GL thread except Job workers.
 #include <cstdlib>
-#include <random>
-
 #include <glm/gtc/matrix_transform.hpp>
+#include <random>
 
 #include "app/gui/app.h"
 #include "engine/render/model_interop.h"
@@ -72,7 +71,8 @@ void App::open(const fs::path& input) {
     model_dir = demo / "model";
     need_synth = !fs::exists(scan_dir / "sequence.json");
     need_build = !is_model_dir(model_dir);
-    j->title = need_build ? "Building the demo (once; cached in " + demo.string() + ")" : "Loading the demo";
+    j->title = need_build ? "Building the demo (once; cached in " + demo.string() + ")"
+                          : "Loading the demo";
   } else if (is_model_dir(input)) {
     model_dir = input;
     j->title = "Loading " + input.filename().string();
@@ -80,7 +80,8 @@ void App::open(const fs::path& input) {
     scan_dir = input;
     model_dir = input / ".heightface" / "model";
     need_build = !is_model_dir(model_dir);
-    j->title = (need_build ? "Building a model of " : "Loading the model of ") + input.filename().string();
+    j->title =
+        (need_build ? "Building a model of " : "Loading the model of ") + input.filename().string();
   }
   j->thread = std::thread([j, model_dir, scan_dir, need_synth, need_build] {
     const Progress progress(
@@ -144,7 +145,8 @@ void App::tick(double dt) {
     const double length = frames.size() / fps;
     if (play_time >= length) play_time = loop ? std::fmod(play_time, length) : length - 1e-6;
     if (!loop && play_time >= length - 1e-6) playing = false;
-    show_frame(std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
+    show_frame(
+        std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
   }
   if (auto_lod) apply_lod();
 }
@@ -190,8 +192,7 @@ void App::random_params(unsigned seed) {
   std::normal_distribution<float> g(0.0f, 1.0f);
   std::vector<float> p(params.size());
   // A plausible sample: each parameter ~ N(0, eigenvalue), clipped at 3 sd.
-  for (size_t k = 0; k < p.size(); ++k)
-    p[k] = std::clamp(g(rng), -3.0f, 3.0f) * loaded->face.sd[k];
+  for (size_t k = 0; k < p.size(); ++k) p[k] = std::clamp(g(rng), -3.0f, 3.0f) * loaded->face.sd[k];
   frame = -1;
   playing = false;
   set_params(p);
@@ -209,14 +210,18 @@ void App::show_frame(int f) {
 const engine::GridData& App::grid(int level) {
   auto it = grids.find(level);
   if (it == grids.end())
-    it = grids.emplace(level, engine::grid_from_lod(geom::build_lod_grid(loaded->model->topology, level))).first;
+    it = grids
+             .emplace(level,
+                      engine::grid_from_lod(geom::build_lod_grid(loaded->model->topology, level)))
+             .first;
   return it->second;
 }
 
 void App::apply_lod() {
   if (!renderer) return;
   int level = lod;
-  if (auto_lod) level = engine::auto_lod(mean_edge_mm, camera.pixels_per_mm(static_cast<float>(viewport[3])));
+  if (auto_lod)
+    level = engine::auto_lod(mean_edge_mm, camera.pixels_per_mm(static_cast<float>(viewport[3])));
   level = std::clamp(level, 1, 64);
   if (auto_lod) lod = level;
   if (renderer->grid_level() != level) renderer->set_grid(grid(level));

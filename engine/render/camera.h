@@ -3,7 +3,6 @@
 // distance, perspective projection; pan moves the target in the view plane.
 #include <algorithm>
 #include <cmath>
-
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -11,9 +10,9 @@ namespace hf::engine {
 
 struct OrbitCamera {
   glm::vec3 target{0.0f};
-  float distance = 400.0f;   // mm
-  float yaw = 0.0f;          // radians, around +y; 0 looks along -z (at the face's front)
-  float pitch = 0.0f;        // radians, up positive
+  float distance = 400.0f;  // mm
+  float yaw = 0.0f;         // radians, around +y; 0 looks along -z (at the face's front)
+  float pitch = 0.0f;       // radians, up positive
   float fov_y = glm::radians(30.0f);
 
   // Frames a bounding box (model coordinates, mm) from the front.
@@ -24,7 +23,8 @@ struct OrbitCamera {
     yaw = pitch = 0.0f;
   }
   glm::vec3 eye() const {
-    const glm::vec3 dir{std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch)};
+    const glm::vec3 dir{std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                        std::cos(yaw) * std::cos(pitch)};
     return target + distance * dir;
   }
   glm::mat4 view() const { return glm::lookAt(eye(), target, glm::vec3(0, 1, 0)); }
@@ -42,7 +42,9 @@ struct OrbitCamera {
     const float mm_per_px = 2.0f * distance * std::tan(fov_y * 0.5f) / std::max(height, 1.0f);
     target += (-dx * right + dy * up) * mm_per_px;
   }
-  void zoom(float wheel_steps) { distance = std::clamp(distance * std::pow(0.9f, wheel_steps), 10.0f, 1e5f); }
+  void zoom(float wheel_steps) {
+    distance = std::clamp(distance * std::pow(0.9f, wheel_steps), 10.0f, 1e5f);
+  }
   // Pixels per mm at the target for a viewport `height` pixels tall (auto LOD).
   float pixels_per_mm(float height) const {
     return height / (2.0f * distance * std::tan(fov_y * 0.5f));

@@ -69,7 +69,8 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   const bool has_mask = !d.mask.empty();
   if (has_mask) check_image(d.mask, size_, CV_8UC1, "mask");
 
-  cv::Mat sub_color(size_, size_, CV_32FC4, cv::Scalar(0, 0, 0, 1)), sub_height(size_, size_, CV_32FC1, cv::Scalar(0));
+  cv::Mat sub_color(size_, size_, CV_32FC4, cv::Scalar(0, 0, 0, 1)),
+      sub_height(size_, size_, CV_32FC1, cv::Scalar(0));
   if (!d.substitute.empty()) {
     check_image(d.substitute, size_, CV_32FC4, "substitute");
     check_image(d.substitute_height, size_, CV_32FC1, "substitute_height");

@@ -86,7 +86,8 @@ GridData grid_from_lod(const geom::LodGrid& g) {
     out.uv[i] = {g.uv(i, 0), g.uv(i, 1)};
   }
   out.faces.resize(static_cast<size_t>(g.num_faces()));
-  for (int f = 0; f < g.num_faces(); ++f) out.faces[f] = {g.faces(f, 0), g.faces(f, 1), g.faces(f, 2)};
+  for (int f = 0; f < g.num_faces(); ++f)
+    out.faces[f] = {g.faces(f, 0), g.faces(f, 1), g.faces(f, 2)};
   return out;
 }
 

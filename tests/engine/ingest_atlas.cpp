@@ -1,6 +1,5 @@
 // The GPU path of atlas reprojection agrees with the CPU reference.
 #include <catch2/catch.hpp>
-
 #include <numbers>
 
 #include "engine/ingest/atlas_gl.h"
@@ -21,7 +20,8 @@ void compare(const test_ingest::TestHead& head, int atlas_size) {
   lo.size = atlas_size;
   const AtlasFrame atlas = make_atlas(head.mesh, head.texture, head.cylinder, lo);
   const cv::Size size(256, 256);
-  const CylindricalFrame cpu = reproject_atlas(atlas.mesh, atlas.texture, head.cylinder, size, {HoleFill::None});
+  const CylindricalFrame cpu =
+      reproject_atlas(atlas.mesh, atlas.texture, head.cylinder, size, {HoleFill::None});
   const CylindricalFrame gpu =
       engine::reproject_atlas_gpu(atlas.mesh, atlas.texture, head.cylinder, size, {HoleFill::None});
   // Coverage agrees but for texel centres exactly on edges (tie rules differ).

@@ -1,11 +1,11 @@
 // The GPU synthesis and LOD displacement against the model's CPU code:
 // pca::synthesize + geom::substitute_masked, geom::regenerate_mesh.
-#include <catch2/catch.hpp>
+#include "engine/render/model_interop.h"
 
+#include <catch2/catch.hpp>
 #include <random>
 
 #include "engine/render/face_renderer.h"
-#include "engine/render/model_interop.h"
 #include "gl_fixture.h"
 #include "model/geom/coarse.h"
 #include "model/geom/lod.h"
@@ -26,7 +26,8 @@ pca::AppearanceModel make_model(int R) {
   geom::CoarseTopology topo = test::topology_of(d);
   topo.used = geom::ValidMask::Constant(d.num_landmarks(), true);
   cv::Mat mask = cv::Mat::zeros(R, R, CV_8UC1);
-  cv::ellipse(mask, cv::Point(R / 2, R * 2 / 3), cv::Size(R / 6, R / 14), 0, 0, 360, cv::Scalar(255), cv::FILLED);
+  cv::ellipse(mask, cv::Point(R / 2, R * 2 / 3), cv::Size(R / 6, R / 14), 0, 0, 360,
+              cv::Scalar(255), cv::FILLED);
   std::mt19937 rng(5);
   std::normal_distribution<float> g(0.0f, 1.0f);
   std::vector<geom::EncodedFrame> frames;
@@ -54,7 +55,8 @@ pca::AppearanceModel make_model(int R) {
 
 }  // namespace
 
-TEST_CASE("model interop: GPU synthesis equals pca::synthesize with geom's substitutes", "[render][model]") {
+TEST_CASE("model interop: GPU synthesis equals pca::synthesize with geom's substitutes",
+          "[render][model]") {
   test::gl();
   const int R = 48;
   const pca::AppearanceModel model = make_model(R);
@@ -71,14 +73,16 @@ TEST_CASE("model interop: GPU synthesis equals pca::synthesize with geom's subst
     pca::Synthesis cpu = pca::synthesize(model, b);
     geom::substitute_masked(cpu.height, cpu.texture, regions, mmpt);
     const cv::Mat gh = r.read_height(), gt = r.read_texture();
-    const double eh = cv::norm(gh, cpu.height, cv::NORM_INF), et = cv::norm(gt, cpu.texture, cv::NORM_INF);
+    const double eh = cv::norm(gh, cpu.height, cv::NORM_INF),
+                 et = cv::norm(gt, cpu.texture, cv::NORM_INF);
     INFO("frame " << f << ": height max error " << eh << " mm, texture " << et);
     CHECK(eh < 1e-3);
     CHECK(et < 1e-3);
     const auto shape = r.read_coarse_shape();
     float es = 0;
     for (int i = 0; i < model.num_landmarks(); ++i)
-      es = std::max(es, glm::length(shape[i] - glm::vec3(cpu.shape3d(i, 0), cpu.shape3d(i, 1), cpu.shape3d(i, 2))));
+      es = std::max(es, glm::length(shape[i] - glm::vec3(cpu.shape3d(i, 0), cpu.shape3d(i, 1),
+                                                         cpu.shape3d(i, 2))));
     CHECK(es < 1e-3f);
   }
 }
@@ -96,14 +100,16 @@ TEST_CASE("model interop: GPU LOD displacement equals geom::regenerate_mesh", "[
     const Eigen::VectorXf b = model.frames[2].params;
     r.set_params(std::vector<float>(b.data(), b.data() + b.size()));
     pca::Synthesis cpu = pca::synthesize(model, b);
-    geom::substitute_masked(cpu.height, cpu.texture, geom::mask_regions(model.mask, geom::build_texel_map(model.topology)),
+    geom::substitute_masked(cpu.height, cpu.texture,
+                            geom::mask_regions(model.mask, geom::build_texel_map(model.topology)),
                             geom::mm_per_texel(model.topology, model.mean_shape));
     const Mesh mesh = geom::regenerate_mesh(grid, model.topology, cpu.shape3d, cpu.height);
     const auto v = r.capture_vertices();
     REQUIRE(static_cast<int>(v.size()) == mesh.num_vertices());
     float worst = 0;
     for (int i = 0; i < mesh.num_vertices(); ++i)
-      worst = std::max(worst, glm::length(v[i] - glm::vec3(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2))));
+      worst =
+          std::max(worst, glm::length(v[i] - glm::vec3(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2))));
     INFO("level " << level << ": worst vertex distance " << worst << " mm");
     CHECK(worst < 2e-3f);
   }
