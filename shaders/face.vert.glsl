@@ -11,6 +11,7 @@ uniform sampler2D u_nrm;     // #L x 1 summed area-weighted normals
 uniform sampler2D u_img;     // #L x 1 mean_img, texels
 uniform isampler2D u_tris;   // #T x 1 landmark indices
 uniform sampler2D u_synth;   // R x R: rgb texture (BGR), a height mm
+uniform sampler2D u_owner;   // R x R: owner coarse triangle of each texel (-1 outside)
 uniform float u_size;        // R
 uniform mat4 u_mvp, u_model, u_view;
 
@@ -33,6 +34,30 @@ float height_at(vec2 uv) {
   return mix(mix(h00, h10, f.x), mix(h01, h11, f.x), f.y);
 }
 
+// The displaced surface at image point q (texels) as seen from triangle t:
+// barycentrics of q in t (extrapolated when q is outside it), base + h * normal.
+vec3 surface_in(int t, vec2 q) {
+  ivec3 tri = texelFetch(u_tris, ivec2(t, 0), 0).xyz;
+  vec2 q0 = texelFetch(u_img, ivec2(tri.x, 0), 0).xy;
+  vec2 q1 = texelFetch(u_img, ivec2(tri.y, 0), 0).xy;
+  vec2 q2 = texelFetch(u_img, ivec2(tri.z, 0), 0).xy;
+  vec2 l = inverse(mat2(q1 - q0, q2 - q0)) * (q - q0);
+  vec3 b = vec3(1.0 - l.x - l.y, l.x, l.y);
+  vec3 p = b.x * texelFetch(u_pos, ivec2(tri.x, 0), 0).xyz + b.y * texelFetch(u_pos, ivec2(tri.y, 0), 0).xyz +
+           b.z * texelFetch(u_pos, ivec2(tri.z, 0), 0).xyz;
+  vec3 n = normalize(b.x * normalize(texelFetch(u_nrm, ivec2(tri.x, 0), 0).xyz) +
+                     b.y * normalize(texelFetch(u_nrm, ivec2(tri.y, 0), 0).xyz) +
+                     b.z * normalize(texelFetch(u_nrm, ivec2(tri.z, 0), 0).xyz));
+  return p + height_at(q / u_size) * n;
+}
+
+// The same at q, in the triangle that owns q (or `fallback` outside the face).
+vec3 surface(vec2 q, int fallback) {
+  ivec2 i = clamp(ivec2(floor(q)), ivec2(0), ivec2(int(u_size) - 1));
+  int t = int(texelFetch(u_owner, i, 0).r);
+  return surface_in(t >= 0 ? t : fallback, q);
+}
+
 void main() {
   ivec3 tri = texelFetch(u_tris, ivec2(a_triangle, 0), 0).xyz;
   vec3 p0 = texelFetch(u_pos, ivec2(tri.x, 0), 0).xyz;
@@ -46,25 +71,14 @@ void main() {
   float h = height_at(a_uv);
   vec3 pos = base + h * n;
 
-  // Shading normal of the displaced surface S(q) = B(q) + h(q) N, q in image
-  // texels: dS/dq ~ dB/dq + dh/dq N, dB/dq = E Q^-1 for the triangle's
-  // 3D edges E and image edges Q (the change of N is ignored).
-  vec2 q0 = texelFetch(u_img, ivec2(tri.x, 0), 0).xy;
-  vec2 q1 = texelFetch(u_img, ivec2(tri.y, 0), 0).xy;
-  vec2 q2 = texelFetch(u_img, ivec2(tri.z, 0), 0).xy;
-  mat2 Q = mat2(q1 - q0, q2 - q0);
-  mat2 Qi = inverse(Q);
-  vec3 e1 = p1 - p0, e2 = p2 - p0;
-  vec3 bx = e1 * Qi[0][0] + e2 * Qi[0][1];
-  vec3 by = e1 * Qi[1][0] + e2 * Qi[1][1];
-  float t = 1.0 / u_size;
-  float hx = 0.5 * (texture(u_synth, a_uv + vec2(t, 0)).a - texture(u_synth, a_uv - vec2(t, 0)).a);
-  float hy = 0.5 * (texture(u_synth, a_uv + vec2(0, t)).a - texture(u_synth, a_uv - vec2(0, t)).a);
-  // Tangents projected off the smooth normal, so the base normal is the
-  // interpolated one (no facets at coarse edges) and the height adds detail.
-  bx -= dot(bx, n) * n;
-  by -= dot(by, n) * n;
-  vec3 sn = cross(bx + hx * n, by + hy * n);
+  // Shading normal: central differences of the displaced surface itself at
+  // +-1.5 texels in the mean-shape image, each point evaluated in the coarse
+  // triangle that owns it, so the normal is continuous across coarse edges.
+  vec2 q = a_uv * u_size;
+  const float d = 1.5;
+  vec3 sx = surface(q + vec2(d, 0.0), a_triangle) - surface(q - vec2(d, 0.0), a_triangle);
+  vec3 sy = surface(q + vec2(0.0, d), a_triangle) - surface(q - vec2(0.0, d), a_triangle);
+  vec3 sn = cross(sx, sy);
   if (dot(sn, n) < 0.0) sn = -sn;
   float len = length(sn);
   sn = len > 0.0 ? sn / len : n;

@@ -17,6 +17,9 @@
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
 #include "model/pca/appearance_model.h"
+#include "model/scan/scan_folder.h"
+#include "model/track/edit.h"
+#include "model/track/scan_input.h"
 
 namespace hf::gui {
 
@@ -31,6 +34,11 @@ struct Options {
   bool auto_lod = false;
   int width = 1280, height = 720;
 };
+
+// The tracks file of a model built from a scan folder (beside the model
+// folder): written by the first build, edited by the landmark editor, read by
+// every rebuild.
+std::filesystem::path tracks_path(const std::filesystem::path& model_dir);
 
 // Parses argv; throws hf::Error with the usage text on bad arguments.
 Options parse_options(int argc, char** argv);
@@ -62,6 +70,22 @@ struct Job {
 
 enum class ImagePanel { Texture, Height, Mask };
 
+// The landmark editor's state: the scan's textures (as the tracker sees
+// them), the tracks under edit with undo/redo, the file they autosave to.
+struct LandmarkEditor {
+  std::unique_ptr<ScanFolder> folder;
+  std::unique_ptr<track::ScanTrackingInput> input;
+  std::unique_ptr<track::TrackEditor> editor;
+  std::filesystem::path tracks_file;
+  int frame = 0;
+  int selected = -1, dragging = -1;
+  Eigen::Vector2f drag_pos = Eigen::Vector2f::Zero();
+  std::unique_ptr<engine::Texture> texture;  // the shown frame, RGB
+  int texture_frame = -1;
+  int edits = 0;
+  std::string status;
+};
+
 struct App {
   Options options;
 
@@ -92,6 +116,8 @@ struct App {
   float brush_px = 8.0f;
   bool mask_dirty = false;
 
+  LandmarkEditor landmarks;
+
   // Work in the background, and errors for the modal.
   std::unique_ptr<Job> job;
   std::vector<std::string> errors;
@@ -105,6 +131,11 @@ struct App {
   // --- session.cpp
   // Starts loading or building `input` (empty: the demo) in the background.
   void open(const std::filesystem::path& input);
+  // Builds the open model again from its scan folder (after landmark edits).
+  void rebuild();
+  // The worker of open() and rebuild(): synthesises, builds, loads.
+  void start(const std::filesystem::path& model_dir, const std::filesystem::path& scan_dir, bool need_synth,
+             bool need_build);
   // Polls the job; uploads its result. Advances playback. Call once a frame.
   void tick(double dt);
   // Uploads a loaded model (GL thread).
@@ -128,6 +159,7 @@ void panel_playback(App& app);  // panel_playback.cpp
 void panel_display(App& app);   // panel_display.cpp: LOD, shading, overlays
 void panel_images(App& app);    // panel_images.cpp: texture/height/mask views, mask editor
 void panel_plots(App& app);     // panel_plots.cpp
+void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
 void viewport_draw(App& app, int fb_width, int fb_height);

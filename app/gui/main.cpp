@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
     hf::gui::panel_display(app);
     hf::gui::panel_images(app);
     hf::gui::panel_plots(app);
+    hf::gui::panel_landmarks(app);
     hf::gui::panel_errors(app);
     hf::gui::viewport_input(app);
     ImGui::Render();

@@ -10,10 +10,7 @@
 #include "model/geom/lod.h"
 #include "model/pca/model_io.h"
 #include "model/synth/synth.h"
-#if __has_include("model/pipeline/build.h")
 #include "model/pipeline/build.h"
-#define HEIGHTFACE_HAS_PIPELINE 1
-#endif
 
 namespace hf::gui {
 
@@ -28,6 +25,12 @@ fs::path demo_dir() {
 }
 
 bool is_model_dir(const fs::path& p) { return fs::exists(p / "model.json"); }
+
+}  // namespace
+
+fs::path tracks_path(const fs::path& model_dir) { return model_dir.parent_path() / "tracks.json"; }
+
+namespace {
 
 // Loads a model folder and converts it for the renderer (CPU work: the
 // substitutes' fills), on the worker thread.
@@ -44,14 +47,16 @@ LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Prog
   return m;
 }
 
+// Builds the model; the tracks are saved beside it for the landmark editor,
+// and once they exist (edited by hand or not) a rebuild uses them.
 void build(const fs::path& scan_dir, const fs::path& model_dir, const Progress& progress) {
-#ifdef HEIGHTFACE_HAS_PIPELINE
-  pipeline::build_model(scan_dir, model_dir, {}, progress);
-#else
-  throw Error("cannot build " + scan_dir.string() +
-              ": this build of heightface has no model pipeline (model/pipeline); "
-              "open a model folder instead");
-#endif
+  pipeline::BuildOptions o;
+  const fs::path tracks = tracks_path(model_dir);
+  if (fs::exists(tracks))
+    o.tracks_file = tracks;
+  else
+    o.save_tracks = tracks;
+  pipeline::build_model(scan_dir, model_dir, o, progress);
 }
 
 }  // namespace
@@ -62,7 +67,6 @@ void App::open(const fs::path& input) {
     return;
   }
   job = std::make_unique<Job>();
-  Job* j = job.get();
   fs::path model_dir, scan_dir;
   bool need_synth = false, need_build = false;
   if (input.empty()) {
@@ -71,18 +75,34 @@ void App::open(const fs::path& input) {
     model_dir = demo / "model";
     need_synth = !fs::exists(scan_dir / "sequence.json");
     need_build = !is_model_dir(model_dir);
-    j->title = need_build ? "Building the demo (once; cached in " + demo.string() + ")"
+    job->title = need_build ? "Building the demo (once; cached in " + demo.string() + ")"
                           : "Loading the demo";
   } else if (is_model_dir(input)) {
     model_dir = input;
-    j->title = "Loading " + input.filename().string();
+    job->title = "Loading " + input.filename().string();
   } else {
     scan_dir = input;
     model_dir = input / ".heightface" / "model";
     need_build = !is_model_dir(model_dir);
-    j->title =
+    job->title =
         (need_build ? "Building a model of " : "Loading the model of ") + input.filename().string();
   }
+  start(model_dir, scan_dir, need_synth, need_build);
+}
+
+void App::rebuild() {
+  if (!loaded || loaded->scan_dir.empty()) return;
+  if (job && !job->done) {
+    report("a job is already running: cancel it first");
+    return;
+  }
+  job = std::make_unique<Job>();
+  job->title = "Rebuilding the model of " + loaded->scan_dir.filename().string();
+  start(loaded->model_dir, loaded->scan_dir, false, true);
+}
+
+void App::start(const fs::path& model_dir, const fs::path& scan_dir, bool need_synth, bool need_build) {
+  Job* j = job.get();
   j->thread = std::thread([j, model_dir, scan_dir, need_synth, need_build] {
     const Progress progress(
         [j](std::string_view stage, double f) {

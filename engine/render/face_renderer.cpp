@@ -145,6 +145,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   coarse_pos_ = make_target(landmarks_, 1, GL_RGBA32F, fb_pos_);
   coarse_nrm_ = make_target(landmarks_, 1, GL_RGBA32F, fb_nrm_);
   synth_ = make_target(size_, size_, GL_RGBA32F, fb_synth_);
+  owner_ = make_target(size_, size_, GL_R32F, fb_owner_);
   synth_->set_filter(GL_LINEAR, GL_LINEAR);  // the face samples height bilinearly
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 
@@ -158,6 +159,27 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
   prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"}, {}, {"v_model"});
   prog_coarse_ = Program::from_files({"coarse_overlay.vert.glsl", "flat_color.frag.glsl"});
+  {
+    // The owner map, once: the coarse triangles at their image positions.
+    Program owner = Program::from_files({"owner.vert.glsl", "owner.frag.glsl"});
+    fb_owner_.bind();
+    glViewport(0, 0, size_, size_);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    glClearColor(-1, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+    owner.use();
+    img_->bind(0);
+    tris_->bind(1);
+    owner.set("u_img", 0);
+    owner.set("u_tris", 1);
+    owner.set("u_size", static_cast<float>(size_));
+    empty_vao_.bind();
+    glDrawArrays(GL_TRIANGLES, 0, 3 * triangles_);
+    glBindVertexArray(0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glClearColor(0, 0, 0, 0);
+  }
   prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
   check_gl("FaceRenderer upload");
@@ -265,6 +287,8 @@ void FaceRenderer::bind_face_inputs(const Program& p) {
   img_->bind(2);
   tris_->bind(3);
   synth_->bind(4);
+  owner_->bind(5);
+  p.set("u_owner", 5);
   p.set("u_pos", 0);
   p.set("u_nrm", 1);
   p.set("u_img", 2);

@@ -110,8 +110,9 @@ class FaceRenderer {
   std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)
   std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F
   std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)
+  std::unique_ptr<Texture> owner_;       // R x R R32F: owner triangle per texel, -1 outside
   std::unique_ptr<Texture> synth_;       // R x R RGBA32F
-  Framebuffer fb_pos_, fb_nrm_, fb_synth_;
+  Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_owner_;
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;

@@ -1,0 +1,164 @@
+// The landmark editor (issue 6 item 6): the current frame's texture with its
+// landmarks coloured by the tracker's confidence (locked ones ringed white,
+// rejected ones grey); drag one to correct it (track::TrackEditor locks it
+// and re-tracks the frames around), unlock to re-track, undo and redo. Every
+// edit is saved at once, atomically, to the tracks file the next build reads.
+#include <cmath>
+
+#include <imgui.h>
+#include <opencv2/imgproc.hpp>
+
+#include "app/gui/app.h"
+#include "model/core/error.h"
+
+namespace hf::gui {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void open_editor(App& app) {
+  LandmarkEditor& e = app.landmarks;
+  const fs::path tracks = tracks_path(app.loaded->model_dir);
+  if (app.loaded->scan_dir.empty() || !fs::exists(tracks))
+    throw Error("no tracks for this model (" + tracks.string() +
+                "): the landmark editor works on models built from a scan folder here");
+  e.folder = std::make_unique<ScanFolder>(app.loaded->scan_dir);
+  e.input = std::make_unique<track::ScanTrackingInput>(track::read_for_tracking(*e.folder));
+  e.editor = std::make_unique<track::TrackEditor>(track::read_tracks(tracks), e.input->sequence);
+  e.tracks_file = tracks;
+  e.frame = std::max(app.frame, 0);
+  e.texture_frame = -1;
+  e.status = "loaded " + tracks.filename().string();
+}
+
+void save(LandmarkEditor& e) {
+  track::write_tracks(e.tracks_file, e.editor->tracks());
+  ++e.edits;
+  e.status = "saved (" + std::to_string(e.edits) + " edits); rebuild to use them";
+}
+
+ImU32 confidence_colour(float c) {
+  const float t = std::clamp((c - 0.5f) / 0.5f, 0.0f, 1.0f);  // NCC 0.5 red .. 1 green
+  return IM_COL32(static_cast<int>(255 * (1 - t)), static_cast<int>(220 * t + 35), 40, 255);
+}
+
+}  // namespace
+
+void panel_landmarks(App& app) {
+  LandmarkEditor& e = app.landmarks;
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(370, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(560, std::min(640.0f, d.y - 20)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
+  if (!ImGui::Begin("Landmark editor")) {
+    ImGui::End();
+    return;
+  }
+  if (!app.loaded) {
+    ImGui::TextDisabled("no model");
+    ImGui::End();
+    return;
+  }
+  if (!e.editor) {
+    ImGui::TextWrapped("Corrects the tracked landmarks of %s by hand.",
+                       app.loaded->scan_dir.empty() ? "the scan" : app.loaded->scan_dir.string().c_str());
+    if (ImGui::Button("Load the scan's textures and tracks")) {
+      try {
+        open_editor(app);
+      } catch (const std::exception& ex) {
+        app.report(ex.what());
+      }
+    }
+    ImGui::End();
+    return;
+  }
+  const track::Tracks& tracks = e.editor->tracks();
+  ImGui::SetNextItemWidth(-120);
+  ImGui::SliderInt("frame##lm", &e.frame, 0, tracks.num_frames - 1);
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!e.editor->can_undo());
+  if (ImGui::Button("Undo") && e.editor->undo()) save(e);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!e.editor->can_redo());
+  if (ImGui::Button("Redo") && e.editor->redo()) save(e);
+  ImGui::EndDisabled();
+
+  if (e.texture_frame != e.frame) {
+    cv::Mat bgr = e.folder->read_texture(e.frame), rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    if (!e.texture || e.texture->width() != rgb.cols || e.texture->height() != rgb.rows)
+      e.texture = std::make_unique<engine::Texture>(engine::Texture::make_2d(rgb.cols, rgb.rows, GL_RGB8));
+    e.texture->upload(rgb);
+    e.texture_frame = e.frame;
+  }
+  const float avail = ImGui::GetContentRegionAvail().x;
+  const float scale = avail / static_cast<float>(e.texture->width());
+  const ImVec2 origin = ImGui::GetCursorScreenPos();
+  ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(e.texture->id())),
+               ImVec2(avail, e.texture->height() * scale));
+  const bool hovered = ImGui::IsItemHovered();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 mouse = ImGui::GetIO().MousePos;
+  auto to_screen = [&](const Eigen::Vector2f& p) { return ImVec2(origin.x + p.x() * scale, origin.y + p.y() * scale); };
+  int nearest = -1;
+  float best = 8.0f;  // screen pixels
+  for (int i = 0; i < static_cast<int>(tracks.tracks.size()); ++i) {
+    const track::Track& t = tracks.tracks[i];
+    const Eigen::Vector2f p = (i == e.dragging) ? e.drag_pos : t.px[e.frame];
+    const ImVec2 s = to_screen(p);
+    const bool rejected = t.status == track::TrackStatus::Rejected;
+    dl->AddCircleFilled(s, 3.5f, rejected ? IM_COL32(140, 140, 140, 200) : confidence_colour(t.confidence[e.frame]));
+    if (t.locked(e.frame)) dl->AddCircle(s, 6.0f, IM_COL32(255, 255, 255, 255), 12, 1.5f);
+    if (i == e.selected) dl->AddCircle(s, 8.0f, IM_COL32(80, 160, 255, 255), 12, 2.0f);
+    const float dist = std::hypot(s.x - mouse.x, s.y - mouse.y);
+    if (dist < best) {
+      best = dist;
+      nearest = i;
+    }
+  }
+  if (hovered && nearest >= 0 && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+    e.dragging = e.selected = nearest;
+    e.drag_pos = tracks.tracks[nearest].px[e.frame];
+  }
+  if (e.dragging >= 0) {
+    if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      e.drag_pos = Eigen::Vector2f((mouse.x - origin.x) / scale, (mouse.y - origin.y) / scale);
+    } else {
+      const int i = e.dragging;
+      e.dragging = -1;
+      if ((e.drag_pos - tracks.tracks[i].px[e.frame]).norm() > 0.25f) {
+        try {
+          e.editor->set_landmark(i, e.frame, e.drag_pos);  // locks and re-tracks
+          save(e);
+        } catch (const std::exception& ex) {
+          app.report(ex.what());
+        }
+      }
+    }
+  }
+  if (e.selected >= 0) {
+    const track::Track& t = tracks.tracks[e.selected];
+    ImGui::Text("%s (%s): confidence %.2f, round trip %.2f px%s", t.name.c_str(), track::to_string(t.kind),
+                t.confidence[e.frame], t.round_trip_error, t.locked(e.frame) ? ", locked here" : "");
+    ImGui::BeginDisabled(!t.locked(e.frame));
+    if (ImGui::Button("Unlock and re-track")) {
+      try {
+        e.editor->unlock(e.selected, e.frame);
+        save(e);
+      } catch (const std::exception& ex) {
+        app.report(ex.what());
+      }
+    }
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+  }
+  ImGui::BeginDisabled(e.edits == 0 || app.job != nullptr);
+  if (ImGui::Button("Rebuild the model")) app.rebuild();
+  ImGui::EndDisabled();
+  ImGui::TextDisabled("%s", e.status.c_str());
+  ImGui::End();
+}
+
+}  // namespace hf::gui
