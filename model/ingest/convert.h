@@ -31,17 +31,14 @@ struct IngestSummary {
   double seconds = 0;
 };
 
-// The size of the cylindrical texture a camera folder asks for: sequence.json
-// "texture_size": [w, h], default 1024 x 1024. Throws hf::Error when malformed.
-cv::Size fused_texture_size(const std::filesystem::path& scan_dir);
-
 // Writes into `out_dir` (created; files written atomically) the cylindrical
 // version of the atlas or camera folder `scan_dir`: frame_XXXX.obj with
 // cylindrical vt + frame_XXXX.png, sequence.json ("cylindrical", with the
 // cylinder that was used written out), landmarks.json carried from frame 0's
 // atlas to its cylindrical texture through the surface point under each
 // landmark (camera folders: copied, they are placed on the fused texture),
-// mask.png reprojected likewise, ground_truth/ copied. Throws hf::Error (a
+// mask.png reprojected likewise (and holes of the surface whose rim is
+// largely masked, such as open eyes, masked whole), ground_truth/ copied. Throws hf::Error (a
 // cylindrical folder, a landmark on no triangle, any reader error).
 IngestSummary convert_to_cylindrical(const std::filesystem::path& scan_dir,
                                      const std::filesystem::path& out_dir,

@@ -29,7 +29,9 @@ namespace hf::synth {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr int kSupersample = 2;       // texture antialiasing: 2 x 2 samples per pixel
+// Texture antialiasing: 2 samples per pixel along u. Along v the pixels are
+// already about 3 times finer on the face (0.4 mm against 1.2 mm at 512^2).
+constexpr int kSupersampleU = 2, kSupersampleV = 1;
 constexpr int kMaterialPoints = 300;
 constexpr const char* kGeneratorTag = "heightface synth";
 
@@ -100,7 +102,7 @@ SkinSubset skin_subset(const Head& head) {
 }
 
 // mask.png: eyes and the closed mouth's lip band (the inner mouth) on frame 0's texture.
-cv::Mat make_mask(const Head& head, const CylRaster& r, int factor) {
+cv::Mat make_mask(const Head& head, const CylRaster& r, cv::Size size) {
   cv::Mat hi(r.height, r.width, CV_8UC1, cv::Scalar(0));
   for (int y = 0; y < r.height; ++y)
     for (int x = 0; x < r.width; ++x) {
@@ -116,42 +118,17 @@ cv::Mat make_mask(const Head& head, const CylRaster& r, int factor) {
       }
       if (hole) hi.at<uchar>(y, x) = 255;
     }
-  cv::Mat lo(r.height / factor, r.width / factor, CV_8UC1, cv::Scalar(0));
+  const int fx = r.width / size.width, fy = r.height / size.height;
+  cv::Mat lo(size, CV_8UC1, cv::Scalar(0));
   for (int y = 0; y < lo.rows; ++y)
     for (int x = 0; x < lo.cols; ++x) {
       uchar m = 0;
-      for (int dy = 0; dy < factor; ++dy)
-        for (int dx = 0; dx < factor; ++dx) m = std::max(m, hi.at<uchar>(y * factor + dy, x * factor + dx));
+      for (int dy = 0; dy < fy; ++dy)
+        for (int dx = 0; dx < fx; ++dx) m = std::max(m, hi.at<uchar>(y * fy + dy, x * fx + dx));
       lo.at<uchar>(y, x) = m;
     }
   cv::dilate(lo, lo, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   return lo;
-}
-
-// Until the scan readers' writers are on main: the same formats, written here.
-void write_points_json(const fs::path& path, const GroundTruthPoints& gt) {
-  using nlohmann::json;
-  std::string out = "{\n  \"names\": " + json(gt.names).dump() + ",\n  \"frames\": [\n";
-  for (size_t f = 0; f < gt.uv_px.size(); ++f) {
-    json uv = json::array(), xyz = json::array();
-    for (size_t i = 0; i < gt.uv_px[f].size(); ++i) {
-      const auto& a = gt.uv_px[f][i];
-      const auto& b = gt.xyz[f][i];
-      uv.push_back(a ? json{a->x(), a->y()} : json(nullptr));
-      xyz.push_back(b ? json{b->x(), b->y(), b->z()} : json(nullptr));
-    }
-    out += "    " + json{{"uv_px", uv}, {"xyz", xyz}}.dump() + (f + 1 < gt.uv_px.size() ? ",\n" : "\n");
-  }
-  out += "  ]\n}\n";
-  write_file_atomic(path, out);
-}
-
-void write_landmarks(const fs::path& path, const LandmarkSet& set) {
-  using nlohmann::json;
-  json list = json::array();
-  for (const auto& l : set.landmarks) list.push_back({{"name", l.name}, {"x", l.px.x()}, {"y", l.px.y()}});
-  json j = {{"image_size", {set.image_width, set.image_height}}, {"landmarks", list}};
-  write_file_atomic(path, j.dump(2) + "\n");
 }
 
 }  // namespace
@@ -167,7 +144,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   const SkinMaterial skin(head.anatomy, o.seed);
   const SkinSubset clean_subset = skin_subset(head);
   const int W = o.texture_size;
-  const int RW = W * kSupersample;
+  const int RW = W * kSupersampleU, RH = W * kSupersampleV;
 
   std::vector<SurfacePoint> points;
   std::vector<std::string> names;
@@ -212,8 +189,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     progress.check_cancel();
     const MatX3f V = deform(head, rig, perf[f]);
     const MatX3f N = vertex_normals(V, head.F);
-    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RW);
-    cv::Mat tex = render_texture(r, head, N, skin, kSupersample);
+    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RH);
+    cv::Mat tex = render_texture(r, head, N, skin, cv::Size(W, W));
     const std::string png = frame_name(f, ".png");
     write_image_atomic(out_dir / png, tex);
 
@@ -245,14 +222,14 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
       xyz[i] = p;
       uv[i] = head.cylinder.pixel(p, W, W);
     }
-    if (f == 0) write_image_atomic(out_dir / "mask.png", make_mask(head, r, kSupersample));
+    if (f == 0) write_image_atomic(out_dir / "mask.png", make_mask(head, r, cv::Size(W, W)));
 
     int d = ++done;
     std::lock_guard lock(mu);
     progress.step("synth: frames", static_cast<double>(d) / o.frames);
   });
 
-  write_points_json(out_dir / "ground_truth" / "points.json", gt);
+  write_ground_truth_points(out_dir / "ground_truth" / "points.json", gt);
 
   // landmarks.json: the named features on frame 0, placed as a person would
   // click them (about 1 px of scatter).
@@ -266,7 +243,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     px += Eigen::Vector2f(static_cast<float>(click.normal(0.0, 0.7)), static_cast<float>(click.normal(0.0, 0.7)));
     lm.landmarks.push_back({names[i], px});
   }
-  write_landmarks(out_dir / "landmarks.json", lm);
+  write_landmarks_json(out_dir / "landmarks.json", lm);
 
   Summary s;
   s.frames = o.frames;

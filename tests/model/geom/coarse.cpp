@@ -112,9 +112,17 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
   const float m = opt.margin_fraction * opt.image_size;
   CHECK(topo.mean_img.minCoeff() >= m - 1e-3f);
   CHECK(topo.mean_img.maxCoeff() <= opt.image_size - m + 1e-3f);
-  // Exactly one of width / height spans the full free extent.
+  // Fill (the default): both width and height span the free extent.
   Eigen::Vector2f span = topo.mean_img.colwise().maxCoeff() - topo.mean_img.colwise().minCoeff();
+  CHECK(span.x() == Approx(opt.image_size - 2 * m).margin(1e-2));
+  CHECK(span.y() == Approx(opt.image_size - 2 * m).margin(1e-2));
+  // Uniform keeps the aspect: one of them does, with a single scale.
+  opt.placement = TopologyOptions::Placement::Uniform;
+  CoarseTopology uni = triangulate_mean_shape(px, opt);
+  span = uni.mean_img.colwise().maxCoeff() - uni.mean_img.colwise().minCoeff();
   CHECK(span.maxCoeff() == Approx(opt.image_size - 2 * m).margin(1e-2));
+  CHECK(uni.img_scale.x() == uni.img_scale.y());
+  CHECK(uni.triangles == topo.triangles);
 }
 
 TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", "[geom][coarse]") {
@@ -301,4 +309,16 @@ TEST_CASE("texel map: every texel centre inside the mesh knows its triangle and 
   // The texel count is the mesh area, up to the boundary texels.
   CHECK(std::abs(inside - area) < 0.02 * area);
   CHECK(map.triangle.at<int>(0, 0) == -1);
+}
+
+TEST_CASE("scan coverage: the scan's texture footprint with its inner holes filled", "[geom][coarse]") {
+  test::OrthoUV ortho;
+  ortho.size = 256;
+  auto hole = [](float x, float y) { return x * x + y * y < 100.f; };
+  Mesh scan = test::height_field_mesh([](float, float) { return 0.f; }, 30, 1.f, ortho, hole);
+  cv::Mat cov = scan_coverage(scan, 256, 256);
+  // [-30, 30] mm of the [-60, 60] mm texture: the middle half, 128 x 128 px.
+  CHECK(std::abs(cv::countNonZero(cov) - 128 * 128) < 2 * 128 * 2);
+  CHECK(cov.at<uint8_t>(128, 128) == 255);  // the hole is inside
+  CHECK(cov.at<uint8_t>(10, 10) == 0);
 }
