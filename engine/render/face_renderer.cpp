@@ -157,7 +157,9 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   prog_shape_ = Program::from_files({"fullscreen.vert.glsl", "coarse_shape.frag.glsl"});
   prog_normals_ = Program::from_files({"coarse_normals.vert.glsl", "coarse_normals.frag.glsl"});
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
-  prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"}, {}, {"v_model"});
+  prog_displace_ = Program::from_files({"face_displace.vert.glsl"}, {},
+                                       {"v_model", "v_normal", "v_uv", "v_height"});
+  prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"});
   prog_coarse_ = Program::from_files({"coarse_overlay.vert.glsl", "flat_color.frag.glsl"});
   {
     // The owner map, once: the coarse triangles at their image positions.
@@ -218,7 +220,14 @@ void FaceRenderer::set_grid(const GridData& g) {
   grid_vao_.attribute(1, grid_vb_, 3, sizeof(Vertex), offsetof(Vertex, bary));
   grid_vao_.attribute(2, grid_vb_, 2, sizeof(Vertex), offsetof(Vertex, uv));
   grid_vao_.elements(grid_ib_);
+  displaced_.allocate(GL_ARRAY_BUFFER, n * 9 * sizeof(float), nullptr, GL_DYNAMIC_COPY);
+  displaced_vao_.attribute(0, displaced_, 3, 9 * sizeof(float), 0);
+  displaced_vao_.attribute(1, displaced_, 3, 9 * sizeof(float), 3 * sizeof(float));
+  displaced_vao_.attribute(2, displaced_, 2, 9 * sizeof(float), 6 * sizeof(float));
+  displaced_vao_.attribute(3, displaced_, 1, 9 * sizeof(float), 8 * sizeof(float));
+  displaced_vao_.elements(grid_ib_);
   glBindVertexArray(0);
+  displaced_dirty_ = true;
   grid_level_ = g.level;
   grid_faces_ = static_cast<int>(g.faces.size());
   grid_points_ = static_cast<int>(n);
@@ -226,8 +235,18 @@ void FaceRenderer::set_grid(const GridData& g) {
 }
 
 void FaceRenderer::update() {
-  if (!dirty_) return;
-  dirty_ = false;
+  if (dirty_) {
+    dirty_ = false;
+    displaced_dirty_ = true;
+    synthesize();
+  }
+  if (displaced_dirty_ && grid_points_ > 0) {
+    displaced_dirty_ = false;
+    displace();
+  }
+}
+
+void FaceRenderer::synthesize() {
   GLint prev_fb = 0, vp[4];
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   glGetIntegerv(GL_VIEWPORT, vp);
@@ -305,7 +324,8 @@ void FaceRenderer::draw(const glm::mat4& view_proj, const glm::mat4& model, cons
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   prog_face_.use();
-  bind_face_inputs(prog_face_);
+  synth_->bind(4);
+  prog_face_.set("u_synth", 4);
   prog_face_.set("u_mvp", mvp);
   prog_face_.set("u_model", model);
   prog_face_.set("u_view", view);
@@ -313,7 +333,7 @@ void FaceRenderer::draw(const glm::mat4& view_proj, const glm::mat4& model, cons
   prog_face_.set("u_light_vs", glm::normalize(o.light_dir));
   prog_face_.set("u_height_range", std::max(o.height_range_mm, 1e-3f));
   prog_face_.set("u_shading", static_cast<int>(o.shading));
-  grid_vao_.bind();
+  displaced_vao_.bind();
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.0f, 1.0f);
   glDrawElements(GL_TRIANGLES, 3 * grid_faces_, GL_UNSIGNED_INT, nullptr);
@@ -384,19 +404,9 @@ std::vector<glm::vec3> FaceRenderer::read_coarse_normals() {
   return out;
 }
 
-std::vector<glm::vec3> FaceRenderer::capture_vertices() {
-  update();
-  std::vector<glm::vec3> out(static_cast<size_t>(grid_points_));
-  if (grid_points_ == 0) return out;
-  Buffer tf;
-  tf.allocate(GL_TRANSFORM_FEEDBACK_BUFFER, out.size() * sizeof(glm::vec3), nullptr,
-              GL_STREAM_READ);
-  prog_face_.use();
-  bind_face_inputs(prog_face_);
-  const glm::mat4 id(1.0f);
-  prog_face_.set("u_mvp", id);
-  prog_face_.set("u_model", id);
-  prog_face_.set("u_view", id);
+void FaceRenderer::displace() {
+  prog_displace_.use();
+  bind_face_inputs(prog_displace_);
   grid_vao_.bind();
   // A draw needs a complete framebuffer even with rasterisation discarded
   // (a headless context has no default one): any of ours will do.
@@ -404,15 +414,24 @@ std::vector<glm::vec3> FaceRenderer::capture_vertices() {
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   fb_pos_.bind();
   glEnable(GL_RASTERIZER_DISCARD);
-  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tf.id());
+  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, displaced_.id());
   glBeginTransformFeedback(GL_POINTS);
   glDrawArrays(GL_POINTS, 0, grid_points_);
   glEndTransformFeedback();
   glDisable(GL_RASTERIZER_DISCARD);
-  glGetBufferSubData(GL_TRANSFORM_FEEDBACK_BUFFER, 0, out.size() * sizeof(glm::vec3), out.data());
   glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
   glBindVertexArray(0);
+}
+
+std::vector<glm::vec3> FaceRenderer::capture_vertices() {
+  update();
+  std::vector<glm::vec3> out(static_cast<size_t>(grid_points_));
+  if (grid_points_ == 0) return out;
+  std::vector<float> raw(static_cast<size_t>(grid_points_) * 9);
+  glBindBuffer(GL_ARRAY_BUFFER, displaced_.id());
+  glGetBufferSubData(GL_ARRAY_BUFFER, 0, raw.size() * sizeof(float), raw.data());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {raw[9 * i], raw[9 * i + 1], raw[9 * i + 2]};
   check_gl("FaceRenderer::capture_vertices");
   return out;
 }

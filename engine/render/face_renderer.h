@@ -116,10 +116,17 @@ class FaceRenderer {
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;
-  Program prog_shape_, prog_normals_, prog_synth_, prog_face_, prog_coarse_;
+  Program prog_shape_, prog_normals_, prog_synth_, prog_displace_, prog_face_, prog_coarse_;
+  void displace();
+  void synthesize();
 
   Buffer grid_vb_, grid_ib_;
   VertexArray grid_vao_;
+  // The displaced grid (9 floats a vertex: position, normal, uv, height),
+  // written by transform feedback when the parameters or the grid change.
+  Buffer displaced_;
+  VertexArray displaced_vao_;
+  bool displaced_dirty_ = true;
   int grid_level_ = 0, grid_faces_ = 0, grid_points_ = 0;
 };
 
