@@ -81,6 +81,20 @@ std::vector<int> read_indices(const tinygltf::Model& m, int index, const fs::pat
   return out;
 }
 
+// The quadratic through three points (x distinct), sampled at 9 points from
+// the first to the last: a smooth curve instead of a kinked polyline.
+Polyline2 quadratic_through(Eigen::Vector2f a, Eigen::Vector2f b, Eigen::Vector2f c) {
+  Polyline2 out;
+  for (int i = 0; i <= 8; ++i) {
+    float x = a.x() + (c.x() - a.x()) * i / 8.f;
+    float la = (x - b.x()) * (x - c.x()) / ((a.x() - b.x()) * (a.x() - c.x()));
+    float lb = (x - a.x()) * (x - c.x()) / ((b.x() - a.x()) * (b.x() - c.x()));
+    float lc = (x - a.x()) * (x - b.x()) / ((c.x() - a.x()) * (c.x() - b.x()));
+    out.emplace_back(x, la * a.y() + lb * b.y() + lc * c.y());
+  }
+  return out;
+}
+
 Anatomy make_anatomy() {
   // Read off the asset (frontal renders with a 0.05-unit grid), in asset units.
   Anatomy a;
@@ -88,12 +102,14 @@ Anatomy make_anatomy() {
                           {-0.23f, 0.445f}, {-0.08f, 0.449f}, {0.07f, 0.448f},
                           {0.16f, 0.442f},  {0.25f, 0.43f},   {0.34f, 0.415f}};
   for (auto& q : lip) a.lip_line.push_back(units_to_mm(q[0], q[1]));
-  a.eye_slit[0] = {units_to_mm(-0.42f, 1.705f), units_to_mm(-0.62f, 1.64f),
-                   units_to_mm(-0.99f, 1.625f)};
-  a.eye_slit[1] = {units_to_mm(0.22f, 1.695f), units_to_mm(0.42f, 1.635f),
-                   units_to_mm(0.79f, 1.62f)};
-  a.brow[0] = {units_to_mm(-0.31f, 1.95f), units_to_mm(-0.6f, 2.03f), units_to_mm(-0.92f, 1.98f)};
-  a.brow[1] = {units_to_mm(0.11f, 1.95f), units_to_mm(0.42f, 2.03f), units_to_mm(0.73f, 1.98f)};
+  a.eye_slit[0] = quadratic_through(units_to_mm(-0.42f, 1.705f), units_to_mm(-0.62f, 1.64f),
+                                    units_to_mm(-0.99f, 1.625f));
+  a.eye_slit[1] = quadratic_through(units_to_mm(0.22f, 1.695f), units_to_mm(0.42f, 1.635f),
+                                    units_to_mm(0.79f, 1.62f));
+  a.brow[0] = quadratic_through(units_to_mm(-0.31f, 1.95f), units_to_mm(-0.6f, 2.03f),
+                                units_to_mm(-0.92f, 1.98f));
+  a.brow[1] = quadratic_through(units_to_mm(0.11f, 1.95f), units_to_mm(0.42f, 2.03f),
+                                units_to_mm(0.73f, 1.98f));
   a.mouth_center = 0.5f * (a.lip_line.front() + a.lip_line.back());
   a.mouth_center.y() = polyline_y_at(a.lip_line, a.mouth_center.x());
   a.mouth_half_width = 0.5f * (a.lip_line.back().x() - a.lip_line.front().x());

@@ -134,9 +134,12 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
   // Lips: the vermilion between borders above and below the lip line.
   float dxm = (p.x() - an_.mouth_center.x()) / (an_.mouth_half_width * 1.02f);
   if (std::abs(dxm) < 1.f) {
-    float shape = std::sqrt(1.f - dxm * dxm * dxm * dxm);
+    // Vermilion heights taper toward the corners; the upper lip dips at the
+    // philtrum (Cupid's bow).
+    float d2 = dxm * dxm;
     float yl = polyline_y_at(an_.lip_line, p.x());
-    float top = yl + 7.5f * shape, bottom = yl - 9.5f * shape;
+    float top = yl + 7.5f * std::pow(1.f - d2, 0.45f) * (1.f - 0.15f * std::exp(-d2 / 0.012f));
+    float bottom = yl - 9.0f * std::pow(1.f - d2, 0.6f);
     float lip = smoothstep(top + 0.8f, top - 0.8f, p.y()) * smoothstep(bottom - 0.8f, bottom + 0.8f, p.y()) *
                 smoothstep(1.f, 0.9f, std::abs(dxm));
     if (lip > 0.f) {
