@@ -14,7 +14,7 @@ namespace hf::geom {
 // coarse level, prolong as the initial guess) plus red-black SOR relaxation at
 // every level. `image` CV_32FC1 is filled in place. A linear field is
 // reproduced exactly in its interior. No-op when nothing is known.
-void harmonic_fill(cv::Mat& image, const cv::Mat& unknown, int iterations = 60);
+void harmonic_fill(cv::Mat& image, const cv::Mat& unknown, int iterations = 24);
 
 enum class Denoise { None, Gaussian, Bilateral };
 enum class Detail { None, FromTexture };
@@ -23,7 +23,7 @@ struct HeightProcessOptions {
   // Fill the texels outside the face as well, so bilinear sampling at the
   // face's border (LOD regeneration, the GPU renderer) does not mix in zeros.
   bool fill_outside = true;
-  int fill_iterations = 60;
+  int fill_iterations = 24;
   Denoise denoise = Denoise::None;
   float gaussian_sigma_px = 1.0f;
   float bilateral_sigma_px = 2.0f;   // spatial
