@@ -81,6 +81,11 @@ void fill_region(cv::Mat& image, const cv::Mat& region) {
 
 void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<MaskRegion>& regions,
                        float mm_per_texel, const SubstituteOptions& o) {
+  substitute_masked(height, texture, regions, Eigen::Vector2f(mm_per_texel, mm_per_texel), o);
+}
+
+void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<MaskRegion>& regions,
+                       const Eigen::Vector2f& mm_xy, const SubstituteOptions& o) {
   if (!height.empty()) CV_Assert(height.type() == CV_32FC1);
   if (!texture.empty()) CV_Assert(texture.type() == CV_32FC3);
   for (const MaskRegion& r : regions) {
@@ -92,7 +97,8 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
     dist = dist(cv::Rect(1, 1, r.pixels.cols, r.pixels.rows)).clone();
     if (!height.empty()) fill_region(height, r.pixels);
     if (!texture.empty()) fill_region(texture, r.pixels);
-    const float r0_mm = r.radius * mm_per_texel;
+    // Equivalent radius in mm (area scales by sx * sy).
+    const float r0_mm = r.radius * std::sqrt(mm_xy.x() * mm_xy.y());
     const float Rb = std::max(o.eyeball_radius_mm, r0_mm * 1.01f);
     const float cap0 = std::sqrt(Rb * Rb - r0_mm * r0_mm);
     for (int y = r.box.y; y < r.box.y + r.box.height; ++y)
@@ -107,11 +113,12 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
             t = (1 - s) * t * 0.5f + s * o.mouth_colour;
           }
         } else {
-          const float rr = (Eigen::Vector2f(x + 0.5f, y + 0.5f) - r.centre).norm();
-          const float r_mm = std::min(rr * mm_per_texel, Rb);
+          const Eigen::Vector2f off = (Eigen::Vector2f(x + 0.5f, y + 0.5f) - r.centre).cwiseProduct(mm_xy);
+          const float rr_mm = off.norm();
+          const float r_mm = std::min(rr_mm, Rb);
           if (!height.empty()) height.at<float>(y, x) += std::max(0.f, std::sqrt(Rb * Rb - r_mm * r_mm) - cap0);
           if (!texture.empty()) {
-            const float rn = rr / std::max(r.radius, 1e-3f);  // 0 at the centre, ~1 at the lids
+            const float rn = rr_mm / std::max(r0_mm, 1e-3f);  // 0 at the centre, ~1 at the lids
             const float aa = 1.f / std::max(r.radius, 1.f);   // about one texel of antialiasing
             const float in_iris = 1 - smoothstep(o.iris_fraction - aa, o.iris_fraction + aa, rn);
             const float in_pupil = 1 - smoothstep(o.pupil_fraction - aa, o.pupil_fraction + aa, rn);

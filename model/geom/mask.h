@@ -64,4 +64,9 @@ struct SubstituteOptions {
 void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<MaskRegion>& regions,
                        float mm_per_texel, const SubstituteOptions& options = {});
 
+// The same with a scale per image axis (geom::mm_per_texel_xy), so eyes stay
+// round in mm on an image filled per axis.
+void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<MaskRegion>& regions,
+                       const Eigen::Vector2f& mm_per_texel_xy, const SubstituteOptions& options = {});
+
 }  // namespace hf::geom

@@ -48,4 +48,9 @@ float sample_bilinear(const cv::Mat& image, float x, float y);
 // (texels): the scale of the mean-shape image on the face, in mm per texel.
 float mm_per_texel(const CoarseTopology& topology, const MatX3f& shape3d);
 
+// The same per image axis (x, y), for an image filled per axis
+// (Placement::Fill): least squares of |edge_3d|^2 = (sx dx)^2 + (sy dy)^2 over
+// the coarse edges. Falls back to the isotropic value when ill-conditioned.
+Eigen::Vector2f mm_per_texel_xy(const CoarseTopology& topology, const MatX3f& shape3d);
+
 }  // namespace hf::geom

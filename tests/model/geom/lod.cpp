@@ -135,3 +135,18 @@ TEST_CASE("lod regeneration: a baked sphere comes back on the sphere at high lev
   CHECK(facet_rms[1] > facet_rms[2]);
   CHECK(facet_rms[2] < 0.02);
 }
+
+TEST_CASE("surface: mm per texel per axis of an image filled per axis", "[geom][lod]") {
+  TopologyOptions opt;
+  opt.image_size = 128;
+  MatX2f xy = test::jittered_disc(40, 14, 3, 11);
+  xy.col(1) *= 0.5f;  // a wide shape: Fill stretches y more than x
+  test::OrthoUV ortho;
+  CoarseTopology topo = triangulate_mean_shape(test::to_pixels(xy, ortho), opt);
+  MatX3f flat = test::lift_exact(xy, [](float, float) { return 0.f; });
+  const float px_per_mm = ortho.size / (2 * ortho.half);
+  Eigen::Vector2f s = mm_per_texel_xy(topo, flat);
+  CHECK(s.x() == Approx(1 / (px_per_mm * topo.img_scale.x())).epsilon(1e-3));
+  CHECK(s.y() == Approx(1 / (px_per_mm * topo.img_scale.y())).epsilon(1e-3));
+  CHECK(s.x() > 1.5f * s.y());
+}
