@@ -26,6 +26,7 @@ struct HandOptions {
   HandWarp warp = HandWarp::Affine;
   float anchor_weight = 0.5f;    // weight of the start frame's patch; 1 - this for the previous frame's
   float weak_threshold = 0.75f;  // frames whose score falls below are flagged weak
+  float weak_disagreement = 1.5f;  // px: frames where forward and backward passes differ more are weak
   float smoothness = 0.5f;       // penalty weight on |A - A_previous|^2 (score units)
   // A second, narrow Gaussian weighting (sigma px) of the same samples, mixed
   // into the score with this weight: it keeps the landmark on the right side

@@ -83,9 +83,15 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
     for (float& c : t.confidence) c = std::clamp(c, -1.0f, 1.0f);
     t.round_trip_error = (bwd[i].px.back() - start[i]).norm();
     float m = 0;
-    for (int f = 0; f < n; ++f) m = std::max(m, (fwd[i].px[f] - bwd[i].px[n - 1 - f]).norm());
+    // Weak: a low score, or the backward pass disagreeing with the forward
+    // one there (the two passes start from opposite ends of the sequence).
+    for (int f = 0; f < n; ++f) {
+      float d = (fwd[i].px[f] - bwd[i].px[n - 1 - f]).norm();
+      m = std::max(m, d);
+      if (t.confidence[f] < o.weak_threshold || d > o.weak_disagreement)
+        t.weak_frames.push_back(f);
+    }
     t.fb_error = m;
-    t.weak_frames = weak_frames(t.confidence, o.weak_threshold);
   }
   return out;
 }
