@@ -9,7 +9,9 @@
 #include "model/pca/evaluate.h"
 #include "model/pca/model_io.h"
 #include "model/pca/report.h"
+#include "model/pca/oracle.h"
 #include "model/pca/surface_eval.h"
+#include "model/scan/ground_truth.h"
 
 namespace hf::cli {
 namespace {
@@ -57,6 +59,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   std::vector<std::filesystem::path> files = pca::write_evaluation_plots(ev, plots);
 
   std::vector<pca::SurfaceError> surf;
+  std::vector<pca::OracleError> oracle;
   if (a.positional().size() == 2) {
     std::filesystem::path scan = a.positional()[1];
     std::vector<std::filesystem::path> clean = pca::clean_surface_files(scan);
@@ -74,6 +77,12 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     surf = pca::surface_errors(model, clean, so, make_progress(g));
     finish_progress(g);
     files.push_back(pca::write_surface_plot(surf, plots));
+    std::filesystem::path pts = scan / "ground_truth" / "points.json";
+    if (std::filesystem::exists(pts)) {
+      std::vector<int> ks;
+      for (const auto& e : surf) ks.push_back(e.modes);
+      oracle = pca::oracle_point_errors(read_ground_truth_points(pts), ks, model.scaling);
+    }
   }
   if (g.json) {
     nlohmann::json j = pca::evaluation_json(ev);
@@ -82,10 +91,22 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     for (const auto& f : files) names.push_back(f.string());
     j["plots"] = names;
     if (!surf.empty()) j["surface_error"] = pca::surface_errors_json(surf);
+    for (size_t i = 0; i < oracle.size(); ++i) {
+      j["surface_error"][i]["oracle_rms_mm"] = oracle[i].rms_mm;
+      j["surface_error"][i]["ratio_to_oracle"] = surf[i].rms_mm / oracle[i].rms_mm;
+    }
     print_json(j.dump(2));
   } else if (!g.quiet) {
     std::printf("%s\n%s\n", pca::model_summary(model).c_str(), pca::evaluation_table(ev).c_str());
     if (!surf.empty()) std::printf("%s\n", pca::surface_error_table(surf).c_str());
+    if (!oracle.empty()) {
+      std::printf("oracle: PCA of the true correspondences (ground_truth/points.json), same alignment\n"
+                  "modes  oracle RMS   ours RMS   ratio\n");
+      for (size_t i = 0; i < oracle.size(); ++i)
+        std::printf("%5d %11.3f %10.3f %7.2f\n", oracle[i].modes, oracle[i].rms_mm, surf[i].rms_mm,
+                    surf[i].rms_mm / oracle[i].rms_mm);
+      std::printf("\n");
+    }
     std::printf("plots in %s\n", plots.string().c_str());
   }
   return kOk;

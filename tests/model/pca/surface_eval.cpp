@@ -6,6 +6,7 @@
 
 #include "model/geom/lod.h"
 #include "model/pca/build.h"
+#include "model/pca/oracle.h"
 #include "model/scan/mesh_io.h"
 #include "tests/model/pca/fixtures.h"
 
@@ -98,4 +99,40 @@ TEST_CASE("surface error: a full-rank model regenerates its training surfaces", 
   CHECK(e[0].rms_mm > 0.1);
   CHECK(e[1].rms_mm < e[0].rms_mm);
   CHECK(e[2].points > 0);
+}
+
+TEST_CASE("oracle: PCA of true points reconstructs a rank-2 motion exactly with 2 modes", "[pca][oracle]") {
+  // 30 points of an isotropic cloud moved by two symmetric strains (which
+  // Procrustes leaves alone, see fixtures.h) plus a rigid pose per frame.
+  std::mt19937 rng(9);
+  std::normal_distribution<float> g;
+  const int P = 30, N = 15;
+  Eigen::MatrixX3d b(P, 3);
+  for (int i = 0; i < P; ++i) b.row(i) << g(rng), g(rng), g(rng);
+  b.rowwise() -= b.colwise().mean();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(b.transpose() * b);
+  b = b * es.operatorInverseSqrt() * 30.0;
+  Eigen::Matrix3d S1, S2;
+  S1 << 0, 0, 0.02, 0, 0, 0, 0.02, 0, 0;
+  S2 << 0.01, 0.005, 0, 0.005, -0.01, 0, 0, 0, 0;
+  MatX3f base = b.cast<float>(), d1 = (b * S1).cast<float>(), d2 = (b * S2).cast<float>();
+  GroundTruthPoints gt;
+  for (int f = 0; f < N; ++f) {
+    MatX3f x = base + g(rng) * d1 + g(rng) * d2;
+    Pose p;
+    p.R = test::random_rotation(rng, 0.3);
+    p.t = {g(rng), g(rng), g(rng)};
+    x = p.apply(x);
+    std::vector<std::optional<Eigen::Vector3f>> row;
+    for (int i = 0; i < P; ++i) row.emplace_back(x.row(i).transpose());
+    row.emplace_back(std::nullopt);  // a point hidden in every frame is skipped
+    gt.xyz.push_back(row);
+  }
+  std::vector<OracleError> e = oracle_point_errors(gt, {0, 1, 2, 5});
+  REQUIRE(e.size() == 4);
+  CHECK(e[0].rms_mm > 0.1);
+  CHECK(e[1].rms_mm < e[0].rms_mm);
+  // Rigid alignment takes the pose out, so two modes explain everything.
+  CHECK(e[2].rms_mm < 1e-3 * e[0].rms_mm);
+  CHECK(e[3].rms_mm <= e[2].rms_mm);
 }
