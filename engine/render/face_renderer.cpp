@@ -22,39 +22,6 @@ std::unique_ptr<Texture> make_target(int w, int h, GLenum format, Framebuffer& f
   return t;
 }
 
-// Fills the masked texels (mask > 0) of a float image from the unmasked ones
-// by normalised convolution at growing scales. Linear in `image` for a fixed
-// mask, so filling the mean and every mode separately equals filling their
-// weighted sum: the substituted region follows the parameters.
-cv::Mat fill_masked(const cv::Mat& image, const cv::Mat& known_weight, const cv::Mat& mask) {
-  cv::Mat out = image.clone();
-  cv::Mat todo = mask > 0;
-  const int cn = image.channels();
-  cv::Mat weighted;
-  {
-    std::vector<cv::Mat> w(static_cast<size_t>(cn), known_weight);
-    cv::Mat wc;
-    cv::merge(w, wc);
-    weighted = image.mul(wc);
-  }
-  for (double sigma = 2.0; sigma <= 256.0 && cv::countNonZero(todo) > 0; sigma *= 2.0) {
-    cv::Mat num, den;
-    cv::GaussianBlur(weighted, num, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
-    cv::GaussianBlur(known_weight, den, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
-    for (int y = 0; y < out.rows; ++y)
-      for (int x = 0; x < out.cols; ++x) {
-        if (!todo.at<uchar>(y, x)) continue;
-        const float d = den.at<float>(y, x);
-        if (d < 0.05f) continue;
-        const float* n = num.ptr<float>(y) + x * cn;
-        float* o = out.ptr<float>(y) + x * cn;
-        for (int c = 0; c < cn; ++c) o[c] = n[c] / d;
-        todo.at<uchar>(y, x) = 0;
-      }
-  }
-  return out;
-}
-
 void check_image(const cv::Mat& m, int size, int type, const std::string& what) {
   if (m.rows != size || m.cols != size || m.type() != type)
     throw Error("face renderer: " + what + " must be " + std::to_string(size) + "x" +
@@ -71,7 +38,7 @@ int auto_lod(float mean_coarse_edge_mm, float pixels_per_mm, float target_px) {
   return std::clamp(l, 1, 64);
 }
 
-FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
+FaceRenderer::FaceRenderer(const FaceData& d) {
   size_ = d.image_size;
   modes_ = d.num_modes();
   landmarks_ = d.num_landmarks();
@@ -102,44 +69,39 @@ FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
   const bool has_mask = !d.mask.empty();
   if (has_mask) check_image(d.mask, size_, CV_8UC1, "mask");
 
-  // Masked texels: the fill weights (1 = a known texel) and the cavity.
-  cv::Mat known, cavity(size_, size_, CV_32FC2, cv::Scalar(1.0f, 0.0f));
+  cv::Mat sub_color(size_, size_, CV_32FC4, cv::Scalar(0, 0, 0, 1)),
+      sub_height(size_, size_, CV_32FC1, cv::Scalar(0));
+  if (!d.substitute.empty()) {
+    check_image(d.substitute, size_, CV_32FC4, "substitute");
+    check_image(d.substitute_height, size_, CV_32FC1, "substitute_height");
+    sub_color = d.substitute;
+    sub_height = d.substitute_height;
+  }
+  sub_color_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_RGBA32F));
+  sub_color_->set_filter(GL_NEAREST, GL_NEAREST);
+  sub_color_->upload(sub_color);
+  sub_height_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_R32F));
+  sub_height_->set_filter(GL_NEAREST, GL_NEAREST);
+  sub_height_->upload(sub_height);
   if (has_mask) {
-    cv::Mat m;
-    d.mask.convertTo(m, CV_32F, 1.0 / 255.0);
-    known = 1.0f - m;
-    cv::Mat soft = m;
-    if (opt.feather_px > 0) cv::GaussianBlur(m, soft, cv::Size(0, 0), opt.feather_px);
-    for (int y = 0; y < size_; ++y)
-      for (int x = 0; x < size_; ++x) {
-        if (m.at<float>(y, x) <= 0) continue;
-        // Inside the mask only: from 0 at its edge (blur ~0.5) to 1 deep inside.
-        const float s = std::clamp(2.0f * soft.at<float>(y, x) - 1.0f, 0.0f, 1.0f);
-        cavity.at<cv::Vec2f>(y, x) = {1.0f - (1.0f - opt.cavity_shade) * s, -opt.cavity_mm * s};
-      }
+    mask_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_R8));
+    mask_->set_filter(GL_NEAREST, GL_NEAREST);
+    mask_->upload(d.mask);
   }
 
   // Layers: rgb texture (BGR, as given), a height.
   layers_ = std::make_unique<Texture>(Texture::make_array(size_, size_, modes_ + 1, GL_RGBA32F));
   layers_->set_filter(GL_NEAREST, GL_NEAREST);
   auto upload_layer = [&](const cv::Mat& tex, const cv::Mat& h, int layer) {
-    cv::Mat t = tex, hh = h;
-    if (has_mask) {
-      t = fill_masked(tex, known, d.mask);
-      hh = fill_masked(h, known, d.mask);
-    }
     std::vector<cv::Mat> ch;
-    cv::split(t, ch);
-    ch.push_back(hh);
+    cv::split(tex, ch);
+    ch.push_back(h);
     cv::Mat rgba;
     cv::merge(ch, rgba);
     layers_->upload(rgba, layer);
   };
   upload_layer(d.mean_texture, d.mean_height, 0);
   for (int k = 0; k < modes_; ++k) upload_layer(d.texture_modes[k], d.height_modes[k], k + 1);
-  cavity_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_RG32F));
-  cavity_->set_filter(GL_NEAREST, GL_NEAREST);
-  cavity_->upload(cavity);
 
   // Coarse shape: row 0 mean, row k+1 mode k.
   {
@@ -183,6 +145,7 @@ FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
   coarse_pos_ = make_target(landmarks_, 1, GL_RGBA32F, fb_pos_);
   coarse_nrm_ = make_target(landmarks_, 1, GL_RGBA32F, fb_nrm_);
   synth_ = make_target(size_, size_, GL_RGBA32F, fb_synth_);
+  owner_ = make_target(size_, size_, GL_R32F, fb_owner_);
   synth_->set_filter(GL_LINEAR, GL_LINEAR);  // the face samples height bilinearly
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 
@@ -194,8 +157,31 @@ FaceRenderer::FaceRenderer(const FaceData& d, const Options& opt) {
   prog_shape_ = Program::from_files({"fullscreen.vert.glsl", "coarse_shape.frag.glsl"});
   prog_normals_ = Program::from_files({"coarse_normals.vert.glsl", "coarse_normals.frag.glsl"});
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
-  prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"}, {}, {"v_model"});
+  prog_displace_ = Program::from_files({"face_displace.vert.glsl"}, {},
+                                       {"v_model", "v_normal", "v_uv", "v_height"});
+  prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"});
   prog_coarse_ = Program::from_files({"coarse_overlay.vert.glsl", "flat_color.frag.glsl"});
+  {
+    // The owner map, once: the coarse triangles at their image positions.
+    Program owner = Program::from_files({"owner.vert.glsl", "owner.frag.glsl"});
+    fb_owner_.bind();
+    glViewport(0, 0, size_, size_);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    glClearColor(-1, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+    owner.use();
+    img_->bind(0);
+    tris_->bind(1);
+    owner.set("u_img", 0);
+    owner.set("u_tris", 1);
+    owner.set("u_size", static_cast<float>(size_));
+    empty_vao_.bind();
+    glDrawArrays(GL_TRIANGLES, 0, 3 * triangles_);
+    glBindVertexArray(0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glClearColor(0, 0, 0, 0);
+  }
   prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
   check_gl("FaceRenderer upload");
@@ -234,7 +220,14 @@ void FaceRenderer::set_grid(const GridData& g) {
   grid_vao_.attribute(1, grid_vb_, 3, sizeof(Vertex), offsetof(Vertex, bary));
   grid_vao_.attribute(2, grid_vb_, 2, sizeof(Vertex), offsetof(Vertex, uv));
   grid_vao_.elements(grid_ib_);
+  displaced_.allocate(GL_ARRAY_BUFFER, n * 9 * sizeof(float), nullptr, GL_DYNAMIC_COPY);
+  displaced_vao_.attribute(0, displaced_, 3, 9 * sizeof(float), 0);
+  displaced_vao_.attribute(1, displaced_, 3, 9 * sizeof(float), 3 * sizeof(float));
+  displaced_vao_.attribute(2, displaced_, 2, 9 * sizeof(float), 6 * sizeof(float));
+  displaced_vao_.attribute(3, displaced_, 1, 9 * sizeof(float), 8 * sizeof(float));
+  displaced_vao_.elements(grid_ib_);
   glBindVertexArray(0);
+  displaced_dirty_ = true;
   grid_level_ = g.level;
   grid_faces_ = static_cast<int>(g.faces.size());
   grid_points_ = static_cast<int>(n);
@@ -242,8 +235,18 @@ void FaceRenderer::set_grid(const GridData& g) {
 }
 
 void FaceRenderer::update() {
-  if (!dirty_) return;
-  dirty_ = false;
+  if (dirty_) {
+    dirty_ = false;
+    displaced_dirty_ = true;
+    synthesize();
+  }
+  if (displaced_dirty_ && grid_points_ > 0) {
+    displaced_dirty_ = false;
+    displace();
+  }
+}
+
+void FaceRenderer::synthesize() {
   GLint prev_fb = 0, vp[4];
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   glGetIntegerv(GL_VIEWPORT, vp);
@@ -284,9 +287,11 @@ void FaceRenderer::update() {
   glViewport(0, 0, size_, size_);
   prog_synth_.use();
   layers_->bind(0);
-  cavity_->bind(1);
+  sub_color_->bind(1);
+  sub_height_->bind(2);
   prog_synth_.set("u_layers", 0);
-  prog_synth_.set("u_cavity", 1);
+  prog_synth_.set("u_sub_color", 1);
+  prog_synth_.set("u_sub_height", 2);
   prog_synth_.set("u_modes", modes_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 
@@ -301,6 +306,8 @@ void FaceRenderer::bind_face_inputs(const Program& p) {
   img_->bind(2);
   tris_->bind(3);
   synth_->bind(4);
+  owner_->bind(5);
+  p.set("u_owner", 5);
   p.set("u_pos", 0);
   p.set("u_nrm", 1);
   p.set("u_img", 2);
@@ -317,7 +324,8 @@ void FaceRenderer::draw(const glm::mat4& view_proj, const glm::mat4& model, cons
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   prog_face_.use();
-  bind_face_inputs(prog_face_);
+  synth_->bind(4);
+  prog_face_.set("u_synth", 4);
   prog_face_.set("u_mvp", mvp);
   prog_face_.set("u_model", model);
   prog_face_.set("u_view", view);
@@ -325,7 +333,7 @@ void FaceRenderer::draw(const glm::mat4& view_proj, const glm::mat4& model, cons
   prog_face_.set("u_light_vs", glm::normalize(o.light_dir));
   prog_face_.set("u_height_range", std::max(o.height_range_mm, 1e-3f));
   prog_face_.set("u_shading", static_cast<int>(o.shading));
-  grid_vao_.bind();
+  displaced_vao_.bind();
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.0f, 1.0f);
   glDrawElements(GL_TRIANGLES, 3 * grid_faces_, GL_UNSIGNED_INT, nullptr);
@@ -396,19 +404,9 @@ std::vector<glm::vec3> FaceRenderer::read_coarse_normals() {
   return out;
 }
 
-std::vector<glm::vec3> FaceRenderer::capture_vertices() {
-  update();
-  std::vector<glm::vec3> out(static_cast<size_t>(grid_points_));
-  if (grid_points_ == 0) return out;
-  Buffer tf;
-  tf.allocate(GL_TRANSFORM_FEEDBACK_BUFFER, out.size() * sizeof(glm::vec3), nullptr,
-              GL_STREAM_READ);
-  prog_face_.use();
-  bind_face_inputs(prog_face_);
-  const glm::mat4 id(1.0f);
-  prog_face_.set("u_mvp", id);
-  prog_face_.set("u_model", id);
-  prog_face_.set("u_view", id);
+void FaceRenderer::displace() {
+  prog_displace_.use();
+  bind_face_inputs(prog_displace_);
   grid_vao_.bind();
   // A draw needs a complete framebuffer even with rasterisation discarded
   // (a headless context has no default one): any of ours will do.
@@ -416,15 +414,24 @@ std::vector<glm::vec3> FaceRenderer::capture_vertices() {
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   fb_pos_.bind();
   glEnable(GL_RASTERIZER_DISCARD);
-  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tf.id());
+  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, displaced_.id());
   glBeginTransformFeedback(GL_POINTS);
   glDrawArrays(GL_POINTS, 0, grid_points_);
   glEndTransformFeedback();
   glDisable(GL_RASTERIZER_DISCARD);
-  glGetBufferSubData(GL_TRANSFORM_FEEDBACK_BUFFER, 0, out.size() * sizeof(glm::vec3), out.data());
   glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
   glBindVertexArray(0);
+}
+
+std::vector<glm::vec3> FaceRenderer::capture_vertices() {
+  update();
+  std::vector<glm::vec3> out(static_cast<size_t>(grid_points_));
+  if (grid_points_ == 0) return out;
+  std::vector<float> raw(static_cast<size_t>(grid_points_) * 9);
+  glBindBuffer(GL_ARRAY_BUFFER, displaced_.id());
+  glGetBufferSubData(GL_ARRAY_BUFFER, 0, raw.size() * sizeof(float), raw.data());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {raw[9 * i], raw[9 * i + 1], raw[9 * i + 2]};
   check_gl("FaceRenderer::capture_vertices");
   return out;
 }
