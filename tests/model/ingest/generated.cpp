@@ -141,8 +141,14 @@ TEST_CASE("generated: heightface ingest turns both variants into the cylindrical
   REQUIRE(ref.landmarks());
   REQUIRE(scan.landmarks()->landmarks.size() == ref.landmarks()->landmarks.size());
   for (size_t k = 0; k < ref.landmarks()->landmarks.size(); ++k) {
-    INFO(ref.landmarks()->landmarks[k].name);
-    CHECK((scan.landmarks()->landmarks[k].px - ref.landmarks()->landmarks[k].px).norm() < 0.05f);
+    const std::string& name = ref.landmarks()->landmarks[k].name;
+    INFO(name);
+    // Eye corners sit on the rim of the scan's eye holes: there the converter
+    // places them from the nearest triangle (docs/scan-format-cameras.md), so
+    // they get half the ~1 px a person's click carries; points on the surface
+    // come back exactly.
+    const float tolerance = name.rfind("eye_", 0) == 0 ? 0.5f : 0.05f;
+    CHECK((scan.landmarks()->landmarks[k].px - ref.landmarks()->landmarks[k].px).norm() < tolerance);
   }
   // The mask comes back conservative: all it masked (eyes and the inner
   // mouth, mostly holes of the scan), plus at most a texel or two around.
