@@ -7,24 +7,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/ingest/image_ops.h"
+#include "model/ingest/seam.h"
 #include "model/scan/cylinder.h"
 
 namespace hf::ingest {
 namespace {
-
-std::array<Eigen::Vector2f, 3> corners(const Mesh& m, int f) {
-  std::array<Eigen::Vector2f, 3> t;
-  float lo = 1e9f, hi = -1e9f;
-  for (int k = 0; k < 3; ++k) {
-    t[k] = m.UV.row(m.FUV(f, k)).transpose();
-    lo = std::min(lo, t[k].x());
-    hi = std::max(hi, t[k].x());
-  }
-  if (hi - lo > 0.5f)
-    for (auto& c : t)
-      if (c.x() < hi - 0.5f) c.x() += 1.f;
-  return t;
-}
 
 // Barycentric coordinates of p in triangle t (any winding); nullopt if degenerate.
 std::optional<Eigen::Vector3f> bary(const std::array<Eigen::Vector2f, 3>& t, const Eigen::Vector2f& p) {
@@ -42,7 +29,7 @@ std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector
   std::optional<SurfaceLocation> best;
   float best_out = std::numeric_limits<float>::infinity();
   for (int f = 0; f < layout.num_faces(); ++f) {
-    const auto t = corners(layout, f);
+    const auto t = unwrapped_corner_uv(layout, f);
     for (float shift : {0.f, 1.f}) {
       const Eigen::Vector2f p(uv.x() + shift, uv.y());
       const auto b = bary(t, p);
@@ -63,7 +50,7 @@ std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector
 }
 
 Eigen::Vector2f uv_at(const Mesh& layout, const SurfaceLocation& where) {
-  const auto t = corners(layout, where.face);
+  const auto t = unwrapped_corner_uv(layout, where.face);
   return where.bary[0] * t[0] + where.bary[1] * t[1] + where.bary[2] * t[2];
 }
 
@@ -77,8 +64,8 @@ cv::Mat transfer_image(const Mesh& from, const cv::Mat& image, bool from_wraps, 
   cv::Mat out(to_size, CV_8UC3, cv::Scalar(0, 0, 0));
   const int W = to_size.width, H = to_size.height;
   for (int f = 0; f < to.num_faces(); ++f) {
-    const auto ts = corners(to, f);
-    const auto fs = corners(from, f);
+    const auto ts = unwrapped_corner_uv(to, f);
+    const auto fs = unwrapped_corner_uv(from, f);
     Eigen::Vector2f p[3];
     bool past = false;
     for (int k = 0; k < 3; ++k) {

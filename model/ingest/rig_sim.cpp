@@ -13,25 +13,10 @@
 #include "model/core/error.h"
 #include "model/ingest/cylindrical.h"
 #include "model/ingest/image_ops.h"
+#include "model/ingest/seam.h"
 
 namespace hf::ingest {
 namespace {
-
-// The cylindrical UVs of face f's corners, unwrapped across the seam so the
-// triangle is small (u may exceed 1; sample the texture with Wrap::RepeatX).
-std::array<Eigen::Vector2f, 3> corner_uv(const Mesh& m, int f) {
-  std::array<Eigen::Vector2f, 3> t;
-  float lo = 1e9f, hi = -1e9f;
-  for (int k = 0; k < 3; ++k) {
-    t[k] = m.UV.row(m.FUV(f, k)).transpose();
-    lo = std::min(lo, t[k].x());
-    hi = std::max(hi, t[k].x());
-  }
-  if (hi - lo > 0.5f)
-    for (auto& c : t)
-      if (c.x() < hi - 0.5f) c.x() += 1.f;
-  return t;
-}
 
 cv::Vec3b to8(const Eigen::Vector3f& c) {
   return {cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
@@ -300,7 +285,7 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
   cv::Mat known(S, S, CV_8UC1, cv::Scalar(0));
   const int Wc = cylindrical_texture.cols, Hc = cylindrical_texture.rows;
   for (int f = 0; f < nf; ++f) {
-    const auto t = corner_uv(mesh, f);
+    const auto t = unwrapped_corner_uv(mesh, f);
     rasterise_triangle(atlas_px[f][0], atlas_px[f][1], atlas_px[f][2], S, S,
                        [&](int x, int y, float b0, float b1, float b2) {
                          const Eigen::Vector2f u = b0 * t[0] + b1 * t[1] + b2 * t[2];
@@ -392,7 +377,7 @@ cv::Mat render_camera(const Mesh& mesh_in, const cv::Mat& cylindrical_texture, c
       const int f = r.face.at<int>(y, x);
       if (f < 0) continue;
       const cv::Vec3f b = r.bary.at<cv::Vec3f>(y, x);
-      const auto t = corner_uv(mesh, f);
+      const auto t = unwrapped_corner_uv(mesh, f);
       const Eigen::Vector2f u = b[0] * t[0] + b[1] * t[1] + b[2] * t[2];
       const Eigen::Vector2f p = uv_to_pixel(u, Wc, Hc);
       const Eigen::Vector3f c = sample_bilinear(cylindrical_texture, p.x(), p.y(), Wrap::RepeatX);
