@@ -273,11 +273,18 @@ MatX3f vertex_normals(const MatX3f& V, const MatX3i& F) {
   return N;
 }
 
-SurfacePoint snap_frontal(const Head& head, float x, float y) {
+namespace {
+
+SurfacePoint snap_frontal_where(const Head& head, float x, float y, float side) {
   SurfacePoint best;
   float best_z = -std::numeric_limits<float>::max();
   for (int f = 0; f < head.F.rows(); ++f) {
     if (head.kind[f] != TriangleKind::Skin) continue;
+    if (side >= 0.f) {  // the triangle's vertices mostly on that side
+      float m = 0.f;
+      for (int k = 0; k < 3; ++k) m += head.jaw_side.at(head.F(f, k)) / 3.f;
+      if (std::abs(m - side) > 0.5f) continue;
+    }
     Eigen::Vector3f a = head.V.row(head.F(f, 0)), b = head.V.row(head.F(f, 1)),
                     c = head.V.row(head.F(f, 2));
     float den = (b.y() - c.y()) * (a.x() - c.x()) + (c.x() - b.x()) * (a.y() - c.y());
@@ -293,10 +300,18 @@ SurfacePoint snap_frontal(const Head& head, float x, float y) {
       best.bary = {l0, l1, l2};
     }
   }
-  if (best.tri < 0)
+  if (best.tri < 0 && side < 0.f)
     throw Error("synthetic head: no skin at (" + std::to_string(x) + ", " + std::to_string(y) +
                 ") mm; the head asset is not the expected LeePerrySmith scan");
   return best;
+}
+
+}  // namespace
+
+SurfacePoint snap_frontal(const Head& head, float x, float y) { return snap_frontal_where(head, x, y, -1.f); }
+
+SurfacePoint snap_frontal_on_side(const Head& head, float x, float y, float side) {
+  return snap_frontal_where(head, x, y, side);
 }
 
 Head load_head(const fs::path& glb_in) {
@@ -478,8 +493,29 @@ Head load_head(const fs::path& glb_in) {
   add("nose_tip", {head.anatomy.nose_tip.x(), head.anatomy.nose_tip.y()});
   add("nose_right_ala", units_to_mm(-0.43f, 1.0f));
   add("nose_left_ala", units_to_mm(0.25f, 1.0f));
-  add("mouth_right", an.lip_line.front() + Eigen::Vector2f(0.8f, 0.f));
-  add("mouth_left", an.lip_line.back() - Eigen::Vector2f(0.8f, 0.f));
+  // Mouth corners: the commissure, midway between the upper lip's and the
+  // lower lip's corner points (0.8 mm in from the lip line's end, the skin
+  // of each lip nearest the line straight above and below). At rest they
+  // meet on the lip line; when the jaw opens the corner is the middle of the
+  // opening's lateral end.
+  auto add_corner = [&](const char* name, Eigen::Vector2f xy) {
+    const float yl = polyline_y_at(an.lip_line, xy.x());
+    const float z_front = head.point(snap_frontal(head, xy.x(), yl)).z();
+    SurfacePoint lip[2];
+    for (int side = 0; side < 2; ++side) {
+      for (float d = 0.3f; d <= 3.f && lip[side].tri < 0; d += 0.1f) {
+        lip[side] = snap_frontal_on_side(head, xy.x(), side == 0 ? yl + d : yl - d, float(side));
+        // The lip's front, not a sheet of that side deep inside the mouth.
+        if (lip[side].tri >= 0 && std::abs(head.point(lip[side]).z() - z_front) > 3.f) lip[side].tri = -1;
+      }
+      if (lip[side].tri < 0)
+        throw Error("synthetic head: no " + std::string(side == 0 ? "upper" : "lower") +
+                    " lip skin near the mouth corner; the head asset is not the expected LeePerrySmith scan");
+    }
+    head.features.push_back({name, lip[0], lip[1]});
+  };
+  add_corner("mouth_right", an.lip_line.front() + Eigen::Vector2f(0.8f, 0.f));
+  add_corner("mouth_left", an.lip_line.back() - Eigen::Vector2f(0.8f, 0.f));
   add("lip_upper", {an.mouth_center.x(), units_to_mm(0.f, 0.58f).y()});
   add("lip_lower", {an.mouth_center.x(), units_to_mm(0.f, 0.32f).y()});
   add("chin", {0.f, an.chin_y});

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,9 +41,15 @@ struct Anatomy {
 };
 
 // Named features, in the order they appear in landmarks.json and points.json.
+// A feature is a material point, or (`between` set) the midpoint of two:
+// a mouth corner is the commissure, where the upper and the lower lip meet,
+// so it is the midpoint of the upper lip's and the lower lip's corner points
+// and moves with both lips when the jaw opens (a material point of either
+// lip would stay on that lip and leave the corner).
 struct NamedFeature {
   std::string name;
   SurfacePoint where;
+  std::optional<SurfacePoint> between;  // the second point of a midpoint feature
 };
 
 enum class TriangleKind : std::uint8_t { Skin = 0, InnerMouth = 1 };
@@ -69,6 +76,10 @@ Head load_head(const std::filesystem::path& glb);
 
 // Front-most surface point of the rest head's skin along the ray (x, y, +inf) -> -z.
 SurfacePoint snap_frontal(const Head& head, float x, float y);
+// The same restricted to skin triangles all of whose vertices lie on one side
+// of the lip line (jaw_side == side: 0 upper lip, 1 lower lip); tri = -1
+// when there is none there.
+SurfacePoint snap_frontal_on_side(const Head& head, float x, float y, float side);
 
 // Distance from p to a polyline in the plane, and the signed side (+ left of travel).
 float polyline_distance(const Polyline2& line, const Eigen::Vector2f& p);

@@ -147,9 +147,11 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   const int RW = W * kSupersampleU, RH = W * kSupersampleV;
 
   std::vector<SurfacePoint> points;
+  std::vector<std::optional<SurfacePoint>> between;  // midpoint features' second point
   std::vector<std::string> names;
   for (const auto& nf : head.features) {
     points.push_back(nf.where);
+    between.push_back(nf.between);
     names.push_back(nf.name);
   }
   const int named = static_cast<int>(points.size());
@@ -217,8 +219,15 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     uv.resize(points.size());
     xyz.resize(points.size());
     for (size_t i = 0; i < points.size(); ++i) {
-      if (!point_visible(head, V, N, r, points[i])) continue;
       Eigen::Vector3f p = surface_point(head.F, V, points[i]);
+      if (i < between.size() && between[i]) {
+        // A midpoint feature (mouth corner): seen while both lip points face
+        // the scanner (the seam between them is what it marks, not an occluder).
+        if (!point_facing(head, V, N, r, points[i]) || !point_facing(head, V, N, r, *between[i])) continue;
+        p = 0.5f * (p + surface_point(head.F, V, *between[i]));
+      } else if (!point_visible(head, V, N, r, points[i])) {
+        continue;
+      }
       xyz[i] = p;
       uv[i] = head.cylinder.pixel(p, W, W);
     }

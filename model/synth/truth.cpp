@@ -76,6 +76,19 @@ std::vector<SurfacePoint> select_material_points(const Head& head, int count, st
   return out;
 }
 
+bool point_facing(const Head& head, const MatX3f& V, const MatX3f& N, const CylRaster& r,
+                  const SurfacePoint& s) {
+  Eigen::Vector3f p = surface_point(head.F, V, s);
+  Eigen::Vector2f q = head.cylinder.pixel(p, r.width, r.height);
+  if (!(q.x() >= 0 && q.y() >= 0 && q.x() < r.width && q.y() < r.height)) return false;
+  Eigen::Vector3f n = (s.bary[0] * N.row(head.F(s.tri, 0)) + s.bary[1] * N.row(head.F(s.tri, 1)) +
+                       s.bary[2] * N.row(head.F(s.tri, 2)))
+                          .normalized();
+  Eigen::Vector2f radial(p.x() - head.cylinder.cx, p.z() - head.cylinder.cz);
+  radial.normalize();
+  return n.x() * radial.x() + n.z() * radial.y() >= 0.05f;
+}
+
 bool point_visible(const Head& head, const MatX3f& V, const MatX3f& N, const CylRaster& r,
                    const SurfacePoint& s) {
   Eigen::Vector3f p = surface_point(head.F, V, s);

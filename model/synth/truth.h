@@ -20,6 +20,13 @@ std::vector<SurfacePoint> select_material_points(const Head& head, int count, st
 bool point_visible(const Head& head, const MatX3f& V, const MatX3f& N, const CylRaster& r,
                    const SurfacePoint& s);
 
+// The first part of point_visible only: s projects into the texture and its
+// normal faces outward (no test of what covers it). For the midpoint features
+// (mouth corners), whose two lip points sit at the lip seam, where the seam's
+// own inner-mouth band covers them from pixel to pixel.
+bool point_facing(const Head& head, const MatX3f& V, const MatX3f& N, const CylRaster& r,
+                  const SurfacePoint& s);
+
 // Position of s on the deformed surface.
 Eigen::Vector3f surface_point(const MatX3i& F, const MatX3f& V, const SurfacePoint& s);
 

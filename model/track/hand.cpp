@@ -28,6 +28,7 @@ inline float sample(const cv::Mat& img, float x, float y) {
 struct Warp {
   Eigen::Vector2f c;
   Eigen::Matrix2f A;
+  Eigen::Vector2f g = Eigen::Vector2f::Zero();  // the seam's gap (sides at -+g/2)
 };
 
 // The patch grid: offsets x in [-r, r]^2 and Gaussian weights (sigma 0.6 r)
@@ -46,13 +47,40 @@ struct Grid {
   }
 };
 
-std::vector<float> sample_patch(const cv::Mat& img, const Grid& g, const Warp& w) {
+// side[i]: -1, 0 or +1, which side of the seam patch sample i lies on (all 0 without a seam).
+std::vector<float> sample_patch(const cv::Mat& img, const Grid& g, const Warp& w,
+                                const std::vector<float>& side) {
   std::vector<float> v(g.x.size());
   for (size_t i = 0; i < g.x.size(); ++i) {
-    Eigen::Vector2f p = w.c + w.A * g.x[i];
+    Eigen::Vector2f p = w.c + w.A * g.x[i] + (0.5f * side[i]) * w.g;
     v[i] = sample(img, p.x(), p.y());
   }
   return v;
+}
+
+// The seam test: the ray from p (direction angle a, `len` px) whose mean grey
+// is darkest relative to the two parallel rays `off` px to either side.
+// Returns the contrast (grey levels, min over the two sides) and the ray's
+// unit normal in *normal.
+float seam_test(const cv::Mat& img, const Eigen::Vector2f& p, float len, float off,
+                Eigen::Vector2f* normal) {
+  float best = -1e9f;
+  constexpr int kAngles = 48;
+  for (int k = 0; k < kAngles; ++k) {
+    const float a = 2.0f * 3.14159265f * k / kAngles;
+    const Eigen::Vector2f u(std::cos(a), std::sin(a)), n(-u.y(), u.x());
+    float line = 0, s1 = 0, s2 = 0;
+    int m = 0;
+    for (float t = 1.0f; t <= len; t += 1.0f, ++m) {
+      const Eigen::Vector2f q = p + t * u;
+      line += sample(img, q.x(), q.y());
+      s1 += sample(img, q.x() + off * n.x(), q.y() + off * n.y());
+      s2 += sample(img, q.x() - off * n.x(), q.y() - off * n.y());
+    }
+    const float c = (std::min(s1, s2) - line) / std::max(m, 1);
+    if (c > best) best = c, *normal = n;
+  }
+  return best;
 }
 
 // Zero-mean, unit weighted norm: then NCC(t, s) = sum w t s / norm_w(s - mean_w(s)).
@@ -81,12 +109,18 @@ float ncc(const Normalised& t, const Normalised& s, const std::vector<float>& w)
 }
 
 int num_params(HandWarp k) { return k == HandWarp::Translation ? 2 : k == HandWarp::Similarity ? 4 : 6; }
+constexpr int kGapParams = 2;
 
 // Parameters are relative to a base warp (the previous frame's): centre
 // offset, and (similarity) log-scale and angle or (affine) additive matrix
 // entries applied as A = (I + D) A_base.
-Warp to_warp(const Eigen::VectorXd& q, const Warp& base, HandWarp k) {
-  Warp w{base.c + Eigen::Vector2f(static_cast<float>(q[0]), static_cast<float>(q[1])), base.A};
+// With a seam, the last two parameters add to the gap.
+Warp to_warp(const Eigen::VectorXd& q, const Warp& base, HandWarp k, bool seam) {
+  Warp w{base.c + Eigen::Vector2f(static_cast<float>(q[0]), static_cast<float>(q[1])), base.A, base.g};
+  if (seam) {
+    const Eigen::Index j = q.size() - kGapParams;
+    w.g += Eigen::Vector2f(static_cast<float>(q[j]), static_cast<float>(q[j + 1]));
+  }
   if (k == HandWarp::Similarity) {
     float s = std::exp(static_cast<float>(q[2])), a = static_cast<float>(q[3]);
     Eigen::Matrix2f R;
@@ -113,13 +147,25 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
                    const HandOptions& o, const Grid& g) {
   const int dir = to >= from ? 1 : -1;
   const int steps = std::abs(to - from);
-  const int np = num_params(o.warp);
   HandPass out;
   Warp cur{start, Eigen::Matrix2f::Identity()};
+  // The seam (frame `from`): the patch's samples split by the line through
+  // the landmark along the seam; those on it (within half a pixel) are the crack.
+  std::vector<float> side(g.x.size(), 0.0f);
+  Eigen::Vector2f seam_n(0.0f, 1.0f);
+  out.seam_contrast = seam_test(seq.level(from, 0), start, o.seam_length, o.seam_offset, &seam_n);
+  out.seam = o.seam == HandSeam::Auto && out.seam_contrast >= o.seam_contrast;
+  if (out.seam)
+    for (size_t i = 0; i < g.x.size(); ++i) {
+      const float d = seam_n.dot(g.x[i]);
+      side[i] = d > 0.5f ? 1.0f : d < -0.5f ? -1.0f : 0.0f;
+    }
+  const int np = num_params(o.warp) + (out.seam ? kGapParams : 0);
   out.px.push_back(start);
   out.score.push_back(1.0f);
   out.warp.push_back(cur.A);
-  const std::vector<float> anchor_px = sample_patch(seq.level(from, 0), g, cur);
+  out.gap.push_back(cur.g);
+  const std::vector<float> anchor_px = sample_patch(seq.level(from, 0), g, cur, side);
   std::vector<float> wfine = g.wf;
   if (o.fine_grey_sigma > 0) {
     // The landmark's own grey level: the centre pixel (the grid is odd, centred).
@@ -129,7 +175,11 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       wfine[i] *= std::exp(-(anchor_px[i] - c) * (anchor_px[i] - c) * k);
   }
   const Patch anchor = make_patch(anchor_px, g, wfine);
-  const float wf = o.fine_sigma > 0 ? o.fine_weight : 0.0f;
+  // The narrow weighting keeps a one-piece patch on the right side of an
+  // edge; with a crack each side has its own offset, and the narrow weights
+  // would look at little more than the seam's dark middle, which is the same
+  // however far the lips part: off.
+  const float wf = o.fine_sigma > 0 && !out.seam ? o.fine_weight : 0.0f;
   auto similarity = [&](const Patch& a, const Patch& b) {
     float s = (1.0f - wf) * ncc(a.wide, b.wide, g.w);
     if (wf > 0) s += wf * ncc(a.fine, b.fine, wfine);
@@ -138,19 +188,20 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
   for (int k = 1; k <= steps; ++k) {
     const int f = from + k * dir, fp = f - dir;
     const cv::Mat& img = seq.level(f, 0);
-    const Patch prev = make_patch(sample_patch(seq.level(fp, 0), g, cur), g, wfine);
+    const Patch prev = make_patch(sample_patch(seq.level(fp, 0), g, cur, side), g, wfine);
     const float wa = o.anchor_weight;
     auto cost = [&](const Eigen::VectorXd& q) -> double {
-      Warp w = to_warp(q, cur, o.warp);
+      Warp w = to_warp(q, cur, o.warp, out.seam);
       float det = w.A.determinant();
       if (!(det > 0.4f && det < 2.5f)) return std::numeric_limits<double>::infinity();
-      Patch s = make_patch(sample_patch(img, g, w), g, wfine);
+      Patch s = make_patch(sample_patch(img, g, w, side), g, wfine);
       double score = wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
       return -score + o.smoothness * (w.A - cur.A).squaredNorm();
     };
     Eigen::VectorXd step(np);
     step.setConstant(0.05);
     step[0] = step[1] = 0.75;
+    if (out.seam) step[np - 2] = step[np - 1] = 1.5;
     // Start 1: where the previous frame's warp was. Start 2: an NCC
     // translation search with the previous frame's patch (large motion).
     Eigen::VectorXd q0 = Eigen::VectorXd::Zero(np);
@@ -164,13 +215,35 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       NelderMeadResult r = nelder_mead(cost, q1, step, o.simplex);
       if (r.f < best.f) best = r;
     }
-    Warp w = to_warp(best.x, cur, o.warp);
-    Patch s = make_patch(sample_patch(img, g, w), g, wfine);
+    if (out.seam) {
+      // Start 3: the lips part or close fast (the gap changes by many pixels a
+      // frame): the best of a coarse grid of gap changes along the seam's
+      // normal, the centre moving by half of it either way.
+      const Eigen::Vector2f nn = (cur.A * seam_n).normalized();
+      double fb = best.f;
+      Eigen::VectorXd qb;
+      for (float dg = -16.0f; dg <= 16.0f; dg += 2.0f)
+        for (float dc = -10.0f; dc <= 10.0f; dc += 2.0f) {
+          if (dg == 0.0f && dc == 0.0f) continue;
+          Eigen::VectorXd q = Eigen::VectorXd::Zero(np);
+          q[0] = dc * nn.x(), q[1] = dc * nn.y();
+          q[np - 2] = dg * nn.x(), q[np - 1] = dg * nn.y();
+          const double c = cost(q);
+          if (c < fb) fb = c, qb = q;
+        }
+      if (qb.size()) {
+        NelderMeadResult r = nelder_mead(cost, qb, step, o.simplex);
+        if (r.f < best.f) best = r;
+      }
+    }
+    Warp w = to_warp(best.x, cur, o.warp, out.seam);
+    Patch s = make_patch(sample_patch(img, g, w, side), g, wfine);
     float score = wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
     cur = w;
     out.px.push_back(cur.c);
     out.score.push_back(score);
     out.warp.push_back(cur.A);
+    out.gap.push_back(cur.g);
   }
   return out;
 }

@@ -21,9 +21,24 @@ enum class HandWarp {
   Affine,       // centre and a full 2x2 matrix (6)
 };
 
+// Whether a landmark on a dark seam (the lip line at a mouth corner, an eye
+// slit) is tracked with a crack in its patch: the two sides of the seam get
+// their own offset (+-g/2, a 2-vector "gap"), so the patch follows lips that
+// part; the landmark is the crack's middle (a mouth corner is midway between
+// the lips: the commissure, which moves with both).
+enum class HandSeam {
+  Auto,  // a crack where frame 0 shows a dark seam ending at or passing through the landmark
+  Off,   // never (one affine patch)
+};
+
 struct HandOptions {
   int patch_radius = 10;         // patch is (2r+1)^2 pixels of the start frame
   HandWarp warp = HandWarp::Affine;
+  HandSeam seam = HandSeam::Auto;
+  // A seam: some ray from the landmark (seam_length px) darker than the
+  // parallel rays seam_offset px to either side by at least this, in grey levels.
+  float seam_contrast = 40.0f;
+  float seam_length = 6.0f, seam_offset = 3.0f;
   float anchor_weight = 0.5f;    // weight of the start frame's patch; 1 - this for the previous frame's
   float weak_threshold = 0.75f;  // frames whose score falls below are flagged weak
   float weak_disagreement = 1.5f;  // px: frames where forward and backward passes differ more are weak
@@ -33,6 +48,7 @@ struct HandOptions {
   // of an edge that the wide patch cannot tell apart (the two lips at a
   // mouth corner move apart; the wide patch follows whichever lip has more
   // texture, the narrow one the edge's polarity at the point itself).
+  // Not used for a landmark tracked with a crack (HandSeam).
   float fine_sigma = 2.5f;
   float fine_weight = 0.5f;
   // The narrow weights also fall off with the start frame's grey-level
@@ -49,6 +65,9 @@ struct HandPass {
   std::vector<Eigen::Vector2f> px;  // texture pixels
   std::vector<float> score;         // combined weighted NCC in [-1, 1]; 1 at the start
   std::vector<Eigen::Matrix2f> warp;  // the local matrix A in each frame (identity at the start)
+  std::vector<Eigen::Vector2f> gap;   // the seam's opening in each frame, px (zero without a seam)
+  bool seam = false;                  // tracked with a crack along a seam
+  float seam_contrast = 0.0f;         // the seam test's contrast at the start, grey levels
 };
 
 // Tracks each start[i] (position in frame `from`) to frame `to`, one frame at
