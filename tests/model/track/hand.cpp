@@ -58,3 +58,52 @@ TEST_CASE("hand tracker: a covered patch scores low", "[track][hand]") {
   CHECK(pass[0].score[2] > 0.9f);
   CHECK(pass[0].score[3] < 0.5f);
 }
+
+TEST_CASE("hand tracker: a corner of a dark seam that opens stays midway between its sides",
+          "[track][hand]") {
+  // A textured "face" with a dark horizontal seam (a closed mouth) from x = 40
+  // to the corner at x = 100, y = 80. Frame f opens it: everything above the
+  // seam's line moves up by f, everything below down by f (the lips part,
+  // the opening dark), 12 frames: 22 px open at the end. The corner, the
+  // seam's end, is midway between the lips in every frame: (100, 80).
+  cv::Mat tex = testing::random_texture(200, 5);
+  std::vector<cv::Mat> frames;
+  const int n = 12;
+  for (int f = 0; f < n; ++f) {
+    cv::Mat im(160, 160, CV_8UC1);
+    for (int y = 0; y < 160; ++y)
+      for (int x = 0; x < 160; ++x) {
+        const float dy = y - 80.0f;
+        // Beside the mouth the skin stretches (no crack); inside it opens.
+        const bool mouth = x <= 100;
+        int src;
+        if (mouth && std::abs(dy) <= f + 1.0f) {
+          im.at<uchar>(y, x) = 25;  // the seam / the opening
+          continue;
+        }
+        if (mouth) src = static_cast<int>(std::lround(dy > 0 ? y - f : y + f));
+        else src = static_cast<int>(std::lround(80.0f + dy * 40.0f / (40.0f + f)));
+        im.at<uchar>(y, x) = tex.at<uchar>(std::clamp(src, 0, 199) + 20, x + 20);
+      }
+    frames.push_back(im);
+  }
+  Sequence s(frames, 3);
+  const Eigen::Vector2f corner(100.0f, 80.0f);
+  for (HandSeam seam : {HandSeam::Auto, HandSeam::Off}) {
+    HandOptions o;
+    o.seam = seam;
+    auto pass = track_hand_pass(s, {corner}, 0, n - 1, o);
+    float worst = 0;
+    for (int f = 0; f < n; ++f) worst = std::max(worst, (pass[0].px[f] - corner).norm());
+    INFO("seam " << (seam == HandSeam::Auto ? "auto" : "off") << ": worst " << worst);
+    if (seam == HandSeam::Auto) {
+      CHECK(pass[0].seam);
+      CHECK(worst < 1.5f);
+      // The gap it found is the opening, 2f px (minus the seam's own 3 px at rest).
+      CHECK(pass[0].gap.back().norm() > 15.0f);
+    } else {
+      CHECK(!pass[0].seam);
+      CHECK(worst > 3.0f);  // one patch follows one side
+    }
+  }
+}

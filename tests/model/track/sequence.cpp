@@ -100,12 +100,9 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
     testing::TrackTruth tt = testing::truth_of(t, g.gt, g.named_index[h]);
     all.insert(all.end(), tt.err.begin(), tt.err.end());
     INFO(t.name << ": median " << testing::pct(tt.err, 0.5) << ", max " << tt.max_err());
-    // Known limitation: at a mouth corner the generator's truth point sits on
-    // one lip (mouth_left on the upper, mouth_right on the lower); while the
-    // jaw opens the patch follows whichever lip dominates it, up to ~14 px
-    // off for a few frames. Everywhere else the issue's 3 px holds.
-    if (t.name.rfind("mouth_", 0) == 0) CHECK(testing::pct(tt.err, 0.5) < 1.0f);
-    else CHECK(tt.max_err() < 3.0f);
+    // Mouth corners are the commissure (midway between the lips), eye and
+    // mouth corners are tracked with a crack along their seam.
+    CHECK(tt.max_err() < 3.0f);
   }
   CHECK(testing::pct(all, 0.5) < 0.5f);
 
