@@ -57,7 +57,8 @@ FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::Substit
     fill_regions(d.texture_modes[k], regions);
   }
   // substitute(x) = A x + b per texel: b from x = 0, A from x = 1.
-  const float mmpt = geom::mm_per_texel(m.topology, m.mean_shape);
+  // Per axis: the image is filled per axis (Placement::Fill), eyes stay round in mm.
+  const Eigen::Vector2f mmpt = geom::mm_per_texel_xy(m.topology, m.mean_shape);
   cv::Mat h0 = cv::Mat::zeros(R, R, CV_32FC1), t0 = cv::Mat::zeros(R, R, CV_32FC3);
   cv::Mat h1 = cv::Mat::zeros(R, R, CV_32FC1), t1(R, R, CV_32FC3, cv::Scalar::all(1.0));
   geom::substitute_masked(h0, t0, regions, mmpt, sub);

@@ -18,8 +18,8 @@ namespace hf::engine {
 // filling each term equals filling the sum), and the rest of the substitute
 // (the mouth's set-back and fade, the eyeball's bulge and colours) becomes
 // the per-texel affine map of FaceData::substitute, found by evaluating
-// geom::substitute_masked on constant images. mm_per_texel is the mean
-// shape's.
+// geom::substitute_masked on constant images. The mm-per-texel scale is the mean
+// shape's, per image axis (geom::mm_per_texel_xy; the image is filled per axis).
 FaceData face_data_from_model(const pca::AppearanceModel& model,
                               const geom::SubstituteOptions& substitute = {});
 

@@ -150,7 +150,11 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
 
   // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
   progress.step("topology", 0.0);
-  geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, o.topology);
+  geom::TopologyOptions topt = o.topology;
+  if (topt.coverage.empty())  // coarse triangles off the scanned region are dropped
+    topt.coverage = geom::scan_coverage(folder.read_frame(0).mesh, folder.texture_size().width,
+                                        folder.texture_size().height);
+  geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, topt);
   geom::TexelMap tm = geom::build_texel_map(topo);
   cv::Mat scan_mask = folder.read_mask();
   cv::Mat carried = scan_mask.empty() ? cv::Mat() : geom::carry_mask(scan_mask, tm, topo, px[0]);

@@ -66,7 +66,7 @@ TEST_CASE("model interop: GPU synthesis equals pca::synthesize with geom's subst
   engine::FaceRenderer r(d);
   const geom::TexelMap tm = geom::build_texel_map(model.topology);
   const auto regions = geom::mask_regions(model.mask, tm);
-  const float mmpt = geom::mm_per_texel(model.topology, model.mean_shape);
+  const Eigen::Vector2f mmpt = geom::mm_per_texel_xy(model.topology, model.mean_shape);
   for (int f : {0, 3, 7}) {
     const Eigen::VectorXf b = model.frames[f].params;
     r.set_params(std::vector<float>(b.data(), b.data() + b.size()));
@@ -102,7 +102,7 @@ TEST_CASE("model interop: GPU LOD displacement equals geom::regenerate_mesh", "[
     pca::Synthesis cpu = pca::synthesize(model, b);
     geom::substitute_masked(cpu.height, cpu.texture,
                             geom::mask_regions(model.mask, geom::build_texel_map(model.topology)),
-                            geom::mm_per_texel(model.topology, model.mean_shape));
+                            geom::mm_per_texel_xy(model.topology, model.mean_shape));
     const Mesh mesh = geom::regenerate_mesh(grid, model.topology, cpu.shape3d, cpu.height);
     const auto v = r.capture_vertices();
     REQUIRE(static_cast<int>(v.size()) == mesh.num_vertices());

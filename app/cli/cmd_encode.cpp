@@ -1,0 +1,123 @@
+// heightface-cli encode: a scan folder to an encoded folder (issue 4): the
+// coarse topology, then per frame the coarse 3D mesh, the shape-free texture,
+// the height image and its missing-mask.
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/cli.h"
+#include "model/core/error.h"
+#include "model/geom/encode_folder.h"
+#include "model/geom/geom_io.h"
+#include "model/scan/scan_folder.h"
+#include "model/track/scan_input.h"
+#include "model/track/tracks.h"
+
+namespace hf::cli {
+namespace {
+
+const char* kHelp =
+    "usage: heightface-cli encode SCAN_DIR [--tracks F] [--resolution R] -o ENC_DIR\n\n"
+    "Encodes every frame of a scan folder in the mean-shape image space (paper\n"
+    "section 3): tracks the landmarks on the textures (or loads --tracks),\n"
+    "triangulates the coarse mesh on their mean shape (limited to frame 0's scanned\n"
+    "region), then writes per frame, named like the scan's frame_XXXX:\n"
+    "  frame_XXXX.json         the coarse landmarks in 3D (mm, the scan's coordinates),\n"
+    "                          their pixels and how each was lifted\n"
+    "  frame_XXXX_coarse.obj   the coarse 3D mesh (UVs into the texture below)\n"
+    "  frame_XXXX_texture.png  the shape-free texture, R x R, 8-bit\n"
+    "  frame_XXXX_height.png   the height image, 16-bit: h_mm = -32.768 + 0.001 * value\n"
+    "                          (signed elevation along the coarse normal, outward +)\n"
+    "  frame_XXXX_missing.png  255 where the scan had no surface (inpainted)\n"
+    "and once topology.json, encoding.json (frames, the height scale and offset,\n"
+    "landmark names) and mask.png (the scan's mask.png carried to the mean shape).\n"
+    "Regenerate a frame's mesh with `heightface-cli regen`.\n\n"
+    "  -o ENC_DIR        output folder (required)\n"
+    "  --tracks F        use these landmark tracks instead of tracking\n"
+    "  --resolution R    mean-shape image size, texels (default 512)\n";
+
+int run(const std::vector<std::string>& argv, const Globals& g) {
+  Args a(argv, {"-o", "--tracks", "--resolution"}, {});
+  if (a.positional().size() > 1) throw UsageError("encode takes one SCAN_DIR");
+  const std::filesystem::path scan_dir = a.positional_at(0, "SCAN_DIR");
+  if (!a.has("-o")) throw UsageError("encode needs -o ENC_DIR");
+  const std::filesystem::path out = *a.get("-o");
+  geom::FolderEncodeOptions o;
+  o.topology.image_size = a.get_int("--resolution", o.topology.image_size);
+  if (o.topology.image_size < 32 || o.topology.image_size > 8192)
+    throw UsageError("--resolution must be between 32 and 8192");
+
+  const Progress progress = make_progress(g);
+  ScanFolder folder(scan_dir);
+  const int N = folder.num_frames();
+  const cv::Size tex = folder.texture_size();
+  track::Tracks tracks;
+  if (auto tf = a.get("--tracks")) {
+    tracks = track::read_tracks(*tf);
+    if (tracks.num_frames != N)
+      throw Error(*tf + ": the tracks cover " + std::to_string(tracks.num_frames) + " frames but " +
+                  scan_dir.string() + " has " + std::to_string(N) +
+                  "; track this folder again or pass the matching tracks file");
+    if (tracks.image_width != tex.width || tracks.image_height != tex.height)
+      throw Error(*tf + ": the tracks are on " + std::to_string(tracks.image_width) + " x " +
+                  std::to_string(tracks.image_height) + " textures but " + scan_dir.string() + "'s are " +
+                  std::to_string(tex.width) + " x " + std::to_string(tex.height) +
+                  "; track this folder again or pass the matching tracks file");
+  } else {
+    track::ScanTrackingInput in = track::read_for_tracking(folder, 5, progress.sub(0.0, 0.1));
+    tracks = track::track_sequence(in.sequence, in.input, {}, progress.sub(0.1, 0.4)).tracks;
+  }
+  std::vector<const track::Track*> kept;
+  for (const track::Track& t : tracks.tracks)
+    if (t.status == track::TrackStatus::Kept) kept.push_back(&t);
+  const int L = static_cast<int>(kept.size());
+  if (L < 3)
+    throw Error(scan_dir.string() + ": only " + std::to_string(L) +
+                " landmarks survived tracking; at least 3 are needed (place a few by hand in landmarks.json)");
+  std::vector<MatX2f> px(static_cast<size_t>(N), MatX2f(L, 2));
+  std::vector<std::string> names;
+  for (int l = 0; l < L; ++l) {
+    names.push_back(kept[l]->name);
+    if (static_cast<int>(kept[l]->px.size()) != N)
+      throw Error("landmark \"" + kept[l]->name + "\" has " + std::to_string(kept[l]->px.size()) +
+                  " positions for " + std::to_string(N) + " frames; track the folder again");
+    for (int f = 0; f < N; ++f) {
+      const Eigen::Vector2f& p = kept[l]->px[static_cast<size_t>(f)];
+      if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= tex.width && p.y() <= tex.height))
+        throw Error("landmark \"" + kept[l]->name + "\" is at (" + std::to_string(p.x()) + ", " +
+                    std::to_string(p.y()) + ") in frame " + std::to_string(f) + ", off the " +
+                    std::to_string(tex.width) + " x " + std::to_string(tex.height) +
+                    " texture; correct it or mark the track rejected");
+      px[static_cast<size_t>(f)].row(l) = p.transpose();
+    }
+  }
+
+  const bool tracked = !a.has("--tracks");
+  const geom::FolderEncodeSummary s =
+      geom::encode_folder(folder, px, {}, names, out, o, tracked ? progress.sub(0.4, 1.0) : progress);
+  finish_progress(g);
+  if (g.json) {
+    nlohmann::json j = {{"enc_dir", out.string()},
+                        {"frames", s.frames},
+                        {"landmarks", s.landmarks},
+                        {"triangles", s.triangles},
+                        {"image_size", s.image_size},
+                        {"missing_texels", s.missing_texels},
+                        {"landmarks_in_holes", s.landmarks_in_holes},
+                        {"height_scale_mm", std::round(geom::kHeightScaleMm * 1e6) / 1e6},
+                        {"height_offset_mm", std::round(geom::kHeightOffsetMm * 1e6) / 1e6},
+                        {"seconds", s.seconds}};
+    print_json(j.dump(2));
+  } else if (!g.quiet) {
+    std::printf("wrote %s: %d frames, %d landmarks, %d coarse triangles, %d x %d images in %.1f s\n",
+                out.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size, s.seconds);
+  }
+  return kOk;
+}
+
+const Command kCommand{"encode", "encode a scan folder: coarse meshes, shape-free textures, height images",
+                       kHelp, &run, 25};
+
+}  // namespace
+}  // namespace hf::cli
