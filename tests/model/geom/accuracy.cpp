@@ -107,12 +107,18 @@ std::filesystem::path generate(const hf::test::TempDir& dir, int frames, int tex
 void print(const char* title, const Measured& m) {
   std::printf("%s (raw scan RMS %.3f mm at its vertices, %.3f mm at its face centroids)\n", title, m.scan_rms,
               m.scan_rms_centroids);
-  std::printf("| L | triangles | RMS measured (mm) | ratio to scan | RMS in holes (mm) | p95 in holes (mm) | "
-              "RMS all (mm) | median (mm) | p95 (mm) | hole faces |\n|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const Row& r : m.rows)
-    std::printf("| %d | %d | %.3f | %.2f | %.3f | %.3f | %.3f | %.3f | %.3f | %zu |\n", r.level, r.triangles,
-                r.rms_measured, m.scan_rms > 0 ? r.rms_measured / m.scan_rms : 0.0, r.rms_holes, r.p95_holes,
-                r.rms_all, r.median, r.p95, r.n_holes);
+  std::printf("| L | triangles | RMS measured (mm) | ratio to scan (vertices / centroids) | RMS in holes (mm) | "
+              "p95 in holes (mm) | RMS all (mm) | median (mm) | p95 (mm) | hole faces |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Row& r : m.rows) {
+    char ratio[64];
+    if (m.scan_rms > 1e-3)
+      std::snprintf(ratio, sizeof ratio, "%.2f / %.2f", r.rms_measured / m.scan_rms, r.rms_measured / m.scan_rms_centroids);
+    else
+      std::snprintf(ratio, sizeof ratio, "- / %.2f", r.rms_measured / m.scan_rms_centroids);
+    std::printf("| %d | %d | %.3f | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %zu |\n", r.level, r.triangles,
+                r.rms_measured, ratio, r.rms_holes, r.p95_holes, r.rms_all, r.median, r.p95, r.n_holes);
+  }
   std::fflush(stdout);
 }
 
@@ -171,8 +177,8 @@ TEST_CASE("accuracy report: the tables of docs/geometry.md", "[.report]") {
   const std::vector<int> levels{1, 2, 4, 8, 16, 32};
   {
     hf::test::TempDir dir("report_seq");
-    const Measured m = measure(generate(dir, 4, tex, verts, 0.15f, 3), 0, R, levels);
-    print("generated sequence, seed 3, frame 0", m);
+    const Measured m = measure(generate(dir, 4, tex, verts, 0.15f, 3), 2, R, levels);
+    print("generated sequence (4 frames, seed 3), frame 2", m);
     CHECK(m.rows[3].rms_holes <= 1.0);
   }
   {
