@@ -2,12 +2,16 @@
 
 #include <sys/resource.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
 #include "model/geom/mask.h"
+#include "model/ingest/convert.h"
 #include "model/pca/model_io.h"
 #include "model/pipeline/memory.h"
 #include "model/scan/scan_folder.h"
@@ -18,6 +22,37 @@ namespace hf::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The cylindrical folder the pipeline reads: `scan_dir` itself, or its
+// conversion (hf::ingest::convert_to_cylindrical) in a temporary folder.
+class IngestedScan {
+ public:
+  IngestedScan(const fs::path& scan_dir, const Progress& progress) : dir_(scan_dir) {
+    if (ScanFolder(scan_dir).info().projection == TextureProjection::Cylindrical) return;
+    static std::atomic<int> counter{0};
+    tmp_ = fs::temp_directory_path() /
+           ("heightface-ingest-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(tmp_);
+    try {
+      ingest::convert_to_cylindrical(scan_dir, tmp_, {}, progress);
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(tmp_, ec);
+      throw;
+    }
+    dir_ = tmp_;
+  }
+  ~IngestedScan() {
+    std::error_code ec;
+    if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+  }
+  IngestedScan(const IngestedScan&) = delete;
+  IngestedScan& operator=(const IngestedScan&) = delete;
+  const fs::path& dir() const { return dir_; }
+
+ private:
+  fs::path dir_, tmp_;
+};
 
 double peak_rss_mib() {
   struct rusage ru {};
@@ -64,7 +99,10 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   BuildSummary sum;
   sum.model_dir = model_dir;
   Stopwatch sw(sum);
-  ScanFolder folder(scan_dir);
+  // Atlas and camera-rig folders (docs/scan-format-cameras.md) are converted
+  // to a cylindrical folder first, in a temporary folder removed at the end.
+  const IngestedScan ingested(scan_dir, progress);
+  ScanFolder folder(ingested.dir());
   const int N = folder.num_frames();
   if (N < 2)
     throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " + std::to_string(N) +

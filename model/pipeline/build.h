@@ -55,7 +55,10 @@ struct BuildSummary {
 // plus the carried scan mask (`carried`, may be empty).
 cv::Mat model_mask(const geom::TexelMap& texel_map, const cv::Mat& carried, int band_px);
 
-// Runs the pipeline on `scan_dir` and writes `model_dir`. Progress stages:
+// Runs the pipeline on `scan_dir` and writes `model_dir`. An atlas or
+// camera-rig folder is first converted to a cylindrical one in a temporary
+// folder (hf::ingest::convert_to_cylindrical, stage "ingesting frames").
+// Progress stages:
 // "reading textures", "tracking", "topology", "encoding", "Gram matrix",
 // "modes", "writing". Throws hf::Error (bad input) or hf::Cancelled.
 BuildSummary build_model(const std::filesystem::path& scan_dir, const std::filesystem::path& model_dir,
