@@ -18,7 +18,7 @@ namespace {
 const char* kHelp =
     "usage: heightface-cli export MODEL_DIR -o face.glb [--lod L] [--modes K]\n"
     "                             [--animation training|none|FILE] [--split-signed]\n"
-    "                             [--color-morphs] [--quantize] [--range SD]\n"
+    "                             [--color-morphs] [--quantize] [--compress] [--range SD]\n"
     "       heightface-cli export MODEL_DIR -o DIR --meshes obj|ply [--lod L] [--modes K]\n"
     "                             [--animation training|FILE] [--model-space]\n"
     "       heightface-cli export --tracks TRACKS.json -o DIR [--format pts|json|both]\n"
@@ -42,6 +42,8 @@ const char* kHelp =
     "  --split-signed     two targets per mode (+ and -) on the mean face instead\n"
     "  --color-morphs     COLOR_0 deltas from the texture modes (per vertex)\n"
     "  --quantize         KHR_mesh_quantization: 16-bit positions, 8-bit normals\n"
+    "  --compress         EXT_meshopt_compression of the buffers (three.js, Babylon.js\n"
+    "                     and gltfpack read it; Khronos' validator does not know it)\n"
     "  --meshes obj|ply   one exactly regenerated mesh per animation frame into DIR\n"
     "  --model-space      with --meshes: leave out the head pose\n"
     "  --tracks FILE      write the tracked landmarks of FILE per frame into DIR\n"
@@ -79,7 +81,8 @@ int run_landmarks(const Args& a, const Globals& g) {
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--lod", "--modes", "--animation", "--range", "--meshes", "--tracks", "--format"},
-         {"--split-signed", "--color-morphs", "--quantize", "--model-space", "--include-rejected"});
+         {"--split-signed", "--color-morphs", "--quantize", "--compress", "--model-space",
+          "--include-rejected"});
   if (a.has("--tracks")) return run_landmarks(a, g);
   if (a.positional().size() > 1) throw UsageError("export takes one MODEL_DIR");
   const std::string model_dir = a.positional_at(0, "MODEL_DIR");
@@ -146,6 +149,11 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       progress.sub(0.0, 0.8));
   gltf::WriteOptions w;
   if (a.has("--quantize")) w.encoding = gltf::Encoding::Quantized;
+  if (a.has("--compress")) {
+    if (!gltf::meshopt_supported())
+      throw UsageError("--compress: this build has no libmeshoptimizer (install libmeshoptimizer-dev and rebuild)");
+    w.compression = gltf::Compression::Meshopt;
+  }
   const gltf::WriteReport r = gltf::write_gltf(out, e.asset, w);
   finish_progress(g);
   for (const auto& msg : e.warnings) std::fprintf(stderr, "warning: %s\n", msg.c_str());
@@ -161,6 +169,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
         {"modes", e.modes},
         {"targets", r.targets},
         {"quantized", a.has("--quantize")},
+        {"compressed", a.has("--compress")},
         {"bytes", r.total_bytes},
         {"files", files},
         {"animation_frames", e.asset.animations.empty() ? 0 : e.asset.animations[0].num_frames()},

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model/core/atomic_file.h"
+#include "model/gltf/gltf_io.h"
 #include "model/pca/model_io.h"
 #include "model/scan/landmarks.h"
 #include "model/scan/mesh_io.h"
@@ -79,6 +80,25 @@ TEST_CASE("cli export: .gltf with separate files, quantized, colour morphs, two 
   const auto g = nlohmann::json::parse(hf::read_file(dir / "out" / "face.gltf"));
   CHECK(g["extensionsRequired"][0] == "KHR_mesh_quantization");
   CHECK(g["meshes"][0]["extras"]["targetNames"][1] == "mode_1-");
+}
+
+TEST_CASE("cli export: --compress writes a smaller EXT_meshopt_compression file that reads back",
+          "[cli][export]") {
+  if (!hf::gltf::meshopt_supported()) return;  // a build without libmeshoptimizer
+  hf::test::TempDir dir("cli_export");
+  hf::pca::save_model(dir / "model", hf::test::make_model());
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  Run r = run_cli("--json --quiet export " + q + "/model -o " + q + "/plain.glb --lod 8 --quantize");
+  REQUIRE(r.status == 0);
+  r = run_cli("--json --quiet export " + q + "/model -o " + q + "/small.glb --lod 8 --quantize --compress");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  CHECK(last_json(r.out)["compressed"] == true);
+  CHECK(std::filesystem::file_size(dir / "small.glb") < 0.8 * std::filesystem::file_size(dir / "plain.glb"));
+  const hf::gltf::Asset a = hf::gltf::read_gltf(dir / "plain.glb");
+  const hf::gltf::Asset b = hf::gltf::read_gltf(dir / "small.glb");
+  REQUIRE(a.mesh.num_vertices() == b.mesh.num_vertices());
+  CHECK(a.mesh.positions == b.mesh.positions);  // meshopt is lossless
 }
 
 TEST_CASE("cli export: per-frame meshes are the exactly regenerated, posed frames", "[cli][export]") {

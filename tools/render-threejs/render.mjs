@@ -39,6 +39,7 @@ const page_html = `<!doctype html><html><head><meta charset="utf-8">
 </head><body><script type="module">
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 const W = ${width}, H = ${height};
 const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
 renderer.setSize(W, H);
@@ -53,7 +54,7 @@ scene.add(key);
 const rim = new THREE.DirectionalLight(0x99bbff, 0.8);
 rim.position.set(-2, 0.5, -1);
 scene.add(rim);
-new GLTFLoader().load('/asset/${encodeURIComponent(assetName)}', (gltf) => {
+new GLTFLoader().setMeshoptDecoder(MeshoptDecoder).load('/asset/${encodeURIComponent(assetName)}', (gltf) => {
   scene.add(gltf.scene);
   let info = { morphTargets: 0, animations: gltf.animations.map((a) => [a.name, a.duration]) };
   if (gltf.animations.length) {
