@@ -135,12 +135,17 @@ TEST_CASE("regenerated mesh: the scan's holes are filled within 1 mm of the clea
   const Measured m = measure(hf::test::small_synth_sequence(), 3, 256, {16});
   const Row& r = m.rows[0];
   INFO("holes: " << r.n_holes << " faces, RMS " << r.rms_holes << " mm, p95 " << r.p95_holes
-                 << "; measured RMS " << r.rms_measured << " vs scan " << m.scan_rms);
+                 << "; measured RMS " << r.rms_measured << " vs scan " << m.scan_rms << " (vertices), "
+                 << m.scan_rms_centroids << " (face centroids)");
   REQUIRE(r.n_holes > 200);  // the scan has holes the face covers
   CHECK(r.rms_holes <= 1.0);
-  // At this small size (256^2 texture and image, 8k vertices, an animated
-  // frame) the ratio is about 1.42; at 512^2 it is 1.0 (docs/geometry.md).
+  // At this small size (256^2 texture and image, 8k vertices) the scan's own
+  // facets are farther from the truth than its vertices; against its vertices
+  // the ratio is 1.42, against its face centroids (measured the same way as
+  // the regenerated mesh) 1.29. At 512^2 and 12k vertices both are about 1.0
+  // (docs/geometry.md).
   CHECK(r.rms_measured <= 1.5 * m.scan_rms);
+  CHECK(r.rms_measured <= 1.35 * m.scan_rms_centroids);
 }
 
 TEST_CASE("regenerated mesh: the static LeePerrySmith head, noise-free and with scanner noise",
