@@ -145,3 +145,29 @@ TEST_CASE("cli encode + regen: bad input exits non-zero with a clear message", "
   CHECK(r.status == 1);
   CHECK(r.out.find("frame 7") != std::string::npos);
 }
+
+TEST_CASE("cli encode + regen: with the landmarks tracked on the textures", "[cli][geom]") {
+  // No --tracks: encode tracks the sequence itself (hand landmarks from
+  // landmarks.json plus automatic ones); the surface must still come back.
+  const auto& scan = hf::test::small_synth_sequence();
+  hf::test::TempDir dir("cli_geom_track");
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  Run r = run_cli("--json --quiet encode " + hf::test::shell_quote(scan.string()) + " --resolution 256 -o " + q +
+                  "/enc");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  CHECK(nlohmann::json::parse(r.out.substr(r.out.find('{')))["landmarks"].get<int>() >= 20);
+  r = run_cli("--quiet regen " + q + "/enc --frame 5 --lod 8 -o " + q + "/f5.obj");
+  REQUIRE(r.status == 0);
+  const hf::Mesh m = hf::read_obj(dir / "f5.obj").mesh;
+  const hf::geom::ScanRayCaster clean(hf::read_obj(scan / "ground_truth" / "frame_0005_clean.obj").mesh);
+  const cv::Mat mask = cv::imread((dir / "enc" / "mask.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat missing = cv::imread((dir / "enc" / "frame_0005_missing.png").string(), cv::IMREAD_GRAYSCALE);
+  const hf::geom::test::RegenError e = hf::geom::test::regen_error(m, mask, missing, clean);
+  const double rms = hf::geom::test::rms(e.measured);
+  INFO("tracked: regen RMS " << rms << " mm over " << e.measured.size() << " faces, in holes "
+                             << hf::geom::test::rms(e.holes) << ", p95 " << hf::geom::test::percentile(e.all(), 0.95));
+  REQUIRE(e.measured.size() > 3000);
+  CHECK(rms < 0.3);
+  CHECK(hf::geom::test::percentile(e.all(), 0.95) <= 0.6);
+}
