@@ -1,7 +1,8 @@
 // heightface-cli encode: a scan folder to an encoded folder (issue 4): the
 // coarse topology, then per frame the coarse 3D mesh, the shape-free texture,
 // the height image and its missing-mask.
-#include <cmath>
+#include <unistd.h>
+
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -10,12 +11,34 @@
 #include "model/core/error.h"
 #include "model/geom/encode_folder.h"
 #include "model/geom/geom_io.h"
+#include "model/ingest/convert.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/scan_input.h"
 #include "model/track/tracks.h"
 
 namespace hf::cli {
 namespace {
+
+// An atlas or camera-rig folder converted to a cylindrical one
+// (ingest::convert_to_cylindrical) in a temporary folder, removed at the end.
+class Converted {
+ public:
+  Converted(const std::filesystem::path& scan_dir, const Progress& progress) {
+    tmp_ = std::filesystem::temp_directory_path() / ("heightface-encode-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(tmp_);
+    ingest::convert_to_cylindrical(scan_dir, tmp_, {}, progress);
+  }
+  ~Converted() {
+    std::error_code ec;
+    std::filesystem::remove_all(tmp_, ec);
+  }
+  Converted(const Converted&) = delete;
+  Converted& operator=(const Converted&) = delete;
+  const std::filesystem::path& dir() const { return tmp_; }
+
+ private:
+  std::filesystem::path tmp_;
+};
 
 const char* kHelp =
     "usage: heightface-cli encode SCAN_DIR [--tracks F] [--resolution R] -o ENC_DIR\n\n"
@@ -32,6 +55,8 @@ const char* kHelp =
     "  frame_XXXX_missing.png  255 where the scan had no surface (inpainted)\n"
     "and once topology.json, encoding.json (frames, the height scale and offset,\n"
     "landmark names) and mask.png (the scan's mask.png carried to the mean shape).\n"
+    "An atlas or camera-rig folder is converted to cylindrical textures first (as\n"
+    "`heightface-cli ingest` does), in a temporary folder.\n"
     "Regenerate a frame's mesh with `heightface-cli regen`.\n\n"
     "  -o ENC_DIR        output folder (required)\n"
     "  --tracks F        use these landmark tracks instead of tracking\n"
@@ -49,7 +74,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     throw UsageError("--resolution must be between 32 and 8192");
 
   const Progress progress = make_progress(g);
-  ScanFolder folder(scan_dir);
+  std::optional<Converted> converted;
+  if (ScanFolder(scan_dir).info().projection != TextureProjection::Cylindrical)
+    converted.emplace(scan_dir, progress.sub(0.0, 0.1));  // atlas / cameras: to cylindrical first
+  ScanFolder folder(converted ? converted->dir() : scan_dir);
   const int N = folder.num_frames();
   const cv::Size tex = folder.texture_size();
   track::Tracks tracks;
@@ -105,8 +133,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"image_size", s.image_size},
                         {"missing_texels", s.missing_texels},
                         {"landmarks_in_holes", s.landmarks_in_holes},
-                        {"height_scale_mm", std::round(geom::kHeightScaleMm * 1e6) / 1e6},
-                        {"height_offset_mm", std::round(geom::kHeightOffsetMm * 1e6) / 1e6},
+                        {"height_scale_mm", geom::short_decimal(geom::kHeightScaleMm)},
+                        {"height_offset_mm", geom::short_decimal(geom::kHeightOffsetMm)},
+                        {"converted", converted.has_value()},
                         {"seconds", s.seconds}};
     print_json(j.dump(2));
   } else if (!g.quiet) {

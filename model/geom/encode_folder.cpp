@@ -1,8 +1,8 @@
 #include "model/geom/encode_folder.h"
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +22,12 @@ std::string encoded_frame_stem(int frame) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "frame_%04d", frame);
   return buf;
+}
+
+double short_decimal(float value) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", static_cast<double>(value));  // a float holds ~7 digits
+  return std::strtod(buf, nullptr);
 }
 
 namespace {
@@ -114,8 +120,8 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
   j["frames"] = numbers;
   j["image_size"] = topo.image_size;
   j["landmarks"] = names.empty() ? json::array() : json(names);
-  j["height_png"] = {{"scale_mm", std::round(kHeightScaleMm * 1e6) / 1e6},
-                     {"offset_mm", std::round(kHeightOffsetMm * 1e6) / 1e6},
+  j["height_png"] = {{"scale_mm", short_decimal(kHeightScaleMm)},
+                     {"offset_mm", short_decimal(kHeightOffsetMm)},
                      {"meaning", "h_mm = offset_mm + scale_mm * value, signed elevation along the coarse "
                                  "mesh's interpolated normal, positive outward"}};
   write_file_atomic(out_dir / "encoding.json", j.dump(1) + "\n");

@@ -41,8 +41,10 @@ struct FolderEncodeSummary {
 // PNG's scale and offset, landmark names), mask.png when the folder has one,
 // and per frame (named by the scan's frame number, frame_XXXX as in the scan
 // folder) the files listed in geom_io.h plus frame_XXXX_coarse.obj. Progress
-// stages "topology", "encoding". Throws hf::Error naming the folder and frame
-// (sizes that do not match, a frame without texture) or hf::Cancelled.
+// stages "topology", "encoding". The folder must be cylindrical (convert an
+// atlas or camera folder with ingest::convert_to_cylindrical first). Throws
+// hf::Error naming the folder and frame (sizes that do not match, a frame
+// without texture, a non-cylindrical folder) or hf::Cancelled.
 FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<MatX2f>& px,
                                   const std::vector<ValidMask>& valid, const std::vector<std::string>& names,
                                   const std::filesystem::path& out_dir, const FolderEncodeOptions& options = {},
@@ -57,6 +59,10 @@ std::vector<int> encoded_frame_numbers(const std::filesystem::path& enc_dir);
 // image, in the scan's own coordinates (mm), UVs (OBJ convention) into
 // frame_XXXX_texture.png. Throws hf::Error naming the missing frame or file.
 Mesh regenerate_encoded(const std::filesystem::path& enc_dir, int frame, int level);
+
+// A float as the double its shortest decimal form reads as (0.001f -> 0.001),
+// for JSON that states the height PNG's scale and offset legibly.
+double short_decimal(float value);
 
 // "frame_XXXX" for a frame number.
 std::string encoded_frame_stem(int frame);

@@ -171,3 +171,29 @@ TEST_CASE("cli encode + regen: with the landmarks tracked on the textures", "[cl
   CHECK(rms < 0.3);
   CHECK(hf::geom::test::percentile(e.all(), 0.95) <= 0.6);
 }
+
+TEST_CASE("cli encode: an atlas folder is converted to cylindrical textures first", "[cli][geom]") {
+  hf::test::TempDir dir("cli_geom_atlas");
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  Run r = run_cli("--quiet synth " + q + "/scan --frames 3 --texture-size 256 --vertices 6000 --seed 4 --atlas");
+  REQUIRE(r.status == 0);
+  r = run_cli("--json --quiet encode " + q + "/scan --resolution 128 -o " + q + "/enc");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  CHECK(j["converted"] == true);
+  CHECK(j["frames"] == 3);
+  CHECK(j["height_scale_mm"].get<double>() == 0.001);
+  CHECK(j["height_offset_mm"].get<double>() == -32.768);
+  r = run_cli("--quiet regen " + q + "/enc --frame 2 --lod 8 -o " + q + "/f2.obj");
+  REQUIRE(r.status == 0);
+  const hf::Mesh m = hf::read_obj(dir / "f2.obj").mesh;
+  const hf::geom::ScanRayCaster clean(hf::read_obj(dir / "scan" / "ground_truth" / "frame_0002_clean.obj").mesh);
+  const cv::Mat mask = cv::imread((dir / "enc" / "mask.png").string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat missing = cv::imread((dir / "enc" / "frame_0002_missing.png").string(), cv::IMREAD_GRAYSCALE);
+  const hf::geom::test::RegenError e = hf::geom::test::regen_error(m, mask, missing, clean);
+  INFO("atlas: regen RMS " << hf::geom::test::rms(e.measured) << " mm over " << e.measured.size()
+                           << " faces, p95 " << hf::geom::test::percentile(e.all(), 0.95));
+  REQUIRE(e.measured.size() > 3000);
+  CHECK(hf::geom::test::rms(e.measured) < 0.35);
+}
