@@ -201,7 +201,12 @@ TEST_CASE("synth: ground-truth points lie on the clean surface and project to th
       if (!t.xyz[f][p]) continue;
       ++visible;
       Vector3f x = *t.xyz[f][p];
-      CHECK(dist(x) < 0.01f);
+      // Mouth corners are the commissure, the midpoint of the two lips'
+      // corner points: between the lips, not on either (in the opening when
+      // the jaw is open).
+      const bool commissure = t.names[p].rfind("mouth_", 0) == 0;
+      if (commissure) CHECK(dist(x) < 10.0f);
+      else CHECK(dist(x) < 0.01f);
       Vector2f px = cyl.pixel(x, 256, 256);
       CHECK((px - *t.uv[f][p]).norm() < 0.5f);
       ++checked;
