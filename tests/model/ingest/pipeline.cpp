@@ -97,6 +97,10 @@ TEST_CASE("pipeline: the atlas and camera variants build the same model as the c
     CHECK(r.height_rms_mm < 0.05);
     CHECK(r.shape_rms_mm < 0.05);
     CHECK(r.mode0_corr > 0.95);
-    CHECK(r.var0_ratio == Approx(1.0).epsilon(0.15));
+    // The first eigenvalue of a 6-frame model moves with where the mouth
+    // corners are tracked: since they follow the commissure into the opening
+    // (issue 3), more of the mouth's triangles cover the cavity, which the
+    // atlas variant has no scan of (0.886 -> 0.841 on this capture).
+    CHECK(r.var0_ratio == Approx(1.0).epsilon(0.2));
   }
 }
