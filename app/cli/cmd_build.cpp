@@ -13,13 +13,17 @@ namespace {
 const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
-    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n\n"
+    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
+    "                            [--cache DIR | --no-cache]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
     "frame in memory at a time), aligns the coarse shapes (Procrustes) and runs PCA\n"
     "of the block-weighted state vectors by the N x N Gram method. Writes the model\n"
-    "folder (docs/model-format.md).\n\n"
+    "folder (docs/model-format.md). A rebuild redoes only what changed: tracks,\n"
+    "topology and encoded frames are cached beside the model (MODEL_DIR.cache) and\n"
+    "reused while their inputs are unchanged; MODEL_DIR/mask_edited.png (the app's\n"
+    "mask editor) overrides the scan folder's mask.png.\n\n"
     "  -o MODEL_DIR        output folder (default SCAN_DIR.model)\n"
     "  --tracks F          use these landmark tracks instead of tracking\n"
     "  --save-tracks F     write the tracks used to F\n"
@@ -32,13 +36,15 @@ const char* kHelp =
     "  --similarity        align the coarse shapes with scale too (default rigid)\n"
     "  --memory-limit GIB  memory for the training data and modes (default half the RAM);\n"
     "                      beyond it the training data go to a scratch file\n"
-    "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n";
+    "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
+    "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
+    "  --no-cache          neither read nor write the build cache: redo everything\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
-          "--scratch"},
-         {"--similarity"});
+          "--scratch", "--cache"},
+         {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
   std::filesystem::path out = a.get_or("-o", "");
@@ -81,6 +87,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     o.pca.memory_limit_bytes = static_cast<std::size_t>(gib * 1024.0 * 1024.0 * 1024.0);
   }
   o.pca.scratch_dir = a.get_or("--scratch", "");
+  if (a.has("--cache") && a.has("--no-cache")) throw UsageError("give --cache or --no-cache, not both");
+  o.cache_dir = a.get_or("--cache", "");
+  if (a.has("--no-cache")) o.cache = pipeline::CacheMode::Off;
 
   pipeline::BuildSummary s = pipeline::build_model(scan, out, o, make_progress(g));
   finish_progress(g);
@@ -100,13 +109,24 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"stage_seconds", times},
                         {"seconds", s.seconds},
                         {"peak_rss_mib", s.peak_rss_mib},
-                        {"estimated_mib", s.estimated_mib}};
+                        {"estimated_mib", s.estimated_mib},
+                        {"tracked", s.tracked},
+                        {"tracks_from_cache", s.tracks_from_cache},
+                        {"topology_from_cache", s.topology_from_cache},
+                        {"frames_encoded", s.frames_encoded},
+                        {"frames_from_cache", s.frames_from_cache},
+                        {"mask_edited", s.mask_edited},
+                        {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
     std::printf("wrote %s: %d frames, %d landmarks, %d triangles, %d x %d image (%d texels), %d modes of %d "
                 "(%.1f %% of the variance) in %.1f s, peak memory %.0f MiB\n",
                 s.model_dir.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size,
                 s.texels, s.modes, s.rank, 100.0 * s.variance_kept, s.seconds, s.peak_rss_mib);
+    std::printf("  frames encoded %d, from the cache %d; tracks %s; topology %s%s\n", s.frames_encoded,
+                s.frames_from_cache, s.tracked ? "tracked" : s.tracks_from_cache ? "from the cache" : "from the file",
+                s.topology_from_cache ? "from the cache" : "built", s.mask_edited ? "; mask from mask_edited.png" : "");
+    if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
     for (const auto& t : s.times) std::printf("  %-18s %7.1f s\n", t.stage.c_str(), t.seconds);
   }
   return kOk;

@@ -2,24 +2,9 @@
 
 #include <cmath>
 
-#include "model/geom/coarse.h"
-#include "model/geom/height_process.h"
-#include "model/geom/surface.h"
+#include "model/pca/masked_fill.h"
 
 namespace hf::engine {
-
-namespace {
-
-// geom::substitute_masked's fill: each region in turn, each channel alone.
-void fill_regions(cv::Mat& image, const std::vector<geom::MaskRegion>& regions) {
-  std::vector<cv::Mat> ch;
-  cv::split(image, ch);
-  for (const auto& r : regions)
-    for (auto& c : ch) geom::harmonic_fill(c, r.pixels);
-  cv::merge(ch, image);
-}
-
-}  // namespace
 
 FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::SubstituteOptions& sub) {
   FaceData d;
@@ -47,29 +32,13 @@ FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::Substit
   if (m.mask.empty() || cv::countNonZero(m.mask) == 0) return d;
 
   d.mask = m.mask.clone();
-  const geom::TexelMap tm = geom::build_texel_map(m.topology);
-  const std::vector<geom::MaskRegion> regions = geom::mask_regions(m.mask, tm);
-  if (regions.empty()) return d;
-  fill_regions(d.mean_height, regions);
-  fill_regions(d.mean_texture, regions);
-  for (int k = 0; k < K; ++k) {
-    fill_regions(d.height_modes[k], regions);
-    fill_regions(d.texture_modes[k], regions);
-  }
-  // substitute(x) = A x + b per texel: b from x = 0, A from x = 1.
-  const float mmpt = geom::mm_per_texel(m.topology, m.mean_shape);
-  cv::Mat h0 = cv::Mat::zeros(R, R, CV_32FC1), t0 = cv::Mat::zeros(R, R, CV_32FC3);
-  cv::Mat h1 = cv::Mat::zeros(R, R, CV_32FC1), t1(R, R, CV_32FC3, cv::Scalar::all(1.0));
-  geom::substitute_masked(h0, t0, regions, mmpt, sub);
-  geom::substitute_masked(h1, t1, regions, mmpt, sub);
-  d.substitute = cv::Mat(R, R, CV_32FC4, cv::Scalar(0, 0, 0, 1));
-  d.substitute_height = h0;
-  for (int y = 0; y < R; ++y)
-    for (int x = 0; x < R; ++x) {
-      const cv::Vec3f c = t0.at<cv::Vec3f>(y, x), one = t1.at<cv::Vec3f>(y, x);
-      const float a = ((one[0] - c[0]) + (one[1] - c[1]) + (one[2] - c[2])) / 3.0f;
-      d.substitute.at<cv::Vec4f>(y, x) = {c[0], c[1], c[2], a};
-    }
+  // The fills and the substitute map: the model folder's prepared ones
+  // (pca::MaskedFill) when they match the mask and options, else computed.
+  const pca::MaskedFill fill = pca::masked_fill_for(m, sub);
+  if (fill.texels.empty()) return d;
+  pca::apply_masked_fill(fill, 0, d.mean_height, d.mean_texture);
+  for (int k = 0; k < K; ++k) pca::apply_masked_fill(fill, k + 1, d.height_modes[k], d.texture_modes[k]);
+  pca::substitute_maps(fill, R, d.substitute, d.substitute_height);
   return d;
 }
 

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "model/geom/encoded_frame.h"
+#include "model/geom/mask.h"
 #include "model/pca/procrustes.h"
 
 namespace hf::pca {
@@ -52,6 +53,32 @@ struct TrainingGram {
   bool empty() const { return shape.size() == 0; }
 };
 
+// What a renderer needs at the masked texels (paper Figure 2), prepared once
+// (pca::prepare_masked_fill, model/pca/masked_fill.h) when the model is built
+// and stored in the model folder (masked_fill.bin), so opening a model does not
+// redo it. For the mask `mask` (the model's when it was prepared):
+//   texels      the T masked texels inside some geom::mask_regions region,
+//               y * R + x, ascending
+//   height      T x (K + 1): the harmonic fill (geom::harmonic_fill, region by
+//               region, as geom::substitute_masked fills) of the mean height
+//               image (column 0) and of mode k's height image (column k + 1), mm
+//   texture     3T x (K + 1): the same for the textures, BGR interleaved
+//   substitute  T x 5: the rest of geom::substitute_masked as a per-texel
+//               affine map of the filled, synthesised values:
+//               texture' = a * texture + (c_b, c_g, c_r), height' = height + offset;
+//               columns (c_b, c_g, c_r, a, offset)
+//   options     the SubstituteOptions `substitute` was evaluated with
+// Empty (mask.empty()) when not prepared.
+struct MaskedFill {
+  cv::Mat mask;
+  geom::SubstituteOptions options;
+  std::vector<int> texels;
+  Eigen::MatrixXf height, texture, substitute;
+
+  bool empty() const { return mask.empty(); }
+  int num_texels() const { return static_cast<int>(texels.size()); }
+};
+
 struct AppearanceModel {
   geom::CoarseTopology topology;
   cv::Mat mask;            // R x R CV_8UC1, 255 = left out of the model, 0 = modelled
@@ -72,6 +99,7 @@ struct AppearanceModel {
   Eigen::Vector3d block_variance = Eigen::Vector3d::Zero();  // unweighted total variance of s, h, t
   std::vector<TrainingFrame> frames;
   TrainingGram gram;             // empty when not kept
+  MaskedFill masked_fill;        // empty when not prepared (computed on demand then)
 
   int num_modes() const { return static_cast<int>(eigenvalues.size()); }
   int num_landmarks() const { return static_cast<int>(mean_shape.rows()); }

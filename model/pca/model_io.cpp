@@ -14,9 +14,11 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <tbb/parallel_for.h>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/pca/masked_fill.h"
 
 namespace hf::pca {
 namespace fs = std::filesystem;
@@ -26,6 +28,7 @@ namespace {
 
 constexpr char kFormat[] = "heightface-model";
 constexpr char kGramMagic[8] = {'H', 'F', 'G', 'R', 'A', 'M', '1', '\0'};
+constexpr char kFillMagic[8] = {'H', 'F', 'F', 'I', 'L', 'L', '1', '\0'};
 
 // --- writing -----------------------------------------------------------------
 
@@ -60,6 +63,35 @@ void write_gram(const fs::path& path, const TrainingGram& g) {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = *m;
     bytes.append(reinterpret_cast<const char*>(r.data()), sizeof(double) * static_cast<std::size_t>(r.size()));
   }
+  write_file_atomic(path, bytes);
+}
+
+json colour_json(const cv::Vec3f& c) { return {c[0], c[1], c[2]}; }
+
+json substitute_json(const geom::SubstituteOptions& o) {
+  return {{"mouth_depth_mm", o.mouth_depth_mm},       {"mouth_ramp_px", o.mouth_ramp_px},
+          {"mouth_colour", colour_json(o.mouth_colour)}, {"eyeball_radius_mm", o.eyeball_radius_mm},
+          {"iris_fraction", o.iris_fraction},         {"pupil_fraction", o.pupil_fraction},
+          {"sclera_colour", colour_json(o.sclera_colour)}, {"iris_colour", colour_json(o.iris_colour)},
+          {"pupil_colour", colour_json(o.pupil_colour)}, {"lid_shadow_px", o.lid_shadow_px}};
+}
+
+template <class T>
+void append_pod(std::string& bytes, const T* data, std::size_t n) {
+  bytes.append(reinterpret_cast<const char*>(data), sizeof(T) * n);
+}
+
+// masked_fill.bin: magic, int32 R, K, T, int32 texels[T], float32 height
+// (K + 1 columns of T), texture (K + 1 columns of 3T), substitute (T rows of 5).
+void write_masked_fill(const fs::path& path, const MaskedFill& f, int R) {
+  const int32_t head[3] = {R, static_cast<int32_t>(f.height.cols()) - 1, f.num_texels()};
+  std::string bytes(kFillMagic, 8);
+  append_pod(bytes, head, 3);
+  append_pod(bytes, f.texels.data(), f.texels.size());
+  append_pod(bytes, f.height.data(), static_cast<std::size_t>(f.height.size()));
+  append_pod(bytes, f.texture.data(), static_cast<std::size_t>(f.texture.size()));
+  Eigen::Matrix<float, Eigen::Dynamic, 5, Eigen::RowMajor> sub = f.substitute;
+  append_pod(bytes, sub.data(), static_cast<std::size_t>(sub.size()));
   write_file_atomic(path, bytes);
 }
 
@@ -236,6 +268,36 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     m.frames.push_back(std::move(t));
   }
   if (auto g = j.find("gram"); g != j.end() && !g->is_null()) h.gram_file = rd.string(rd.field(*g, "file", "gram"), "gram.file");
+  if (auto f = j.find("masked_fill"); f != j.end() && !f->is_null()) {
+    h.masked_fill_file = rd.string(rd.field(*f, "file", "masked_fill"), "masked_fill.file");
+    if (h.masked_fill_file.empty() || h.masked_fill_file.find("..") != std::string::npos ||
+        h.masked_fill_file[0] == '/')
+      rd.fail("masked_fill.file must be a relative path inside the model folder");
+    h.masked_fill_texels = rd.integer(rd.field(*f, "texels", "masked_fill"), "masked_fill.texels");
+    if (h.masked_fill_texels < 0 || static_cast<int64_t>(h.masked_fill_texels) > static_cast<int64_t>(R) * R)
+      rd.fail("masked_fill.texels is out of range");
+    const json& so = rd.field(*f, "options", "masked_fill");
+    auto num = [&](const char* key) {
+      return static_cast<float>(rd.number(rd.field(so, key, "masked_fill.options"), std::string("masked_fill.options.") + key));
+    };
+    auto colour = [&](const char* key) {
+      const std::string w = std::string("masked_fill.options.") + key;
+      const json& c = rd.array(rd.field(so, key, "masked_fill.options"), w, 3);
+      return cv::Vec3f(static_cast<float>(rd.number(c[0], w)), static_cast<float>(rd.number(c[1], w)),
+                       static_cast<float>(rd.number(c[2], w)));
+    };
+    geom::SubstituteOptions& o = h.masked_fill_options;
+    o.mouth_depth_mm = num("mouth_depth_mm");
+    o.mouth_ramp_px = num("mouth_ramp_px");
+    o.mouth_colour = colour("mouth_colour");
+    o.eyeball_radius_mm = num("eyeball_radius_mm");
+    o.iris_fraction = num("iris_fraction");
+    o.pupil_fraction = num("pupil_fraction");
+    o.sclera_colour = colour("sclera_colour");
+    o.iris_colour = colour("iris_colour");
+    o.pupil_colour = colour("pupil_colour");
+    o.lid_shadow_px = num("lid_shadow_px");
+  }
   return h;
 }
 
@@ -276,6 +338,55 @@ TrainingGram read_gram(const fs::path& p, int N) {
     *m = r;
   }
   return g;
+}
+
+// Reads masked_fill.bin for a model whose mask (CV_8UC1) is known; every size
+// and texel is checked against model.json and the mask.
+MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int K, const cv::Mat& mask) {
+  if (!fs::exists(p))
+    throw Error(p.string() + ": the masked fill named in model.json is missing; rebuild the model");
+  const std::string bytes = read_file(p);
+  const int T = h.masked_fill_texels;
+  auto damaged = [&](const std::string& what) {
+    return Error(p.string() + ": " + what + "; the model folder is damaged, rebuild the model");
+  };
+  if (bytes.size() < 20 || std::memcmp(bytes.data(), kFillMagic, 8) != 0)
+    throw damaged("not a Heightface masked fill file (bad header)");
+  int32_t head[3];
+  std::memcpy(head, bytes.data() + 8, sizeof head);
+  if (head[0] != R || head[1] != K || head[2] != T)
+    throw damaged("holds " + std::to_string(head[2]) + " texels of a " + std::to_string(head[0]) + "^2 image with " +
+                  std::to_string(head[1]) + " modes, model.json says " + std::to_string(T) + " texels, " +
+                  std::to_string(R) + "^2, " + std::to_string(K) + " modes");
+  const std::size_t t = static_cast<std::size_t>(T), k1 = static_cast<std::size_t>(K) + 1;
+  const std::size_t need = 20 + 4 * t + 4 * (t * k1 + 3 * t * k1 + 5 * t);
+  if (bytes.size() != need)
+    throw damaged("has " + std::to_string(bytes.size()) + " bytes, expected " + std::to_string(need));
+  MaskedFill f;
+  f.mask = mask.clone();
+  f.options = h.masked_fill_options;
+  f.texels.resize(t);
+  const char* src = bytes.data() + 20;
+  std::memcpy(f.texels.data(), src, 4 * t);
+  src += 4 * t;
+  for (std::size_t i = 0; i < t; ++i) {
+    const int v = f.texels[i];
+    if (v < 0 || v >= R * R || (i && v <= f.texels[i - 1]))
+      throw damaged("texel " + std::to_string(i) + " is out of range or out of order");
+    if (mask.at<uchar>(v / R, v % R) == 0) throw damaged("texel " + std::to_string(i) + " is not masked in the mask");
+  }
+  f.height.resize(T, K + 1);
+  f.texture.resize(3 * T, K + 1);
+  std::memcpy(f.height.data(), src, 4 * t * k1);
+  src += 4 * t * k1;
+  std::memcpy(f.texture.data(), src, 12 * t * k1);
+  src += 12 * t * k1;
+  Eigen::Matrix<float, Eigen::Dynamic, 5, Eigen::RowMajor> sub(T, 5);
+  std::memcpy(sub.data(), src, 20 * t);
+  f.substitute = sub;
+  if (!f.height.allFinite() || !f.texture.allFinite() || !f.substitute.allFinite())
+    throw damaged("holds values that are not finite");
+  return f;
 }
 
 // fsync of a folder, so that a rename inside it survives a power cut.
@@ -359,7 +470,9 @@ cv::Mat quantise16(const cv::Mat& image, const cv::Mat& mask, bool symmetric, Im
   return q;
 }
 
-void save_model(const fs::path& dir_in, const AppearanceModel& m) {
+void save_model(const fs::path& dir, const AppearanceModel& m) { save_model(dir, m, {}); }
+
+void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vector<ExtraImage>& extra) {
   const fs::path dir = dir_in.has_filename() ? dir_in : dir_in.parent_path();
   const int K = m.num_modes(), L = m.num_landmarks(), R = m.image_size();
   std::random_device rd;
@@ -430,6 +543,17 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m) {
       write_gram(tmp / "gram.bin", m.gram);
       j["gram"] = {{"file", "gram.bin"}};
     }
+    if (masked_fill_matches(m.masked_fill, m, m.masked_fill.options)) {
+      write_masked_fill(tmp / "masked_fill.bin", m.masked_fill, R);
+      j["masked_fill"] = {{"file", "masked_fill.bin"},
+                          {"texels", m.masked_fill.num_texels()},
+                          {"options", substitute_json(m.masked_fill.options)}};
+    }
+    for (const ExtraImage& e : extra) {
+      if (e.file.empty() || e.file.find("..") != std::string::npos || e.file[0] == '/' || e.file == "mask.png")
+        throw Error(e.file + ": an extra file of the model folder must be a new relative path inside it");
+      write_image_atomic(tmp / e.file, e.image);
+    }
     write_file_atomic(tmp / "model.json", j.dump(1));
 
     // Swap the folder into place. An existing model is exchanged with the
@@ -496,15 +620,21 @@ AppearanceModel load_model(const fs::path& dir) {
   auto gather = [&](const cv::Mat& img, int ch, float* out) { image_to_texels(img, ch, m.texels, out); };
   m.mean_texture.resize(3 * M);
   m.mean_height.resize(M);
-  gather(read_png16(dir, h.mean_texture, 3, R, jpath), 3, m.mean_texture.data());
-  gather(read_png16(dir, h.mean_height, 1, R, jpath), 1, m.mean_height.data());
   m.texture_modes.resize(3 * M, K);
   m.height_modes.resize(M, K);
-  for (int k = 0; k < K; ++k) {
-    gather(read_png16(dir, h.mode_texture[k], 3, R, jpath), 3, m.texture_modes.col(k).data());
-    gather(read_png16(dir, h.mode_height[k], 1, R, jpath), 1, m.height_modes.col(k).data());
-  }
+  // The 2K + 2 PNGs decode independently: in parallel (an error in any is
+  // rethrown here).
+  tbb::parallel_for(0, 2 * K + 2, [&](int i) {
+    const int k = i / 2 - 1;
+    const bool texture = i % 2 == 0;
+    const ImageRef& ref = k < 0 ? (texture ? h.mean_texture : h.mean_height)
+                                : (texture ? h.mode_texture[k] : h.mode_height[k]);
+    float* out = k < 0 ? (texture ? m.mean_texture.data() : m.mean_height.data())
+                       : (texture ? m.texture_modes.col(k).data() : m.height_modes.col(k).data());
+    gather(read_png16(dir, ref, texture ? 3 : 1, R, jpath), texture ? 3 : 1, out);
+  });
   if (!h.gram_file.empty()) m.gram = read_gram(dir / h.gram_file, m.num_frames());
+  if (!h.masked_fill_file.empty()) m.masked_fill = read_masked_fill(dir / h.masked_fill_file, h, R, K, m.mask);
   return m;
 }
 

@@ -26,16 +26,33 @@ struct ModelHeader {
   ImageRef mean_texture, mean_height;
   std::vector<ImageRef> mode_texture, mode_height;  // K each
   std::string gram_file;                            // "" when absent
+  std::string masked_fill_file;                     // "" when absent (older folders)
+  int masked_fill_texels = 0;                       // T as model.json states it
+  geom::SubstituteOptions masked_fill_options;      // those it was prepared with
   int num_texels = 0;                               // M as model.json states it
+};
+
+// An extra 8-bit image saved inside the model folder with the model (for
+// example mask_edited.png, the mask editor's mask carried to this model).
+struct ExtraImage {
+  std::string file;  // relative to the model folder
+  cv::Mat image;
 };
 
 // Writes the model folder `dir` atomically: everything goes into a temporary
 // sibling folder, which then replaces `dir` (an existing `dir` is removed
 // only after the new one is in place). Throws hf::Error.
+// model.masked_fill is written (masked_fill.bin) when it is prepared for the
+// model's mask.
 void save_model(const std::filesystem::path& dir, const AppearanceModel& model);
+// The same with extra images written into the folder before it is swapped in.
+void save_model(const std::filesystem::path& dir, const AppearanceModel& model,
+                const std::vector<ExtraImage>& extra);
 
 // Reads a model folder; checks the format version, every size and every
-// image. Throws hf::Error naming the file and what is wrong.
+// image. Throws hf::Error naming the file and what is wrong. The prepared
+// masked fill (masked_fill.bin) is read when model.json names it; a folder
+// without it loads with model.masked_fill empty.
 AppearanceModel load_model(const std::filesystem::path& dir);
 
 // Parses model.json text; `name` is used in messages. Throws only hf::Error.

@@ -4,11 +4,15 @@
 
 #include <chrono>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/geom/mask.h"
+#include "model/pca/masked_fill.h"
 #include "model/pca/model_io.h"
+#include "model/pipeline/cache.h"
 #include "model/pipeline/memory.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/scan_input.h"
@@ -59,6 +63,37 @@ cv::Mat model_mask(const geom::TexelMap& tm, const cv::Mat& carried, int band_px
   return mask;
 }
 
+cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old, const geom::CoarseTopology& topo,
+                          const geom::TexelMap& tm, const fs::path& file) {
+  const int Ro = old.image_size, R = topo.image_size;
+  if (edited.empty() || edited.rows != Ro || edited.cols != Ro || edited.depth() != CV_8U)
+    throw Error(file.string() + ": the edited mask must be a " + std::to_string(Ro) + " x " + std::to_string(Ro) +
+                " 8-bit image (the model's mean-shape image), found " + std::to_string(edited.cols) + " x " +
+                std::to_string(edited.rows) + "; save it again from the mask editor or remove it");
+  if (old.num_landmarks() != topo.num_landmarks())
+    throw Error(file.string() + ": the edited mask was painted on a model of " + std::to_string(old.num_landmarks()) +
+                " landmarks, this build has " + std::to_string(topo.num_landmarks()) +
+                "; paint the mask again on the new model or remove the file");
+  cv::Mat grey = edited;
+  if (grey.channels() == 3) cv::cvtColor(edited, grey, cv::COLOR_BGR2GRAY);
+  if (grey.channels() != 1)
+    throw Error(file.string() + ": the edited mask must be a grey image; save it again from the mask editor");
+  const geom::TexelMap old_tm = geom::build_texel_map(old);
+  cv::Mat out = cv::Mat::zeros(R, R, CV_8UC1);
+  for (int y = 0; y < R; ++y)
+    for (int x = 0; x < R; ++x) {
+      const int t = tm.triangle.at<int>(y, x);
+      if (t < 0) continue;
+      const cv::Vec3f b = tm.barycentric.at<cv::Vec3f>(y, x);
+      Eigen::Vector2f p = Eigen::Vector2f::Zero();
+      for (int c = 0; c < 3; ++c) p += b[c] * old.mean_img.row(topo.triangles(t, c)).transpose();
+      const int xo = static_cast<int>(std::floor(p.x())), yo = static_cast<int>(std::floor(p.y()));
+      if (xo < 0 || yo < 0 || xo >= Ro || yo >= Ro || old_tm.triangle.at<int>(yo, xo) < 0) continue;
+      if (grey.at<uchar>(yo, xo)) out.at<uchar>(y, x) = 255;
+    }
+  return out;
+}
+
 BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, const BuildOptions& o,
                          const Progress& progress) {
   BuildSummary sum;
@@ -82,6 +117,10 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   }
 
   // 1. Landmark tracks.
+  const BuildCache cache(o.cache == CacheMode::Off ? fs::path()
+                         : !o.cache_dir.empty()    ? o.cache_dir
+                                                   : fs::path(model_dir.string() + ".cache"));
+  std::uint64_t tracks_key = 0;
   track::Tracks tracks;
   if (!o.tracks_file.empty()) {
     tracks = track::read_tracks(o.tracks_file);
@@ -110,9 +149,31 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     }
     sum.times.push_back({"reading textures", 0.0});
   } else {
-    track::ScanTrackingInput in = track::read_for_tracking(folder, 5, progress.sub(0.0, 0.1));
-    sw.lap("reading textures");
-    tracks = track::track_sequence(in.sequence, in.input, o.track, progress.sub(0.1, 0.3)).tracks;
+    // Tracks depend on every texture, the seeds and the options only.
+    Hasher h;
+    h.add(std::string_view("tracks 1")).add(N).add(track_options_key(o.track));
+    for (int f = 0; f < N; ++f) h.file_stamp(folder.frame_files(f).texture);
+    for (const char* name : {"sequence.json", "landmarks.json", "landmarks.pts", "mask.png"})
+      h.file_stamp(scan_dir / name);
+    tracks_key = h.value();
+    if (auto cached = cache.load_tracks(tracks_key); cached && cached->num_frames == N) {
+      tracks = std::move(*cached);
+      sum.tracks_from_cache = true;
+      sum.times.push_back({"reading textures", 0.0});
+    } else {
+      track::ScanTrackingInput in = track::read_for_tracking(folder, 5, progress.sub(0.0, 0.1));
+      sw.lap("reading textures");
+      tracks = track::track_sequence(in.sequence, in.input, o.track, progress.sub(0.1, 0.3)).tracks;
+      sum.tracked = true;
+      try {
+        // Build from the tracks as stored (the file rounds them), so the next
+        // build, reading them back, finds the same encodings.
+        cache.save_tracks(tracks_key, tracks);
+        if (auto back = cache.load_tracks(tracks_key)) tracks = std::move(*back);
+      } catch (const Error& e) {
+        sum.cache_note = e.what();
+      }
+    }
   }
   sw.lap("tracking");
   if (!o.save_tracks.empty()) track::write_tracks(o.save_tracks, tracks);
@@ -150,21 +211,110 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
 
   // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
   progress.step("topology", 0.0);
+  std::vector<std::string> names;
+  for (const track::Track* t : kept) names.push_back(t->name);
+  {
+    // The options that shape the topology, as one more "name".
+    Hasher h;
+    h.add(std::string_view("topology options 1")).add(o.topology.image_size).add(o.topology.margin_fraction);
+    h.add(o.topology.min_angle_deg).add(o.topology.max_edge_factor).add(o.topology.placement);
+    h.add(o.topology.coverage);
+    names.push_back("options " + hex(h.value()));
+  }
   geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, o.topology);
+  if (auto cached = cache.load_topology(names); cached && cached->image_size == topo.image_size &&
+                                                cached->num_landmarks() == topo.num_landmarks() &&
+                                                (cached->mean_img - topo.mean_img).cwiseAbs().maxCoeff() <=
+                                                    o.topology_tolerance_px) {
+    topo = std::move(*cached);
+    sum.topology_from_cache = true;
+  } else {
+    try {
+      cache.save_topology(topo, names);
+    } catch (const Error& e) {
+      sum.cache_note = e.what();
+    }
+  }
   geom::TexelMap tm = geom::build_texel_map(topo);
   cv::Mat scan_mask = folder.read_mask();
   cv::Mat carried = scan_mask.empty() ? cv::Mat() : geom::carry_mask(scan_mask, tm, topo, px[0]);
+  // The mask editor's mask overrides mask.png's.
+  const fs::path edited_file = model_dir / "mask_edited.png";
+  if (fs::exists(edited_file)) {
+    const fs::path old_json = model_dir / "model.json";
+    if (!fs::exists(old_json))
+      throw Error(edited_file.string() + ": an edited mask without the model it was painted on (" +
+                  old_json.string() + " is missing); remove the file or restore the model");
+    const pca::ModelHeader old = pca::parse_model_json(read_file(old_json), old_json);
+    const cv::Mat edited = cv::imread(edited_file.string(), cv::IMREAD_UNCHANGED);
+    carried = carry_edited_mask(edited, old.model.topology, topo, tm, edited_file);
+    sum.mask_edited = true;
+  }
   cv::Mat mask = model_mask(tm, carried, o.border_band_px);
   sw.lap("topology");
 
-  // 3. Encode every frame, one in memory at a time, into the streaming builder.
+  // 3. Encode every frame, one in memory at a time, into the streaming
+  // builder; a frame whose inputs are unchanged comes from the cache.
   geom::EncodeOptions eo = o.encode;
   eo.mask = carried;
   pca::ModelBuilder builder(topo, mask, o.pca, N);
+  const std::vector<int> face = face_texels(tm, o.border_band_px);
+  const std::size_t F = face.size();
+  const std::uint64_t frames_key = Hasher()
+                                       .add(std::string_view("frame 1"))
+                                       .add(topology_key(topo))
+                                       .add(encode_options_key(eo))
+                                       .add(o.border_band_px)
+                                       .file_stamp(scan_dir / "sequence.json")
+                                       .value();
+  bool save_frames = cache.enabled();
+  if (save_frames) {
+    // The cache's frames take 16 F bytes each: skip them (not an error) when
+    // the disk cannot hold them.
+    std::error_code ec;
+    fs::path where = cache.dir();
+    while (!where.empty() && !fs::exists(where, ec)) where = where.parent_path();
+    const fs::space_info sp = fs::space(where.empty() ? fs::path(".") : where, ec);
+    const std::size_t need = static_cast<std::size_t>(N) * (16 * F + 12 * static_cast<std::size_t>(L) + 64);
+    if (!ec && sp.available < need + (std::size_t(1) << 30)) {
+      save_frames = false;
+      sum.cache_note = cache.dir().string() + ": not enough free space for the encoded frames' cache";
+    }
+  }
+  std::vector<float> row;
+  MatX3f shape;
   for (int f = 0; f < N; ++f) {
     progress.step("encoding", static_cast<double>(f) / N);
-    Frame fr = folder.read_frame(f);
-    geom::EncodedFrame e = geom::encode_frame(fr.mesh, fr.texture, px[f], topo, tm, eo);
+    const FrameFiles& files = folder.frame_files(f);
+    const std::uint64_t key = Hasher()
+                                  .add(frames_key)
+                                  .file_stamp(files.mesh)
+                                  .file_stamp(files.texture)
+                                  .add(f)
+                                  .add_matrix(px[f])
+                                  .value();
+    geom::EncodedFrame e;
+    if (cache.load_frame(f, key, L, F, shape, row)) {
+      e.shape3d = shape;
+      e.height = pca::texels_to_image(row.data(), 1, face, topo.image_size);
+      e.texture = pca::texels_to_image(row.data() + F, 3, face, topo.image_size);
+      ++sum.frames_from_cache;
+    } else {
+      Frame fr = folder.read_frame(f);
+      e = geom::encode_frame(fr.mesh, fr.texture, px[f], topo, tm, eo);
+      ++sum.frames_encoded;
+      if (save_frames) {
+        row.resize(4 * F);
+        pca::image_to_texels(e.height, 1, face, row.data());
+        pca::image_to_texels(e.texture, 3, face, row.data() + F);
+        try {
+          cache.save_frame(f, key, e.shape3d, row);
+        } catch (const Error& err) {
+          save_frames = false;
+          sum.cache_note = err.what();
+        }
+      }
+    }
     e.frame = f;
     builder.add(e);
   }
@@ -181,9 +331,16 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   model.fps = folder.info().fps;
   sw.lap("PCA");
 
-  // 5. The model folder.
+  // 5. What the renderer needs at the masked texels (the substitutes' fills),
+  // once here instead of at every opening of the model.
+  model.masked_fill = pca::prepare_masked_fill(model, {}, progress.sub(0.97, 0.99));
+  sw.lap("renderer data");
+
+  // 6. The model folder.
   progress.step("writing", 0.0);
-  pca::save_model(model_dir, model);
+  std::vector<pca::ExtraImage> extra;
+  if (sum.mask_edited) extra.push_back({"mask_edited.png", mask});  // in this model's space now
+  pca::save_model(model_dir, model, extra);
   progress.step("writing", 1.0);
   sw.lap("writing");
 

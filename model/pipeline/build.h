@@ -17,6 +17,12 @@
 
 namespace hf::pipeline {
 
+// The per-stage build cache (model/pipeline/cache.h).
+enum class CacheMode {
+  Use,  // read and write the cache: a rebuild redoes only what changed
+  Off,  // neither read nor write it: everything is computed afresh
+};
+
 struct BuildOptions {
   std::filesystem::path tracks_file;  // non-empty: load these tracks instead of tracking
   std::filesystem::path save_tracks;  // non-empty: write the tracks used here
@@ -31,6 +37,11 @@ struct BuildOptions {
   // Memory the build may use, checked before any work starts
   // (model/pipeline/memory.h); 0: MemAvailable of /proc/meminfo.
   std::size_t available_memory_bytes = 0;
+  CacheMode cache = CacheMode::Use;
+  std::filesystem::path cache_dir;  // empty: MODEL_DIR.cache, beside the model folder
+  // Topology kept from the cache while the fresh mean 2D shape stays within
+  // this many texels of the cached one (see build_model).
+  float topology_tolerance_px = 0.5f;
 };
 
 struct StageTime {
@@ -48,6 +59,13 @@ struct BuildSummary {
   double seconds = 0.0;
   double peak_rss_mib = 0.0;  // the process's peak resident memory so far
   double estimated_mib = 0.0; // the up-front memory estimate (model/pipeline/memory.h)
+  // The work done and the work the cache saved.
+  bool tracked = false;              // the tracker ran (no tracks file, no cached tracks)
+  bool tracks_from_cache = false;
+  bool topology_from_cache = false;
+  int frames_encoded = 0, frames_from_cache = 0;
+  bool mask_edited = false;          // MODEL_DIR/mask_edited.png set the mask
+  std::string cache_note;            // why the cache was not (fully) written, if so
 };
 
 // The model's mask in mean-shape image space (R x R CV_8UC1, 255 = left out):
@@ -55,9 +73,36 @@ struct BuildSummary {
 // plus the carried scan mask (`carried`, may be empty).
 cv::Mat model_mask(const geom::TexelMap& texel_map, const cv::Mat& carried, int band_px);
 
+// An edited mask (mask_edited.png, written by the app's mask editor in the
+// mean-shape image of the model `old` it was painted on: R x R 8-bit, non-zero
+// = masked) carried to the mean-shape image of `topology` through the coarse
+// triangles (each texel of the new face is looked up at the same barycentric
+// position of the same landmarks' triangle in the old image; texels of the old
+// image outside its face count as unmasked). Returns R x R CV_8UC1, 255 =
+// masked, inside the new face only. Throws hf::Error naming `file` when the
+// image does not fit the old model or the landmarks differ in number.
+cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old, const geom::CoarseTopology& topology,
+                          const geom::TexelMap& texel_map, const std::filesystem::path& file);
+
 // Runs the pipeline on `scan_dir` and writes `model_dir`. Progress stages:
 // "reading textures", "tracking", "topology", "encoding", "Gram matrix",
-// "modes", "writing". Throws hf::Error (bad input) or hf::Cancelled.
+// "modes", "renderer data" (pca::prepare_masked_fill), "writing".
+//
+// Mask: mask.png of the scan folder (frame 0's texture space) carried to the
+// mean shape, unless MODEL_DIR/mask_edited.png exists (the app's mask editor):
+// that one then overrides it, carried from the previous model's mean-shape
+// image (carry_edited_mask) and saved again in the new model folder, in the new
+// model's space.
+//
+// Cache (options.cache, docs/model-format.md "Rebuilds"): tracks are reused
+// while the textures, sequence.json, landmarks, mask.png and track options are
+// unchanged; the coarse topology while the landmark names are the same and the
+// fresh mean 2D shape is within options.topology_tolerance_px of the cached
+// one (else it is rebuilt and every frame re-encoded); a frame's encoding while
+// its mesh, texture, landmark pixels, the topology and the encode options are
+// unchanged. The mask never invalidates an encoding (encoding does not use it):
+// a mask edit re-selects the model's texels from the cached frames. Procrustes,
+// PCA, the renderer data and the folder are always redone. Throws hf::Error (bad input) or hf::Cancelled.
 BuildSummary build_model(const std::filesystem::path& scan_dir, const std::filesystem::path& model_dir,
                          const BuildOptions& options = {}, const Progress& progress = no_progress());
 

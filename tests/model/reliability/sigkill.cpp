@@ -54,13 +54,14 @@ int wait_status(pid_t pid) {
   return status;
 }
 
-// The model folder's temporary siblings ("model.tmp...", "model.old...").
+// The model folder's temporary siblings ("model.tmp...", "model.old..."; not
+// the build cache "model.cache").
 int siblings(const fs::path& dir) {
   int n = 0;
   const std::string name = dir.filename().string();
   for (const auto& e : fs::directory_iterator(dir.parent_path())) {
     std::string f = e.path().filename().string();
-    if (f != name && f.rfind(name + ".", 0) == 0) ++n;
+    if (f != name && f != name + ".cache" && f.rfind(name + ".", 0) == 0) ++n;
   }
   return n;
 }
@@ -91,14 +92,24 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
   REQUIRE(WEXITSTATUS(status) == 0);
   REQUIRE(pca::load_model(model).num_frames() == d.frames);
 
+  // Odd iterations rebuild from the build cache (model.cache, written by the
+  // first build), which is much faster: their kills spread over its duration.
+  std::vector<std::string> cached_args = args;
+  t0 = std::chrono::steady_clock::now();
+  status = wait_status(spawn_cli(cached_args));
+  const double cached_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  REQUIRE(WIFEXITED(status));
+  std::vector<std::string> full_args = args;
+  full_args.push_back("--no-cache");
+
   int iterations = 5;
   if (const char* env = std::getenv("HEIGHTFACE_SIGKILL_ITERATIONS")) iterations = std::max(1, std::atoi(env));
   std::mt19937 rng(std::random_device{}());
-  std::uniform_real_distribution<double> delay(0.0, expected_s);
   int killed = 0, killed_mid_write = 0;
   for (int i = 0; i < iterations; ++i) {
-    const double wait_s = delay(rng);
-    pid_t pid = spawn_cli(args);
+    const bool from_cache = i % 2 == 1;
+    const double wait_s = std::uniform_real_distribution<double>(0.0, from_cache ? cached_s : expected_s)(rng);
+    pid_t pid = spawn_cli(from_cache ? cached_args : full_args);
     std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
     ::kill(pid, SIGKILL);
     status = wait_status(pid);
@@ -117,7 +128,7 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
   }
   WARN(killed << " of " << iterations << " builds killed (" << killed_mid_write
               << " while writing the model folder), the model loaded after each; one build takes " << expected_s
-              << " s");
+              << " s, " << cached_s << " s from the cache");
 
   // A build that completes clears what the killed ones left beside the folder.
   status = wait_status(spawn_cli(args));
