@@ -11,6 +11,12 @@
 
 namespace hf::pca {
 
+// The way prepare_masked_fill computes (model.json masked_fill.version): a
+// stored fill of another version is ignored when the model is read (and
+// computed afresh when the model is shown), so a change here never draws a
+// stale substitute. Bump it whenever the fill or the substitute changes.
+inline constexpr int kMaskedFillVersion = 1;
+
 // Prepares the masked fill of `model` for its mask and `options`. The regions
 // are geom::mask_regions of the mask inside the face (texel map triangle >= 0:
 // the inner mouth, the eyes); the masked texels beyond the face's border band
@@ -20,8 +26,8 @@ namespace hf::pca {
 // image (every region in turn, every channel alone; the fill is linear, so
 // filling each term equals filling their sum up to the solver's tolerance),
 // and the affine substitute map found by evaluating geom::substitute_masked on
-// constant images (0 and 1). mm_per_texel is the mean shape's
-// (geom::mm_per_texel). A model without a mask or without regions gives a
+// constant images (0 and 1). The mm-per-texel scale is the mean shape's, per
+// image axis (geom::mm_per_texel_xy). A model without a mask or without regions gives a
 // prepared fill with no texels. CPU cost: (K + 1) * 4 + 8 harmonic fills of the
 // R x R image per region. Progress stage "renderer data".
 MaskedFill prepare_masked_fill(const AppearanceModel& model, const geom::SubstituteOptions& options = {},

@@ -274,6 +274,8 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
         h.masked_fill_file[0] == '/')
       rd.fail("masked_fill.file must be a relative path inside the model folder");
     h.masked_fill_texels = rd.integer(rd.field(*f, "texels", "masked_fill"), "masked_fill.texels");
+    if (rd.integer(rd.field(*f, "version", "masked_fill"), "masked_fill.version") != kMaskedFillVersion)
+      h.masked_fill_file.clear();  // made another way: ignored (computed when needed)
     if (h.masked_fill_texels < 0 || static_cast<int64_t>(h.masked_fill_texels) > static_cast<int64_t>(R) * R)
       rd.fail("masked_fill.texels is out of range");
     const json& so = rd.field(*f, "options", "masked_fill");
@@ -546,6 +548,7 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vec
     if (masked_fill_matches(m.masked_fill, m, m.masked_fill.options)) {
       write_masked_fill(tmp / "masked_fill.bin", m.masked_fill, R);
       j["masked_fill"] = {{"file", "masked_fill.bin"},
+                          {"version", kMaskedFillVersion},
                           {"texels", m.masked_fill.num_texels()},
                           {"options", substitute_json(m.masked_fill.options)}};
     }

@@ -2,6 +2,9 @@
 
 #include <sys/resource.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <chrono>
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +13,7 @@
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/geom/mask.h"
+#include "model/ingest/convert.h"
 #include "model/pca/masked_fill.h"
 #include "model/pca/model_io.h"
 #include "model/pipeline/cache.h"
@@ -22,6 +26,37 @@ namespace hf::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The cylindrical folder the pipeline reads: `scan_dir` itself, or its
+// conversion (hf::ingest::convert_to_cylindrical) in a temporary folder.
+class IngestedScan {
+ public:
+  IngestedScan(const fs::path& scan_dir, const Progress& progress) : dir_(scan_dir) {
+    if (ScanFolder(scan_dir).info().projection == TextureProjection::Cylindrical) return;
+    static std::atomic<int> counter{0};
+    tmp_ = fs::temp_directory_path() /
+           ("heightface-ingest-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(tmp_);
+    try {
+      ingest::convert_to_cylindrical(scan_dir, tmp_, {}, progress);
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(tmp_, ec);
+      throw;
+    }
+    dir_ = tmp_;
+  }
+  ~IngestedScan() {
+    std::error_code ec;
+    if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+  }
+  IngestedScan(const IngestedScan&) = delete;
+  IngestedScan& operator=(const IngestedScan&) = delete;
+  const fs::path& dir() const { return dir_; }
+
+ private:
+  fs::path dir_, tmp_;
+};
 
 double peak_rss_mib() {
   struct rusage ru {};
@@ -99,7 +134,10 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   BuildSummary sum;
   sum.model_dir = model_dir;
   Stopwatch sw(sum);
-  ScanFolder folder(scan_dir);
+  // Atlas and camera-rig folders (docs/scan-format-cameras.md) are converted
+  // to a cylindrical folder first, in a temporary folder removed at the end.
+  const IngestedScan ingested(scan_dir, progress);
+  ScanFolder folder(ingested.dir());
   const int N = folder.num_frames();
   if (N < 2)
     throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " + std::to_string(N) +
@@ -154,7 +192,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     h.add(std::string_view("tracks 1")).add(N).add(track_options_key(o.track));
     for (int f = 0; f < N; ++f) h.file_stamp(folder.frame_files(f).texture);
     for (const char* name : {"sequence.json", "landmarks.json", "landmarks.pts", "mask.png"})
-      h.file_stamp(scan_dir / name);
+      h.file_stamp(folder.dir() / name);
     tracks_key = h.value();
     if (auto cached = cache.load_tracks(tracks_key); cached && cached->num_frames == N) {
       tracks = std::move(*cached);
@@ -211,17 +249,21 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
 
   // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
   progress.step("topology", 0.0);
+  geom::TopologyOptions topt = o.topology;
+  if (topt.coverage.empty())  // coarse triangles off the scanned region are dropped
+    topt.coverage = geom::scan_coverage(folder.read_frame(0).mesh, folder.texture_size().width,
+                                        folder.texture_size().height);
   std::vector<std::string> names;
   for (const track::Track* t : kept) names.push_back(t->name);
   {
     // The options that shape the topology, as one more "name".
     Hasher h;
-    h.add(std::string_view("topology options 1")).add(o.topology.image_size).add(o.topology.margin_fraction);
-    h.add(o.topology.min_angle_deg).add(o.topology.max_edge_factor).add(o.topology.placement);
-    h.add(o.topology.coverage);
+    h.add(std::string_view("topology options 1")).add(topt.image_size).add(topt.margin_fraction);
+    h.add(topt.min_angle_deg).add(topt.max_edge_factor).add(topt.placement);
+    h.add(topt.coverage);
     names.push_back("options " + hex(h.value()));
   }
-  geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, o.topology);
+  geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, topt);
   if (auto cached = cache.load_topology(names); cached && cached->image_size == topo.image_size &&
                                                 cached->num_landmarks() == topo.num_landmarks() &&
                                                 (cached->mean_img - topo.mean_img).cwiseAbs().maxCoeff() <=
@@ -265,7 +307,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
                                        .add(topology_key(topo))
                                        .add(encode_options_key(eo))
                                        .add(o.border_band_px)
-                                       .file_stamp(scan_dir / "sequence.json")
+                                       .file_stamp(folder.dir() / "sequence.json")
                                        .value();
   bool save_frames = cache.enabled();
   if (save_frames) {

@@ -84,7 +84,11 @@ cv::Mat model_mask(const geom::TexelMap& texel_map, const cv::Mat& carried, int 
 cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old, const geom::CoarseTopology& topology,
                           const geom::TexelMap& texel_map, const std::filesystem::path& file);
 
-// Runs the pipeline on `scan_dir` and writes `model_dir`. Progress stages:
+// Runs the pipeline on `scan_dir` and writes `model_dir`. An atlas or
+// camera-rig folder is first converted to a cylindrical one in a temporary
+// folder (hf::ingest::convert_to_cylindrical, stage "ingesting frames"; its
+// files are new at every build, so the cache below finds nothing to reuse for
+// such folders). Progress stages:
 // "reading textures", "tracking", "topology", "encoding", "Gram matrix",
 // "modes", "renderer data" (pca::prepare_masked_fill), "writing".
 //

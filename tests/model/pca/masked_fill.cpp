@@ -116,7 +116,7 @@ TEST_CASE("masked fill: equals geom::substitute_masked on synthesised faces, mou
   for (int t : f.texels) CHECK(tm.triangle.at<int>(t / R, t % R) >= 0);
   CHECK(f.num_texels() < cv::countNonZero(m.mask) / 2);
 
-  const float mmpt = geom::mm_per_texel(m.topology, m.mean_shape);
+  const Eigen::Vector2f mmpt = geom::mm_per_texel_xy(m.topology, m.mean_shape);
   for (int fr : {0, 3, 7}) {
     const Eigen::VectorXf b = m.frames[fr].params;
     Synthesis ref = synthesize(m, b);
@@ -148,6 +148,14 @@ TEST_CASE("masked fill: stored in the model folder, read back exactly; old folde
   CHECK(l.masked_fill.substitute == m.masked_fill.substitute);
   CHECK(same_substitute_options(l.masked_fill.options, geom::SubstituteOptions{}));
   CHECK(masked_fill_matches(l.masked_fill, l, {}));
+
+  // A fill made by another version of prepare_masked_fill is not used.
+  {
+    nlohmann::json j = nlohmann::json::parse(read_file(tmp / "model" / "model.json"));
+    j["masked_fill"]["version"] = kMaskedFillVersion + 1;
+    write_file_atomic(tmp / "model" / "model.json", j.dump());
+    CHECK(load_model(tmp / "model").masked_fill.empty());
+  }
 
   // A folder from before masked_fill.bin: loads, and the renderer's data is
   // computed from its (quantised) images, close to the stored one.
