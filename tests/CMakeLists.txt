@@ -7,6 +7,10 @@ target_compile_definitions(heightface_tests PRIVATE
   HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   HEIGHTFACE_CLI_PATH="$<TARGET_FILE:heightface-cli>")
 add_dependencies(heightface_tests heightface-cli)
+if(TARGET heightface)  # the GUI's UI tests (tests/app/gui_*.cpp) run the binary
+  target_compile_definitions(heightface_tests PRIVATE HEIGHTFACE_GUI_PATH="$<TARGET_FILE:heightface>")
+  add_dependencies(heightface_tests heightface)
+endif()
 catch_discover_tests(heightface_tests TEST_PREFIX "model: " PROPERTIES TIMEOUT 600)
 
 if(TARGET heightface_engine)

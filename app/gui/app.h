@@ -23,6 +23,15 @@
 
 namespace hf::gui {
 
+// A scripted landmark drag (--drag-landmark NAME:FRAME:X,Y): landmark NAME
+// dropped at texture pixel (X, Y) of frame FRAME, through the editor's own
+// drop (landmark_drop), as a mouse drag would.
+struct LandmarkDrag {
+  std::string name;
+  int frame = 0;
+  float x = 0, y = 0;
+};
+
 // Command-line options (also the UI tests' handles).
 struct Options {
   std::filesystem::path input;       // SCAN_DIR or MODEL_DIR; empty: the demo
@@ -33,6 +42,10 @@ struct Options {
   int frame = -1;  // --frame F: show training frame F
   bool auto_lod = false;
   int width = 1280, height = 720;
+  bool headless = false;             // EGL, no window: render into an offscreen target
+  int msaa = 4;                      // samples of the window (or offscreen target)
+  std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
+  std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
 };
 
 // The tracks file of a model built from a scan folder (beside the model
@@ -72,6 +85,8 @@ enum class ImagePanel { Texture, Height, Mask };
 
 // The landmark editor's state: the scan's textures (as the tracker sees
 // them), the tracks under edit with undo/redo, the file they autosave to.
+struct App;
+
 struct LandmarkEditor {
   std::unique_ptr<ScanFolder> folder;
   std::unique_ptr<track::ScanTrackingInput> input;
@@ -85,6 +100,16 @@ struct LandmarkEditor {
   int edits = 0;
   std::string status;
 };
+
+// Opens the landmark editor on the loaded model's scan folder and tracks.
+// Throws hf::Error when the model has none.
+void open_landmark_editor(App& app);
+// Drops landmark `index` at `pos` (texture pixels) on the editor's current
+// frame, as releasing a mouse drag does: sets it (locked; the frames around
+// re-tracked) and autosaves the tracks file atomically. Returns false (no
+// edit) for a move under a quarter pixel; throws hf::Error from the editor.
+bool landmark_drop(App& app, int index, const Eigen::Vector2f& pos);
+
 
 struct App {
   Options options;
@@ -118,6 +143,10 @@ struct App {
 
   LandmarkEditor landmarks;
 
+  // Where the frame is drawn: 0 the window, else the headless target's framebuffer.
+  unsigned target_framebuffer = 0;
+  bool script_done = false;  // the options' scripted actions have run
+
   // Work in the background, and errors for the modal.
   std::unique_ptr<Job> job;
   std::vector<std::string> errors;
@@ -127,6 +156,8 @@ struct App {
   size_t frame_ms_next = 0;
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
   double first_frame_s = -1.0;  // start to the first face on screen
+  double load_s = -1.0;         // start to the model uploaded
+  std::vector<float> loop_ms;   // whole frames (UI, 3D view, ImGui drawing, finished), in order
 
   // --- session.cpp
   // Starts loading or building `input` (empty: the demo) in the background.
@@ -162,6 +193,11 @@ void panel_plots(App& app);     // panel_plots.cpp
 void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
+// script.cpp: the options' scripted actions, once the model is shown (drags).
+void run_script(App& app);
+// script.cpp: what is on screen as JSON (--stats): triangles, LOD, frame,
+// parameters, frame times, start-to-first-frame.
+void write_stats(const App& app, const std::filesystem::path& path, int width, int height);
 void viewport_draw(App& app, int fb_width, int fb_height);
 
 }  // namespace hf::gui

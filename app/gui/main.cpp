@@ -1,5 +1,7 @@
 // heightface: the GUI. Shaped like Dear ImGui's example_glfw_opengl3 main:
-// set up, loop (poll, new frame, panels, render, swap), clean up.
+// set up, loop (poll, new frame, panels, render, swap), clean up. With
+// --headless the same loop renders into an offscreen target on a surfaceless
+// EGL context (no X server) and ImGui gets its display size from us.
 #include <chrono>
 #include <cstdio>
 
@@ -14,6 +16,7 @@
 #include "app/gui/app.h"
 #include "engine/gl/context.h"
 #include "engine/gl/objects.h"
+#include "engine/render/offscreen.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 
@@ -21,7 +24,9 @@ namespace {
 
 const char* kUsage =
     "usage: heightface [SCAN_DIR | MODEL_DIR] [--screenshot FILE.png] [--frames N]\n"
-    "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n\n"
+    "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
+    "                  [--headless] [--msaa S] [--stats FILE.json]\n"
+    "                  [--drag-landmark NAME:FRAME:X,Y]...\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -32,14 +37,18 @@ const char* kUsage =
     "  --lod L            subdivisions per coarse edge, 1..64 (default 16)\n"
     "  --auto-lod         choose the LOD from the face's size on screen\n"
     "  --frame F          show training frame F\n"
-    "  --size WxH         window size (default 1280x720)\n";
+    "  --size WxH         window size (default 1280x720)\n"
+    "  --headless         no window: render on a surfaceless EGL context (needs\n"
+    "                     --screenshot or --stats; exits after N frames)\n"
+    "  --msaa S           multisample S samples a pixel (default 4; 0: off)\n"
+    "  --stats FILE       write what was shown as JSON on exit (triangles, LOD,\n"
+    "                     parameters, frame times, start to first frame)\n"
+    "  --drag-landmark NAME:FRAME:X,Y\n"
+    "                     once the model is shown, drag landmark NAME on FRAME to\n"
+    "                     texture pixel (X, Y) in the landmark editor (autosaved)\n";
 
-void save_screenshot(const std::filesystem::path& path, int w, int h) {
-  cv::Mat rgba = hf::engine::read_pixels(0, 0, 0, 0, w, h, CV_8UC4);
-  cv::Mat bgr;
-  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-  cv::flip(bgr, bgr, 0);  // GL row 0 is the bottom
-  hf::write_image_atomic(path, bgr);
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
 }  // namespace
@@ -57,13 +66,25 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
+  const bool headless = app.options.headless;
+  const bool batch = headless || !app.options.screenshot.empty();
   std::unique_ptr<hf::engine::Window> window;
+  std::unique_ptr<hf::engine::HeadlessContext> context;
+  std::unique_ptr<hf::engine::OffscreenTarget> target;
   try {
-    hf::engine::Window::Options wo;
-    wo.width = app.options.width;
-    wo.height = app.options.height;
-    wo.vsync = app.options.screenshot.empty();
-    window = std::make_unique<hf::engine::Window>(wo);
+    if (headless) {
+      context = std::make_unique<hf::engine::HeadlessContext>();
+      target = std::make_unique<hf::engine::OffscreenTarget>(app.options.width, app.options.height,
+                                                             app.options.msaa);
+      app.target_framebuffer = target->draw_framebuffer();
+    } else {
+      hf::engine::Window::Options wo;
+      wo.width = app.options.width;
+      wo.height = app.options.height;
+      wo.vsync = !batch;
+      wo.samples = app.options.msaa;
+      window = std::make_unique<hf::engine::Window>(wo);
+    }
   } catch (const hf::Error& e) {
     std::fprintf(stderr, "heightface: %s\n", e.what());
     return 1;
@@ -71,10 +92,10 @@ int main(int argc, char** argv) {
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
-  io.IniFilename = app.options.screenshot.empty() ? "imgui.ini" : nullptr;
+  io.IniFilename = batch ? nullptr : "imgui.ini";
   ImGui::StyleColorsDark();
   ImGui::GetStyle().WindowRounding = 4.0f;
-  ImGui_ImplGlfw_InitForOpenGL(window->handle(), true);
+  if (window) ImGui_ImplGlfw_InitForOpenGL(window->handle(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   app.lod = app.options.lod;
   app.auto_lod = app.options.auto_lod;
@@ -83,15 +104,24 @@ int main(int argc, char** argv) {
   // --- loop
   int frames_with_model = 0;
   auto last = std::chrono::steady_clock::now();
-  while (!window->should_close()) {
-    glfwPollEvents();
-    const auto now = std::chrono::steady_clock::now();
-    const double dt = std::chrono::duration<double>(now - last).count();
-    last = now;
+  int w = app.options.width, h = app.options.height;
+  while (!window || !window->should_close()) {
+    const auto frame_start = std::chrono::steady_clock::now();
+    if (window) glfwPollEvents();
+    const double dt = std::chrono::duration<double>(frame_start - last).count();
+    last = frame_start;
     app.tick(dt);
+    hf::gui::run_script(app);
 
+    if (window) window->framebuffer_size(w, h);
     ImGui_ImplOpenGL3_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
+    if (window) {
+      ImGui_ImplGlfw_NewFrame();
+    } else {
+      io.DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
+      io.DisplayFramebufferScale = ImVec2(1.0f, 1.0f);
+      io.DeltaTime = dt > 0 ? static_cast<float>(dt) : 1.0f / 60.0f;
+    }
     ImGui::NewFrame();
     hf::gui::panel_model(app);
     hf::gui::panel_modes(app);
@@ -104,33 +134,56 @@ int main(int argc, char** argv) {
     hf::gui::viewport_input(app);
     ImGui::Render();
 
-    int w = 0, h = 0;
-    window->framebuffer_size(w, h);
     hf::gui::viewport_draw(app, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (batch || !app.options.stats.empty()) {
+      glFinish();  // llvmpipe renders on submission: the whole frame's time
+      app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
+    }
 
     if (app.renderer) ++frames_with_model;
     const bool failed = !app.renderer && !app.job && !app.errors.empty();
-    if (!app.options.screenshot.empty() && (frames_with_model >= app.options.frames || failed)) {
-      try {
-        save_screenshot(app.options.screenshot, w, h);
-        std::printf("saved %s (%dx%d)\n", app.options.screenshot.c_str(), w, h);
-      } catch (const hf::Error& e) {
-        std::fprintf(stderr, "heightface: %s\n", e.what());
+    if (batch && (frames_with_model >= app.options.frames || failed)) {
+      if (!app.options.screenshot.empty()) {
+        try {
+          cv::Mat rgba;
+          if (target) {
+            rgba = target->read_rgba();
+          } else {
+            rgba = hf::engine::read_pixels(0, 0, 0, 0, w, h, CV_8UC4);
+            cv::flip(rgba, rgba, 0);  // GL row 0 is the bottom
+          }
+          cv::Mat bgr;
+          cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+          hf::write_image_atomic(app.options.screenshot, bgr);
+          std::printf("saved %s (%dx%d)\n", app.options.screenshot.c_str(), w, h);
+        } catch (const hf::Error& e) {
+          std::fprintf(stderr, "heightface: %s\n", e.what());
+        }
       }
       break;
     }
-    window->swap_buffers();
+    if (window) window->swap_buffers();
   }
 
   // --- clean up
+  if (!app.options.stats.empty()) {
+    try {
+      hf::gui::write_stats(app, app.options.stats, w, h);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "heightface: %s\n", e.what());
+    }
+  }
   const int status = app.errors.empty() ? 0 : 1;
   for (const auto& e : app.errors) std::fprintf(stderr, "heightface: %s\n", e.c_str());
   app.job.reset();
   app.renderer.reset();
   app.image_view.reset();
+  app.landmarks.texture.reset();
   ImGui_ImplOpenGL3_Shutdown();
-  ImGui_ImplGlfw_Shutdown();
+  if (window) ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
-  return app.options.screenshot.empty() ? 0 : status;
+  target.reset();
+  return batch ? status : 0;
 }

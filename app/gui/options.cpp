@@ -52,6 +52,30 @@ Options parse_options(int argc, char** argv) {
       o.width = to_int(v.substr(0, x), a);
       o.height = to_int(v.substr(x + 1), a);
       if (o.width < 320 || o.height < 240) throw Error("--size must be at least 320x240");
+    } else if (a == "--headless") {
+      o.headless = true;
+    } else if (a == "--msaa") {
+      o.msaa = to_int(value(i, a), a);
+      if (o.msaa < 0 || o.msaa > 16) throw Error("--msaa must be between 0 and 16");
+    } else if (a == "--stats") {
+      o.stats = value(i, a);
+    } else if (a == "--drag-landmark") {
+      // NAME:FRAME:X,Y (the name may not hold ':')
+      const std::string v = value(i, a);
+      const auto c1 = v.find(':'), c2 = v.find(':', c1 == std::string::npos ? c1 : c1 + 1);
+      const auto comma = v.find(',', c2 == std::string::npos ? c2 : c2 + 1);
+      if (c1 == std::string::npos || c2 == std::string::npos || comma == std::string::npos)
+        throw Error("--drag-landmark takes NAME:FRAME:X,Y (texture pixels), got '" + v + "'");
+      LandmarkDrag d;
+      d.name = v.substr(0, c1);
+      d.frame = to_int(v.substr(c1 + 1, c2 - c1 - 1), a);
+      char* end = nullptr;
+      const std::string xs = v.substr(c2 + 1, comma - c2 - 1), ys = v.substr(comma + 1);
+      d.x = std::strtof(xs.c_str(), &end);
+      if (xs.empty() || *end) throw Error("--drag-landmark " + v + ": X is not a number");
+      d.y = std::strtof(ys.c_str(), &end);
+      if (ys.empty() || *end) throw Error("--drag-landmark " + v + ": Y is not a number");
+      o.drags.push_back(d);
     } else if (!a.empty() && a[0] == '-') {
       throw Error("unknown option " + a);
     } else if (o.input.empty()) {
@@ -60,6 +84,8 @@ Options parse_options(int argc, char** argv) {
       throw Error("one folder only (got " + o.input.string() + " and " + a + ")");
     }
   }
+  if (o.headless && o.screenshot.empty() && o.stats.empty())
+    throw Error("--headless needs --screenshot FILE or --stats FILE (there is no window to look at)");
   return o;
 }
 

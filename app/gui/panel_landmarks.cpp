@@ -17,7 +17,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void open_editor(App& app) {
+void save(LandmarkEditor& e);
+
+}  // namespace
+
+void open_landmark_editor(App& app) {
   LandmarkEditor& e = app.landmarks;
   const fs::path tracks = tracks_path(app.loaded->model_dir);
   if (app.loaded->scan_dir.empty() || !fs::exists(tracks))
@@ -31,6 +35,22 @@ void open_editor(App& app) {
   e.texture_frame = -1;
   e.status = "loaded " + tracks.filename().string();
 }
+
+bool landmark_drop(App& app, int i, const Eigen::Vector2f& pos) {
+  LandmarkEditor& e = app.landmarks;
+  if (!e.editor) throw Error("the landmark editor is not open");
+  const auto& tracks = e.editor->tracks();
+  if (i < 0 || i >= static_cast<int>(tracks.tracks.size()))
+    throw Error("no landmark " + std::to_string(i));
+  if (e.frame < 0 || e.frame >= tracks.num_frames)
+    throw Error("no frame " + std::to_string(e.frame) + " in the tracks");
+  if ((pos - tracks.tracks[i].px[e.frame]).norm() <= 0.25f) return false;
+  e.editor->set_landmark(i, e.frame, pos);  // locks and re-tracks
+  save(e);
+  return true;
+}
+
+namespace {
 
 void save(LandmarkEditor& e) {
   track::write_tracks(e.tracks_file, e.editor->tracks());
@@ -65,7 +85,7 @@ void panel_landmarks(App& app) {
                        app.loaded->scan_dir.empty() ? "the scan" : app.loaded->scan_dir.string().c_str());
     if (ImGui::Button("Load the scan's textures and tracks")) {
       try {
-        open_editor(app);
+        open_landmark_editor(app);
       } catch (const std::exception& ex) {
         app.report(ex.what());
       }
@@ -128,13 +148,10 @@ void panel_landmarks(App& app) {
     } else {
       const int i = e.dragging;
       e.dragging = -1;
-      if ((e.drag_pos - tracks.tracks[i].px[e.frame]).norm() > 0.25f) {
-        try {
-          e.editor->set_landmark(i, e.frame, e.drag_pos);  // locks and re-tracks
-          save(e);
-        } catch (const std::exception& ex) {
-          app.report(ex.what());
-        }
+      try {
+        landmark_drop(app, i, e.drag_pos);
+      } catch (const std::exception& ex) {
+        app.report(ex.what());
       }
     }
   }

@@ -152,6 +152,8 @@ void App::tick(double dt) {
     if (result) {
       try {
         upload(std::move(*result));
+        if (load_s < 0)
+          load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
       } catch (const std::exception& e) {
         report(std::string("cannot show the model: ") + e.what());
       }

@@ -28,7 +28,7 @@ void viewport_input(App& app) {
 
 void viewport_draw(App& app, int fb_width, int fb_height) {
   const auto t0 = std::chrono::steady_clock::now();
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
   glViewport(0, 0, fb_width, fb_height);
   glClearColor(0.16f, 0.17f, 0.19f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -42,6 +42,7 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
   app.viewport[3] = std::max(fb_height, 1);
   if (!app.renderer) return;
   app.renderer->update();
+  glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
   glViewport(app.viewport[0], app.viewport[1], app.viewport[2], app.viewport[3]);
   const float aspect = static_cast<float>(app.viewport[2]) / static_cast<float>(app.viewport[3]);
   const glm::mat4 view = app.camera.view();

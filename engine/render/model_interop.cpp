@@ -91,4 +91,37 @@ GridData grid_from_lod(const geom::LodGrid& g) {
   return out;
 }
 
+ScanMeshData scan_mesh_from_frame(const Mesh& mesh, const cv::Mat& texture) {
+  ScanMeshData d;
+  d.texture = texture;
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  std::vector<glm::vec3> vn(static_cast<size_t>(nv), glm::vec3(0.0f));
+  auto vertex = [&](int i) { return glm::vec3(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)); };
+  for (int f = 0; f < nf; ++f) {
+    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+    const glm::vec3 n = glm::cross(vertex(b) - vertex(a), vertex(c) - vertex(a));  // 2 x area
+    vn[a] += n;
+    vn[b] += n;
+    vn[c] += n;
+  }
+  const bool uv = mesh.has_uv();
+  d.positions.reserve(3 * static_cast<size_t>(nf));
+  d.normals.reserve(d.positions.capacity());
+  d.uv.reserve(d.positions.capacity());
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int i = mesh.F(f, c);
+      d.positions.push_back(vertex(i));
+      const float len = glm::length(vn[i]);
+      d.normals.push_back(len > 0 ? vn[i] / len : glm::vec3(0, 0, 1));
+      if (uv) {
+        const int t = mesh.FUV(f, c);
+        d.uv.push_back({mesh.UV(t, 0), 1.0f - mesh.UV(t, 1)});
+      } else {
+        d.uv.push_back({0.0f, 0.0f});
+      }
+    }
+  return d;
+}
+
 }  // namespace hf::engine

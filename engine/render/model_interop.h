@@ -3,6 +3,8 @@
 // appearance model (model/pca) to FaceData, a LOD grid (model/geom) to
 // GridData. Everything else in engine/render sees only engine types.
 #include "engine/render/face_data.h"
+#include "engine/render/scan_view.h"
+#include "model/scan/mesh.h"
 #include "model/geom/encoded_frame.h"
 #include "model/geom/mask.h"
 #include "model/pca/appearance_model.h"
@@ -24,5 +26,10 @@ FaceData face_data_from_model(const pca::AppearanceModel& model,
                               const geom::SubstituteOptions& substitute = {});
 
 GridData grid_from_lod(const geom::LodGrid& grid);
+
+// A scan frame's mesh and texture (CV_8UC3 BGR) for the scan view: corners
+// unindexed, area-weighted vertex normals, OBJ's v-up uv flipped to v down.
+// A mesh without uv gets uv 0 (the texture's corner colour).
+ScanMeshData scan_mesh_from_frame(const Mesh& mesh, const cv::Mat& texture);
 
 }  // namespace hf::engine

@@ -1,0 +1,71 @@
+// The GUI's scripted actions and its report (the UI tests' and benchmarks'
+// handles): --drag-landmark goes through the landmark editor's own drop, and
+// --stats writes what the frame showed.
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "app/gui/app.h"
+#include "engine/gl/context.h"
+#include "engine/gl/gl.h"
+#include "model/core/atomic_file.h"
+#include "model/core/error.h"
+
+namespace hf::gui {
+
+void run_script(App& app) {
+  if (app.script_done || !app.renderer || app.job) return;
+  app.script_done = true;
+  for (const LandmarkDrag& d : app.options.drags) {
+    try {
+      if (!app.landmarks.editor) open_landmark_editor(app);
+      const int i = app.landmarks.editor->tracks().find(d.name);
+      if (i < 0) throw Error("--drag-landmark: no landmark called '" + d.name + "' in the tracks");
+      app.landmarks.frame = d.frame;
+      app.landmarks.selected = i;
+      if (!landmark_drop(app, i, Eigen::Vector2f(d.x, d.y)))
+        throw Error("--drag-landmark " + d.name + ": the landmark is already there");
+      std::printf("dragged %s on frame %d to (%.2f, %.2f)\n", d.name.c_str(), d.frame, d.x, d.y);
+    } catch (const std::exception& e) {
+      app.report(e.what());
+    }
+  }
+}
+
+void write_stats(const App& app, const std::filesystem::path& path, int width, int height) {
+  nlohmann::json j;
+  j["width"] = width;
+  j["height"] = height;
+  j["headless"] = app.options.headless;
+  j["renderer"] = engine::current_context_info().renderer;
+  j["model_loaded"] = app.renderer != nullptr;
+  {
+    GLint samples = 0;
+    glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
+    glGetIntegerv(GL_SAMPLES, &samples);
+    j["samples"] = samples;  // what the window (or target) really has
+  }
+  if (app.renderer) {
+    j["triangles"] = app.renderer->num_grid_triangles();
+    j["lod"] = app.renderer->grid_level();
+    j["modes"] = app.renderer->num_modes();
+    j["frame"] = app.frame;
+    std::vector<float> sd;
+    for (size_t k = 0; k < app.params.size(); ++k)
+      sd.push_back(app.loaded->face.sd[k] > 0 ? app.params[k] / app.loaded->face.sd[k] : 0.0f);
+    j["params_sd"] = sd;
+    j["model_dir"] = app.loaded->model_dir.string();
+  }
+  j["first_frame_s"] = app.first_frame_s;
+  j["load_s"] = app.load_s;
+  std::vector<float> ms = app.frame_ms;
+  j["frame_ms"] = ms;
+  if (!ms.empty()) {
+    std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+    j["frame_ms_median"] = ms[ms.size() / 2];
+  }
+  j["landmark_edits"] = app.landmarks.edits;
+  j["errors"] = app.errors;
+  write_file_atomic(path, j.dump(2) + "\n");
+}
+
+}  // namespace hf::gui

@@ -1,0 +1,153 @@
+// UI tests of the GUI binary (issue 6 item 10): it runs under Xvfb (or
+// headless on EGL), shows the small scan's model, and reports through
+// --screenshot and --stats.
+#include "tests/app/gui_fixture.h"
+
+#ifdef HEIGHTFACE_GUI_PATH
+#include <catch2/catch.hpp>
+
+#include "model/pca/model_io.h"
+#include "model/track/tracks.h"
+
+namespace {
+
+using namespace hf::test::gui;
+
+#define REQUIRE_DISPLAY()                                          \
+  if (!have_display()) {                                           \
+    WARN("no DISPLAY and no xvfb-run: the windowed GUI test is skipped"); \
+    return;                                                        \
+  }
+
+void require_ok(const GuiRun& r) {
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  REQUIRE(!r.shot.empty());
+  REQUIRE(r.shot.cols == kWidth);
+  REQUIRE(r.shot.rows == kHeight);
+  REQUIRE(r.stats.value("model_loaded", false));
+}
+
+}  // namespace
+
+TEST_CASE("gui: moving a mode slider changes the face's pixels", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_mode");
+  const GuiRun a = run_gui(scan, "--mode 0=0", work.path(), false, "a");
+  const GuiRun a2 = run_gui(scan, "--mode 0=0", work.path(), false, "a2");
+  const GuiRun b = run_gui(scan, "--mode 0=2", work.path(), false, "b");
+  require_ok(a);
+  require_ok(a2);
+  require_ok(b);
+  CHECK(a.stats["params_sd"][0].get<double>() == Approx(0.0));
+  CHECK(b.stats["params_sd"][0].get<double>() == Approx(2.0));
+  // The same parameters render the same view (so a difference is the slider's).
+  const PixelDiff same = diff(a.shot, a2.shot, view_rect(), 2);
+  CHECK(same.fraction < 0.001);
+  // Mode 1 at +2 sd moves and recolours a good part of the face.
+  const PixelDiff moved = diff(a.shot, b.shot, view_rect(), 8);
+  INFO("mode 0 = 2 sd: " << moved.fraction * 100 << "% of the view changed, mean " << moved.mean);
+  CHECK(moved.fraction > 0.02);
+}
+
+TEST_CASE("gui: the LOD sets the triangle count (coarse triangles x L^2)", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  const auto model = hf::pca::load_model(scan / ".heightface" / "model");
+  const long coarse = model.topology.triangles.rows();
+  hf::test::TempDir work("gui_lod");
+  const GuiRun lo = run_gui(scan, "--lod 3", work.path(), false, "lo");
+  const GuiRun hi = run_gui(scan, "--lod 12", work.path(), false, "hi");
+  require_ok(lo);
+  require_ok(hi);
+  CHECK(lo.stats["lod"] == 3);
+  CHECK(hi.stats["lod"] == 12);
+  CHECK(lo.stats["triangles"].get<long>() == coarse * 9);
+  CHECK(hi.stats["triangles"].get<long>() == coarse * 144);
+}
+
+TEST_CASE("gui: a dragged landmark is saved to the tracks file, locked", "[gui]") {
+  REQUIRE_DISPLAY();
+  hf::test::TempDir work("gui_drag");
+  const auto scan = work / "scan";
+  std::filesystem::copy(small_scan(), scan, std::filesystem::copy_options::recursive);
+  const auto tracks_file = scan / ".heightface" / "tracks.json";
+  const hf::track::Tracks before = hf::track::read_tracks(tracks_file);
+  // A kept, unlocked landmark; move it by (+3, -2) px on frame 2.
+  int i = -1;
+  for (int t = 0; t < static_cast<int>(before.tracks.size()) && i < 0; ++t)
+    if (before.tracks[t].status == hf::track::TrackStatus::Kept && !before.tracks[t].locked(2)) i = t;
+  REQUIRE(i >= 0);
+  const auto& tr = before.tracks[i];
+  const Eigen::Vector2f to = tr.px[2] + Eigen::Vector2f(3.0f, -2.0f);
+  char arg[256];
+  std::snprintf(arg, sizeof arg, "--drag-landmark %s:2:%.3f,%.3f", tr.name.c_str(), to.x(), to.y());
+  const GuiRun r = run_gui(scan, arg, work.path(), false, "drag");
+  require_ok(r);
+  CHECK(r.stats["landmark_edits"] == 1);
+  const hf::track::Tracks after = hf::track::read_tracks(tracks_file);
+  REQUIRE(after.tracks.size() == before.tracks.size());
+  const auto& ta = after.tracks[after.find(tr.name)];
+  CHECK(ta.px[2].x() == Approx(to.x()).margin(1e-3));
+  CHECK(ta.px[2].y() == Approx(to.y()).margin(1e-3));
+  CHECK(ta.locked(2));
+  // Frame 0 is the tracker's anchor: unchanged.
+  CHECK((ta.px[0] - tr.px[0]).norm() < 1e-3f);
+  // An unknown name is an error the GUI reports (and exits non-zero in batch mode).
+  const GuiRun bad = run_gui(scan, "--drag-landmark no_such_point:2:1,1", work.path(), false, "bad");
+  INFO(bad.output);
+  CHECK(bad.status == 1);
+  CHECK(bad.output.find("no landmark called 'no_such_point'") != std::string::npos);
+}
+
+TEST_CASE("gui: --frame shows a training frame's parameters", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  const auto model = hf::pca::load_model(scan / ".heightface" / "model");
+  hf::test::TempDir work("gui_frame");
+  const GuiRun f0 = run_gui(scan, "--frame 0", work.path(), false, "f0");
+  const GuiRun f4 = run_gui(scan, "--frame 4", work.path(), false, "f4");
+  require_ok(f0);
+  require_ok(f4);
+  CHECK(f4.stats["frame"] == 4);
+  for (int k = 0; k < model.num_modes(); ++k) {
+    const double sd = std::sqrt(model.eigenvalues[k]);
+    CHECK(f4.stats["params_sd"][k].get<double>() ==
+          Approx(model.frames[4].params[k] / sd).margin(1e-4));
+  }
+  CHECK(diff(f0.shot, f4.shot, view_rect(), 8).fraction > 0.005);
+}
+
+TEST_CASE("gui: headless EGL renders the same frame as the window", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_headless");
+  for (const char* msaa : {"--msaa 0", "--msaa 4"}) {
+    const std::string args = std::string(msaa) + " --mode 1=-1.5 --lod 10";
+    const GuiRun w = run_gui(scan, args, work.path(), false, "w");
+    const GuiRun h = run_gui(scan, args, work.path(), true, "h");
+    require_ok(w);
+    require_ok(h);
+    CHECK(h.stats["headless"] == true);
+    CHECK(h.stats["triangles"] == w.stats["triangles"]);
+    const PixelDiff d = diff(w.shot, h.shot, view_rect(), 2);
+    // The panels too (the model panel's text and the mode sliders).
+    const PixelDiff panels = diff(w.shot, h.shot, cv::Rect(0, 0, 360, 300), 2);
+    INFO(msaa << ": " << d.fraction * 100 << "% of the view differ by more than 2, max " << d.max
+              << "; panels " << panels.fraction * 100 << "%; samples: window "
+              << w.stats["samples"] << ", headless " << h.stats["samples"]);
+    if (w.stats["samples"] == 0 && h.stats["samples"] == 0) {
+      // Same rasteriser, one sample a pixel: the same pixels.
+      CHECK(d.fraction < 0.001);
+      CHECK(panels.fraction < 0.001);
+    } else {
+      // Multisampled: the window's back buffer and our blit resolve edge
+      // pixels differently (and Xvfb may give fewer samples): edges differ.
+      CHECK(d.fraction < 0.02);
+      CHECK(panels.fraction < 0.01);
+      CHECK(d.mean < 1.0);
+    }
+  }
+}
+#endif

@@ -1,0 +1,123 @@
+#pragma once
+// The GUI tests' handles: a small scan folder with its model built once per
+// test process (synthetic, 6 frames, R = 64), and a runner for the GUI
+// binary (windowed under Xvfb when there is no display, or --headless) that
+// returns its exit status, output, --stats JSON and --screenshot image.
+#ifdef HEIGHTFACE_GUI_PATH
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "model/pipeline/build.h"
+#include "model/synth/synth.h"
+#include "tests/helpers.h"
+
+namespace hf::test::gui {
+
+namespace fs = std::filesystem;
+
+inline std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The window size every test uses: the 3D view lies between the panel
+// columns (360 px left, 330 px right).
+inline constexpr int kWidth = 1024, kHeight = 640;
+// The 3D view's pixels below the collapsed landmark editor's title bar.
+inline cv::Rect view_rect() { return cv::Rect(362, 40, kWidth - 330 - 362, kHeight - 40); }
+
+// scan/ (6 frames) with scan/.heightface/model and scan/.heightface/tracks.json,
+// where the GUI looks for them when given the scan folder. Shared: read only.
+inline const fs::path& small_scan() {
+  static const TempDir dir("gui_scan");
+  static const fs::path scan = [] {
+    const fs::path s = dir / "scan";
+    synth::Options so;
+    so.frames = 6;
+    so.texture_size = 256;
+    so.vertices = 8000;
+    so.seed = 1;
+    synth::generate(s, so);
+    pipeline::BuildOptions bo;
+    bo.save_tracks = s / ".heightface" / "tracks.json";
+    bo.topology.image_size = 64;
+    pipeline::build_model(s, s / ".heightface" / "model", bo);
+    return s;
+  }();
+  return scan;
+}
+
+// Whether windowed runs can get an X display (a real one or xvfb-run).
+inline bool have_display() {
+  const char* d = std::getenv("DISPLAY");
+  return (d && *d) || std::system("command -v xvfb-run > /dev/null 2>&1") == 0;
+}
+
+struct GuiRun {
+  int status = -1;
+  std::string output;
+  nlohmann::json stats;
+  cv::Mat shot;  // CV_8UC3 BGR, empty when none was written
+};
+
+// Runs `heightface INPUT ARGS --size 1024x640 --frames 3 --screenshot --stats`
+// in `work` (a folder of the caller's), windowed or headless.
+inline GuiRun run_gui(const fs::path& input, const std::string& args, const fs::path& work,
+                      bool headless, const std::string& label = "run") {
+  const fs::path shot = work / (label + ".png"), stats = work / (label + ".json"),
+                 log = work / (label + ".log");
+  std::string cmd = std::string(HEIGHTFACE_GUI_PATH) + " " + quote(input.string()) + " " + args +
+                    " --size " + std::to_string(kWidth) + "x" + std::to_string(kHeight) +
+                    " --screenshot " + quote(shot.string()) + " --stats " + quote(stats.string());
+  if (args.find("--frames") == std::string::npos) cmd += " --frames 3";
+  if (headless) {
+    cmd += " --headless";
+  } else {
+    const char* d = std::getenv("DISPLAY");
+    if (!(d && *d)) cmd = "xvfb-run -a -s '-screen 0 1280x800x24' " + cmd;
+  }
+  cmd += " > " + quote(log.string()) + " 2>&1";
+  GuiRun r;
+  const int st = std::system(cmd.c_str());
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.output = "$ " + cmd + "\n" + (fs::exists(log) ? hf::read_file(log) : std::string());
+  if (fs::exists(stats)) r.stats = nlohmann::json::parse(hf::read_file(stats));
+  if (fs::exists(shot)) r.shot = cv::imread(shot.string(), cv::IMREAD_COLOR);
+  return r;
+}
+
+// Per-pixel largest channel difference of two images' regions.
+struct PixelDiff {
+  double mean = 0;          // mean of the per-pixel largest channel difference
+  double fraction = 0;      // share of pixels differing by more than `threshold`
+  int max = 0;
+};
+inline PixelDiff diff(const cv::Mat& a, const cv::Mat& b, cv::Rect r, int threshold) {
+  PixelDiff d;
+  long over = 0;
+  double sum = 0;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      const cv::Vec3b p = a.at<cv::Vec3b>(y, x), q = b.at<cv::Vec3b>(y, x);
+      int m = 0;
+      for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(p[c]) - int(q[c])));
+      sum += m;
+      over += m > threshold;
+      d.max = std::max(d.max, m);
+    }
+  const double n = static_cast<double>(r.area());
+  d.mean = sum / n;
+  d.fraction = over / n;
+  return d;
+}
+
+}  // namespace hf::test::gui
+#endif
