@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -16,6 +17,7 @@
 #include "engine/render/camera.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
+#include "engine/render/scan_view.h"
 #include "model/pca/appearance_model.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/edit.h"
@@ -42,6 +44,7 @@ struct Options {
   int frame = -1;  // --frame F: show training frame F
   bool auto_lod = false;
   int width = 1280, height = 720;
+  bool split = false;                // --split: the original scan frame beside the model
   bool headless = false;             // EGL, no window: render into an offscreen target
   int msaa = 4;                      // samples of the window (or offscreen target)
   std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
@@ -111,6 +114,18 @@ void open_landmark_editor(App& app);
 bool landmark_drop(App& app, int index, const Eigen::Vector2f& pos);
 
 
+// The original scan frame beside the model (View menu): the training
+// frame's raw mesh and texture, read on a worker thread when the frame changes.
+struct ScanSide {
+  bool on = false;
+  std::shared_ptr<const ScanFolder> folder;
+  std::unique_ptr<engine::ScanView> view;
+  int shown = -1;         // training frame shown (model->frames index)
+  int pending_frame = -1; // training frame being read
+  std::future<engine::ScanMeshData> pending;
+  std::string status;
+};
+
 struct App {
   Options options;
 
@@ -142,6 +157,15 @@ struct App {
   bool mask_dirty = false;
 
   LandmarkEditor landmarks;
+  ScanSide scan;
+  // The tracks' round-trip errors (px) for the plots, from the tracks file.
+  struct RoundTrip {
+    std::vector<float> errors;  // one per track the tracker ran (kept and rejected)
+    float threshold = 1.0f;     // the rejection threshold used
+    int rejected = 0;
+    std::string source;         // the file, empty when there is none
+  } round_trip;
+  void set_round_trip(const track::Tracks& tracks, const std::string& source);
 
   // Where the frame is drawn: 0 the window, else the headless target's framebuffer.
   unsigned target_framebuffer = 0;
@@ -179,17 +203,34 @@ struct App {
   const engine::GridData& grid(int level);
   void apply_lod();
   glm::mat4 pose_matrix() const;
+  // Frames the face in the 3D view (its half in the split view).
+  void frame_camera();
+  // The training frame the scan view shows (the shown frame, or the last one).
+  int scan_frame() const;
+  // Starts reading the scan frame when it changed; uploads a finished read (GL thread).
+  void update_scan_side();
+  // Frame coordinates of training frame f to the world the face is drawn in.
+  glm::mat4 scan_matrix(int f) const;
+  // Work that a batch run (--screenshot) waits for before counting frames.
+  bool settling() const { return scan.pending.valid(); }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
   void report(const std::string& error) { errors.push_back(error); }
 };
 
 // Panels (one file each).
+void panel_menu(App& app);      // panel_menu.cpp: the main menu bar
 void panel_model(App& app);     // panel_model.cpp: open, build progress, info
 void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random
 void panel_playback(App& app);  // panel_playback.cpp
 void panel_display(App& app);   // panel_display.cpp: LOD, shading, overlays
 void panel_images(App& app);    // panel_images.cpp: texture/height/mask views, mask editor
 void panel_plots(App& app);     // panel_plots.cpp
+// panel_plots.cpp: the round-trip error histogram's range (px: twice the
+// threshold, widened to the largest error up to four times it) and counts
+// in `bins` equal bins over it (errors beyond it in the last).
+inline constexpr int kRoundTripBins = 24;
+float round_trip_range(const std::vector<float>& errors, float threshold);
+std::vector<int> round_trip_histogram(const std::vector<float>& errors, float threshold, int bins);
 void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
@@ -199,5 +240,6 @@ void run_script(App& app);
 // parameters, frame times, start-to-first-frame.
 void write_stats(const App& app, const std::filesystem::path& path, int width, int height);
 void viewport_draw(App& app, int fb_width, int fb_height);
+void viewport_overlay(App& app);  // viewport.cpp: labels over the 3D view (ImGui)
 
 }  // namespace hf::gui

@@ -7,13 +7,17 @@ namespace hf::gui {
 inline constexpr float kLeftWidth = 360.0f;
 inline constexpr float kRightWidth = 330.0f;
 
+// Height of the main menu bar above the columns.
+inline float menu_height() { return ImGui::GetFrameHeight(); }
+
 // Places the next window in the left (or right) column, from y0 to y1 as
-// fractions of the display height.
+// fractions of the display height below the menu bar.
 inline void place(bool left, float y0, float y1) {
   const ImVec2 d = ImGui::GetIO().DisplaySize;
   const float w = left ? kLeftWidth : kRightWidth;
-  ImGui::SetNextWindowPos(ImVec2(left ? 0.0f : d.x - w, d.y * y0), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(w, d.y * (y1 - y0)), ImGuiCond_FirstUseEver);
+  const float top = menu_height(), h = d.y - top;
+  ImGui::SetNextWindowPos(ImVec2(left ? 0.0f : d.x - w, top + h * y0), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(w, h * (y1 - y0)), ImGuiCond_FirstUseEver);
 }
 
 }  // namespace hf::gui

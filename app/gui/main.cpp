@@ -25,7 +25,7 @@ namespace {
 const char* kUsage =
     "usage: heightface [SCAN_DIR | MODEL_DIR] [--screenshot FILE.png] [--frames N]\n"
     "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
-    "                  [--headless] [--msaa S] [--stats FILE.json]\n"
+    "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
@@ -38,6 +38,7 @@ const char* kUsage =
     "  --auto-lod         choose the LOD from the face's size on screen\n"
     "  --frame F          show training frame F\n"
     "  --size WxH         window size (default 1280x720)\n"
+    "  --split            show the original scan frame beside the model\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"
     "  --msaa S           multisample S samples a pixel (default 4; 0: off)\n"
@@ -123,6 +124,7 @@ int main(int argc, char** argv) {
       io.DeltaTime = dt > 0 ? static_cast<float>(dt) : 1.0f / 60.0f;
     }
     ImGui::NewFrame();
+    hf::gui::panel_menu(app);
     hf::gui::panel_model(app);
     hf::gui::panel_modes(app);
     hf::gui::panel_playback(app);
@@ -132,6 +134,7 @@ int main(int argc, char** argv) {
     hf::gui::panel_landmarks(app);
     hf::gui::panel_errors(app);
     hf::gui::viewport_input(app);
+    hf::gui::viewport_overlay(app);
     ImGui::Render();
 
     hf::gui::viewport_draw(app, w, h);
@@ -142,7 +145,7 @@ int main(int argc, char** argv) {
       app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }
 
-    if (app.renderer) ++frames_with_model;
+    if (app.renderer && !app.settling()) ++frames_with_model;
     const bool failed = !app.renderer && !app.job && !app.errors.empty();
     if (batch && (frames_with_model >= app.options.frames || failed)) {
       if (!app.options.screenshot.empty()) {

@@ -52,6 +52,8 @@ Options parse_options(int argc, char** argv) {
       o.width = to_int(v.substr(0, x), a);
       o.height = to_int(v.substr(x + 1), a);
       if (o.width < 320 || o.height < 240) throw Error("--size must be at least 320x240");
+    } else if (a == "--split") {
+      o.split = true;
     } else if (a == "--headless") {
       o.headless = true;
     } else if (a == "--msaa") {

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/gui/app.h"
+#include "app/gui/layout.h"
 #include "model/core/error.h"
 
 namespace hf::gui {
@@ -17,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void save(LandmarkEditor& e);
+void save(App& app);
 
 }  // namespace
 
@@ -46,14 +47,16 @@ bool landmark_drop(App& app, int i, const Eigen::Vector2f& pos) {
     throw Error("no frame " + std::to_string(e.frame) + " in the tracks");
   if ((pos - tracks.tracks[i].px[e.frame]).norm() <= 0.25f) return false;
   e.editor->set_landmark(i, e.frame, pos);  // locks and re-tracks
-  save(e);
+  save(app);
   return true;
 }
 
 namespace {
 
-void save(LandmarkEditor& e) {
+void save(App& app) {
+  LandmarkEditor& e = app.landmarks;
   track::write_tracks(e.tracks_file, e.editor->tracks());
+  app.set_round_trip(e.editor->tracks(), e.tracks_file.string());
   ++e.edits;
   e.status = "saved (" + std::to_string(e.edits) + " edits); rebuild to use them";
 }
@@ -68,7 +71,7 @@ ImU32 confidence_colour(float c) {
 void panel_landmarks(App& app) {
   LandmarkEditor& e = app.landmarks;
   const ImVec2 d = ImGui::GetIO().DisplaySize;
-  ImGui::SetNextWindowPos(ImVec2(370, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(370, menu_height() + 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(560, std::min(640.0f, d.y - 20)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Landmark editor")) {
@@ -98,11 +101,11 @@ void panel_landmarks(App& app) {
   ImGui::SliderInt("frame##lm", &e.frame, 0, tracks.num_frames - 1);
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.editor->can_undo());
-  if (ImGui::Button("Undo") && e.editor->undo()) save(e);
+  if (ImGui::Button("Undo") && e.editor->undo()) save(app);
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.editor->can_redo());
-  if (ImGui::Button("Redo") && e.editor->redo()) save(e);
+  if (ImGui::Button("Redo") && e.editor->redo()) save(app);
   ImGui::EndDisabled();
 
   if (e.texture_frame != e.frame) {
@@ -163,7 +166,7 @@ void panel_landmarks(App& app) {
     if (ImGui::Button("Unlock and re-track")) {
       try {
         e.editor->unlock(e.selected, e.frame);
-        save(e);
+        save(app);
       } catch (const std::exception& ex) {
         app.report(ex.what());
       }

@@ -1,14 +1,32 @@
 // Plots with ImGui's own widgets: the eigenvalue spectrum (share of the
 // variance per mode, and cumulative), the per-frame reconstruction error
-// (the residual the kept modes leave), and the frame time.
+// (the residual the kept modes leave), the histogram of the tracks'
+// round-trip errors, and the frame time.
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "app/gui/app.h"
 #include "app/gui/layout.h"
 
 namespace hf::gui {
+
+float round_trip_range(const std::vector<float>& errors, float threshold) {
+  float hi = 2.0f * std::max(threshold, 1e-3f);
+  for (float e : errors) hi = std::max(hi, e);
+  return std::min(hi, 4.0f * std::max(threshold, 1e-3f));  // far outliers share the last bin
+}
+
+std::vector<int> round_trip_histogram(const std::vector<float>& errors, float threshold, int bins) {
+  std::vector<int> h(static_cast<size_t>(std::max(bins, 1)), 0);
+  const float hi = round_trip_range(errors, threshold);
+  for (float e : errors) {
+    const int b = static_cast<int>(std::floor(std::max(e, 0.0f) / hi * static_cast<float>(h.size())));
+    ++h[static_cast<size_t>(std::clamp(b, 0, static_cast<int>(h.size()) - 1))];
+  }
+  return h;
+}
 
 void panel_plots(App& app) {
   place(false, 0.58f, 1.0f);
@@ -52,6 +70,27 @@ void panel_plots(App& app) {
     ImGui::PlotLines("##residual", err.data(), static_cast<int>(err.size()), 0, over, 0.0f,
                      hi * 1.1f + 1e-9f, ImVec2(ImGui::GetContentRegionAvail().x, 60));
     ImGui::TextDisabled("per-frame reconstruction error (weighted residual)");
+  }
+  if (!app.round_trip.errors.empty()) {
+    // Histogram of the round-trip tracking errors: 24 bins from 0 to twice
+    // the rejection threshold (or the largest error); the last bin holds the
+    // rest. The threshold is marked.
+    const auto& rt = app.round_trip;
+    const std::vector<int> bins = round_trip_histogram(rt.errors, rt.threshold, kRoundTripBins);
+    const float hi_px = round_trip_range(rt.errors, rt.threshold);
+    std::vector<float> counts(bins.begin(), bins.end());
+    const float top = *std::max_element(counts.begin(), counts.end());
+    char over[96];
+    std::snprintf(over, sizeof over, "%zu tracks, %d rejected (> %.2f px)", rt.errors.size(),
+                  rt.rejected, rt.threshold);
+    const ImVec2 at = ImGui::GetCursorScreenPos();
+    const float w = ImGui::GetContentRegionAvail().x;
+    ImGui::PlotHistogram("##roundtrip", counts.data(), static_cast<int>(counts.size()), 0, over,
+                         0.0f, top * 1.25f + 1e-6f, ImVec2(w, 70));
+    const float x = at.x + w * std::min(rt.threshold / hi_px, 1.0f);
+    ImGui::GetWindowDrawList()->AddLine(ImVec2(x, at.y), ImVec2(x, at.y + 70),
+                                        IM_COL32(255, 80, 60, 255), 1.5f);
+    ImGui::TextDisabled("round-trip tracking error, 0 .. %.2f px (red: threshold)", hi_px);
   }
   if (!app.frame_ms.empty()) {
     ImGui::PlotLines("##frametime", app.frame_ms.data(), static_cast<int>(app.frame_ms.size()),

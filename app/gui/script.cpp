@@ -55,6 +55,23 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     j["params_sd"] = sd;
     j["model_dir"] = app.loaded->model_dir.string();
   }
+  j["split"] = app.scan.on;
+  if (app.scan.on) {
+    nlohmann::json sv;
+    sv["training_frame"] = app.scan.shown;
+    sv["scan_frame"] = app.scan.shown >= 0 && app.loaded ? app.loaded->model->frames[app.scan.shown].frame : -1;
+    sv["triangles"] = app.scan.view ? app.scan.view->num_triangles() : 0;
+    sv["status"] = app.scan.status;
+    j["scan_view"] = sv;
+  }
+  if (!app.round_trip.source.empty()) {
+    const auto& rt = app.round_trip;
+    j["round_trip"] = {{"tracks", rt.errors.size()},
+                       {"rejected", rt.rejected},
+                       {"threshold_px", rt.threshold},
+                       {"range_px", round_trip_range(rt.errors, rt.threshold)},
+                       {"bins", round_trip_histogram(rt.errors, rt.threshold, kRoundTripBins)}};
+  }
   j["first_frame_s"] = app.first_frame_s;
   j["load_s"] = app.load_s;
   std::vector<float> ms = app.frame_ms;

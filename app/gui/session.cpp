@@ -1,5 +1,6 @@
 // Opening, building and loading models in the background; playback; the
 // parameters. Everything here runs on the GL thread except Job workers.
+#include <chrono>
 #include <cstdlib>
 #include <glm/gtc/matrix_transform.hpp>
 #include <random>
@@ -11,6 +12,7 @@
 #include "model/pca/model_io.h"
 #include "model/synth/synth.h"
 #include "model/pipeline/build.h"
+#include "model/track/tracks.h"
 
 namespace hf::gui {
 
@@ -171,6 +173,7 @@ void App::tick(double dt) {
         std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
   }
   if (auto_lod) apply_lod();
+  update_scan_side();
 }
 
 void App::upload(LoadedModel m) {
@@ -192,7 +195,22 @@ void App::upload(LoadedModel m) {
     if (i >= 0 && i < model.num_modes()) params[i] = v * loaded->face.sd[i];
   renderer->set_params(params);
   image_view = std::make_unique<engine::ImageView>(model.image_size());
-  camera.frame(renderer->bounds_min(), renderer->bounds_max());
+  if (scan.pending.valid()) scan.pending.wait();
+  scan.pending = {};
+  scan.view.reset();
+  scan.folder.reset();
+  scan.shown = scan.pending_frame = -1;
+  scan.status.clear();
+  if (options.split) scan.on = true;
+  frame_camera();
+  round_trip = {};
+  if (const fs::path t = tracks_path(loaded->model_dir); !loaded->scan_dir.empty() && fs::exists(t)) {
+    try {
+      set_round_trip(track::read_tracks(t), t.string());
+    } catch (const std::exception& e) {
+      report("cannot read the tracks for the plots: " + std::string(e.what()));
+    }
+  }
   apply_lod();
   if (options.frame >= 0) show_frame(options.frame);
 }
@@ -247,6 +265,82 @@ void App::apply_lod() {
   level = std::clamp(level, 1, 64);
   if (auto_lod) lod = level;
   if (renderer->grid_level() != level) renderer->set_grid(grid(level));
+}
+
+void App::frame_camera() {
+  if (!renderer) return;
+  const float w = scan.on ? viewport[2] * 0.5f : static_cast<float>(viewport[2]);
+  camera.frame(renderer->bounds_min(), renderer->bounds_max(),
+               viewport[3] > 1 ? w / static_cast<float>(viewport[3]) : 1.0f);
+}
+
+void App::set_round_trip(const track::Tracks& tracks, const std::string& source) {
+  round_trip = {};
+  round_trip.source = source;
+  round_trip.threshold = tracks.max_round_trip_error;
+  for (const auto& t : tracks.tracks) {
+    round_trip.errors.push_back(t.round_trip_error);
+    round_trip.rejected += t.status == track::TrackStatus::Rejected;
+  }
+}
+
+int App::scan_frame() const {
+  if (!loaded || loaded->model->frames.empty()) return -1;
+  if (frame >= 0) return frame;
+  return std::max(scan.shown, 0);
+}
+
+void App::update_scan_side() {
+  if (!scan.on || !loaded) return;
+  if (scan.pending.valid() &&
+      scan.pending.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    try {
+      engine::ScanMeshData d = scan.pending.get();
+      scan.view = std::make_unique<engine::ScanView>(d);
+      scan.shown = scan.pending_frame;
+      scan.status.clear();
+    } catch (const std::exception& e) {
+      scan.status = e.what();
+      scan.shown = scan.pending_frame;  // do not retry the same frame
+    }
+    scan.pending = {};
+  }
+  const int f = scan_frame();
+  if (f < 0 || scan.pending.valid() || (f == scan.shown && (scan.view || !scan.status.empty())))
+    return;
+  if (loaded->scan_dir.empty()) {
+    scan.status = "no scan folder for this model";
+    scan.shown = f;
+    return;
+  }
+  try {
+    if (!scan.folder) scan.folder = std::make_shared<const ScanFolder>(loaded->scan_dir);
+  } catch (const std::exception& e) {
+    scan.status = e.what();
+    scan.shown = f;
+    return;
+  }
+  const int index = loaded->model->frames[f].frame;  // position in the scan sequence
+  scan.pending_frame = f;
+  scan.pending = std::async(std::launch::async, [folder = scan.folder, index] {
+    const Frame fr = folder->read_frame(index);
+    return engine::scan_mesh_from_frame(fr.mesh, fr.texture);
+  });
+}
+
+glm::mat4 App::scan_matrix(int f) const {
+  // model = pose^-1(frame): x_model = R^T (x_frame - t) / scale.
+  const pca::Pose& p = loaded->model->frames[f].pose;
+  glm::mat4 inv(1.0f);
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) inv[c][r] = static_cast<float>(p.R(c, r) / p.scale);
+  const Eigen::Vector3d t = -(p.R.transpose() * p.t) / p.scale;
+  for (int r = 0; r < 3; ++r) inv[3][r] = static_cast<float>(t[r]);
+  // The face is drawn at pose_matrix() (identity, or the frame's pose when
+  // the head pose is on, for the shown frame): the scan goes the same way.
+  glm::mat4 pose = glm::mat4(1.0f);
+  if (rigid_pose && frame == f) pose = pose_matrix();
+  return pose * inv;
 }
 
 glm::mat4 App::pose_matrix() const {

@@ -23,7 +23,34 @@ void viewport_input(App& app) {
     app.camera.pan(d.x, d.y, static_cast<float>(app.viewport[3]));
   if (io.MouseWheel != 0.0f) app.camera.zoom(io.MouseWheel);
   if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left) && app.renderer)
-    app.camera.frame(app.renderer->bounds_min(), app.renderer->bounds_max());
+    app.frame_camera();
+}
+
+void viewport_overlay(App& app) {
+  if (!app.renderer || !app.scan.on) return;
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const float sx = 1.0f / std::max(ImGui::GetIO().DisplayFramebufferScale.x, 1e-3f);
+  const float x0 = app.viewport[0] * sx, w = app.viewport[2] * sx;
+  const float y = menu_height() + 6.0f;
+  const ImU32 text = IM_COL32(230, 230, 230, 255);
+  char label[160];
+  if (app.frame >= 0)
+    std::snprintf(label, sizeof label, "model, frame %d", app.frame);
+  else
+    std::snprintf(label, sizeof label, "model (free parameters)");
+  dl->AddText(ImVec2(x0 + 8, y + 24), text, label);
+  const ScanSide& s = app.scan;
+  if (!s.status.empty())
+    std::snprintf(label, sizeof label, "scan: %s", s.status.c_str());
+  else if (s.view && s.shown >= 0)
+    std::snprintf(label, sizeof label, "scan frame %d (%d triangles)%s",
+                  app.loaded->model->frames[s.shown].frame, s.view->num_triangles(),
+                  s.pending.valid() ? ", reading..." : "");
+  else
+    std::snprintf(label, sizeof label, "scan: reading...");
+  dl->AddText(ImVec2(x0 + w * 0.5f + 8, y + 24), text, label);
+  dl->AddLine(ImVec2(x0 + w * 0.5f, menu_height()), ImVec2(x0 + w * 0.5f, ImGui::GetIO().DisplaySize.y),
+              IM_COL32(90, 90, 90, 255));
 }
 
 void viewport_draw(App& app, int fb_width, int fb_height) {
@@ -43,10 +70,20 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
   if (!app.renderer) return;
   app.renderer->update();
   glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
-  glViewport(app.viewport[0], app.viewport[1], app.viewport[2], app.viewport[3]);
-  const float aspect = static_cast<float>(app.viewport[2]) / static_cast<float>(app.viewport[3]);
+  // Split view: the model on the left half, the scan frame on the right,
+  // both seen by the same camera.
+  const bool split = app.scan.on;
+  const int half = split ? app.viewport[2] / 2 : app.viewport[2];
   const glm::mat4 view = app.camera.view();
-  app.renderer->draw(app.camera.proj(aspect) * view, app.pose_matrix(), view, app.draw);
+  const float aspect = static_cast<float>(half) / static_cast<float>(app.viewport[3]);
+  const glm::mat4 view_proj = app.camera.proj(aspect) * view;
+  glViewport(app.viewport[0], app.viewport[1], half, app.viewport[3]);
+  app.renderer->draw(view_proj, app.pose_matrix(), view, app.draw);
+  if (split) {
+    glViewport(app.viewport[0] + half, app.viewport[1], app.viewport[2] - half, app.viewport[3]);
+    const int f = app.scan.shown;
+    if (app.scan.view && f >= 0) app.scan.view->draw(view_proj, app.scan_matrix(f), view, app.draw);
+  }
   glViewport(0, 0, fb_width, fb_height);
   glDisable(GL_DEPTH_TEST);
   // CPU-side time of the frame's GL calls (llvmpipe renders on submission).

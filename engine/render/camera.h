@@ -15,11 +15,13 @@ struct OrbitCamera {
   float pitch = 0.0f;       // radians, up positive
   float fov_y = glm::radians(30.0f);
 
-  // Frames a bounding box (model coordinates, mm) from the front.
-  void frame(const glm::vec3& lo, const glm::vec3& hi) {
+  // Frames a bounding box (model coordinates, mm) from the front, for a
+  // view `aspect` (width / height) wide: its front face fits both ways.
+  void frame(const glm::vec3& lo, const glm::vec3& hi, float aspect = 1.0f) {
     target = 0.5f * (lo + hi);
-    const float radius = 0.5f * glm::length(hi - lo);
-    distance = std::max(radius / std::sin(fov_y * 0.5f) * 1.1f, 1.0f);
+    const glm::vec3 half = 0.5f * (hi - lo);
+    const float ty = std::tan(fov_y * 0.5f), tx = ty * std::max(aspect, 1e-3f);
+    distance = std::max(std::max(half.y / ty, half.x / tx) * 1.15f + half.z, 1.0f);
     yaw = pitch = 0.0f;
   }
   glm::vec3 eye() const {

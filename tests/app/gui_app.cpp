@@ -151,3 +151,66 @@ TEST_CASE("gui: headless EGL renders the same frame as the window", "[gui]") {
   }
 }
 #endif
+
+#ifdef HEIGHTFACE_GUI_PATH
+#include "model/scan/scan_folder.h"
+
+TEST_CASE("gui: the split view shows the training frame's raw scan beside the model", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_split");
+  const GuiRun one = run_gui(scan, "--frame 2", work.path(), true, "one");
+  const GuiRun split = run_gui(scan, "--frame 2 --split", work.path(), false, "split");
+  require_ok(one);
+  require_ok(split);
+  REQUIRE(split.stats["split"] == true);
+  const auto model = hf::pca::load_model(scan / ".heightface" / "model");
+  const int scan_frame = model.frames[2].frame;
+  CHECK(split.stats["scan_view"]["training_frame"] == 2);
+  CHECK(split.stats["scan_view"]["scan_frame"] == scan_frame);
+  const hf::ScanFolder folder(scan);
+  CHECK(split.stats["scan_view"]["triangles"] == folder.read_frame(scan_frame).mesh.num_faces());
+  // The right half of the view shows a face (skin pixels, not background).
+  const cv::Rect v = view_rect();
+  const cv::Rect right(v.x + v.width / 2 + 4, v.y + 40, v.width / 2 - 8, v.height - 80);
+  int face = 0;
+  for (int y = right.y; y < right.y + right.height; ++y)
+    for (int x = right.x; x < right.x + right.width; ++x) {
+      const cv::Vec3b p = split.shot.at<cv::Vec3b>(y, x);  // BGR
+      face += p[2] > 120 && p[2] > p[0] + 25;               // reddish skin, not the grey-blue background
+    }
+  INFO(face << " skin pixels of " << right.area());
+  CHECK(face > right.area() / 5);
+  CHECK(diff(one.shot, split.shot, right, 8).fraction > 0.2);
+}
+
+TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_hist");
+  const GuiRun r = run_gui(scan, "", work.path(), true, "hist");
+  require_ok(r);
+  const hf::track::Tracks t = hf::track::read_tracks(scan / ".heightface" / "tracks.json");
+  const auto& rt = r.stats["round_trip"];
+  REQUIRE(rt.is_object());
+  CHECK(rt["tracks"] == t.tracks.size());
+  int rejected = 0;
+  float hi = 0;
+  for (const auto& tr : t.tracks) {
+    rejected += tr.status == hf::track::TrackStatus::Rejected;
+    hi = std::max(hi, tr.round_trip_error);
+  }
+  CHECK(rt["rejected"] == rejected);
+  CHECK(rt["threshold_px"].get<double>() == Approx(t.max_round_trip_error));
+  const auto bins = rt["bins"].get<std::vector<int>>();
+  const double range = rt["range_px"].get<double>();
+  long total = 0;
+  for (int b : bins) total += b;
+  CHECK(total == static_cast<long>(t.tracks.size()));
+  // Each error lands in its bin (the last one holds what lies beyond the range).
+  std::vector<int> expect(bins.size(), 0);
+  for (const auto& tr : t.tracks)
+    ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(tr.round_trip_error / range * bins.size()))];
+  CHECK(bins == expect);
+}
+#endif

@@ -32,7 +32,7 @@ inline std::string quote(const std::string& s) {
 // columns (360 px left, 330 px right).
 inline constexpr int kWidth = 1024, kHeight = 640;
 // The 3D view's pixels below the collapsed landmark editor's title bar.
-inline cv::Rect view_rect() { return cv::Rect(362, 40, kWidth - 330 - 362, kHeight - 40); }
+inline cv::Rect view_rect() { return cv::Rect(362, 60, kWidth - 330 - 362, kHeight - 60); }
 
 // scan/ (6 frames) with scan/.heightface/model and scan/.heightface/tracks.json,
 // where the GUI looks for them when given the scan folder. Shared: read only.
