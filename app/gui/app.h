@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/render/camera.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
@@ -49,6 +51,40 @@ struct Options {
   int msaa = 4;                      // samples of the window (or offscreen target)
   std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
   std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
+  std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
+  std::string export_options;        // --export-options lod=L,modes=K,animation=A,...
+};
+
+// The export dialog's settings (heightface-cli export's options).
+struct ExportSettings {
+  std::string path = "face.glb";  // .glb, or .gltf (+ .bin and _basecolor.png beside it)
+  int lod = 8;
+  int modes = 0;  // 0: all
+  enum class Animation { None, Training, File } animation = Animation::Training;
+  std::string animation_file;  // a parameter track (docs/export.md)
+  float range_sd = 3.0f;
+  bool split_signed = false, color_morphs = false, quantize = false;
+};
+// Parses --export-options: comma-separated lod=L, modes=K, range=SD,
+// animation=training|none|FILE, split-signed, color-morphs, quantize.
+// Throws hf::Error naming the bad item.
+ExportSettings parse_export_settings(const std::string& text, ExportSettings base = {});
+
+// An export running in the background (progress, cancel, outcome).
+struct ExportJob {
+  std::thread thread;
+  std::atomic<bool> cancel{false};
+  std::atomic<bool> done{false};
+  std::mutex mutex;
+  std::string stage = "starting";
+  double fraction = 0.0;
+  std::string error;    // set when it failed
+  std::string summary;  // set when it succeeded
+  nlohmann::json report;
+  ~ExportJob() {
+    cancel = true;
+    if (thread.joinable()) thread.join();
+  }
 };
 
 // The tracks file of a model built from a scan folder (beside the model
@@ -171,6 +207,17 @@ struct App {
   unsigned target_framebuffer = 0;
   bool script_done = false;  // the options' scripted actions have run
 
+  // Export (File > Export glTF): the dialog's settings, the running job, the last outcome.
+  ExportSettings export_settings;
+  bool export_dialog = false;
+  std::unique_ptr<ExportJob> export_job;
+  std::string export_status;
+  nlohmann::json export_report;  // the last successful export (for --stats)
+  // Starts exporting the loaded model with `s` on a worker thread.
+  void start_export(const ExportSettings& s);
+  // Collects a finished export (GL thread, once a frame).
+  void poll_export();
+
   // Work in the background, and errors for the modal.
   std::unique_ptr<Job> job;
   std::vector<std::string> errors;
@@ -212,7 +259,7 @@ struct App {
   // Frame coordinates of training frame f to the world the face is drawn in.
   glm::mat4 scan_matrix(int f) const;
   // Work that a batch run (--screenshot) waits for before counting frames.
-  bool settling() const { return scan.pending.valid(); }
+  bool settling() const { return scan.pending.valid() || export_job != nullptr; }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
   void report(const std::string& error) { errors.push_back(error); }
 };
@@ -233,6 +280,7 @@ float round_trip_range(const std::vector<float>& errors, float threshold);
 std::vector<int> round_trip_histogram(const std::vector<float>& errors, float threshold, int bins);
 void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
+void panel_export(App& app);    // panel_export.cpp: the export dialog
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
 // script.cpp: the options' scripted actions, once the model is shown (drags).
 void run_script(App& app);

@@ -26,7 +26,8 @@ const char* kUsage =
     "usage: heightface [SCAN_DIR | MODEL_DIR] [--screenshot FILE.png] [--frames N]\n"
     "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
-    "                  [--drag-landmark NAME:FRAME:X,Y]...\n\n"
+    "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
+    "                  [--export FILE.glb [--export-options OPTS]]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -46,7 +47,12 @@ const char* kUsage =
     "                     parameters, frame times, start to first frame)\n"
     "  --drag-landmark NAME:FRAME:X,Y\n"
     "                     once the model is shown, drag landmark NAME on FRAME to\n"
-    "                     texture pixel (X, Y) in the landmark editor (autosaved)\n";
+    "                     texture pixel (X, Y) in the landmark editor (autosaved)\n"
+    "  --export FILE      once the model is shown, export it as the File > Export\n"
+    "                     dialog does (.glb or .gltf), in the background\n"
+    "  --export-options OPTS  the dialog's settings, comma-separated: lod=L,\n"
+    "                     modes=K, range=SD, animation=training|none|FILE,\n"
+    "                     split-signed, color-morphs, quantize\n";
 
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -132,6 +138,7 @@ int main(int argc, char** argv) {
     hf::gui::panel_images(app);
     hf::gui::panel_plots(app);
     hf::gui::panel_landmarks(app);
+    hf::gui::panel_export(app);
     hf::gui::panel_errors(app);
     hf::gui::viewport_input(app);
     hf::gui::viewport_overlay(app);

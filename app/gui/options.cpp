@@ -52,6 +52,11 @@ Options parse_options(int argc, char** argv) {
       o.width = to_int(v.substr(0, x), a);
       o.height = to_int(v.substr(x + 1), a);
       if (o.width < 320 || o.height < 240) throw Error("--size must be at least 320x240");
+    } else if (a == "--export") {
+      o.export_path = value(i, a);
+    } else if (a == "--export-options") {
+      o.export_options = value(i, a);
+      parse_export_settings(o.export_options);  // reject bad options now
     } else if (a == "--split") {
       o.split = true;
     } else if (a == "--headless") {

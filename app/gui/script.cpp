@@ -29,6 +29,17 @@ void run_script(App& app) {
       app.report(e.what());
     }
   }
+  if (!app.options.export_path.empty()) {
+    try {
+      ExportSettings s = parse_export_settings(app.options.export_options, app.export_settings);
+      s.path = app.options.export_path.string();
+      app.export_settings = s;
+      app.export_dialog = true;  // shows the dialog with its progress, as from the menu
+      app.start_export(s);
+    } catch (const std::exception& e) {
+      app.report(e.what());
+    }
+  }
 }
 
 void write_stats(const App& app, const std::filesystem::path& path, int width, int height) {
@@ -81,6 +92,7 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     j["frame_ms_median"] = ms[ms.size() / 2];
   }
   j["landmark_edits"] = app.landmarks.edits;
+  if (!app.export_report.is_null()) j["export"] = app.export_report;
   j["errors"] = app.errors;
   write_file_atomic(path, j.dump(2) + "\n");
 }

@@ -140,6 +140,7 @@ void App::start(const fs::path& model_dir, const fs::path& scan_dir, bool need_s
 }
 
 void App::tick(double dt) {
+  poll_export();
   if (job && job->done) {
     if (job->thread.joinable()) job->thread.join();
     std::optional<LoadedModel> result;

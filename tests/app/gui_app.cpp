@@ -214,3 +214,41 @@ TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors"
   CHECK(bins == expect);
 }
 #endif
+
+#ifdef HEIGHTFACE_GUI_PATH
+#include "model/gltf/gltf_io.h"
+
+TEST_CASE("gui: the export dialog writes the model's glTF in the background", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  const auto model = hf::pca::load_model(scan / ".heightface" / "model");
+  hf::test::TempDir work("gui_export");
+  const auto out = work / "face.glb";
+  const GuiRun r = run_gui(scan,
+                           "--export " + quote(out.string()) +
+                               " --export-options lod=4,modes=2,split-signed,quantize",
+                           work.path(), true, "export");
+  require_ok(r);
+  REQUIRE(std::filesystem::exists(out));
+  const auto& e = r.stats["export"];
+  CHECK(e["targets"] == 4);  // two modes, split signed
+  CHECK(e["lod"] == 4);
+  CHECK(e["quantized"] == true);
+  CHECK(e["bytes"].get<std::uintmax_t>() == std::filesystem::file_size(out));
+  const hf::gltf::Asset a = hf::gltf::read_gltf(out);
+  CHECK(a.mesh.num_targets() == 4);
+  CHECK(static_cast<long>(a.mesh.triangles.rows()) == model.topology.triangles.rows() * 16);
+  REQUIRE(a.animations.size() == 1);
+  CHECK(a.animations[0].duration() == Approx((model.num_frames() - 1) / model.fps).epsilon(1e-3));
+
+  // A bad animation file: the error reaches the GUI's error modal (exit 1 in batch mode).
+  const GuiRun bad = run_gui(scan,
+                             "--export " + quote((work / "bad.glb").string()) +
+                                 " --export-options animation=" + quote((work / "none.json").string()),
+                             work.path(), true, "bad");
+  INFO(bad.output);
+  CHECK(bad.status == 1);
+  CHECK(bad.output.find("export failed") != std::string::npos);
+  CHECK(!std::filesystem::exists(work / "bad.glb"));
+}
+#endif
