@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/gui/app.h"
+#include "app/gui/layout.h"
 #include "model/core/error.h"
 
 namespace hf::gui {
@@ -17,7 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void open_editor(App& app) {
+void save(App& app);
+
+}  // namespace
+
+void open_landmark_editor(App& app) {
   LandmarkEditor& e = app.landmarks;
   const fs::path tracks = tracks_path(app.loaded->model_dir);
   if (app.loaded->scan_dir.empty() || !fs::exists(tracks))
@@ -32,8 +37,26 @@ void open_editor(App& app) {
   e.status = "loaded " + tracks.filename().string();
 }
 
-void save(LandmarkEditor& e) {
+bool landmark_drop(App& app, int i, const Eigen::Vector2f& pos) {
+  LandmarkEditor& e = app.landmarks;
+  if (!e.editor) throw Error("the landmark editor is not open");
+  const auto& tracks = e.editor->tracks();
+  if (i < 0 || i >= static_cast<int>(tracks.tracks.size()))
+    throw Error("no landmark " + std::to_string(i));
+  if (e.frame < 0 || e.frame >= tracks.num_frames)
+    throw Error("no frame " + std::to_string(e.frame) + " in the tracks");
+  if ((pos - tracks.tracks[i].px[e.frame]).norm() <= 0.25f) return false;
+  e.editor->set_landmark(i, e.frame, pos);  // locks and re-tracks
+  save(app);
+  return true;
+}
+
+namespace {
+
+void save(App& app) {
+  LandmarkEditor& e = app.landmarks;
   track::write_tracks(e.tracks_file, e.editor->tracks());
+  app.set_round_trip(e.editor->tracks(), e.tracks_file.string());
   ++e.edits;
   e.status = "saved (" + std::to_string(e.edits) + " edits); rebuild to use them";
 }
@@ -48,7 +71,7 @@ ImU32 confidence_colour(float c) {
 void panel_landmarks(App& app) {
   LandmarkEditor& e = app.landmarks;
   const ImVec2 d = ImGui::GetIO().DisplaySize;
-  ImGui::SetNextWindowPos(ImVec2(370, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(370, menu_height() + 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(560, std::min(640.0f, d.y - 20)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
   if (!ImGui::Begin("Landmark editor")) {
@@ -65,7 +88,7 @@ void panel_landmarks(App& app) {
                        app.loaded->scan_dir.empty() ? "the scan" : app.loaded->scan_dir.string().c_str());
     if (ImGui::Button("Load the scan's textures and tracks")) {
       try {
-        open_editor(app);
+        open_landmark_editor(app);
       } catch (const std::exception& ex) {
         app.report(ex.what());
       }
@@ -78,11 +101,11 @@ void panel_landmarks(App& app) {
   ImGui::SliderInt("frame##lm", &e.frame, 0, tracks.num_frames - 1);
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.editor->can_undo());
-  if (ImGui::Button("Undo") && e.editor->undo()) save(e);
+  if (ImGui::Button("Undo") && e.editor->undo()) save(app);
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.editor->can_redo());
-  if (ImGui::Button("Redo") && e.editor->redo()) save(e);
+  if (ImGui::Button("Redo") && e.editor->redo()) save(app);
   ImGui::EndDisabled();
 
   if (e.texture_frame != e.frame) {
@@ -128,13 +151,10 @@ void panel_landmarks(App& app) {
     } else {
       const int i = e.dragging;
       e.dragging = -1;
-      if ((e.drag_pos - tracks.tracks[i].px[e.frame]).norm() > 0.25f) {
-        try {
-          e.editor->set_landmark(i, e.frame, e.drag_pos);  // locks and re-tracks
-          save(e);
-        } catch (const std::exception& ex) {
-          app.report(ex.what());
-        }
+      try {
+        landmark_drop(app, i, e.drag_pos);
+      } catch (const std::exception& ex) {
+        app.report(ex.what());
       }
     }
   }
@@ -146,7 +166,7 @@ void panel_landmarks(App& app) {
     if (ImGui::Button("Unlock and re-track")) {
       try {
         e.editor->unlock(e.selected, e.frame);
-        save(e);
+        save(app);
       } catch (const std::exception& ex) {
         app.report(ex.what());
       }
