@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -13,15 +14,27 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/render/camera.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
+#include "engine/render/scan_view.h"
 #include "model/pca/appearance_model.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/edit.h"
 #include "model/track/scan_input.h"
 
 namespace hf::gui {
+
+// A scripted landmark drag (--drag-landmark NAME:FRAME:X,Y): landmark NAME
+// dropped at texture pixel (X, Y) of frame FRAME, through the editor's own
+// drop (landmark_drop), as a mouse drag would.
+struct LandmarkDrag {
+  std::string name;
+  int frame = 0;
+  float x = 0, y = 0;
+};
 
 // Command-line options (also the UI tests' handles).
 struct Options {
@@ -33,6 +46,45 @@ struct Options {
   int frame = -1;  // --frame F: show training frame F
   bool auto_lod = false;
   int width = 1280, height = 720;
+  bool split = false;                // --split: the original scan frame beside the model
+  bool headless = false;             // EGL, no window: render into an offscreen target
+  int msaa = 4;                      // samples of the window (or offscreen target)
+  std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
+  std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
+  std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
+  std::string export_options;        // --export-options lod=L,modes=K,animation=A,...
+};
+
+// The export dialog's settings (heightface-cli export's options).
+struct ExportSettings {
+  std::string path = "face.glb";  // .glb, or .gltf (+ .bin and _basecolor.png beside it)
+  int lod = 8;
+  int modes = 0;  // 0: all
+  enum class Animation { None, Training, File } animation = Animation::Training;
+  std::string animation_file;  // a parameter track (docs/export.md)
+  float range_sd = 3.0f;
+  bool split_signed = false, color_morphs = false, quantize = false;
+};
+// Parses --export-options: comma-separated lod=L, modes=K, range=SD,
+// animation=training|none|FILE, split-signed, color-morphs, quantize.
+// Throws hf::Error naming the bad item.
+ExportSettings parse_export_settings(const std::string& text, ExportSettings base = {});
+
+// An export running in the background (progress, cancel, outcome).
+struct ExportJob {
+  std::thread thread;
+  std::atomic<bool> cancel{false};
+  std::atomic<bool> done{false};
+  std::mutex mutex;
+  std::string stage = "starting";
+  double fraction = 0.0;
+  std::string error;    // set when it failed
+  std::string summary;  // set when it succeeded
+  nlohmann::json report;
+  ~ExportJob() {
+    cancel = true;
+    if (thread.joinable()) thread.join();
+  }
 };
 
 // The tracks file of a model built from a scan folder (beside the model
@@ -72,6 +124,8 @@ enum class ImagePanel { Texture, Height, Mask };
 
 // The landmark editor's state: the scan's textures (as the tracker sees
 // them), the tracks under edit with undo/redo, the file they autosave to.
+struct App;
+
 struct LandmarkEditor {
   std::unique_ptr<ScanFolder> folder;
   std::unique_ptr<track::ScanTrackingInput> input;
@@ -83,6 +137,28 @@ struct LandmarkEditor {
   std::unique_ptr<engine::Texture> texture;  // the shown frame, RGB
   int texture_frame = -1;
   int edits = 0;
+  std::string status;
+};
+
+// Opens the landmark editor on the loaded model's scan folder and tracks.
+// Throws hf::Error when the model has none.
+void open_landmark_editor(App& app);
+// Drops landmark `index` at `pos` (texture pixels) on the editor's current
+// frame, as releasing a mouse drag does: sets it (locked; the frames around
+// re-tracked) and autosaves the tracks file atomically. Returns false (no
+// edit) for a move under a quarter pixel; throws hf::Error from the editor.
+bool landmark_drop(App& app, int index, const Eigen::Vector2f& pos);
+
+
+// The original scan frame beside the model (View menu): the training
+// frame's raw mesh and texture, read on a worker thread when the frame changes.
+struct ScanSide {
+  bool on = false;
+  std::shared_ptr<const ScanFolder> folder;
+  std::unique_ptr<engine::ScanView> view;
+  int shown = -1;         // training frame shown (model->frames index)
+  int pending_frame = -1; // training frame being read
+  std::future<engine::ScanMeshData> pending;
   std::string status;
 };
 
@@ -117,6 +193,30 @@ struct App {
   bool mask_dirty = false;
 
   LandmarkEditor landmarks;
+  ScanSide scan;
+  // The tracks' round-trip errors (px) for the plots, from the tracks file.
+  struct RoundTrip {
+    std::vector<float> errors;  // one per track the tracker ran (kept and rejected)
+    float threshold = 1.0f;     // the rejection threshold used
+    int rejected = 0;
+    std::string source;         // the file, empty when there is none
+  } round_trip;
+  void set_round_trip(const track::Tracks& tracks, const std::string& source);
+
+  // Where the frame is drawn: 0 the window, else the headless target's framebuffer.
+  unsigned target_framebuffer = 0;
+  bool script_done = false;  // the options' scripted actions have run
+
+  // Export (File > Export glTF): the dialog's settings, the running job, the last outcome.
+  ExportSettings export_settings;
+  bool export_dialog = false;
+  std::unique_ptr<ExportJob> export_job;
+  std::string export_status;
+  nlohmann::json export_report;  // the last successful export (for --stats)
+  // Starts exporting the loaded model with `s` on a worker thread.
+  void start_export(const ExportSettings& s);
+  // Collects a finished export (GL thread, once a frame).
+  void poll_export();
 
   // Work in the background, and errors for the modal.
   std::unique_ptr<Job> job;
@@ -127,6 +227,8 @@ struct App {
   size_t frame_ms_next = 0;
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
   double first_frame_s = -1.0;  // start to the first face on screen
+  double load_s = -1.0;         // start to the model uploaded
+  std::vector<float> loop_ms;   // whole frames (UI, 3D view, ImGui drawing, finished), in order
 
   // --- session.cpp
   // Starts loading or building `input` (empty: the demo) in the background.
@@ -148,20 +250,44 @@ struct App {
   const engine::GridData& grid(int level);
   void apply_lod();
   glm::mat4 pose_matrix() const;
+  // Frames the face in the 3D view (its half in the split view).
+  void frame_camera();
+  // The training frame the scan view shows (the shown frame, or the last one).
+  int scan_frame() const;
+  // Starts reading the scan frame when it changed; uploads a finished read (GL thread).
+  void update_scan_side();
+  // Frame coordinates of training frame f to the world the face is drawn in.
+  glm::mat4 scan_matrix(int f) const;
+  // Work that a batch run (--screenshot) waits for before counting frames.
+  bool settling() const { return scan.pending.valid() || export_job != nullptr; }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
   void report(const std::string& error) { errors.push_back(error); }
 };
 
 // Panels (one file each).
+void panel_menu(App& app);      // panel_menu.cpp: the main menu bar
 void panel_model(App& app);     // panel_model.cpp: open, build progress, info
 void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random
 void panel_playback(App& app);  // panel_playback.cpp
 void panel_display(App& app);   // panel_display.cpp: LOD, shading, overlays
 void panel_images(App& app);    // panel_images.cpp: texture/height/mask views, mask editor
 void panel_plots(App& app);     // panel_plots.cpp
+// panel_plots.cpp: the round-trip error histogram's range (px: twice the
+// threshold, widened to the largest error up to four times it) and counts
+// in `bins` equal bins over it (errors beyond it in the last).
+inline constexpr int kRoundTripBins = 24;
+float round_trip_range(const std::vector<float>& errors, float threshold);
+std::vector<int> round_trip_histogram(const std::vector<float>& errors, float threshold, int bins);
 void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
+void panel_export(App& app);    // panel_export.cpp: the export dialog
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
+// script.cpp: the options' scripted actions, once the model is shown (drags).
+void run_script(App& app);
+// script.cpp: what is on screen as JSON (--stats): triangles, LOD, frame,
+// parameters, frame times, start-to-first-frame.
+void write_stats(const App& app, const std::filesystem::path& path, int width, int height);
 void viewport_draw(App& app, int fb_width, int fb_height);
+void viewport_overlay(App& app);  // viewport.cpp: labels over the 3D view (ImGui)
 
 }  // namespace hf::gui
