@@ -358,6 +358,8 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
   return out;
 }
 
+int scale_check_size(int template_size) { return std::max(9, (template_size / 2) | 1); }
+
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                            const TrackerParams& params) {
   const int n = seq.num_frames();
@@ -377,6 +379,21 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
     for (int f = 0; f < n; ++f) m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
     rt.fb_error.push_back(m);
   }
+  // The scale check on the forward pass.
+  rt.scale_error.assign(start.size(), 0.0f);
+  const int ts = scale_check_size(params.template_size);
+  tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
+    Scratch sc;
+    const Templ T = extract_templ(seq.level(0, 0), start[i], ts, sc.buf, sc.sub);
+    float m = 0.0f;
+    for (int f = 1; f < n; ++f) {
+      const Eigen::Vector2f& p = rt.forward[i].px[f];
+      float s = 0.0f;
+      const Eigen::Vector2f q = register_templ(seq.level(f, 0), T, p, 2, &s, true, sc);
+      m = std::max(m, (q - p).norm());
+    }
+    rt.scale_error[i] = m;
+  });
   return rt;
 }
 

@@ -62,7 +62,16 @@ struct RoundTrip {
   std::vector<PassTrack> backward;  // frame order 0..N-1 as well (re-indexed)
   std::vector<float> round_trip_error;  // |backward[0] - start|, px
   std::vector<float> fb_error;          // max_f |forward[f] - backward[f]|, px
+  // max_f |r_f - forward[f]|, px, r_f the frame-0 patch at about half the
+  // template size registered in frame f from forward[f] (+-2 px): where the
+  // skin deforms inside the template both passes share the same bias, which
+  // the forward-backward check cannot see but a smaller template disagrees with.
+  std::vector<float> scale_error;
 };
+
+// The size of the smaller template of the scale check: about half of
+// `template_size`, odd, at least 9.
+int scale_check_size(int template_size);
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                            const TrackerParams& params);
 

@@ -53,7 +53,7 @@ cv::Mat draw_preview(const Tracks& t, const std::function<cv::Mat(int)>& texture
         cv::line(tile, c - cv::Point(d, -d), c + cv::Point(d, -d), cv::Scalar(140, 140, 140), 1, cv::LINE_AA, shift);
         continue;
       }
-      cv::Scalar col = error_colour(tr.fb_error, thr);
+      cv::Scalar col = error_colour(tr.error, thr);
       for (int g = std::max(1, f - o.trail + 1); g <= f; ++g)
         cv::line(tile, P(tr.px[g - 1]), P(tr.px[g]), col * 0.7, 1, cv::LINE_AA, shift);
       cv::circle(tile, P(tr.px[f]), 3 << shift, col, 1, cv::LINE_AA, shift);

@@ -21,7 +21,12 @@ float quantile(std::vector<float> v, double q) {
 namespace {
 
 float error_of(const RoundTrip& rt, size_t i, ErrorMeasure m) {
-  return m == ErrorMeasure::RoundTrip ? rt.round_trip_error[i] : rt.fb_error[i];
+  switch (m) {
+    case ErrorMeasure::RoundTrip: return rt.round_trip_error[i];
+    case ErrorMeasure::MaxForwardBackward: return rt.fb_error[i];
+    case ErrorMeasure::ForwardBackwardAndScale: break;
+  }
+  return std::max(rt.fb_error[i], rt.scale_error[i]);
 }
 
 std::vector<int> weak_frames(const std::vector<float>& score, float threshold) {
@@ -60,6 +65,8 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
     for (float& c : t.confidence) c = std::clamp(c, -1.0f, 1.0f);
     t.round_trip_error = rt.round_trip_error[i];
     t.fb_error = rt.fb_error[i];
+    t.scale_error = rt.scale_error[i];
+    t.error = error_of(rt, i, o.measure);
     t.status = error_of(rt, i, o.measure) <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
     t.weak_frames = weak_frames(t.confidence, o.weak_auto_score);
   }
@@ -92,6 +99,7 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
         t.weak_frames.push_back(f);
     }
     t.fb_error = m;
+    t.error = m;  // hand points are always kept; no scale check
   }
   return out;
 }
@@ -184,7 +192,7 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
 
   std::vector<float> errs;
   for (const Track& c : cands) {
-    errs.push_back(o.measure == ErrorMeasure::RoundTrip ? c.round_trip_error : c.fb_error);
+    errs.push_back(c.error);
     if (c.status == TrackStatus::Kept) ++rep.survivors;
   }
   rep.error_p50 = quantile(errs, 0.5);

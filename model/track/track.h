@@ -22,6 +22,9 @@ namespace hf::track {
 enum class ErrorMeasure {
   RoundTrip,           // |start - end| at frame 0 after 0..N-1..0 (the paper's)
   MaxForwardBackward,  // max over frames |forward - backward| (also catches errors mid-way)
+  // max(MaxForwardBackward, the scale check): also catches the bias both
+  // passes share where the skin deforms inside the template (RoundTrip::scale_error).
+  ForwardBackwardAndScale,
 };
 
 // The tracker's parameters chosen per sequence by minimising a quantile of
@@ -42,7 +45,7 @@ struct TrackOptions {
   SeedOptions seeding;
   TrackerParams params;  // used as is when the search is disabled
   ParameterSearch search;
-  ErrorMeasure measure = ErrorMeasure::MaxForwardBackward;
+  ErrorMeasure measure = ErrorMeasure::ForwardBackwardAndScale;
   float max_error = 1.0f;     // px: candidates whose error (by `measure`) is above are rejected
   Thinning thinning = Thinning::Spacing;
   int target_count = 100;     // auto + hand landmarks after thinning

@@ -62,6 +62,8 @@ std::string tracks_to_json(const Tracks& t) {
                    {"status", to_string(tr.status)},
                    {"round_trip_error", r3(tr.round_trip_error)},
                    {"fb_error", r3(tr.fb_error)},
+                   {"scale_error", r3(tr.scale_error)},
+                   {"error", r3(tr.error)},
                    {"px", px},
                    {"confidence", conf},
                    {"weak_frames", tr.weak_frames},
@@ -196,8 +198,8 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     if (k.name.empty()) r.fail(w + ".name", "must not be empty");
     w += " \"" + k.name + "\"";
     if (!names.insert(k.name).second) r.fail(w, "duplicate name");
-    r.only_keys(l, {"name", "kind", "status", "round_trip_error", "fb_error", "px", "confidence",
-                    "weak_frames", "locks"},
+    r.only_keys(l, {"name", "kind", "status", "round_trip_error", "fb_error", "scale_error", "error",
+                    "px", "confidence", "weak_frames", "locks"},
                 w);
     std::string kind = r.string(r.member(l, "kind", w), w + ".kind");
     if (kind == "hand") k.kind = LandmarkKind::Hand;
@@ -210,7 +212,12 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     k.round_trip_error =
         static_cast<float>(r.number(r.member(l, "round_trip_error", w), w + ".round_trip_error"));
     k.fb_error = static_cast<float>(r.number(r.member(l, "fb_error", w), w + ".fb_error"));
-    if (k.round_trip_error < 0 || k.fb_error < 0) r.fail(w, "errors must not be negative");
+    if (l.contains("scale_error"))
+      k.scale_error = static_cast<float>(r.number(l["scale_error"], w + ".scale_error"));
+    k.error = l.contains("error") ? static_cast<float>(r.number(l["error"], w + ".error"))
+                                  : std::max(k.fb_error, k.scale_error);
+    if (k.round_trip_error < 0 || k.fb_error < 0 || k.scale_error < 0 || k.error < 0)
+      r.fail(w, "errors must not be negative");
 
     const json& px = r.array(r.member(l, "px", w), w + ".px");
     if (static_cast<int>(px.size()) != n)

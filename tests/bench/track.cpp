@@ -116,6 +116,7 @@ std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector
     t.fb_error = m;
     t.round_trip_error = (Eigen::Vector2f(bwd[0][i].x, bwd[0][i].y) - start[i]).norm();
     float e = o.measure == ErrorMeasure::RoundTrip ? t.round_trip_error : t.fb_error;
+    t.error = e;
     t.status = !lost[i] && e <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
   }
   return tracks;
@@ -149,11 +150,13 @@ void report_accuracy() {
                 row.params.template_size, row.params.search_radius, row.params.levels,
                 to_string(row.params.update), 100 * o.search.quantile, row.statistic);
   std::vector<Track> autos(r.candidates.tracks.begin() + fx.named.size(), r.candidates.tracks.end());
+  auto err = [](const Track& t) { return t.error; };
   auto fb = [](const Track& t) { return t.fb_error; };
   auto rt = [](const Track& t) { return t.round_trip_error; };
-  testing::AutoScore ours = testing::score_auto(autos, fx.gt, fx.material_index, fb);
+  testing::AutoScore ours = testing::score_auto(autos, fx.gt, fx.material_index, err);
   print_auto("ours", ours);
-  std::printf("      ROC AUC of the frame-0 round-trip error alone: %.3f\n",
+  std::printf("      ROC AUC of the forward-backward error alone: %.3f, of the frame-0 round-trip error alone: %.3f\n",
+              testing::score_auto(autos, fx.gt, fx.material_index, fb).auc,
               testing::score_auto(autos, fx.gt, fx.material_index, rt).auc);
   std::vector<Eigen::Vector2f> start;
   for (const auto& l : fx.material) start.push_back(l.px);

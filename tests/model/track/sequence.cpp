@@ -79,10 +79,12 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
   REQUIRE(r.candidates.tracks.size() == g.named.size() + g.material.size());
   std::vector<Track> autos(r.candidates.tracks.begin() + g.named.size(), r.candidates.tracks.end());
   testing::AutoScore s =
-      testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.fb_error; });
+      testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.error; });
+  const double auc_fb =
+      testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.fb_error; }).auc;
   INFO("kept " << s.kept << "/" << s.candidates << ", survival " << s.survival() << ", median "
                << s.median << ", p95 " << s.p95 << ", AUC " << s.auc << " (" << s.positives
-               << " bad)");
+               << " bad), AUC of the forward-backward error alone " << auc_fb);
   CHECK(s.median < 0.3f);
   CHECK(s.p95 < 1.0f);
   CHECK(s.kept == r.report.survivors);
