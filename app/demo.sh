@@ -17,6 +17,10 @@ fi
 "$CLI" info "$DEMO/scan"
 if [ ! -f "$DEMO/model/model.json" ] || [ "$DEMO/scan/sequence.json" -nt "$DEMO/model/model.json" ]; then
   "$CLI" build "$DEMO/scan" -o "$DEMO/model" --save-tracks "$DEMO/tracks.json"
+elif ! grep -q '"masked_fill"' "$DEMO/model/model.json" && [ -f "$DEMO/tracks.json" ]; then
+  # A model from before masked_fill.bin (docs/model-format.md): rebuilt with
+  # its tracks, so the app opens it without preparing the substitutes.
+  "$CLI" build "$DEMO/scan" -o "$DEMO/model" --tracks "$DEMO/tracks.json"
 fi
 "$CLI" eval "$DEMO/model" "$DEMO/scan" -o "$DEMO/eval"
 if "$CLI" export --help >/dev/null 2>&1; then

@@ -110,6 +110,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"seconds", s.seconds},
                         {"peak_rss_mib", s.peak_rss_mib},
                         {"estimated_mib", s.estimated_mib},
+                        {"estimated_peak_rss_mib", s.estimated_peak_rss_mib},
                         {"tracked", s.tracked},
                         {"tracks_from_cache", s.tracks_from_cache},
                         {"topology_from_cache", s.topology_from_cache},

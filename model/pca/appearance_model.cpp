@@ -26,6 +26,14 @@ cv::Mat texels_to_image(const float* values, int channels, const std::vector<int
 void image_to_texels(const cv::Mat& image, int channels, const std::vector<int>& texels, float* out) {
   assert(image.type() == CV_32FC(channels));
   const int R = image.cols;
+  if (image.isContinuous()) {  // the usual case: no division per texel
+    const float* base = image.ptr<float>(0);
+    for (std::size_t i = 0; i < texels.size(); ++i) {
+      const float* p = base + static_cast<std::size_t>(texels[i]) * channels;
+      for (int c = 0; c < channels; ++c) out[i * channels + c] = p[c];
+    }
+    return;
+  }
   for (std::size_t i = 0; i < texels.size(); ++i) {
     const float* p = image.ptr<float>(texels[i] / R) + static_cast<std::size_t>(texels[i] % R) * channels;
     for (int c = 0; c < channels; ++c) out[i * channels + c] = p[c];

@@ -142,14 +142,17 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   if (N < 2)
     throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " + std::to_string(N) +
                 "; add frames to the folder");
+  bool store_on_disk = false;
   {
     // Refuse up front what the machine cannot hold, before hours of work.
     std::error_code ec;
     const auto mesh_bytes = fs::file_size(folder.frame_files(0).mesh, ec);
-    MemoryEstimate est = estimate_build_memory(N, folder.texture_size().width, folder.texture_size().height,
+    const MemoryEstimate est = estimate_build_memory(N, folder.texture_size().width, folder.texture_size().height,
                                                ec ? 0 : static_cast<std::size_t>(mesh_bytes),
                                                o.topology.image_size, o.tracks_file.empty(), o.pca);
     sum.estimated_mib = static_cast<double>(est.total()) / (1024.0 * 1024.0);
+    store_on_disk = est.store_on_disk;
+    sum.estimated_peak_rss_mib = sum.estimated_mib + static_cast<double>(resident_memory()) / (1024.0 * 1024.0);
     check_build_memory(est, o.available_memory_bytes ? o.available_memory_bytes : available_memory(), scan_dir, N,
                        o.topology.image_size);
   }
@@ -312,12 +315,14 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   bool save_frames = cache.enabled();
   if (save_frames) {
     // The cache's frames take 16 F bytes each: skip them (not an error) when
-    // the disk cannot hold them.
+    // the disk cannot hold them besides the PCA's scratch file (16 M bytes a
+    // frame, M <= F, when the training data go to disk) and 1 GiB to spare.
     std::error_code ec;
     fs::path where = cache.dir();
     while (!where.empty() && !fs::exists(where, ec)) where = where.parent_path();
     const fs::space_info sp = fs::space(where.empty() ? fs::path(".") : where, ec);
-    const std::size_t need = static_cast<std::size_t>(N) * (16 * F + 12 * static_cast<std::size_t>(L) + 64);
+    const std::size_t need = static_cast<std::size_t>(N) * (16 * F * (store_on_disk ? 2 : 1) +
+                                                            12 * static_cast<std::size_t>(L) + 64);
     if (!ec && sp.available < need + (std::size_t(1) << 30)) {
       save_frames = false;
       sum.cache_note = cache.dir().string() + ": not enough free space for the encoded frames' cache";

@@ -58,7 +58,8 @@ struct BuildSummary {
   std::vector<StageTime> times;
   double seconds = 0.0;
   double peak_rss_mib = 0.0;  // the process's peak resident memory so far
-  double estimated_mib = 0.0; // the up-front memory estimate (model/pipeline/memory.h)
+  double estimated_mib = 0.0; // the up-front memory estimate (model/pipeline/memory.h): what the build adds
+  double estimated_peak_rss_mib = 0.0;  // the process's resident memory at the start + estimated_mib
   // The work done and the work the cache saved.
   bool tracked = false;              // the tracker ran (no tracks file, no cached tracks)
   bool tracks_from_cache = false;

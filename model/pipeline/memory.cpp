@@ -37,8 +37,10 @@ MemoryEstimate estimate_build_memory(int frames, int texture_width, int texture_
   if (tracking) e.tracking = N * WH * 4 / 3;
   // One frame: the BGR texture and its float copies during warping (3 + 12
   // bytes a pixel), the mesh (about its file size, twice while parsing), and
-  // the encoder's R x R images (texture, height, missing, ray data: ~64 bytes a texel).
-  e.frame = WH * 15 + 2 * mesh_file_bytes + R2 * 64;
+  // the encoder's R x R images (texture, height, missing, ray data: ~64 bytes a
+  // texel), and the build cache's copy of the encoded frame (its row and the
+  // file's bytes: 2 x 16 bytes a texel).
+  e.frame = WH * 15 + 2 * mesh_file_bytes + R2 * 96;
   // The training data: every unmasked texel (at most R^2) x 4 floats per frame.
   const std::size_t store = pca::store_bytes(frames, image_size * image_size);
   const std::size_t limit = pca.memory_limit_bytes ? pca.memory_limit_bytes : pca::default_memory_limit();
@@ -61,6 +63,20 @@ std::size_t available_memory() {
   while (std::getline(in, line)) {
     if (line.rfind("MemAvailable:", 0) != 0) continue;
     std::istringstream ss(line.substr(13));
+    unsigned long long kib = 0;
+    std::string unit;
+    if (ss >> kib >> unit && unit == "kB") return static_cast<std::size_t>(kib) * 1024;
+    return 0;
+  }
+  return 0;
+}
+
+std::size_t resident_memory() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) != 0) continue;
+    std::istringstream ss(line.substr(6));
     unsigned long long kib = 0;
     std::string unit;
     if (ss >> kib >> unit && unit == "kB") return static_cast<std::size_t>(kib) * 1024;

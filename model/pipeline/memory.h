@@ -38,6 +38,12 @@ MemoryEstimate estimate_build_memory(int frames, int texture_width, int texture_
 // MemAvailable from /proc/meminfo in bytes; 0 when it cannot be read.
 std::size_t available_memory();
 
+// This process's resident memory now (VmRSS of /proc/self/status) in bytes;
+// 0 when it cannot be read. The estimate's terms are what a build adds to it:
+// its peak RSS is about resident_memory() at the start + estimate.total()
+// (the command-line tool starts at about 55 MiB: code and libraries).
+std::size_t resident_memory();
+
 // Throws hf::Error naming `scan_dir`, the estimate's terms and `available`
 // when the estimate exceeds it, with what to do. available == 0: no check.
 void check_build_memory(const MemoryEstimate& estimate, std::size_t available, const std::filesystem::path& scan_dir,
