@@ -62,3 +62,35 @@ TEST_CASE("memory estimate: a build the machine cannot hold is refused before wo
   CHECK(s.estimated_mib > 0);
   CHECK(fs::exists(tmp / "model" / "model.json"));
 }
+
+TEST_CASE("memory estimate: 1000 frames at 1024^2 fit in a few GiB with the training data on disk",
+          "[reliability][memory]") {
+  pca::BuildOptions p;  // the defaults: Auto storage, limit = half the RAM
+  p.memory_limit_bytes = std::size_t{8} << 30;  // a 16 GiB machine
+  const pipeline::MemoryEstimate e =
+      pipeline::estimate_build_memory(1000, 1024, 1024, 8 << 20, 1024, true, p);
+  // 1000 x 16 x 1024^2 bytes of training data exceed the limit: a scratch file.
+  CHECK(e.store_on_disk);
+  CHECK(e.store == 0);
+  // What stays resident: the tracking pyramids (1.24 GiB), one frame, 50 modes
+  // (0.78 GiB) and the PCA's work: under 2.5 GiB.
+  CHECK(e.tracking == std::size_t{1000} * 1024 * 1024 * 4 / 3);
+  CHECK(e.modes == std::size_t{50} * 16 * 1024 * 1024);
+  CHECK(e.total() < (std::size_t{5} << 29));
+  // Checked before work: 2 GiB free is refused with the terms and what to do,
+  // 4 GiB goes through.
+  std::string msg;
+  try {
+    pipeline::check_build_memory(e, std::size_t{2} << 30, "SCAN", 1000, 1024);
+  } catch (const Error& err) {
+    msg = err.what();
+  }
+  CHECK_THAT(msg, Catch::Contains("1000 frames at 1024^2") && Catch::Contains("training data on disk") &&
+                      Catch::Contains("2.00 GiB are available") && Catch::Contains("--tracks"));
+  CHECK_NOTHROW(pipeline::check_build_memory(e, std::size_t{4} << 30, "SCAN", 1000, 1024));
+  // With room for it in memory (a 64 GiB limit) the same build needs 16 GiB more.
+  p.memory_limit_bytes = std::size_t{64} << 30;
+  const pipeline::MemoryEstimate m = pipeline::estimate_build_memory(1000, 1024, 1024, 8 << 20, 1024, true, p);
+  CHECK_FALSE(m.store_on_disk);
+  CHECK(m.total() - e.total() == std::size_t{1000} * 16 * 1024 * 1024);
+}
