@@ -303,7 +303,8 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
   return h;
 }
 
-cv::Mat read_png16(const fs::path& dir, const ImageRef& ref, int channels, int R, const fs::path& json_name) {
+// The stored 16-bit samples, checked (decoded with value = offset + scale * q by the caller).
+cv::Mat read_png16_raw(const fs::path& dir, const ImageRef& ref, int channels, int R, const fs::path& json_name) {
   fs::path p = dir / ref.file;
   if (!fs::exists(p))
     throw Error(p.string() + ": this image named in " + json_name.string() +
@@ -315,10 +316,23 @@ cv::Mat read_png16(const fs::path& dir, const ImageRef& ref, int channels, int R
                 std::to_string(channels) + " channel(s), found " + std::to_string(img.cols) + " x " +
                 std::to_string(img.rows) + " with " + std::to_string(img.channels()) + " channel(s) of depth " +
                 std::to_string(img.depth()) + "; the model folder is damaged, rebuild it");
-  cv::Mat f;
-  img.convertTo(f, CV_32F, ref.scale, ref.offset);
-  return f;
+  return img;
 }
+
+// Decodes the image's samples at `texels` straight into `out` (channels floats
+// per texel): no float copy of the whole image.
+void gather_png16(const fs::path& dir, const ImageRef& ref, int channels, int R, const fs::path& json_name,
+                  const std::vector<int>& texels, float* out) {
+  cv::Mat img = read_png16_raw(dir, ref, channels, R, json_name);
+  if (!img.isContinuous()) img = img.clone();
+  const uint16_t* base = img.ptr<uint16_t>(0);
+  const double a = ref.scale, c = ref.offset;
+  for (std::size_t i = 0; i < texels.size(); ++i) {
+    const uint16_t* p = base + static_cast<std::size_t>(texels[i]) * channels;
+    for (int k = 0; k < channels; ++k) out[i * channels + k] = static_cast<float>(c + a * p[k]);
+  }
+}
+
 
 TrainingGram read_gram(const fs::path& p, int N) {
   std::string bytes = read_file(p);
@@ -620,7 +634,6 @@ AppearanceModel load_model(const fs::path& dir) {
     throw Error(mp.string() + ": the mask leaves " + std::to_string(m.num_texels()) + " texels but model.json says " +
                 std::to_string(h.num_texels) + "; the folder is inconsistent, rebuild the model");
   const Eigen::Index M = m.num_texels();
-  auto gather = [&](const cv::Mat& img, int ch, float* out) { image_to_texels(img, ch, m.texels, out); };
   m.mean_texture.resize(3 * M);
   m.mean_height.resize(M);
   m.texture_modes.resize(3 * M, K);
@@ -634,7 +647,7 @@ AppearanceModel load_model(const fs::path& dir) {
                                 : (texture ? h.mode_texture[k] : h.mode_height[k]);
     float* out = k < 0 ? (texture ? m.mean_texture.data() : m.mean_height.data())
                        : (texture ? m.texture_modes.col(k).data() : m.height_modes.col(k).data());
-    gather(read_png16(dir, ref, texture ? 3 : 1, R, jpath), texture ? 3 : 1, out);
+    gather_png16(dir, ref, texture ? 3 : 1, R, jpath, m.texels, out);
   });
   if (!h.gram_file.empty()) m.gram = read_gram(dir / h.gram_file, m.num_frames());
   if (!h.masked_fill_file.empty()) m.masked_fill = read_masked_fill(dir / h.masked_fill_file, h, R, K, m.mask);
