@@ -266,7 +266,7 @@ bool BuildCache::load_frame(int frame, std::uint64_t key, int L, std::size_t F, 
                             std::vector<float>& row) const {
   if (!enabled()) return false;
   const auto bytes = try_read(frame_path(dir_, frame));
-  const std::size_t need = 8 + 8 + 4 + 4 + 8 + 4 * (3 * static_cast<std::size_t>(L) + 4 * F);
+  const std::size_t need = 8 + 8 + 4 + 4 + 8 + 4 * (3 * static_cast<std::size_t>(L) + 4 * F) + 8;
   if (!bytes || bytes->size() != need || std::memcmp(bytes->data(), kFrameMagic, 8) != 0) return false;
   Reader r{*bytes, 8};
   if (r.get<std::uint64_t>() != key || r.get<std::int32_t>() != frame || r.get<std::int32_t>() != L ||
@@ -276,13 +276,16 @@ bool BuildCache::load_frame(int frame, std::uint64_t key, int L, std::size_t F, 
   for (int i = 0; i < L; ++i)
     for (int c = 0; c < 3; ++c) shape(i, c) = r.get<float>();
   row.resize(4 * F);
-  return r.get_floats(row.data(), row.size()) && r.ok;
+  if (!r.get_floats(row.data(), row.size()) || !r.ok) return false;
+  // The payload's checksum: a damaged file is a miss, never wrong data.
+  const std::uint64_t sum = r.get<std::uint64_t>();
+  return r.ok && Hasher().bytes(bytes->data(), bytes->size() - 8).value() == sum;
 }
 
 void BuildCache::save_frame(int frame, std::uint64_t key, const MatX3f& shape, const std::vector<float>& row) const {
   if (!enabled()) return;
   Writer w;
-  w.bytes.reserve(40 + 12 * static_cast<std::size_t>(shape.rows()) + 4 * row.size());
+  w.bytes.reserve(48 + 12 * static_cast<std::size_t>(shape.rows()) + 4 * row.size());
   w.bytes.assign(kFrameMagic, 8);
   w.put(key);
   w.put(static_cast<std::int32_t>(frame));
@@ -291,6 +294,7 @@ void BuildCache::save_frame(int frame, std::uint64_t key, const MatX3f& shape, c
   for (Eigen::Index i = 0; i < shape.rows(); ++i)
     for (int c = 0; c < 3; ++c) w.put(shape(i, c));
   w.put_floats(row.data(), row.size());
+  w.put(Hasher().bytes(w.bytes.data(), w.bytes.size()).value());
   std::error_code ec;
   fs::create_directories(dir_ / "frames", ec);
   write_file_atomic(frame_path(dir_, frame), w.bytes);

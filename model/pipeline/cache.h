@@ -12,7 +12,8 @@
 //                      triangles plus the border band, mask or not); key: the
 //                      frame's mesh and texture (size + mtime), sequence.json,
 //                      its landmark pixels, the topology, the encode options
-// Every file is written atomically; a damaged or stale file is a cache miss.
+// Every file is written atomically; a damaged or stale file is a cache miss
+// (frame files end with a checksum of their bytes).
 // Inputs are identified by size and modification time (nanoseconds), not by
 // content: a file rewritten with the same size within the same nanosecond
 // would be missed.

@@ -233,6 +233,21 @@ TEST_CASE("pipeline: a rebuild with nothing changed encodes nothing; a corrected
   pipeline::BuildSummary e = pipeline::build_model(s.scan, model, s.options());
   CHECK(e.frames_encoded == 1);
   CHECK(e.frames_from_cache == s.seq.frames - 1);
+  const pca::AppearanceModel me = pca::load_model(model);
+
+  // A damaged cache file (one flipped byte in frame 2's data) is a miss:
+  // that frame is encoded again, never read wrong.
+  {
+    const fs::path f2 = s.tmp / "model.cache" / "frames" / "000002.bin";
+    std::string bytes = read_file(f2);
+    bytes[bytes.size() / 2] ^= 0x40;
+    write_file_atomic(f2, bytes);
+  }
+  pipeline::BuildSummary g = pipeline::build_model(s.scan, model, s.options());
+  CHECK(g.frames_encoded == 1);
+  CHECK(g.frames_from_cache == s.seq.frames - 1);
+  // The same model as before the damage (frame 2 encoded again from the same inputs).
+  CHECK(max_rel_diff(me.eigenvalues, pca::load_model(model).eigenvalues) < 1e-6);
 }
 
 TEST_CASE("pipeline: a second build without a tracks file reuses the tracking", "[pipeline][rebuild]") {
