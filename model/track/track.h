@@ -46,7 +46,7 @@ struct TrackOptions {
   TrackerParams params;  // used as is when the search is disabled
   ParameterSearch search;
   ErrorMeasure measure = ErrorMeasure::ForwardBackwardAndScale;
-  float max_error = 1.0f;     // px: candidates whose error (by `measure`) is above are rejected
+  float max_error = 1.5f;     // px: candidates whose error (by `measure`) is above are rejected (1.5: survival ~76 %, p95 ~0.6 px on seeds 7, 8)
   Thinning thinning = Thinning::Spacing;
   int target_count = 100;     // auto + hand landmarks after thinning
   float weak_auto_score = 0.7f;  // auto frames whose NCC is below are listed as weak

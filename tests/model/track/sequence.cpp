@@ -85,13 +85,18 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
   INFO("kept " << s.kept << "/" << s.candidates << ", survival " << s.survival() << ", median "
                << s.median << ", p95 " << s.p95 << ", AUC " << s.auc << " (" << s.positives
                << " bad), AUC of the forward-backward error alone " << auc_fb);
-  CHECK(s.median < 0.3f);
-  CHECK(s.p95 < 1.0f);
+  // Measured (seed 31, 256^2): median 0.11, p95 0.56, survival 0.91, AUC
+  // 0.81 of the error (max of forward-backward and scale check) vs 0.73 of
+  // the forward-backward error alone.
+  CHECK(s.median < 0.2f);
+  CHECK(s.p95 < 0.8f);
   CHECK(s.kept == r.report.survivors);
   CHECK(s.survival() > 0.8);
   // At 256^2 "more than 1 px" is twice as strict as at 512^2 (bench_track
-  // measures the issue's 0.9 there).
-  if (s.positives >= 5) CHECK(s.auc > 0.7);
+  // measures the issue's figure there).
+  REQUIRE(s.positives >= 10);
+  CHECK(s.auc > 0.76);
+  CHECK(s.auc > auc_fb + 0.04);  // the scale check adds what the round trip cannot see
 
   // Hand landmarks (the named features, from their true frame-0 positions).
   std::vector<float> all;

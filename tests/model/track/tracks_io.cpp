@@ -25,6 +25,8 @@ Tracks sample_tracks() {
   h.locks = {1};
   h.round_trip_error = 0.125f;
   h.fb_error = 0.25f;
+  h.scale_error = 0.375f;
+  h.error = 0.375f;
   Track a = h;
   a.name = "a0000";
   a.kind = LandmarkKind::Auto;
@@ -60,6 +62,8 @@ TEST_CASE("tracks file: writes and reads back every field", "[track][tracks_io]"
     CHECK(r.tracks[i].weak_frames == t.tracks[i].weak_frames);
     CHECK(r.tracks[i].round_trip_error == Approx(t.tracks[i].round_trip_error));
     CHECK(r.tracks[i].fb_error == Approx(t.tracks[i].fb_error));
+    CHECK(r.tracks[i].scale_error == Approx(t.tracks[i].scale_error));
+    CHECK(r.tracks[i].error == Approx(t.tracks[i].error));
     for (int f = 0; f < 3; ++f) {
       CHECK((r.tracks[i].px[f] - t.tracks[i].px[f]).norm() < 1e-3);
       CHECK(r.tracks[i].confidence[f] == Approx(t.tracks[i].confidence[f]).margin(1e-3));
