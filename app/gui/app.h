@@ -53,6 +53,10 @@ struct Options {
   std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
   std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
   std::string export_options;        // --export-options lod=L,modes=K,animation=A,...
+  bool autosave_batch = false;       // --autosave: batch runs (--screenshot, --headless) autosave too
+  // --recover yes|no answers the modal; ask shows it even in a batch run
+  // (which otherwise leaves a recovery file alone).
+  enum class Recover { Default, Ask, Yes, No } recover = Recover::Default;
 };
 
 // The export dialog's settings (heightface-cli export's options).
@@ -191,6 +195,7 @@ struct App {
   bool mask_paint = true;
   float brush_px = 8.0f;
   bool mask_dirty = false;
+  cv::Mat mask_edit;  // the mask under edit (R x R CV_8UC1), empty until the mask view opens
 
   LandmarkEditor landmarks;
   ScanSide scan;
@@ -217,6 +222,33 @@ struct App {
   void start_export(const ExportSettings& s);
   // Collects a finished export (GL thread, once a frame).
   void poll_export();
+
+  // Crash recovery (recovery.cpp): the session state (parameters, frame,
+  // LOD, view, the mask under edit) is autosaved, at most once a second
+  // after a change, to recovery_path(); a clean exit removes it. Landmark
+  // edits need none: they go straight to the tracks file.
+  int mask_version = 0;             // bumped by every mask stroke
+  nlohmann::json autosaved;         // the state last written
+  std::chrono::steady_clock::time_point last_autosave{};
+  struct Recovery {
+    bool offered = false;  // the modal is up
+    std::string what;      // what the file holds, for the modal
+    nlohmann::json state;
+  } recovery;
+  bool recovered = false;
+  // Marks the mask edited (autosave soon).
+  void touch() { ++mask_version; }
+  // The session state the recovery file holds.
+  nlohmann::json session_state() const;
+  // Writes the recovery file when the session changed (rate-limited), on the GL thread.
+  void autosave(bool force = false);
+  // After a model is shown: offers (or, per --recover, applies or drops) a recovery file
+  // newer than the model.
+  void check_recovery();
+  void apply_recovery();
+  void discard_recovery();
+  // Removes the recovery file (clean exit).
+  void clean_exit();
 
   // Work in the background, and errors for the modal.
   std::unique_ptr<Job> job;
@@ -281,6 +313,10 @@ std::vector<int> round_trip_histogram(const std::vector<float>& errors, float th
 void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
 void panel_export(App& app);    // panel_export.cpp: the export dialog
+void panel_recovery(App& app);  // recovery.cpp: "Recover unsaved edits?"
+// The autosave of a model's session: beside the model folder,
+// MODEL_DIR.recovery.json (+ MODEL_DIR.recovery_mask.png for a mask edit).
+std::filesystem::path recovery_path(const std::filesystem::path& model_dir);
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
 // script.cpp: the options' scripted actions, once the model is shown (drags).
 void run_script(App& app);

@@ -27,7 +27,8 @@ const char* kUsage =
     "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
-    "                  [--export FILE.glb [--export-options OPTS]]\n\n"
+    "                  [--export FILE.glb [--export-options OPTS]]\n"
+    "                  [--recover yes|no|ask] [--autosave]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -52,7 +53,12 @@ const char* kUsage =
     "                     dialog does (.glb or .gltf), in the background\n"
     "  --export-options OPTS  the dialog's settings, comma-separated: lod=L,\n"
     "                     modes=K, range=SD, animation=training|none|FILE,\n"
-    "                     split-signed, color-morphs, quantize\n";
+    "                     split-signed, color-morphs, quantize\n"
+    "  --recover yes|no   answer \"Recover unsaved edits?\" (the autosave of a\n"
+    "                     session that did not end cleanly) without asking; ask:\n"
+    "                     ask even in a batch run (which otherwise leaves it)\n"
+    "  --autosave         autosave the session in batch runs too (windowed runs\n"
+    "                     always do, to MODEL_DIR.recovery.json)\n";
 
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -138,6 +144,7 @@ int main(int argc, char** argv) {
     hf::gui::panel_images(app);
     hf::gui::panel_plots(app);
     hf::gui::panel_landmarks(app);
+    hf::gui::panel_recovery(app);
     hf::gui::panel_export(app);
     hf::gui::panel_errors(app);
     hf::gui::viewport_input(app);
@@ -178,6 +185,7 @@ int main(int argc, char** argv) {
   }
 
   // --- clean up
+  app.clean_exit();
   if (!app.options.stats.empty()) {
     try {
       hf::gui::write_stats(app, app.options.stats, w, h);

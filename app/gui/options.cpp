@@ -57,6 +57,18 @@ Options parse_options(int argc, char** argv) {
     } else if (a == "--export-options") {
       o.export_options = value(i, a);
       parse_export_settings(o.export_options);  // reject bad options now
+    } else if (a == "--autosave") {
+      o.autosave_batch = true;
+    } else if (a == "--recover") {
+      const std::string v = value(i, a);
+      if (v == "yes")
+        o.recover = Options::Recover::Yes;
+      else if (v == "no")
+        o.recover = Options::Recover::No;
+      else if (v == "ask")
+        o.recover = Options::Recover::Ask;
+      else
+        throw Error("--recover takes yes, no or ask");
     } else if (a == "--split") {
       o.split = true;
     } else if (a == "--headless") {

@@ -61,7 +61,7 @@ void panel_images(App& app) {
     ImGui::SliderFloat("colour range", &app.draw.height_range_mm, 0.2f, 15.0f, "+-%.1f mm");
   }
   if (app.image_panel == ImagePanel::Mask) {
-    static cv::Mat edit;
+    cv::Mat& edit = app.mask_edit;
     if (edit.empty() || edit.rows != R) {
       edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
                                            : app.loaded->face.mask.clone();
@@ -80,6 +80,7 @@ void panel_images(App& app) {
           cv::circle(edit, cv::Point(static_cast<int>(u * R), static_cast<int>(v * R)),
                      static_cast<int>(app.brush_px), cv::Scalar(paint ? 255 : 0), cv::FILLED);
           app.mask_dirty = true;
+          app.touch();
         }
       }
     }

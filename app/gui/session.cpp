@@ -155,6 +155,7 @@ void App::tick(double dt) {
     if (result) {
       try {
         upload(std::move(*result));
+        check_recovery();
         if (load_s < 0)
           load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
       } catch (const std::exception& e) {
@@ -175,6 +176,7 @@ void App::tick(double dt) {
   }
   if (auto_lod) apply_lod();
   update_scan_side();
+  autosave();
 }
 
 void App::upload(LoadedModel m) {

@@ -252,3 +252,60 @@ TEST_CASE("gui: the export dialog writes the model's glTF in the background", "[
   CHECK(!std::filesystem::exists(work / "bad.glb"));
 }
 #endif
+
+#ifdef HEIGHTFACE_GUI_PATH
+#include <csignal>
+#include <thread>
+
+TEST_CASE("gui: after a crash the autosaved session is offered and recovered", "[gui]") {
+  REQUIRE_DISPLAY();
+  hf::test::TempDir work("gui_recover");
+  const auto scan = work / "scan";
+  std::filesystem::copy(small_scan(), scan, std::filesystem::copy_options::recursive);
+  const auto file = scan / ".heightface" / "model.recovery.json";
+  const auto crash = [&](const std::string& args) {
+    // A long headless run that autosaves; killed (SIGKILL, no clean exit) once
+    // its autosave is on disk.
+    const auto pid_file = work / "pid";
+    const std::string cmd = std::string(HEIGHTFACE_GUI_PATH) + " " + quote(scan.string()) + " " + args +
+                            " --headless --autosave --frames 1000000 --stats " +
+                            quote((work / "crash.json").string()) + " > " +
+                            quote((work / "crash.log").string()) + " 2>&1 & echo $! > " +
+                            quote(pid_file.string());
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    const pid_t pid = static_cast<pid_t>(std::stol(hf::read_file(pid_file)));
+    for (int i = 0; i < 300 && !std::filesystem::exists(file); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ::kill(pid, SIGKILL);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    INFO(hf::read_file(work / "crash.log"));
+    REQUIRE(std::filesystem::exists(file));
+    CHECK(!std::filesystem::exists(work / "crash.json"));  // it never got to a clean exit
+  };
+
+  crash("--mode 0=1.5 --lod 7 --frame -1");
+  const GuiRun yes = run_gui(scan, "--recover yes", work.path(), true, "yes");
+  require_ok(yes);
+  CHECK(yes.output.find("recovered the unsaved session") != std::string::npos);
+  CHECK(yes.stats["params_sd"][0].get<double>() == Approx(1.5).margin(1e-4));
+  CHECK(yes.stats["lod"] == 7);
+  CHECK(!std::filesystem::exists(file));  // consumed
+
+  crash("--mode 0=-1");
+  const GuiRun no = run_gui(scan, "--recover no", work.path(), true, "no");
+  require_ok(no);
+  CHECK(no.stats["params_sd"][0].get<double>() == Approx(0.0));
+  CHECK(no.stats["lod"] == 16);
+  CHECK(!std::filesystem::exists(file));
+
+  // A batch run that is not asked leaves a recovery file alone; a clean exit of
+  // an autosaving run removes its own.
+  crash("--mode 0=1");
+  const GuiRun leave = run_gui(scan, "", work.path(), true, "leave");
+  require_ok(leave);
+  CHECK(std::filesystem::exists(file));
+  const GuiRun clean = run_gui(scan, "--recover no --autosave", work.path(), true, "clean");
+  require_ok(clean);
+  CHECK(!std::filesystem::exists(file));
+}
+#endif

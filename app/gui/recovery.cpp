@@ -1,0 +1,190 @@
+// Crash recovery (issue 6 item 6: "a crash loses nothing"). Landmark edits
+// are saved at once into the tracks file; the rest of the session (the
+// parameters, the shown frame, the LOD, the view, the mask under edit) is
+// autosaved atomically to MODEL_DIR.recovery.json after changes, and a
+// clean exit removes it. A recovery file found at start that is newer than
+// the model (a rebuild makes it stale) means the last session did not end
+// cleanly: the modal offers to recover it.
+#include <imgui.h>
+
+#include <chrono>
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/gui/app.h"
+#include "model/core/atomic_file.h"
+#include "model/core/error.h"
+
+namespace hf::gui {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path mask_path(const fs::path& model_dir) {
+  return model_dir.parent_path() / (model_dir.filename().string() + ".recovery_mask.png");
+}
+
+bool autosaves(const App& app) {
+  const bool batch = app.options.headless || !app.options.screenshot.empty();
+  return !batch || app.options.autosave_batch;
+}
+
+}  // namespace
+
+fs::path recovery_path(const fs::path& model_dir) {
+  return model_dir.parent_path() / (model_dir.filename().string() + ".recovery.json");
+}
+
+nlohmann::json App::session_state() const {
+  nlohmann::json j;
+  j["version"] = 1;
+  j["model_dir"] = loaded->model_dir.string();
+  j["params"] = params;
+  j["frame"] = frame;
+  j["lod"] = lod;
+  j["auto_lod"] = auto_lod;
+  j["split"] = scan.on;
+  j["camera"] = {{"target", {camera.target.x, camera.target.y, camera.target.z}},
+                 {"distance", camera.distance},
+                 {"yaw", camera.yaw},
+                 {"pitch", camera.pitch}};
+  j["shading"] = static_cast<int>(draw.shading);
+  j["mask_edited"] = mask_dirty;
+  j["mask_version"] = mask_version;
+  return j;
+}
+
+void App::autosave(bool force) {
+  if (!loaded || !renderer || recovery.offered || !autosaves(*this)) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_autosave < std::chrono::seconds(1)) return;
+  last_autosave = now;
+  nlohmann::json state = session_state();
+  if (state == autosaved) return;
+  try {
+    if (mask_dirty && !mask_edit.empty()) write_image_atomic(mask_path(loaded->model_dir), mask_edit);
+    write_file_atomic(recovery_path(loaded->model_dir), state.dump(1) + "\n");
+    autosaved = std::move(state);
+  } catch (const std::exception& e) {
+    report(std::string("autosave failed: ") + e.what());
+    options.autosave_batch = false;  // do not repeat the modal every second
+  }
+}
+
+void App::check_recovery() {
+  if (!loaded) return;
+  const fs::path file = recovery_path(loaded->model_dir);
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return;
+  const auto model_time = fs::last_write_time(loaded->model_dir / "model.json", ec);
+  if (!ec && fs::last_write_time(file, ec) < model_time) {
+    discard_recovery();  // the model was rebuilt since: stale
+    return;
+  }
+  const bool batch = options.headless || !options.screenshot.empty();
+  if (batch && options.recover == Options::Recover::Default) return;  // leave it for a person
+  try {
+    recovery.state = nlohmann::json::parse(read_file(file));
+  } catch (const std::exception& e) {
+    report("the recovery file " + file.string() + " is unreadable (" + e.what() + "); removed it");
+    discard_recovery();
+    return;
+  }
+  std::string what = "parameters";
+  if (recovery.state.value("frame", -1) >= 0)
+    what = "training frame " + std::to_string(recovery.state.value("frame", -1));
+  what += ", LOD " + std::to_string(recovery.state.value("lod", lod)) + ", the view";
+  if (recovery.state.value("mask_edited", false) && fs::exists(mask_path(loaded->model_dir)))
+    what += ", an unsaved mask edit";
+  const fs::path tracks = tracks_path(loaded->model_dir);
+  if (!loaded->scan_dir.empty() && fs::exists(tracks) && fs::last_write_time(tracks, ec) > model_time)
+    what += "; and the tracks file holds landmark edits newer than the model (rebuild to use them)";
+  recovery.what = what;
+  if (options.recover == Options::Recover::Yes)
+    apply_recovery();
+  else if (options.recover == Options::Recover::No)
+    discard_recovery();
+  else
+    recovery.offered = true;
+}
+
+void App::apply_recovery() {
+  recovery.offered = false;
+  const nlohmann::json& j = recovery.state;
+  try {
+    std::vector<float> p = j.at("params").get<std::vector<float>>();
+    p.resize(params.size(), 0.0f);
+    set_params(p);
+    frame = j.value("frame", -1);
+    if (frame >= static_cast<int>(loaded->model->frames.size())) frame = -1;
+    lod = std::clamp(j.value("lod", lod), 1, 64);
+    auto_lod = j.value("auto_lod", false);
+    scan.on = j.value("split", false);
+    const auto& c = j.at("camera");
+    camera.target = {c.at("target")[0].get<float>(), c.at("target")[1].get<float>(),
+                     c.at("target")[2].get<float>()};
+    camera.distance = c.at("distance").get<float>();
+    camera.yaw = c.at("yaw").get<float>();
+    camera.pitch = c.at("pitch").get<float>();
+    draw.shading = static_cast<engine::Shading>(std::clamp(j.value("shading", 0), 0, 3));
+    apply_lod();
+    const fs::path mp = mask_path(loaded->model_dir);
+    if (j.value("mask_edited", false) && fs::exists(mp)) {
+      cv::Mat m = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
+      if (m.rows == loaded->model->image_size() && m.cols == m.rows) {
+        mask_edit = m;
+        mask_dirty = true;
+        image_panel = ImagePanel::Mask;
+      }
+    }
+    recovered = true;
+    std::printf("recovered the unsaved session (%s)\n", recovery.what.c_str());
+  } catch (const std::exception& e) {
+    report("cannot recover the session: " + std::string(e.what()));
+  }
+  // Consumed: the recovered state is autosaved afresh from here on.
+  std::error_code ec;
+  fs::remove(recovery_path(loaded->model_dir), ec);
+  autosaved = nullptr;
+}
+
+void App::discard_recovery() {
+  recovery.offered = false;
+  if (!loaded) return;
+  std::error_code ec;
+  fs::remove(recovery_path(loaded->model_dir), ec);
+  fs::remove(mask_path(loaded->model_dir), ec);
+}
+
+void App::clean_exit() {
+  if (!loaded || recovery.offered || !autosaves(*this)) return;
+  std::error_code ec;
+  fs::remove(recovery_path(loaded->model_dir), ec);
+  fs::remove(mask_path(loaded->model_dir), ec);
+}
+
+void panel_recovery(App& app) {
+  if (!app.recovery.offered) return;
+  if (!ImGui::IsPopupOpen("Recover unsaved edits?")) ImGui::OpenPopup("Recover unsaved edits?");
+  const ImVec2 d = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.4f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::min(560.0f, d.x - 40), 0), ImGuiCond_Always);
+  if (ImGui::BeginPopupModal("Recover unsaved edits?", nullptr, ImGuiWindowFlags_NoResize)) {
+    ImGui::TextWrapped(
+        "The last session with this model did not end cleanly. Its autosave holds: %s.",
+        app.recovery.what.c_str());
+    ImGui::Separator();
+    if (ImGui::Button("Recover", ImVec2(120, 0))) {
+      app.apply_recovery();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Discard", ImVec2(120, 0))) {
+      app.discard_recovery();
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+}  // namespace hf::gui
