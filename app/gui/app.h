@@ -48,7 +48,8 @@ struct Options {
   int width = 1280, height = 720;
   bool split = false;                // --split: the original scan frame beside the model
   bool headless = false;             // EGL, no window: render into an offscreen target
-  int msaa = 4;                      // samples of the window (or offscreen target)
+  int msaa = -1;                     // samples of the window (or offscreen target); -1: auto
+                                     // (4 on a GPU, 0 on a software rasteriser like llvmpipe)
   std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
   std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
   std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
@@ -190,6 +191,10 @@ struct App {
   int viewport[4] = {0, 0, 1, 1};  // x, y, w, h of the 3D view in the window (GL pixels)
   std::unique_ptr<engine::ImageView> image_view;
   ImagePanel image_panel = ImagePanel::Texture;
+  struct {
+    int generation = -1, kind = -1;
+    float range = -1.0f;
+  } image_view_shown;  // what image_view holds (reset with each new renderer)
 
   // Mask editing (mean-shape image space; applied to the preview renderer).
   bool mask_paint = true;

@@ -16,6 +16,7 @@
 #include "app/gui/app.h"
 #include "engine/gl/context.h"
 #include "engine/gl/objects.h"
+#include "engine/render/allocator.h"
 #include "engine/render/offscreen.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -43,7 +44,8 @@ const char* kUsage =
     "  --split            show the original scan frame beside the model\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"
-    "  --msaa S           multisample S samples a pixel (default 4; 0: off)\n"
+    "  --msaa S           multisample S samples a pixel (default auto: 4 on a GPU,\n"
+    "                     0 on a software rasteriser such as llvmpipe)\n"
     "  --stats FILE       write what was shown as JSON on exit (triangles, LOD,\n"
     "                     parameters, frame times, start to first frame)\n"
     "  --drag-landmark NAME:FRAME:X,Y\n"
@@ -60,6 +62,16 @@ const char* kUsage =
     "  --autosave         autosave the session in batch runs too (windowed runs\n"
     "                     always do, to MODEL_DIR.recovery.json)\n";
 
+// Whether the current context renders in software (Mesa's llvmpipe,
+// softpipe, swrast), where multisampling costs more than it gives: at ~100k
+// triangles 4x MSAA more than doubled the frame (bench_gui_frame).
+bool software_renderer() {
+  const std::string r = hf::engine::current_context_info().renderer;
+  for (const char* s : {"llvmpipe", "softpipe", "swrast", "Software"})
+    if (r.find(s) != std::string::npos) return true;
+  return false;
+}
+
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
@@ -68,6 +80,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
   // --- set up
+  hf::engine::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
   hf::gui::App app;
   try {
     app.options = hf::gui::parse_options(argc, argv);
@@ -87,6 +100,7 @@ int main(int argc, char** argv) {
   try {
     if (headless) {
       context = std::make_unique<hf::engine::HeadlessContext>();
+      if (app.options.msaa < 0) app.options.msaa = software_renderer() ? 0 : 4;
       target = std::make_unique<hf::engine::OffscreenTarget>(app.options.width, app.options.height,
                                                              app.options.msaa);
       app.target_framebuffer = target->draw_framebuffer();
@@ -95,8 +109,14 @@ int main(int argc, char** argv) {
       wo.width = app.options.width;
       wo.height = app.options.height;
       wo.vsync = !batch;
-      wo.samples = app.options.msaa;
+      wo.samples = app.options.msaa < 0 ? 4 : app.options.msaa;
       window = std::make_unique<hf::engine::Window>(wo);
+      if (app.options.msaa < 0 && software_renderer()) {
+        window.reset();  // again without multisampling
+        wo.samples = 0;
+        window = std::make_unique<hf::engine::Window>(wo);
+      }
+      if (app.options.msaa < 0) app.options.msaa = wo.samples;
     }
   } catch (const hf::Error& e) {
     std::fprintf(stderr, "heightface: %s\n", e.what());
@@ -154,7 +174,7 @@ int main(int argc, char** argv) {
     hf::gui::viewport_draw(app, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (batch || !app.options.stats.empty()) {
+    if (app.renderer && (batch || !app.options.stats.empty())) {
       glFinish();  // llvmpipe renders on submission: the whole frame's time
       app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }

@@ -74,8 +74,9 @@ Options parse_options(int argc, char** argv) {
     } else if (a == "--headless") {
       o.headless = true;
     } else if (a == "--msaa") {
-      o.msaa = to_int(value(i, a), a);
-      if (o.msaa < 0 || o.msaa > 16) throw Error("--msaa must be between 0 and 16");
+      const std::string v = value(i, a);
+      o.msaa = v == "auto" ? -1 : to_int(v, a);
+      if (o.msaa < -1 || o.msaa > 16) throw Error("--msaa must be auto or between 0 and 16");
     } else if (a == "--stats") {
       o.stats = value(i, a);
     } else if (a == "--drag-landmark") {

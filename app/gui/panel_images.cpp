@@ -49,8 +49,14 @@ void panel_images(App& app) {
   ImGui::RadioButton("Mask", &kind, 2);
   app.image_panel = static_cast<ImagePanel>(kind);
   app.renderer->update();
-  app.image_view->render(app.renderer->synthesized(), app.renderer->mask_texture(),
-                         static_cast<engine::ImageKind>(kind), app.draw.height_range_mm);
+  // Redrawn only when the synthesis or what is shown changed (not every frame).
+  auto& shown = app.image_view_shown;
+  if (shown.generation != app.renderer->synthesis_generation() || shown.kind != kind ||
+      shown.range != app.draw.height_range_mm) {
+    app.image_view->render(app.renderer->synthesized(), app.renderer->mask_texture(),
+                           static_cast<engine::ImageKind>(kind), app.draw.height_range_mm);
+    shown = {app.renderer->synthesis_generation(), kind, app.draw.height_range_mm};
+  }
   const float side = ImGui::GetContentRegionAvail().x;
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(app.image_view->texture().id())),

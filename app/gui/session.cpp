@@ -198,6 +198,7 @@ void App::upload(LoadedModel m) {
     if (i >= 0 && i < model.num_modes()) params[i] = v * loaded->face.sd[i];
   renderer->set_params(params);
   image_view = std::make_unique<engine::ImageView>(model.image_size());
+  image_view_shown = {};
   if (scan.pending.valid()) scan.pending.wait();
   scan.pending = {};
   scan.view.reset();

@@ -247,6 +247,7 @@ void FaceRenderer::update() {
 }
 
 void FaceRenderer::synthesize() {
+  ++synth_generation_;
   GLint prev_fb = 0, vp[4];
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   glGetIntegerv(GL_VIEWPORT, vp);

@@ -83,6 +83,9 @@ class FaceRenderer {
   // by transform feedback from the face vertex shader (model coordinates).
   std::vector<glm::vec3> capture_vertices();
 
+  // Counts the synthesis passes run so far: views derived from synthesized()
+  // redraw only when it changed.
+  int synthesis_generation() const { return synth_generation_; }
   // The synthesis target: rgb = texture (BGR), a = height mm. For views.
   const Texture& synthesized() const { return *synth_; }
   // The mask (R8, 255 = masked), null when the model has none.
@@ -99,6 +102,7 @@ class FaceRenderer {
   int size_ = 0, modes_ = 0, landmarks_ = 0, triangles_ = 0;
   std::vector<float> params_;
   bool dirty_ = true;
+  int synth_generation_ = 0;
   glm::vec3 bmin_{0}, bmax_{0};
 
   std::unique_ptr<Texture> layers_;      // R x R x (K+1) RGBA32F: rgb texture, a height
