@@ -86,9 +86,17 @@ inline GuiRun run_gui(const fs::path& input, const std::string& args, const fs::
   }
   cmd += " > " + quote(log.string()) + " 2>&1";
   GuiRun r;
-  const int st = std::system(cmd.c_str());
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.output = "$ " + cmd + "\n" + (fs::exists(log) ? hf::read_file(log) : std::string());
+  // xvfb-run -a races other X servers starting at the same time (the display
+  // it picked is gone when the app opens it): then the app never started, so
+  // try again.
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    const int st = std::system(cmd.c_str());
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.output = "$ " + cmd + "\n" + (fs::exists(log) ? hf::read_file(log) : std::string());
+    const bool no_display = r.output.find("cannot initialise GLFW") != std::string::npos ||
+                            r.output.find("xvfb-run: error") != std::string::npos;
+    if (r.status == 0 || headless || !no_display) break;
+  }
   if (fs::exists(stats)) r.stats = nlohmann::json::parse(hf::read_file(stats));
   if (fs::exists(shot)) r.shot = cv::imread(shot.string(), cv::IMREAD_COLOR);
   return r;
