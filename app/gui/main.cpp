@@ -16,6 +16,7 @@
 #include "app/gui/app.h"
 #include "engine/gl/context.h"
 #include "engine/gl/objects.h"
+#include "engine/render/allocator.h"
 #include "engine/render/offscreen.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -27,7 +28,8 @@ const char* kUsage =
     "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
-    "                  [--export FILE.glb [--export-options OPTS]]\n\n"
+    "                  [--export FILE.glb [--export-options OPTS]]\n"
+    "                  [--recover yes|no|ask] [--autosave]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -42,7 +44,8 @@ const char* kUsage =
     "  --split            show the original scan frame beside the model\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"
-    "  --msaa S           multisample S samples a pixel (default 4; 0: off)\n"
+    "  --msaa S           multisample S samples a pixel (default auto: 4 on a GPU,\n"
+    "                     0 on a software rasteriser such as llvmpipe)\n"
     "  --stats FILE       write what was shown as JSON on exit (triangles, LOD,\n"
     "                     parameters, frame times, start to first frame)\n"
     "  --drag-landmark NAME:FRAME:X,Y\n"
@@ -52,7 +55,22 @@ const char* kUsage =
     "                     dialog does (.glb or .gltf), in the background\n"
     "  --export-options OPTS  the dialog's settings, comma-separated: lod=L,\n"
     "                     modes=K, range=SD, animation=training|none|FILE,\n"
-    "                     split-signed, color-morphs, quantize\n";
+    "                     split-signed, color-morphs, quantize\n"
+    "  --recover yes|no   answer \"Recover unsaved edits?\" (the autosave of a\n"
+    "                     session that did not end cleanly) without asking; ask:\n"
+    "                     ask even in a batch run (which otherwise leaves it)\n"
+    "  --autosave         autosave the session in batch runs too (windowed runs\n"
+    "                     always do, to MODEL_DIR.recovery.json)\n";
+
+// Whether the current context renders in software (Mesa's llvmpipe,
+// softpipe, swrast), where multisampling costs more than it gives: at ~100k
+// triangles 4x MSAA more than doubled the frame (bench_gui_frame).
+bool software_renderer() {
+  const std::string r = hf::engine::current_context_info().renderer;
+  for (const char* s : {"llvmpipe", "softpipe", "swrast", "Software"})
+    if (r.find(s) != std::string::npos) return true;
+  return false;
+}
 
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -62,6 +80,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
   // --- set up
+  hf::engine::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
   hf::gui::App app;
   try {
     app.options = hf::gui::parse_options(argc, argv);
@@ -81,6 +100,7 @@ int main(int argc, char** argv) {
   try {
     if (headless) {
       context = std::make_unique<hf::engine::HeadlessContext>();
+      if (app.options.msaa < 0) app.options.msaa = software_renderer() ? 0 : 4;
       target = std::make_unique<hf::engine::OffscreenTarget>(app.options.width, app.options.height,
                                                              app.options.msaa);
       app.target_framebuffer = target->draw_framebuffer();
@@ -89,8 +109,14 @@ int main(int argc, char** argv) {
       wo.width = app.options.width;
       wo.height = app.options.height;
       wo.vsync = !batch;
-      wo.samples = app.options.msaa;
+      wo.samples = app.options.msaa < 0 ? 4 : app.options.msaa;
       window = std::make_unique<hf::engine::Window>(wo);
+      if (app.options.msaa < 0 && software_renderer()) {
+        window.reset();  // again without multisampling
+        wo.samples = 0;
+        window = std::make_unique<hf::engine::Window>(wo);
+      }
+      if (app.options.msaa < 0) app.options.msaa = wo.samples;
     }
   } catch (const hf::Error& e) {
     std::fprintf(stderr, "heightface: %s\n", e.what());
@@ -138,6 +164,7 @@ int main(int argc, char** argv) {
     hf::gui::panel_images(app);
     hf::gui::panel_plots(app);
     hf::gui::panel_landmarks(app);
+    hf::gui::panel_recovery(app);
     hf::gui::panel_export(app);
     hf::gui::panel_errors(app);
     hf::gui::viewport_input(app);
@@ -147,7 +174,7 @@ int main(int argc, char** argv) {
     hf::gui::viewport_draw(app, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (batch || !app.options.stats.empty()) {
+    if (app.renderer && (batch || !app.options.stats.empty())) {
       glFinish();  // llvmpipe renders on submission: the whole frame's time
       app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }
@@ -178,6 +205,7 @@ int main(int argc, char** argv) {
   }
 
   // --- clean up
+  app.clean_exit();
   if (!app.options.stats.empty()) {
     try {
       hf::gui::write_stats(app, app.options.stats, w, h);
