@@ -13,7 +13,8 @@ namespace {
 const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
-    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n\n"
+    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
+    "                            [--steiner N]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
@@ -32,12 +33,14 @@ const char* kHelp =
     "  --similarity        align the coarse shapes with scale too (default rigid)\n"
     "  --memory-limit GIB  memory for the training data and modes (default half the RAM);\n"
     "                      beyond it the training data go to a scratch file\n"
-    "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n";
+    "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
+    "  --steiner N         at most N coarse vertices added where the surface stands far\n"
+    "                      off the coarse mesh (nose, eye corners; default 48, 0: none)\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
-          "--scratch"},
+          "--scratch", "--steiner"},
          {"--similarity"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
@@ -81,6 +84,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     o.pca.memory_limit_bytes = static_cast<std::size_t>(gib * 1024.0 * 1024.0 * 1024.0);
   }
   o.pca.scratch_dir = a.get_or("--scratch", "");
+  o.refine.max_vertices = a.get_int("--steiner", o.refine.max_vertices);
+  if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000) throw UsageError("--steiner must be between 0 and 2000");
 
   pipeline::BuildSummary s = pipeline::build_model(scan, out, o, make_progress(g));
   finish_progress(g);
@@ -90,6 +95,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     nlohmann::json j = {{"model_dir", s.model_dir.string()},
                         {"frames", s.frames},
                         {"landmarks", s.landmarks},
+                        {"steiner_vertices", s.steiner},
+                        {"max_height_mm", {{"before", s.max_height_before_mm}, {"after", s.max_height_after_mm}}},
                         {"triangles", s.triangles},
                         {"image_size", s.image_size},
                         {"texels", s.texels},
@@ -107,6 +114,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 "(%.1f %% of the variance) in %.1f s, peak memory %.0f MiB\n",
                 s.model_dir.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size,
                 s.texels, s.modes, s.rank, 100.0 * s.variance_kept, s.seconds, s.peak_rss_mib);
+    if (s.steiner > 0)
+      std::printf("  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
+                  "|height| %.1f -> %.1f mm)\n",
+                  s.steiner, s.max_height_before_mm, s.max_height_after_mm);
     for (const auto& t : s.times) std::printf("  %-18s %7.1f s\n", t.stage.c_str(), t.seconds);
   }
   return kOk;

@@ -186,11 +186,26 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   for (int f = 0; f < N; ++f)
     for (int l = 0; l < L; ++l) px[f].row(l) = kept[l]->px[f].transpose();
 
-  // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
+  // 2. Coarse topology on the mean 2D shape (landmarks plus the Steiner
+  // vertices of the refinement), its texel map and the model's mask.
   progress.step("topology", 0.0);
+  cv::Mat scan_mask = folder.read_mask();
+  if (o.refine.max_vertices > 0) {
+    std::vector<Frame> frames;
+    std::vector<geom::RefineSample> samples;
+    const int S = std::max(1, std::min(o.refine_samples, N));
+    for (int s = 0; s < S; ++s) frames.push_back(folder.read_frame(S == 1 ? 0 : s * (N - 1) / (S - 1)));
+    for (int s = 0; s < S; ++s)
+      samples.push_back({&frames[static_cast<std::size_t>(s)].mesh, &frames[static_cast<std::size_t>(s)].texture,
+                         S == 1 ? 0 : s * (N - 1) / (S - 1)});
+    geom::Refinement ref = geom::refine_coarse_vertices(px, samples, scan_mask, o.topology, o.encode, o.refine);
+    px = std::move(ref.px);
+    sum.steiner = ref.added;
+    sum.max_height_before_mm = ref.max_height_before_mm;
+    sum.max_height_after_mm = ref.max_height_after_mm;
+  }
   geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, o.topology);
   geom::TexelMap tm = geom::build_texel_map(topo);
-  cv::Mat scan_mask = folder.read_mask();
   cv::Mat carried = scan_mask.empty() ? cv::Mat() : geom::carry_mask(scan_mask, tm, topo, px[0]);
   cv::Mat mask = model_mask(tm, carried, o.border_band_px);
   sw.lap("topology");

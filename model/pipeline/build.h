@@ -11,6 +11,7 @@
 
 #include "model/core/progress.h"
 #include "model/geom/coarse.h"
+#include "model/geom/refine.h"
 #include "model/geom/encode.h"
 #include "model/pca/build.h"
 #include "model/track/track.h"
@@ -23,6 +24,11 @@ struct BuildOptions {
   track::TrackOptions track;
   geom::TopologyOptions topology;     // image_size is the model's resolution R
   geom::EncodeOptions encode;         // its mask is set by the pipeline
+  // Steiner vertices where the surface stands far off the coarse mesh
+  // (model/geom/refine.h); max_vertices = 0 turns it off. Measured on
+  // `refine_samples` frames spread over the sequence.
+  geom::RefineOptions refine;
+  int refine_samples = 5;
   pca::BuildOptions pca;
   // Texels outside the coarse mesh but within this many texels of it stay in
   // the model, so bilinear sampling at the face's border (LOD regeneration,
@@ -41,6 +47,8 @@ struct StageTime {
 struct BuildSummary {
   std::filesystem::path model_dir;
   int frames = 0, landmarks = 0, triangles = 0, image_size = 0, texels = 0;
+  int steiner = 0;                     // coarse vertices added by the refinement
+  float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;
   double variance_kept = 0.0;
   bool store_on_disk = false;
