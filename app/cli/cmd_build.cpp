@@ -14,13 +14,16 @@ const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
     "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
-    "                            [--steiner N]\n\n"
+    "                            [--cache DIR | --no-cache] [--steiner N]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
     "frame in memory at a time), aligns the coarse shapes (Procrustes) and runs PCA\n"
     "of the block-weighted state vectors by the N x N Gram method. Writes the model\n"
-    "folder (docs/model-format.md).\n\n"
+    "folder (docs/model-format.md). A rebuild redoes only what changed: tracks,\n"
+    "topology and encoded frames are cached beside the model (MODEL_DIR.cache) and\n"
+    "reused while their inputs are unchanged; MODEL_DIR/mask_edited.png (the app's\n"
+    "mask editor) overrides the scan folder's mask.png.\n\n"
     "  -o MODEL_DIR        output folder (default SCAN_DIR.model)\n"
     "  --tracks F          use these landmark tracks instead of tracking\n"
     "  --save-tracks F     write the tracks used to F\n"
@@ -35,13 +38,15 @@ const char* kHelp =
     "                      beyond it the training data go to a scratch file\n"
     "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
     "  --steiner N         at most N coarse vertices added where the surface stands far\n"
-    "                      off the coarse mesh (nose, eye corners; default 48, 0: none)\n";
+    "                      off the coarse mesh (nose, eye corners; default 48, 0: none)\n"
+    "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
+    "  --no-cache          neither read nor write the build cache: redo everything\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
-          "--scratch", "--steiner"},
-         {"--similarity"});
+          "--scratch", "--cache", "--steiner"},
+         {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
   std::filesystem::path out = a.get_or("-o", "");
@@ -86,6 +91,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   o.pca.scratch_dir = a.get_or("--scratch", "");
   o.refine.max_vertices = a.get_int("--steiner", o.refine.max_vertices);
   if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000) throw UsageError("--steiner must be between 0 and 2000");
+  if (a.has("--cache") && a.has("--no-cache")) throw UsageError("give --cache or --no-cache, not both");
+  o.cache_dir = a.get_or("--cache", "");
+  if (a.has("--no-cache")) o.cache = pipeline::CacheMode::Off;
 
   pipeline::BuildSummary s = pipeline::build_model(scan, out, o, make_progress(g));
   finish_progress(g);
@@ -107,13 +115,24 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"stage_seconds", times},
                         {"seconds", s.seconds},
                         {"peak_rss_mib", s.peak_rss_mib},
-                        {"estimated_mib", s.estimated_mib}};
+                        {"estimated_mib", s.estimated_mib},
+                        {"tracked", s.tracked},
+                        {"tracks_from_cache", s.tracks_from_cache},
+                        {"topology_from_cache", s.topology_from_cache},
+                        {"frames_encoded", s.frames_encoded},
+                        {"frames_from_cache", s.frames_from_cache},
+                        {"mask_edited", s.mask_edited},
+                        {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
     std::printf("wrote %s: %d frames, %d landmarks, %d triangles, %d x %d image (%d texels), %d modes of %d "
                 "(%.1f %% of the variance) in %.1f s, peak memory %.0f MiB\n",
                 s.model_dir.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size,
                 s.texels, s.modes, s.rank, 100.0 * s.variance_kept, s.seconds, s.peak_rss_mib);
+    std::printf("  frames encoded %d, from the cache %d; tracks %s; topology %s%s\n", s.frames_encoded,
+                s.frames_from_cache, s.tracked ? "tracked" : s.tracks_from_cache ? "from the cache" : "from the file",
+                s.topology_from_cache ? "from the cache" : "built", s.mask_edited ? "; mask from mask_edited.png" : "");
+    if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
     if (s.steiner > 0)
       std::printf("  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
                   "|height| %.1f -> %.1f mm)\n",
