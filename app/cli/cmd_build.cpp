@@ -104,6 +104,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"frames", s.frames},
                         {"landmarks", s.landmarks},
                         {"steiner_vertices", s.steiner},
+                        {"steiner_from_cache", s.steiner_from_cache},
                         {"max_height_mm", {{"before", s.max_height_before_mm}, {"after", s.max_height_after_mm}}},
                         {"triangles", s.triangles},
                         {"image_size", s.image_size},
@@ -133,7 +134,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 s.frames_from_cache, s.tracked ? "tracked" : s.tracks_from_cache ? "from the cache" : "from the file",
                 s.topology_from_cache ? "from the cache" : "built", s.mask_edited ? "; mask from mask_edited.png" : "");
     if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
-    if (s.steiner > 0)
+    if (s.steiner > 0 && s.steiner_from_cache)
+      std::printf("  %d coarse vertices added where the surface stands off the coarse mesh (from the build cache)\n",
+                  s.steiner);
+    else if (s.steiner > 0)
       std::printf("  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
                   "|height| %.1f -> %.1f mm)\n",
                   s.steiner, s.max_height_before_mm, s.max_height_after_mm);

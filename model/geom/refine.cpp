@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "model/core/error.h"
 #include "model/geom/mask.h"
 
 namespace hf::geom {
@@ -48,6 +49,10 @@ Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vect
                                   const EncodeOptions& encode, const RefineOptions& options) {
   Refinement r;
   r.px = px;
+  const int L0 = px.empty() ? 0 : static_cast<int>(px[0].rows());
+  // Every coarse vertex as weights over the landmarks (identity for them).
+  Eigen::MatrixXf w = Eigen::MatrixXf::Identity(L0, L0);
+  r.weights.resize(0, L0);
   if (samples.empty() || px.empty()) return r;
   TopologyOptions to = topology;
   to.image_size = options.image_size;
@@ -116,6 +121,14 @@ Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vect
     // Each new vertex: the same barycentric combination of its triangle's
     // corners in every frame.
     const int L = static_cast<int>(r.px[0].rows()), S = static_cast<int>(added.size());
+    Eigen::MatrixXf grown_w(L + S, L0);
+    grown_w.topRows(L) = w;
+    for (int s = 0; s < S; ++s) {
+      const auto& [t, b] = added[static_cast<std::size_t>(s)];
+      grown_w.row(L + s).setZero();
+      for (int k = 0; k < 3; ++k) grown_w.row(L + s) += b[k] * w.row(topo.triangles(t, k));
+    }
+    w = std::move(grown_w);
     for (MatX2f& f : r.px) {
       MatX2f grown(L + S, 2);
       grown.topRows(L) = f;
@@ -130,7 +143,23 @@ Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vect
     r.added += S;
     r.rounds = round + 1;
   }
+  r.weights = w.bottomRows(r.added);
   return r;
+}
+
+std::vector<MatX2f> apply_steiner(const std::vector<MatX2f>& px, const Eigen::MatrixXf& weights) {
+  std::vector<MatX2f> out;
+  out.reserve(px.size());
+  for (std::size_t f = 0; f < px.size(); ++f) {
+    if (px[f].rows() != weights.cols())
+      throw Error("Steiner vertices: defined over " + std::to_string(weights.cols()) + " landmarks, frame " +
+                  std::to_string(f) + " has " + std::to_string(px[f].rows()));
+    MatX2f g(px[f].rows() + weights.rows(), 2);
+    g.topRows(px[f].rows()) = px[f];
+    if (weights.rows() > 0) g.bottomRows(weights.rows()) = weights * px[f];
+    out.push_back(std::move(g));
+  }
+  return out;
 }
 
 }  // namespace hf::geom

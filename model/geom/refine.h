@@ -52,6 +52,10 @@ struct RefineSample {
 
 struct Refinement {
   std::vector<MatX2f> px;  // per frame, (#L + added) x 2: the landmarks, then the Steiner vertices
+  // added x #L: each Steiner vertex's pixel position is weights.row(s) times a
+  // frame's landmark pixels (rows sum to 1). Kept by the pipeline so that a
+  // rebuild after a hand correction reuses the same vertices (apply_steiner).
+  Eigen::MatrixXf weights;
   int added = 0;
   int rounds = 0;
   float max_height_before_mm = 0;  // largest median |height| before and after
@@ -67,5 +71,9 @@ struct Refinement {
 Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vector<RefineSample>& samples,
                                   const cv::Mat& scan_mask, const TopologyOptions& topology,
                                   const EncodeOptions& encode, const RefineOptions& options = {});
+
+// The Steiner vertices of `weights` (S x #L) appended to each frame's
+// landmark pixels (#L x 2). Throws hf::Error when the sizes differ.
+std::vector<MatX2f> apply_steiner(const std::vector<MatX2f>& px, const Eigen::MatrixXf& weights);
 
 }  // namespace hf::geom

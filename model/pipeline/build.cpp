@@ -6,6 +6,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -254,20 +257,75 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     topt.coverage = geom::scan_coverage(folder.read_frame(0).mesh, folder.texture_size().width,
                                         folder.texture_size().height);
   // Steiner vertices where the surface stands far off the coarse mesh
-  // (model/geom/refine.h): measured on a few frames spread over the sequence.
+  // (model/geom/refine.h): measured on a few frames spread over the
+  // sequence. Their weights over the landmarks are cached by landmark names,
+  // so a rebuild after hand corrections moves the same vertices with the
+  // landmarks instead of choosing new ones (which would re-encode every frame).
   if (o.refine.max_vertices > 0) {
-    const int S = std::max(1, std::min(o.refine_samples, N));
-    std::vector<Frame> frames;
-    std::vector<geom::RefineSample> samples;
-    for (int s = 0; s < S; ++s) frames.push_back(folder.read_frame(S == 1 ? 0 : s * (N - 1) / (S - 1)));
-    for (int s = 0; s < S; ++s)
-      samples.push_back({&frames[static_cast<std::size_t>(s)].mesh, &frames[static_cast<std::size_t>(s)].texture,
-                         frames[static_cast<std::size_t>(s)].index});
-    geom::Refinement ref = geom::refine_coarse_vertices(px, samples, folder.read_mask(), topt, o.encode, o.refine);
-    px = std::move(ref.px);
-    sum.steiner = ref.added;
-    sum.max_height_before_mm = ref.max_height_before_mm;
-    sum.max_height_after_mm = ref.max_height_after_mm;
+    const fs::path steiner_file = cache.enabled() ? cache.dir() / "steiner.json" : fs::path();
+    const std::string key = hex(Hasher()
+                                    .add(std::string_view("steiner 1"))
+                                    .add(o.refine.max_vertices)
+                                    .add(o.refine.per_round)
+                                    .add(o.refine.rounds)
+                                    .add(o.refine.min_height_mm)
+                                    .add(o.refine.spacing)
+                                    .add(o.refine.image_size)
+                                    .add(o.refine_samples)
+                                    .add(encode_options_key(o.encode))
+                                    .value());
+    std::vector<std::string> landmark_names;
+    for (const track::Track* t : kept) landmark_names.push_back(t->name);
+    std::optional<Eigen::MatrixXf> weights;
+    if (!steiner_file.empty() && fs::exists(steiner_file)) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(read_file(steiner_file));
+        if (j.at("key").get<std::string>() == key &&
+            j.at("landmarks").get<std::vector<std::string>>() == landmark_names) {
+          const auto rows = j.at("weights").get<std::vector<std::vector<float>>>();
+          Eigen::MatrixXf w(static_cast<Eigen::Index>(rows.size()), L);
+          for (std::size_t r = 0; r < rows.size(); ++r) {
+            if (rows[r].size() != static_cast<std::size_t>(L)) throw Error("row size");
+            for (int l = 0; l < L; ++l) w(static_cast<Eigen::Index>(r), l) = rows[r][static_cast<std::size_t>(l)];
+          }
+          weights = std::move(w);
+          sum.steiner_from_cache = true;
+        }
+      } catch (const std::exception&) {
+        weights.reset();  // a damaged cache file is a miss
+      }
+    }
+    if (!weights) {
+      const int S = std::max(1, std::min(o.refine_samples, N));
+      std::vector<Frame> frames;
+      std::vector<geom::RefineSample> samples;
+      for (int s = 0; s < S; ++s) frames.push_back(folder.read_frame(S == 1 ? 0 : s * (N - 1) / (S - 1)));
+      for (int s = 0; s < S; ++s)
+        samples.push_back({&frames[static_cast<std::size_t>(s)].mesh, &frames[static_cast<std::size_t>(s)].texture,
+                           frames[static_cast<std::size_t>(s)].index});
+      const geom::Refinement ref =
+          geom::refine_coarse_vertices(px, samples, folder.read_mask(), topt, o.encode, o.refine);
+      weights = ref.weights;
+      sum.max_height_before_mm = ref.max_height_before_mm;
+      sum.max_height_after_mm = ref.max_height_after_mm;
+      if (!steiner_file.empty()) {
+        nlohmann::json rows = nlohmann::json::array();
+        for (Eigen::Index r = 0; r < weights->rows(); ++r) {
+          std::vector<float> row(static_cast<std::size_t>(L));
+          for (int l = 0; l < L; ++l) row[static_cast<std::size_t>(l)] = (*weights)(r, l);
+          rows.push_back(row);
+        }
+        try {
+          fs::create_directories(cache.dir());
+          write_file_atomic(steiner_file,
+                            nlohmann::json{{"key", key}, {"landmarks", landmark_names}, {"weights", rows}}.dump());
+        } catch (const std::exception& e) {
+          sum.cache_note = e.what();
+        }
+      }
+    }
+    px = geom::apply_steiner(px, *weights);
+    sum.steiner = static_cast<int>(weights->rows());
   }
   const int V = static_cast<int>(px[0].rows());  // coarse vertices: the landmarks, then the Steiner vertices
   std::vector<std::string> names;

@@ -116,11 +116,17 @@ TEST_CASE("steiner vertices: cut the largest heights and remove the folds of the
   REQUIRE(ref.added > 0);
   CHECK(ref.added <= ro.max_vertices);
   CHECK(ref.max_height_after_mm < 0.6 * ref.max_height_before_mm);
-  // The landmarks are untouched; each added vertex stays inside the face.
+  // The landmarks are untouched; the added vertices are the weights applied
+  // to them (how a rebuild reuses them), each a convex combination.
+  REQUIRE(ref.weights.rows() == ref.added);
+  const std::vector<MatX2f> again = apply_steiner(px, ref.weights);
   for (int f = 0; f < F; ++f) {
     REQUIRE(ref.px[f].rows() == L + ref.added);
     CHECK(ref.px[f].topRows(L).isApprox(px[f]));
+    CHECK((again[f] - ref.px[f]).cwiseAbs().maxCoeff() < 1e-3f);
   }
+  CHECK((ref.weights.rowwise().sum().array() - 1.f).abs().maxCoeff() < 1e-4f);
+  CHECK(ref.weights.minCoeff() >= -1e-5f);
 
   // Both meshes encoded at the same resolution, regenerated at L = 8 in every
   // frame and compared with the clean surface.

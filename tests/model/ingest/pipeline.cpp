@@ -77,6 +77,10 @@ TEST_CASE("pipeline: the atlas and camera variants build the same model as the c
   // The landmarks are tracked once, on the original; every variant is built
   // from the same tracks, so what differs is only what ingest made of it.
   pipeline::BuildOptions o;
+  // No Steiner vertices: they are chosen from each build's own heights, so
+  // the variants' coarse meshes could differ by a vertex (model/geom/refine.h
+  // has its own test); here the coarse mesh is the tracks' alone.
+  o.refine.max_vertices = 0;
   o.topology.image_size = 96;
   o.save_tracks = tmp("pipe_tracks.json");
   pipeline::build_model(cyl, tmp("pipe_model_cyl"), o);
