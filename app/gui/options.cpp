@@ -57,13 +57,26 @@ Options parse_options(int argc, char** argv) {
     } else if (a == "--export-options") {
       o.export_options = value(i, a);
       parse_export_settings(o.export_options);  // reject bad options now
+    } else if (a == "--autosave") {
+      o.autosave_batch = true;
+    } else if (a == "--recover") {
+      const std::string v = value(i, a);
+      if (v == "yes")
+        o.recover = Options::Recover::Yes;
+      else if (v == "no")
+        o.recover = Options::Recover::No;
+      else if (v == "ask")
+        o.recover = Options::Recover::Ask;
+      else
+        throw Error("--recover takes yes, no or ask");
     } else if (a == "--split") {
       o.split = true;
     } else if (a == "--headless") {
       o.headless = true;
     } else if (a == "--msaa") {
-      o.msaa = to_int(value(i, a), a);
-      if (o.msaa < 0 || o.msaa > 16) throw Error("--msaa must be between 0 and 16");
+      const std::string v = value(i, a);
+      o.msaa = v == "auto" ? -1 : to_int(v, a);
+      if (o.msaa < -1 || o.msaa > 16) throw Error("--msaa must be auto or between 0 and 16");
     } else if (a == "--stats") {
       o.stats = value(i, a);
     } else if (a == "--drag-landmark") {

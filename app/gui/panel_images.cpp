@@ -49,8 +49,14 @@ void panel_images(App& app) {
   ImGui::RadioButton("Mask", &kind, 2);
   app.image_panel = static_cast<ImagePanel>(kind);
   app.renderer->update();
-  app.image_view->render(app.renderer->synthesized(), app.renderer->mask_texture(),
-                         static_cast<engine::ImageKind>(kind), app.draw.height_range_mm);
+  // Redrawn only when the synthesis or what is shown changed (not every frame).
+  auto& shown = app.image_view_shown;
+  if (shown.generation != app.renderer->synthesis_generation() || shown.kind != kind ||
+      shown.range != app.draw.height_range_mm) {
+    app.image_view->render(app.renderer->synthesized(), app.renderer->mask_texture(),
+                           static_cast<engine::ImageKind>(kind), app.draw.height_range_mm);
+    shown = {app.renderer->synthesis_generation(), kind, app.draw.height_range_mm};
+  }
   const float side = ImGui::GetContentRegionAvail().x;
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(app.image_view->texture().id())),
@@ -61,7 +67,7 @@ void panel_images(App& app) {
     ImGui::SliderFloat("colour range", &app.draw.height_range_mm, 0.2f, 15.0f, "+-%.1f mm");
   }
   if (app.image_panel == ImagePanel::Mask) {
-    static cv::Mat edit;
+    cv::Mat& edit = app.mask_edit;
     if (edit.empty() || edit.rows != R) {
       edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
                                            : app.loaded->face.mask.clone();
@@ -80,6 +86,7 @@ void panel_images(App& app) {
           cv::circle(edit, cv::Point(static_cast<int>(u * R), static_cast<int>(v * R)),
                      static_cast<int>(app.brush_px), cv::Scalar(paint ? 255 : 0), cv::FILLED);
           app.mask_dirty = true;
+          app.touch();
         }
       }
     }

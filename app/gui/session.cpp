@@ -155,6 +155,7 @@ void App::tick(double dt) {
     if (result) {
       try {
         upload(std::move(*result));
+        check_recovery();
         if (load_s < 0)
           load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
       } catch (const std::exception& e) {
@@ -175,6 +176,7 @@ void App::tick(double dt) {
   }
   if (auto_lod) apply_lod();
   update_scan_side();
+  autosave();
 }
 
 void App::upload(LoadedModel m) {
@@ -196,6 +198,7 @@ void App::upload(LoadedModel m) {
     if (i >= 0 && i < model.num_modes()) params[i] = v * loaded->face.sd[i];
   renderer->set_params(params);
   image_view = std::make_unique<engine::ImageView>(model.image_size());
+  image_view_shown = {};
   if (scan.pending.valid()) scan.pending.wait();
   scan.pending = {};
   scan.view.reset();
