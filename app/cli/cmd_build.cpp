@@ -14,7 +14,7 @@ const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
     "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
-    "                            [--cache DIR | --no-cache]\n\n"
+    "                            [--cache DIR | --no-cache] [--steiner N]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
@@ -37,13 +37,15 @@ const char* kHelp =
     "  --memory-limit GIB  memory for the training data and modes (default half the RAM);\n"
     "                      beyond it the training data go to a scratch file\n"
     "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
+    "  --steiner N         at most N coarse vertices added where the surface stands far\n"
+    "                      off the coarse mesh (nose, eye corners; default 48, 0: none)\n"
     "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
     "  --no-cache          neither read nor write the build cache: redo everything\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
-          "--scratch", "--cache"},
+          "--scratch", "--cache", "--steiner"},
          {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
@@ -87,6 +89,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     o.pca.memory_limit_bytes = static_cast<std::size_t>(gib * 1024.0 * 1024.0 * 1024.0);
   }
   o.pca.scratch_dir = a.get_or("--scratch", "");
+  o.refine.max_vertices = a.get_int("--steiner", o.refine.max_vertices);
+  if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000) throw UsageError("--steiner must be between 0 and 2000");
   if (a.has("--cache") && a.has("--no-cache")) throw UsageError("give --cache or --no-cache, not both");
   o.cache_dir = a.get_or("--cache", "");
   if (a.has("--no-cache")) o.cache = pipeline::CacheMode::Off;
@@ -99,6 +103,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     nlohmann::json j = {{"model_dir", s.model_dir.string()},
                         {"frames", s.frames},
                         {"landmarks", s.landmarks},
+                        {"steiner_vertices", s.steiner},
+                        {"steiner_from_cache", s.steiner_from_cache},
+                        {"max_height_mm", {{"before", s.max_height_before_mm}, {"after", s.max_height_after_mm}}},
                         {"triangles", s.triangles},
                         {"image_size", s.image_size},
                         {"texels", s.texels},
@@ -128,6 +135,13 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 s.frames_from_cache, s.tracked ? "tracked" : s.tracks_from_cache ? "from the cache" : "from the file",
                 s.topology_from_cache ? "from the cache" : "built", s.mask_edited ? "; mask from mask_edited.png" : "");
     if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
+    if (s.steiner > 0 && s.steiner_from_cache)
+      std::printf("  %d coarse vertices added where the surface stands off the coarse mesh (from the build cache)\n",
+                  s.steiner);
+    else if (s.steiner > 0)
+      std::printf("  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
+                  "|height| %.1f -> %.1f mm)\n",
+                  s.steiner, s.max_height_before_mm, s.max_height_after_mm);
     for (const auto& t : s.times) std::printf("  %-18s %7.1f s\n", t.stage.c_str(), t.seconds);
   }
   return kOk;
