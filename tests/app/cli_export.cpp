@@ -12,29 +12,15 @@
 #include "model/scan/landmarks.h"
 #include "model/scan/mesh_io.h"
 #include "model/track/tracks.h"
+#include "tests/app/cli_run.h"
 #include "tests/helpers.h"
 #include "tests/model/gltf/node_tools.h"
 #include "tests/model/gltf/test_model.h"
 
 namespace {
 
-struct Run {
-  int status = -1;
-  std::string out;
-};
-
-Run run_cli(const std::string& args) {
-  const std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " " + args + " 2>&1";
-  Run r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Run = hf::test::CliRun;
+using hf::test::run_cli;
 
 nlohmann::json last_json(const std::string& out) {
   return nlohmann::json::parse(out.substr(out.find('{')));

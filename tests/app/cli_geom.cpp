@@ -13,29 +13,15 @@
 #include "model/scan/mesh_io.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/tracks.h"
+#include "tests/app/cli_run.h"
 #include "tests/helpers.h"
 #include "tests/model/gltf/node_tools.h"
 #include "tests/model/geom/surface_error.h"
 
 namespace {
 
-struct Run {
-  int status = -1;
-  std::string out;
-};
-
-Run run_cli(const std::string& args) {
-  const std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " " + args + " 2>&1";
-  Run r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Run = hf::test::CliRun;
+using hf::test::run_cli;
 
 // The generator's material points seen in every frame, as a tracks file.
 void write_true_tracks(const std::filesystem::path& scan, const std::filesystem::path& file) {

@@ -11,28 +11,13 @@
 
 #include "model/core/atomic_file.h"
 #include "model/scan/mesh_io.h"
+#include "tests/app/cli_run.h"
 #include "tests/helpers.h"
 
 namespace {
 
-struct Run {
-  int status = -1;
-  std::string out;
-};
-
-// Runs the CLI with `args`; stdout (and stderr when `merge_err`) captured.
-Run run_cli(const std::string& args, bool merge_err = false) {
-  std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " " + args + (merge_err ? " 2>&1" : " 2>/dev/null");
-  Run r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using Run = hf::test::CliRun;
+using hf::test::run_cli;
 
 hf::Mesh triangle_fan(int n, float y0) {
   hf::Mesh m;
@@ -62,7 +47,7 @@ TEST_CASE("cli info: summarises a scan folder as json", "[cli][info]") {
   dir.write("sequence.json", R"({"fps": 25, "cylinder": {"y_range": [-50, 50]}})");
   dir.write("landmarks.json", R"({"landmarks": [{"name": "a", "x": 1, "y": 2}, {"name": "b", "x": 3, "y": 4}]})");
 
-  Run r = run_cli("--json info " + dir.path().string());
+  Run r = run_cli("--json info " + dir.path().string(), hf::test::Stderr::Drop);
   REQUIRE(r.status == 0);
   nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j["frames"] == 2);
@@ -76,17 +61,17 @@ TEST_CASE("cli info: summarises a scan folder as json", "[cli][info]") {
   CHECK(j["frame_details"][0]["vertices"] == 9);
   CHECK(j["frame_details"][1]["faces"] == 12);
 
-  Run one = run_cli("--json info " + dir.path().string() + " --frame 1");
+  Run one = run_cli("--json info " + dir.path().string() + " --frame 1", hf::test::Stderr::Drop);
   REQUIRE(one.status == 0);
   nlohmann::json k = nlohmann::json::parse(one.out);
   REQUIRE(k["frame_details"].size() == 1);
   CHECK(k["frame_details"][0]["index"] == 1);
   CHECK(k["frame_details"][0]["vertices"] == 13);
 
-  CHECK(run_cli("info " + dir.path().string() + " --frame 2").status == 2);
+  CHECK(run_cli("info " + dir.path().string() + " --frame 2", hf::test::Stderr::Drop).status == 2);
 
   hf::write_file_atomic(dir / "frame_0001.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n");
-  Run bad = run_cli("info " + dir.path().string(), true);
+  Run bad = run_cli("info " + dir.path().string());
   CHECK(bad.status == 1);
   CHECK_THAT(bad.out, Catch::Matchers::Contains("frame_0001.obj:3:"));
 }
