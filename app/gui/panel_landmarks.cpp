@@ -160,8 +160,9 @@ void panel_landmarks(App& app) {
   }
   if (e.selected >= 0) {
     const track::Track& t = tracks.tracks[e.selected];
-    ImGui::Text("%s (%s): confidence %.2f, round trip %.2f px%s", t.name.c_str(), track::to_string(t.kind),
-                t.confidence[e.frame], t.round_trip_error, t.locked(e.frame) ? ", locked here" : "");
+    ImGui::Text("%s (%s): confidence %.2f, tracking error %.2f px%s", t.name.c_str(), track::to_string(t.kind),
+                t.confidence[e.frame], t.error > 0 ? t.error : t.round_trip_error,
+                t.locked(e.frame) ? ", locked here" : "");
     ImGui::BeginDisabled(!t.locked(e.frame));
     if (ImGui::Button("Unlock and re-track")) {
       try {

@@ -28,7 +28,7 @@ void panel_model(App& app) {
   } else if (app.loaded) {
     const auto& m = *app.loaded->model;
     ImGui::TextWrapped("%s", app.loaded->model_dir.string().c_str());
-    ImGui::Text("%d frames, %d landmarks, %d triangles", m.num_frames(), m.num_landmarks(),
+    ImGui::Text("%d frames, %d coarse vertices, %d triangles", m.num_frames(), m.num_landmarks(),
                 static_cast<int>(m.topology.triangles.rows()));
     ImGui::Text("%d modes, %d x %d image, %d texels", m.num_modes(), m.image_size(), m.image_size(),
                 m.num_texels());

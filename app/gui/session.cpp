@@ -283,7 +283,9 @@ void App::set_round_trip(const track::Tracks& tracks, const std::string& source)
   round_trip.source = source;
   round_trip.threshold = tracks.max_round_trip_error;
   for (const auto& t : tracks.tracks) {
-    round_trip.errors.push_back(t.round_trip_error);
+    // What rejects (max of forward-backward and scale disagreement); files
+    // from before that measure have only the round trip.
+    round_trip.errors.push_back(t.error > 0 ? t.error : t.round_trip_error);
     round_trip.rejected += t.status == track::TrackStatus::Rejected;
   }
 }
