@@ -194,12 +194,11 @@ TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors"
   const auto& rt = r.stats["round_trip"];
   REQUIRE(rt.is_object());
   CHECK(rt["tracks"] == t.tracks.size());
+  // The histogram shows the error that rejects (max of forward-backward and
+  // scale checks), or the round trip for files from before that measure.
+  auto err = [](const hf::track::Track& tr) { return tr.error > 0 ? tr.error : tr.round_trip_error; };
   int rejected = 0;
-  float hi = 0;
-  for (const auto& tr : t.tracks) {
-    rejected += tr.status == hf::track::TrackStatus::Rejected;
-    hi = std::max(hi, tr.round_trip_error);
-  }
+  for (const auto& tr : t.tracks) rejected += tr.status == hf::track::TrackStatus::Rejected;
   CHECK(rt["rejected"] == rejected);
   CHECK(rt["threshold_px"].get<double>() == Approx(t.max_round_trip_error));
   const auto bins = rt["bins"].get<std::vector<int>>();
@@ -210,7 +209,7 @@ TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors"
   // Each error lands in its bin (the last one holds what lies beyond the range).
   std::vector<int> expect(bins.size(), 0);
   for (const auto& tr : t.tracks)
-    ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(tr.round_trip_error / range * bins.size()))];
+    ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(err(tr) / range * bins.size()))];
   CHECK(bins == expect);
 }
 #endif
