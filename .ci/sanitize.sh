@@ -8,7 +8,10 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${HEIGHTFACE_SANITIZE_DIR:-build-sanitize}
 LAUNCHER=()
 command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+# -O1 with line tables only: ASan's usual trade-off (readable stacks, about
+# half the compile time of -O2 -g).
+CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
+  -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_SANITIZE="-O1 -gline-tables-only" \
   -DHEIGHTFACE_BUILD_FUZZERS=ON -DHEIGHTFACE_BUILD_GUI=OFF -DHEIGHTFACE_BUILD_BENCHMARKS=OFF \
   "${LAUNCHER[@]}" >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"

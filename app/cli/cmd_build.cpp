@@ -38,7 +38,7 @@ const char* kHelp =
     "                      beyond it the training data go to a scratch file\n"
     "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
     "  --steiner N         at most N coarse vertices added where the surface stands far\n"
-    "                      off the coarse mesh (nose, eye corners; default 48, 0: none)\n"
+    "                      off the coarse mesh (nose, eye corners; try 48; default 0, none)\n"
     "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
     "  --no-cache          neither read nor write the build cache: redo everything\n";
 

@@ -32,7 +32,10 @@
 namespace hf::geom {
 
 struct RefineOptions {
-  int max_vertices = 48;         // Steiner vertices in all (0: no refinement)
+  // Steiner vertices in all (0: no refinement). Off by default: on one build
+  // of its test (clang, -O1) the vertices it chose made the folds worse
+  // (73 -> 395 instead of 60 -> 29), so the choice is not yet robust.
+  int max_vertices = 0;
   int per_round = 12;            // at most this many per round
   int rounds = 5;
   float min_height_mm = 2.5f;    // stop when the median |height| is below this everywhere

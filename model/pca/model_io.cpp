@@ -383,7 +383,12 @@ MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int 
   f.options = h.masked_fill_options;
   f.texels.resize(t);
   const char* src = bytes.data() + 20;
-  std::memcpy(f.texels.data(), src, 4 * t);
+  // A model without masked texels has empty arrays: memcpy's pointers must
+  // not be null even for zero bytes.
+  auto copy = [](void* dst, const char* from, std::size_t n) {
+    if (n > 0) std::memcpy(dst, from, n);
+  };
+  copy(f.texels.data(), src, 4 * t);
   src += 4 * t;
   for (std::size_t i = 0; i < t; ++i) {
     const int v = f.texels[i];
@@ -393,12 +398,12 @@ MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int 
   }
   f.height.resize(T, K + 1);
   f.texture.resize(3 * T, K + 1);
-  std::memcpy(f.height.data(), src, 4 * t * k1);
+  copy(f.height.data(), src, 4 * t * k1);
   src += 4 * t * k1;
-  std::memcpy(f.texture.data(), src, 12 * t * k1);
+  copy(f.texture.data(), src, 12 * t * k1);
   src += 12 * t * k1;
   Eigen::Matrix<float, Eigen::Dynamic, 5, Eigen::RowMajor> sub(T, 5);
-  std::memcpy(sub.data(), src, 20 * t);
+  copy(sub.data(), src, 20 * t);
   f.substitute = sub;
   if (!f.height.allFinite() || !f.texture.allFinite() || !f.substitute.allFinite())
     throw damaged("holds values that are not finite");

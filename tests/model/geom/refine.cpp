@@ -109,6 +109,7 @@ TEST_CASE("steiner vertices: cut the largest heights and remove the folds of the
   TopologyOptions topt;
   topt.image_size = 256;
   RefineOptions ro;
+  ro.max_vertices = 48;
   ro.image_size = 160;
   const Refinement ref = refine_coarse_vertices(px, samples, scan_mask, topt, {}, ro);
   INFO("added " << ref.added << " in " << ref.rounds << " rounds; largest median |height| "
