@@ -14,6 +14,7 @@
 #include "model/ingest/convert.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/scan_input.h"
+#include "model/track/kept.h"
 #include "model/track/tracks.h"
 
 namespace hf::cli {
@@ -83,43 +84,14 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   track::Tracks tracks;
   if (auto tf = a.get("--tracks")) {
     tracks = track::read_tracks(*tf);
-    if (tracks.num_frames != N)
-      throw Error(*tf + ": the tracks cover " + std::to_string(tracks.num_frames) + " frames but " +
-                  scan_dir.string() + " has " + std::to_string(N) +
-                  "; track this folder again or pass the matching tracks file");
-    if (tracks.image_width != tex.width || tracks.image_height != tex.height)
-      throw Error(*tf + ": the tracks are on " + std::to_string(tracks.image_width) + " x " +
-                  std::to_string(tracks.image_height) + " textures but " + scan_dir.string() + "'s are " +
-                  std::to_string(tex.width) + " x " + std::to_string(tex.height) +
-                  "; track this folder again or pass the matching tracks file");
   } else {
     track::ScanTrackingInput in = track::read_for_tracking(folder, 5, progress.sub(0.0, 0.1));
     tracks = track::track_sequence(in.sequence, in.input, {}, progress.sub(0.1, 0.4)).tracks;
   }
-  std::vector<const track::Track*> kept;
-  for (const track::Track& t : tracks.tracks)
-    if (t.status == track::TrackStatus::Kept) kept.push_back(&t);
-  const int L = static_cast<int>(kept.size());
-  if (L < 3)
-    throw Error(scan_dir.string() + ": only " + std::to_string(L) +
-                " landmarks survived tracking; at least 3 are needed (place a few by hand in landmarks.json)");
-  std::vector<MatX2f> px(static_cast<size_t>(N), MatX2f(L, 2));
-  std::vector<std::string> names;
-  for (int l = 0; l < L; ++l) {
-    names.push_back(kept[l]->name);
-    if (static_cast<int>(kept[l]->px.size()) != N)
-      throw Error("landmark \"" + kept[l]->name + "\" has " + std::to_string(kept[l]->px.size()) +
-                  " positions for " + std::to_string(N) + " frames; track the folder again");
-    for (int f = 0; f < N; ++f) {
-      const Eigen::Vector2f& p = kept[l]->px[static_cast<size_t>(f)];
-      if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= tex.width && p.y() <= tex.height))
-        throw Error("landmark \"" + kept[l]->name + "\" is at (" + std::to_string(p.x()) + ", " +
-                    std::to_string(p.y()) + ") in frame " + std::to_string(f) + ", off the " +
-                    std::to_string(tex.width) + " x " + std::to_string(tex.height) +
-                    " texture; correct it or mark the track rejected");
-      px[static_cast<size_t>(f)].row(l) = p.transpose();
-    }
-  }
+  const track::KeptLandmarks kept =
+      track::kept_landmarks(tracks, N, tex.width, tex.height, a.get_or("--tracks", scan_dir.string()), scan_dir.string());
+  const std::vector<MatX2f>& px = kept.px;
+  const std::vector<std::string>& names = kept.names;
 
   const bool tracked = !a.has("--tracks");
   const geom::FolderEncodeSummary s =

@@ -22,6 +22,7 @@
 #include "model/pipeline/cache.h"
 #include "model/pipeline/memory.h"
 #include "model/scan/scan_folder.h"
+#include "model/track/kept.h"
 #include "model/track/scan_input.h"
 #include "model/track/tracks.h"
 
@@ -168,29 +169,6 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   track::Tracks tracks;
   if (!o.tracks_file.empty()) {
     tracks = track::read_tracks(o.tracks_file);
-    if (tracks.num_frames != N)
-      throw Error(o.tracks_file.string() + ": the tracks cover " + std::to_string(tracks.num_frames) +
-                  " frames but " + scan_dir.string() + " has " + std::to_string(N) +
-                  "; track this folder again or pass the matching tracks file");
-    const cv::Size tex = folder.texture_size();
-    if (tracks.image_width != tex.width || tracks.image_height != tex.height)
-      throw Error(o.tracks_file.string() + ": the tracks are on " + std::to_string(tracks.image_width) + " x " +
-                  std::to_string(tracks.image_height) + " textures but " + scan_dir.string() + "'s are " +
-                  std::to_string(tex.width) + " x " + std::to_string(tex.height) +
-                  "; track this folder again or pass the matching tracks file");
-    // A position off the texture would sample outside the scan: refuse it
-    // rather than build a model from it.
-    for (const track::Track& t : tracks.tracks) {
-      if (t.status != track::TrackStatus::Kept) continue;
-      for (int f = 0; f < N; ++f) {
-        const Eigen::Vector2f& p = t.px[static_cast<std::size_t>(f)];
-        if (p.x() < 0 || p.y() < 0 || p.x() > tex.width || p.y() > tex.height)
-          throw Error(o.tracks_file.string() + ": landmark \"" + t.name + "\" is at (" + std::to_string(p.x()) +
-                      ", " + std::to_string(p.y()) + ") in frame " + std::to_string(f) + ", off the " +
-                      std::to_string(tex.width) + " x " + std::to_string(tex.height) +
-                      " texture; correct it or mark the track rejected");
-      }
-    }
     sum.times.push_back({"reading textures", 0.0});
   } else {
     // Tracks depend on every texture, the seeds and the options only.
@@ -221,13 +199,12 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   }
   sw.lap("tracking");
   if (!o.save_tracks.empty()) track::write_tracks(o.save_tracks, tracks);
-  std::vector<const track::Track*> kept;
-  for (const track::Track& t : tracks.tracks)
-    if (t.status == track::TrackStatus::Kept) kept.push_back(&t);
+  const cv::Size tex = folder.texture_size();
+  track::KeptLandmarks landmarks =
+      track::kept_landmarks(tracks, N, tex.width, tex.height,
+                            o.tracks_file.empty() ? scan_dir.string() : o.tracks_file.string(), scan_dir.string());
+  const std::vector<const track::Track*>& kept = landmarks.tracks;
   const int L = static_cast<int>(kept.size());
-  if (L < 3)
-    throw Error(scan_dir.string() + ": only " + std::to_string(L) +
-                " landmarks survived tracking; at least 3 are needed (place a few by hand in landmarks.json)");
   {
     // Hand landmarks are kept whatever their matches; a frame where nearly
     // all kept landmarks match weakly has lost the face (a black or noisy
@@ -249,9 +226,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
                   "and pass --tracks, or leave those frames out of the folder");
     }
   }
-  std::vector<MatX2f> px(N, MatX2f(L, 2));
-  for (int f = 0; f < N; ++f)
-    for (int l = 0; l < L; ++l) px[f].row(l) = kept[l]->px[f].transpose();
+  std::vector<MatX2f> px = std::move(landmarks.px);
 
   // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
   progress.step("topology", 0.0);
