@@ -105,6 +105,17 @@ struct LoadedModel {
   std::filesystem::path model_dir, scan_dir;
   std::shared_ptr<const pca::AppearanceModel> model;
   engine::FaceData face;
+  // False for the preview of a model read in steps (pca::read_model_start):
+  // `model` has no mode images yet (the renderer gets them one by one), so
+  // what needs them (export, the mask preview) waits for the complete one.
+  bool complete = true;
+  double read_s = 0, prepare_s = 0;  // worker time: reading the folder, converting for the GPU
+};
+
+// A mode layer decoded on the worker for FaceRenderer::upload_mode.
+struct ModeLayer {
+  int mode = 0;
+  cv::Mat layer;  // R x R CV_32FC4
 };
 
 // A background job (build or load) with progress and cancel. The worker
@@ -119,6 +130,11 @@ struct Job {
   std::string error;                  // set when it failed
   std::optional<LoadedModel> result;  // set when it succeeded
   std::string title;
+  // A model read in steps: the preview (everything but the mode images) as
+  // soon as the mean is in, then each mode's layer as it is decoded; the
+  // result is the complete model once every mode is read.
+  std::optional<LoadedModel> preview;
+  std::vector<ModeLayer> layers;
   ~Job() {
     cancel = true;
     if (thread.joinable()) thread.join();
@@ -264,7 +280,13 @@ struct App {
   size_t frame_ms_next = 0;
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
   double first_frame_s = -1.0;  // start to the first face on screen
-  double load_s = -1.0;         // start to the model uploaded
+  double load_s = -1.0;         // start to the model uploaded (the mean, when read in steps)
+  double all_modes_s = -1.0;    // start to every mode layer uploaded
+  // Start-up phases (seconds since start_time, in order), for --stats.
+  std::vector<std::pair<std::string, double>> startup;
+  void mark(const std::string& what) {
+    startup.emplace_back(what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count());
+  }
   std::vector<float> loop_ms;   // whole frames (UI, 3D view, ImGui drawing, finished), in order
 
   // --- session.cpp
@@ -279,6 +301,12 @@ struct App {
   void tick(double dt);
   // Uploads a loaded model (GL thread).
   void upload(LoadedModel m);
+  // The job's preview and mode layers (a model read in steps), within a
+  // time budget a frame; then its result (GL thread).
+  void poll_job();
+  // Mode layers still to come (the sliders of modes not in are disabled).
+  bool modes_loading() const { return renderer && renderer->modes_ready() < renderer->num_modes(); }
+  bool model_complete() const { return loaded && loaded->complete; }
   void set_params(const std::vector<float>& p);
   void reset_params();
   void random_params(unsigned seed);
@@ -296,7 +324,9 @@ struct App {
   // Frame coordinates of training frame f to the world the face is drawn in.
   glm::mat4 scan_matrix(int f) const;
   // Work that a batch run (--screenshot) waits for before counting frames.
-  bool settling() const { return scan.pending.valid() || export_job != nullptr; }
+  bool settling() const {
+    return scan.pending.valid() || export_job != nullptr || modes_loading() || (loaded && !loaded->complete);
+  }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
   void report(const std::string& error) { errors.push_back(error); }
 };

@@ -4,6 +4,7 @@
 // EGL context (no X server) and ImGui gets its display size from us.
 #include <chrono>
 #include <cstdio>
+#include <thread>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -80,6 +81,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
   // --- set up
+  hf::engine::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
   hf::engine::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
   hf::gui::App app;
   try {
@@ -122,6 +124,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "heightface: %s\n", e.what());
     return 1;
   }
+  app.mark("GL context");
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
@@ -132,6 +135,7 @@ int main(int argc, char** argv) {
   ImGui_ImplOpenGL3_Init("#version 330 core");
   app.lod = app.options.lod;
   app.auto_lod = app.options.auto_lod;
+  app.mark("ImGui");
   app.open(app.options.input);
 
   // --- loop
@@ -174,9 +178,11 @@ int main(int argc, char** argv) {
     hf::gui::viewport_draw(app, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (app.renderer && (batch || !app.options.stats.empty())) {
-      glFinish();  // llvmpipe renders on submission: the whole frame's time
-      app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
+    if (headless || (app.renderer && !app.options.stats.empty())) {
+      // llvmpipe renders on submission: the whole frame's time. (A headless
+      // run has no swap to wait for the frame: without this its frames queue.)
+      glFinish();
+      if (app.renderer) app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }
 
     if (app.renderer && !app.settling()) ++frames_with_model;
@@ -202,6 +208,12 @@ int main(int argc, char** argv) {
       break;
     }
     if (window) window->swap_buffers();
+    // While a model builds or loads in the background, the window needs no
+    // more than 30 frames a second: the rest of the CPU goes to the job.
+    if (app.job) {
+      const double rest_ms = 1000.0 / 30.0 - ms_since(frame_start);
+      if (rest_ms > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(rest_ms));
+    }
   }
 
   // --- clean up

@@ -79,6 +79,10 @@ void App::start_export(const ExportSettings& s) {
     report("export: no model is open");
     return;
   }
+  if (!loaded->complete) {
+    report("export: the model's modes are still loading; try again in a moment");
+    return;
+  }
   if (export_job) {
     report("export: an export is already running");
     return;

@@ -92,7 +92,7 @@ void panel_images(App& app) {
     }
     const int painted = cv::countNonZero(edit);
     ImGui::Text("%d masked texels%s", painted, app.mask_dirty ? " (edited)" : "");
-    ImGui::BeginDisabled(!app.mask_dirty);
+    ImGui::BeginDisabled(!app.mask_dirty || !app.model_complete());  // needs every mode
     if (ImGui::Button("Preview substitutes")) {
       try {
         apply_mask(app, edit);

@@ -24,6 +24,9 @@ void panel_modes(App& app) {
   const auto& sd = app.loaded->face.sd;
   std::vector<float> p = app.params;
   bool changed = false;
+  const int ready = app.renderer ? app.renderer->modes_ready() : 0;
+  if (ready < app.num_modes())
+    ImGui::TextDisabled("loading the modes: %d of %d in", ready, app.num_modes());
   ImGui::BeginChild("sliders");
   for (int k = 0; k < app.num_modes(); ++k) {
     float v = sd[k] > 0 ? p[k] / sd[k] : 0.0f;
@@ -31,10 +34,12 @@ void panel_modes(App& app) {
     char label[32];
     std::snprintf(label, sizeof label, "mode %d", k + 1);
     ImGui::SetNextItemWidth(-80);
+    ImGui::BeginDisabled(k >= ready);  // its images are not uploaded yet
     if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f sd")) {
       p[k] = v * sd[k];
       changed = true;
     }
+    ImGui::EndDisabled();
     ImGui::PopID();
   }
   ImGui::EndChild();

@@ -85,6 +85,12 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
   }
   j["first_frame_s"] = app.first_frame_s;
   j["load_s"] = app.load_s;
+  j["all_modes_s"] = app.all_modes_s;
+  {
+    nlohmann::json ph = nlohmann::json::array();
+    for (const auto& [what, t] : app.startup) ph.push_back({{"what", what}, {"s", t}});
+    j["startup"] = ph;
+  }
   std::vector<float> ms = app.frame_ms;
   j["frame_ms"] = ms;
   if (!ms.empty()) {

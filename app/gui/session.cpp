@@ -1,5 +1,6 @@
 // Opening, building and loading models in the background; playback; the
 // parameters. Everything here runs on the GL thread except Job workers.
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <glm/gtc/matrix_transform.hpp>
@@ -9,6 +10,7 @@
 #include "engine/render/model_interop.h"
 #include "model/core/error.h"
 #include "model/geom/lod.h"
+#include "model/pca/masked_fill.h"
 #include "model/pca/model_io.h"
 #include "model/synth/synth.h"
 #include "model/pipeline/build.h"
@@ -35,18 +37,85 @@ fs::path tracks_path(const fs::path& model_dir) { return model_dir.parent_path()
 namespace {
 
 // Loads a model folder and converts it for the renderer (CPU work: the
-// substitutes' fills), on the worker thread.
-LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Progress& progress) {
+// substitutes' fills), on the worker thread. A folder with its masked fill
+// prepared is read in steps: the preview (the mean face) goes to the GL
+// thread as soon as it is in, then each mode's layer as it is decoded (in
+// mode order, on every core), so the first frame waits for 3 of the 2K + 3
+// images only.
+LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Progress& progress, Job& job) {
   progress.step("loading the model", 0.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  pca::ModelReading r = pca::read_model_start(model_dir);
+  pca::AppearanceModel& am = r.model;
+  const int K = am.num_modes();
+  const Eigen::Index M = am.num_texels();
+  const bool no_masked = am.mask.empty() || cv::countNonZero(am.mask) == 0;
+  const bool stepped = K > 0 && (no_masked || pca::masked_fill_matches(am.masked_fill, am, {}));
   LoadedModel m;
   m.model_dir = model_dir;
   m.scan_dir = scan_dir;
-  auto model = std::make_shared<pca::AppearanceModel>(pca::load_model(model_dir));
-  progress.step("preparing the GPU data", 0.6);
-  m.face = engine::face_data_from_model(*model);
-  m.model = std::move(model);
-  progress.step("uploading", 1.0);
-  return m;
+  if (!stepped) {  // no prepared fill (an older folder): it needs every mode, so read them all first
+    am.texture_modes.resize(3 * M, K);
+    am.height_modes.resize(M, K);
+    for (int k = 0; k < K; ++k) {
+      progress.step("loading the modes", 0.6 * k / K);
+      pca::read_model_mode(r, k, am.texture_modes.col(k).data(), am.height_modes.col(k).data());
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    progress.step("preparing the GPU data", 0.6);
+    m.face = engine::face_data_from_model(am);
+    m.model = std::make_shared<pca::AppearanceModel>(std::move(am));
+    m.read_s = seconds(t0, t1);
+    m.prepare_s = seconds(t1, std::chrono::steady_clock::now());
+    progress.step("uploading", 1.0);
+    return m;
+  }
+  const pca::MaskedFill empty_fill;
+  const pca::MaskedFill& fill = no_masked ? empty_fill : am.masked_fill;
+  {
+    LoadedModel preview = m;
+    preview.complete = false;
+    preview.face = engine::face_data_without_modes(am, fill);
+    preview.model = std::make_shared<pca::AppearanceModel>(am);  // no mode images: small
+    preview.read_s = seconds(t0, std::chrono::steady_clock::now());
+    std::lock_guard lock(job.mutex);
+    job.preview = std::move(preview);
+  }
+  am.texture_modes.resize(3 * M, K);
+  am.height_modes.resize(M, K);
+  std::atomic<int> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    try {
+      for (int k; !failed && (k = next++) < K;) {
+        if (job.cancel) throw Cancelled();
+        float* t = am.texture_modes.col(k).data();
+        float* h = am.height_modes.col(k).data();
+        pca::read_model_mode(r, k, t, h);
+        cv::Mat layer = engine::face_mode_layer(am, fill, k, t, h);
+        std::lock_guard lock(job.mutex);
+        job.layers.push_back({k, std::move(layer)});
+        job.stage = "loading the modes";
+        job.fraction = 0.1 + 0.9 * (++done) / K;
+      }
+    } catch (...) {
+      failed = true;
+      std::lock_guard lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+  };
+  const int n = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);
+  std::vector<std::thread> threads;
+  for (int i = 1; i < n; ++i) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  m.model = std::make_shared<pca::AppearanceModel>(std::move(am));
+  m.read_s = seconds(t0, std::chrono::steady_clock::now());
+  return m;  // m.face empty: the GL thread keeps the preview's
 }
 
 // Builds the model; the tracks are saved beside it for the landmark editor,
@@ -125,7 +194,7 @@ void App::start(const fs::path& model_dir, const fs::path& scan_dir, bool need_s
         build(scan_dir, model_dir, progress.sub(at, 0.9));
         at = 0.9;
       }
-      LoadedModel m = load(model_dir, scan_dir, progress.sub(at, 1.0));
+      LoadedModel m = load(model_dir, scan_dir, progress.sub(at, 1.0), *j);
       std::lock_guard lock(j->mutex);
       j->result = std::move(m);
     } catch (const Cancelled&) {
@@ -141,28 +210,7 @@ void App::start(const fs::path& model_dir, const fs::path& scan_dir, bool need_s
 
 void App::tick(double dt) {
   poll_export();
-  if (job && job->done) {
-    if (job->thread.joinable()) job->thread.join();
-    std::optional<LoadedModel> result;
-    std::string error;
-    {
-      std::lock_guard lock(job->mutex);
-      result = std::move(job->result);
-      error = job->error;
-    }
-    job.reset();
-    if (!error.empty() && error != "cancelled") report(error);
-    if (result) {
-      try {
-        upload(std::move(*result));
-        check_recovery();
-        if (load_s < 0)
-          load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-      } catch (const std::exception& e) {
-        report(std::string("cannot show the model: ") + e.what());
-      }
-    }
-  }
+  if (job) poll_job();
   if (!loaded) return;
   const auto& frames = loaded->model->frames;
   if (playing && !frames.empty()) {
@@ -177,6 +225,85 @@ void App::tick(double dt) {
   if (auto_lod) apply_lod();
   update_scan_side();
   autosave();
+}
+
+void App::poll_job() {
+  std::optional<LoadedModel> preview;
+  {
+    std::lock_guard lock(job->mutex);
+    preview.swap(job->preview);
+  }
+  if (preview) {
+    try {
+      mark("mean read (worker " + std::to_string(preview->read_s) + " s)");
+      upload(std::move(*preview));
+      check_recovery();
+      mark("mean uploaded");
+      if (load_s < 0)
+        load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    } catch (const std::exception& e) {
+      report(std::string("cannot show the model: ") + e.what());
+      job->cancel = true;
+    }
+  }
+  // Mode layers, in the order decoded, a few milliseconds' worth a frame (an
+  // upload copies 16 R^2 bytes) so the window stays responsive.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (renderer && loaded && !loaded->complete) {
+    ModeLayer l;
+    {
+      std::lock_guard lock(job->mutex);
+      if (job->layers.empty()) break;
+      l = std::move(job->layers.front());
+      job->layers.erase(job->layers.begin());
+    }
+    renderer->upload_mode(l.mode, l.layer);
+    if (!modes_loading() && all_modes_s < 0) {
+      all_modes_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+      mark("all modes uploaded");
+    }
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(8)) break;
+  }
+  if (!job->done) return;
+  {
+    std::lock_guard lock(job->mutex);
+    if (!job->layers.empty() && job->error.empty()) return;  // next frame
+  }
+  if (job->thread.joinable()) job->thread.join();
+  std::optional<LoadedModel> result;
+  std::string error;
+  {
+    std::lock_guard lock(job->mutex);
+    result = std::move(job->result);
+    error = job->error;
+  }
+  job.reset();
+  if (!result && loaded && !loaded->complete) {
+    // A stepped read that stopped (cancelled, failed) leaves a model without
+    // its modes: not shown.
+    renderer.reset();
+    loaded.reset();
+  }
+  if (!error.empty() && error != "cancelled") report(error);
+  if (!result) return;
+  try {
+    if (loaded && !loaded->complete && result->face.image_size == 0) {
+      loaded->model = std::move(result->model);  // the complete model; the renderer has its modes
+      loaded->complete = true;
+      mark("model complete (worker " + std::to_string(result->read_s) + " s)");
+      return;
+    }
+    mark("model read (worker " + std::to_string(result->read_s) + " s, prepare " +
+         std::to_string(result->prepare_s) + " s)");
+    upload(std::move(*result));
+    check_recovery();
+    mark("uploaded");
+    if (load_s < 0)
+      load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    if (all_modes_s < 0) all_modes_s = load_s;
+  } catch (const std::exception& e) {
+    report(std::string("cannot show the model: ") + e.what());
+  }
 }
 
 void App::upload(LoadedModel m) {

@@ -69,6 +69,10 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
   app.viewport[3] = std::max(fb_height, 1);
   if (!app.renderer) return;
   app.renderer->update();
+  if (app.first_frame_s < 0) {
+    glFinish();  // the first frame's synthesis, apart from its draw (--stats startup)
+    app.mark("first synthesis");
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
   // Split view: the model on the left half, the scan frame on the right,
   // both seen by the same camera.
@@ -95,6 +99,7 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
   else
     app.frame_ms[app.frame_ms_next] = ms;
   app.frame_ms_next = (app.frame_ms_next + 1) % 120;
+  if (app.first_frame_s < 0) app.mark("first face drawn");
   if (app.first_frame_s < 0)
     app.first_frame_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - app.start_time).count();

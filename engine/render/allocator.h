@@ -10,4 +10,16 @@ namespace hf::engine {
 
 void keep_freed_memory_for_gl();
 
+// The same cost at start: llvmpipe allocates (and clears) every texture's
+// storage at once, so the face renderer's mode array (R^2 (K+1) RGBA32F,
+// 143 MB for the demo) faulted in 35k pages: 2.4 s of a 2.7 s upload
+// (measured on this VM, where a fault costs ~70 us). glibc puts its large
+// allocations on transparent huge pages (512 times fewer faults) when the
+// tunable glibc.malloc.hugetlb=1 is set, which it reads only at process
+// start: this re-executes the program (/proc/self/exe, same argv) with it
+// added to GLIBC_TUNABLES, once. Returns only when it did not re-execute
+// (already set, HEIGHTFACE_NO_HUGE_PAGES=1, or exec failed). Call first
+// thing in main, before any thread or file is opened.
+void reexec_with_huge_pages(char** argv);
+
 }  // namespace hf::engine

@@ -50,8 +50,9 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
                 std::to_string(kMaxModes) + " are supported");
   if (static_cast<int>(d.mean_img.size()) != landmarks_)
     throw Error("face renderer: mean_img and mean_shape differ in landmark count");
-  if (static_cast<int>(d.height_modes.size()) != modes_ ||
-      static_cast<int>(d.texture_modes.size()) != modes_)
+  const bool streamed = d.height_modes.empty() && d.texture_modes.empty();
+  if (!streamed && (static_cast<int>(d.height_modes.size()) != modes_ ||
+                    static_cast<int>(d.texture_modes.size()) != modes_))
     throw Error("face renderer: shape, height and texture mode counts differ");
   for (const auto& t : d.triangles)
     for (int c = 0; c < 3; ++c)
@@ -63,6 +64,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   for (int k = 0; k < modes_; ++k) {
     if (static_cast<int>(d.shape_modes[k].size()) != landmarks_)
       throw Error("face renderer: shape mode " + std::to_string(k) + " has the wrong size");
+    if (streamed) continue;
     check_image(d.height_modes[k], size_, CV_32FC1, "height mode " + std::to_string(k));
     check_image(d.texture_modes[k], size_, CV_32FC3, "texture mode " + std::to_string(k));
   }
@@ -89,19 +91,23 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     mask_->upload(d.mask);
   }
 
-  // Layers: rgb texture (BGR, as given), a height.
+  // Layers: rgb texture (BGR, as given), a height; one staging image for all.
   layers_ = std::make_unique<Texture>(Texture::make_array(size_, size_, modes_ + 1, GL_RGBA32F));
   layers_->set_filter(GL_NEAREST, GL_NEAREST);
+  mode_in_.assign(static_cast<size_t>(modes_), 0);
+  cv::Mat rgba(size_, size_, CV_32FC4);
   auto upload_layer = [&](const cv::Mat& tex, const cv::Mat& h, int layer) {
-    std::vector<cv::Mat> ch;
-    cv::split(tex, ch);
-    ch.push_back(h);
-    cv::Mat rgba;
-    cv::merge(ch, rgba);
+    const cv::Mat src[] = {tex, h};
+    const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
+    cv::mixChannels(src, 2, &rgba, 1, from_to, 4);
     layers_->upload(rgba, layer);
   };
   upload_layer(d.mean_texture, d.mean_height, 0);
-  for (int k = 0; k < modes_; ++k) upload_layer(d.texture_modes[k], d.height_modes[k], k + 1);
+  if (!streamed) {
+    for (int k = 0; k < modes_; ++k) upload_layer(d.texture_modes[k], d.height_modes[k], k + 1);
+    mode_in_.assign(static_cast<size_t>(modes_), 1);
+    modes_ready_ = modes_;
+  }
 
   // Coarse shape: row 0 mean, row k+1 mode k.
   {
@@ -145,6 +151,13 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   coarse_pos_ = make_target(landmarks_, 1, GL_RGBA32F, fb_pos_);
   coarse_nrm_ = make_target(landmarks_, 1, GL_RGBA32F, fb_nrm_);
   synth_ = make_target(size_, size_, GL_RGBA32F, fb_synth_);
+  // The full pass also writes the sum without one mode (base_) for the
+  // one-mode passes of a slider drag: a second framebuffer with both.
+  base_ = std::make_unique<Texture>(Texture::make_2d(size_, size_, GL_RGBA32F));
+  base_->set_filter(GL_NEAREST, GL_NEAREST);
+  fb_synth_base_.attach_color(0, *synth_);
+  fb_synth_base_.attach_color(1, *base_);
+  fb_synth_base_.check_complete(2);
   owner_ = make_target(size_, size_, GL_R32F, fb_owner_);
   synth_->set_filter(GL_LINEAR, GL_LINEAR);  // the face samples height bilinearly
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -157,6 +170,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   prog_shape_ = Program::from_files({"fullscreen.vert.glsl", "coarse_shape.frag.glsl"});
   prog_normals_ = Program::from_files({"coarse_normals.vert.glsl", "coarse_normals.frag.glsl"});
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
+  prog_synth_one_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"}, {"ONE_MODE 1"});
   prog_displace_ = Program::from_files({"face_displace.vert.glsl"}, {},
                                        {"v_model", "v_normal", "v_uv", "v_height"});
   prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"});
@@ -184,6 +198,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   }
   prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
+  prog_synth_one_.bind_block("Weights", kWeightsBinding);
   check_gl("FaceRenderer upload");
 }
 
@@ -197,6 +212,19 @@ void FaceRenderer::set_params(const std::vector<float>& params) {
   if (modes_ > 0)
     weights_.update(GL_UNIFORM_BUFFER, 0, params_.size() * sizeof(float), params_.data());
   dirty_ = true;
+}
+
+void FaceRenderer::upload_mode(int k, const cv::Mat& layer) {
+  if (k < 0 || k >= modes_) throw Error("face renderer: no mode " + std::to_string(k));
+  check_image(layer, size_, CV_32FC4, "mode layer " + std::to_string(k));
+  layers_->upload(layer, k + 1);
+  mode_in_[k] = 1;
+  const int before = modes_ready_;
+  while (modes_ready_ < modes_ && mode_in_[modes_ready_]) ++modes_ready_;
+  // The face changes only where the newly summed modes have weight.
+  for (int i = before; i < modes_ready_; ++i)
+    if (params_[i] != 0.0f) dirty_ = true;
+  check_gl("FaceRenderer::upload_mode");
 }
 
 void FaceRenderer::set_grid(const GridData& g) {
@@ -264,7 +292,7 @@ void FaceRenderer::synthesize() {
   prog_shape_.use();
   shape_->bind(0);
   prog_shape_.set("u_shape", 0);
-  prog_shape_.set("u_modes", modes_);
+  prog_shape_.set("u_modes", modes_ready_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 
   // 2. area-weighted normals: additive blending of face normals at corners
@@ -283,22 +311,53 @@ void FaceRenderer::synthesize() {
   glDrawArrays(GL_POINTS, 0, 3 * triangles_);
   glDisable(GL_BLEND);
 
-  // 3. texture + height synthesis
-  fb_synth_.bind();
+  // 3. texture + height synthesis. A slider drag changes one mode a frame:
+  // the full sum is then written once with that mode left out (base_), and
+  // the next frames add just that mode to it (4 fetches a texel, not K + 3).
+  int changed = -1, n_changed = 0;
+  if (synth_ready_ == modes_ready_) {
+    for (int k = 0; k < modes_ready_; ++k)
+      if (params_[k] != synth_params_[k]) {
+        changed = k;
+        ++n_changed;
+      }
+  } else {
+    n_changed = -1;  // other modes summed now: all of it again
+  }
   glViewport(0, 0, size_, size_);
-  prog_synth_.use();
-  layers_->bind(0);
-  sub_color_->bind(1);
-  sub_height_->bind(2);
-  prog_synth_.set("u_layers", 0);
-  prog_synth_.set("u_sub_color", 1);
-  prog_synth_.set("u_sub_height", 2);
-  prog_synth_.set("u_modes", modes_);
+  if (n_changed == 1 && changed >= 0 && base_skip_ == changed) {
+    fb_synth_.bind();
+    prog_synth_one_.use();
+    base_->bind(0);
+    layers_->bind(3);
+    prog_synth_one_.set("u_base", 0);
+    prog_synth_one_.set("u_layers", 3);
+    prog_synth_one_.set("u_mode", changed);
+    bind_substitute(prog_synth_one_);
+  } else {
+    base_skip_ = n_changed == 1 ? changed : -1;
+    fb_synth_base_.bind();
+    prog_synth_.use();
+    layers_->bind(0);
+    prog_synth_.set("u_layers", 0);
+    prog_synth_.set("u_modes", modes_ready_);
+    prog_synth_.set("u_skip", base_skip_);
+    bind_substitute(prog_synth_);
+  }
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  synth_params_ = params_;
+  synth_ready_ = modes_ready_;
 
   glBindVertexArray(0);
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
   glViewport(vp[0], vp[1], vp[2], vp[3]);
+}
+
+void FaceRenderer::bind_substitute(const Program& p) {
+  sub_color_->bind(1);
+  sub_height_->bind(2);
+  p.set("u_sub_color", 1);
+  p.set("u_sub_height", 2);
 }
 
 void FaceRenderer::bind_face_inputs(const Program& p) {

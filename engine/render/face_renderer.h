@@ -8,7 +8,9 @@
 //      each triangle's (b-a) x (c-a) into its three corners' texels,
 //   3. synthesis: R x R RGBA32F, rgb = texture (BGR order, as the model),
 //      a = height (mm), mean + sum_k b_k mode_k from one texture array,
-//      masked texels substituted (FaceData::substitute).
+//      masked texels substituted (FaceData::substitute). When one parameter
+//      changes (a slider drag) the sum is written once without that mode,
+//      and the next changes of it add b_k mode_k to that (two fetches).
 // The LOD grid's vertices are then displaced in the vertex shader: base point
 // and interpolated, normalised normal on the coarse mesh plus the bilinearly
 // sampled height along it, the same formula as geom::regenerate_mesh.
@@ -45,6 +47,9 @@ class FaceRenderer {
 
   // Uploads the model (mean, modes, mask, topology). Needs a current GL 3.3
   // context; throws hf::Error for inconsistent data (sizes, counts, K > 256).
+  // A FaceData without mode images (height_modes and texture_modes both
+  // empty, K shape modes) starts with the mean alone: the mode images then
+  // come one at a time through upload_mode (a model read in steps).
   explicit FaceRenderer(const FaceData& data);
   ~FaceRenderer();
   FaceRenderer(const FaceRenderer&) = delete;
@@ -53,6 +58,14 @@ class FaceRenderer {
   int num_modes() const { return modes_; }
   int image_size() const { return size_; }
   int num_landmarks() const { return landmarks_; }
+
+  // Uploads mode k's images: `layer` R x R CV_32FC4 (b, g, r texture, height
+  // mm), as engine::face_mode_layer makes them. Throws hf::Error for a wrong
+  // k or size. Synthesis sums modes 0..modes_ready()-1, the uploaded prefix
+  // (shape, height and texture alike): the parameters of modes not yet in
+  // count once they are.
+  void upload_mode(int k, const cv::Mat& layer);
+  int modes_ready() const { return modes_ready_; }
 
   // Sets the K parameters (missing ones are 0, extra ones ignored): uploads
   // K floats and marks the synthesis dirty. No GL work if unchanged.
@@ -98,10 +111,18 @@ class FaceRenderer {
   void draw_grid(const Program& prog, const glm::mat4& mvp, const glm::mat4& model,
                  const glm::mat4& view, const DrawOptions& o, int mode);
   void bind_face_inputs(const Program& prog);
+  void bind_substitute(const Program& prog);
 
   int size_ = 0, modes_ = 0, landmarks_ = 0, triangles_ = 0;
   std::vector<float> params_;
   bool dirty_ = true;
+  int modes_ready_ = 0;          // modes 0..modes_ready_-1 are uploaded
+  std::vector<char> mode_in_;    // per mode: uploaded
+  // What the last synthesis summed (parameters, modes), and which mode
+  // base_ leaves out (-1: none, the full sum).
+  std::vector<float> synth_params_;
+  int synth_ready_ = -1;
+  int base_skip_ = -1;
   int synth_generation_ = 0;
   glm::vec3 bmin_{0}, bmax_{0};
 
@@ -116,11 +137,13 @@ class FaceRenderer {
   std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)
   std::unique_ptr<Texture> owner_;       // R x R R32F: owner triangle per texel, -1 outside
   std::unique_ptr<Texture> synth_;       // R x R RGBA32F
-  Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_owner_;
+  std::unique_ptr<Texture> base_;        // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
+  Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_owner_, fb_synth_base_;
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;
-  Program prog_shape_, prog_normals_, prog_synth_, prog_displace_, prog_face_, prog_coarse_;
+  Program prog_shape_, prog_normals_, prog_synth_, prog_synth_one_, prog_displace_, prog_face_,
+      prog_coarse_;
   void displace();
   void synthesize();
 

@@ -6,7 +6,10 @@
 
 namespace hf::engine {
 
-FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::SubstituteOptions& sub) {
+namespace {
+
+// Everything but the mean and mode images.
+FaceData face_data_topology(const pca::AppearanceModel& m) {
   FaceData d;
   const int R = m.image_size(), L = m.num_landmarks(), K = m.num_modes();
   d.image_size = R;
@@ -23,6 +26,14 @@ FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::Substit
     d.shape_modes.push_back(std::move(s));
     d.sd.push_back(static_cast<float>(std::sqrt(std::max(0.0, m.eigenvalues[k]))));
   }
+  return d;
+}
+
+}  // namespace
+
+FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::SubstituteOptions& sub) {
+  FaceData d = face_data_topology(m);
+  const int R = m.image_size(), K = m.num_modes();
   d.mean_height = pca::mean_height_image(m);
   d.mean_texture = pca::mean_texture_image(m);
   for (int k = 0; k < K; ++k) {
@@ -40,6 +51,39 @@ FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::Substit
   for (int k = 0; k < K; ++k) pca::apply_masked_fill(fill, k + 1, d.height_modes[k], d.texture_modes[k]);
   pca::substitute_maps(fill, R, d.substitute, d.substitute_height);
   return d;
+}
+
+FaceData face_data_without_modes(const pca::AppearanceModel& m, const pca::MaskedFill& fill) {
+  FaceData d = face_data_topology(m);
+  d.mean_height = pca::mean_height_image(m);
+  d.mean_texture = pca::mean_texture_image(m);
+  if (m.mask.empty() || cv::countNonZero(m.mask) == 0) return d;
+  d.mask = m.mask.clone();
+  if (fill.texels.empty()) return d;
+  pca::apply_masked_fill(fill, 0, d.mean_height, d.mean_texture);
+  pca::substitute_maps(fill, m.image_size(), d.substitute, d.substitute_height);
+  return d;
+}
+
+cv::Mat face_mode_layer(const pca::AppearanceModel& m, const pca::MaskedFill& fill, int k,
+                        const float* texture, const float* height) {
+  const int R = m.image_size();
+  cv::Mat layer(R, R, CV_32FC4, cv::Scalar::all(0));
+  float* out = layer.ptr<float>(0);  // continuous: freshly allocated
+  for (std::size_t i = 0; i < m.texels.size(); ++i) {
+    float* p = out + 4 * static_cast<std::size_t>(m.texels[i]);
+    p[0] = texture[3 * i];
+    p[1] = texture[3 * i + 1];
+    p[2] = texture[3 * i + 2];
+    p[3] = height[i];
+  }
+  if (!m.mask.empty())
+    for (int i = 0; i < fill.num_texels(); ++i) {
+      float* p = out + 4 * static_cast<std::size_t>(fill.texels[i]);
+      for (int c = 0; c < 3; ++c) p[c] = fill.texture(3 * i + c, k + 1);
+      p[3] = fill.height(i, k + 1);
+    }
+  return layer;
 }
 
 GridData grid_from_lod(const geom::LodGrid& g) {

@@ -25,6 +25,23 @@ namespace hf::engine {
 FaceData face_data_from_model(const pca::AppearanceModel& model,
                               const geom::SubstituteOptions& substitute = {});
 
+// For a model read in steps (pca::read_model_start: no mode images yet):
+// face_data_from_model without the mode images (height_modes and
+// texture_modes left empty; shape modes, sd, mean images, mask and
+// substitute as face_data_from_model gives them), for a renderer whose mode
+// layers are streamed in with FaceRenderer::upload_mode. `fill` is the
+// model's prepared masked fill (model.masked_fill, checked with
+// pca::masked_fill_matches); empty when the model has no masked texels.
+FaceData face_data_without_modes(const pca::AppearanceModel& model, const pca::MaskedFill& fill);
+
+// One layer of the renderer's texture array from mode k's texel vectors
+// (pca::read_model_mode's layout: `texture` 3M floats BGR, `height` M floats,
+// in the order of model.texels): R x R CV_32FC4 (b, g, r, height mm), zero
+// outside the modelled texels, the masked fill's column k + 1 at masked
+// texels: the values face_data_from_model's mode images give the renderer.
+cv::Mat face_mode_layer(const pca::AppearanceModel& model, const pca::MaskedFill& fill, int k,
+                        const float* texture, const float* height);
+
 GridData grid_from_lod(const geom::LodGrid& grid);
 
 // A scan frame's mesh and texture (CV_8UC3 BGR) for the scan view: corners

@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cassert>
 #include <cerrno>
 #include <cstdio>
 
@@ -619,13 +620,18 @@ ModelHeader parse_model_json(std::string_view text, const fs::path& name) {
   }
 }
 
-AppearanceModel load_model(const fs::path& dir) {
+ModelReading read_model_start(const fs::path& dir) {
   const fs::path jpath = dir / "model.json";
   if (!fs::is_directory(dir)) throw Error(dir.string() + ": no such model folder");
   if (!fs::exists(jpath))
     throw Error(jpath.string() + ": missing; " + dir.string() + " is not a model folder (build one with heightface-cli build)");
-  ModelHeader h = parse_model_json(read_file(jpath), jpath);
-  AppearanceModel m = std::move(h.model);
+  ModelReading r;
+  r.dir = dir;
+  r.header = parse_model_json(read_file(jpath), jpath);
+  const ModelHeader& h = r.header;
+  AppearanceModel& m = r.model;
+  m = std::move(r.header.model);
+  r.header.model = {};
   const int R = m.image_size(), K = m.num_modes();
 
   fs::path mp = dir / h.mask_file;
@@ -641,22 +647,42 @@ AppearanceModel load_model(const fs::path& dir) {
   const Eigen::Index M = m.num_texels();
   m.mean_texture.resize(3 * M);
   m.mean_height.resize(M);
-  m.texture_modes.resize(3 * M, K);
-  m.height_modes.resize(M, K);
-  // The 2K + 2 PNGs decode independently: in parallel (an error in any is
-  // rethrown here).
-  tbb::parallel_for(0, 2 * K + 2, [&](int i) {
-    const int k = i / 2 - 1;
-    const bool texture = i % 2 == 0;
-    const ImageRef& ref = k < 0 ? (texture ? h.mean_texture : h.mean_height)
-                                : (texture ? h.mode_texture[k] : h.mode_height[k]);
-    float* out = k < 0 ? (texture ? m.mean_texture.data() : m.mean_height.data())
-                       : (texture ? m.texture_modes.col(k).data() : m.height_modes.col(k).data());
-    gather_png16(dir, ref, texture ? 3 : 1, R, jpath, m.texels, out);
+  tbb::parallel_for(0, 2, [&](int i) {
+    if (i == 0)
+      gather_png16(dir, h.mean_texture, 3, R, jpath, m.texels, m.mean_texture.data());
+    else
+      gather_png16(dir, h.mean_height, 1, R, jpath, m.texels, m.mean_height.data());
   });
   if (!h.gram_file.empty()) m.gram = read_gram(dir / h.gram_file, m.num_frames());
   if (!h.masked_fill_file.empty()) m.masked_fill = read_masked_fill(dir / h.masked_fill_file, h, R, K, m.mask);
-  return m;
+  return r;
+}
+
+void read_model_mode(const ModelReading& r, int k, float* texture, float* height) {
+  assert(k >= 0 && k < r.model.num_modes());
+  const fs::path jpath = r.dir / "model.json";
+  const int R = r.model.image_size();
+  if (texture) gather_png16(r.dir, r.header.mode_texture[k], 3, R, jpath, r.model.texels, texture);
+  if (height) gather_png16(r.dir, r.header.mode_height[k], 1, R, jpath, r.model.texels, height);
+}
+
+AppearanceModel load_model(const fs::path& dir) {
+  ModelReading r = read_model_start(dir);
+  AppearanceModel& m = r.model;
+  const int K = m.num_modes();
+  const Eigen::Index M = m.num_texels();
+  m.texture_modes.resize(3 * M, K);
+  m.height_modes.resize(M, K);
+  // The 2K PNGs decode independently: in parallel (an error in any is
+  // rethrown here).
+  tbb::parallel_for(0, 2 * K, [&](int i) {
+    const int k = i / 2;
+    if (i % 2 == 0)
+      read_model_mode(r, k, m.texture_modes.col(k).data(), nullptr);
+    else
+      read_model_mode(r, k, nullptr, m.height_modes.col(k).data());
+  });
+  return std::move(r.model);
 }
 
 }  // namespace hf::pca

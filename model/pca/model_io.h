@@ -55,6 +55,24 @@ void save_model(const std::filesystem::path& dir, const AppearanceModel& model,
 // without it loads with model.masked_fill empty.
 AppearanceModel load_model(const std::filesystem::path& dir);
 
+// A model folder read in steps, for viewers that show the mean face before
+// the modes are in (the GUI's start): read_model_start reads and checks
+// model.json, the mask, the mean images, the Gram matrices and the masked
+// fill; `model` is then complete except for height_modes and texture_modes,
+// which are left empty (0 x 0; num_modes() is already K). read_model_mode
+// decodes mode k's images (texture: 3M floats, BGR interleaved, in the
+// order of model.texels; height: M floats) into the caller's buffers; either
+// may be null. It is safe to call for different k from several threads.
+// load_model(dir) is read_model_start followed by every mode. Both throw
+// hf::Error as load_model does.
+struct ModelReading {
+  std::filesystem::path dir;
+  ModelHeader header;     // image references (header.model is moved into `model`)
+  AppearanceModel model;  // without mode images
+};
+ModelReading read_model_start(const std::filesystem::path& dir);
+void read_model_mode(const ModelReading& reading, int k, float* texture, float* height);
+
 // Parses model.json text; `name` is used in messages. Throws only hf::Error.
 ModelHeader parse_model_json(std::string_view text, const std::filesystem::path& name);
 

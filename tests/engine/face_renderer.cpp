@@ -72,6 +72,77 @@ TEST_CASE("face renderer: GPU synthesis of shape, normals, height and texture ma
   }
 }
 
+TEST_CASE("face renderer: a slider drag (one mode a frame) still gives the CPU sums", "[render]") {
+  hf::test::gl();
+  const FaceData d = hf::test::make_test_face(32, 4, 4);
+  FaceRenderer r(d);
+  std::vector<float> w{0.5f, -1.0f, 0.3f, 2.0f};
+  // Drag mode 1 over many frames (the one-mode pass on the base without
+  // it), then mode 3, then two at once (a full pass), then mode 1 again.
+  std::vector<std::vector<float>> steps;
+  for (int i = 0; i < 12; ++i) steps.push_back(w), steps.back()[1] = -2.5f + 0.45f * i;
+  w = steps.back();
+  for (int i = 0; i < 5; ++i) steps.push_back(w), steps.back()[3] = 2.0f - 0.9f * i;
+  w = steps.back();
+  w[0] = -1.0f, w[2] = 1.5f;
+  steps.push_back(w);
+  for (int i = 0; i < 4; ++i) steps.push_back(w), steps.back()[1] = 1.0f - 0.6f * i;
+  int generation = r.synthesis_generation();
+  std::vector<float> last;
+  for (const auto& p : steps) {
+    if (p != last) ++generation;  // a synthesis for each change, none without
+    last = p;
+    r.set_params(p);
+    const CpuSynth c = cpu_synth(d, p);
+    INFO("params " << p[0] << " " << p[1] << " " << p[2] << " " << p[3]);
+    CHECK(cv::norm(r.read_height(), c.height, cv::NORM_INF) < 2e-5);
+    CHECK(cv::norm(r.read_texture(), c.texture, cv::NORM_INF) < 2e-5);
+    const auto shape = r.read_coarse_shape();
+    float max_p = 0;
+    for (int i = 0; i < d.num_landmarks(); ++i) max_p = std::max(max_p, glm::length(shape[i] - c.shape[i]));
+    CHECK(max_p < 1e-4f);
+    CHECK(r.synthesis_generation() == generation);
+  }
+}
+
+TEST_CASE("face renderer: mode layers streamed in after the mean sum what is in", "[render]") {
+  hf::test::gl();
+  const FaceData full = hf::test::make_test_face(32, 4, 3);
+  FaceData mean = full;
+  mean.height_modes.clear();
+  mean.texture_modes.clear();
+  FaceRenderer r(mean);
+  CHECK(r.num_modes() == 3);
+  CHECK(r.modes_ready() == 0);
+  const std::vector<float> w{1.5f, -2.0f, 0.7f};
+  r.set_params(w);
+  // Nothing but the mean is in: the mean face.
+  CHECK(cv::norm(r.read_height(), full.mean_height, cv::NORM_INF) < 1e-6);
+  auto layer = [&](int k) {
+    cv::Mat rgba;
+    const cv::Mat src[] = {full.texture_modes[k], full.height_modes[k]};
+    const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
+    rgba.create(32, 32, CV_32FC4);
+    cv::mixChannels(src, 2, &rgba, 1, from_to, 4);
+    return rgba;
+  };
+  // Out of order: mode 1 alone leaves the prefix empty, then 0 makes it 2.
+  r.upload_mode(1, layer(1));
+  CHECK(r.modes_ready() == 0);
+  r.upload_mode(0, layer(0));
+  CHECK(r.modes_ready() == 2);
+  std::vector<float> w2 = w;
+  w2[2] = 0.0f;
+  CHECK(cv::norm(r.read_height(), cpu_synth(full, w2).height, cv::NORM_INF) < 1e-5);
+  r.upload_mode(2, layer(2));
+  CHECK(r.modes_ready() == 3);
+  const CpuSynth c = cpu_synth(full, w);
+  CHECK(cv::norm(r.read_height(), c.height, cv::NORM_INF) < 1e-5);
+  CHECK(cv::norm(r.read_texture(), c.texture, cv::NORM_INF) < 1e-5);
+  CHECK_THROWS_AS(r.upload_mode(3, layer(0)), hf::Error);
+  CHECK_THROWS_AS(r.upload_mode(0, cv::Mat(16, 16, CV_32FC4)), hf::Error);
+}
+
 TEST_CASE("face renderer: displaced grid vertices equal base + h * normal on the CPU", "[render]") {
   hf::test::gl();
   const FaceData d = hf::test::make_test_face(32, 4, 3);

@@ -3,6 +3,7 @@
 #include "engine/render/model_interop.h"
 
 #include <catch2/catch.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "engine/render/face_renderer.h"
@@ -12,6 +13,7 @@
 #include "model/geom/mask.h"
 #include "model/geom/surface.h"
 #include "model/pca/build.h"
+#include "model/pca/masked_fill.h"
 #include "model/pca/synthesis.h"
 #include "test_face.h"
 
@@ -84,6 +86,34 @@ TEST_CASE("model interop: GPU synthesis equals pca::synthesize with geom's subst
       es = std::max(es, glm::length(shape[i] - glm::vec3(cpu.shape3d(i, 0), cpu.shape3d(i, 1),
                                                          cpu.shape3d(i, 2))));
     CHECK(es < 1e-3f);
+  }
+}
+
+TEST_CASE("model interop: the mean-first face data and mode layers equal face_data_from_model's",
+          "[render][model]") {
+  const int R = 48;
+  pca::AppearanceModel model = make_model(R);
+  model.masked_fill = pca::prepare_masked_fill(model);
+  const engine::FaceData d = engine::face_data_from_model(model);
+  const engine::FaceData m = engine::face_data_without_modes(model, model.masked_fill);
+  CHECK(m.num_modes() == d.num_modes());
+  CHECK(m.height_modes.empty());
+  CHECK(m.texture_modes.empty());
+  CHECK(m.sd == d.sd);
+  CHECK(cv::norm(m.mean_height, d.mean_height, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(m.mean_texture, d.mean_texture, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(m.substitute, d.substitute, cv::NORM_INF) == 0.0);
+  CHECK(cv::norm(m.substitute_height, d.substitute_height, cv::NORM_INF) == 0.0);
+  REQUIRE(cv::countNonZero(model.mask) > 0);
+  for (int k = 0; k < model.num_modes(); ++k) {
+    const cv::Mat layer = engine::face_mode_layer(model, model.masked_fill, k, model.texture_modes.col(k).data(),
+                                                  model.height_modes.col(k).data());
+    REQUIRE(layer.type() == CV_32FC4);
+    cv::Mat t, h;
+    cv::cvtColor(layer, t, cv::COLOR_BGRA2BGR);
+    cv::extractChannel(layer, h, 3);
+    CHECK(cv::norm(t, d.texture_modes[k], cv::NORM_INF) == 0.0);
+    CHECK(cv::norm(h, d.height_modes[k], cv::NORM_INF) == 0.0);
   }
 }
 

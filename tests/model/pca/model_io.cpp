@@ -88,6 +88,32 @@ TEST_CASE("model folder: save and load round trip within 16-bit quantisation", "
   CHECK_FALSE(fs::exists(dir / "modes/texture_003.png"));
 }
 
+TEST_CASE("model folder: read in steps (the mean, then mode by mode) equals load_model", "[pca][model_io]") {
+  AppearanceModel m = small_model(3);
+  fs::path dir = fresh_dir("model_steps");
+  save_model(dir, m);
+  const AppearanceModel whole = load_model(dir);
+  ModelReading r = read_model_start(dir);
+  REQUIRE(r.model.num_modes() == 3);
+  CHECK(r.model.height_modes.size() == 0);
+  CHECK(r.model.texture_modes.size() == 0);
+  CHECK(r.model.texels == whole.texels);
+  CHECK((r.model.mean_height - whole.mean_height).cwiseAbs().maxCoeff() == 0.0f);
+  CHECK((r.model.mean_texture - whole.mean_texture).cwiseAbs().maxCoeff() == 0.0f);
+  CHECK((r.model.shape_modes - whole.shape_modes).cwiseAbs().maxCoeff() == 0.0f);
+  CHECK(r.model.frames.size() == whole.frames.size());
+  const Eigen::Index M = r.model.num_texels();
+  for (int k : {2, 0, 1}) {  // any order
+    Eigen::VectorXf t(3 * M), h(M);
+    read_model_mode(r, k, t.data(), h.data());
+    CHECK((t - whole.texture_modes.col(k)).cwiseAbs().maxCoeff() == 0.0f);
+    CHECK((h - whole.height_modes.col(k)).cwiseAbs().maxCoeff() == 0.0f);
+  }
+  fs::remove(dir / "modes/height_001.png");
+  Eigen::VectorXf h(M);
+  CHECK_THROWS_WITH(read_model_mode(r, 1, nullptr, h.data()), Catch::Contains("height_001.png"));
+}
+
 TEST_CASE("model folder: the images open as 16-bit pictures with zero at mid-grey", "[pca][model_io]") {
   AppearanceModel m = small_model(2);
   fs::path dir = fresh_dir("model_images");
