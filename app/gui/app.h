@@ -55,6 +55,11 @@ struct Options {
   std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
   std::string export_options;        // --export-options lod=L,modes=K,animation=A,...
   bool autosave_batch = false;       // --autosave: batch runs (--screenshot, --headless) autosave too
+  // Animation for benchmarks, once the model is shown: --sweep-mode I moves
+  // mode I every frame as a slider drag does (-2..+2 sd and back, 0.1 sd a
+  // frame); --orbit turns the camera every frame.
+  int sweep_mode = -1;
+  bool orbit = false;
   // --recover yes|no answers the modal; ask shows it even in a batch run
   // (which otherwise leaves a recovery file alone).
   enum class Recover { Default, Ask, Yes, No } recover = Recover::Default;
@@ -279,7 +284,8 @@ struct App {
   std::vector<float> frame_ms;  // ring of recent frame times
   size_t frame_ms_next = 0;
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
-  double first_frame_s = -1.0;  // start to the first face on screen
+  double first_frame_s = -1.0;  // start_time to the first face on screen
+  double process_age_s = 0.0;   // the process's age at start_time (exec, re-exec, loading the libraries)
   double load_s = -1.0;         // start to the model uploaded (the mean, when read in steps)
   double all_modes_s = -1.0;    // start to every mode layer uploaded
   // Start-up phases (seconds since start_time, in order), for --stats.
@@ -287,7 +293,9 @@ struct App {
   void mark(const std::string& what) {
     startup.emplace_back(what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count());
   }
-  std::vector<float> loop_ms;   // whole frames (UI, 3D view, ImGui drawing, finished), in order
+  std::vector<float> loop_ms;   // whole frames (UI, 3D view, ImGui drawing, finished), in order,
+                                // once the model is shown and settled (as --frames counts)
+  int animation_step = 0;       // --sweep-mode / --orbit frames so far
 
   // --- session.cpp
   // Starts loading or building `input` (empty: the demo) in the background.
@@ -353,7 +361,8 @@ void panel_recovery(App& app);  // recovery.cpp: "Recover unsaved edits?"
 // MODEL_DIR.recovery.json (+ MODEL_DIR.recovery_mask.png for a mask edit).
 std::filesystem::path recovery_path(const std::filesystem::path& model_dir);
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
-// script.cpp: the options' scripted actions, once the model is shown (drags).
+// script.cpp: the options' scripted actions, once the model is shown (drags),
+// and each frame's --sweep-mode / --orbit step.
 void run_script(App& app);
 // script.cpp: what is on screen as JSON (--stats): triangles, LOD, frame,
 // parameters, frame times, start-to-first-frame.

@@ -2,8 +2,12 @@
 // set up, loop (poll, new frame, panels, render, swap), clean up. With
 // --headless the same loop renders into an offscreen target on a surfaceless
 // EGL context (no X server) and ImGui gets its display size from us.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <thread>
 
 #define GLFW_INCLUDE_NONE
@@ -30,7 +34,7 @@ const char* kUsage =
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
     "                  [--export FILE.glb [--export-options OPTS]]\n"
-    "                  [--recover yes|no|ask] [--autosave]\n\n"
+    "                  [--recover yes|no|ask] [--autosave] [--sweep-mode I] [--orbit]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -61,7 +65,10 @@ const char* kUsage =
     "                     session that did not end cleanly) without asking; ask:\n"
     "                     ask even in a batch run (which otherwise leaves it)\n"
     "  --autosave         autosave the session in batch runs too (windowed runs\n"
-    "                     always do, to MODEL_DIR.recovery.json)\n";
+    "                     always do, to MODEL_DIR.recovery.json)\n"
+    "  --sweep-mode I     once the model is shown, move mode I every frame as a\n"
+    "                     slider drag does (-2..+2 sd, 0.1 sd a frame): benchmarks\n"
+    "  --orbit            once the model is shown, turn the camera every frame\n";
 
 // Whether the current context renders in software (Mesa's llvmpipe,
 // softpipe, swrast), where multisampling costs more than it gives: at ~100k
@@ -71,6 +78,28 @@ bool software_renderer() {
   for (const char* s : {"llvmpipe", "softpipe", "swrast", "Software"})
     if (r.find(s) != std::string::npos) return true;
   return false;
+}
+
+// Seconds since this process started (exec; a re-exec keeps the process),
+// from /proc/self/stat's start time (clock ticks since boot); 0 if unknown.
+double process_age_s() {
+  std::FILE* f = std::fopen("/proc/self/stat", "r");
+  if (!f) return 0.0;
+  char buf[1024];
+  const size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  buf[n] = 0;
+  const char* p = std::strrchr(buf, ')');  // the command name may hold spaces
+  if (!p) return 0.0;
+  unsigned long long start = 0;
+  // Fields 3.. after the name; the start time is field 22.
+  if (std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %*u %*u %*d %*d %*d %*d %*d %*d %llu",
+                  &start) != 1)
+    return 0.0;
+  timespec now{};
+  clock_gettime(CLOCK_BOOTTIME, &now);
+  const double age = now.tv_sec + now.tv_nsec * 1e-9 - static_cast<double>(start) / sysconf(_SC_CLK_TCK);
+  return age > 0 ? age : 0.0;
 }
 
 double ms_since(std::chrono::steady_clock::time_point t) {
@@ -84,6 +113,7 @@ int main(int argc, char** argv) {
   hf::engine::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
   hf::engine::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
   hf::gui::App app;
+  app.process_age_s = process_age_s();
   try {
     app.options = hf::gui::parse_options(argc, argv);
   } catch (const hf::Error& e) {
@@ -182,7 +212,7 @@ int main(int argc, char** argv) {
       // llvmpipe renders on submission: the whole frame's time. (A headless
       // run has no swap to wait for the frame: without this its frames queue.)
       glFinish();
-      if (app.renderer) app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
+      if (app.renderer && !app.settling()) app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }
 
     if (app.renderer && !app.settling()) ++frames_with_model;

@@ -32,6 +32,11 @@ Options parse_options(int argc, char** argv) {
     } else if (a == "--lod") {
       o.lod = to_int(value(i, a), a);
       if (o.lod < 1 || o.lod > 64) throw Error("--lod must be between 1 and 64");
+    } else if (a == "--sweep-mode") {
+      o.sweep_mode = to_int(value(i, a), a);
+      if (o.sweep_mode < 0) throw Error("--sweep-mode must be a mode index (0-based)");
+    } else if (a == "--orbit") {
+      o.orbit = true;
     } else if (a == "--auto-lod") {
       o.auto_lod = true;
     } else if (a == "--frame") {

@@ -12,7 +12,29 @@
 
 namespace hf::gui {
 
+namespace {
+
+void animate(App& app) {
+  if (!app.renderer || app.job || app.settling()) return;
+  const int step = app.animation_step++;
+  const int k = app.options.sweep_mode;
+  if (k >= 0 && k < app.num_modes()) {
+    // A triangle wave over -2..+2 sd in 0.1 sd steps, starting at 0.
+    const int phase = (step + 20) % 80;
+    const float sd = (phase < 40 ? phase - 20 : 60 - phase) * 0.1f;
+    std::vector<float> p = app.params;
+    p[k] = sd * app.loaded->face.sd[k];
+    app.frame = -1;
+    app.playing = false;
+    app.set_params(p);
+  }
+  if (app.options.orbit) app.camera.orbit(4.0f, 0.0f);  // a mouse drag of 4 px a frame
+}
+
+}  // namespace
+
 void run_script(App& app) {
+  animate(app);
   if (app.script_done || !app.renderer || app.job) return;
   app.script_done = true;
   for (const LandmarkDrag& d : app.options.drags) {
@@ -84,6 +106,7 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
                        {"bins", round_trip_histogram(rt.errors, rt.threshold, kRoundTripBins)}};
   }
   j["first_frame_s"] = app.first_frame_s;
+  j["process_age_s"] = app.process_age_s;  // add to the *_s times for time since exec
   j["load_s"] = app.load_s;
   j["all_modes_s"] = app.all_modes_s;
   {

@@ -1,14 +1,24 @@
 // The GUI's figures (issue 6, Done when), on this machine's GL (llvmpipe):
 //   - the frame time with ~100k triangles and 20 modes (median; the issue
-//     asks <= 33 ms): the face alone into a 1280x720 target, by shading, and
-//     the whole app frame (panels, ImGui, the face) from the GUI binary;
+//     asks <= 33 ms): the face alone into a 1280x720 target, by shading,
+//     still and while a slider drags one mode (and in playback, where every
+//     mode changes each frame); and the whole app frame (panels, ImGui, the
+//     face) from the GUI binary on the demo: still, --sweep-mode 0 (a slider
+//     drag, 0.1 sd a frame) and --orbit (the camera turning);
 //   - the latency from a slider move to the changed frame, in frames and ms
 //     (the parameters are set, the frame drawn, its pixels compared with
 //     the previous frame's);
-//   - the time from start to the first frame on the cached demo (the GUI
-//     binary, headless, on ~/.cache/heightface/demo or $HEIGHTFACE_DEMO_DIR).
+//   - the time from start (exec) to the first frame on the cached demo (the
+//     GUI binary, headless, on ~/.cache/heightface/demo or
+//     $HEIGHTFACE_DEMO_DIR), and to every mode in: warm (Mesa's shader cache
+//     and the model's files in the page cache, after a first run), with a
+//     cold shader cache (an empty MESA_SHADER_CACHE_DIR), and cold (that, and
+//     the model folder and binary evicted from the page cache with
+//     posix_fadvise DONTNEED). Take them at low load: they are wall times.
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -79,6 +89,43 @@ BENCHMARK(BM_Face_100k_20modes)
     ->Repetitions(3)
     ->ReportAggregatesOnly(true);
 
+// Frames while a slider drags mode `range(0)` (0.1 a frame over -2..+2, as
+// --sweep-mode does), or, with range(0) = -1, while every mode changes each
+// frame (playback of the training trajectory): synthesis, displacement and
+// the draw every frame.
+void BM_Face_Moving_100k_20modes(benchmark::State& st) {
+  Scene& s = scene();
+  s.draw = {};
+  std::vector<float> p(20, 0.0f);
+  int step = 0;
+  auto next = [&] {
+    const int phase = (step++ + 20) % 80;
+    const float v = (phase < 40 ? phase - 20 : 60 - phase) * 0.1f;
+    if (st.range(0) >= 0) {
+      p[st.range(0)] = v;
+    } else {
+      for (int k = 0; k < 20; ++k) p[k] = v * std::cos(0.7f * k + 0.05f * step) / (1 + k % 4);
+    }
+    s.renderer.set_params(p);
+  };
+  const int before = s.renderer.synthesis_generation();
+  for (auto _ : st) {
+    next();
+    s.frame();
+  }
+  st.counters["syntheses_per_frame"] =
+      double(s.renderer.synthesis_generation() - before) / std::max<int64_t>(st.iterations(), 1);
+  st.counters["triangles"] = s.renderer.num_grid_triangles();
+  st.SetLabel(st.range(0) >= 0 ? "slider drag (one mode), textured, lit" : "playback (every mode), textured, lit");
+}
+BENCHMARK(BM_Face_Moving_100k_20modes)
+    ->Arg(0)
+    ->Arg(-1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
+
 void BM_ClearOnly_1280x720(benchmark::State& st) {
   Scene& s = scene();
   for (auto _ : st) {
@@ -135,56 +182,145 @@ double median(std::vector<float> v) {
   return v[v.size() / 2];
 }
 
-// The GUI binary, headless, on the cached demo: start to the first frame
-// (process start to the face on screen, and the wall time of the process
-// up to then), and the whole app frame at LOD 24 (~100k triangles).
-void BM_App_Demo(benchmark::State& st) {
+// Runs the GUI binary headless on the cached demo with `args`; its --stats.
+bool run_app(const fs::path& model, const std::string& env, const std::string& args, nlohmann::json& j,
+             double& wall, std::string& error) {
+  const fs::path stats =
+      fs::temp_directory_path() / ("bench_gui_frame_" + std::to_string(::getpid()) + ".json");
+  const std::string cmd = env + " " + std::string(HEIGHTFACE_GUI_PATH) + " '" + model.string() +
+                          "' --headless " + args + " --stats '" + stats.string() + "' > /dev/null 2>&1";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = std::system(cmd.c_str());
+  wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rc != 0) {
+    error = "the GUI failed: " + cmd;
+    return false;
+  }
+  j = nlohmann::json::parse(read_file(stats));
+  fs::remove(stats);
+  return true;
+}
+
+// Drops the files' pages from the page cache (clean pages only; no root needed).
+void evict(const fs::path& p) {
+  std::error_code ec;
+  auto one = [](const fs::path& f) {
+    const int fd = ::open(f.c_str(), O_RDONLY);
+    if (fd < 0) return;
+    ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+    ::close(fd);
+  };
+  if (fs::is_directory(p, ec)) {
+    for (const auto& e : fs::recursive_directory_iterator(p, ec))
+      if (e.is_regular_file(ec)) one(e.path());
+  } else {
+    one(p);
+  }
+}
+
+// The GUI binary, headless, on the cached demo: start (exec) to the first
+// frame (the mean face; the sliders start at 0) and to every mode uploaded.
+// range(0): 0 warm, 1 cold shader cache, 2 cold (shader cache and page cache).
+void BM_App_Start(benchmark::State& st) {
   const fs::path model = demo_model();
   if (!fs::exists(model / "model.json")) {
     st.SkipWithError(("no cached demo at " + model.string() + ": run app/demo.sh").c_str());
     return;
   }
-  const fs::path stats = fs::temp_directory_path() / ("bench_gui_frame_" + std::to_string(::getpid()) + ".json");
+  const int kind = static_cast<int>(st.range(0));
+  const fs::path empty_cache =
+      fs::temp_directory_path() / ("bench_gui_shader_cache_" + std::to_string(::getpid()));
   nlohmann::json j;
-  double wall = 0;
+  double wall = 0, first = 0, all = 0, age = 0;
+  std::string error;
+  int n = 0;
   for (auto _ : st) {
-    const std::string cmd = std::string(HEIGHTFACE_GUI_PATH) + " '" + model.string() +
-                            "' --headless --lod 24 --msaa " + std::to_string(st.range(0)) +
-                            " --frames 40 --stats '" + stats.string() + "' > /dev/null 2>&1";
-    const auto t0 = std::chrono::steady_clock::now();
-    const int rc = std::system(cmd.c_str());
-    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (rc != 0) {
-      st.SkipWithError("the GUI failed");
+    st.PauseTiming();
+    std::string env;
+    if (kind >= 1) {
+      fs::remove_all(empty_cache);
+      fs::create_directories(empty_cache);
+      env = "MESA_SHADER_CACHE_DIR='" + empty_cache.string() + "'";
+    }
+    if (kind == 2) {
+      evict(model);
+      evict(HEIGHTFACE_GUI_PATH);
+    }
+    if (kind == 0 && n == 0 && !run_app(model, env, "--frames 2", j, wall, error)) {  // warms the caches
+      st.SkipWithError(error.c_str());
       return;
     }
-    j = nlohmann::json::parse(read_file(stats));
+    st.ResumeTiming();
+    if (!run_app(model, env, "--frames 2", j, wall, error)) {
+      st.SkipWithError(error.c_str());
+      return;
+    }
+    age = j["process_age_s"].get<double>();
+    first += age + j["first_frame_s"].get<double>();
+    all += age + j["all_modes_s"].get<double>();
+    ++n;
   }
-  fs::remove(stats);
+  fs::remove_all(empty_cache);
+  st.counters["start_to_first_frame_s"] = first / std::max(n, 1);
+  st.counters["start_to_all_modes_s"] = all / std::max(n, 1);
+  st.counters["exec_to_main_s"] = age;
+  st.counters["process_s"] = wall;
+  st.SetLabel(kind == 0 ? "warm" : kind == 1 ? "cold shader cache" : "cold (shader and page cache)");
+}
+BENCHMARK(BM_App_Start)->Arg(0)->Arg(1)->Arg(2)->Iterations(3)->Unit(benchmark::kSecond);
+
+// The whole app frame at LOD 24 (~100k triangles, the demo's 33 modes), once
+// the model is in: still (range 0), a slider drag of mode 1 (--sweep-mode 0),
+// the camera orbiting (--orbit); range(1): MSAA samples.
+void BM_App_Frame(benchmark::State& st) {
+  const fs::path model = demo_model();
+  if (!fs::exists(model / "model.json")) {
+    st.SkipWithError(("no cached demo at " + model.string() + ": run app/demo.sh").c_str());
+    return;
+  }
+  const int kind = static_cast<int>(st.range(0));
+  const std::string motion = kind == 1 ? " --sweep-mode 0" : kind == 2 ? " --orbit" : "";
+  nlohmann::json j;
+  double wall = 0;
+  std::string error;
+  for (auto _ : st) {
+    if (!run_app(model, "", "--lod 24 --frames 60 --msaa " + std::to_string(st.range(1)) + motion, j, wall,
+                 error)) {
+      st.SkipWithError(error.c_str());
+      return;
+    }
+  }
   const auto loop = j["loop_ms"].get<std::vector<float>>();
   const auto view = j["frame_ms"].get<std::vector<float>>();
-  // The first frames upload and compile; the median of the rest.
+  // The first frames compile and fault in; the median of the rest.
   const auto tail = [](const std::vector<float>& v) {
     return std::vector<float>(v.begin() + std::min<size_t>(5, v.size()), v.end());
   };
-  st.counters["start_to_first_frame_s"] = j["first_frame_s"].get<double>();
-  st.counters["load_s"] = j["load_s"].get<double>();
-  st.counters["process_s"] = wall;
   st.counters["app_frame_ms_median"] = median(tail(loop));
   st.counters["view_ms_median"] = median(tail(view));
   st.counters["triangles"] = j["triangles"].get<double>();
   st.counters["modes"] = j["modes"].get<double>();
-  st.SetLabel("msaa " + std::to_string(st.range(0)));
+  st.SetLabel(std::string(kind == 0 ? "still" : kind == 1 ? "slider drag" : "orbit") + ", msaa " +
+              std::to_string(st.range(1)));
 }
-BENCHMARK(BM_App_Demo)->Arg(4)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_App_Frame)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({0, 4})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 #endif
 
 }  // namespace
 
 int main(int argc, char** argv) {
   // As the GUI does (engine/render/allocator.h); HEIGHTFACE_BENCH_NO_MALLOPT=1
-  // measures without it.
-  if (!std::getenv("HEIGHTFACE_BENCH_NO_MALLOPT")) hf::engine::keep_freed_memory_for_gl();
+  // measures without either.
+  if (!std::getenv("HEIGHTFACE_BENCH_NO_MALLOPT")) {
+    hf::engine::reexec_with_huge_pages(argv);
+    hf::engine::keep_freed_memory_for_gl();
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
