@@ -74,7 +74,7 @@ ParamTrack parse_param_track(std::string_view text, const std::filesystem::path&
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     fail(name, "", std::string("not valid JSON (") + e.what() + ")");
   }
   if (!j.is_object()) fail(name, "", "expected a JSON object");

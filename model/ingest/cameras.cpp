@@ -71,7 +71,7 @@ std::vector<Camera> parse_cameras_json(std::string_view text, const fs::path& na
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(name.string() + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object() || !j.contains("cameras") || !j["cameras"].is_array() || j["cameras"].empty())
@@ -167,7 +167,7 @@ cv::Size fused_texture_size(const fs::path& scan_dir) {
   json j;
   try {
     j = json::parse(read_file(seq));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(seq.string() + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object() || !j.contains("texture_size")) return size;

@@ -166,7 +166,7 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     rd.fail(std::string("not valid JSON (") + e.what() + ")");
   }
   if (!j.is_object()) rd.fail("the top level must be an object");

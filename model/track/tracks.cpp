@@ -151,7 +151,7 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
   json j;
   try {
     j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     r.fail("", std::string("not valid JSON (") + e.what() + ")");
   }
   r.object(j, "");
