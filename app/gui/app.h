@@ -19,6 +19,7 @@
 #include "engine/render/camera.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
+#include "engine/render/offscreen.h"
 #include "engine/render/scan_view.h"
 #include "model/pca/appearance_model.h"
 #include "model/scan/scan_folder.h"
@@ -236,6 +237,25 @@ struct App {
 
   // Where the frame is drawn: 0 the window, else the headless target's framebuffer.
   unsigned target_framebuffer = 0;
+  // The 3D view's last image (single-sample targets only): a frame in which
+  // nothing it shows changed copies it instead of drawing ~100k triangles
+  // again (viewport.cpp). `key` is what it shows.
+  struct ViewCache {
+    std::unique_ptr<engine::OffscreenTarget> target;
+    struct Key {
+      glm::mat4 view_proj{0.0f}, pose{0.0f}, view{0.0f};
+      engine::DrawOptions draw;
+      int objects = -1;  // App::view_objects
+      int generation = -1, width = 0, height = 0;
+      bool split = false;
+      int scan_shown = -1;
+      bool operator==(const Key&) const = default;
+    } key;
+    int reused = 0, drawn = 0;  // frames (for --stats)
+  } view_cache;
+  // Bumped whenever the renderer or the scan view is replaced (a new object
+  // may reuse the old one's address and generation counts).
+  int view_objects = 0;
   bool script_done = false;  // the options' scripted actions have run
 
   // Export (File > Export glTF): the dialog's settings, the running job, the last outcome.

@@ -120,7 +120,9 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
     j["frame_ms_median"] = ms[ms.size() / 2];
   }
-  j["loop_ms"] = app.loop_ms;  // whole frames, in order (batch runs)
+  j["loop_ms"] = app.loop_ms;
+  j["view_drawn"] = app.view_cache.drawn;    // frames whose 3D view was drawn
+  j["view_reused"] = app.view_cache.reused;  // frames that copied the unchanged view  // whole frames, in order (batch runs)
   j["landmark_edits"] = app.landmarks.edits;
   if (!app.export_report.is_null()) j["export"] = app.export_report;
   j["errors"] = app.errors;

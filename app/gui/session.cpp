@@ -308,6 +308,7 @@ void App::poll_job() {
 
 void App::upload(LoadedModel m) {
   renderer = std::make_unique<engine::FaceRenderer>(m.face);
+  ++view_objects;
   grids.clear();
   loaded = std::move(m);
   const auto& model = *loaded->model;
@@ -430,6 +431,7 @@ void App::update_scan_side() {
     try {
       engine::ScanMeshData d = scan.pending.get();
       scan.view = std::make_unique<engine::ScanView>(d);
+      ++view_objects;
       scan.shown = scan.pending_frame;
       scan.status.clear();
     } catch (const std::exception& e) {

@@ -73,7 +73,6 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
     glFinish();  // the first frame's synthesis, apart from its draw (--stats startup)
     app.mark("first synthesis");
   }
-  glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
   // Split view: the model on the left half, the scan frame on the right,
   // both seen by the same camera.
   const bool split = app.scan.on;
@@ -81,12 +80,49 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
   const glm::mat4 view = app.camera.view();
   const float aspect = static_cast<float>(half) / static_cast<float>(app.viewport[3]);
   const glm::mat4 view_proj = app.camera.proj(aspect) * view;
-  glViewport(app.viewport[0], app.viewport[1], half, app.viewport[3]);
-  app.renderer->draw(view_proj, app.pose_matrix(), view, app.draw);
-  if (split) {
-    glViewport(app.viewport[0] + half, app.viewport[1], app.viewport[2] - half, app.viewport[3]);
-    const int f = app.scan.shown;
-    if (app.scan.view && f >= 0) app.scan.view->draw(view_proj, app.scan_matrix(f), view, app.draw);
+  const glm::mat4 pose = app.pose_matrix();
+  const int f = app.scan.shown;
+  auto draw_view = [&](int x, int y) {
+    glViewport(x, y, half, app.viewport[3]);
+    app.renderer->draw(view_proj, pose, view, app.draw);
+    if (split) {
+      glViewport(x + half, y, app.viewport[2] - half, app.viewport[3]);
+      if (app.scan.view && f >= 0) app.scan.view->draw(view_proj, app.scan_matrix(f), view, app.draw);
+    }
+  };
+  // A single-sample target keeps the view's image: drawn again only when
+  // something it shows changed (a multisampled one cannot take the copy).
+  GLint samples = 0;
+  glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
+  glGetIntegerv(GL_SAMPLES, &samples);
+  auto& cache = app.view_cache;
+  if (samples > 1) {
+    cache.target.reset();
+    draw_view(app.viewport[0], app.viewport[1]);
+  } else {
+    const App::ViewCache::Key key{view_proj,           pose,
+                                  view,                app.draw,
+                                  app.view_objects,    app.renderer->draw_generation(),
+                                  app.viewport[2],     app.viewport[3],
+                                  split,               f};
+    if (!cache.target || !(cache.key == key)) {
+      if (!cache.target || cache.target->width() != key.width || cache.target->height() != key.height)
+        cache.target = std::make_unique<engine::OffscreenTarget>(key.width, key.height, 0);
+      glBindFramebuffer(GL_FRAMEBUFFER, cache.target->draw_framebuffer());
+      glClearColor(0.16f, 0.17f, 0.19f, 1.0f);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      draw_view(0, 0);
+      cache.key = key;
+      ++cache.drawn;
+    } else {
+      ++cache.reused;
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, cache.target->draw_framebuffer());
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, app.target_framebuffer);
+    glBlitFramebuffer(0, 0, key.width, key.height, app.viewport[0], app.viewport[1],
+                      app.viewport[0] + key.width, app.viewport[1] + key.height, GL_COLOR_BUFFER_BIT,
+                      GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
   }
   glViewport(0, 0, fb_width, fb_height);
   glDisable(GL_DEPTH_TEST);

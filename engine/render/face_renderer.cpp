@@ -276,6 +276,7 @@ void FaceRenderer::update() {
 
 void FaceRenderer::synthesize() {
   ++synth_generation_;
+  ++draw_generation_;
   GLint prev_fb = 0, vp[4];
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   glGetIntegerv(GL_VIEWPORT, vp);
@@ -465,6 +466,7 @@ std::vector<glm::vec3> FaceRenderer::read_coarse_normals() {
 }
 
 void FaceRenderer::displace() {
+  ++draw_generation_;
   prog_displace_.use();
   bind_face_inputs(prog_displace_);
   grid_vao_.bind();

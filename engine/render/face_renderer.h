@@ -39,6 +39,7 @@ struct DrawOptions {
   bool coarse_overlay = false;            // coarse mesh edges and landmarks
   glm::vec3 light_dir{0.3f, 0.4f, 1.0f};  // towards the light, view space
   float height_range_mm = 3.0f;           // colour map range for Shading::Height
+  bool operator==(const DrawOptions&) const = default;
 };
 
 class FaceRenderer {
@@ -99,6 +100,9 @@ class FaceRenderer {
   // Counts the synthesis passes run so far: views derived from synthesized()
   // redraw only when it changed.
   int synthesis_generation() const { return synth_generation_; }
+  // Counts the synthesis and displacement passes: the face drawn with the
+  // same options and matrices looks the same while this stays (view caches).
+  int draw_generation() const { return draw_generation_; }
   // The synthesis target: rgb = texture (BGR), a = height mm. For views.
   const Texture& synthesized() const { return *synth_; }
   // The mask (R8, 255 = masked), null when the model has none.
@@ -123,7 +127,7 @@ class FaceRenderer {
   std::vector<float> synth_params_;
   int synth_ready_ = -1;
   int base_skip_ = -1;
-  int synth_generation_ = 0;
+  int synth_generation_ = 0, draw_generation_ = 0;
   glm::vec3 bmin_{0}, bmax_{0};
 
   std::unique_ptr<Texture> layers_;      // R x R x (K+1) RGBA32F: rgb texture, a height
