@@ -7,13 +7,18 @@
 layout(location = 0) in int a_triangle;  // owner coarse triangle
 layout(location = 1) in vec3 a_bary;     // barycentrics in it
 layout(location = 2) in vec2 a_uv;       // mean-shape image, [0, 1], v down
+// The shading normal's sample points q +- (1.5, 0), q +- (0, 1.5) texels:
+// the coarse triangle owning each (+x, -x, +y, -y) and (l1, l2) in it, the
+// barycentrics being (1 - l1 - l2, l1, l2). Found once per grid
+// (FaceRenderer::set_grid): they do not depend on the parameters.
+layout(location = 3) in ivec4 a_nb_triangle;
+layout(location = 4) in vec4 a_nb_x;     // +x: xy, -x: zw
+layout(location = 5) in vec4 a_nb_y;     // +y: xy, -y: zw
 
 uniform sampler2D u_pos;     // #L x 1 coarse positions, mm
 uniform sampler2D u_nrm;     // #L x 1 summed area-weighted normals
-uniform sampler2D u_img;     // #L x 1 mean_img, texels
 uniform isampler2D u_tris;   // #T x 1 landmark indices
-uniform sampler2D u_synth;   // R x R: rgb texture (BGR), a height mm
-uniform sampler2D u_owner;   // R x R: owner coarse triangle of each texel (-1 outside)
+uniform sampler2D u_synth;   // R x R: rgb texture (BGR), a height mm (linear filter)
 uniform float u_size;        // R
 
 // Captured by transform feedback, interleaved (9 floats per vertex).
@@ -36,28 +41,18 @@ float height_at(vec2 uv) {
   return mix(mix(h00, h10, f.x), mix(h01, h11, f.x), f.y);
 }
 
-// The displaced surface at image point q (texels) as seen from triangle t:
-// barycentrics of q in t (extrapolated when q is outside it), base + h * normal.
-vec3 surface_in(int t, vec2 q) {
+// The displaced surface at image point q (texels) in coarse triangle t at
+// (l1, l2): base + h * normal, h by the sampler's bilinear filter (the
+// shading normal only; the vertex itself uses height_at's exact arithmetic).
+vec3 surface_at(int t, vec2 l, vec2 q) {
   ivec3 tri = texelFetch(u_tris, ivec2(t, 0), 0).xyz;
-  vec2 q0 = texelFetch(u_img, ivec2(tri.x, 0), 0).xy;
-  vec2 q1 = texelFetch(u_img, ivec2(tri.y, 0), 0).xy;
-  vec2 q2 = texelFetch(u_img, ivec2(tri.z, 0), 0).xy;
-  vec2 l = inverse(mat2(q1 - q0, q2 - q0)) * (q - q0);
   vec3 b = vec3(1.0 - l.x - l.y, l.x, l.y);
   vec3 p = b.x * texelFetch(u_pos, ivec2(tri.x, 0), 0).xyz + b.y * texelFetch(u_pos, ivec2(tri.y, 0), 0).xyz +
            b.z * texelFetch(u_pos, ivec2(tri.z, 0), 0).xyz;
   vec3 n = normalize(b.x * normalize(texelFetch(u_nrm, ivec2(tri.x, 0), 0).xyz) +
                      b.y * normalize(texelFetch(u_nrm, ivec2(tri.y, 0), 0).xyz) +
                      b.z * normalize(texelFetch(u_nrm, ivec2(tri.z, 0), 0).xyz));
-  return p + height_at(q / u_size) * n;
-}
-
-// The same at q, in the triangle that owns q (or `fallback` outside the face).
-vec3 surface(vec2 q, int fallback) {
-  ivec2 i = clamp(ivec2(floor(q)), ivec2(0), ivec2(int(u_size) - 1));
-  int t = int(texelFetch(u_owner, i, 0).r);
-  return surface_in(t >= 0 ? t : fallback, q);
+  return p + textureLod(u_synth, q / u_size, 0.0).a * n;
 }
 
 void main() {
@@ -78,8 +73,10 @@ void main() {
   // triangle that owns it, so the normal is continuous across coarse edges.
   vec2 q = a_uv * u_size;
   const float d = 1.5;
-  vec3 sx = surface(q + vec2(d, 0.0), a_triangle) - surface(q - vec2(d, 0.0), a_triangle);
-  vec3 sy = surface(q + vec2(0.0, d), a_triangle) - surface(q - vec2(0.0, d), a_triangle);
+  vec3 sx = surface_at(a_nb_triangle.x, a_nb_x.xy, q + vec2(d, 0.0)) -
+            surface_at(a_nb_triangle.y, a_nb_x.zw, q - vec2(d, 0.0));
+  vec3 sy = surface_at(a_nb_triangle.z, a_nb_y.xy, q + vec2(0.0, d)) -
+            surface_at(a_nb_triangle.w, a_nb_y.zw, q - vec2(0.0, d));
   vec3 sn = cross(sx, sy);
   if (dot(sn, n) < 0.0) sn = -sn;
   float len = length(sn);

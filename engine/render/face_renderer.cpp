@@ -195,6 +195,13 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     glBindVertexArray(0);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glClearColor(0, 0, 0, 0);
+    // A CPU copy for set_grid (the shading normal's sample points).
+    const cv::Mat owner_map = engine::read_texture(*owner_, CV_32FC1);
+    owner_cpu_.resize(static_cast<size_t>(size_) * size_);
+    for (int y = 0; y < size_; ++y)
+      for (int x = 0; x < size_; ++x) owner_cpu_[static_cast<size_t>(y) * size_ + x] = static_cast<int>(owner_map.at<float>(y, x));
+    img_cpu_ = d.mean_img;
+    tris_cpu_ = d.triangles;
   }
   prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
@@ -227,6 +234,11 @@ void FaceRenderer::upload_mode(int k, const cv::Mat& layer) {
   check_gl("FaceRenderer::upload_mode");
 }
 
+// The shading normal's central differences sample the displaced surface at
+// q +- (d, 0) and q +- (0, d) in the mean-shape image, each in the coarse
+// triangle that owns it (the vertex's own outside the face). Which triangle
+// and where in it does not depend on the parameters: found once per grid.
+// d = 1.5 texels, as face_displace.vert.glsl's comment says.
 void FaceRenderer::set_grid(const GridData& g) {
   const size_t n = g.triangle.size();
   if (g.bary.size() != n || g.uv.size() != n) throw Error("face renderer: inconsistent LOD grid");
@@ -234,19 +246,41 @@ void FaceRenderer::set_grid(const GridData& g) {
     int triangle;
     float bary[3];
     float uv[2];
+    int neighbour_triangle[4];  // +x, -x, +y, -y
+    float neighbour_l[8];       // (l1, l2) in each: barycentrics (1 - l1 - l2, l1, l2)
   };
+  constexpr float kStep = 1.5f;
+  const glm::vec2 offsets[4] = {{kStep, 0}, {-kStep, 0}, {0, kStep}, {0, -kStep}};
   std::vector<Vertex> v(n);
   for (size_t i = 0; i < n; ++i) {
     if (g.triangle[i] < 0 || g.triangle[i] >= triangles_)
       throw Error("face renderer: LOD grid sample on coarse triangle " +
                   std::to_string(g.triangle[i]));
-    v[i] = {g.triangle[i], {g.bary[i].x, g.bary[i].y, g.bary[i].z}, {g.uv[i].x, g.uv[i].y}};
+    Vertex& o = v[i];
+    o = {g.triangle[i], {g.bary[i].x, g.bary[i].y, g.bary[i].z}, {g.uv[i].x, g.uv[i].y}, {}, {}};
+    const glm::vec2 q = g.uv[i] * static_cast<float>(size_);
+    for (int j = 0; j < 4; ++j) {
+      const glm::vec2 p = q + offsets[j];
+      const int x = std::clamp(static_cast<int>(std::floor(p.x)), 0, size_ - 1),
+                y = std::clamp(static_cast<int>(std::floor(p.y)), 0, size_ - 1);
+      const int owner = owner_cpu_[static_cast<size_t>(y) * size_ + x];
+      const int t = owner >= 0 && owner < triangles_ ? owner : g.triangle[i];
+      const glm::ivec3 tri = tris_cpu_[t];
+      const glm::vec2 q0 = img_cpu_[tri.x], q1 = img_cpu_[tri.y], q2 = img_cpu_[tri.z];
+      const glm::vec2 l = glm::inverse(glm::mat2(q1 - q0, q2 - q0)) * (p - q0);
+      o.neighbour_triangle[j] = t;
+      o.neighbour_l[2 * j] = l.x;
+      o.neighbour_l[2 * j + 1] = l.y;
+    }
   }
   grid_vb_.allocate(GL_ARRAY_BUFFER, v.size() * sizeof(Vertex), v.data());
   grid_ib_.allocate(GL_ELEMENT_ARRAY_BUFFER, g.faces.size() * sizeof(glm::ivec3), g.faces.data());
   grid_vao_.attribute_int(0, grid_vb_, 1, sizeof(Vertex), offsetof(Vertex, triangle));
   grid_vao_.attribute(1, grid_vb_, 3, sizeof(Vertex), offsetof(Vertex, bary));
   grid_vao_.attribute(2, grid_vb_, 2, sizeof(Vertex), offsetof(Vertex, uv));
+  grid_vao_.attribute_int(3, grid_vb_, 4, sizeof(Vertex), offsetof(Vertex, neighbour_triangle));
+  grid_vao_.attribute(4, grid_vb_, 4, sizeof(Vertex), offsetof(Vertex, neighbour_l));
+  grid_vao_.attribute(5, grid_vb_, 4, sizeof(Vertex), offsetof(Vertex, neighbour_l) + 4 * sizeof(float));
   grid_vao_.elements(grid_ib_);
   displaced_.allocate(GL_ARRAY_BUFFER, n * 9 * sizeof(float), nullptr, GL_DYNAMIC_COPY);
   displaced_vao_.attribute(0, displaced_, 3, 9 * sizeof(float), 0);
@@ -364,14 +398,10 @@ void FaceRenderer::bind_substitute(const Program& p) {
 void FaceRenderer::bind_face_inputs(const Program& p) {
   coarse_pos_->bind(0);
   coarse_nrm_->bind(1);
-  img_->bind(2);
   tris_->bind(3);
   synth_->bind(4);
-  owner_->bind(5);
-  p.set("u_owner", 5);
   p.set("u_pos", 0);
   p.set("u_nrm", 1);
-  p.set("u_img", 2);
   p.set("u_tris", 3);
   p.set("u_synth", 4);
   p.set("u_size", static_cast<float>(size_));

@@ -151,6 +151,10 @@ class FaceRenderer {
   void displace();
   void synthesize();
 
+  // CPU copies for set_grid: owner triangle per texel (-1 outside), landmarks' image positions, triangles.
+  std::vector<int> owner_cpu_;
+  std::vector<glm::vec2> img_cpu_;
+  std::vector<glm::ivec3> tris_cpu_;
   Buffer grid_vb_, grid_ib_;
   VertexArray grid_vao_;
   // The displaced grid (9 floats a vertex: position, normal, uv, height),
