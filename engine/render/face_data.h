@@ -32,6 +32,11 @@ namespace hf::engine {
 //                  their surroundings (a linear fill, so it follows the
 //                  parameters); see model_interop.h.
 //   sd             K standard deviations of the parameters (sqrt eigenvalues)
+//   support        R x R CV_8UC1 or empty: non-zero where the mean or a mode
+//                  image may be non-zero (the modelled texels and the
+//                  masked ones that get a fill); everywhere else every image
+//                  is 0, so the synthesis is 0 there and need not run.
+//                  Empty: everywhere.
 struct FaceData {
   int image_size = 0;
   std::vector<glm::ivec3> triangles;
@@ -45,6 +50,7 @@ struct FaceData {
   cv::Mat mask;
   cv::Mat substitute, substitute_height;
   std::vector<float> sd;
+  cv::Mat support;
 
   int num_modes() const { return static_cast<int>(shape_modes.size()); }
   int num_landmarks() const { return static_cast<int>(mean_shape.size()); }

@@ -158,6 +158,41 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   fb_synth_base_.attach_color(0, *synth_);
   fb_synth_base_.attach_color(1, *base_);
   fb_synth_base_.check_complete(2);
+  // Texels outside the support are 0 in every image: cleared once, never
+  // synthesized (the depth test keeps the passes to the support).
+  synth_depth_ = std::make_unique<Renderbuffer>(size_, size_, GL_DEPTH_COMPONENT24);
+  fb_synth_.attach_depth(*synth_depth_);
+  fb_synth_.check_complete();
+  fb_synth_base_.attach_depth(*synth_depth_);
+  fb_synth_base_.check_complete(2);
+  glViewport(0, 0, size_, size_);
+  glClearColor(0, 0, 0, 0);
+  glClearDepth(1.0);
+  glDepthMask(GL_TRUE);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (!d.support.empty()) {
+    check_image(d.support, size_, CV_8UC1, "support");
+    Texture support = Texture::make_2d(size_, size_, GL_R8);
+    support.set_filter(GL_NEAREST, GL_NEAREST);
+    support.upload(d.support);
+    Program p = Program::from_files({"fullscreen.vert.glsl", "support.frag.glsl"});
+    p.use();
+    support.bind(0);
+    p.set("u_support", 0);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_ALWAYS);
+    empty_vao_.bind();
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_DEPTH_TEST);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  } else {
+    glClearDepth(0.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glClearDepth(1.0);
+  }
   owner_ = make_target(size_, size_, GL_R32F, fb_owner_);
   synth_->set_filter(GL_LINEAR, GL_LINEAR);  // the face samples height bilinearly
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -379,7 +414,13 @@ void FaceRenderer::synthesize() {
     prog_synth_.set("u_skip", base_skip_);
     bind_substitute(prog_synth_);
   }
+  glEnable(GL_DEPTH_TEST);  // the support only (depth 0 there, 1 elsewhere)
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_FALSE);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_DEPTH_TEST);
   synth_params_ = params_;
   synth_ready_ = modes_ready_;
 

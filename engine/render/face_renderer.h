@@ -142,6 +142,7 @@ class FaceRenderer {
   std::unique_ptr<Texture> owner_;       // R x R R32F: owner triangle per texel, -1 outside
   std::unique_ptr<Texture> synth_;       // R x R RGBA32F
   std::unique_ptr<Texture> base_;        // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
+  std::unique_ptr<Renderbuffer> synth_depth_;  // R x R: 0 on the support, 1 elsewhere
   Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_owner_, fb_synth_base_;
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)

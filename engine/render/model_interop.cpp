@@ -29,6 +29,14 @@ FaceData face_data_topology(const pca::AppearanceModel& m) {
   return d;
 }
 
+// Where the images may be non-zero: unmasked texels and the filled ones.
+cv::Mat support_of(const pca::AppearanceModel& m, const pca::MaskedFill& fill) {
+  const int R = m.image_size();
+  cv::Mat s = m.mask == 0;
+  for (int t : fill.texels) s.at<uchar>(t / R, t % R) = 255;
+  return s;
+}
+
 }  // namespace
 
 FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::SubstituteOptions& sub) {
@@ -46,6 +54,7 @@ FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::Substit
   // The fills and the substitute map: the model folder's prepared ones
   // (pca::MaskedFill) when they match the mask and options, else computed.
   const pca::MaskedFill fill = pca::masked_fill_for(m, sub);
+  d.support = support_of(m, fill);
   if (fill.texels.empty()) return d;
   pca::apply_masked_fill(fill, 0, d.mean_height, d.mean_texture);
   for (int k = 0; k < K; ++k) pca::apply_masked_fill(fill, k + 1, d.height_modes[k], d.texture_modes[k]);
@@ -59,6 +68,7 @@ FaceData face_data_without_modes(const pca::AppearanceModel& m, const pca::Maske
   d.mean_texture = pca::mean_texture_image(m);
   if (m.mask.empty() || cv::countNonZero(m.mask) == 0) return d;
   d.mask = m.mask.clone();
+  d.support = support_of(m, fill);
   if (fill.texels.empty()) return d;
   pca::apply_masked_fill(fill, 0, d.mean_height, d.mean_texture);
   pca::substitute_maps(fill, m.image_size(), d.substitute, d.substitute_height);

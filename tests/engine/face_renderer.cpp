@@ -105,6 +105,37 @@ TEST_CASE("face renderer: a slider drag (one mode a frame) still gives the CPU s
   }
 }
 
+TEST_CASE("face renderer: the synthesis runs on the support only, with the same result", "[render]") {
+  hf::test::gl();
+  FaceData d = hf::test::make_test_face(32, 4, 3);
+  // Images zero outside a disc, as a model's are outside its texels.
+  cv::Mat support = cv::Mat::zeros(32, 32, CV_8UC1);
+  cv::circle(support, cv::Point(15, 17), 11, cv::Scalar(255), cv::FILLED);
+  const cv::Mat outside = support == 0;
+  d.mean_height.setTo(0, outside);
+  d.mean_texture.setTo(cv::Scalar::all(0), outside);
+  for (int k = 0; k < 3; ++k) {
+    d.height_modes[k].setTo(0, outside);
+    d.texture_modes[k].setTo(cv::Scalar::all(0), outside);
+  }
+  FaceRenderer all(d);
+  // The same with the support given, and junk outside it (which the
+  // synthesis must then never read: the result stays 0 there).
+  FaceData j = d;
+  j.support = support;
+  j.mean_height = d.mean_height.clone();
+  j.mean_height.setTo(7.0, outside);
+  FaceRenderer some(j);
+  for (const std::vector<float>& w : {std::vector<float>{1.5f, -2.0f, 0.7f}, {1.5f, 1.0f, 0.7f}, {1.5f, 0.2f, 0.7f}}) {
+    all.set_params(w);
+    some.set_params(w);
+    const CpuSynth c = cpu_synth(d, w);
+    CHECK(cv::norm(some.read_height(), c.height, cv::NORM_INF) < 1e-5);
+    CHECK(cv::norm(some.read_texture(), c.texture, cv::NORM_INF) < 1e-5);
+    CHECK(cv::norm(some.read_height(), all.read_height(), cv::NORM_INF) < 1e-6);
+  }
+}
+
 TEST_CASE("face renderer: mode layers streamed in after the mean sum what is in", "[render]") {
   hf::test::gl();
   const FaceData full = hf::test::make_test_face(32, 4, 3);
