@@ -21,8 +21,9 @@ const char* kHelp =
     "                            [--levels L] [--update fixed|previous|anchored]\n\n"
     "Tracks landmarks through every frame's texture (the paper's first stage):\n"
     "about 1000 candidates seeded on frame 0 where the scan covers it (minus mask.png)\n"
-    "are tracked forward and back by coarse-to-fine NCC; the forward-backward error\n"
-    "rejects the unreliable ones and chooses the tracker's parameters for the sequence;\n"
+    "are tracked forward and back by coarse-to-fine NCC, each match refined by an affine\n"
+    "warp of the frame-0 patch; the forward-backward error and how far the refinement\n"
+    "moved the match reject the unreliable ones and choose the tracker's parameters;\n"
     "hand-placed landmarks (landmarks.json) are tracked by Nelder-Mead under a local\n"
     "affine warp and always kept, with weak frames flagged; the survivors are thinned\n"
     "to a well-spread set. Writes the tracks file (docs/tracks-format.md).\n\n"
@@ -33,7 +34,7 @@ const char* kHelp =
     "  --preview FILE     also draw the tracks on a contact sheet of frames (PNG)\n"
     "  --count N          candidates to seed (default 1000)\n"
     "  --target N         landmarks after thinning (default 100)\n"
-    "  --max-error PX     tracking error (forward-backward and scale check) above which\n"
+    "  --max-error PX     tracking error (forward-backward and warp check) above which\n"
     "                     a candidate is rejected (1.5)\n"
     "  --all              write every candidate (kept and rejected), unthinned\n"
     "  --no-search        skip the parameter search; use the parameters given below\n"
@@ -129,7 +130,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     print_json(j.dump(2));
   } else if (!g.quiet) {
     std::printf(
-        "tracked %d candidates over %d frames: %d survive (forward-backward error <= %.2f px)\n"
+        "tracked %d candidates over %d frames: %d survive (forward-backward and warp error <= %.2f px)\n"
         "error percentiles over all candidates: p50 %.2f  p80 %.2f  p95 %.2f px\n"
         "parameters: template %d px, search radius %d px, %d levels, %s update%s\n"
         "%d hand landmarks (%d weak frames to look at)\n"

@@ -90,7 +90,7 @@ void panel_plots(App& app) {
     const float x = at.x + w * std::min(rt.threshold / hi_px, 1.0f);
     ImGui::GetWindowDrawList()->AddLine(ImVec2(x, at.y), ImVec2(x, at.y + 70),
                                         IM_COL32(255, 80, 60, 255), 1.5f);
-    ImGui::TextDisabled("tracking error (forward-backward and scale checks), 0 .. %.2f px (red: threshold)", hi_px);
+    ImGui::TextDisabled("tracking error (forward-backward and warp checks), 0 .. %.2f px (red: threshold)", hi_px);
   }
   if (!app.frame_ms.empty()) {
     ImGui::PlotLines("##frametime", app.frame_ms.data(), static_cast<int>(app.frame_ms.size()),

@@ -358,10 +358,93 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
   return out;
 }
 
-int scale_check_size(int template_size) { return std::max(9, (template_size / 2) | 1); }
+namespace {
+
+// Bilinear sample of a CV_8UC1 image, clamped to its border.
+inline float sample(const cv::Mat& img, float x, float y) {
+  x = std::clamp(x, 0.0f, static_cast<float>(img.cols - 1));
+  y = std::clamp(y, 0.0f, static_cast<float>(img.rows - 1));
+  const int ix = std::min(static_cast<int>(x), img.cols - 2), iy = std::min(static_cast<int>(y), img.rows - 2);
+  const float fx = x - ix, fy = y - iy;
+  const uchar* r0 = img.ptr<uchar>(iy) + ix;
+  const uchar* r1 = img.ptr<uchar>(iy + 1) + ix;
+  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+}
+
+// Forward-additive Gauss-Newton of I(A x + c) = g T(x) + b (T zero-mean,
+// x in pixels from the patch centre). The image gradient at the warped points
+// comes from the warped patch itself: dP/dx = grad I * A, so grad I = dP/dx * A^-1.
+std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const Templ& T, Eigen::Vector2f start,
+                                             float max_shift, int iterations, Scratch& sc) {
+  if (T.flat || image.cols < 2 || image.rows < 2) return std::nullopt;
+  const int t = T.t, h = t / 2, w = t + 2;
+  const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
+  Eigen::Matrix2f A = Eigen::Matrix2f::Identity();
+  Eigen::Vector2f c = start;
+  double g = 0.0, b = 0.0;
+  sc.win.resize(static_cast<size_t>(w) * w);
+  for (int it = 0; it < iterations; ++it) {
+    for (int y = -h - 1, k = 0; y <= h + 1; ++y)
+      for (int x = -h - 1; x <= h + 1; ++x, ++k) {
+        const float wx = A(0, 0) * x + A(0, 1) * y + c.x(), wy = A(1, 0) * x + A(1, 1) * y + c.y();
+        sc.win[k] = sample(image, wx, wy);
+      }
+    const float det = A.determinant();
+    if (!(det > 0.5f && det < 2.0f)) return std::nullopt;
+    const Eigen::Matrix2f Ai = A.inverse();
+    // Normal equations of J = [ix iy ix*u ix*v iy*u iy*v -T -1], u, v = x/h, y/h.
+    Eigen::Matrix<float, 8, 8> H = Eigen::Matrix<float, 8, 8>::Zero();
+    Eigen::Matrix<float, 8, 1> rhs = Eigen::Matrix<float, 8, 1>::Zero();
+    for (int y = -h; y <= h; ++y) {
+      const float* wm = sc.win.data() + static_cast<size_t>(y + h) * w;
+      const float* w0 = wm + w;
+      const float* wp = w0 + w;
+      const float* tr = T.z.data() + static_cast<size_t>(y + h) * t;
+      const float v = y * inv_h;
+      for (int x = -h; x <= h; ++x) {
+        const int k = x + h + 1;
+        const float px = 0.5f * (w0[k + 1] - w0[k - 1]), py = 0.5f * (wp[k] - wm[k]);
+        const float ix = px * Ai(0, 0) + py * Ai(1, 0), iy = px * Ai(0, 1) + py * Ai(1, 1);
+        const float u = x * inv_h, tv = tr[x + h];
+        Eigen::Matrix<float, 8, 1> J;
+        J << ix, iy, ix * u, ix * v, iy * u, iy * v, -tv, -1.0f;
+        const float r = w0[k] - static_cast<float>(g * tv + b);
+        H.selfadjointView<Eigen::Upper>().rankUpdate(J);
+        rhs -= r * J;
+      }
+    }
+    const Eigen::Matrix<double, 8, 8> Hd = H.selfadjointView<Eigen::Upper>().toDenseMatrix().cast<double>();
+    const Eigen::Matrix<double, 8, 1> s = Hd.ldlt().solve(rhs.cast<double>());
+    if (!s.allFinite()) return std::nullopt;
+    Eigen::Vector2f dc(static_cast<float>(s[0]), static_cast<float>(s[1]));
+    if (dc.lpNorm<Eigen::Infinity>() > 1.0f) dc *= 1.0f / dc.lpNorm<Eigen::Infinity>();
+    c += dc;
+    Eigen::Matrix2f dA;
+    dA << static_cast<float>(s[2]), static_cast<float>(s[3]), static_cast<float>(s[4]), static_cast<float>(s[5]);
+    A += dA * inv_h;
+    g += s[6];
+    b += s[7];
+    if ((c - start).norm() > max_shift) return std::nullopt;
+    // Converged when the centre and the patch's corners move less than 0.005 px.
+    if (dc.lpNorm<Eigen::Infinity>() < 0.005f && dA.lpNorm<Eigen::Infinity>() < 0.005f) break;
+  }
+  if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= image.cols - 1 && c.y() <= image.rows - 1)) return std::nullopt;
+  return c;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& image, const cv::Mat& templ,
+                                               const Eigen::Vector2f& start, float max_shift, int iterations) {
+  assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
+  assert(image.type() == CV_8UC1);
+  cv::Mat c = templ.isContinuous() ? templ : templ.clone();
+  Scratch sc;
+  return refine_affine(image, make_templ(c.ptr<float>(0), c.cols), start, max_shift, iterations, sc);
+}
 
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                           const TrackerParams& params) {
+                           const TrackerParams& params, const RoundTripOptions& options) {
   const int n = seq.num_frames();
   RoundTrip rt;
   rt.forward = track_pass(seq, start, 0, n - 1, params);
@@ -373,27 +456,39 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
     std::reverse(t.px.begin(), t.px.end());
     std::reverse(t.score.begin(), t.score.end());
   }
+  rt.round_trip_error.resize(start.size());
+  rt.warp_error.assign(start.size(), 0.0f);
+  for (size_t i = 0; i < start.size(); ++i) rt.round_trip_error[i] = (rt.backward[i].px[0] - start[i]).norm();
+  if (options.refinement == Refinement::Affine) {
+    // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
+    // position and counts as a 2 px move: above any sensible threshold.
+    constexpr float kMaxShift = 2.0f;
+    const int ts = std::max(options.warp_template_size, params.template_size) | 1;
+    tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
+      Scratch sc;
+      const Templ T = extract_templ(seq.level(0, 0), start[i], ts, sc.buf, sc.sub);
+      float moved = 0.0f;
+      for (PassTrack* pass : {&rt.forward[i], &rt.backward[i]}) {
+        // The backward pass's frame 0 too: where it came back to is refined like the rest.
+        for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
+          Eigen::Vector2f& p = pass->px[f];
+          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), T, p, kMaxShift, 10, sc)) {
+            if (pass == &rt.forward[i]) moved = std::max(moved, (*q - p).norm());
+            p = *q;
+          } else if (pass == &rt.forward[i]) {
+            moved = kMaxShift;
+          }
+        }
+      }
+      rt.warp_error[i] = moved;
+    });
+  }
+  rt.fb_error.resize(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
-    rt.round_trip_error.push_back((rt.backward[i].px[0] - start[i]).norm());
     float m = 0.0f;
     for (int f = 0; f < n; ++f) m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
-    rt.fb_error.push_back(m);
+    rt.fb_error[i] = m;
   }
-  // The scale check on the forward pass.
-  rt.scale_error.assign(start.size(), 0.0f);
-  const int ts = scale_check_size(params.template_size);
-  tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
-    Scratch sc;
-    const Templ T = extract_templ(seq.level(0, 0), start[i], ts, sc.buf, sc.sub);
-    float m = 0.0f;
-    for (int f = 1; f < n; ++f) {
-      const Eigen::Vector2f& p = rt.forward[i].px[f];
-      float s = 0.0f;
-      const Eigen::Vector2f q = register_templ(seq.level(f, 0), T, p, 2, &s, true, sc);
-      m = std::max(m, (q - p).norm());
-    }
-    rt.scale_error[i] = m;
-  });
   return rt;
 }
 

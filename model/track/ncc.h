@@ -3,6 +3,7 @@
 // cross-correlation (TM_CCOEFF_NORMED) over a search window, coarse to fine
 // on a Gaussian pyramid, with sub-pixel refinement of the peak. Works on
 // images alone (no scan files), so it is tested on synthetic warps.
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -55,25 +56,55 @@ struct PassTrack {
 std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                   int from, int to, const TrackerParams& params);
 
-// Forward-backward tracking of points seeded in frame 0: forward 0..N-1,
-// then backward N-1..0 starting where the forward pass ended.
-struct RoundTrip {
-  std::vector<PassTrack> forward;   // frame order 0..N-1
-  std::vector<PassTrack> backward;  // frame order 0..N-1 as well (re-indexed)
-  std::vector<float> round_trip_error;  // |backward[0] - start|, px
-  std::vector<float> fb_error;          // max_f |forward[f] - backward[f]|, px
-  // max_f |r_f - forward[f]|, px, r_f the frame-0 patch at about half the
-  // template size registered in frame f from forward[f] (+-2 px): where the
-  // skin deforms inside the template both passes share the same bias, which
-  // the forward-backward check cannot see but a smaller template disagrees with.
-  std::vector<float> scale_error;
+// How a round trip's positions are finished after the NCC passes.
+enum class Refinement {
+  // Every forward and backward position of frames 1..N-1 is re-registered by
+  // an affine warp (plus gain and bias) of the frame-0 patch, Gauss-Newton
+  // from the NCC position (Lucas-Kanade 1981; Baker & Matthews 2004): where
+  // the skin stretches or shears inside the template, NCC's translation-only
+  // match is biased the same way in both passes (the round trip cannot see
+  // it); the warp removes most of that bias, and how far it had to move the
+  // point measures how much the NCC match could be trusted.
+  Affine,
+  None,  // the NCC positions as they are
 };
 
-// The size of the smaller template of the scale check: about half of
-// `template_size`, odd, at least 9.
-int scale_check_size(int template_size);
+struct RoundTripOptions {
+  Refinement refinement = Refinement::Affine;
+  // Side of the frame-0 patch the affine refinement registers (odd; at least
+  // the tracker's template size is used). 15 px chosen on seeds 7 and 8
+  // (21 and 27: larger true errors; 11, 13: see the commit).
+  int warp_template_size = 15;
+};
+
+// Forward-backward tracking of points seeded in frame 0: forward 0..N-1,
+// then backward N-1..0 starting where the forward pass ended, both refined
+// (RoundTripOptions).
+struct RoundTrip {
+  // Frame order 0..N-1 (the backward pass re-indexed). Refined positions
+  // when refinement is Affine; the scores are the NCC passes'.
+  std::vector<PassTrack> forward;
+  std::vector<PassTrack> backward;
+  std::vector<float> round_trip_error;  // |NCC backward[0] - start|, px (the paper's round trip)
+  std::vector<float> fb_error;          // max_f |forward[f] - backward[f]|, px
+  // max_f |forward[f] - NCC forward[f]|, px: how far the affine refinement
+  // moved the NCC match (0 without refinement). Large where the template
+  // deforms or the match is ambiguous.
+  std::vector<float> warp_error;
+};
+
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                           const TrackerParams& params);
+                           const TrackerParams& params, const RoundTripOptions& options = {});
+
+// Affine + gain/bias registration of `templ` (float, odd square, the patch
+// centred on the point) in `image` (CV_8UC1) from `start`: Gauss-Newton on
+// sum_x |I(A x + c) - (g T(x) + b)|^2 over the centre c, the 2x2 A, g and b
+// (at most `iterations` steps). Returns the refined centre, or nullopt when
+// it moved more than `max_shift` px from start, the warp degenerated, or the
+// patch is flat. Exposed for tests.
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& image, const cv::Mat& templ,
+                                               const Eigen::Vector2f& start, float max_shift = 2.0f,
+                                               int iterations = 10);
 
 // One coarse-to-fine step: registers the template of frame `from` at `p_from`
 // (params.template_size, every level) in frame `to`, starting the search at

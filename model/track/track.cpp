@@ -24,9 +24,9 @@ float error_of(const RoundTrip& rt, size_t i, ErrorMeasure m) {
   switch (m) {
     case ErrorMeasure::RoundTrip: return rt.round_trip_error[i];
     case ErrorMeasure::MaxForwardBackward: return rt.fb_error[i];
-    case ErrorMeasure::ForwardBackwardAndScale: break;
+    case ErrorMeasure::ForwardBackwardAndWarp: break;
   }
-  return std::max(rt.fb_error[i], rt.scale_error[i]);
+  return std::max(rt.fb_error[i], rt.warp_error[i]);
 }
 
 std::vector<int> weak_frames(const std::vector<float>& score, float threshold) {
@@ -54,7 +54,7 @@ void check_inside(const Eigen::Vector2f& p, cv::Size size, const std::string& wh
 
 std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                     const TrackerParams& params, const TrackOptions& o) {
-  RoundTrip rt = track_round_trip(seq, start, params);
+  RoundTrip rt = track_round_trip(seq, start, params, o.round_trip);
   std::vector<Track> out(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     Track& t = out[i];
@@ -65,7 +65,7 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
     for (float& c : t.confidence) c = std::clamp(c, -1.0f, 1.0f);
     t.round_trip_error = rt.round_trip_error[i];
     t.fb_error = rt.fb_error[i];
-    t.scale_error = rt.scale_error[i];
+    t.warp_error = rt.warp_error[i];
     t.error = error_of(rt, i, o.measure);
     t.status = error_of(rt, i, o.measure) <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
     t.weak_frames = weak_frames(t.confidence, o.weak_auto_score);
@@ -99,7 +99,7 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
         t.weak_frames.push_back(f);
     }
     t.fb_error = m;
-    t.error = m;  // hand points are always kept; no scale check
+    t.error = m;  // hand points are always kept; no warp check
   }
   return out;
 }
@@ -164,7 +164,7 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
     double best = std::numeric_limits<double>::infinity();
     for (size_t g = 0; g < grid.size(); ++g) {
       progress.step("choosing tracker parameters", 0.02 + 0.55 * static_cast<double>(g) / grid.size());
-      RoundTrip rt = track_round_trip(seq, subset, grid[g]);
+      RoundTrip rt = track_round_trip(seq, subset, grid[g], o.round_trip);
       std::vector<float> e;
       for (size_t i = 0; i < subset.size(); ++i) e.push_back(error_of(rt, i, o.measure));
       double stat = quantile(e, o.search.quantile);

@@ -22,9 +22,10 @@ namespace hf::track {
 enum class ErrorMeasure {
   RoundTrip,           // |start - end| at frame 0 after 0..N-1..0 (the paper's)
   MaxForwardBackward,  // max over frames |forward - backward| (also catches errors mid-way)
-  // max(MaxForwardBackward, the scale check): also catches the bias both
-  // passes share where the skin deforms inside the template (RoundTrip::scale_error).
-  ForwardBackwardAndScale,
+  // max(MaxForwardBackward, RoundTrip::warp_error): also sees the bias both
+  // passes share where the skin deforms inside the template (how far the
+  // affine refinement had to move the NCC match).
+  ForwardBackwardAndWarp,
 };
 
 // The tracker's parameters chosen per sequence by minimising a quantile of
@@ -45,8 +46,9 @@ struct TrackOptions {
   SeedOptions seeding;
   TrackerParams params;  // used as is when the search is disabled
   ParameterSearch search;
-  ErrorMeasure measure = ErrorMeasure::ForwardBackwardAndScale;
-  float max_error = 1.5f;     // px: candidates whose error (by `measure`) is above are rejected (1.5: survival ~76 %, p95 ~0.6 px on seeds 7, 8)
+  RoundTripOptions round_trip;  // the affine refinement of both passes
+  ErrorMeasure measure = ErrorMeasure::ForwardBackwardAndWarp;
+  float max_error = 1.5f;     // px: candidates whose error (by `measure`) is above are rejected (1.5: survival ~78-81 %, 1-5 kept tracks ever > 1 px off on seeds 7, 8)
   Thinning thinning = Thinning::Spacing;
   int target_count = 100;     // auto + hand landmarks after thinning
   float weak_auto_score = 0.7f;  // auto frames whose NCC is below are listed as weak

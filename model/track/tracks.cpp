@@ -62,12 +62,14 @@ std::string tracks_to_json(const Tracks& t) {
                    {"status", to_string(tr.status)},
                    {"round_trip_error", r3(tr.round_trip_error)},
                    {"fb_error", r3(tr.fb_error)},
-                   {"scale_error", r3(tr.scale_error)},
+                   {"warp_error", r3(tr.warp_error)},
                    {"error", r3(tr.error)},
                    {"px", px},
                    {"confidence", conf},
                    {"weak_frames", tr.weak_frames},
                    {"locks", tr.locks}});
+    // Only files from before the warp check carry the scale check; keep it when re-saving them.
+    if (tr.scale_error > 0) lms.back()["scale_error"] = r3(tr.scale_error);
   }
   j["landmarks"] = lms;
   return j.dump(1) + "\n";
@@ -198,7 +200,7 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     if (k.name.empty()) r.fail(w + ".name", "must not be empty");
     w += " \"" + k.name + "\"";
     if (!names.insert(k.name).second) r.fail(w, "duplicate name");
-    r.only_keys(l, {"name", "kind", "status", "round_trip_error", "fb_error", "scale_error", "error",
+    r.only_keys(l, {"name", "kind", "status", "round_trip_error", "fb_error", "warp_error", "scale_error", "error",
                     "px", "confidence", "weak_frames", "locks"},
                 w);
     std::string kind = r.string(r.member(l, "kind", w), w + ".kind");
@@ -214,9 +216,11 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     k.fb_error = static_cast<float>(r.number(r.member(l, "fb_error", w), w + ".fb_error"));
     if (l.contains("scale_error"))
       k.scale_error = static_cast<float>(r.number(l["scale_error"], w + ".scale_error"));
+    if (l.contains("warp_error"))
+      k.warp_error = static_cast<float>(r.number(l["warp_error"], w + ".warp_error"));
     k.error = l.contains("error") ? static_cast<float>(r.number(l["error"], w + ".error"))
-                                  : std::max(k.fb_error, k.scale_error);
-    if (k.round_trip_error < 0 || k.fb_error < 0 || k.scale_error < 0 || k.error < 0)
+                                  : std::max({k.fb_error, k.warp_error, k.scale_error});
+    if (k.round_trip_error < 0 || k.fb_error < 0 || k.warp_error < 0 || k.scale_error < 0 || k.error < 0)
       r.fail(w, "errors must not be negative");
 
     const json& px = r.array(r.member(l, "px", w), w + ".px");

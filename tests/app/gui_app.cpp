@@ -195,7 +195,7 @@ TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors"
   REQUIRE(rt.is_object());
   CHECK(rt["tracks"] == t.tracks.size());
   // The histogram shows the error that rejects (max of forward-backward and
-  // scale checks), or the round trip for files from before that measure.
+  // warp checks), or the round trip for files from before that measure.
   auto err = [](const hf::track::Track& tr) { return tr.error > 0 ? tr.error : tr.round_trip_error; };
   int rejected = 0;
   for (const auto& tr : t.tracks) rejected += tr.status == hf::track::TrackStatus::Rejected;

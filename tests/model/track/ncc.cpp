@@ -1,6 +1,7 @@
 #include "model/track/ncc.h"
 
 #include <algorithm>
+#include <optional>
 
 #include <catch2/catch.hpp>
 
@@ -75,4 +76,85 @@ TEST_CASE("ncc tracker: a point whose patch is replaced has a large round-trip e
   CHECK(rt.round_trip_error[0] > 0.5f);
   CHECK(rt.fb_error[1] < 0.2f);
   CHECK(rt.round_trip_error[1] < 0.1f);
+}
+
+TEST_CASE("affine refinement: registers a sheared, stretched patch that NCC matches with a bias",
+          "[track][ncc]") {
+  cv::Mat base = random_texture(160, 5);
+  // Frame 1: 12 % vertical stretch, 8 % shear and a sub-pixel shift about (80, 80).
+  const cv::Matx23d m(1.0, 0.08, 80 - 80 - 0.08 * 80 + 0.4, 0.0, 1.12, 80 - 1.12 * 80 - 0.3);
+  cv::Mat f1;
+  cv::warpAffine(base, f1, cv::Mat(m), base.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  auto apply = [&](const Eigen::Vector2f& p) {
+    return Eigen::Vector2f(static_cast<float>(m(0, 0) * p.x() + m(0, 1) * p.y() + m(0, 2)),
+                           static_cast<float>(m(1, 0) * p.x() + m(1, 1) * p.y() + m(1, 2)));
+  };
+  std::vector<double> err_ncc, err_affine;
+  for (const Eigen::Vector2f& p : grid_points(160, 5, 40)) {
+    cv::Mat templ;
+    cv::getRectSubPix(base, cv::Size(15, 15), cv::Point2f(p.x(), p.y()), templ, CV_32F);
+    const Eigen::Vector2f truth = apply(p);
+    float s = 0;
+    const Eigen::Vector2f q = register_template(f1, templ, truth + Eigen::Vector2f(0.6f, -0.5f), 3, &s);
+    err_ncc.push_back((q - truth).norm());
+    std::optional<Eigen::Vector2f> r = register_affine(f1, templ, q);
+    REQUIRE(r);
+    err_affine.push_back((*r - truth).norm());
+  }
+  INFO("median error: NCC " << median(err_ncc) << ", affine " << median(err_affine));
+  CHECK(median(err_affine) < 0.06);
+  CHECK(*std::max_element(err_affine.begin(), err_affine.end()) < 0.15);
+  CHECK(median(err_affine) < 0.5 * median(err_ncc));
+
+  // A flat patch cannot be registered; a start far outside the basin runs past max_shift.
+  cv::Mat flat(15, 15, CV_32F, cv::Scalar(100));
+  CHECK_FALSE(register_affine(f1, flat, {80.0f, 80.0f}));
+  cv::Mat templ;
+  cv::getRectSubPix(base, cv::Size(15, 15), cv::Point2f(80, 80), templ, CV_32F);
+  CHECK_FALSE(register_affine(f1, templ, apply({80.0f, 80.0f}) + Eigen::Vector2f(1.5f, 0.0f), 0.5f));
+}
+
+TEST_CASE("round trip: the affine refinement removes the bias a stretching texture gives both passes, "
+          "and the warp error flags it",
+          "[track][ncc]") {
+  cv::Mat base = random_texture(160, 21);
+  auto seq = testing::stretch_sequence(base, 12, {80.0f, 80.0f}, 1.0f);
+  Sequence s(seq.frames, 3);
+  // Points in the stretching band (one sigma above and below the centre) and far from it.
+  std::vector<Eigen::Vector2f> band, calm;
+  for (float x : {60.0f, 70.0f, 80.0f, 90.0f, 100.0f}) {
+    band.push_back({x, 60.0f});
+    band.push_back({x, 100.0f});
+    calm.push_back({x - 30.0f, 140.0f});
+  }
+  std::vector<Eigen::Vector2f> pts = band;
+  pts.insert(pts.end(), calm.begin(), calm.end());
+  TrackerParams p{15, 4, 2, UpdatePolicy::Fixed};
+  RoundTrip plain = track_round_trip(s, pts, p, {Refinement::None});
+  RoundTrip refined = track_round_trip(s, pts, p);
+  auto true_err = [&](const RoundTrip& rt, size_t i) {
+    double m = 0;
+    for (int f = 0; f < 12; ++f) m = std::max(m, double((rt.forward[i].px[f] - seq.truth(f, pts[i])).norm()));
+    return m;
+  };
+  std::vector<double> e_plain, e_refined, fb_plain, warp_band, warp_calm;
+  for (size_t i = 0; i < band.size(); ++i) {
+    e_plain.push_back(true_err(plain, i));
+    e_refined.push_back(true_err(refined, i));
+    fb_plain.push_back(plain.fb_error[i]);
+    warp_band.push_back(refined.warp_error[i]);
+  }
+  for (size_t i = band.size(); i < pts.size(); ++i) {
+    CHECK(true_err(refined, i) < 0.25);
+    warp_calm.push_back(refined.warp_error[i]);
+  }
+  INFO("band: max true error NCC " << median(e_plain) << " refined " << median(e_refined) << ", fb "
+                                   << median(fb_plain) << ", warp error band " << median(warp_band)
+                                   << " calm " << median(warp_calm));
+  CHECK(median(e_refined) < 0.6 * median(e_plain));
+  CHECK(median(fb_plain) < 0.5 * median(e_plain));         // the round trip misses the shared bias
+  CHECK(median(warp_band) > 0.5 * median(e_plain));        // the warp error sees it
+  CHECK(median(warp_band) > 3.0 * median(warp_calm));
+  CHECK(refined.warp_error.size() == pts.size());
+  CHECK(plain.warp_error == std::vector<float>(pts.size(), 0.0f));
 }

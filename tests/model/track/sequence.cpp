@@ -82,21 +82,25 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
       testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.error; });
   const double auc_fb =
       testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.fb_error; }).auc;
+  const double auc_warp =
+      testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.warp_error; }).auc;
   INFO("kept " << s.kept << "/" << s.candidates << ", survival " << s.survival() << ", median "
                << s.median << ", p95 " << s.p95 << ", AUC " << s.auc << " (" << s.positives
-               << " bad), AUC of the forward-backward error alone " << auc_fb);
-  // Measured (seed 31, 256^2): median 0.11, p95 0.56, survival 0.91, AUC
-  // 0.81 of the error (max of forward-backward and scale check) vs 0.73 of
-  // the forward-backward error alone.
-  CHECK(s.median < 0.2f);
-  CHECK(s.p95 < 0.8f);
+               << " bad), AUC of the forward-backward error alone " << auc_fb << ", of the warp error alone "
+               << auc_warp);
+  // Measured (seed 31, 256^2, affine refinement): median 0.077, p95 0.37,
+  // survival 0.87, AUC 0.967 of the error (max of forward-backward and warp
+  // error) vs 0.917 of the forward-backward error alone. Before the
+  // refinement (NCC + scale check): median 0.11, p95 0.56, AUC 0.81.
+  CHECK(s.median < 0.1f);
+  CHECK(s.p95 < 0.5f);
   CHECK(s.kept == r.report.survivors);
   CHECK(s.survival() > 0.8);
   // At 256^2 "more than 1 px" is twice as strict as at 512^2 (bench_track
   // measures the issue's figure there).
   REQUIRE(s.positives >= 10);
-  CHECK(s.auc > 0.76);
-  CHECK(s.auc > auc_fb + 0.04);  // the scale check adds what the round trip cannot see
+  CHECK(s.auc > 0.93);
+  CHECK(s.auc > auc_fb + 0.02);  // the warp error adds what the round trip cannot see
 
   // Hand landmarks (the named features, from their true frame-0 positions).
   std::vector<float> all;

@@ -25,7 +25,7 @@ Tracks sample_tracks() {
   h.locks = {1};
   h.round_trip_error = 0.125f;
   h.fb_error = 0.25f;
-  h.scale_error = 0.375f;
+  h.warp_error = 0.375f;
   h.error = 0.375f;
   Track a = h;
   a.name = "a0000";
@@ -62,7 +62,8 @@ TEST_CASE("tracks file: writes and reads back every field", "[track][tracks_io]"
     CHECK(r.tracks[i].weak_frames == t.tracks[i].weak_frames);
     CHECK(r.tracks[i].round_trip_error == Approx(t.tracks[i].round_trip_error));
     CHECK(r.tracks[i].fb_error == Approx(t.tracks[i].fb_error));
-    CHECK(r.tracks[i].scale_error == Approx(t.tracks[i].scale_error));
+    CHECK(r.tracks[i].warp_error == Approx(t.tracks[i].warp_error));
+    CHECK(r.tracks[i].scale_error == 0.0f);
     CHECK(r.tracks[i].error == Approx(t.tracks[i].error));
     for (int f = 0; f < 3; ++f) {
       CHECK((r.tracks[i].px[f] - t.tracks[i].px[f]).norm() < 1e-3);
@@ -158,4 +159,28 @@ TEST_CASE("tracks file: rejects malformed files with the key path", "[track][tra
   k["landmarks"][0].erase("weak_frames");
   Tracks r = parse_tracks_json(k.dump(), "ok.json");
   CHECK(r.tracks[0].locks.empty());
+}
+
+TEST_CASE("tracks file: reads files from before the warp check (scale_error, no warp_error or error)",
+          "[track][tracks_io]") {
+  nlohmann::json j = nlohmann::json::parse(tracks_to_json(sample_tracks()));
+  for (auto& l : j["landmarks"]) {
+    l.erase("warp_error");
+    l.erase("error");
+    l["scale_error"] = 0.5;
+  }
+  Tracks r = parse_tracks_json(j.dump(), "old.json");
+  REQUIRE(r.tracks.size() == 2);
+  CHECK(r.tracks[0].warp_error == 0.0f);
+  CHECK(r.tracks[0].scale_error == Approx(0.5));
+  CHECK(r.tracks[0].error == Approx(0.5));  // max(fb_error 0.25, scale_error 0.5)
+  // Re-saved, the old check stays with the track.
+  Tracks again = parse_tracks_json(tracks_to_json(r), "again.json");
+  CHECK(again.tracks[1].scale_error == Approx(0.5));
+  CHECK(again.tracks[1].error == Approx(0.5));
+  // A current file's error is what it says; without it, max(fb_error, warp_error).
+  nlohmann::json k = nlohmann::json::parse(tracks_to_json(sample_tracks()));
+  k["landmarks"][0].erase("error");
+  k["landmarks"][0]["warp_error"] = 0.625;
+  CHECK(parse_tracks_json(k.dump(), "new.json").tracks[0].error == Approx(0.625));
 }
