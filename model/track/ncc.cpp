@@ -371,62 +371,104 @@ inline float sample(const cv::Mat& img, float x, float y) {
   return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
 }
 
-// Forward-additive Gauss-Newton of I(A x + c) = g T(x) + b (T zero-mean,
-// x in pixels from the patch centre). The image gradient at the warped points
-// comes from the warped patch itself: dP/dx = grad I * A, so grad I = dP/dx * A^-1.
-std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const Templ& T, Eigen::Vector2f start,
-                                             float max_shift, int iterations, Scratch& sc) {
-  if (T.flat || image.cols < 2 || image.rows < 2) return std::nullopt;
-  const int t = T.t, h = t / 2, w = t + 2;
+// The frame-0 patch prepared for inverse-compositional affine registration
+// (Baker & Matthews 2004) with gain and bias projected out: its steepest-
+// descent images and Hessian depend on the patch only, so they are computed
+// once per track and reused in every frame of both passes.
+struct AffinePatch {
+  int t = 0;
+  std::vector<float> tz;  // t*t zero-mean pixels
+  float tt = 0;           // sum tz^2
+  std::vector<Eigen::Matrix<float, 6, 1>> sd;  // per pixel, orthogonal to the patch and to 1
+  Eigen::Matrix<float, 6, 6> h_inv;
+  bool ok = false;
+};
+
+// p is the patch centre in `img` (CV_8UC1); t odd.
+AffinePatch make_affine_patch(const cv::Mat& img, const Eigen::Vector2f& p, int t, Scratch& sc) {
+  AffinePatch P;
+  P.t = t;
+  const int h = t / 2, w = t + 2, n = t * t;
+  const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
+  sc.buf.resize(static_cast<size_t>(w) * w);
+  sub_block(img, p.x(), p.y(), w, w, sc.buf.data(), sc.sub);
+  P.tz.resize(n);
+  double mean = 0;
+  for (int y = 0; y < t; ++y)
+    for (int x = 0; x < t; ++x) mean += P.tz[y * t + x] = sc.buf[(y + 1) * w + x + 1];
+  mean /= n;
+  double tt = 0;
+  for (float& v : P.tz) v = static_cast<float>(v - mean), tt += static_cast<double>(v) * v;
+  P.tt = static_cast<float>(tt);
+  if (tt < 1e-6 * n) return P;
+  P.sd.resize(n);
+  Eigen::Matrix<double, 6, 1> sd_sum = Eigen::Matrix<double, 6, 1>::Zero(), sd_t = sd_sum;
+  for (int y = 0; y < t; ++y)
+    for (int x = 0; x < t; ++x) {
+      const float* r = sc.buf.data() + static_cast<size_t>(y + 1) * w + x + 1;
+      const float gx = 0.5f * (r[1] - r[-1]), gy = 0.5f * (r[w] - r[-w]);
+      const float u = (x - h) * inv_h, v = (y - h) * inv_h;
+      Eigen::Matrix<float, 6, 1>& s = P.sd[y * t + x];
+      s << gx, gy, gx * u, gx * v, gy * u, gy * v;
+      sd_sum += s.cast<double>();
+      sd_t += s.cast<double>() * P.tz[y * t + x];
+    }
+  // Project out the bias (constant) and gain (the patch) directions.
+  const Eigen::Matrix<float, 6, 1> m1 = (sd_sum / n).cast<float>(), mt = (sd_t / tt).cast<float>();
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k = 0; k < n; ++k) {
+    P.sd[k] -= m1 + mt * P.tz[k];
+    H += (P.sd[k] * P.sd[k].transpose()).cast<double>();
+  }
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(H);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-6 * H.trace())) return P;
+  P.h_inv = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity()).cast<float>();
+  P.ok = P.h_inv.allFinite();
+  return P;
+}
+
+// Inverse-compositional Gauss-Newton of I(A x + c) = g T(x) + b from c = start,
+// A = identity; gain and bias are fitted in closed form each step.
+std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffinePatch& P, Eigen::Vector2f start,
+                                                float max_shift, int iterations, Scratch& sc) {
+  if (!P.ok || image.cols < 2 || image.rows < 2) return std::nullopt;
+  const int t = P.t, h = t / 2, n = t * t;
   const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
   Eigen::Matrix2f A = Eigen::Matrix2f::Identity();
   Eigen::Vector2f c = start;
-  double g = 0.0, b = 0.0;
-  sc.win.resize(static_cast<size_t>(w) * w);
+  sc.win.resize(static_cast<size_t>(n));
   for (int it = 0; it < iterations; ++it) {
-    for (int y = -h - 1, k = 0; y <= h + 1; ++y)
-      for (int x = -h - 1; x <= h + 1; ++x, ++k) {
-        const float wx = A(0, 0) * x + A(0, 1) * y + c.x(), wy = A(1, 0) * x + A(1, 1) * y + c.y();
-        sc.win[k] = sample(image, wx, wy);
-      }
-    const float det = A.determinant();
-    if (!(det > 0.5f && det < 2.0f)) return std::nullopt;
-    const Eigen::Matrix2f Ai = A.inverse();
-    // Normal equations of J = [ix iy ix*u ix*v iy*u iy*v -T -1], u, v = x/h, y/h.
-    Eigen::Matrix<float, 8, 8> H = Eigen::Matrix<float, 8, 8>::Zero();
-    Eigen::Matrix<float, 8, 1> rhs = Eigen::Matrix<float, 8, 1>::Zero();
-    for (int y = -h; y <= h; ++y) {
-      const float* wm = sc.win.data() + static_cast<size_t>(y + h) * w;
-      const float* w0 = wm + w;
-      const float* wp = w0 + w;
-      const float* tr = T.z.data() + static_cast<size_t>(y + h) * t;
-      const float v = y * inv_h;
-      for (int x = -h; x <= h; ++x) {
-        const int k = x + h + 1;
-        const float px = 0.5f * (w0[k + 1] - w0[k - 1]), py = 0.5f * (wp[k] - wm[k]);
-        const float ix = px * Ai(0, 0) + py * Ai(1, 0), iy = px * Ai(0, 1) + py * Ai(1, 1);
-        const float u = x * inv_h, tv = tr[x + h];
-        Eigen::Matrix<float, 8, 1> J;
-        J << ix, iy, ix * u, ix * v, iy * u, iy * v, -tv, -1.0f;
-        const float r = w0[k] - static_cast<float>(g * tv + b);
-        H.selfadjointView<Eigen::Upper>().rankUpdate(J);
-        rhs -= r * J;
+    double sp = 0, spt = 0;
+    for (int y = -h, k = 0; y <= h; ++y) {
+      const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
+      for (int x = -h; x <= h; ++x, ++k) {
+        const float v = sample(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+        sc.win[k] = v;
+        sp += v;
+        spt += static_cast<double>(v) * P.tz[k];
       }
     }
-    const Eigen::Matrix<double, 8, 8> Hd = H.selfadjointView<Eigen::Upper>().toDenseMatrix().cast<double>();
-    const Eigen::Matrix<double, 8, 1> s = Hd.ldlt().solve(rhs.cast<double>());
-    if (!s.allFinite()) return std::nullopt;
-    Eigen::Vector2f dc(static_cast<float>(s[0]), static_cast<float>(s[1]));
-    if (dc.lpNorm<Eigen::Infinity>() > 1.0f) dc *= 1.0f / dc.lpNorm<Eigen::Infinity>();
-    c += dc;
-    Eigen::Matrix2f dA;
-    dA << static_cast<float>(s[2]), static_cast<float>(s[3]), static_cast<float>(s[4]), static_cast<float>(s[5]);
-    A += dA * inv_h;
-    g += s[6];
-    b += s[7];
+    const double gain = spt / P.tt, bias = sp / n;
+    if (!(gain > 1e-3)) return std::nullopt;  // flat or inverted: no match here
+    const float ig = static_cast<float>(1.0 / gain), b = static_cast<float>(bias);
+    Eigen::Matrix<float, 6, 1> g = Eigen::Matrix<float, 6, 1>::Zero();
+    for (int k = 0; k < n; ++k) g += P.sd[k] * ((sc.win[k] - b) * ig - P.tz[k]);
+    const Eigen::Matrix<float, 6, 1> dp = P.h_inv * g;
+    if (!dp.allFinite()) return std::nullopt;
+    // W <- W o W(dp)^-1, W(dp)(x) = (I + D) x + d.
+    Eigen::Matrix2f D;
+    D << dp[2], dp[3], dp[4], dp[5];
+    D *= inv_h;
+    Eigen::Vector2f d(dp[0], dp[1]);
+    if (d.lpNorm<Eigen::Infinity>() > 1.0f) d *= 1.0f / d.lpNorm<Eigen::Infinity>();
+    const Eigen::Matrix2f M = (Eigen::Matrix2f::Identity() + D).inverse();
+    A = A * M;
+    c -= A * d;
+    const float det = A.determinant();
+    if (!(det > 0.5f && det < 2.0f) || !c.allFinite()) return std::nullopt;
     if ((c - start).norm() > max_shift) return std::nullopt;
     // Converged when the centre and the patch's corners move less than 0.005 px.
-    if (dc.lpNorm<Eigen::Infinity>() < 0.005f && dA.lpNorm<Eigen::Infinity>() < 0.005f) break;
+    if (d.lpNorm<Eigen::Infinity>() < 0.005f && dp.tail<4>().lpNorm<Eigen::Infinity>() < 0.005f) break;
   }
   if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= image.cols - 1 && c.y() <= image.rows - 1)) return std::nullopt;
   return c;
@@ -434,13 +476,11 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const Templ& 
 
 }  // namespace
 
-std::optional<Eigen::Vector2f> register_affine(const cv::Mat& image, const cv::Mat& templ,
-                                               const Eigen::Vector2f& start, float max_shift, int iterations) {
-  assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
-  assert(image.type() == CV_8UC1);
-  cv::Mat c = templ.isContinuous() ? templ : templ.clone();
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from, const cv::Mat& to,
+                                               const Eigen::Vector2f& start, int size, float max_shift, int iterations) {
+  assert(from.type() == CV_8UC1 && to.type() == CV_8UC1 && size % 2 == 1);
   Scratch sc;
-  return refine_affine(image, make_templ(c.ptr<float>(0), c.cols), start, max_shift, iterations, sc);
+  return refine_affine(to, make_affine_patch(from, p_from, size, sc), start, max_shift, iterations, sc);
 }
 
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
@@ -466,13 +506,13 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
     const int ts = std::max(options.warp_template_size, params.template_size) | 1;
     tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
       Scratch sc;
-      const Templ T = extract_templ(seq.level(0, 0), start[i], ts, sc.buf, sc.sub);
+      const AffinePatch AP = make_affine_patch(seq.level(0, 0), start[i], ts, sc);
       float moved = 0.0f;
       for (PassTrack* pass : {&rt.forward[i], &rt.backward[i]}) {
         // The backward pass's frame 0 too: where it came back to is refined like the rest.
         for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
           Eigen::Vector2f& p = pass->px[f];
-          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), T, p, kMaxShift, 10, sc)) {
+          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc)) {
             if (pass == &rt.forward[i]) moved = std::max(moved, (*q - p).norm());
             p = *q;
           } else if (pass == &rt.forward[i]) {

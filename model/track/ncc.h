@@ -58,9 +58,10 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
 
 // How a round trip's positions are finished after the NCC passes.
 enum class Refinement {
-  // Every forward and backward position of frames 1..N-1 is re-registered by
-  // an affine warp (plus gain and bias) of the frame-0 patch, Gauss-Newton
-  // from the NCC position (Lucas-Kanade 1981; Baker & Matthews 2004): where
+  // Every forward and backward position (frames 1..N-1, and where the
+  // backward pass came back to in frame 0) is re-registered by an affine warp
+  // (gain and bias projected out) of the frame-0 patch, inverse-compositional
+  // Gauss-Newton from the NCC position (Baker & Matthews 2004): where
   // the skin stretches or shears inside the template, NCC's translation-only
   // match is biased the same way in both passes (the round trip cannot see
   // it); the warp removes most of that bias, and how far it had to move the
@@ -96,14 +97,15 @@ struct RoundTrip {
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                            const TrackerParams& params, const RoundTripOptions& options = {});
 
-// Affine + gain/bias registration of `templ` (float, odd square, the patch
-// centred on the point) in `image` (CV_8UC1) from `start`: Gauss-Newton on
-// sum_x |I(A x + c) - (g T(x) + b)|^2 over the centre c, the 2x2 A, g and b
-// (at most `iterations` steps). Returns the refined centre, or nullopt when
-// it moved more than `max_shift` px from start, the warp degenerated, or the
-// patch is flat. Exposed for tests.
-std::optional<Eigen::Vector2f> register_affine(const cv::Mat& image, const cv::Mat& templ,
-                                               const Eigen::Vector2f& start, float max_shift = 2.0f,
+// Registers the size x size patch of `from` centred at p_from (both CV_8UC1)
+// in `to` under an affine warp, gain and bias: inverse-compositional
+// Gauss-Newton on sum_x |I_to(A x + c) - (g T(x) + b)|^2 over the centre c and
+// the 2x2 A, from c = start, A = identity, with g and b fitted in closed form
+// (at most `iterations` steps). Returns the refined centre, or nullopt when it
+// moved more than `max_shift` px from start, the warp degenerated, or the
+// patch is flat or textured along one direction only. Exposed for tests.
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from, const cv::Mat& to,
+                                               const Eigen::Vector2f& start, int size = 15, float max_shift = 2.0f,
                                                int iterations = 10);
 
 // One coarse-to-fine step: registers the template of frame `from` at `p_from`

@@ -1,10 +1,13 @@
 // Tracking against truth on a generated sequence (issue 3's Done-when
 // figures), ours against OpenCV's pyramidal Lucas-Kanade under the same
-// forward-backward rejection, then the speed of both.
+// forward-backward rejection, then the speed of both. The report printed
+// before the benchmarks ends with a one-line summary: AUC, median, p95,
+// survival, hand median and max, frames/s of ours and of LK.
 //
 // The sequence: `heightface-cli synth` with 60 frames at 512^2, seed 1001 (a
-// seed never used to tune the tracker), generated once into
-// $HEIGHTFACE_BENCH_TRACK_DIR or /tmp/heightface-bench-track-1001. Every
+// seed never used to tune the tracker; $HEIGHTFACE_BENCH_TRACK_SEED for
+// another), generated once into $HEIGHTFACE_BENCH_TRACK_DIR or
+// /tmp/heightface-bench-track-SEED. Every
 // track is seeded at a ground_truth/points.json material point's frame-0
 // position and compared with the same point in every frame where it is
 // visible; the named features are tracked as hand landmarks from their true
@@ -32,7 +35,12 @@ using namespace hf::track;
 namespace {
 
 constexpr int kFrames = 60, kSize = 512;
-constexpr std::uint64_t kSeed = 1001;
+// HEIGHTFACE_BENCH_TRACK_SEED picks another sequence (e.g. 2024, the second
+// unseen seed of the issue's note); the tracker was tuned on seeds 7 and 8.
+std::uint64_t bench_seed() {
+  const char* s = std::getenv("HEIGHTFACE_BENCH_TRACK_SEED");
+  return s ? std::strtoull(s, nullptr, 10) : 1001;
+}
 
 struct Fixture {
   fs::path dir;
@@ -48,12 +56,13 @@ Fixture& fixture() {
   static Fixture fx = [] {
     Fixture f;
     const char* env = std::getenv("HEIGHTFACE_BENCH_TRACK_DIR");
-    f.dir = env ? fs::path(env) : fs::temp_directory_path() / "heightface-bench-track-1001";
+    f.dir = env ? fs::path(env)
+                : fs::temp_directory_path() / ("heightface-bench-track-" + std::to_string(bench_seed()));
     if (!fs::exists(f.dir / "ground_truth" / "points.json")) {
       hf::synth::Options o;
       o.frames = kFrames;
       o.texture_size = kSize;
-      o.seed = kSeed;
+      o.seed = bench_seed();
       std::fprintf(stderr, "generating %s ...\n", f.dir.c_str());
       hf::synth::generate(f.dir, o);
     }
@@ -129,6 +138,19 @@ void print_auto(const char* who, const testing::AutoScore& s) {
               s.p95, s.auc, s.positives);
 }
 
+// Frames per second of a round trip (forward N-1 frames + back N-1) of the
+// 1000 seeded candidates, best of two runs.
+template <class F>
+double frames_per_s(const Sequence& seq, F&& round_trip) {
+  double best = 1e30;
+  for (int k = 0; k < 2; ++k) {
+    auto t0 = std::chrono::steady_clock::now();
+    round_trip();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return 2.0 * (seq.num_frames() - 1) / best;
+}
+
 void report_accuracy() {
   Fixture& fx = fixture();
   TrackOptions o;
@@ -152,12 +174,25 @@ void report_accuracy() {
   std::vector<Track> autos(r.candidates.tracks.begin() + fx.named.size(), r.candidates.tracks.end());
   auto err = [](const Track& t) { return t.error; };
   auto fb = [](const Track& t) { return t.fb_error; };
+  auto warp = [](const Track& t) { return t.warp_error; };
   auto rt = [](const Track& t) { return t.round_trip_error; };
   testing::AutoScore ours = testing::score_auto(autos, fx.gt, fx.material_index, err);
   print_auto("ours", ours);
-  std::printf("      ROC AUC of the forward-backward error alone: %.3f, of the frame-0 round-trip error alone: %.3f\n",
+  std::printf("      ROC AUC of the forward-backward error alone: %.3f, of the warp error alone: %.3f, "
+              "of the frame-0 round-trip error alone: %.3f\n",
               testing::score_auto(autos, fx.gt, fx.material_index, fb).auc,
+              testing::score_auto(autos, fx.gt, fx.material_index, warp).auc,
               testing::score_auto(autos, fx.gt, fx.material_index, rt).auc);
+  // The NCC tracker alone (no affine refinement), same parameters and threshold.
+  {
+    TrackOptions plain = o;
+    plain.round_trip.refinement = Refinement::None;
+    std::vector<Eigen::Vector2f> start;
+    for (const auto& l : fx.material) start.push_back(l.px);
+    testing::AutoScore s = testing::score_auto(track_candidates(fx.seq, start, fx.chosen, plain), fx.gt,
+                                               fx.material_index, err);
+    print_auto("NCC", s);
+  }
   std::vector<Eigen::Vector2f> start;
   for (const auto& l : fx.material) start.push_back(l.px);
   testing::AutoScore lk = testing::score_auto(track_lk(fx.seq, start, o), fx.gt, fx.material_index, fb);
@@ -173,6 +208,16 @@ void report_accuracy() {
                 testing::pct(tt.err, 0.5), tt.max_err(), r.candidates.tracks[h].weak_frames.size());
   }
   std::printf("hand landmarks: median %.3f px, max %.3f px\n", testing::pct(all, 0.5), worst);
+
+  const double fps_ours = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
+  const double fps_ncc = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen, {Refinement::None}); });
+  const double fps_lk = frames_per_s(fx.seq, [&] { track_lk(fx.seq, fx.seeds1000, o); });
+  std::printf("speed, %zu seeded candidates, round trip: ours %.1f frames/s (NCC alone %.1f), LK %.1f frames/s\n",
+              fx.seeds1000.size(), fps_ours, fps_ncc, fps_lk);
+  std::printf("summary: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  hand median %.3f max %.3f px  "
+              "ours %.1f frames/s | LK: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  %.1f frames/s\n",
+              ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst, fps_ours, lk.auc,
+              lk.median, lk.p95, 100 * lk.survival(), fps_lk);
   std::printf("done-when: auto median <= 0.5 [%s], p95 <= 1.5 [%s], survival >= 70 %% [%s], "
               "AUC >= 0.9 [%s], hand median <= 1 [%s], hand max <= 3 [%s], ours at least as accurate as LK [%s]\n\n",
               ours.median <= 0.5 ? "ok" : "NO", ours.p95 <= 1.5 ? "ok" : "NO",

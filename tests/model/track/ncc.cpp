@@ -97,21 +97,25 @@ TEST_CASE("affine refinement: registers a sheared, stretched patch that NCC matc
     float s = 0;
     const Eigen::Vector2f q = register_template(f1, templ, truth + Eigen::Vector2f(0.6f, -0.5f), 3, &s);
     err_ncc.push_back((q - truth).norm());
-    std::optional<Eigen::Vector2f> r = register_affine(f1, templ, q);
+    std::optional<Eigen::Vector2f> r = register_affine(base, p, f1, q);
     REQUIRE(r);
     err_affine.push_back((*r - truth).norm());
   }
   INFO("median error: NCC " << median(err_ncc) << ", affine " << median(err_affine));
-  CHECK(median(err_affine) < 0.06);
-  CHECK(*std::max_element(err_affine.begin(), err_affine.end()) < 0.15);
+  // Measured: NCC 0.19, affine 0.021 (max 0.053).
+  CHECK(median(err_affine) < 0.04);
+  CHECK(*std::max_element(err_affine.begin(), err_affine.end()) < 0.1);
   CHECK(median(err_affine) < 0.5 * median(err_ncc));
 
-  // A flat patch cannot be registered; a start far outside the basin runs past max_shift.
-  cv::Mat flat(15, 15, CV_32F, cv::Scalar(100));
-  CHECK_FALSE(register_affine(f1, flat, {80.0f, 80.0f}));
-  cv::Mat templ;
-  cv::getRectSubPix(base, cv::Size(15, 15), cv::Point2f(80, 80), templ, CV_32F);
-  CHECK_FALSE(register_affine(f1, templ, apply({80.0f, 80.0f}) + Eigen::Vector2f(1.5f, 0.0f), 0.5f));
+  // A flat patch (or one textured along one direction only) cannot be
+  // registered; a start far outside the basin runs past max_shift.
+  cv::Mat flat(64, 64, CV_8UC1, cv::Scalar(100));
+  CHECK_FALSE(register_affine(flat, {32.0f, 32.0f}, flat, {32.0f, 32.0f}));
+  cv::Mat stripes(64, 64, CV_8UC1);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) stripes.at<uchar>(y, x) = static_cast<uchar>(128 + 100 * std::sin(0.5 * x));
+  CHECK_FALSE(register_affine(stripes, {32.0f, 32.0f}, stripes, {32.0f, 32.0f}));
+  CHECK_FALSE(register_affine(base, {80.0f, 80.0f}, f1, apply({80.0f, 80.0f}) + Eigen::Vector2f(1.5f, 0.0f), 15, 0.5f));
 }
 
 TEST_CASE("round trip: the affine refinement removes the bias a stretching texture gives both passes, "
@@ -148,6 +152,7 @@ TEST_CASE("round trip: the affine refinement removes the bias a stretching textu
     CHECK(true_err(refined, i) < 0.25);
     warp_calm.push_back(refined.warp_error[i]);
   }
+  // Measured: band NCC 0.39, refined 0.19, fb 0.06, warp error 0.26 (calm 0.019).
   INFO("band: max true error NCC " << median(e_plain) << " refined " << median(e_refined) << ", fb "
                                    << median(fb_plain) << ", warp error band " << median(warp_band)
                                    << " calm " << median(warp_calm));

@@ -89,9 +89,10 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
                << " bad), AUC of the forward-backward error alone " << auc_fb << ", of the warp error alone "
                << auc_warp);
   // Measured (seed 31, 256^2, affine refinement): median 0.077, p95 0.37,
-  // survival 0.87, AUC 0.967 of the error (max of forward-backward and warp
-  // error) vs 0.917 of the forward-backward error alone. Before the
-  // refinement (NCC + scale check): median 0.11, p95 0.56, AUC 0.81.
+  // survival 0.86, AUC 0.977 of the error (max of forward-backward and warp
+  // error), 0.955 of the forward-backward error alone, 0.975 of the warp
+  // error alone. Before the refinement (NCC + scale check): median 0.11,
+  // p95 0.56, AUC 0.81.
   CHECK(s.median < 0.1f);
   CHECK(s.p95 < 0.5f);
   CHECK(s.kept == r.report.survivors);
@@ -99,8 +100,9 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
   // At 256^2 "more than 1 px" is twice as strict as at 512^2 (bench_track
   // measures the issue's figure there).
   REQUIRE(s.positives >= 10);
-  CHECK(s.auc > 0.93);
-  CHECK(s.auc > auc_fb + 0.02);  // the warp error adds what the round trip cannot see
+  CHECK(s.auc > 0.94);
+  CHECK(s.auc >= auc_fb);  // the warp error adds, never takes away
+  CHECK(auc_warp > 0.9);   // and on its own sees the bias both passes share
 
   // Hand landmarks (the named features, from their true frame-0 positions).
   std::vector<float> all;
