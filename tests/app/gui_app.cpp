@@ -180,7 +180,10 @@ TEST_CASE("gui: the split view shows the training frame's raw scan beside the mo
       face += p[2] > 120 && p[2] > p[0] + 25;               // reddish skin, not the grey-blue background
     }
   INFO(face << " skin pixels of " << right.area());
-  CHECK(face > right.area() / 5);
+  // About a fifth either way (16143 with the NCC tracks, 15755 with the
+  // affine-refined ones: the model, hence the framing, follows the tracks);
+  // the background alone gives next to none.
+  CHECK(face > right.area() / 6);
   CHECK(diff(one.shot, split.shot, right, 8).fraction > 0.2);
 }
 
