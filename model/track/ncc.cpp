@@ -118,24 +118,66 @@ Templ extract_templ(const cv::Mat& img, const Eigen::Vector2f& p, int t, std::ve
   return make_templ(buf.data(), t);
 }
 
-// NCC of T against every offset of a (t + 2r)^2 window: scores (2r+1)^2, row-major.
-void ncc_scores(const Templ& T, const float* win, int r, float* scores) {
-  const int t = T.t, ws = t + 2 * r, n = t * t;
-  for (int oy = 0; oy <= 2 * r; ++oy)
-    for (int ox = 0; ox <= 2 * r; ++ox) {
-      float c = 0, s1 = 0, s2 = 0;
-      for (int y = 0; y < t; ++y) {
-        const float* w = win + static_cast<size_t>(oy + y) * ws + ox;
-        const float* z = T.z.data() + static_cast<size_t>(y) * t;
-        for (int x = 0; x < t; ++x) {
-          c += z[x] * w[x];
-          s1 += w[x];
-          s2 += w[x] * w[x];
-        }
-      }
-      float var = s2 - s1 * s1 / n;
-      scores[oy * (2 * r + 1) + ox] = (T.flat || var < 1e-3f * n) ? 0.0f : c / std::sqrt(var);
+// acc[ox] += sum_{y,x} T(y, x) win(oy + y, ox + x) for ox < side (SIDE: side
+// known at compile time, or 0).
+template <int SIDE>
+inline void correlate_row(const Templ& T, const float* win, int ws, int oy, int side, float* acc) {
+  const int t = T.t, n_ox = SIDE > 0 ? SIDE : side;
+  for (int y = 0; y < t; ++y) {
+    const float* wrow = win + static_cast<size_t>(oy + y) * ws;
+    const float* z = T.z.data() + static_cast<size_t>(y) * t;
+    for (int x = 0; x < t; ++x) {
+      const float zx = z[x];
+      const float* w = wrow + x;
+      for (int ox = 0; ox < n_ox; ++ox) acc[ox] += zx * w[ox];
     }
+  }
+}
+
+// NCC of T against every offset of a (t + 2r)^2 window: scores (2r+1)^2,
+// row-major. The window's sums and sums of squares under each offset come
+// from summed-area tables (double: exact for pixel values), so only the
+// correlation itself costs t^2 per offset.
+void ncc_scores(const Templ& T, const float* win, int r, float* scores, std::vector<double>& sat,
+                std::vector<float>& row) {
+  const int t = T.t, ws = t + 2 * r, n = t * t, sw = ws + 1;
+  sat.assign(static_cast<size_t>(2) * sw * sw, 0.0);
+  double* s1t = sat.data();
+  double* s2t = s1t + static_cast<size_t>(sw) * sw;
+  for (int y = 0; y < ws; ++y) {
+    double r1 = 0, r2 = 0;
+    const float* w = win + static_cast<size_t>(y) * ws;
+    for (int x = 0; x < ws; ++x) {
+      r1 += w[x];
+      r2 += static_cast<double>(w[x]) * w[x];
+      const size_t k = static_cast<size_t>(y + 1) * sw + x + 1;
+      s1t[k] = s1t[k - sw] + r1;
+      s2t[k] = s2t[k - sw] + r2;
+    }
+  }
+  auto box = [&](const double* tab, int ox, int oy) {
+    const size_t a = static_cast<size_t>(oy) * sw + ox, b = a + static_cast<size_t>(t) * sw;
+    return tab[b + t] - tab[b] - tab[a + t] + tab[a];
+  };
+  // The correlations of one row of offsets at once: the innermost loop runs
+  // along the offsets, contiguous in the window, so it vectorises.
+  const int side = 2 * r + 1;
+  row.resize(side);
+  float* acc = row.data();
+  for (int oy = 0; oy < side; ++oy) {
+    std::fill(acc, acc + side, 0.0f);
+    switch (side) {  // the search radii in use get a fixed trip count (unrolled)
+      case 5: correlate_row<5>(T, win, ws, oy, side, acc); break;
+      case 9: correlate_row<9>(T, win, ws, oy, side, acc); break;
+      case 13: correlate_row<13>(T, win, ws, oy, side, acc); break;
+      default: correlate_row<0>(T, win, ws, oy, side, acc); break;
+    }
+    for (int ox = 0; ox < side; ++ox) {
+      const double s1 = box(s1t, ox, oy), s2 = box(s2t, ox, oy);
+      const float var = static_cast<float>(s2 - s1 * s1 / n);
+      scores[oy * side + ox] = (T.flat || var < 1e-3f * n) ? 0.0f : acc[ox] / std::sqrt(var);
+    }
+  }
 }
 
 // Vertex offset of the parabola through (-1, a), (0, b), (1, c), within [-0.5, 0.5].
@@ -153,6 +195,8 @@ Eigen::Vector2f clamp_to(const cv::Mat& image, Eigen::Vector2f p) {
 
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
+  std::vector<double> sat;
+  std::vector<float> row;
 };
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
@@ -221,7 +265,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
   float best = -2.0f;
   for (int attempt = 0; attempt < 3; ++attempt) {
     int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win.data());
-    ncc_scores(T, sc.win.data(), r, sc.scores.data());
+    ncc_scores(T, sc.win.data(), r, sc.scores.data(), sc.sat, sc.row);
     best = -2.0f;
     for (int k = 0; k < side * side; ++k)
       if (sc.scores[k] > best) best = sc.scores[k], bx = k % side, by = k / side;
