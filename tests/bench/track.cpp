@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <regex>
 
@@ -139,16 +140,23 @@ void print_auto(const char* who, const testing::AutoScore& s) {
 }
 
 // Frames per second of a round trip (forward N-1 frames + back N-1) of the
-// 1000 seeded candidates, best of two runs.
+// 1000 seeded candidates, best of two runs: by the wall clock (all cores) and
+// per CPU second (process CPU time, steadier on a shared machine).
+struct Speed {
+  double wall = 0, cpu = 0;
+};
 template <class F>
-double frames_per_s(const Sequence& seq, F&& round_trip) {
-  double best = 1e30;
+Speed frames_per_s(const Sequence& seq, F&& round_trip) {
+  double best_wall = 1e30, best_cpu = 1e30;
   for (int k = 0; k < 2; ++k) {
-    auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     round_trip();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best_cpu = std::min(best_cpu, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    best_wall = std::min(best_wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
-  return 2.0 * (seq.num_frames() - 1) / best;
+  const double frames = 2.0 * (seq.num_frames() - 1);
+  return {frames / best_wall, frames / best_cpu};
 }
 
 void report_accuracy() {
@@ -209,11 +217,14 @@ void report_accuracy() {
   }
   std::printf("hand landmarks: median %.3f px, max %.3f px\n", testing::pct(all, 0.5), worst);
 
-  const double fps_ours = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
-  const double fps_ncc = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen, {Refinement::None}); });
-  const double fps_lk = frames_per_s(fx.seq, [&] { track_lk(fx.seq, fx.seeds1000, o); });
-  std::printf("speed, %zu seeded candidates, round trip: ours %.1f frames/s (NCC alone %.1f), LK %.1f frames/s\n",
-              fx.seeds1000.size(), fps_ours, fps_ncc, fps_lk);
+  const Speed ours_s = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
+  const Speed ncc_s =
+      frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen, {Refinement::None}); });
+  const Speed lk_s = frames_per_s(fx.seq, [&] { track_lk(fx.seq, fx.seeds1000, o); });
+  const double fps_ours = ours_s.wall, fps_lk = lk_s.wall;
+  std::printf("speed, %zu seeded candidates, round trip, frames/s (per CPU second): ours %.1f (%.1f), NCC alone "
+              "%.1f (%.1f), LK %.1f (%.1f)\n",
+              fx.seeds1000.size(), ours_s.wall, ours_s.cpu, ncc_s.wall, ncc_s.cpu, lk_s.wall, lk_s.cpu);
   std::printf("summary: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  hand median %.3f max %.3f px  "
               "ours %.1f frames/s | LK: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  %.1f frames/s\n",
               ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst, fps_ours, lk.auc,
