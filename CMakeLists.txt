@@ -16,17 +16,19 @@ option(HEIGHTFACE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(HEIGHTFACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEIGHTFACE_BUILD_GUI "Build the GUI and the GL engine" ON)
 
+# The fuzzers need the sanitizers (one clang build serves both the sanitizer
+# run of the test suite and the fuzzers, see .ci/sanitize.sh).
+if(HEIGHTFACE_BUILD_FUZZERS)
+  set(HEIGHTFACE_SANITIZE ON)
+endif()
 if(HEIGHTFACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-if(HEIGHTFACE_BUILD_FUZZERS)
-  # One clang build serves both the sanitizer run of the test suite and the
-  # fuzzers: everything is instrumented for libFuzzer, ASan and UBSan.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+# Build type Sanitize (.ci/sanitize.sh): the flags of CMAKE_CXX_FLAGS_SANITIZE
+# (-O0: instrumented code compiles twice as fast) for the tests and the CLI,
+# the numeric library at -O1 (model/CMakeLists.txt) so the tests run fast.
+set(HEIGHTFACE_SANITIZE_MODEL_OPT -O1 CACHE STRING "Optimisation of heightface_model in a Sanitize build")
 
 # Warnings for our own targets only (third-party headers are included as SYSTEM).
 add_library(heightface_warnings INTERFACE)

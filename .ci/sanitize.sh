@@ -8,10 +8,11 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${HEIGHTFACE_SANITIZE_DIR:-build-sanitize}
 LAUNCHER=()
 command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-# -O1 with line tables only: ASan's usual trade-off (readable stacks, about
-# half the compile time of -O2 -g).
+# Line tables only (readable stacks). The tests and the CLI at -O0: instrumented
+# code compiles about twice as fast as at -O1; the numeric library at -O1
+# (HEIGHTFACE_SANITIZE_MODEL_OPT), so the suite still runs in minutes.
 CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
-  -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_SANITIZE="-O1 -gline-tables-only" \
+  -DCMAKE_CXX_FLAGS_SANITIZE="-O0 -gline-tables-only" -DCMAKE_C_FLAGS_SANITIZE="-O0 -gline-tables-only" \
   -DHEIGHTFACE_BUILD_FUZZERS=ON -DHEIGHTFACE_BUILD_GUI=OFF -DHEIGHTFACE_BUILD_BENCHMARKS=OFF \
   "${LAUNCHER[@]}" >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)"

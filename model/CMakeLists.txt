@@ -11,6 +11,18 @@ target_link_libraries(heightface_model
   PRIVATE heightface_warnings OpenMeshCore TinyGLTF::TinyGLTF embree TBB::tbb)
 target_compile_definitions(heightface_model PUBLIC
   HEIGHTFACE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+target_compile_options(heightface_model PRIVATE $<$<CONFIG:Sanitize>:${HEIGHTFACE_SANITIZE_MODEL_OPT}>)
+# The readers of files a user hands in (tests/fuzz/ fuzzes each): with
+# HEIGHTFACE_BUILD_FUZZERS they carry libFuzzer's coverage instrumentation, the
+# rest of the library does not (it would only slow the build).
+set(HEIGHTFACE_READER_SOURCES scan/mesh_io.cpp scan/landmarks.cpp scan/scan_folder.cpp scan/ground_truth.cpp
+    track/tracks.cpp pca/model_io.cpp gltf/gltf_reader.cpp gltf/glb_meshopt.cpp gltf/param_track.cpp
+    ingest/cameras.cpp)
+if(HEIGHTFACE_BUILD_FUZZERS)
+  list(TRANSFORM HEIGHTFACE_READER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  set_source_files_properties(${HEIGHTFACE_READER_SOURCES} TARGET_DIRECTORY heightface_model
+                              PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 # Optional: EXT_meshopt_compression in the glTF export (Debian: libmeshoptimizer-dev).
 find_package(meshoptimizer CONFIG QUIET)
 if(meshoptimizer_FOUND)

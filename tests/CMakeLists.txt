@@ -1,8 +1,13 @@
 # Tests mirror the source tree: tests/model/<stage>.cpp for model/<stage>/.
 file(GLOB_RECURSE HEIGHTFACE_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+# heightface_fuzz_readers (the readers behind the fuzz targets, replayed by
+# tests/model/reliability/fuzz_replay.cpp) and, with HEIGHTFACE_BUILD_FUZZERS,
+# the libFuzzer targets.
+add_subdirectory(fuzz)
+
 add_executable(heightface_tests main.cpp ${HEIGHTFACE_TEST_SOURCES})
-target_link_libraries(heightface_tests PRIVATE heightface_model Catch2::Catch2 heightface_warnings)
+target_link_libraries(heightface_tests PRIVATE heightface_model heightface_fuzz_readers Catch2::Catch2 heightface_warnings)
 target_compile_definitions(heightface_tests PRIVATE
   HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   HEIGHTFACE_CLI_PATH="$<TARGET_FILE:heightface-cli>")
@@ -44,6 +49,3 @@ if(HEIGHTFACE_BUILD_BENCHMARKS)
   endif()
 endif()
 
-if(HEIGHTFACE_BUILD_FUZZERS)
-  add_subdirectory(fuzz)
-endif()

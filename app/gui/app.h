@@ -2,6 +2,7 @@
 // The Heightface GUI's state and its panels. main.cpp sets up the window and
 // ImGui, then every frame calls App::tick() and the panels; each panel is its
 // own file (panel_*.cpp) and only reads and writes the App it is given.
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -36,6 +37,24 @@ struct LandmarkDrag {
   float x = 0, y = 0;
 };
 
+// --view: how the window is set up once the model is shown (the handle for
+// screenshots of every view). Comma-separated items:
+//   shading=textured|clay|height|normals, light=off, wireframe, coarse,
+//   image=texture|height|mask (the mean-shape image panel),
+//   landmarks (open the landmark editor on the shown frame),
+//   mask-disc=X:Y:R (paint a disc of radius R texels at texel (X, Y) into the
+//   mask editor and preview the substitutes, as the brush and the
+//   "Preview substitutes" button do).
+struct ViewSettings {
+  int shading = -1;   // engine::Shading, -1: unchanged
+  bool light_off = false, wireframe = false, coarse = false;
+  int image = -1;     // ImagePanel, -1: unchanged
+  bool landmarks = false;
+  std::vector<std::array<float, 3>> mask_discs;  // X, Y, R in mean-shape texels
+};
+// Throws hf::Error naming the bad item.
+ViewSettings parse_view_settings(const std::string& text);
+
 // Command-line options (also the UI tests' handles).
 struct Options {
   std::filesystem::path input;       // SCAN_DIR or MODEL_DIR; empty: the demo
@@ -52,6 +71,7 @@ struct Options {
                                      // (4 on a GPU, 0 on a software rasteriser like llvmpipe)
   std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
   std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
+  ViewSettings view;                 // --view, applied once the model is shown
   std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
   std::string export_options;        // --export-options lod=L,modes=K,animation=A,...
   bool autosave_batch = false;       // --autosave: batch runs (--screenshot, --headless) autosave too
@@ -143,6 +163,7 @@ struct LandmarkEditor {
   int texture_frame = -1;
   int edits = 0;
   std::string status;
+  bool expand = false;  // open the (collapsed) window on the next frame (--view landmarks)
 };
 
 // Opens the landmark editor on the loaded model's scan folder and tracks.
@@ -153,6 +174,9 @@ void open_landmark_editor(App& app);
 // re-tracked) and autosaves the tracks file atomically. Returns false (no
 // edit) for a move under a quarter pixel; throws hf::Error from the editor.
 bool landmark_drop(App& app, int index, const Eigen::Vector2f& pos);
+// Shows the model with `mask` (R x R CV_8UC1, 255 masked) as the mask
+// editor's preview does: the same modes, the masked texels substituted.
+void apply_mask(App& app, const cv::Mat& mask);
 
 
 // The original scan frame beside the model (View menu): the training

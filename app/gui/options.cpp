@@ -69,6 +69,8 @@ Options parse_options(int argc, char** argv) {
         o.recover = Options::Recover::Ask;
       else
         throw Error("--recover takes yes, no or ask");
+    } else if (a == "--view") {
+      o.view = parse_view_settings(value(i, a));
     } else if (a == "--split") {
       o.split = true;
     } else if (a == "--headless") {

@@ -14,8 +14,6 @@
 
 namespace hf::gui {
 
-namespace {
-
 void apply_mask(App& app, const cv::Mat& mask) {
   // The preview model: the same modes, the edited mask. Texels newly
   // unmasked have no model data (zero) until the model is rebuilt.
@@ -30,8 +28,6 @@ void apply_mask(App& app, const cv::Mat& mask) {
   app.set_params(params);
   app.frame = frame;
 }
-
-}  // namespace
 
 void panel_images(App& app) {
   place(false, 0.0f, 0.58f);

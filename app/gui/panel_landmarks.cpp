@@ -74,6 +74,10 @@ void panel_landmarks(App& app) {
   ImGui::SetNextWindowPos(ImVec2(370, menu_height() + 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(560, std::min(640.0f, d.y - 20)), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
+  if (e.expand) {
+    ImGui::SetNextWindowCollapsed(false, ImGuiCond_Always);
+    e.expand = false;
+  }
   if (!ImGui::Begin("Landmark editor")) {
     ImGui::End();
     return;

@@ -3,6 +3,7 @@
 // --stats writes what the frame showed.
 #include <algorithm>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "app/gui/app.h"
 #include "engine/gl/context.h"
@@ -12,9 +13,90 @@
 
 namespace hf::gui {
 
+ViewSettings parse_view_settings(const std::string& text) {
+  ViewSettings v;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    start = end + 1;
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    const std::string key = item.substr(0, eq), val = eq == std::string::npos ? "" : item.substr(eq + 1);
+    auto pick = [&](std::initializer_list<const char*> names) {
+      int i = 0;
+      for (const char* n : names) {
+        if (val == n) return i;
+        ++i;
+      }
+      throw Error("--view " + item + ": unknown value '" + val + "'");
+    };
+    if (key == "shading") {
+      v.shading = pick({"textured", "clay", "height", "normals"});
+    } else if (key == "light" && val == "off") {
+      v.light_off = true;
+    } else if (key == "wireframe" && val.empty()) {
+      v.wireframe = true;
+    } else if (key == "coarse" && val.empty()) {
+      v.coarse = true;
+    } else if (key == "image") {
+      v.image = pick({"texture", "height", "mask"});
+    } else if (key == "landmarks" && val.empty()) {
+      v.landmarks = true;
+    } else if (key == "mask-disc") {
+      std::array<float, 3> d{};
+      char* e = nullptr;
+      const char* c = val.c_str();
+      for (int k = 0; k < 3; ++k) {
+        d[k] = std::strtof(c, &e);
+        if (e == c || (k < 2 && *e != ':') || (k == 2 && *e)) throw Error("--view " + item + ": takes mask-disc=X:Y:R");
+        c = e + 1;
+      }
+      if (d[2] <= 0) throw Error("--view " + item + ": the radius must be positive");
+      v.mask_discs.push_back(d);
+    } else {
+      throw Error("--view: unknown item '" + item +
+                  "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, mask-disc=X:Y:R)");
+    }
+  }
+  return v;
+}
+
+namespace {
+
+void apply_view(App& app, const ViewSettings& v) {
+  if (v.shading >= 0) app.draw.shading = static_cast<engine::Shading>(v.shading);
+  if (v.light_off) app.draw.lighting = false;
+  app.draw.wireframe |= v.wireframe;
+  app.draw.coarse_overlay |= v.coarse;
+  if (v.image >= 0) app.image_panel = static_cast<ImagePanel>(v.image);
+  if (!v.mask_discs.empty()) {
+    app.image_panel = ImagePanel::Mask;
+    const int R = app.renderer->image_size();
+    cv::Mat edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1) : app.loaded->face.mask.clone();
+    for (const auto& d : v.mask_discs)
+      cv::circle(edit, cv::Point(static_cast<int>(d[0]), static_cast<int>(d[1])), static_cast<int>(d[2]),
+                 cv::Scalar(255), cv::FILLED);
+    apply_mask(app, edit);
+    app.mask_edit = edit;
+    app.mask_dirty = true;  // previewed, not saved
+  }
+  if (v.landmarks) {
+    if (!app.landmarks.editor) open_landmark_editor(app);
+    app.landmarks.expand = true;
+  }
+}
+
+}  // namespace
+
 void run_script(App& app) {
   if (app.script_done || !app.renderer || app.job) return;
   app.script_done = true;
+  try {
+    apply_view(app, app.options.view);
+  } catch (const std::exception& e) {
+    app.report(e.what());
+  }
   for (const LandmarkDrag& d : app.options.drags) {
     try {
       if (!app.landmarks.editor) open_landmark_editor(app);
@@ -67,6 +149,14 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     j["model_dir"] = app.loaded->model_dir.string();
   }
   j["split"] = app.scan.on;
+  j["view"] = {{"shading", static_cast<int>(app.draw.shading)},
+               {"lighting", app.draw.lighting},
+               {"wireframe", app.draw.wireframe},
+               {"coarse", app.draw.coarse_overlay},
+               {"image", static_cast<int>(app.image_panel)},
+               {"height_range_mm", app.draw.height_range_mm},
+               {"landmark_editor", app.landmarks.editor != nullptr},
+               {"mask_texels", app.mask_edit.empty() ? -1 : cv::countNonZero(app.mask_edit)}};
   if (app.scan.on) {
     nlohmann::json sv;
     sv["training_frame"] = app.scan.shown;

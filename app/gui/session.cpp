@@ -34,6 +34,33 @@ fs::path tracks_path(const fs::path& model_dir) { return model_dir.parent_path()
 
 namespace {
 
+// The scan folder a model folder was built from, where the layout tells:
+// SCAN/.heightface/model (heightface SCAN_DIR) or DIR/model beside DIR/scan
+// (the demo's cache). Empty when neither holds a scan folder.
+fs::path scan_of_model(const fs::path& model_dir) {
+  const fs::path m = fs::absolute(model_dir).lexically_normal();
+  const fs::path parent = m.has_filename() ? m.parent_path() : m.parent_path().parent_path();
+  std::error_code ec;
+  for (const fs::path& c : {parent.filename() == ".heightface" ? parent.parent_path() : fs::path(), parent / "scan"})
+    if (!c.empty() && fs::exists(c / "sequence.json", ec)) return c;
+  return {};
+}
+
+// The height view's colour range: the 95th percentile of |mean height| over
+// the face (a fixed range saturates on faces whose coarse mesh stands far off
+// the scan), at least 0.5 mm, rounded up to 0.5 mm.
+float height_range(const engine::FaceData& f) {
+  std::vector<float> h;
+  if (f.mean_height.type() != CV_32FC1) return 3.0f;
+  for (int y = 0; y < f.mean_height.rows; ++y)
+    for (int x = 0; x < f.mean_height.cols; ++x)
+      if (f.mask.empty() || f.mask.at<uchar>(y, x) == 0) h.push_back(std::abs(f.mean_height.at<float>(y, x)));
+  if (h.empty()) return 3.0f;
+  auto p95 = h.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(h.size() - 1));
+  std::nth_element(h.begin(), p95, h.end());
+  return std::max(0.5f, std::ceil(*p95 * 2.0f) / 2.0f);
+}
+
 // Loads a model folder and converts it for the renderer (CPU work: the
 // substitutes' fills), on the worker thread.
 LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Progress& progress) {
@@ -81,6 +108,7 @@ void App::open(const fs::path& input) {
                           : "Loading the demo";
   } else if (is_model_dir(input)) {
     model_dir = input;
+    scan_dir = scan_of_model(input);  // for the landmark editor, the split view and the plots
     job->title = "Loading " + input.filename().string();
   } else {
     scan_dir = input;
@@ -193,6 +221,7 @@ void App::upload(LoadedModel m) {
       ++n;
     }
   mean_edge_mm = n ? static_cast<float>(sum / n) : 10.0f;
+  draw.height_range_mm = height_range(loaded->face);
   params.assign(static_cast<size_t>(model.num_modes()), 0.0f);
   for (const auto& [i, v] : options.modes)
     if (i >= 0 && i < model.num_modes()) params[i] = v * loaded->face.sd[i];

@@ -101,6 +101,61 @@ TEST_CASE("gui: a dragged landmark is saved to the tracks file, locked", "[gui]"
   CHECK(bad.output.find("no landmark called 'no_such_point'") != std::string::npos);
 }
 
+TEST_CASE("gui: a model folder opened directly finds its scan: the landmark editor saves there", "[gui]") {
+  REQUIRE_DISPLAY();
+  hf::test::TempDir work("gui_model_dir");
+  const auto scan = work / "scan";
+  std::filesystem::copy(small_scan(), scan, std::filesystem::copy_options::recursive);
+  const auto tracks_file = scan / ".heightface" / "tracks.json";
+  const hf::track::Tracks before = hf::track::read_tracks(tracks_file);
+  const auto& tr = before.tracks.back();
+  const Eigen::Vector2f to = tr.px[1] + Eigen::Vector2f(-2.0f, 2.0f);
+  char arg[256];
+  std::snprintf(arg, sizeof arg, "--drag-landmark %s:1:%.3f,%.3f --view landmarks", tr.name.c_str(), to.x(), to.y());
+  const GuiRun r = run_gui(scan / ".heightface" / "model", arg, work.path(), true, "drag");
+  require_ok(r);
+  CHECK(r.stats["landmark_edits"] == 1);
+  CHECK(r.stats["view"]["landmark_editor"] == true);
+  const hf::track::Tracks after = hf::track::read_tracks(tracks_file);
+  CHECK((after.tracks[after.find(tr.name)].px[1] - to).norm() < 1e-3f);
+}
+
+TEST_CASE("gui: --view sets up each view, and each changes what is shown", "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_views");
+  const GuiRun plain = run_gui(scan, "", work.path(), true, "plain");
+  require_ok(plain);
+  // The mean-shape image panel (right column) and the 3D view.
+  const cv::Rect image_rect(kWidth - 320, 60, 300, 250);
+  struct Case {
+    const char* args;
+    bool view_changes, image_changes;
+  };
+  for (const Case& c : {Case{"--view shading=clay", true, false}, Case{"--view shading=height", true, false},
+                        Case{"--view shading=normals", true, false}, Case{"--view wireframe,coarse", true, false},
+                        Case{"--view image=height", false, true}, Case{"--view image=mask", false, true}}) {
+    INFO(c.args);
+    const GuiRun r = run_gui(scan, c.args, work.path(), true, "v");
+    require_ok(r);
+    const PixelDiff v = diff(plain.shot, r.shot, view_rect(), 8), im = diff(plain.shot, r.shot, image_rect, 8);
+    INFO("view " << v.fraction * 100 << "% changed, image panel " << im.fraction * 100 << "%");
+    CHECK((v.fraction > 0.02) == c.view_changes);
+    CHECK((im.fraction > 0.05) == c.image_changes);
+  }
+  // The mask editor's preview: a painted disc is substituted in the face.
+  const GuiRun m = run_gui(scan, "--view mask-disc=32:32:8", work.path(), true, "mask");
+  require_ok(m);
+  CHECK(m.stats["view"]["image"] == 2);
+  const int masked_before = cv::countNonZero(hf::pca::load_model(scan / ".heightface" / "model").mask);
+  CHECK(m.stats["view"]["mask_texels"].get<int>() > masked_before + 100);
+  CHECK(diff(plain.shot, m.shot, view_rect(), 8).fraction > 0.005);
+  // A bad item is refused with the list of items.
+  const GuiRun bad = run_gui(scan, "--view shading=glass", work.path(), true, "bad");
+  CHECK(bad.status == 2);
+  CHECK(bad.output.find("unknown value 'glass'") != std::string::npos);
+}
+
 TEST_CASE("gui: --frame shows a training frame's parameters", "[gui]") {
   REQUIRE_DISPLAY();
   const auto& scan = small_scan();

@@ -7,32 +7,15 @@
 //
 // Used twice: tests/fuzz/<name>.cpp wraps one of these as a libFuzzer target
 // (clang, .ci/fuzz.sh), and tests/model/reliability/fuzz_replay.cpp replays
-// every corpus and regression file through all of them in every build.
-#include <algorithm>
-#include <cstdio>
-#include <cstdlib>
+// every corpus and regression file through all of them in every build. The
+// readers are in targets.cpp, compiled once for all the targets.
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
-#include <string>
 #include <string_view>
 #include <vector>
-
-#include <unistd.h>
-
-#include "model/core/atomic_file.h"
-#include "model/core/error.h"
-#include "model/gltf/gltf_io.h"
-#include "model/gltf/param_track.h"
-#include "model/ingest/cameras.h"
-#include "model/pca/build.h"
-#include "model/pca/masked_fill.h"
-#include "model/pca/model_io.h"
-#include "model/scan/landmarks.h"
-#include "model/scan/mesh_io.h"
-#include "model/scan/scan_folder.h"
-#include "model/track/tracks.h"
-#include "tests/model/pca/fixtures.h"
 
 namespace hf::fuzz {
 
@@ -40,169 +23,48 @@ struct FuzzFailure : std::logic_error {
   using std::logic_error::logic_error;
 };
 
-inline void promise(bool ok, const char* what) {
-  if (!ok) throw FuzzFailure(what);
-}
-
-// What every mesh reader promises about a mesh it returns.
-inline void check_mesh(const Mesh& m) {
-  promise(m.FUV.rows() == 0 || m.FUV.rows() == m.F.rows(), "FUV has another row count than F");
-  promise(!m.F.size() || (m.F.minCoeff() >= 0 && m.F.maxCoeff() < m.V.rows()), "a face index is out of range");
-  promise(!m.FUV.size() || (m.FUV.minCoeff() >= 0 && m.FUV.maxCoeff() < m.UV.rows()), "a UV index is out of range");
-  promise(m.V.allFinite() && m.UV.allFinite(), "a vertex or UV is not finite");
-}
-
-inline void obj(std::string_view bytes) { check_mesh(parse_obj(bytes, "fuzz.obj").mesh); }
-
-inline void ply(std::string_view bytes) { check_mesh(parse_ply(bytes, "fuzz.ply")); }
-
-inline void landmarks_json(std::string_view bytes) { parse_landmarks_json(bytes, "landmarks.json"); }
-
-inline void pts(std::string_view bytes) { parse_pts(bytes, "landmarks.pts"); }
-
-inline void sequence_json(std::string_view bytes) { parse_sequence_json(bytes, "sequence.json"); }
-
-inline void model_json(std::string_view bytes) {
-  const pca::ModelHeader h = pca::parse_model_json(bytes, "fuzz/model.json");
-  promise(static_cast<int>(h.mode_texture.size()) == h.model.num_modes() &&
-              static_cast<int>(h.mode_height.size()) == h.model.num_modes(),
-          "model.json: image lists disagree with the mode count");
-}
-
+void obj(std::string_view bytes);
+void ply(std::string_view bytes);
+void landmarks_json(std::string_view bytes);
+void pts(std::string_view bytes);
+void sequence_json(std::string_view bytes);
+void model_json(std::string_view bytes);
 // The tracks file is also the project file (landmark edits and locks live in
 // it): what it parses to must survive writing and reading back.
-inline void tracks_json(std::string_view bytes) {
-  const track::Tracks t = track::parse_tracks_json(bytes, "tracks.json");
-  const track::Tracks back = track::parse_tracks_json(track::tracks_to_json(t), "again.json");
-  promise(back.tracks.size() == t.tracks.size() && back.num_frames == t.num_frames, "tracks: round trip changed sizes");
-  for (size_t i = 0; i < t.tracks.size(); ++i)
-    promise(back.tracks[i].name == t.tracks[i].name && back.tracks[i].locks == t.tracks[i].locks,
-            "tracks: round trip changed a name or locks");
-}
-
-inline void gltf_import(std::string_view bytes) {
-  const gltf::Asset a = gltf::parse_gltf(bytes, "fuzz.glb");
-  // Touch what was decoded, so a bad size shows up under ASan.
-  volatile float sink = 0;
-  if (a.mesh.num_vertices() > 0) sink = sink + a.mesh.positions(a.mesh.num_vertices() - 1, 2);
-  for (const auto& t : a.mesh.targets)
-    if (t.d_position.rows() > 0) sink = sink + t.d_position(t.d_position.rows() - 1, 0);
-  (void)sink;
-}
-
+void tracks_json(std::string_view bytes);
+void gltf_import(std::string_view bytes);
 // A camera rig's cameras.json (ingest of camera folders).
-inline void cameras_json(std::string_view bytes) {
-  for (const auto& c : ingest::parse_cameras_json(bytes, "cameras.json"))
-    promise(c.image_size.width > 0 && c.image_size.height > 0 && c.K.allFinite(), "cameras: a bad camera was accepted");
-}
-
+void cameras_json(std::string_view bytes);
 // The parameter track that drives an export (heightface-params): what it
 // parses to must survive writing and reading back.
-inline void param_track(std::string_view bytes) {
-  const gltf::ParamTrack t = gltf::parse_param_track(bytes, "params.json");
-  promise(t.params.rows() == t.num_frames(), "params: a row per frame");
-  promise(!t.has_pose() || (static_cast<int>(t.rotation.size()) == t.num_frames() &&
-                            t.translation.rows() == t.num_frames()),
-          "params: a pose per frame");
-  const gltf::ParamTrack back = gltf::parse_param_track(gltf::param_track_to_json(t), "again.json");
-  promise(back.num_frames() == t.num_frames() && back.params.cols() == t.params.cols(),
-          "params: round trip changed sizes");
-}
+void param_track(std::string_view bytes);
 
 // The model folder: a small valid model (16^2, 3 modes, masked fill and Gram
-// matrices) is saved once per process; an input replaces one of its files
-// (the first byte picks which, in name order; the rest is the content) and
-// the folder is loaded.
+// matrices) is saved once per process into a temporary folder; an input
+// replaces one of its files (the first byte picks which, in name order; the
+// rest is the content) and the folder is loaded.
 struct ModelFolder {
   std::filesystem::path base, work;
-  std::vector<std::filesystem::path> files;  // relative, sorted
+  std::vector<std::filesystem::path> files;  // relative to base, sorted
 };
-
-inline const ModelFolder& model_folder_fixture() {
-  static const ModelFolder f = [] {
-    namespace fs = std::filesystem;
-    ModelFolder m;
-    const fs::path root = fs::temp_directory_path() / ("heightface-fuzz-model-" + std::to_string(::getpid()));
-    m.base = root / "base";
-    m.work = root / "work";
-    pca::test::SetOptions so;
-    so.frames = 8;
-    so.noise = 0.01;
-    pca::test::SyntheticSet s = pca::test::make_set(so);
-    s.mask(cv::Rect(6, 6, 3, 2)).setTo(255);  // an "inner mouth": masked texels to fill
-    pca::BuildOptions o;
-    o.modes = 3;
-    pca::AppearanceModel model = pca::build_model(s.topology, s.mask, s.frames, o);
-    model.masked_fill = pca::prepare_masked_fill(model);
-    pca::save_model(m.base, model);
-    for (const auto& e : fs::recursive_directory_iterator(m.base))
-      if (e.is_regular_file()) m.files.push_back(fs::relative(e.path(), m.base));
-    std::sort(m.files.begin(), m.files.end());
-    struct RemoveAtExit {
-      fs::path dir;
-      ~RemoveAtExit() {
-        std::error_code ec;
-        fs::remove_all(dir, ec);
-      }
-    };
-    static const RemoveAtExit cleanup{root};
-    return m;
-  }();
-  return f;
-}
-
-inline void model_folder(std::string_view bytes) {
-  namespace fs = std::filesystem;
-  const ModelFolder& f = model_folder_fixture();
-  if (bytes.empty()) return;
-  const fs::path& which = f.files[static_cast<unsigned char>(bytes[0]) % f.files.size()];
-  std::error_code ec;
-  fs::remove_all(f.work, ec);
-  fs::copy(f.base, f.work, fs::copy_options::recursive);
-  write_file_atomic(f.work / which, std::string(bytes.substr(1)));
-  const pca::AppearanceModel m = pca::load_model(f.work);
-  const auto R = static_cast<Eigen::Index>(m.image_size());
-  promise(m.mask.rows == R && m.mask.cols == R, "model folder: the mask is not R x R");
-  promise(m.masked_fill.empty() || m.masked_fill.height.cols() == m.num_modes() + 1,
-          "model folder: the masked fill has another mode count");
-}
+const ModelFolder& model_folder_fixture();
+void model_folder(std::string_view bytes);
 
 struct Target {
   const char* name;  // tests/fuzz/<name>.cpp, corpus/<name>/, regressions/<name>/
   std::function<void(std::string_view)> read;
 };
+const std::vector<Target>& targets();
 
-inline const std::vector<Target>& targets() {
-  static const std::vector<Target> t = {
-      {"obj", obj},
-      {"ply", ply},
-      {"landmarks_json", landmarks_json},
-      {"pts", pts},
-      {"sequence_json", sequence_json},
-      {"model_json", model_json},
-      {"tracks_json", tracks_json},
-      {"gltf_import", gltf_import},
-      {"model_folder", model_folder},
-      {"cameras_json", cameras_json},
-      {"param_track", param_track},
-  };
-  return t;
-}
-
-// One input: the reader either succeeds or throws hf::Error; a FuzzFailure
-// or any other exception escapes.
-inline void run(const std::function<void(std::string_view)>& read, std::string_view bytes) {
-  try {
-    read(bytes);
-  } catch (const Error&) {
-  }
-}
+// One input: the reader either succeeds or throws hf::Error (caught); a
+// FuzzFailure or any other exception escapes.
+void run(const std::function<void(std::string_view)>& read, std::string_view bytes);
 
 }  // namespace hf::fuzz
 
 // The libFuzzer entry point of tests/fuzz/<name>.cpp.
-#define HF_FUZZ_TARGET(reader)                                                         \
-  extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {            \
+#define HF_FUZZ_TARGET(reader)                                                                      \
+  extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {                         \
     hf::fuzz::run(hf::fuzz::reader, std::string_view(reinterpret_cast<const char*>(data), size)); \
-    return 0;                                                                          \
+    return 0;                                                                                       \
   }
