@@ -11,14 +11,14 @@
 #include "app/gui/layout.h"
 #include "engine/render/model_interop.h"
 #include "model/core/atomic_file.h"
+#include "model/core/error.h"
 
 namespace hf::gui {
-
-namespace {
 
 void apply_mask(App& app, const cv::Mat& mask) {
   // The preview model: the same modes, the edited mask. Texels newly
   // unmasked have no model data (zero) until the model is rebuilt.
+  if (!app.model_complete()) throw Error("the model's modes are still loading; try again in a moment");
   auto edited = std::make_shared<pca::AppearanceModel>(*app.loaded->model);
   edited->mask = mask.clone();
   LoadedModel m = *app.loaded;
@@ -30,8 +30,6 @@ void apply_mask(App& app, const cv::Mat& mask) {
   app.set_params(params);
   app.frame = frame;
 }
-
-}  // namespace
 
 void panel_images(App& app) {
   place(false, 0.0f, 0.58f);

@@ -118,24 +118,66 @@ Templ extract_templ(const cv::Mat& img, const Eigen::Vector2f& p, int t, std::ve
   return make_templ(buf.data(), t);
 }
 
-// NCC of T against every offset of a (t + 2r)^2 window: scores (2r+1)^2, row-major.
-void ncc_scores(const Templ& T, const float* win, int r, float* scores) {
-  const int t = T.t, ws = t + 2 * r, n = t * t;
-  for (int oy = 0; oy <= 2 * r; ++oy)
-    for (int ox = 0; ox <= 2 * r; ++ox) {
-      float c = 0, s1 = 0, s2 = 0;
-      for (int y = 0; y < t; ++y) {
-        const float* w = win + static_cast<size_t>(oy + y) * ws + ox;
-        const float* z = T.z.data() + static_cast<size_t>(y) * t;
-        for (int x = 0; x < t; ++x) {
-          c += z[x] * w[x];
-          s1 += w[x];
-          s2 += w[x] * w[x];
-        }
-      }
-      float var = s2 - s1 * s1 / n;
-      scores[oy * (2 * r + 1) + ox] = (T.flat || var < 1e-3f * n) ? 0.0f : c / std::sqrt(var);
+// acc[ox] += sum_{y,x} T(y, x) win(oy + y, ox + x) for ox < side (SIDE: side
+// known at compile time, or 0).
+template <int SIDE>
+inline void correlate_row(const Templ& T, const float* win, int ws, int oy, int side, float* acc) {
+  const int t = T.t, n_ox = SIDE > 0 ? SIDE : side;
+  for (int y = 0; y < t; ++y) {
+    const float* wrow = win + static_cast<size_t>(oy + y) * ws;
+    const float* z = T.z.data() + static_cast<size_t>(y) * t;
+    for (int x = 0; x < t; ++x) {
+      const float zx = z[x];
+      const float* w = wrow + x;
+      for (int ox = 0; ox < n_ox; ++ox) acc[ox] += zx * w[ox];
     }
+  }
+}
+
+// NCC of T against every offset of a (t + 2r)^2 window: scores (2r+1)^2,
+// row-major. The window's sums and sums of squares under each offset come
+// from summed-area tables (double: exact for pixel values), so only the
+// correlation itself costs t^2 per offset.
+void ncc_scores(const Templ& T, const float* win, int r, float* scores, std::vector<double>& sat,
+                std::vector<float>& row) {
+  const int t = T.t, ws = t + 2 * r, n = t * t, sw = ws + 1;
+  sat.assign(static_cast<size_t>(2) * sw * sw, 0.0);
+  double* s1t = sat.data();
+  double* s2t = s1t + static_cast<size_t>(sw) * sw;
+  for (int y = 0; y < ws; ++y) {
+    double r1 = 0, r2 = 0;
+    const float* w = win + static_cast<size_t>(y) * ws;
+    for (int x = 0; x < ws; ++x) {
+      r1 += w[x];
+      r2 += static_cast<double>(w[x]) * w[x];
+      const size_t k = static_cast<size_t>(y + 1) * sw + x + 1;
+      s1t[k] = s1t[k - sw] + r1;
+      s2t[k] = s2t[k - sw] + r2;
+    }
+  }
+  auto box = [&](const double* tab, int ox, int oy) {
+    const size_t a = static_cast<size_t>(oy) * sw + ox, b = a + static_cast<size_t>(t) * sw;
+    return tab[b + t] - tab[b] - tab[a + t] + tab[a];
+  };
+  // The correlations of one row of offsets at once: the innermost loop runs
+  // along the offsets, contiguous in the window, so it vectorises.
+  const int side = 2 * r + 1;
+  row.resize(side);
+  float* acc = row.data();
+  for (int oy = 0; oy < side; ++oy) {
+    std::fill(acc, acc + side, 0.0f);
+    switch (side) {  // the search radii in use get a fixed trip count (unrolled)
+      case 5: correlate_row<5>(T, win, ws, oy, side, acc); break;
+      case 9: correlate_row<9>(T, win, ws, oy, side, acc); break;
+      case 13: correlate_row<13>(T, win, ws, oy, side, acc); break;
+      default: correlate_row<0>(T, win, ws, oy, side, acc); break;
+    }
+    for (int ox = 0; ox < side; ++ox) {
+      const double s1 = box(s1t, ox, oy), s2 = box(s2t, ox, oy);
+      const float var = static_cast<float>(s2 - s1 * s1 / n);
+      scores[oy * side + ox] = (T.flat || var < 1e-3f * n) ? 0.0f : acc[ox] / std::sqrt(var);
+    }
+  }
 }
 
 // Vertex offset of the parabola through (-1, a), (0, b), (1, c), within [-0.5, 0.5].
@@ -153,6 +195,8 @@ Eigen::Vector2f clamp_to(const cv::Mat& image, Eigen::Vector2f p) {
 
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
+  std::vector<double> sat;
+  std::vector<float> row;
 };
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
@@ -221,7 +265,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
   float best = -2.0f;
   for (int attempt = 0; attempt < 3; ++attempt) {
     int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win.data());
-    ncc_scores(T, sc.win.data(), r, sc.scores.data());
+    ncc_scores(T, sc.win.data(), r, sc.scores.data(), sc.sat, sc.row);
     best = -2.0f;
     for (int k = 0; k < side * side; ++k)
       if (sc.scores[k] > best) best = sc.scores[k], bx = k % side, by = k / side;
@@ -358,10 +402,133 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
   return out;
 }
 
-int scale_check_size(int template_size) { return std::max(9, (template_size / 2) | 1); }
+namespace {
+
+// Bilinear sample of a CV_8UC1 image, clamped to its border.
+inline float sample(const cv::Mat& img, float x, float y) {
+  x = std::clamp(x, 0.0f, static_cast<float>(img.cols - 1));
+  y = std::clamp(y, 0.0f, static_cast<float>(img.rows - 1));
+  const int ix = std::min(static_cast<int>(x), img.cols - 2), iy = std::min(static_cast<int>(y), img.rows - 2);
+  const float fx = x - ix, fy = y - iy;
+  const uchar* r0 = img.ptr<uchar>(iy) + ix;
+  const uchar* r1 = img.ptr<uchar>(iy + 1) + ix;
+  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+}
+
+// The frame-0 patch prepared for inverse-compositional affine registration
+// (Baker & Matthews 2004) with gain and bias projected out: its steepest-
+// descent images and Hessian depend on the patch only, so they are computed
+// once per track and reused in every frame of both passes.
+struct AffinePatch {
+  int t = 0;
+  std::vector<float> tz;  // t*t zero-mean pixels
+  float tt = 0;           // sum tz^2
+  std::vector<Eigen::Matrix<float, 6, 1>> sd;  // per pixel, orthogonal to the patch and to 1
+  Eigen::Matrix<float, 6, 6> h_inv;
+  bool ok = false;
+};
+
+// p is the patch centre in `img` (CV_8UC1); t odd.
+AffinePatch make_affine_patch(const cv::Mat& img, const Eigen::Vector2f& p, int t, Scratch& sc) {
+  AffinePatch P;
+  P.t = t;
+  const int h = t / 2, w = t + 2, n = t * t;
+  const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
+  sc.buf.resize(static_cast<size_t>(w) * w);
+  sub_block(img, p.x(), p.y(), w, w, sc.buf.data(), sc.sub);
+  P.tz.resize(n);
+  double mean = 0;
+  for (int y = 0; y < t; ++y)
+    for (int x = 0; x < t; ++x) mean += P.tz[y * t + x] = sc.buf[(y + 1) * w + x + 1];
+  mean /= n;
+  double tt = 0;
+  for (float& v : P.tz) v = static_cast<float>(v - mean), tt += static_cast<double>(v) * v;
+  P.tt = static_cast<float>(tt);
+  if (tt < 1e-6 * n) return P;
+  P.sd.resize(n);
+  Eigen::Matrix<double, 6, 1> sd_sum = Eigen::Matrix<double, 6, 1>::Zero(), sd_t = sd_sum;
+  for (int y = 0; y < t; ++y)
+    for (int x = 0; x < t; ++x) {
+      const float* r = sc.buf.data() + static_cast<size_t>(y + 1) * w + x + 1;
+      const float gx = 0.5f * (r[1] - r[-1]), gy = 0.5f * (r[w] - r[-w]);
+      const float u = (x - h) * inv_h, v = (y - h) * inv_h;
+      Eigen::Matrix<float, 6, 1>& s = P.sd[y * t + x];
+      s << gx, gy, gx * u, gx * v, gy * u, gy * v;
+      sd_sum += s.cast<double>();
+      sd_t += s.cast<double>() * P.tz[y * t + x];
+    }
+  // Project out the bias (constant) and gain (the patch) directions.
+  const Eigen::Matrix<float, 6, 1> m1 = (sd_sum / n).cast<float>(), mt = (sd_t / tt).cast<float>();
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k = 0; k < n; ++k) {
+    P.sd[k] -= m1 + mt * P.tz[k];
+    H += (P.sd[k] * P.sd[k].transpose()).cast<double>();
+  }
+  Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(H);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-6 * H.trace())) return P;
+  P.h_inv = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity()).cast<float>();
+  P.ok = P.h_inv.allFinite();
+  return P;
+}
+
+// Inverse-compositional Gauss-Newton of I(A x + c) = g T(x) + b from c = start,
+// A = identity; gain and bias are fitted in closed form each step.
+std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffinePatch& P, Eigen::Vector2f start,
+                                                float max_shift, int iterations, Scratch& sc) {
+  if (!P.ok || image.cols < 2 || image.rows < 2) return std::nullopt;
+  const int t = P.t, h = t / 2, n = t * t;
+  const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
+  Eigen::Matrix2f A = Eigen::Matrix2f::Identity();
+  Eigen::Vector2f c = start;
+  sc.win.resize(static_cast<size_t>(n));
+  for (int it = 0; it < iterations; ++it) {
+    double sp = 0, spt = 0;
+    for (int y = -h, k = 0; y <= h; ++y) {
+      const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
+      for (int x = -h; x <= h; ++x, ++k) {
+        const float v = sample(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+        sc.win[k] = v;
+        sp += v;
+        spt += static_cast<double>(v) * P.tz[k];
+      }
+    }
+    const double gain = spt / P.tt, bias = sp / n;
+    if (!(gain > 1e-3)) return std::nullopt;  // flat or inverted: no match here
+    const float ig = static_cast<float>(1.0 / gain), b = static_cast<float>(bias);
+    Eigen::Matrix<float, 6, 1> g = Eigen::Matrix<float, 6, 1>::Zero();
+    for (int k = 0; k < n; ++k) g += P.sd[k] * ((sc.win[k] - b) * ig - P.tz[k]);
+    const Eigen::Matrix<float, 6, 1> dp = P.h_inv * g;
+    if (!dp.allFinite()) return std::nullopt;
+    // W <- W o W(dp)^-1, W(dp)(x) = (I + D) x + d.
+    Eigen::Matrix2f D;
+    D << dp[2], dp[3], dp[4], dp[5];
+    D *= inv_h;
+    Eigen::Vector2f d(dp[0], dp[1]);
+    if (d.lpNorm<Eigen::Infinity>() > 1.0f) d *= 1.0f / d.lpNorm<Eigen::Infinity>();
+    const Eigen::Matrix2f M = (Eigen::Matrix2f::Identity() + D).inverse();
+    A = A * M;
+    c -= A * d;
+    const float det = A.determinant();
+    if (!(det > 0.5f && det < 2.0f) || !c.allFinite()) return std::nullopt;
+    if ((c - start).norm() > max_shift) return std::nullopt;
+    // Converged when the centre and the patch's corners move less than 0.005 px.
+    if (d.lpNorm<Eigen::Infinity>() < 0.005f && dp.tail<4>().lpNorm<Eigen::Infinity>() < 0.005f) break;
+  }
+  if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= image.cols - 1 && c.y() <= image.rows - 1)) return std::nullopt;
+  return c;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from, const cv::Mat& to,
+                                               const Eigen::Vector2f& start, int size, float max_shift, int iterations) {
+  assert(from.type() == CV_8UC1 && to.type() == CV_8UC1 && size % 2 == 1);
+  Scratch sc;
+  return refine_affine(to, make_affine_patch(from, p_from, size, sc), start, max_shift, iterations, sc);
+}
 
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                           const TrackerParams& params) {
+                           const TrackerParams& params, const RoundTripOptions& options) {
   const int n = seq.num_frames();
   RoundTrip rt;
   rt.forward = track_pass(seq, start, 0, n - 1, params);
@@ -373,27 +540,39 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
     std::reverse(t.px.begin(), t.px.end());
     std::reverse(t.score.begin(), t.score.end());
   }
+  rt.round_trip_error.resize(start.size());
+  rt.warp_error.assign(start.size(), 0.0f);
+  for (size_t i = 0; i < start.size(); ++i) rt.round_trip_error[i] = (rt.backward[i].px[0] - start[i]).norm();
+  if (options.refinement == Refinement::Affine) {
+    // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
+    // position and counts as a 2 px move: above any sensible threshold.
+    constexpr float kMaxShift = 2.0f;
+    const int ts = std::max(options.warp_template_size, params.template_size) | 1;
+    tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
+      Scratch sc;
+      const AffinePatch AP = make_affine_patch(seq.level(0, 0), start[i], ts, sc);
+      float moved = 0.0f;
+      for (PassTrack* pass : {&rt.forward[i], &rt.backward[i]}) {
+        // The backward pass's frame 0 too: where it came back to is refined like the rest.
+        for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
+          Eigen::Vector2f& p = pass->px[f];
+          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc)) {
+            if (pass == &rt.forward[i]) moved = std::max(moved, (*q - p).norm());
+            p = *q;
+          } else if (pass == &rt.forward[i]) {
+            moved = kMaxShift;
+          }
+        }
+      }
+      rt.warp_error[i] = moved;
+    });
+  }
+  rt.fb_error.resize(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
-    rt.round_trip_error.push_back((rt.backward[i].px[0] - start[i]).norm());
     float m = 0.0f;
     for (int f = 0; f < n; ++f) m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
-    rt.fb_error.push_back(m);
+    rt.fb_error[i] = m;
   }
-  // The scale check on the forward pass.
-  rt.scale_error.assign(start.size(), 0.0f);
-  const int ts = scale_check_size(params.template_size);
-  tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
-    Scratch sc;
-    const Templ T = extract_templ(seq.level(0, 0), start[i], ts, sc.buf, sc.sub);
-    float m = 0.0f;
-    for (int f = 1; f < n; ++f) {
-      const Eigen::Vector2f& p = rt.forward[i].px[f];
-      float s = 0.0f;
-      const Eigen::Vector2f q = register_templ(seq.level(f, 0), T, p, 2, &s, true, sc);
-      m = std::max(m, (q - p).norm());
-    }
-    rt.scale_error[i] = m;
-  });
   return rt;
 }
 
