@@ -354,7 +354,9 @@ void App::upload(LoadedModel m) {
   for (const auto& [i, v] : options.modes)
     if (i >= 0 && i < model.num_modes()) params[i] = v * loaded->face.sd[i];
   renderer->set_params(params);
-  image_view = std::make_unique<engine::ImageView>(model.image_size());
+  // At about the panel's width (330 px), not R: it is redrawn every
+  // synthesis (a slider drag's every frame), 3.9 ms of CPU at R = 512.
+  image_view = std::make_unique<engine::ImageView>(std::min(model.image_size(), 320));
   image_view_shown = {};
   if (scan.pending.valid()) scan.pending.wait();
   scan.pending = {};
