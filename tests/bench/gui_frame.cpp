@@ -148,7 +148,9 @@ void BM_SliderToChangedFrame(benchmark::State& st) {
   double frames_sum = 0;
   int moves = 0, worst = 0;
   for (auto _ : st) {
-    p[0] = (moves % 2) ? -2.0f : 2.0f;  // mode 1 swings between +-2 (test-face units)
+    // Mode 1 swings between +-2 (test-face units), away from where the last
+    // run of this function (Google Benchmark calls it several times) left it.
+    p[0] = s.renderer.params()[0] > 0.0f ? -2.0f : 2.0f;
     s.renderer.set_params(p);
     int frames = 0;
     cv::Mat now;
