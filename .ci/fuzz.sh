@@ -26,6 +26,13 @@ for n in "${names[@]}"; do
   mkdir -p "$work"
   [ -d "tests/fuzz/corpus/$short" ] && cp -n "tests/fuzz/corpus/$short"/* "$work"/ 2>/dev/null || true
   echo "fuzzing $short for ${per}s"
-  "$BUILD_DIR/tests/$n" -max_total_time="$per" -timeout=10 -rss_limit_mb=2048 \
-    -artifact_prefix="$BUILD_DIR/crash-$short-" "$work" 2>&1 | tail -n 3
+  log="$BUILD_DIR/fuzz-$short.log"
+  if ! "$BUILD_DIR/tests/$n" -max_total_time="$per" -timeout=10 -rss_limit_mb=2048 \
+      -artifact_prefix="$BUILD_DIR/crash-$short-" "$work" > "$log" 2>&1; then
+    tail -n 60 "$log"
+    echo "fuzzing $short found a crash: the input is $BUILD_DIR/crash-$short-*; copy it into"
+    echo "tests/fuzz/regressions/$short/, fix the reader, and commit both"
+    exit 1
+  fi
+  grep -E '^#[0-9]+.*DONE' "$log" | tail -n 1 || tail -n 1 "$log"
 done

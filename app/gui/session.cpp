@@ -311,6 +311,12 @@ void App::set_round_trip(const track::Tracks& tracks, const std::string& source)
   round_trip = {};
   round_trip.source = source;
   round_trip.threshold = tracks.max_round_trip_error;
+  if (!tracks.candidate_errors.empty()) {
+    // Every candidate the tracker ran: what the threshold cut.
+    round_trip.errors = tracks.candidate_errors;
+    for (float e : tracks.candidate_errors) round_trip.rejected += e > tracks.max_round_trip_error;
+    return;
+  }
   for (const auto& t : tracks.tracks) {
     // What rejects (max of forward-backward and scale disagreement); files
     // from before that measure have only the round trip.

@@ -205,6 +205,7 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
     t.image_height = size.height;
     t.params = chosen;
     t.max_round_trip_error = o.max_error;
+    t.candidate_errors = errs;
   };
   header(res.candidates);
   header(res.tracks);

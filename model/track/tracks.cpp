@@ -52,6 +52,11 @@ std::string tracks_to_json(const Tracks& t) {
                   {"levels", t.params.levels},
                   {"update", to_string(t.params.update)},
                   {"max_round_trip_error", r3(t.max_round_trip_error)}};
+  if (!t.candidate_errors.empty()) {
+    json ce = json::array();
+    for (float e : t.candidate_errors) ce.push_back(r3(e));
+    j["tracker"]["candidate_errors"] = std::move(ce);
+  }
   json lms = json::array();
   for (const Track& tr : t.tracks) {
     json px = json::array(), conf = json::array();
@@ -172,7 +177,7 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
   t.image_height = r.integer(size[1], "image_size[1]", 1, 1 << 20);
 
   const json& tr = r.object(r.member(j, "tracker", ""), "tracker");
-  r.only_keys(tr, {"template_size", "search_radius", "levels", "update", "max_round_trip_error"},
+  r.only_keys(tr, {"template_size", "search_radius", "levels", "update", "max_round_trip_error", "candidate_errors"},
               "tracker");
   t.params.template_size = r.integer(r.member(tr, "template_size", "tracker"),
                                      "tracker.template_size", 3, 1001);
@@ -188,6 +193,15 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
   t.max_round_trip_error = static_cast<float>(
       r.number(r.member(tr, "max_round_trip_error", "tracker"), "tracker.max_round_trip_error"));
   if (t.max_round_trip_error < 0) r.fail("tracker.max_round_trip_error", "must not be negative");
+  if (auto ce = tr.find("candidate_errors"); ce != tr.end()) {
+    const json& a = r.array(*ce, "tracker.candidate_errors");
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string w = "tracker.candidate_errors[" + std::to_string(i) + "]";
+      const double e = r.number(a[i], w);
+      if (e < 0) r.fail(w, "must not be negative");
+      t.candidate_errors.push_back(static_cast<float>(e));
+    }
+  }
 
   const json& lms = r.array(r.member(j, "landmarks", ""), "landmarks");
   std::set<std::string> names;

@@ -91,6 +91,11 @@ struct Tracks {
   int image_width = 0, image_height = 0;
   TrackerParams params;
   float max_round_trip_error = 1.0f;  // px, the rejection threshold used
+  // The rejecting error (px) of every automatic candidate the tracker ran,
+  // kept or rejected, in seeding order (tracker.candidate_errors): the
+  // distribution the threshold cut, for the GUI's histogram. Empty in files
+  // that do not record it.
+  std::vector<float> candidate_errors;
   std::vector<Track> tracks;
 
   // Index of the landmark called `name`, or -1.

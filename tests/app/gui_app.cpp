@@ -251,23 +251,25 @@ TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors"
   const hf::track::Tracks t = hf::track::read_tracks(scan / ".heightface" / "tracks.json");
   const auto& rt = r.stats["round_trip"];
   REQUIRE(rt.is_object());
-  CHECK(rt["tracks"] == t.tracks.size());
   // The histogram shows the error that rejects (max of forward-backward and
-  // warp checks), or the round trip for files from before that measure.
-  auto err = [](const hf::track::Track& tr) { return tr.error > 0 ? tr.error : tr.round_trip_error; };
+  // warp checks) of every candidate the tracker ran, kept and rejected, so
+  // the threshold cuts it: the file records them all.
+  const std::vector<float>& errors = t.candidate_errors;
+  REQUIRE(errors.size() > t.tracks.size());
+  CHECK(rt["tracks"] == errors.size());
   int rejected = 0;
-  for (const auto& tr : t.tracks) rejected += tr.status == hf::track::TrackStatus::Rejected;
+  for (float e : errors) rejected += e > t.max_round_trip_error;
+  CHECK(rejected > 0);
   CHECK(rt["rejected"] == rejected);
   CHECK(rt["threshold_px"].get<double>() == Approx(t.max_round_trip_error));
   const auto bins = rt["bins"].get<std::vector<int>>();
   const double range = rt["range_px"].get<double>();
   long total = 0;
   for (int b : bins) total += b;
-  CHECK(total == static_cast<long>(t.tracks.size()));
+  CHECK(total == static_cast<long>(errors.size()));
   // Each error lands in its bin (the last one holds what lies beyond the range).
   std::vector<int> expect(bins.size(), 0);
-  for (const auto& tr : t.tracks)
-    ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(err(tr) / range * bins.size()))];
+  for (float e : errors) ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(e / range * bins.size()))];
   CHECK(bins == expect);
 }
 #endif

@@ -74,6 +74,16 @@ TEST_CASE("tracks file: writes and reads back every field", "[track][tracks_io]"
   CHECK(r.find("nope") == -1);
   CHECK(r.tracks[0].locked(1));
   CHECK_FALSE(r.tracks[0].locked(0));
+  CHECK(r.candidate_errors.empty());  // not recorded: not written
+  // The candidates' error distribution, when recorded.
+  t.candidate_errors = {0.25f, 3.5f, 0.125f};
+  const std::string text = tracks_to_json(t);
+  CHECK(text.find("candidate_errors") != std::string::npos);
+  r = parse_tracks_json(text, "t.json");
+  CHECK(r.candidate_errors == std::vector<float>{0.25f, 3.5f, 0.125f});
+  nlohmann::json j = nlohmann::json::parse(text);
+  j["tracker"]["candidate_errors"][1] = -1;
+  CHECK_THROWS_WITH(parse_tracks_json(j.dump(), "t.json"), Catch::Contains("tracker.candidate_errors[1]"));
 }
 
 TEST_CASE("tracks file: rejects malformed files with the key path", "[track][tracks_io]") {
