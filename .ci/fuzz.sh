@@ -12,7 +12,10 @@ targets=(tests/fuzz/*.cpp)
 [ -e "${targets[0]}" ] || { echo "no fuzz targets"; exit 0; }
 [ -f "$BUILD_DIR/build.ninja" ] || .ci/sanitize.sh -R '^$'
 names=()
-for t in "${targets[@]}"; do names+=("fuzz_$(basename "$t" .cpp)"); done
+for t in "${targets[@]}"; do
+  [ "$(basename "$t")" = targets.cpp ] && continue  # the readers behind every target, not a target
+  names+=("fuzz_$(basename "$t" .cpp)")
+done
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target "${names[@]}"
 per=$(( TOTAL / ${#names[@]} )); [ "$per" -lt 5 ] && per=5
 export ASAN_OPTIONS=detect_leaks=1
