@@ -178,7 +178,13 @@ void meshopt_decompress(json& j, std::vector<unsigned char>& bin, const std::str
   auto fail = [&](const std::string& what) -> void {
     throw Error(name + ": EXT_meshopt_compression: " + what);
   };
-  if (!j.contains("bufferViews") || !j["bufferViews"].is_array()) return;
+  if (!j.contains("bufferViews") || !j["bufferViews"].is_array()) {
+    // Nothing to decode; the extension must still go (parse_gltf decodes
+    // until no file uses it: a file that kept it recursed without end, a
+    // stack overflow the fuzzer found).
+    drop_extension(j, kExt);
+    return;
+  }
   json& views = j["bufferViews"];
   const json buffers = j.value("buffers", json::array());
   std::vector<unsigned char> out;

@@ -456,6 +456,13 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
         for (const auto& e : j["extensionsUsed"]) used = used || e == "EXT_meshopt_compression";
       if (used) {
         detail::meshopt_decompress(j, bin, name.string());
+        // Decoded: the file parsed next no longer uses the extension, so this
+        // recurses once (checked, not assumed: a file that kept it recursed
+        // without end).
+        if (j.contains("extensionsUsed") && j["extensionsUsed"].is_array())
+          for (const auto& e : j["extensionsUsed"])
+            if (e == "EXT_meshopt_compression")
+              throw Error(name.string() + ": EXT_meshopt_compression: the file still uses it after decoding");
         return parse_gltf(detail::assemble_glb(j, bin), name, base_dir);
       }
     }
