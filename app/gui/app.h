@@ -255,6 +255,7 @@ struct App {
     std::vector<float> errors;  // one per track the tracker ran (kept and rejected)
     float threshold = 1.0f;     // the rejection threshold used
     int rejected = 0;
+    bool all_candidates = false;  // errors of every candidate tracked (tracker.candidate_errors), not only the kept
     std::string source;         // the file, empty when there is none
   } round_trip;
   void set_round_trip(const track::Tracks& tracks, const std::string& source);

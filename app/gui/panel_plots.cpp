@@ -51,11 +51,11 @@ void panel_plots(App& app) {
     char over[64];
     std::snprintf(over, sizeof over, "mode 1: %.1f%%", share[0]);
     ImGui::PlotHistogram("##spectrum", share.data(), static_cast<int>(share.size()), 0, over, 0.0f,
-                         share[0] * 1.05f, ImVec2(w, 70));
+                         share[0] * 1.05f, ImVec2(w, 56));
     std::snprintf(over, sizeof over, "%d modes kept: %.1f%% of the variance", m.num_modes(),
                   m.num_modes() > 0 ? cum[std::min<size_t>(m.num_modes(), cum.size()) - 1] : 0.0f);
     ImGui::PlotLines("##cumulative", cum.data(), static_cast<int>(cum.size()), 0, over, 0.0f,
-                     100.0f, ImVec2(w, 50));
+                     100.0f, ImVec2(w, 34));
     ImGui::TextDisabled("eigenvalue spectrum (%%), cumulative");
   }
   if (!m.frames.empty()) {
@@ -68,7 +68,7 @@ void panel_plots(App& app) {
     char over[64];
     std::snprintf(over, sizeof over, "max %.3g", hi);
     ImGui::PlotLines("##residual", err.data(), static_cast<int>(err.size()), 0, over, 0.0f,
-                     hi * 1.1f + 1e-9f, ImVec2(ImGui::GetContentRegionAvail().x, 60));
+                     hi * 1.1f + 1e-9f, ImVec2(ImGui::GetContentRegionAvail().x, 44));
     ImGui::TextDisabled("per-frame reconstruction error (weighted residual)");
   }
   if (!app.round_trip.errors.empty()) {
@@ -81,21 +81,21 @@ void panel_plots(App& app) {
     std::vector<float> counts(bins.begin(), bins.end());
     const float top = *std::max_element(counts.begin(), counts.end());
     char over[96];
-    std::snprintf(over, sizeof over, "%zu tracks, %d rejected (> %.2f px)", rt.errors.size(),
-                  rt.rejected, rt.threshold);
+    std::snprintf(over, sizeof over, "%zu %s, %d rejected (> %.2f px)", rt.errors.size(),
+                  rt.all_candidates ? "candidates" : "tracks", rt.rejected, rt.threshold);
     const ImVec2 at = ImGui::GetCursorScreenPos();
     const float w = ImGui::GetContentRegionAvail().x;
     ImGui::PlotHistogram("##roundtrip", counts.data(), static_cast<int>(counts.size()), 0, over,
-                         0.0f, top * 1.25f + 1e-6f, ImVec2(w, 70));
+                         0.0f, top * 1.25f + 1e-6f, ImVec2(w, 60));
     const float x = at.x + w * std::min(rt.threshold / hi_px, 1.0f);
-    ImGui::GetWindowDrawList()->AddLine(ImVec2(x, at.y), ImVec2(x, at.y + 70),
+    ImGui::GetWindowDrawList()->AddLine(ImVec2(x, at.y), ImVec2(x, at.y + 60),
                                         IM_COL32(255, 80, 60, 255), 1.5f);
     ImGui::TextDisabled("tracking error (forward-backward and warp checks), 0 .. %.2f px (red: threshold)", hi_px);
   }
   if (!app.frame_ms.empty()) {
     ImGui::PlotLines("##frametime", app.frame_ms.data(), static_cast<int>(app.frame_ms.size()),
                      static_cast<int>(app.frame_ms_next), "frame time (ms)", 0.0f, 50.0f,
-                     ImVec2(ImGui::GetContentRegionAvail().x, 40));
+                     ImVec2(ImGui::GetContentRegionAvail().x, 30));
   }
   ImGui::End();
 }

@@ -444,6 +444,7 @@ void App::set_round_trip(const track::Tracks& tracks, const std::string& source)
   if (!tracks.candidate_errors.empty()) {
     // Every candidate the tracker ran: what the threshold cut.
     round_trip.errors = tracks.candidate_errors;
+    round_trip.all_candidates = true;
     for (float e : tracks.candidate_errors) round_trip.rejected += e > tracks.max_round_trip_error;
     return;
   }
