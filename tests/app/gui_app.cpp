@@ -70,8 +70,7 @@ TEST_CASE("gui: the LOD sets the triangle count (coarse triangles x L^2)", "[gui
 TEST_CASE("gui: a dragged landmark is saved to the tracks file, locked", "[gui]") {
   REQUIRE_DISPLAY();
   hf::test::TempDir work("gui_drag");
-  const auto scan = work / "scan";
-  std::filesystem::copy(small_scan(), scan, std::filesystem::copy_options::recursive);
+  const auto scan = copy_small_scan(work.path());
   const auto tracks_file = scan / ".heightface" / "tracks.json";
   const hf::track::Tracks before = hf::track::read_tracks(tracks_file);
   // A kept, unlocked landmark; move it by (+3, -2) px on frame 2.
@@ -104,8 +103,7 @@ TEST_CASE("gui: a dragged landmark is saved to the tracks file, locked", "[gui]"
 TEST_CASE("gui: a model folder opened directly finds its scan: the landmark editor saves there", "[gui]") {
   REQUIRE_DISPLAY();
   hf::test::TempDir work("gui_model_dir");
-  const auto scan = work / "scan";
-  std::filesystem::copy(small_scan(), scan, std::filesystem::copy_options::recursive);
+  const auto scan = copy_small_scan(work.path());
   const auto tracks_file = scan / ".heightface" / "tracks.json";
   const hf::track::Tracks before = hf::track::read_tracks(tracks_file);
   const auto& tr = before.tracks.back();

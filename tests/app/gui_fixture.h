@@ -55,6 +55,14 @@ inline const fs::path& small_scan() {
   return scan;
 }
 
+// A copy of small_scan() in `work`/scan that a test may edit (its tracks
+// file is SCAN/.heightface/tracks.json).
+inline fs::path copy_small_scan(const fs::path& work) {
+  const fs::path scan = work / "scan";
+  fs::copy(small_scan(), scan, fs::copy_options::recursive);
+  return scan;
+}
+
 // Whether windowed runs can get an X display (a real one or xvfb-run).
 inline bool have_display() {
   const char* d = std::getenv("DISPLAY");
