@@ -1,5 +1,5 @@
 #pragma once
-// The shared representations of the geometry stage (DESIGN.md): the coarse
+// The shared representations of the geometry stage (docs/design.md): the coarse
 // topology on the mean 2D shape, the mean-shape image space, one frame encoded
 // in it, and the level-of-detail grid. Produced by model/geom, consumed by
 // model/pca, the engine and the exporter. This header is the single place
@@ -91,7 +91,7 @@ struct EncodedFrame {
   cv::Mat mask;
 };
 
-// Level-of-detail grid (DESIGN.md): for level L (1..64 subdivisions of every
+// Level-of-detail grid (docs/design.md): for level L (1..64 subdivisions of every
 // coarse edge), the sample points of every coarse triangle, shared on shared
 // coarse edges and corners (so a regenerated mesh has no cracks), and the
 // grid's triangles (L^2 per coarse triangle). Every consumer (CPU

@@ -1,5 +1,5 @@
 #pragma once
-// Atlas reprojection (SCAN_FORMAT "texture_projection": "atlas"): a frame whose
+// Atlas reprojection (docs/scan-format.md "texture_projection": "atlas"): a frame whose
 // texture coordinates are an arbitrary UV atlas, as many scanners write, is
 // turned into the cylindrical texture and cylindrical vt the rest of the
 // pipeline expects. The GPU path is engine/ingest/atlas_gl.h; both agree.

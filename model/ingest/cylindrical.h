@@ -1,5 +1,5 @@
 #pragma once
-// A scan mesh laid out in the cylindrical texture space of SCAN_FORMAT: its
+// A scan mesh laid out in the cylindrical texture space of docs/scan-format.md: its
 // per-corner cylindrical UVs (seam-aware) and its rasterisation there (which
 // triangle, and where in it, each cylindrical texel shows).
 #include <opencv2/core.hpp>
@@ -10,7 +10,7 @@
 namespace hf::ingest {
 
 // `mesh` with its UV / FUV replaced by the cylindrical projection of every
-// corner (SCAN_FORMAT "cylindrical", OBJ convention: v up). V and F are kept.
+// corner (docs/scan-format.md "cylindrical", OBJ convention: v up). V and F are kept.
 // UV holds one row per vertex (row i = vertex i), followed by extra rows for
 // the corners of triangles that straddle the u wrap-around seam (behind the
 // head, where atan2 jumps from +pi to -pi): such a triangle's corners are

@@ -3,7 +3,7 @@
 // project's pixel convention, hole filling, masked PSNR, triangle scan
 // conversion at texel centres.
 //
-// Pixel convention (SCAN_FORMAT): continuous pixel coordinates (x, y), origin
+// Pixel convention (docs/scan-format.md): continuous pixel coordinates (x, y), origin
 // at the top-left corner of the image, x right, y down; pixel (c, r) covers
 // [c, c + 1) x [r, r + 1), so its centre is (c + 0.5, r + 0.5).
 #include <algorithm>

@@ -10,7 +10,7 @@
 //   f(b) = mean + Phi b,   Phi = [Phi_s; Phi_h; Phi_t]  (physical units per unit b)
 // where the weighted modes W Phi are orthonormal, so b = Phi^T W^2 (f - mean),
 // and b_k has variance eigenvalues[k] over the training frames.
-// The texels are those of the R x R mean-shape image space (DESIGN.md) whose
+// The texels are those of the R x R mean-shape image space (docs/design.md) whose
 // mask value is 0, in row-major order (index y * R + x), ascending.
 #include <filesystem>
 #include <vector>

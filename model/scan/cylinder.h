@@ -1,5 +1,5 @@
 #pragma once
-// The cylindrical texture projection of SCAN_FORMAT ("texture_projection":
+// The cylindrical texture projection of docs/scan-format.md ("texture_projection":
 // "cylindrical"). Axis: the vertical line x = cx, z = cz.
 //   u = 0.5 + atan2(x - cx, z - cz) / (2 pi)   (0.5 straight ahead, growing toward +x)
 //   v = (y - y0) / (y1 - y0)

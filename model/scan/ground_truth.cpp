@@ -1,4 +1,4 @@
-// ground_truth/points.json (SCAN_FORMAT.md): named and material points of the
+// ground_truth/points.json (docs/scan-format.md): named and material points of the
 // skin followed through every frame; null where a point is hidden.
 #include "model/scan/ground_truth.h"
 

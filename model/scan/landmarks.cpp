@@ -1,4 +1,4 @@
-// landmarks.json and iBUG .pts: readers and writers (see SCAN_FORMAT.md).
+// landmarks.json and iBUG .pts: readers and writers (see docs/scan-format.md).
 #include "model/scan/landmarks.h"
 
 #include <algorithm>

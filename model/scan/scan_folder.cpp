@@ -1,4 +1,4 @@
-// A scan folder on disk (SCAN_FORMAT.md): lists and validates at open, then
+// A scan folder on disk (docs/scan-format.md): lists and validates at open, then
 // reads one frame at a time.
 #include "model/scan/scan_folder.h"
 
@@ -243,7 +243,7 @@ ScanFolder::ScanFolder(const fs::path& dir) : dir_(dir) {
   texture_size_ = cameras ? ingest::fused_texture_size(dir) : read_texture_file(frames_[0].texture).size();
 
   if (!info_.y_range_given) {
-    // SCAN_FORMAT: the first frame's bounding box in y, padded by 5 % at both ends.
+    // docs/scan-format.md: the first frame's bounding box in y, padded by 5 % at both ends.
     const Mesh m0 = read_mesh(frames_[0].mesh);
     if (m0.num_vertices() == 0)
       throw Error(frames_[0].mesh.string() +

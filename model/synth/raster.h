@@ -1,5 +1,5 @@
 #pragma once
-// Rasterising a deformed head in cylindrical texture space (SCAN_FORMAT's
+// Rasterising a deformed head in cylindrical texture space (docs/scan-format.md's
 // projection): per pixel, the outermost triangle (largest distance from the
 // axis, what a camera outside sees) and the barycentric coordinates there.
 #include <vector>
