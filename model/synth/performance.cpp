@@ -45,7 +45,7 @@ Rig make_rig(const Head& head) {
   rig.jaw_axis_yz = an.jaw_axis_yz;
   rig.jaw_weight.resize(nv);
   rig.smile = rig.frown = rig.pucker = rig.brow_raise = rig.blink_right = rig.blink_left =
-      MatX3f::Zero(nv, 3);
+      rig.lip_press = MatX3f::Zero(nv, 3);
   const Polyline2 brows = brow_line(an);
   const Polyline2 slit[2] = {sorted_by_x(an.eye_slit[0]), sorted_by_x(an.eye_slit[1])};
   const Eigen::Vector2f corner[2] = {an.lip_line.front(), an.lip_line.back()};
@@ -105,6 +105,21 @@ Rig make_rig(const Head& head) {
       rig.brow_raise.row(i) = (w * Eigen::Vector3f(0.f, 5.5f, 0.6f)).transpose();
     }
 
+    // Lip press: each lip slides toward the lip line and rolls back into the
+    // mouth, so the red of the lips narrows (the lower lip a little more).
+    {
+      const float dy = p.y() - yl;
+      const float lat_mouth = 1.f - smoothstep(hw - 6.f, hw + 4.f, std::abs(p.x() - mc.x()));
+      const float w = lat_mouth * front;
+      if (hard < 0.5f) {
+        float wu = smoothstep(-1.f, 1.f, dy) * (1.f - smoothstep(5.f, 12.f, dy)) * w;
+        rig.lip_press.row(i) = (wu * Eigen::Vector3f(0.f, -3.2f, -2.6f)).transpose();
+      } else {
+        float wl = smoothstep(-1.f, 1.f, -dy) * (1.f - smoothstep(6.f, 14.f, -dy)) * w;
+        rig.lip_press.row(i) = (wl * Eigen::Vector3f(0.f, 4.0f, -3.0f)).transpose();
+      }
+    }
+
     // Blink: the upper lid slides down onto the slit, the lower lid rises a little.
     for (int k = 0; k < 2; ++k) {
       const Polyline2& l = slit[k];
@@ -121,7 +136,9 @@ Rig make_rig(const Head& head) {
   return rig;
 }
 
-std::vector<FrameState> make_performance(int frames, std::uint64_t seed) {
+namespace {
+
+std::vector<FrameState> make_gentle(int frames, std::uint64_t seed) {
   Rng rng(mix64(seed, 0x7065726Full));  // "perf"
   struct Bump {
     float c, w, a;
@@ -179,6 +196,169 @@ std::vector<FrameState> make_performance(int frames, std::uint64_t seed) {
   return out;
 }
 
+// A curve through keys (time in s, value), eased between them by a half
+// cosine: at rest on each key, fastest half-way, so keys close in time make
+// fast moments. Holds the first and last values outside.
+class KeyCurve {
+ public:
+  void add(float t, float v) {
+    if (!keys_.empty() && t <= keys_.back().first) t = keys_.back().first + 1e-3f;
+    keys_.emplace_back(t, v);
+  }
+  float last_time() const { return keys_.empty() ? 0.f : keys_.back().first; }
+  float last_value() const { return keys_.empty() ? 0.f : keys_.back().second; }
+  float operator()(float t) const {
+    if (keys_.empty()) return 0.f;
+    if (t <= keys_.front().first) return keys_.front().second;
+    for (size_t k = 1; k < keys_.size(); ++k)
+      if (t <= keys_[k].first) {
+        const auto& [t0, v0] = keys_[k - 1];
+        const auto& [t1, v1] = keys_[k];
+        float s = (t - t0) / (t1 - t0);
+        return v0 + (v1 - v0) * 0.5f * (1.f - std::cos(kPi * s));
+      }
+    return keys_.back().second;
+  }
+
+ private:
+  std::vector<std::pair<float, float>> keys_;
+};
+
+std::vector<FrameState> make_real(int frames, std::uint64_t seed, double fps) {
+  Rng rng(mix64(seed, 0x7265616Cull));  // "real"
+  auto U = [&](double lo, double hi) { return static_cast<float>(rng.uniform(lo, hi)); };
+  const float duration = static_cast<float>(std::max(frames - 1, 1) / fps);
+
+  // Jaw and lips: speech phrases (syllables at 3.5-5.5 Hz, 1-6 degrees), wide openings
+  // (the second event is always one, so even a 4 s sequence has one), and
+  // pauses with the lips pressed.
+  KeyCurve jaw, press;
+  jaw.add(0.f, 0.f);
+  press.add(0.f, 0.f);
+  float t = U(0.15, 0.3);
+  jaw.add(t, 0.f);
+  press.add(t, 0.f);
+  for (int event = 0; t < duration + 0.5f; ++event) {
+    const bool wide = event == 1 || (event > 1 && rng.uniform() < 0.3);
+    if (wide) {
+      const float open = U(0.18, 0.32), hold = U(0.15, 0.6), close = U(0.22, 0.4);
+      const float amp = U(2.35, 2.7);
+      jaw.add(t + open, amp);
+      jaw.add(t + open + hold, amp * U(0.9, 1.0));
+      t += open + hold + close;
+      jaw.add(t, U(0.0, 0.15));
+    } else {
+      const float rate = U(3.5, 5.5), phrase = U(0.8, 2.0);
+      const float end = t + phrase;
+      while (t < end) {
+        const float syllable = 1.f / rate * U(0.75, 1.3);
+        jaw.add(t + 0.5f * syllable, U(0.1, 0.6));
+        t += syllable;
+        jaw.add(t, U(0.0, 0.12));
+      }
+    }
+    press.add(jaw.last_time(), 0.f);
+    // A pause: the jaw closes; half the pauses press the lips together.
+    const float pause = U(0.15, 0.6);
+    jaw.add(t + 0.08f, 0.f);
+    const bool pressed = rng.uniform() < 0.5;
+    press.add(t + 0.5f * pause, pressed ? U(0.7, 1.0) : 0.f);
+    t += pause;
+    press.add(t, 0.f);
+    jaw.add(t, 0.f);
+  }
+
+  // Expressions: bumps of 0.3-0.8 s every 1-3 s, each on its own clock.
+  auto bumps = [&](float gap_lo, float gap_hi, float w_lo, float w_hi, float a_lo, float a_hi) {
+    KeyCurve c;
+    c.add(0.f, 0.f);
+    float u = U(0.2, gap_lo);
+    while (u < duration + 1.f) {
+      const float w = U(w_lo, w_hi);
+      c.add(u, 0.f);
+      c.add(u + 0.5f * w, U(a_lo, a_hi));
+      c.add(u + w, 0.f);
+      u += w + U(gap_lo, gap_hi);
+    }
+    return c;
+  };
+  const KeyCurve smile = bumps(0.8, 2.5, 0.4, 1.2, 0.5, 1.0);
+  const KeyCurve frown = bumps(1.5, 3.5, 0.3, 0.8, 0.4, 0.9);
+  const KeyCurve pucker = bumps(1.5, 4.0, 0.3, 0.7, 0.5, 1.0);
+  const KeyCurve brow = bumps(0.8, 2.5, 0.3, 0.8, 0.5, 1.0);
+  const KeyCurve blink = bumps(1.2, 4.0, 0.2, 0.3, 1.0, 1.0);
+  const KeyCurve wink = bumps(3.0, 6.0, 0.25, 0.35, 0.8, 1.0);
+
+  // Head: a slow drift through keys about a quarter of the sequence apart
+  // (0.6-2.5 s), some reached fast (0.25-0.45 s), mostly within half the
+  // range; the keys nearest 30 % and 72 % of the sequence reach past +-10.5
+  // degrees (+-15.5 mm) on opposite sides, so every sequence covers the
+  // range; a small tremor on top.
+  const float big[6] = {13.f, 12.f, 12.f, 17.f, 16.f, 17.f};     // yaw, pitch, roll (deg); tx, ty, tz (mm)
+  const float reach[6] = {10.5f, 10.5f, 10.5f, 15.5f, 15.5f, 15.5f};
+  KeyCurve head[6];
+  float tremor_a[6], tremor_f[6], tremor_p[6];
+  for (int k = 0; k < 6; ++k) {
+    std::vector<float> times, values;
+    const float base = std::clamp(duration / 4.f, 0.6f, 2.5f);
+    for (float u = U(0.15, 0.5); u < duration + 1.f;) {
+      u += rng.uniform() < 0.2 ? U(0.25, 0.45) : base * U(0.7, 1.3);
+      times.push_back(u);
+      values.push_back(U(-0.5, 0.5) * big[k]);
+    }
+    const float sign = rng.uniform() < 0.5 ? -1.f : 1.f;
+    auto nearest = [&](float at) {
+      size_t best = 0;
+      for (size_t i = 1; i < times.size(); ++i)
+        if (std::abs(times[i] - at) < std::abs(times[best] - at)) best = i;
+      return best;
+    };
+    const size_t a = nearest(U(0.22, 0.38) * duration);
+    size_t b = nearest(U(0.64, 0.8) * duration);
+    if (b == a) b = std::min(a + 1, times.size() - 1);
+    values[a] = sign * U(reach[k], big[k]);
+    values[b] = -sign * U(reach[k], big[k]);
+    head[k].add(0.f, 0.f);
+    for (size_t i = 0; i < times.size(); ++i) head[k].add(times[i], values[i]);
+    tremor_a[k] = 0.1f * U(0.5, 1.0);
+    tremor_f[k] = U(1.5, 4.0);
+    tremor_p[k] = U(0.0, 2.0 * kPi);
+  }
+
+  std::vector<FrameState> out(frames);
+  for (int f = 0; f < frames; ++f) {
+    const float tf = static_cast<float>(f / fps);
+    Expression& e = out[f].expression;
+    e.jaw = std::max(jaw(tf), 0.f);
+    e.lip_press = std::max(press(tf), 0.f) * (1.f - smoothstep(0.05f, 0.2f, e.jaw));
+    e.smile = smile(tf);
+    e.frown = frown(tf);
+    e.pucker = pucker(tf) * (1.f - smoothstep(0.3f, 1.0f, e.jaw));
+    e.brow_raise = brow(tf);
+    e.blink_left = std::min(1.f, blink(tf));
+    e.blink_right = std::min(1.f, blink(tf) + wink(tf));
+    float m[6];
+    for (int k = 0; k < 6; ++k)
+      m[k] = head[k](tf) +
+             tremor_a[k] * (std::sin(2.f * kPi * tremor_f[k] * tf + tremor_p[k]) - std::sin(tremor_p[k]));
+    const float deg = kPi / 180.f;
+    Pose& pose = out[f].pose;
+    pose.R = (Eigen::AngleAxisf(m[0] * deg, Eigen::Vector3f::UnitY()) *
+              Eigen::AngleAxisf(m[1] * deg, Eigen::Vector3f::UnitX()) *
+              Eigen::AngleAxisf(m[2] * deg, Eigen::Vector3f::UnitZ()))
+                 .toRotationMatrix();
+    pose.t = Eigen::Vector3f(m[3], m[4], m[5]);
+  }
+  if (frames > 0) out[0] = FrameState{};  // frame 0 is the neutral rest pose
+  return out;
+}
+
+}  // namespace
+
+std::vector<FrameState> make_performance(int frames, std::uint64_t seed, PerformanceKind kind, double fps) {
+  return kind == PerformanceKind::Real ? make_real(frames, seed, fps) : make_gentle(frames, seed);
+}
+
 MatX3f deform(const Head& head, const Rig& rig, const FrameState& state) {
   const Expression& e = state.expression;
   const int nv = head.V.rows();
@@ -198,7 +378,8 @@ MatX3f deform(const Head& head, const Rig& rig, const FrameState& state) {
     p += e.smile * rig.smile.row(i).transpose() + e.frown * rig.frown.row(i).transpose() +
          e.pucker * rig.pucker.row(i).transpose() + e.brow_raise * rig.brow_raise.row(i).transpose() +
          e.blink_right * rig.blink_right.row(i).transpose() +
-         e.blink_left * rig.blink_left.row(i).transpose();
+         e.blink_left * rig.blink_left.row(i).transpose() +
+         e.lip_press * rig.lip_press.row(i).transpose();
     out.row(i) = state.pose.apply(p).transpose();
   }
   return out;

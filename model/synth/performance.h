@@ -15,10 +15,13 @@
 
 namespace hf::synth {
 
-// Activation of each expression, 0 = neutral, 1 = full.
+// Activation of each expression, 0 = neutral, 1 = full. The jaw's 1 is the
+// gentle performance's widest opening (Rig::jaw_max_deg); the realistic one
+// opens it up to 2.7 times that (about 60 mm between the lips).
 struct Expression {
   float jaw = 0, smile = 0, frown = 0, pucker = 0, brow_raise = 0;
   float blink_right = 0, blink_left = 0;
+  float lip_press = 0;  // the lips pressed together and rolled in
 };
 
 // Rigid head pose: p' = R (p - pivot) + pivot + t, mm.
@@ -34,10 +37,25 @@ struct FrameState {
   Pose pose;
 };
 
-// A short performance of `frames` frames: smooth curves (sums of raised-cosine
-// bumps with seed-jittered timing and amplitude) for each expression, blinks,
-// and a few degrees / mm of head motion. Frame 0 is the neutral rest pose.
-std::vector<FrameState> make_performance(int frames, std::uint64_t seed);
+enum class PerformanceKind {
+  // A short, slow performance: smooth curves (sums of raised-cosine bumps
+  // with seed-jittered timing and amplitude) for each expression, blinks,
+  // and a few degrees / mm of head motion, spread over the whole sequence
+  // whatever its length.
+  Gentle,
+  // What a real capture holds, in real time at the sequence's fps: speech
+  // (syllables at 3.5-5.5 Hz, the jaw 1-6 degrees), wide openings up to 27
+  // degrees (lips 0-60 mm apart) that open in a quarter of a second, lips
+  // pressed and rolled in, smiles, frowns, puckers, brows, blinks every few
+  // seconds, and head turns of more than +-10 degrees in yaw, pitch and roll
+  // and +-15 mm, some of them fast.
+  Real,
+};
+
+// The performance of `frames` frames at `fps`. Frame 0 is the neutral rest pose.
+std::vector<FrameState> make_performance(int frames, std::uint64_t seed,
+                                         PerformanceKind kind = PerformanceKind::Gentle,
+                                         double fps = 30.0);
 
 // Per-vertex deformation basis of the rest head.
 struct Rig {
@@ -45,7 +63,7 @@ struct Rig {
   float jaw_max_deg = 10.f;       // rotation at full opening
   Eigen::Vector2f jaw_axis_yz{0, 0};
   // #V x 3 displacements at full activation, mm.
-  MatX3f smile, frown, pucker, brow_raise, blink_right, blink_left;
+  MatX3f smile, frown, pucker, brow_raise, blink_right, blink_left, lip_press;
 };
 
 Rig make_rig(const Head& head);

@@ -179,8 +179,32 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
 }
 
 Eigen::Vector3f SkinMaterial::inner_mouth(const Eigen::Vector3f& p) const {
-  float n = noise(p * (1.f / 2.f), 1);
-  return Eigen::Vector3f(0.28f, 0.08f, 0.09f) * (0.7f + 0.6f * n);
+  const float n = noise(p * (1.f / 2.f), 1);
+  const Eigen::Vector3f cavity = Eigen::Vector3f(0.28f, 0.08f, 0.09f) * (0.7f + 0.6f * n);
+  // Teeth and tongue behind the lips, placed by the rest height above the
+  // lip line: the upper teeth on the upper half, the lower teeth and the
+  // tongue below (they open with the jaw). Gaps between teeth every ~8 mm.
+  const float dy = p.y() - polyline_y_at(an_.lip_line, p.x());
+  const float mc = 0.5f * (an_.lip_line.front().x() + an_.lip_line.back().x());
+  const float hw = 0.5f * (an_.lip_line.back().x() - an_.lip_line.front().x());
+  const float ax = std::abs(p.x() - mc);
+  if (ax > hw - 1.f) return cavity;
+  const float depth = smoothstep(hw - 8.f, hw - 1.f, ax);  // darker toward the corners
+  auto tooth = [&](float gum) -> Eigen::Vector3f {
+    const float u = (p.x() - mc) / 8.2f + 0.5f;
+    const float edge = std::abs(u - std::round(u));  // 0 at a gap between two teeth
+    const float gap = 1.f - smoothstep(0.03f, 0.09f, edge);
+    Eigen::Vector3f ivory = Eigen::Vector3f(0.88f, 0.84f, 0.74f) * (0.9f + 0.15f * n);
+    ivory = ivory * (1.f - 0.55f * gap) + Eigen::Vector3f(0.55f, 0.25f, 0.25f) * gum;
+    return ivory * (1.f - 0.6f * depth);
+  };
+  if (dy > 0.3f && dy < 7.5f) return tooth(smoothstep(6.f, 7.5f, dy));
+  if (dy < -0.3f && dy > -6.5f) return Eigen::Vector3f(tooth(smoothstep(-5.f, -6.5f, dy)) * 0.93f);
+  if (dy <= -6.5f && dy > -17.f && ax < hw - 4.f) {
+    const float t = noise(p * (1.f / 1.2f), 2);
+    return Eigen::Vector3f(Eigen::Vector3f(0.66f, 0.30f, 0.31f) * ((0.8f + 0.35f * t) * (1.f - 0.5f * depth)));
+  }
+  return cavity;
 }
 
 }  // namespace hf::synth

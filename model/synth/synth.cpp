@@ -131,6 +131,50 @@ cv::Mat make_mask(const Head& head, const CylRaster& r, cv::Size size) {
   return lo;
 }
 
+float quantile_of(std::vector<float> v, double q) {
+  if (v.empty()) return 0.f;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+PerformanceStats performance_stats(const std::vector<FrameState>& perf, const std::vector<float>& lip_gap,
+                                   const GroundTruthPoints& gt, int named, int W, double fps) {
+  PerformanceStats st;
+  const int n = static_cast<int>(perf.size());
+  st.duration_s = n > 1 ? (n - 1) / fps : 0.0;
+  st.lip_gap_min_mm = *std::min_element(lip_gap.begin(), lip_gap.end());
+  st.lip_gap_max_mm = *std::max_element(lip_gap.begin(), lip_gap.end());
+  constexpr float kDeg = 180.f / 3.14159265f;
+  st.rot_min_deg = st.rot_max_deg = Eigen::Vector3f::Zero();
+  st.trans_min_mm = st.trans_max_mm = Eigen::Vector3f::Zero();
+  for (const FrameState& s : perf) {
+    // R = Ry(yaw) Rx(pitch) Rz(roll).
+    const Eigen::Matrix3f& R = s.pose.R;
+    const Eigen::Vector3f ypr(std::atan2(R(0, 2), R(2, 2)), std::asin(std::clamp(-R(1, 2), -1.f, 1.f)),
+                              std::atan2(R(1, 0), R(1, 1)));
+    st.rot_min_deg = st.rot_min_deg.cwiseMin(ypr * kDeg);
+    st.rot_max_deg = st.rot_max_deg.cwiseMax(ypr * kDeg);
+    st.trans_min_mm = st.trans_min_mm.cwiseMin(s.pose.t);
+    st.trans_max_mm = st.trans_max_mm.cwiseMax(s.pose.t);
+  }
+  std::vector<float> step, from0;
+  const float to1024 = 1024.f / W, to512 = 512.f / W;
+  for (int f = 1; f < n; ++f)
+    for (size_t i = named; i < gt.names.size(); ++i) {
+      const auto& a = gt.uv_px[f - 1][i];
+      const auto& b = gt.uv_px[f][i];
+      const auto& z = gt.uv_px[0][i];
+      if (a && b) step.push_back((*b - *a).norm() * to1024);
+      if (z && b) from0.push_back((*b - *z).norm() * to512);
+    }
+  st.step_median_px1024 = quantile_of(step, 0.5);
+  st.step_p99_px1024 = quantile_of(step, 0.99);
+  st.from0_median_px512 = quantile_of(from0, 0.5);
+  st.from0_p95_px512 = quantile_of(from0, 0.95);
+  return st;
+}
+
 }  // namespace
 
 Summary generate(const fs::path& out_dir, const Options& o, const Progress& progress) {
@@ -140,7 +184,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   progress.step("synth: loading the head", 0.0);
   const Head head = load_head(o.head_glb);
   const Rig rig = make_rig(head);
-  const std::vector<FrameState> perf = make_performance(o.frames, o.seed);
+  const std::vector<FrameState> perf = make_performance(o.frames, o.seed, o.performance, o.fps);
   const SkinMaterial skin(head.anatomy, o.seed);
   const SkinSubset clean_subset = skin_subset(head);
   const int W = o.texture_size;
@@ -170,6 +214,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
       {"cylinder",
        {{"center", {head.cylinder.cx, head.cylinder.cz}}, {"y_range", {head.cylinder.y0, head.cylinder.y1}}}},
       {"generator", kGeneratorTag},
+      {"performance", o.performance == PerformanceKind::Real ? "real" : "gentle"},
       {"seed", o.seed},
       {"frames", o.frames}};
   write_file_atomic(out_dir / "sequence.json", seq.dump(2) + "\n");
@@ -179,6 +224,12 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   gt.uv_px.resize(o.frames);
   gt.xyz.resize(o.frames);
   std::vector<int> nverts(o.frames, 0);
+  std::vector<float> lip_gap(o.frames, 0.f);
+  const auto named_index = [&](const char* n) {
+    auto it = std::find(names.begin(), names.begin() + named, n);
+    return it == names.begin() + named ? -1 : static_cast<int>(it - names.begin());
+  };
+  const int lip_upper = named_index("lip_upper"), lip_lower = named_index("lip_lower");
   std::mutex mu;
   std::atomic<int> done{0};
   ScanOptions so;
@@ -214,6 +265,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     clean.FUV = clean.F;
     write_obj(out_dir / "ground_truth" / frame_name(f, "_clean.obj"), clean, "../" + png);
 
+    if (lip_upper >= 0 && lip_lower >= 0)
+      lip_gap[f] = (surface_point(head.F, V, points[lip_upper]) - surface_point(head.F, V, points[lip_lower])).norm();
     auto& uv = gt.uv_px[f];
     auto& xyz = gt.xyz[f];
     uv.resize(points.size());
@@ -260,6 +313,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   s.max_vertices = *std::max_element(nverts.begin(), nverts.end());
   s.named_points = named;
   s.material_points = static_cast<int>(points.size()) - named;
+  s.stats = performance_stats(perf, lip_gap, gt, named, W, o.fps);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }
