@@ -12,7 +12,8 @@ namespace {
 constexpr float kMinRadiusMm = 40.f;  // the face and neck lie 55-110 mm from the axis
 }  // namespace
 
-CylRaster rasterise(const MatX3f& V, const MatX3i& F, const Cylinder& cyl, int width, int height) {
+CylRaster rasterise(const MatX3f& V, const MatX3i& F, const Cylinder& cyl, int width, int height,
+                    const std::vector<bool>* deep) {
   CylRaster r;
   r.width = width;
   r.height = height;
@@ -32,14 +33,15 @@ CylRaster rasterise(const MatX3f& V, const MatX3i& F, const Cylinder& cyl, int w
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
     const float ax = r.px(a, 0), ay = r.px(a, 1), bx = r.px(b, 0), by = r.px(b, 1), cx = r.px(c, 0),
                 cy = r.px(c, 1);
-    // A triangle across the seam behind the head would span the image; one
-    // near the cylinder's axis (deep in the mouth, once the head turns and the
-    // jaw opens wide) spans a wide angle and would show the inside of the
-    // mouth beside the face. No surface triangle spans 60 degrees.
-    if (std::max({ax, bx, cx}) - std::min({ax, bx, cx}) > width / 6.0f) continue;
-    // Deep inside the head (the mouth's inside turned behind the axis by a
-    // wide-open jaw): never what the scanner sees from outside.
-    if (std::max({rad[a], rad[b], rad[c]}) < kMinRadiusMm) continue;
+    // A triangle across the seam behind the head would span the image.
+    if (std::max({ax, bx, cx}) - std::min({ax, bx, cx}) > 0.5f * width) continue;
+    // The inside of the mouth near the cylinder's axis (once the head turns
+    // and the jaw opens wide) spans a wide angle or turns behind the axis,
+    // and would show beside the face.
+    if (deep && (*deep)[f] &&
+        (std::max({ax, bx, cx}) - std::min({ax, bx, cx}) > width / 6.0f ||
+         std::max({rad[a], rad[b], rad[c]}) < kMinRadiusMm))
+      continue;
     float den = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy);
     if (std::abs(den) < 1e-12f) continue;
     int x0 = std::max(0, static_cast<int>(std::floor(std::min({ax, bx, cx}) - 0.5f)));

@@ -26,7 +26,12 @@ struct CylRaster {
 
 // Samples at pixel centres (col + 0.5, row + 0.5). Triangles are tested
 // without culling; the largest radius wins.
-CylRaster rasterise(const MatX3f& V, const MatX3i& F, const Cylinder& cyl, int width, int height);
+// `deep` (optional, #F): triangles that may turn behind the cylinder's axis
+// (the inside of the mouth, once the jaw opens wide and the head turns);
+// they are skipped where they would span a wide angle of the cylinder or lie
+// deep inside the head, never what the scanner sees from outside.
+CylRaster rasterise(const MatX3f& V, const MatX3i& F, const Cylinder& cyl, int width, int height,
+                    const std::vector<bool>* deep = nullptr);
 
 // Barycentric coordinates of image point q in triangle f of the raster
 // (unclamped; may be negative outside).

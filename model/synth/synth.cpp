@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <regex>
@@ -187,6 +188,18 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   const std::vector<FrameState> perf = make_performance(o.frames, o.seed, o.performance, o.fps);
   const SkinMaterial skin(head.anatomy, o.seed);
   const SkinSubset clean_subset = skin_subset(head);
+  // What may turn behind the cylinder's axis when the jaw opens wide: the
+  // inside of the mouth and the lips' inner skin (rest radius under 75 mm
+  // around the mouth).
+  std::vector<bool> inner_mouth(head.kind.size());
+  for (int f = 0; f < static_cast<int>(head.kind.size()); ++f) {
+    const Eigen::Vector3f c = (head.V.row(head.F(f, 0)) + head.V.row(head.F(f, 1)) + head.V.row(head.F(f, 2))) / 3.f;
+    const Anatomy& an = head.anatomy;
+    const bool by_mouth = std::abs(c.x() - an.mouth_center.x()) < an.mouth_half_width + 12.f &&
+                          std::abs(c.y() - an.mouth_center.y()) < 30.f &&
+                          std::hypot(c.x() - head.cylinder.cx, c.z() - head.cylinder.cz) < 75.f;
+    inner_mouth[f] = head.kind[f] == TriangleKind::InnerMouth || by_mouth;
+  }
   const int W = o.texture_size;
   const int RW = W * kSupersampleU, RH = W * kSupersampleV;
 
@@ -242,7 +255,7 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     progress.check_cancel();
     const MatX3f V = deform(head, rig, perf[f]);
     const MatX3f N = vertex_normals(V, head.F);
-    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RH);
+    const CylRaster r = rasterise(V, head.F, head.cylinder, RW, RH, &inner_mouth);
     cv::Mat tex = render_texture(r, head, N, skin, cv::Size(W, W));
     const std::string png = frame_name(f, ".png");
     write_image_atomic(out_dir / png, tex);

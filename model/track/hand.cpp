@@ -202,19 +202,23 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
     step.setConstant(0.05);
     step[0] = step[1] = 0.75;
     if (out.seam) step[np - 2] = step[np - 1] = 1.5;
-    // Start 1: where the previous frame's warp was. Start 2: an NCC
-    // translation search with the previous frame's patch (large motion).
+    // Start 1: where the previous frame's warp was. Start 2: where the
+    // sequence's dense motion carries it. Start 3: an NCC translation search
+    // with the previous frame's patch from there (large motion).
     Eigen::VectorXd q0 = Eigen::VectorXd::Zero(np);
     NelderMeadResult best = nelder_mead(cost, q0, step, o.simplex);
-    float s_coarse = -1.0f;
-    Eigen::Vector2f c2 = track_step(seq, fp, cur.c, f, cur.c, o.coarse, &s_coarse);
-    if ((c2 - cur.c).norm() > 0.5f) {
+    const Eigen::Vector2f pred = seq.predict(fp, f, cur.c);
+    auto try_start = [&](const Eigen::Vector2f& c) {
       Eigen::VectorXd q1 = q0;
-      q1[0] = c2.x() - cur.c.x();
-      q1[1] = c2.y() - cur.c.y();
+      q1[0] = c.x() - cur.c.x();
+      q1[1] = c.y() - cur.c.y();
       NelderMeadResult r = nelder_mead(cost, q1, step, o.simplex);
       if (r.f < best.f) best = r;
-    }
+    };
+    if ((pred - cur.c).norm() > 0.5f) try_start(pred);
+    float s_coarse = -1.0f;
+    Eigen::Vector2f c2 = track_step(seq, fp, cur.c, f, pred, o.coarse, &s_coarse);
+    if ((c2 - cur.c).norm() > 0.5f && (c2 - pred).norm() > 0.5f) try_start(c2);
     if (out.seam) {
       // Start 3: the lips part or close fast (the gap changes by many pixels a
       // frame): the best of a coarse grid of gap changes along the seam's

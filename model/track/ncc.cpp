@@ -43,6 +43,7 @@ void Sequence::add_frame(const cv::Mat& frame) {
     levels.push_back(d);
   }
   pyr_.push_back(std::move(levels));
+  reset_motion();  // the motion prior is computed again on first use
 }
 
 namespace {
@@ -353,6 +354,7 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
   for (int k = 1; k <= steps; ++k) {
     const int f = from + k * dir;
     float s = -1.0f;
+    pos = seq.predict(f - dir, f, pos);
     switch (p.update) {
       case UpdatePolicy::Fixed:
         pos = match(seq, f, anchor, pos, p, &s, sc);
@@ -542,6 +544,7 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   }
   rt.round_trip_error.resize(start.size());
   rt.warp_error.assign(start.size(), 0.0f);
+  rt.frame_error.assign(start.size(), std::vector<float>(n, 0.0f));
   for (size_t i = 0; i < start.size(); ++i) rt.round_trip_error[i] = (rt.backward[i].px[0] - start[i]).norm();
   if (options.refinement == Refinement::Affine) {
     // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
@@ -557,10 +560,14 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
         for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
           Eigen::Vector2f& p = pass->px[f];
           if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc)) {
-            if (pass == &rt.forward[i]) moved = std::max(moved, (*q - p).norm());
+            if (pass == &rt.forward[i]) {
+              rt.frame_error[i][f] = (*q - p).norm();
+              moved = std::max(moved, rt.frame_error[i][f]);
+            }
             p = *q;
           } else if (pass == &rt.forward[i]) {
             moved = kMaxShift;
+            rt.frame_error[i][f] = kMaxShift;
           }
         }
       }
@@ -570,7 +577,11 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   rt.fb_error.resize(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     float m = 0.0f;
-    for (int f = 0; f < n; ++f) m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
+    for (int f = 0; f < n; ++f) {
+      const float d = (rt.forward[i].px[f] - rt.backward[i].px[f]).norm();
+      m = std::max(m, d);
+      if (f > 0) rt.frame_error[i][f] = std::max(rt.frame_error[i][f], d);
+    }
     rt.fb_error[i] = m;
   }
   return rt;

@@ -3,6 +3,7 @@
 // cross-correlation (TM_CCOEFF_NORMED) over a search window, coarse to fine
 // on a Gaussian pyramid, with sub-pixel refinement of the peak. Works on
 // images alone (no scan files), so it is tested on synthetic warps.
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -34,9 +35,28 @@ class Sequence {
   cv::Size size() const { return pyr_.empty() ? cv::Size() : pyr_[0][0].size(); }
   const cv::Mat& level(int frame, int l) const { return pyr_.at(frame).at(l); }
 
+  // Where a point at p in frame `from` is predicted in frame `to` (from +- 1)
+  // by the dense motion between them: DIS optical flow (Kroeger et al. 2016)
+  // on the pyramid level at most 640 px wide, computed for every pair of
+  // consecutive frames, both ways, on first use (thread-safe; about 1 MB per
+  // pair and direction). p itself when the motion prior is off or the frames
+  // are not neighbours. The trackers start their searches there, so a point
+  // that moves 15 px or more between frames (a jaw opening fast, a head
+  // turn) is still inside their search windows.
+  Eigen::Vector2f predict(int from, int to, const Eigen::Vector2f& p) const;
+  // On by default; off: predict returns p (the tracker searches around the
+  // previous position, as it did before the prior).
+  void set_motion_prior(bool on);
+  bool motion_prior() const { return motion_on_; }
+
  private:
+  struct Motion;
+  const Motion& motion() const;
+  void reset_motion();
   int max_levels_ = 4;
   std::vector<std::vector<cv::Mat>> pyr_;
+  bool motion_on_ = true;
+  std::shared_ptr<Motion> motion_;  // computed lazily; reset when frames are added
 };
 
 // Converts a frame to CV_8UC1 grey (BGR, grey, or float in [0, 255]).
@@ -94,6 +114,10 @@ struct RoundTrip {
   // moved the NCC match (0 without refinement). Large where the template
   // deforms or the match is ambiguous.
   std::vector<float> warp_error;
+  // Per point, per frame: max(|forward - backward|, how far the refinement
+  // moved the forward match there; 2 px where it failed): where along the
+  // sequence a track went wrong. 0 at frame 0.
+  std::vector<std::vector<float>> frame_error;
 };
 
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,

@@ -1,7 +1,7 @@
 #pragma once
 // Reading what the tracking stage needs from a scan folder: every frame's
-// texture as a grey pyramid (streamed: one colour texture in memory at a
-// time), frame 0's face region, mask.png and landmarks.json.
+// texture as a grey pyramid (streamed: one frame in memory at a time), the
+// head-fixed textures, frame 0's face region, mask.png and landmarks.json.
 #include <optional>
 
 #include <opencv2/core.hpp>
@@ -22,7 +22,12 @@ struct ScanTrackingInput {
 // Reads the folder's frames (progress "reading textures"). `levels` pyramid
 // levels are built (5 covers every search setting). Throws hf::Error from the
 // readers (a missing or unreadable texture names the file).
+// With `head_fixed` (and a cylindrical folder) each frame's scan is read as
+// well, its head pose found (head_pose.h) and its texture resampled
+// head-fixed (head_fixed.h) into input.head_fixed, which track_sequence then
+// tracks in; `sequence` keeps the textures as they are (the landmark editor
+// re-tracks there).
 ScanTrackingInput read_for_tracking(const ScanFolder& folder, int levels = 5,
-                                    const Progress& progress = no_progress());
+                                    const Progress& progress = no_progress(), bool head_fixed = true);
 
 }  // namespace hf::track

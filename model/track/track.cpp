@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
+#include "model/track/head_fixed.h"
 
 namespace hf::track {
 
@@ -52,9 +53,14 @@ void check_inside(const Eigen::Vector2f& p, cv::Size size, const std::string& wh
 
 }  // namespace
 
-std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                    const TrackerParams& params, const TrackOptions& o) {
+namespace {
+
+std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                                 const TrackerParams& params, const TrackOptions& o,
+                                 std::vector<std::vector<int>>* gaps) {
   RoundTrip rt = track_round_trip(seq, start, params, o.round_trip);
+  const int n = seq.num_frames();
+  if (gaps) gaps->assign(start.size(), {});
   std::vector<Track> out(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     Track& t = out[i];
@@ -69,8 +75,99 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
     t.error = error_of(rt, i, o.measure);
     t.status = error_of(rt, i, o.measure) <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
     t.weak_frames = weak_frames(t.confidence, o.weak_auto_score);
+    if (t.status == TrackStatus::Rejected && gaps && o.max_gap_fraction > 0 &&
+        o.measure == ErrorMeasure::ForwardBackwardAndWarp && n > 2) {
+      // Kept through its bad frames when they are few and the rest is good.
+      std::vector<int> bad;
+      float good_max = 0.0f;
+      for (int f = 1; f < n; ++f) {
+        if (rt.frame_error[i][f] > o.max_error) bad.push_back(f);
+        else good_max = std::max(good_max, rt.frame_error[i][f]);
+      }
+      if (static_cast<float>(bad.size()) <= o.max_gap_fraction * static_cast<float>(n - 1)) {
+        t.status = TrackStatus::Kept;
+        t.error = good_max;
+        std::vector<int> w;
+        std::set_union(t.weak_frames.begin(), t.weak_frames.end(), bad.begin(), bad.end(), std::back_inserter(w));
+        t.weak_frames = std::move(w);
+        (*gaps)[i] = std::move(bad);
+      }
+    }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+                                    const TrackerParams& params, const TrackOptions& o) {
+  std::vector<std::vector<int>> gaps;
+  std::vector<Track> out = candidates_of(seq, start, params, o, &gaps);
+  fill_gaps(out, gaps);
+  return out;
+}
+
+void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps) {
+  constexpr int kNeighbours = 6;
+  const size_t m = tracks.size();
+  std::vector<std::vector<char>> usable(m);  // frame f of track j may guide others
+  for (size_t j = 0; j < m; ++j) {
+    const Track& t = tracks[j];
+    usable[j].assign(t.px.size(), t.status == TrackStatus::Kept);
+    for (int f : t.weak_frames)
+      if (f < static_cast<int>(usable[j].size())) usable[j][f] = 0;
+    if (j < gaps.size())
+      for (int f : gaps[j]) usable[j][f] = 0;
+  }
+  std::vector<std::vector<Eigen::Vector2f>> filled(m);
+  for (size_t i = 0; i < m && i < gaps.size(); ++i) {
+    if (gaps[i].empty()) continue;
+    const Track& t = tracks[i];
+    const int n = static_cast<int>(t.px.size());
+    // Neighbours by distance on frame 0 (ties by index: deterministic).
+    std::vector<std::pair<float, size_t>> near;
+    for (size_t j = 0; j < m; ++j)
+      if (j != i && tracks[j].status == TrackStatus::Kept && static_cast<int>(tracks[j].px.size()) == n)
+        near.emplace_back((tracks[j].px[0] - t.px[0]).squaredNorm(), j);
+    std::sort(near.begin(), near.end());
+    // Where the neighbours' motion puts the point in frame f (its frame-0
+    // position plus their mean displacement, nearer ones weighted more).
+    auto predict = [&](int f) {
+      Eigen::Vector2f d = Eigen::Vector2f::Zero();
+      float wsum = 0.0f;
+      int used = 0;
+      for (const auto& [d2, j] : near) {
+        if (!usable[j][f]) continue;
+        const float w = 1.0f / (d2 + 25.0f);
+        d += w * (tracks[j].px[f] - tracks[j].px[0]);
+        wsum += w;
+        if (++used == kNeighbours) break;
+      }
+      return wsum > 0 ? Eigen::Vector2f(t.px[0] + d / wsum) : Eigen::Vector2f(t.px[0]);
+    };
+    std::vector<char> gap(n, 0);
+    for (int f : gaps[i]) gap[f] = 1;
+    filled[i] = t.px;
+    for (int a = 1; a < n;) {
+      if (!gap[a]) {
+        ++a;
+        continue;
+      }
+      int b = a;
+      while (b + 1 < n && gap[b + 1]) ++b;
+      // The run a..b: the prediction's residual where the track is good on either side.
+      const int l = a - 1, r = b + 1 < n ? b + 1 : -1;
+      const Eigen::Vector2f rl = t.px[l] - predict(l);
+      const Eigen::Vector2f rr = r >= 0 ? Eigen::Vector2f(t.px[r] - predict(r)) : rl;
+      for (int f = a; f <= b; ++f) {
+        const float s = r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
+        filled[i][f] = predict(f) + (1 - s) * rl + s * rr;
+      }
+      a = b + 1;
+    }
+  }
+  for (size_t i = 0; i < m; ++i)
+    if (!filled[i].empty()) tracks[i].px = std::move(filled[i]);
 }
 
 std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
@@ -104,10 +201,17 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
   return out;
 }
 
-TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const TrackOptions& o,
+TrackResult track_sequence(const Sequence& original, const TrackInput& in, const TrackOptions& o,
                            const Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (seq.num_frames() < 1) throw Error("the sequence has no frames; nothing to track");
+  if (original.num_frames() < 1) throw Error("the sequence has no frames; nothing to track");
+  if (in.head_fixed && (in.head_fixed->num_frames() != original.num_frames() ||
+                        in.head_fixed->sequence().size() != original.size()))
+    throw Error("the head-fixed frames do not match the sequence (" + std::to_string(in.head_fixed->num_frames()) +
+                " frames against " + std::to_string(original.num_frames()) + "); read them from the same scan folder");
+  // Everything is tracked head-fixed when the frames are given, and mapped
+  // back to the textures at the end.
+  const Sequence& seq = in.head_fixed ? in.head_fixed->sequence() : original;
   const cv::Size size = seq.size();
   const cv::Mat& grey0 = seq.level(0, 0);
   TrackResult res;
@@ -175,7 +279,8 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
   rep.chosen = chosen;
 
   progress.step("tracking candidates", 0.57);
-  std::vector<Track> cands = track_candidates(seq, start, chosen, o);
+  std::vector<std::vector<int>> gaps;
+  std::vector<Track> cands = candidates_of(seq, start, chosen, o, &gaps);
   for (size_t i = 0; i < cands.size(); ++i) cands[i].name = names[i];
   progress.step("tracking hand landmarks", 0.9);
   std::vector<Eigen::Vector2f> hand_start;
@@ -184,6 +289,16 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
   for (size_t i = 0; i < hand.size(); ++i) {
     hand[i].name = in.hand[i].name;
     rep.weak_hand_frames += static_cast<int>(hand[i].weak_frames.size());
+  }
+  {
+    // The gaps are filled from every kept track, hand landmarks included.
+    std::vector<Track> all = hand;
+    all.insert(all.end(), cands.begin(), cands.end());
+    std::vector<std::vector<int>> all_gaps(hand.size());
+    all_gaps.insert(all_gaps.end(), gaps.begin(), gaps.end());
+    fill_gaps(all, all_gaps);
+    for (size_t i = 0; i < cands.size(); ++i) cands[i].px = std::move(all[hand.size() + i].px);
+    for (const auto& g : gaps) rep.gapped += g.empty() ? 0 : 1;
   }
   // An auto name that collides with a hand name gets a suffix (names are unique in the file).
   for (Track& c : cands)
@@ -234,6 +349,12 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& in, const Trac
     }
     for (int k : thin_by_spacing(pts, prio, keep, o.target_count))
       if (k >= static_cast<int>(hand.size())) res.tracks.tracks.push_back(cands[kept[k - hand.size()]]);
+  }
+  if (in.head_fixed) {
+    progress.step("mapping tracks back to the textures", 0.97);
+    for (Tracks* t : {&res.tracks, &res.candidates})
+      for (Track& tr : t->tracks)
+        for (int f = 1; f < static_cast<int>(tr.px.size()); ++f) tr.px[f] = in.head_fixed->to_texture(f, tr.px[f]);
   }
   rep.final_count = static_cast<int>(res.tracks.tracks.size());
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

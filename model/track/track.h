@@ -4,6 +4,7 @@
 // rejects the unreliable ones and chooses the tracker's parameters for the
 // sequence; hand-placed landmarks are tracked by Nelder-Mead and always kept;
 // the survivors are thinned to a well-spread set.
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -52,8 +53,17 @@ struct TrackOptions {
   Thinning thinning = Thinning::Spacing;
   int target_count = 100;     // auto + hand landmarks after thinning
   float weak_auto_score = 0.7f;  // auto frames whose NCC is below are listed as weak
+  // A candidate whose error is above max_error in at most this fraction of
+  // the frames (its patch occluded or disoccluded for a while: the lips
+  // parting, skin folding at a mouth corner) is kept rather than rejected:
+  // those frames are filled from the neighbouring tracks' motion (fitted to
+  // the track where it is good on either side) and listed as weak, and its
+  // error is that of its good frames. 0: any bad frame rejects (the paper's rule).
+  float max_gap_fraction = 0.25f;
   HandOptions hand;
 };
+
+class HeadFixedFrames;
 
 // What the stage is given: frames and everything known on frame 0.
 struct TrackInput {
@@ -61,6 +71,10 @@ struct TrackInput {
   cv::Mat mask;    // CV_8UC1, 255 = leave out (mask.png); may be empty
   std::vector<Landmark> hand;  // hand-placed on frame 0 (landmarks.json)
   std::optional<std::vector<Landmark>> candidates;  // given candidates instead of seeding
+  // The same frames with the head's rigid motion removed (head_fixed.h):
+  // when given, every tracker runs there and the tracks are mapped back to
+  // the frames' own textures. Its frame count and size are the sequence's.
+  std::shared_ptr<const HeadFixedFrames> head_fixed;
 };
 
 struct SearchRow {
@@ -70,6 +84,7 @@ struct SearchRow {
 
 struct TrackReport {
   int candidates = 0, survivors = 0, hand = 0, final_count = 0;
+  int gapped = 0;  // survivors kept through a few bad frames (TrackOptions::max_gap_fraction)
   float error_p50 = 0, error_p80 = 0, error_p95 = 0;  // over all candidates, px, by `measure`
   TrackerParams chosen;
   std::vector<SearchRow> search;  // one row per setting tried (empty when disabled)
@@ -94,6 +109,12 @@ TrackResult track_sequence(const Sequence& seq, const TrackInput& input,
 // tracks (kind Auto) with their forward positions, scores, errors and status.
 std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                     const TrackerParams& params, const TrackOptions& options);
+
+// Fills the gap frames of `tracks` (gaps[i]: sorted frames of track i to fill;
+// empty: none) from the motion of the other tracks near it on frame 0 that
+// are good in that frame (not a gap, not weak), corrected to meet the track
+// where it is good before and after each gap. Exposed for tests.
+void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps);
 
 // Tracks hand landmarks forward and back (Nelder-Mead); kind Hand, always kept.
 std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,

@@ -26,6 +26,7 @@
 #include "model/scan/ground_truth.h"
 #include "model/scan/scan_folder.h"
 #include "model/synth/synth.h"
+#include "model/track/head_fixed.h"
 #include "model/track/scan_input.h"
 #include "model/track/track.h"
 #include "tests/model/track/evaluate.h"
@@ -35,13 +36,26 @@ using namespace hf::track;
 
 namespace {
 
-constexpr int kFrames = 60, kSize = 512;
 // HEIGHTFACE_BENCH_TRACK_SEED picks another sequence (e.g. 2024, the second
 // unseen seed of the issue's note); the tracker was tuned on seeds 7 and 8.
+// HEIGHTFACE_BENCH_TRACK_PERFORMANCE=real generates the realistic
+// performance (issue 14) instead of the gentle one; _FRAMES and _SIZE set
+// its length and texture size (defaults 60 and 512; issue 14 checks 120 at
+// 512 and 300 at 1024).
 std::uint64_t bench_seed() {
   const char* s = std::getenv("HEIGHTFACE_BENCH_TRACK_SEED");
   return s ? std::strtoull(s, nullptr, 10) : 1001;
 }
+int env_int(const char* name, int fallback) {
+  const char* s = std::getenv(name);
+  return s ? std::atoi(s) : fallback;
+}
+bool bench_real() {
+  const char* s = std::getenv("HEIGHTFACE_BENCH_TRACK_PERFORMANCE");
+  return s && std::string(s) == "real";
+}
+const int kFrames = env_int("HEIGHTFACE_BENCH_TRACK_FRAMES", 60);
+const int kSize = env_int("HEIGHTFACE_BENCH_TRACK_SIZE", 512);
 
 struct Fixture {
   fs::path dir;
@@ -51,6 +65,7 @@ struct Fixture {
   std::vector<int> material_index, named_index;  // into gt
   TrackerParams chosen;
   std::vector<Eigen::Vector2f> seeds1000;
+  std::shared_ptr<const HeadFixedFrames> head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
 };
 
 Fixture& fixture() {
@@ -58,18 +73,32 @@ Fixture& fixture() {
     Fixture f;
     const char* env = std::getenv("HEIGHTFACE_BENCH_TRACK_DIR");
     f.dir = env ? fs::path(env)
-                : fs::temp_directory_path() / ("heightface-bench-track-" + std::to_string(bench_seed()));
+                : fs::temp_directory_path() /
+                      ("heightface-bench-track-" + std::string(bench_real() ? "real-" : "") +
+                       std::to_string(bench_seed()) +
+                       (kFrames != 60 || kSize != 512 ? "-" + std::to_string(kFrames) + "x" + std::to_string(kSize)
+                                                      : std::string()));
     if (!fs::exists(f.dir / "ground_truth" / "points.json")) {
       hf::synth::Options o;
       o.frames = kFrames;
       o.texture_size = kSize;
       o.seed = bench_seed();
+      if (bench_real()) o.performance = hf::synth::PerformanceKind::Real;
       std::fprintf(stderr, "generating %s ...\n", f.dir.c_str());
       hf::synth::generate(f.dir, o);
     }
     hf::ScanFolder folder(f.dir);
-    ScanTrackingInput in = read_for_tracking(folder);
+    // HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED=1: tracked in the textures as they are (as before issue 14).
+    const auto t_read = std::chrono::steady_clock::now();
+    ScanTrackingInput in =
+        read_for_tracking(folder, 5, hf::no_progress(), !std::getenv("HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED"));
+    std::printf("reading %d frames%s took %.1f s\n", folder.num_frames(),
+                in.input.head_fixed ? " (with head poses and head-fixed textures)" : "",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_read).count());
+    f.head_fixed = in.input.head_fixed;
     f.seq = std::move(in.sequence);
+    // HEIGHTFACE_BENCH_TRACK_NO_PRIOR=1: the trackers without the dense motion prior (as before issue 14).
+    if (std::getenv("HEIGHTFACE_BENCH_TRACK_NO_PRIOR")) f.seq.set_motion_prior(false);
     f.gt = hf::read_ground_truth_points(f.dir / "ground_truth" / "points.json");
     const std::regex material_name("m[0-9]+");
     for (size_t i = 0; i < f.gt.names.size(); ++i) {
@@ -165,6 +194,7 @@ void report_accuracy() {
   TrackInput in;
   in.candidates = fx.material;
   in.hand = fx.named;
+  in.head_fixed = fx.head_fixed;
   auto t0 = std::chrono::steady_clock::now();
   TrackResult r = track_sequence(fx.seq, in, o);
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -269,6 +299,7 @@ void BM_TrackStage(benchmark::State& state) {
   Fixture& fx = fixture();
   for (auto _ : state) {
     TrackInput in;
+    in.head_fixed = fx.head_fixed;
     TrackResult r = track_sequence(fx.seq, in, {});
     benchmark::DoNotOptimize(r.report.survivors);
   }

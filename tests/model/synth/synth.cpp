@@ -222,16 +222,23 @@ TEST_CASE("synth: the skin moves with the texture", "[synth]") {
   Truth t = read_truth(dir);
   cv::Mat f0 = gray(dir / "frame_0000.png");
   const int patch = 15;
+  // Patches that reach into the mouth opening (mask.png's lip band, where
+  // the teeth show once the lips part) change by more than the skin's motion.
+  cv::Mat mouth = cv::imread((dir / "mask.png").string(), cv::IMREAD_GRAYSCALE), near_mouth;
+  REQUIRE(!mouth.empty());
+  cv::dilate(mouth, near_mouth, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(patch + 4, patch + 4)));
   for (int f = 1; f < 6; ++f) {
     cv::Mat fk = gray(dir / frame_file(f, ".png"));
     std::vector<double> scores, shifted;
     for (size_t p = 0; p < t.names.size(); ++p) {
       if (!t.uv[0][p] || !t.uv[f][p]) continue;
+      const cv::Point q0(static_cast<int>(t.uv[0][p]->x()), static_cast<int>(t.uv[0][p]->y()));
+      if (cv::Rect(0, 0, near_mouth.cols, near_mouth.rows).contains(q0) && near_mouth.at<uchar>(q0) > 0) continue;
       scores.push_back(ncc(f0, *t.uv[0][p], fk, *t.uv[f][p], patch));
       // Control: the same patch 5 px off its truth must match clearly worse.
       shifted.push_back(ncc(f0, *t.uv[0][p], fk, *t.uv[f][p] + Vector2f(5.f, 0.f), patch));
     }
-    REQUIRE(scores.size() > 200);
+    REQUIRE(scores.size() > 180);
     std::vector<double> sorted = scores;
     std::sort(sorted.begin(), sorted.end());
     double median = sorted[sorted.size() / 2];

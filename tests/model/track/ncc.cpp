@@ -163,3 +163,34 @@ TEST_CASE("round trip: the affine refinement removes the bias a stretching textu
   CHECK(refined.warp_error.size() == pts.size());
   CHECK(plain.warp_error == std::vector<float>(pts.size(), 0.0f));
 }
+
+TEST_CASE("motion prior: the dense flow carries points that move farther between frames than the search reaches",
+          "[track][ncc][motion]") {
+  cv::Mat base = random_texture(320, 11);
+  // 17 px a frame: beyond what 2 levels with radius 2 reach (4 px a search,
+  // three re-centred searches: 12 px) from the previous position.
+  auto seq = warp_sequence(base, 6, {15.0, -8.0}, 0.3, 1.0);
+  Sequence s(seq.frames, 3);
+  TrackerParams p{15, 2, 2, UpdatePolicy::Anchored};
+  std::vector<Eigen::Vector2f> pts;
+  for (const Eigen::Vector2f& q : grid_points(320, 5, 40))
+    if (q.x() < 200 && q.y() > 80) pts.push_back(q);  // they stay inside the image for 5 frames
+  auto errors = [&] {
+    RoundTrip rt = track_round_trip(s, pts, p);
+    std::vector<double> err;
+    for (size_t i = 0; i < pts.size(); ++i)
+      for (int f = 0; f < 6; ++f) err.push_back((rt.forward[i].px[f] - seq.apply(f, pts[i])).norm());
+    return err;
+  };
+  const Eigen::Vector2f q(100.f, 150.f);
+  CHECK((s.predict(0, 1, q) - seq.apply(1, q)).norm() < 1.5);
+  CHECK((s.predict(1, 0, seq.apply(1, q)) - q).norm() < 1.5);
+  CHECK((s.predict(0, 2, q) - q).norm() == 0.0f);  // only neighbouring frames are predicted
+  std::vector<double> with_prior = errors();
+  CHECK(median(with_prior) < 0.2);
+  CHECK(*std::max_element(with_prior.begin(), with_prior.end()) < 1.0);
+  s.set_motion_prior(false);
+  CHECK((s.predict(0, 1, q) - q).norm() == 0.0f);
+  std::vector<double> without = errors();
+  CHECK(median(without) > 3.0);  // the search alone loses them
+}
