@@ -144,6 +144,7 @@ Patch make_patch(const std::vector<float>& v, const Grid& g, const std::vector<f
 }
 
 HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
+                   const std::vector<Eigen::Vector2f>* prior,
                    const HandOptions& o, const Grid& g) {
   const int dir = to >= from ? 1 : -1;
   const int steps = std::abs(to - from);
@@ -203,7 +204,7 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
     step[0] = step[1] = 0.75;
     if (out.seam) step[np - 2] = step[np - 1] = 1.5;
     // Start 1: where the previous frame's warp was. Start 2: where the
-    // sequence's dense motion carries it. Start 3: an NCC translation search
+    // sequence's dense motion carries it. Start 4: an NCC translation search
     // with the previous frame's patch from there (large motion).
     Eigen::VectorXd q0 = Eigen::VectorXd::Zero(np);
     NelderMeadResult best = nelder_mead(cost, q0, step, o.simplex);
@@ -216,6 +217,10 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       if (r.f < best.f) best = r;
     };
     if ((pred - cur.c).norm() > 0.5f) try_start(pred);
+    // Start 3: where the neighbouring automatic tracks' motion puts it.
+    if (prior && f < static_cast<int>(prior->size()) && ((*prior)[f] - cur.c).norm() > 0.5f &&
+        ((*prior)[f] - pred).norm() > 0.5f)
+      try_start((*prior)[f]);
     float s_coarse = -1.0f;
     Eigen::Vector2f c2 = track_step(seq, fp, cur.c, f, pred, o.coarse, &s_coarse);
     if ((c2 - cur.c).norm() > 0.5f && (c2 - pred).norm() > 0.5f) try_start(c2);
@@ -255,12 +260,13 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
 }  // namespace
 
 std::vector<HandPass> track_hand_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                      int from, int to, const HandOptions& options) {
+                                      int from, int to, const HandOptions& options,
+                                      const std::vector<std::vector<Eigen::Vector2f>>* prior) {
   assert(options.coarse.levels <= seq.max_levels());
   const Grid g(options.patch_radius, options.fine_sigma);
   std::vector<HandPass> out(start.size());
   tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
-    out[i] = track_one(seq, start[i], from, to, options, g);
+    out[i] = track_one(seq, start[i], from, to, prior && i < prior->size() ? &(*prior)[i] : nullptr, options, g);
   });
   return out;
 }

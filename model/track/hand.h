@@ -72,7 +72,10 @@ struct HandPass {
 
 // Tracks each start[i] (position in frame `from`) to frame `to`, one frame at
 // a time; points in parallel. Requires options.coarse.levels <= seq.max_levels().
+// prior (optional): prior[i][f], a guess of point i in frame f (from the
+// neighbouring automatic tracks), tried as one more start of the simplex.
 std::vector<HandPass> track_hand_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                      int from, int to, const HandOptions& options = {});
+                                      int from, int to, const HandOptions& options = {},
+                                      const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
 
 }  // namespace hf::track

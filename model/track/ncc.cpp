@@ -544,7 +544,8 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   }
   rt.round_trip_error.resize(start.size());
   rt.warp_error.assign(start.size(), 0.0f);
-  rt.frame_error.assign(start.size(), std::vector<float>(n, 0.0f));
+  rt.forward_move.assign(start.size(), std::vector<float>(n, 0.0f));
+  rt.backward_move.assign(start.size(), std::vector<float>(n, 0.0f));
   for (size_t i = 0; i < start.size(); ++i) rt.round_trip_error[i] = (rt.backward[i].px[0] - start[i]).norm();
   if (options.refinement == Refinement::Affine) {
     // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
@@ -559,16 +560,15 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
         // The backward pass's frame 0 too: where it came back to is refined like the rest.
         for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
           Eigen::Vector2f& p = pass->px[f];
+          const bool fwd = pass == &rt.forward[i];
+          float& m = (fwd ? rt.forward_move : rt.backward_move)[i][f];
           if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc)) {
-            if (pass == &rt.forward[i]) {
-              rt.frame_error[i][f] = (*q - p).norm();
-              moved = std::max(moved, rt.frame_error[i][f]);
-            }
+            m = (*q - p).norm();
             p = *q;
-          } else if (pass == &rt.forward[i]) {
-            moved = kMaxShift;
-            rt.frame_error[i][f] = kMaxShift;
+          } else {
+            m = kMaxShift;
           }
+          if (fwd) moved = std::max(moved, m);
         }
       }
       rt.warp_error[i] = moved;
@@ -577,11 +577,7 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   rt.fb_error.resize(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     float m = 0.0f;
-    for (int f = 0; f < n; ++f) {
-      const float d = (rt.forward[i].px[f] - rt.backward[i].px[f]).norm();
-      m = std::max(m, d);
-      if (f > 0) rt.frame_error[i][f] = std::max(rt.frame_error[i][f], d);
-    }
+    for (int f = 0; f < n; ++f) m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
     rt.fb_error[i] = m;
   }
   return rt;

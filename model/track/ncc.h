@@ -114,10 +114,11 @@ struct RoundTrip {
   // moved the NCC match (0 without refinement). Large where the template
   // deforms or the match is ambiguous.
   std::vector<float> warp_error;
-  // Per point, per frame: max(|forward - backward|, how far the refinement
-  // moved the forward match there; 2 px where it failed): where along the
-  // sequence a track went wrong. 0 at frame 0.
-  std::vector<std::vector<float>> frame_error;
+  // Per point, per frame: how far the refinement moved the forward and the
+  // backward pass's match there (2 px where it failed; 0 without
+  // refinement): local evidence of where along the sequence each pass went
+  // wrong, independent of the other pass. Frame 0 of the forward pass: 0.
+  std::vector<std::vector<float>> forward_move, backward_move;
 };
 
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,

@@ -78,11 +78,18 @@ std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::V
     if (t.status == TrackStatus::Rejected && gaps && o.max_gap_fraction > 0 &&
         o.measure == ErrorMeasure::ForwardBackwardAndWarp && n > 2) {
       // Kept through its bad frames when they are few and the rest is good.
+      // A frame is bad where the forward pass's match did not re-register to
+      // frame 0's patch, or where both passes did and still disagree; where
+      // only the backward pass failed (it started from a forward end that
+      // was lost, say) the forward match stands on its own.
       std::vector<int> bad;
       float good_max = 0.0f;
       for (int f = 1; f < n; ++f) {
-        if (rt.frame_error[i][f] > o.max_error) bad.push_back(f);
-        else good_max = std::max(good_max, rt.frame_error[i][f]);
+        const float fm = rt.forward_move[i][f], bm = rt.backward_move[i][f];
+        float e = fm;
+        if (fm <= o.max_error && bm <= o.max_error) e = std::max(fm, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
+        if (e > o.max_error) bad.push_back(f);
+        else good_max = std::max(good_max, e);
       }
       if (static_cast<float>(bad.size()) <= o.max_gap_fraction * static_cast<float>(n - 1)) {
         t.status = TrackStatus::Kept;
@@ -170,13 +177,43 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
     if (!filled[i].empty()) tracks[i].px = std::move(filled[i]);
 }
 
+std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, const Eigen::Vector2f& p0) {
+  constexpr int kNeighbours = 6;
+  size_t n = 0;
+  std::vector<std::pair<float, size_t>> near;
+  for (size_t j = 0; j < tracks.size(); ++j)
+    if (tracks[j].status == TrackStatus::Kept && !tracks[j].px.empty()) {
+      near.emplace_back((tracks[j].px[0] - p0).squaredNorm(), j);
+      n = std::max(n, tracks[j].px.size());
+    }
+  std::sort(near.begin(), near.end());
+  std::vector<Eigen::Vector2f> out(n, p0);
+  for (size_t f = 1; f < n; ++f) {
+    Eigen::Vector2f d = Eigen::Vector2f::Zero();
+    float wsum = 0.0f;
+    int used = 0;
+    for (const auto& [d2, j] : near) {
+      const Track& t = tracks[j];
+      if (t.px.size() != n || std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f)))
+        continue;
+      const float w = 1.0f / (d2 + 25.0f);
+      d += w * (t.px[f] - t.px[0]);
+      wsum += w;
+      if (++used == kNeighbours) break;
+    }
+    if (wsum > 0) out[f] = p0 + d / wsum;
+  }
+  return out;
+}
+
 std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                        const HandOptions& o) {
+                                        const HandOptions& o,
+                                        const std::vector<std::vector<Eigen::Vector2f>>* prior) {
   const int n = seq.num_frames();
-  std::vector<HandPass> fwd = track_hand_pass(seq, start, 0, n - 1, o);
+  std::vector<HandPass> fwd = track_hand_pass(seq, start, 0, n - 1, o, prior);
   std::vector<Eigen::Vector2f> ends;
   for (const HandPass& p : fwd) ends.push_back(p.px.back());
-  std::vector<HandPass> bwd = track_hand_pass(seq, ends, n - 1, 0, o);
+  std::vector<HandPass> bwd = track_hand_pass(seq, ends, n - 1, 0, o, prior);
   std::vector<Track> out(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     Track& t = out[i];
@@ -285,7 +322,17 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   progress.step("tracking hand landmarks", 0.9);
   std::vector<Eigen::Vector2f> hand_start;
   for (const Landmark& l : in.hand) hand_start.push_back(l.px);
-  std::vector<Track> hand = track_hand_landmarks(seq, hand_start, o.hand);
+  // The kept automatic tracks guide the hand landmarks (one more start in
+  // every frame): where the skin around a mouth corner or the chin went.
+  std::vector<std::vector<Eigen::Vector2f>> hand_prior;
+  {
+    std::vector<Track> guides;
+    for (size_t i = 0; i < cands.size(); ++i)
+      if (cands[i].status == TrackStatus::Kept && gaps[i].empty()) guides.push_back(cands[i]);
+    if (!guides.empty())
+      for (const Eigen::Vector2f& p : hand_start) hand_prior.push_back(neighbour_motion(guides, p));
+  }
+  std::vector<Track> hand = track_hand_landmarks(seq, hand_start, o.hand, hand_prior.empty() ? nullptr : &hand_prior);
   for (size_t i = 0; i < hand.size(); ++i) {
     hand[i].name = in.hand[i].name;
     rep.weak_hand_frames += static_cast<int>(hand[i].weak_frames.size());

@@ -59,7 +59,7 @@ struct TrackOptions {
   // those frames are filled from the neighbouring tracks' motion (fitted to
   // the track where it is good on either side) and listed as weak, and its
   // error is that of its good frames. 0: any bad frame rejects (the paper's rule).
-  float max_gap_fraction = 0.25f;
+  float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;
 };
 
@@ -117,8 +117,15 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
 void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps);
 
 // Tracks hand landmarks forward and back (Nelder-Mead); kind Hand, always kept.
+// prior (optional): per landmark, a guess in every frame (track_hand_pass).
 std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                        const HandOptions& options);
+                                        const HandOptions& options,
+                                        const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
+
+// Where the motion of the kept tracks near p0 (on frame 0) carries it in
+// every frame: p0 plus their displacement from frame 0, averaged over the 6
+// nearest that are good in that frame (not weak), nearer ones weighted more.
+std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, const Eigen::Vector2f& p0);
 
 // The value quantile q in [0, 1] of v (nearest rank); 0 for an empty v.
 float quantile(std::vector<float> v, double q);

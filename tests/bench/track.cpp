@@ -191,6 +191,8 @@ Speed frames_per_s(const Sequence& seq, F&& round_trip) {
 void report_accuracy() {
   Fixture& fx = fixture();
   TrackOptions o;
+  // HEIGHTFACE_BENCH_TRACK_GAP: another TrackOptions::max_gap_fraction (tuning).
+  if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP")) o.max_gap_fraction = static_cast<float>(std::atof(g));
   TrackInput in;
   in.candidates = fx.material;
   in.hand = fx.named;
