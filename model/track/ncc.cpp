@@ -476,7 +476,8 @@ AffinePatch make_affine_patch(const cv::Mat& img, const Eigen::Vector2f& p, int 
 // Inverse-compositional Gauss-Newton of I(A x + c) = g T(x) + b from c = start,
 // A = identity; gain and bias are fitted in closed form each step.
 std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffinePatch& P, Eigen::Vector2f start,
-                                                float max_shift, int iterations, Scratch& sc) {
+                                                float max_shift, int iterations, Scratch& sc,
+                                                float* ncc_out = nullptr) {
   if (!P.ok || image.cols < 2 || image.rows < 2) return std::nullopt;
   const int t = P.t, h = t / 2, n = t * t;
   const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
@@ -484,15 +485,21 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
   Eigen::Vector2f c = start;
   sc.win.resize(static_cast<size_t>(n));
   for (int it = 0; it < iterations; ++it) {
-    double sp = 0, spt = 0;
+    double sp = 0, spt = 0, spp = 0;
     for (int y = -h, k = 0; y <= h; ++y) {
       const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
       for (int x = -h; x <= h; ++x, ++k) {
         const float v = sample(image, A(0, 0) * x + bx, A(1, 0) * x + by);
         sc.win[k] = v;
         sp += v;
+        spp += static_cast<double>(v) * v;
         spt += static_cast<double>(v) * P.tz[k];
       }
+    }
+    if (ncc_out) {
+      // NCC of the warped patch with frame 0's (tz is zero-mean): how well it matches.
+      const double var = spp - sp * sp / n;
+      *ncc_out = var > 1e-6 * n ? static_cast<float>(spt / std::sqrt(var * P.tt)) : 0.0f;
     }
     const double gain = spt / P.tt, bias = sp / n;
     if (!(gain > 1e-3)) return std::nullopt;  // flat or inverted: no match here
@@ -550,7 +557,7 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   if (options.refinement == Refinement::Affine) {
     // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
     // position and counts as a 2 px move: above any sensible threshold.
-    constexpr float kMaxShift = 2.0f;
+    constexpr float kMaxShift = 2.0f, kMinWarpNcc = 0.8f;
     const int ts = std::max(options.warp_template_size, params.template_size) | 1;
     tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
       Scratch sc;
@@ -562,13 +569,15 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
           Eigen::Vector2f& p = pass->px[f];
           const bool fwd = pass == &rt.forward[i];
           float& m = (fwd ? rt.forward_move : rt.backward_move)[i][f];
-          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc)) {
-            m = (*q - p).norm();
+          float ncc0 = 0.0f, raw = kMaxShift;
+          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc, &ncc0)) {
+            raw = (*q - p).norm();
             p = *q;
-          } else {
-            m = kMaxShift;
           }
-          if (fwd) moved = std::max(moved, m);
+          // A warp that converged but does not look like frame 0's patch (it
+          // converges on anything textured) counts as failed in the per-frame moves.
+          m = ncc0 < kMinWarpNcc ? kMaxShift : raw;
+          if (fwd) moved = std::max(moved, raw);
         }
       }
       rt.warp_error[i] = moved;

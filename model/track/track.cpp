@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
+#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -55,12 +57,54 @@ void check_inside(const Eigen::Vector2f& p, cv::Size size, const std::string& wh
 
 namespace {
 
+constexpr int kNeighbours = 8;
+
+// Where the neighbours' motion carries p0: their displacements d_j (at
+// frame-0 offsets o_j = q_j - p0, weights w_j) fitted by a weighted affine
+// field d(o) = A o + b, so a turn or a stretch of the skin around p0 is
+// followed too; p0 + b. The weighted mean displacement when the neighbours
+// are fewer than 3 or nearly collinear.
+struct Guide {
+  Eigen::Vector2f offset, disp;
+  float w;
+};
+// Nearer guides count more, and surer ones: a track whose error is near the
+// threshold (half its patch on an occluder, say) counts a tenth of a sure one.
+float guide_weight(float d2, const Track& t) { return 1.0f / ((d2 + 25.0f) * (0.25f + t.error * t.error)); }
+
+Eigen::Vector2f carried(const Eigen::Vector2f& p0, const std::vector<Guide>& g) {
+  if (g.empty()) return p0;
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 2> R = Eigen::Matrix<double, 3, 2>::Zero();
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  double wsum = 0;
+  for (const Guide& k : g) {
+    const Eigen::Vector3d x(k.offset.x(), k.offset.y(), 1.0);
+    M += k.w * x * x.transpose();
+    R += k.w * x * k.disp.cast<double>().transpose();
+    mean += k.w * k.disp.cast<double>();
+    wsum += k.w;
+  }
+  mean /= wsum;
+  if (g.size() >= 3) {
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Vector3d sv = svd.singularValues();
+    if (sv[2] > 1e-4 * sv[0]) {
+      const Eigen::Matrix<double, 3, 2> X = svd.solve(R);
+      return p0 + X.row(2).transpose().cast<float>();
+    }
+  }
+  return p0 + mean.cast<float>();
+}
+
 std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                  const TrackerParams& params, const TrackOptions& o,
-                                 std::vector<std::vector<int>>* gaps) {
+                                 std::vector<std::vector<int>>* gaps,
+                                 std::vector<std::vector<int>>* rejected_bad = nullptr) {
   RoundTrip rt = track_round_trip(seq, start, params, o.round_trip);
   const int n = seq.num_frames();
   if (gaps) gaps->assign(start.size(), {});
+  if (rejected_bad) rejected_bad->assign(start.size(), {});
   std::vector<Track> out(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     Track& t = out[i];
@@ -81,16 +125,29 @@ std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::V
       // A frame is bad where the forward pass's match did not re-register to
       // frame 0's patch, or where both passes did and still disagree; where
       // only the backward pass failed (it started from a forward end that
-      // was lost, say) the forward match stands on its own.
+      // was lost, say) the forward match stands on its own if its NCC is
+      // high (kSureScore), a weak one is bad.
+      constexpr float kSureScore = 0.85f, kMatchScore = 0.6f;
       std::vector<int> bad;
       float good_max = 0.0f;
       for (int f = 1; f < n; ++f) {
         const float fm = rt.forward_move[i][f], bm = rt.backward_move[i][f];
         float e = fm;
         if (fm <= o.max_error && bm <= o.max_error) e = std::max(fm, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
+        else if (fm <= o.max_error && rt.forward[i].score[f] < kSureScore) e = std::numeric_limits<float>::infinity();
+        // The refinement converges on anything textured: a match must also look like its template.
+        if (rt.forward[i].score[f] < kMatchScore) e = std::numeric_limits<float>::infinity();
         if (e > o.max_error) bad.push_back(f);
         else good_max = std::max(good_max, e);
       }
+      // Where the backward pass did not come back to the start, the two
+      // passes may agree on a look-alike after the forward pass was lost
+      // (the backward one, starting from its end, follows it): nothing after
+      // the first bad frame is trusted then.
+      if ((rt.backward[i].px[0] - start[i]).norm() > o.max_error && !bad.empty())
+        for (int f = bad.front() + 1; f < n; ++f)
+          if (!std::binary_search(bad.begin(), bad.end(), f)) bad.insert(std::upper_bound(bad.begin(), bad.end(), f), f);
+      if (rejected_bad) (*rejected_bad)[i] = bad;
       if (static_cast<float>(bad.size()) <= o.max_gap_fraction * static_cast<float>(n - 1)) {
         t.status = TrackStatus::Kept;
         t.error = good_max;
@@ -115,7 +172,6 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
 }
 
 void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps) {
-  constexpr int kNeighbours = 6;
   const size_t m = tracks.size();
   std::vector<std::vector<char>> usable(m);  // frame f of track j may guide others
   for (size_t j = 0; j < m; ++j) {
@@ -139,18 +195,15 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
     std::sort(near.begin(), near.end());
     // Where the neighbours' motion puts the point in frame f (its frame-0
     // position plus their mean displacement, nearer ones weighted more).
+    std::vector<Guide> g;
     auto predict = [&](int f) {
-      Eigen::Vector2f d = Eigen::Vector2f::Zero();
-      float wsum = 0.0f;
-      int used = 0;
+      g.clear();
       for (const auto& [d2, j] : near) {
         if (!usable[j][f]) continue;
-        const float w = 1.0f / (d2 + 25.0f);
-        d += w * (tracks[j].px[f] - tracks[j].px[0]);
-        wsum += w;
-        if (++used == kNeighbours) break;
+        g.push_back({tracks[j].px[0] - t.px[0], tracks[j].px[f] - tracks[j].px[0], guide_weight(d2, tracks[j])});
+        if (static_cast<int>(g.size()) == kNeighbours) break;
       }
-      return wsum > 0 ? Eigen::Vector2f(t.px[0] + d / wsum) : Eigen::Vector2f(t.px[0]);
+      return carried(t.px[0], g);
     };
     std::vector<char> gap(n, 0);
     for (int f : gaps[i]) gap[f] = 1;
@@ -178,7 +231,6 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
 }
 
 std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, const Eigen::Vector2f& p0) {
-  constexpr int kNeighbours = 6;
   size_t n = 0;
   std::vector<std::pair<float, size_t>> near;
   for (size_t j = 0; j < tracks.size(); ++j)
@@ -188,20 +240,17 @@ std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, 
     }
   std::sort(near.begin(), near.end());
   std::vector<Eigen::Vector2f> out(n, p0);
+  std::vector<Guide> g;
   for (size_t f = 1; f < n; ++f) {
-    Eigen::Vector2f d = Eigen::Vector2f::Zero();
-    float wsum = 0.0f;
-    int used = 0;
+    g.clear();
     for (const auto& [d2, j] : near) {
       const Track& t = tracks[j];
       if (t.px.size() != n || std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f)))
         continue;
-      const float w = 1.0f / (d2 + 25.0f);
-      d += w * (t.px[f] - t.px[0]);
-      wsum += w;
-      if (++used == kNeighbours) break;
+      g.push_back({t.px[0] - p0, t.px[f] - t.px[0], guide_weight(d2, t)});
+      if (static_cast<int>(g.size()) == kNeighbours) break;
     }
-    if (wsum > 0) out[f] = p0 + d / wsum;
+    out[f] = carried(p0, g);
   }
   return out;
 }
@@ -238,6 +287,68 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
   return out;
 }
 
+namespace {
+
+// Coverage: re-seeds from the candidates where the final set leaves part of
+// the face region farther than coverage_px from every landmark on frame 0.
+// The candidate nearest the emptiest spot joins (kept ones first, then the
+// lowest error); a rejected one follows its neighbours in the frames where
+// its own match failed, and those frames are listed weak.
+void cover(Tracks& final_set, std::vector<Track>& cands, const std::vector<std::vector<int>>& rejected_bad,
+           const cv::Mat& region, const TrackOptions& o, TrackReport& rep) {
+  // The larger of coverage_px (at 512 px) and the final set's own mean
+  // spacing: coverage fills holes, it does not densify a sparse set.
+  const float spacing = std::sqrt(static_cast<float>(cv::countNonZero(region)) / std::max(1, o.target_count));
+  const float reach = std::max(o.coverage_px * static_cast<float>(region.cols) / 512.0f, spacing);
+  std::vector<char> used(cands.size(), 0);
+  for (const Track& t : final_set.tracks)
+    for (size_t i = 0; i < cands.size(); ++i)
+      if (cands[i].name == t.name) used[i] = 1;
+  cv::Mat seeds(region.size(), CV_8UC1, cv::Scalar(255));
+  for (const Track& t : final_set.tracks)
+    cv::circle(seeds, cv::Point(cvRound(t.px[0].x()), cvRound(t.px[0].y())), 0, cv::Scalar(0), -1);
+  std::vector<std::vector<int>> fill(final_set.tracks.size());
+  for (int round = 0; round < 400; ++round) {
+    cv::Mat dist;
+    cv::distanceTransform(seeds, dist, cv::DIST_L2, 3);
+    double far = 0;
+    cv::Point at;
+    cv::minMaxLoc(dist, nullptr, &far, nullptr, &at, region);
+    if (far <= reach) break;
+    const Eigen::Vector2f spot(static_cast<float>(at.x), static_cast<float>(at.y));
+    int best = -1;
+    auto rank = [&](size_t i) {
+      return std::make_pair(cands[i].status == TrackStatus::Kept ? 0 : 1, cands[i].error);
+    };
+    for (size_t i = 0; i < cands.size(); ++i) {
+      if (used[i] || (cands[i].px[0] - spot).norm() > 0.5f * reach) continue;
+      if (best < 0 || rank(i) < rank(static_cast<size_t>(best))) best = static_cast<int>(i);
+    }
+    // Nothing to seed there: that spot counts as covered, the next is tried.
+    if (best >= 0)
+      cv::circle(seeds, cv::Point(cvRound(cands[best].px[0].x()), cvRound(cands[best].px[0].y())), 0, cv::Scalar(0), -1);
+    else
+      cv::circle(seeds, at, cvRound(0.5f * reach), cv::Scalar(0), -1);
+    if (best < 0) continue;
+    used[best] = 1;
+    Track t = cands[best];
+    std::vector<int> bad;
+    if (t.status == TrackStatus::Rejected) {
+      bad = rejected_bad[best];
+      t.status = TrackStatus::Kept;
+      std::vector<int> w;
+      std::set_union(t.weak_frames.begin(), t.weak_frames.end(), bad.begin(), bad.end(), std::back_inserter(w));
+      t.weak_frames = std::move(w);
+    }
+    final_set.tracks.push_back(std::move(t));
+    fill.push_back(std::move(bad));
+    ++rep.coverage_added;
+  }
+  fill_gaps(final_set.tracks, fill);
+}
+
+}  // namespace
+
 TrackResult track_sequence(const Sequence& original, const TrackInput& in, const TrackOptions& o,
                            const Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -258,6 +369,7 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   // outside the mask.
   std::vector<Eigen::Vector2f> start;
   std::vector<std::string> names;
+  cv::Mat cover_region;  // where coverage is checked (seeded candidates only)
   if (in.candidates) {
     for (const Landmark& l : *in.candidates) {
       check_inside(l.px, size, "candidate \"" + l.name + "\"");
@@ -280,6 +392,7 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
       cv::dilate(in.mask, m, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(9, 9)));
       region.setTo(0, m);
     }
+    cover_region = region;
     start = seed_candidates(grey0, region, o.seeding);
     if (start.empty())
       throw Error("no candidate landmarks could be seeded on frame 0: the scanned region (minus "
@@ -316,8 +429,8 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   rep.chosen = chosen;
 
   progress.step("tracking candidates", 0.57);
-  std::vector<std::vector<int>> gaps;
-  std::vector<Track> cands = candidates_of(seq, start, chosen, o, &gaps);
+  std::vector<std::vector<int>> gaps, rejected_bad;
+  std::vector<Track> cands = candidates_of(seq, start, chosen, o, &gaps, &rejected_bad);
   for (size_t i = 0; i < cands.size(); ++i) cands[i].name = names[i];
   progress.step("tracking hand landmarks", 0.9);
   std::vector<Eigen::Vector2f> hand_start;
@@ -397,6 +510,7 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     for (int k : thin_by_spacing(pts, prio, keep, o.target_count))
       if (k >= static_cast<int>(hand.size())) res.tracks.tracks.push_back(cands[kept[k - hand.size()]]);
   }
+  if (!cover_region.empty() && o.coverage_px > 0) cover(res.tracks, cands, rejected_bad, cover_region, o, rep);
   if (in.head_fixed) {
     progress.step("mapping tracks back to the textures", 0.97);
     for (Tracks* t : {&res.tracks, &res.candidates})

@@ -59,6 +59,14 @@ struct TrackOptions {
   // those frames are filled from the neighbouring tracks' motion (fitted to
   // the track where it is good on either side) and listed as weak, and its
   // error is that of its good frames. 0: any bad frame rejects (the paper's rule).
+  // Coverage of the final set (seeded candidates only): no texel of the
+  // seeding region (frame 0's face less mask.png, a template away from its
+  // edge) is farther from a landmark on frame 0 than this (px of a 512 px
+  // texture, scaled with the texture) or the set's mean spacing
+  // sqrt(region area / target_count), whichever is larger. Where the final set leaves one, the
+  // nearest candidate joins, a rejected one moving with its neighbours in its
+  // bad frames (listed weak). 0: off.
+  float coverage_px = 24.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;
 };
@@ -85,6 +93,7 @@ struct SearchRow {
 struct TrackReport {
   int candidates = 0, survivors = 0, hand = 0, final_count = 0;
   int gapped = 0;  // survivors kept through a few bad frames (TrackOptions::max_gap_fraction)
+  int coverage_added = 0;  // candidates added to the final set for coverage (TrackOptions::coverage_px)
   float error_p50 = 0, error_p80 = 0, error_p95 = 0;  // over all candidates, px, by `measure`
   TrackerParams chosen;
   std::vector<SearchRow> search;  // one row per setting tried (empty when disabled)
@@ -112,7 +121,8 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
 
 // Fills the gap frames of `tracks` (gaps[i]: sorted frames of track i to fill;
 // empty: none) from the motion of the other tracks near it on frame 0 that
-// are good in that frame (not a gap, not weak), corrected to meet the track
+// are good in that frame (not a gap, not weak; an affine field fitted to
+// the 8 nearest, as neighbour_motion), corrected to meet the track
 // where it is good before and after each gap. Exposed for tests.
 void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps);
 
@@ -123,8 +133,9 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
                                         const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
 
 // Where the motion of the kept tracks near p0 (on frame 0) carries it in
-// every frame: p0 plus their displacement from frame 0, averaged over the 6
-// nearest that are good in that frame (not weak), nearer ones weighted more.
+// every frame: their displacements from frame 0 (the 8 nearest that are good
+// in that frame, not weak; nearer ones weighted more) fitted by an affine
+// field around p0, so turns and stretches of the skin are followed.
 std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, const Eigen::Vector2f& p0);
 
 // The value quantile q in [0, 1] of v (nearest rank); 0 for an empty v.

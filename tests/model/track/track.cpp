@@ -133,3 +133,55 @@ TEST_CASE("face region: the texels not of the background colour, without specks"
   cv::Mat full = testing::random_texture(64, 1);
   CHECK(cv::countNonZero(face_region(full)) == 64 * 64);
 }
+
+TEST_CASE("tracking stage: coverage re-seeds where every track was lost; those move with their neighbours",
+          "[track][pipeline][coverage]") {
+  cv::Mat base = testing::random_texture(192, 23);
+  auto seq = testing::warp_sequence(base, 12, {1.0, 0.6}, 0.4, 1.0);
+  // From frame 2 on, a band across the middle shows new texture every
+  // frame: nothing seeded there can be tracked.
+  cv::Rect band(30, 76, 130, 40);
+  for (int f = 2; f < 12; ++f) testing::random_texture(192, 90 + f)(band).copyTo(seq.frames[f](band));
+  Sequence s(seq.frames, 5);
+  TrackInput in;
+  in.region = cv::Mat(192, 192, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(in.region, cv::Rect(20, 20, 152, 150), cv::Scalar(255), cv::FILLED);
+  TrackOptions o;
+  o.seeding.count = 300;
+  o.target_count = 40;
+  o.search.enabled = false;
+  TrackResult r = track_sequence(s, in, o);
+  CHECK(r.report.coverage_added > 0);
+  // Every texel of the region (eroded as the seeding erodes it) is within
+  // reach of a final landmark on frame 0.
+  cv::Mat seeds(192, 192, CV_8UC1, cv::Scalar(255)), dist;
+  for (const Track& t : r.tracks.tracks) cv::circle(seeds, cv::Point(cvRound(t.px[0].x()), cvRound(t.px[0].y())), 0, 0, -1);
+  cv::distanceTransform(seeds, dist, cv::DIST_L2, 3);
+  cv::Mat inner;
+  cv::erode(in.region, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(25, 25)));
+  double far = 0;
+  cv::minMaxLoc(dist, nullptr, &far, nullptr, nullptr, inner);
+  const float spacing = std::sqrt(static_cast<float>(cv::countNonZero(inner)) / o.target_count);
+  CHECK(far <= std::max(o.coverage_px * 192.0f / 512.0f, spacing) + 1.0);
+  int in_band = 0;
+  std::vector<float> filled_err;
+  // Inside the band (a template away from its edges, where part of a patch still sees the texture).
+  const cv::Rect inside(band.x + 8, band.y + 8, band.width - 16, band.height - 16);
+  for (const Track& t : r.tracks.tracks) {
+    if (!inside.contains(cv::Point(cvRound(t.px[0].x()), cvRound(t.px[0].y())))) continue;
+    ++in_band;
+    INFO(t.name << " at (" << t.px[0].x() << ", " << t.px[0].y() << "), error " << t.error << ", weak frames "
+                << t.weak_frames.size());
+    CHECK(t.weak_frames.size() >= 8);  // its own match failed there; filled from the neighbours
+    // As good as the neighbours it follows (those at the band's edges are
+    // themselves up to 2 px off: half their patch sees the new texture).
+    for (int f = 0; f < 12; ++f) {
+      const float e = (t.px[f] - seq.apply(f, t.px[0])).norm();
+      INFO("frame " << f << (std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), f) ? " weak" : ""));
+      CHECK(e < 2.0f);
+      filled_err.push_back(e);
+    }
+  }
+  CHECK(in_band >= 3);
+  CHECK(quantile(filled_err, 0.5) < 1.0f);
+}
