@@ -183,7 +183,15 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     throw Error("synth: frames, texture size and vertices must be positive");
   const auto t0 = std::chrono::steady_clock::now();
   progress.step("synth: loading the head", 0.0);
-  const Head head = load_head(o.head_glb);
+  Head head = load_head(o.head_glb);
+  // The realistic performance moves the head +-16 mm and tilts it 12
+  // degrees: a scanner's capture volume leaves room for that, so the
+  // cylinder reaches 30 mm further up and down (the chin never leaves the
+  // texture).
+  if (o.performance == PerformanceKind::Real) {
+    head.cylinder.y0 -= 30.f;
+    head.cylinder.y1 += 30.f;
+  }
   const Rig rig = make_rig(head);
   const std::vector<FrameState> perf = make_performance(o.frames, o.seed, o.performance, o.fps);
   const SkinMaterial skin(head.anatomy, o.seed);

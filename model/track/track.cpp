@@ -517,6 +517,19 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
       for (Track& tr : t->tracks)
         for (int f = 1; f < static_cast<int>(tr.px.size()); ++f) tr.px[f] = in.head_fixed->to_texture(f, tr.px[f]);
   }
+  // A point carried past the texture's edge (the chin, when the head moves
+  // down past the cylinder's range) stays on the edge, its frames weak.
+  for (Tracks* t : {&res.tracks, &res.candidates})
+    for (Track& tr : t->tracks)
+      for (int f = 1; f < static_cast<int>(tr.px.size()); ++f) {
+        Eigen::Vector2f& p = tr.px[f];
+        const Eigen::Vector2f c(std::clamp(p.x(), 0.0f, static_cast<float>(size.width - 1)),
+                                std::clamp(p.y(), 0.0f, static_cast<float>(size.height - 1)));
+        if (c == p) continue;
+        p = c;
+        if (!std::binary_search(tr.weak_frames.begin(), tr.weak_frames.end(), f))
+          tr.weak_frames.insert(std::upper_bound(tr.weak_frames.begin(), tr.weak_frames.end(), f), f);
+      }
   rep.final_count = static_cast<int>(res.tracks.tracks.size());
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.step("tracking done", 1.0);
