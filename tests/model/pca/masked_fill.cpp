@@ -133,7 +133,7 @@ TEST_CASE("masked fill: equals geom::substitute_masked on synthesised faces, mou
   }
 }
 
-TEST_CASE("masked fill: stored in the model folder, read back exactly; old folders compute it",
+TEST_CASE("masked fill: stored in the model folder, read back exactly, and old folders compute it",
           "[pca][masked_fill][model_io]") {
   AppearanceModel m = grid_model();
   m.masked_fill = prepare_masked_fill(m);

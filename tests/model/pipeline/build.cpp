@@ -180,7 +180,7 @@ double max_rel_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 }  // namespace
 
-TEST_CASE("pipeline: a rebuild with nothing changed encodes nothing; a corrected landmark re-encodes its frame",
+TEST_CASE("pipeline: a rebuild with nothing changed encodes nothing, a corrected landmark re-encodes its frame",
           "[pipeline][rebuild]") {
   SmallScan s;
   const fs::path model = s.tmp / "model";

@@ -14,7 +14,7 @@
 
 using namespace hf;
 
-TEST_CASE("head pose: the scans' rigid motion is found within half a millimetre; head-fixed frames map back to "
+TEST_CASE("head pose: the scans' rigid motion is found within half a millimetre, and head-fixed frames map back to "
           "the truth",
           "[track][head]") {
   static const test::TempDir tmp("head_pose");

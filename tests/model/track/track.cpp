@@ -94,7 +94,7 @@ TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, 
   CHECK(cv::countNonZero(ch[1] - ch[2] > 100) > 200);  // green markers
 }
 
-TEST_CASE("tracking stage: given candidates are tracked as given; bad input is refused",
+TEST_CASE("tracking stage: given candidates are tracked as given, bad input is refused",
           "[track][pipeline]") {
   cv::Mat base = testing::random_texture(128, 2);
   auto seq = testing::warp_sequence(base, 4, {1.0, 1.0}, 0.0, 1.0);
@@ -134,7 +134,7 @@ TEST_CASE("face region: the texels not of the background colour, without specks"
   CHECK(cv::countNonZero(face_region(full)) == 64 * 64);
 }
 
-TEST_CASE("tracking stage: coverage re-seeds where every track was lost; those move with their neighbours",
+TEST_CASE("tracking stage: coverage re-seeds where every track was lost, and those move with their neighbours",
           "[track][pipeline][coverage]") {
   cv::Mat base = testing::random_texture(192, 23);
   auto seq = testing::warp_sequence(base, 12, {1.0, 0.6}, 0.4, 1.0);
