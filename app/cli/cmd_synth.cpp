@@ -1,6 +1,5 @@
 // heightface-cli synth: the synthetic 4D scanner.
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
@@ -60,7 +59,8 @@ nlohmann::json stats_json(const synth::PerformanceStats& p) {
 }
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
-  Args a(argv, {"--frames", "--texture-size", "--seed", "--vertices", "--fps", "--noise", "--cameras",
+  Args a(argv,
+         {"--frames", "--texture-size", "--seed", "--vertices", "--fps", "--noise", "--cameras",
           "--atlas-size", "--performance"},
          {"--no-holes", "--atlas"});
   if (a.positional().size() > 1) throw UsageError("synth takes one OUT_DIR");
@@ -75,8 +75,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   o.holes = !a.has("--no-holes");
   if (a.has("--performance")) {
     const std::string p = a.get_or("--performance", "gentle");
-    if (p == "real") o.performance = synth::PerformanceKind::Real;
-    else if (p != "gentle") throw UsageError("--performance must be gentle or real, not \"" + p + "\"");
+    if (p == "real")
+      o.performance = synth::PerformanceKind::Real;
+    else if (p != "gentle")
+      throw UsageError("--performance must be gentle or real, not \"" + p + "\"");
   }
   if (o.frames < 1) throw UsageError("--frames must be at least 1");
   if (o.texture_size < 64 || o.texture_size > 8192)
@@ -85,7 +87,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     throw UsageError("--vertices must be between 500 and 2000000");
   if (o.fps <= 0) throw UsageError("--fps must be positive");
   if (o.noise_mm < 0) throw UsageError("--noise must not be negative");
-  if (a.has("--atlas") && a.has("--cameras")) throw UsageError("give --atlas or --cameras, not both");
+  if (a.has("--atlas") && a.has("--cameras"))
+    throw UsageError("give --atlas or --cameras, not both");
   if (a.has("--atlas-size") && !a.has("--atlas")) throw UsageError("--atlas-size needs --atlas");
   ingest::VariantOptions variant;
   variant.variant = a.has("--cameras") ? ingest::ScanVariant::Cameras : ingest::ScanVariant::Atlas;
@@ -113,23 +116,28 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"seconds", s.seconds}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
-    std::printf("wrote %d frames to %s (%d..%d vertices, %d named + %d material points) in %.1f s\n",
-                s.frames, out.c_str(), s.min_vertices, s.max_vertices, s.named_points,
-                s.material_points, s.seconds);
+    std::printf(
+        "wrote %d frames to %s (%d..%d vertices, %d named + %d material points) in %.1f s\n",
+        s.frames, out.c_str(), s.min_vertices, s.max_vertices, s.named_points, s.material_points,
+        s.seconds);
     const synth::PerformanceStats& p = s.stats;
-    std::printf("performance: %.1f s; lips %.1f-%.1f mm apart; yaw %+.1f..%+.1f, pitch %+.1f..%+.1f, "
-                "roll %+.1f..%+.1f deg; translation x %+.1f..%+.1f, y %+.1f..%+.1f, z %+.1f..%+.1f mm\n"
-                "skin motion per frame (at 1024 px): median %.2f px, p99 %.1f px; from frame 0 (at 512 px): "
-                "median %.1f px, p95 %.1f px\n",
-                p.duration_s, p.lip_gap_min_mm, p.lip_gap_max_mm, p.rot_min_deg[0], p.rot_max_deg[0],
-                p.rot_min_deg[1], p.rot_max_deg[1], p.rot_min_deg[2], p.rot_max_deg[2], p.trans_min_mm[0],
-                p.trans_max_mm[0], p.trans_min_mm[1], p.trans_max_mm[1], p.trans_min_mm[2], p.trans_max_mm[2],
-                p.step_median_px1024, p.step_p99_px1024, p.from0_median_px512, p.from0_p95_px512);
+    std::printf(
+        "performance: %.1f s; lips %.1f-%.1f mm apart; yaw %+.1f..%+.1f, pitch %+.1f..%+.1f, "
+        "roll %+.1f..%+.1f deg; translation x %+.1f..%+.1f, y %+.1f..%+.1f, z %+.1f..%+.1f mm\n"
+        "skin motion per frame (at 1024 px): median %.2f px, p99 %.1f px; from frame 0 (at 512 "
+        "px): "
+        "median %.1f px, p95 %.1f px\n",
+        p.duration_s, p.lip_gap_min_mm, p.lip_gap_max_mm, p.rot_min_deg[0], p.rot_max_deg[0],
+        p.rot_min_deg[1], p.rot_max_deg[1], p.rot_min_deg[2], p.rot_max_deg[2], p.trans_min_mm[0],
+        p.trans_max_mm[0], p.trans_min_mm[1], p.trans_max_mm[1], p.trans_min_mm[2],
+        p.trans_max_mm[2], p.step_median_px1024, p.step_p99_px1024, p.from0_median_px512,
+        p.from0_p95_px512);
   }
   return kOk;
 }
 
-const Command kCommand{"synth", "write a synthetic scan sequence with ground truth", kHelp, &run, 10};
+const Command kCommand{"synth", "write a synthetic scan sequence with ground truth", kHelp, &run,
+                       10};
 
 }  // namespace
 }  // namespace hf::cli

@@ -38,6 +38,23 @@ Polyline2 sorted_by_x(Polyline2 l) {
 
 }  // namespace
 
+Pose pose_from(const Eigen::Vector3f& ypr, const Eigen::Vector3f& t) {
+  const float deg = kPi / 180.f;
+  Pose pose;
+  pose.R = (Eigen::AngleAxisf(ypr[0] * deg, Eigen::Vector3f::UnitY()) *
+            Eigen::AngleAxisf(ypr[1] * deg, Eigen::Vector3f::UnitX()) *
+            Eigen::AngleAxisf(ypr[2] * deg, Eigen::Vector3f::UnitZ()))
+               .toRotationMatrix();
+  pose.t = t;
+  return pose;
+}
+
+Eigen::Vector3f yaw_pitch_roll_deg(const Eigen::Matrix3f& R) {
+  return Eigen::Vector3f(std::atan2(R(0, 2), R(2, 2)), std::asin(std::clamp(-R(1, 2), -1.f, 1.f)),
+                         std::atan2(R(1, 0), R(1, 1))) *
+         (180.f / kPi);
+}
+
 Rig make_rig(const Head& head) {
   const Anatomy& an = head.anatomy;
   const int nv = head.V.rows();
@@ -124,12 +141,14 @@ Rig make_rig(const Head& head) {
     for (int k = 0; k < 2; ++k) {
       const Polyline2& l = slit[k];
       float x0 = l.front().x(), x1 = l.back().x();
-      float lat = smoothstep(x0 - 5.f, x0 + 2.f, p.x()) * (1.f - smoothstep(x1 - 2.f, x1 + 5.f, p.x()));
+      float lat =
+          smoothstep(x0 - 5.f, x0 + 2.f, p.x()) * (1.f - smoothstep(x1 - 2.f, x1 + 5.f, p.x()));
       float dy = p.y() - polyline_y_at(l, p.x());
       float up = smoothstep(0.f, 4.f, dy) * (1.f - smoothstep(6.f, 12.f, dy));
       float lo = smoothstep(0.f, 2.f, -dy) * (1.f - smoothstep(4.f, 9.f, -dy));
-      Eigen::Vector3f d = lat * front * (up * Eigen::Vector3f(0.f, -2.0f, -0.4f) +
-                                         lo * Eigen::Vector3f(0.f, 0.6f, 0.f));
+      Eigen::Vector3f d =
+          lat * front *
+          (up * Eigen::Vector3f(0.f, -2.0f, -0.4f) + lo * Eigen::Vector3f(0.f, 0.6f, 0.f));
       (k == 0 ? rig.blink_right : rig.blink_left).row(i) = d.transpose();
     }
   }
@@ -165,7 +184,8 @@ std::vector<FrameState> make_gentle(int frames, std::uint64_t seed) {
   };
   // Head motion: a few sinusoids per axis, zero at frame 0.
   float amp[6], freq[6], phase[6];
-  const float amp_max[6] = {3.0f, 2.0f, 1.5f, 2.5f, 2.0f, 2.5f};  // yaw, pitch, roll (deg); tx, ty, tz (mm)
+  const float amp_max[6] = {3.0f, 2.0f, 1.5f,
+                            2.5f, 2.0f, 2.5f};  // yaw, pitch, roll (deg); tx, ty, tz (mm)
   for (int k = 0; k < 6; ++k) {
     amp[k] = amp_max[k] * static_cast<float>(rng.uniform(0.6, 1.0));
     freq[k] = static_cast<float>(rng.uniform(0.5, 1.3));
@@ -185,13 +205,7 @@ std::vector<FrameState> make_gentle(int frames, std::uint64_t seed) {
     float m[6];
     for (int k = 0; k < 6; ++k)
       m[k] = amp[k] * (std::sin(2.f * kPi * freq[k] * t + phase[k]) - std::sin(phase[k]));
-    const float deg = kPi / 180.f;
-    Pose& pose = out[f].pose;
-    pose.R = (Eigen::AngleAxisf(m[0] * deg, Eigen::Vector3f::UnitY()) *
-              Eigen::AngleAxisf(m[1] * deg, Eigen::Vector3f::UnitX()) *
-              Eigen::AngleAxisf(m[2] * deg, Eigen::Vector3f::UnitZ()))
-                 .toRotationMatrix();
-    pose.t = Eigen::Vector3f(m[3], m[4], m[5]);
+    out[f].pose = pose_from({m[0], m[1], m[2]}, {m[3], m[4], m[5]});
   }
   return out;
 }
@@ -294,7 +308,8 @@ std::vector<FrameState> make_real(int frames, std::uint64_t seed, double fps) {
   // range; the keys nearest 30 % and 72 % of the sequence reach past +-10.5
   // degrees (+-15.5 mm) on opposite sides, so every sequence covers the
   // range; a small tremor on top.
-  const float big[6] = {13.f, 12.f, 12.f, 17.f, 16.f, 17.f};     // yaw, pitch, roll (deg); tx, ty, tz (mm)
+  const float big[6] = {13.f, 12.f, 12.f,
+                        17.f, 16.f, 17.f};  // yaw, pitch, roll (deg); tx, ty, tz (mm)
   const float reach[6] = {10.5f, 10.5f, 10.5f, 15.5f, 15.5f, 15.5f};
   KeyCurve head[6];
   float tremor_a[6], tremor_f[6], tremor_p[6];
@@ -339,15 +354,9 @@ std::vector<FrameState> make_real(int frames, std::uint64_t seed, double fps) {
     e.blink_right = std::min(1.f, blink(tf) + wink(tf));
     float m[6];
     for (int k = 0; k < 6; ++k)
-      m[k] = head[k](tf) +
-             tremor_a[k] * (std::sin(2.f * kPi * tremor_f[k] * tf + tremor_p[k]) - std::sin(tremor_p[k]));
-    const float deg = kPi / 180.f;
-    Pose& pose = out[f].pose;
-    pose.R = (Eigen::AngleAxisf(m[0] * deg, Eigen::Vector3f::UnitY()) *
-              Eigen::AngleAxisf(m[1] * deg, Eigen::Vector3f::UnitX()) *
-              Eigen::AngleAxisf(m[2] * deg, Eigen::Vector3f::UnitZ()))
-                 .toRotationMatrix();
-    pose.t = Eigen::Vector3f(m[3], m[4], m[5]);
+      m[k] = head[k](tf) + tremor_a[k] * (std::sin(2.f * kPi * tremor_f[k] * tf + tremor_p[k]) -
+                                          std::sin(tremor_p[k]));
+    out[f].pose = pose_from({m[0], m[1], m[2]}, {m[3], m[4], m[5]});
   }
   if (frames > 0) out[0] = FrameState{};  // frame 0 is the neutral rest pose
   return out;
@@ -355,7 +364,8 @@ std::vector<FrameState> make_real(int frames, std::uint64_t seed, double fps) {
 
 }  // namespace
 
-std::vector<FrameState> make_performance(int frames, std::uint64_t seed, PerformanceKind kind, double fps) {
+std::vector<FrameState> make_performance(int frames, std::uint64_t seed, PerformanceKind kind,
+                                         double fps) {
   return kind == PerformanceKind::Real ? make_real(frames, seed, fps) : make_gentle(frames, seed);
 }
 
@@ -376,7 +386,8 @@ MatX3f deform(const Head& head, const Rig& rig, const FrameState& state) {
       p.z() = y * s + z * c + rig.jaw_axis_yz.y();
     }
     p += e.smile * rig.smile.row(i).transpose() + e.frown * rig.frown.row(i).transpose() +
-         e.pucker * rig.pucker.row(i).transpose() + e.brow_raise * rig.brow_raise.row(i).transpose() +
+         e.pucker * rig.pucker.row(i).transpose() +
+         e.brow_raise * rig.brow_raise.row(i).transpose() +
          e.blink_right * rig.blink_right.row(i).transpose() +
          e.blink_left * rig.blink_left.row(i).transpose() +
          e.lip_press * rig.lip_press.row(i).transpose();

@@ -32,6 +32,11 @@ struct Pose {
   Eigen::Vector3f apply(const Eigen::Vector3f& p) const { return R * (p - pivot) + pivot + t; }
 };
 
+// The pose of yaw, pitch and roll (degrees: R = Ry(yaw) Rx(pitch) Rz(roll))
+// and a translation (mm), and back.
+Pose pose_from(const Eigen::Vector3f& yaw_pitch_roll_deg, const Eigen::Vector3f& t);
+Eigen::Vector3f yaw_pitch_roll_deg(const Eigen::Matrix3f& R);
+
 struct FrameState {
   Expression expression;
   Pose pose;

@@ -146,16 +146,12 @@ PerformanceStats performance_stats(const std::vector<FrameState>& perf, const st
   st.duration_s = n > 1 ? (n - 1) / fps : 0.0;
   st.lip_gap_min_mm = *std::min_element(lip_gap.begin(), lip_gap.end());
   st.lip_gap_max_mm = *std::max_element(lip_gap.begin(), lip_gap.end());
-  constexpr float kDeg = 180.f / 3.14159265f;
   st.rot_min_deg = st.rot_max_deg = Eigen::Vector3f::Zero();
   st.trans_min_mm = st.trans_max_mm = Eigen::Vector3f::Zero();
   for (const FrameState& s : perf) {
-    // R = Ry(yaw) Rx(pitch) Rz(roll).
-    const Eigen::Matrix3f& R = s.pose.R;
-    const Eigen::Vector3f ypr(std::atan2(R(0, 2), R(2, 2)), std::asin(std::clamp(-R(1, 2), -1.f, 1.f)),
-                              std::atan2(R(1, 0), R(1, 1)));
-    st.rot_min_deg = st.rot_min_deg.cwiseMin(ypr * kDeg);
-    st.rot_max_deg = st.rot_max_deg.cwiseMax(ypr * kDeg);
+    const Eigen::Vector3f ypr = yaw_pitch_roll_deg(s.pose.R);
+    st.rot_min_deg = st.rot_min_deg.cwiseMin(ypr);
+    st.rot_max_deg = st.rot_max_deg.cwiseMax(ypr);
     st.trans_min_mm = st.trans_min_mm.cwiseMin(s.pose.t);
     st.trans_max_mm = st.trans_max_mm.cwiseMax(s.pose.t);
   }

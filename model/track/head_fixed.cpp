@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -54,8 +53,8 @@ void fill_holes(cv::Mat& s, int reach) {
 
 }  // namespace
 
-HeadFixedFrames::HeadFixedFrames(const cv::Mat& texture0, const Mesh& mesh0, const Cylinder& cylinder,
-                                 int max_levels)
+HeadFixedFrames::HeadFixedFrames(const cv::Mat& texture0, const Mesh& mesh0,
+                                 const Cylinder& cylinder, int max_levels)
     : cylinder_(cylinder), seq_(max_levels) {
   const cv::Size size = texture0.size();
   const ingest::CylindricalRaster r = ingest::rasterise_cylindrical(mesh0, cylinder, size);
@@ -77,8 +76,9 @@ void HeadFixedFrames::add_frame(const cv::Mat& texture, const HeadPose& pose) {
   const cv::Size size = seq_.size();
   if (texture.size() != size)
     throw Error("frame " + std::to_string(f) + " is " + std::to_string(texture.cols) + "x" +
-                std::to_string(texture.rows) + " but frame 0 is " + std::to_string(size.width) + "x" +
-                std::to_string(size.height) + "; all textures of a sequence must have the same size");
+                std::to_string(texture.rows) + " but frame 0 is " + std::to_string(size.width) +
+                "x" + std::to_string(size.height) +
+                "; all textures of a sequence must have the same size");
   // Head-fixed texel centre (x, y) shows frame 0's point S there, which sits
   // at pose^-1 S = R^T (S - t) in frame f; its pixel in frame f's texture
   // (texel centres at +0.5 in the cylinder's convention).

@@ -11,10 +11,9 @@
 // is smooth and the same in every frame up to the pose: the frames' own
 // scans, with their noise and their holes in new places every frame, never
 // enter it.
-#include <vector>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/scan/cylinder.h"
 #include "model/scan/mesh.h"
@@ -27,7 +26,8 @@ class HeadFixedFrames {
  public:
   // Frame 0: its texture (CV_8UC3 BGR or grey) and scan, and the sequence's
   // cylinder; frame 0 is used as it is.
-  HeadFixedFrames(const cv::Mat& texture0, const Mesh& mesh0, const Cylinder& cylinder, int max_levels);
+  HeadFixedFrames(const cv::Mat& texture0, const Mesh& mesh0, const Cylinder& cylinder,
+                  int max_levels);
 
   // Adds the next frame: its texture and its head pose (head_pose.h).
   // Throws hf::Error when the texture's size is not frame 0's.

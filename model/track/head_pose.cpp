@@ -1,10 +1,9 @@
 #include "model/track/head_pose.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 #include "model/geom/surface.h"
 
@@ -15,19 +14,21 @@ ReferenceSurface::ReferenceSurface(const Mesh& frame0, float cell_mm)
   for (int i = 0; i < V_.rows(); ++i) {
     if (N_.row(i).squaredNorm() == 0.0f) continue;  // on no face
     const Eigen::Vector3f p = V_.row(i);
-    grid_[key(static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
+    grid_[key(static_cast<int>(std::floor(p.x() / cell_)),
+              static_cast<int>(std::floor(p.y() / cell_)),
               static_cast<int>(std::floor(p.z() / cell_)))]
         .push_back(i);
   }
 }
 
 std::int64_t ReferenceSurface::key(int x, int y, int z) const {
-  return (static_cast<std::int64_t>(x & 0x1FFFFF) << 42) | (static_cast<std::int64_t>(y & 0x1FFFFF) << 21) |
-         static_cast<std::int64_t>(z & 0x1FFFFF);
+  return (static_cast<std::int64_t>(x & 0x1FFFFF) << 42) |
+         (static_cast<std::int64_t>(y & 0x1FFFFF) << 21) | static_cast<std::int64_t>(z & 0x1FFFFF);
 }
 
 int ReferenceSurface::nearest(const Eigen::Vector3f& p) const {
-  const int cx = static_cast<int>(std::floor(p.x() / cell_)), cy = static_cast<int>(std::floor(p.y() / cell_)),
+  const int cx = static_cast<int>(std::floor(p.x() / cell_)),
+            cy = static_cast<int>(std::floor(p.y() / cell_)),
             cz = static_cast<int>(std::floor(p.z() / cell_));
   int best = -1;
   float bd = cell_ * cell_ * 2.25f;  // within 1.5 cells
@@ -72,7 +73,8 @@ HeadPose register_rigid(const ReferenceSurface& ref, const MatX3f& moving, const
     if (m.size() < 12) break;
     // Keep the closest fraction (stable order: ties by position in the list).
     const size_t keep = std::max<size_t>(12, static_cast<size_t>(o.keep * m.size()));
-    std::stable_sort(m.begin(), m.end(), [](const Match& a, const Match& b) { return std::abs(a.r) < std::abs(b.r); });
+    std::stable_sort(m.begin(), m.end(),
+                     [](const Match& a, const Match& b) { return std::abs(a.r) < std::abs(b.r); });
     m.resize(std::min(keep, m.size()));
     // Point-to-plane, linearised: (x + w x x + tau - q) . n = 0.
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
@@ -92,8 +94,8 @@ HeadPose register_rigid(const ReferenceSurface& ref, const MatX3f& moving, const
     if (!d.allFinite()) break;
     const Eigen::Vector3f w = d.head<3>().cast<float>(), tau = d.tail<3>().cast<float>();
     const float angle = w.norm();
-    const Eigen::Matrix3f dR =
-        angle > 0 ? Eigen::AngleAxisf(angle, w / angle).toRotationMatrix() : Eigen::Matrix3f::Identity();
+    const Eigen::Matrix3f dR = angle > 0 ? Eigen::AngleAxisf(angle, w / angle).toRotationMatrix()
+                                         : Eigen::Matrix3f::Identity();
     pose.R = dR * pose.R;
     pose.t = dR * pose.t + tau;
     // Re-orthonormalise (float drift over many compositions).

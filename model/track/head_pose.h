@@ -4,11 +4,10 @@
 // frame 0's surface. Trimming keeps the best-fitting half of the matches, so
 // what moves against the skull (the jaw, the lips, the cheeks) is left out
 // and the fit follows the forehead, the nose and the upper cheeks.
+#include <Eigen/Core>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "model/scan/mesh.h"
 
@@ -18,8 +17,8 @@ namespace hf::track {
 struct HeadPose {
   Eigen::Matrix3f R = Eigen::Matrix3f::Identity();
   Eigen::Vector3f t = Eigen::Vector3f::Zero();
-  float rms_mm = 0.0f;    // point-to-plane residual of the kept matches
-  float matched = 1.0f;   // fraction of the sampled points that found a match
+  float rms_mm = 0.0f;   // point-to-plane residual of the kept matches
+  float matched = 1.0f;  // fraction of the sampled points that found a match
   int iterations = 0;
 
   Eigen::Vector3f apply(const Eigen::Vector3f& p) const { return R * p + t; }
@@ -51,7 +50,7 @@ class ReferenceSurface {
 // The pose of `moving` (frame f's vertices, mm) relative to the reference,
 // from `init` (the previous frame's pose: consecutive frames move little).
 // Deterministic.
-HeadPose register_rigid(const ReferenceSurface& reference, const MatX3f& moving, const HeadPose& init,
-                        const PoseOptions& options = {});
+HeadPose register_rigid(const ReferenceSurface& reference, const MatX3f& moving,
+                        const HeadPose& init, const PoseOptions& options = {});
 
 }  // namespace hf::track

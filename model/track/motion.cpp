@@ -1,12 +1,12 @@
 // The sequence's dense motion prior (ncc.h, Sequence::predict): DIS optical
 // flow between consecutive frames, computed once, stored as 1/16 px
 // fixed-point on a pyramid level at most 640 px wide.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <mutex>
-
 #include <opencv2/video/tracking.hpp>
-#include <tbb/parallel_for.h>
 
 #include "model/track/ncc.h"
 
@@ -42,7 +42,8 @@ const Sequence::Motion& Sequence::motion() const {
       const bool fwd = k % 2 == 0;
       const cv::Mat& a = pyr_[fwd ? f : f + 1][l];
       const cv::Mat& b = pyr_[fwd ? f + 1 : f][l];
-      cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+      cv::Ptr<cv::DISOpticalFlow> dis =
+          cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
       cv::Mat flow;
       dis->calc(a, b, flow);
       cv::Mat fixed;
@@ -62,14 +63,16 @@ Eigen::Vector2f Sequence::predict(int from, int to, const Eigen::Vector2f& p) co
   const float s = 1.0f / static_cast<float>(1 << m.level);
   const float x = std::clamp(p.x() * s, 0.0f, static_cast<float>(flow.cols - 1));
   const float y = std::clamp(p.y() * s, 0.0f, static_cast<float>(flow.rows - 1));
-  const int ix = std::min(static_cast<int>(x), flow.cols - 2), iy = std::min(static_cast<int>(y), flow.rows - 2);
+  const int ix = std::min(static_cast<int>(x), flow.cols - 2),
+            iy = std::min(static_cast<int>(y), flow.rows - 2);
   if (ix < 0 || iy < 0) return p;
   const float fx = x - ix, fy = y - iy;
   const cv::Vec2s* r0 = flow.ptr<cv::Vec2s>(iy) + ix;
   const cv::Vec2s* r1 = flow.ptr<cv::Vec2s>(iy + 1) + ix;
   Eigen::Vector2f d;
   for (int c = 0; c < 2; ++c)
-    d[c] = (1 - fy) * ((1 - fx) * r0[0][c] + fx * r0[1][c]) + fy * ((1 - fx) * r1[0][c] + fx * r1[1][c]);
+    d[c] = (1 - fy) * ((1 - fx) * r0[0][c] + fx * r0[1][c]) +
+           fy * ((1 - fx) * r1[0][c] + fx * r1[1][c]);
   return p + d / (kUnits * s);
 }
 

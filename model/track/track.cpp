@@ -1,12 +1,11 @@
 #include "model/track/track.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-
-#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -25,9 +24,12 @@ namespace {
 
 float error_of(const RoundTrip& rt, size_t i, ErrorMeasure m) {
   switch (m) {
-    case ErrorMeasure::RoundTrip: return rt.round_trip_error[i];
-    case ErrorMeasure::MaxForwardBackward: return rt.fb_error[i];
-    case ErrorMeasure::ForwardBackwardAndWarp: break;
+    case ErrorMeasure::RoundTrip:
+      return rt.round_trip_error[i];
+    case ErrorMeasure::MaxForwardBackward:
+      return rt.fb_error[i];
+    case ErrorMeasure::ForwardBackwardAndWarp:
+      break;
   }
   return std::max(rt.fb_error[i], rt.warp_error[i]);
 }
@@ -70,7 +72,9 @@ struct Guide {
 };
 // Nearer guides count more, and surer ones: a track whose error is near the
 // threshold (half its patch on an occluder, say) counts a tenth of a sure one.
-float guide_weight(float d2, const Track& t) { return 1.0f / ((d2 + 25.0f) * (0.25f + t.error * t.error)); }
+float guide_weight(float d2, const Track& t) {
+  return 1.0f / ((d2 + 25.0f) * (0.25f + t.error * t.error));
+}
 
 Eigen::Vector2f carried(const Eigen::Vector2f& p0, const std::vector<Guide>& g) {
   if (g.empty()) return p0;
@@ -117,7 +121,8 @@ std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::V
     t.fb_error = rt.fb_error[i];
     t.warp_error = rt.warp_error[i];
     t.error = error_of(rt, i, o.measure);
-    t.status = error_of(rt, i, o.measure) <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
+    t.status =
+        error_of(rt, i, o.measure) <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
     t.weak_frames = weak_frames(t.confidence, o.weak_auto_score);
     if (t.status == TrackStatus::Rejected && gaps && o.max_gap_fraction > 0 &&
         o.measure == ErrorMeasure::ForwardBackwardAndWarp && n > 2) {
@@ -133,12 +138,16 @@ std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::V
       for (int f = 1; f < n; ++f) {
         const float fm = rt.forward_move[i][f], bm = rt.backward_move[i][f];
         float e = fm;
-        if (fm <= o.max_error && bm <= o.max_error) e = std::max(fm, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
-        else if (fm <= o.max_error && rt.forward[i].score[f] < kSureScore) e = std::numeric_limits<float>::infinity();
+        if (fm <= o.max_error && bm <= o.max_error)
+          e = std::max(fm, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
+        else if (fm <= o.max_error && rt.forward[i].score[f] < kSureScore)
+          e = std::numeric_limits<float>::infinity();
         // The refinement converges on anything textured: a match must also look like its template.
         if (rt.forward[i].score[f] < kMatchScore) e = std::numeric_limits<float>::infinity();
-        if (e > o.max_error) bad.push_back(f);
-        else good_max = std::max(good_max, e);
+        if (e > o.max_error)
+          bad.push_back(f);
+        else
+          good_max = std::max(good_max, e);
       }
       // Where the backward pass did not come back to the start, the two
       // passes may agree on a look-alike after the forward pass was lost
@@ -146,13 +155,15 @@ std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::V
       // the first bad frame is trusted then.
       if ((rt.backward[i].px[0] - start[i]).norm() > o.max_error && !bad.empty())
         for (int f = bad.front() + 1; f < n; ++f)
-          if (!std::binary_search(bad.begin(), bad.end(), f)) bad.insert(std::upper_bound(bad.begin(), bad.end(), f), f);
+          if (!std::binary_search(bad.begin(), bad.end(), f))
+            bad.insert(std::upper_bound(bad.begin(), bad.end(), f), f);
       if (rejected_bad) (*rejected_bad)[i] = bad;
       if (static_cast<float>(bad.size()) <= o.max_gap_fraction * static_cast<float>(n - 1)) {
         t.status = TrackStatus::Kept;
         t.error = good_max;
         std::vector<int> w;
-        std::set_union(t.weak_frames.begin(), t.weak_frames.end(), bad.begin(), bad.end(), std::back_inserter(w));
+        std::set_union(t.weak_frames.begin(), t.weak_frames.end(), bad.begin(), bad.end(),
+                       std::back_inserter(w));
         t.weak_frames = std::move(w);
         (*gaps)[i] = std::move(bad);
       }
@@ -190,7 +201,8 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
     // Neighbours by distance on frame 0 (ties by index: deterministic).
     std::vector<std::pair<float, size_t>> near;
     for (size_t j = 0; j < m; ++j)
-      if (j != i && tracks[j].status == TrackStatus::Kept && static_cast<int>(tracks[j].px.size()) == n)
+      if (j != i && tracks[j].status == TrackStatus::Kept &&
+          static_cast<int>(tracks[j].px.size()) == n)
         near.emplace_back((tracks[j].px[0] - t.px[0]).squaredNorm(), j);
     std::sort(near.begin(), near.end());
     // Where the neighbours' motion puts the point in frame f (its frame-0
@@ -200,7 +212,8 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
       g.clear();
       for (const auto& [d2, j] : near) {
         if (!usable[j][f]) continue;
-        g.push_back({tracks[j].px[0] - t.px[0], tracks[j].px[f] - tracks[j].px[0], guide_weight(d2, tracks[j])});
+        g.push_back({tracks[j].px[0] - t.px[0], tracks[j].px[f] - tracks[j].px[0],
+                     guide_weight(d2, tracks[j])});
         if (static_cast<int>(g.size()) == kNeighbours) break;
       }
       return carried(t.px[0], g);
@@ -230,7 +243,8 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
     if (!filled[i].empty()) tracks[i].px = std::move(filled[i]);
 }
 
-std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, const Eigen::Vector2f& p0) {
+std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks,
+                                              const Eigen::Vector2f& p0) {
   size_t n = 0;
   std::vector<std::pair<float, size_t>> near;
   for (size_t j = 0; j < tracks.size(); ++j)
@@ -245,7 +259,8 @@ std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, 
     g.clear();
     for (const auto& [d2, j] : near) {
       const Track& t = tracks[j];
-      if (t.px.size() != n || std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f)))
+      if (t.px.size() != n ||
+          std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f)))
         continue;
       g.push_back({t.px[0] - p0, t.px[f] - t.px[0], guide_weight(d2, t)});
       if (static_cast<int>(g.size()) == kNeighbours) break;
@@ -255,7 +270,8 @@ std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, 
   return out;
 }
 
-std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
+std::vector<Track> track_hand_landmarks(const Sequence& seq,
+                                        const std::vector<Eigen::Vector2f>& start,
                                         const HandOptions& o,
                                         const std::vector<std::vector<Eigen::Vector2f>>* prior) {
   const int n = seq.num_frames();
@@ -278,8 +294,7 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<E
     for (int f = 0; f < n; ++f) {
       float d = (fwd[i].px[f] - bwd[i].px[n - 1 - f]).norm();
       m = std::max(m, d);
-      if (t.confidence[f] < o.weak_threshold || d > o.weak_disagreement)
-        t.weak_frames.push_back(f);
+      if (t.confidence[f] < o.weak_threshold || d > o.weak_disagreement) t.weak_frames.push_back(f);
     }
     t.fb_error = m;
     t.error = m;  // hand points are always kept; no warp check
@@ -294,11 +309,13 @@ namespace {
 // The candidate nearest the emptiest spot joins (kept ones first, then the
 // lowest error); a rejected one follows its neighbours in the frames where
 // its own match failed, and those frames are listed weak.
-void cover(Tracks& final_set, std::vector<Track>& cands, const std::vector<std::vector<int>>& rejected_bad,
-           const cv::Mat& region, const TrackOptions& o, TrackReport& rep) {
+void cover(Tracks& final_set, std::vector<Track>& cands,
+           const std::vector<std::vector<int>>& rejected_bad, const cv::Mat& region,
+           const TrackOptions& o, TrackReport& rep) {
   // The larger of coverage_px (at 512 px) and the final set's own mean
   // spacing: coverage fills holes, it does not densify a sparse set.
-  const float spacing = std::sqrt(static_cast<float>(cv::countNonZero(region)) / std::max(1, o.target_count));
+  const float spacing =
+      std::sqrt(static_cast<float>(cv::countNonZero(region)) / std::max(1, o.target_count));
   const float reach = std::max(o.coverage_px * static_cast<float>(region.cols) / 512.0f, spacing);
   std::vector<char> used(cands.size(), 0);
   for (const Track& t : final_set.tracks)
@@ -326,7 +343,8 @@ void cover(Tracks& final_set, std::vector<Track>& cands, const std::vector<std::
     }
     // Nothing to seed there: that spot counts as covered, the next is tried.
     if (best >= 0)
-      cv::circle(seeds, cv::Point(cvRound(cands[best].px[0].x()), cvRound(cands[best].px[0].y())), 0, cv::Scalar(0), -1);
+      cv::circle(seeds, cv::Point(cvRound(cands[best].px[0].x()), cvRound(cands[best].px[0].y())),
+                 0, cv::Scalar(0), -1);
     else
       cv::circle(seeds, at, cvRound(0.5f * reach), cv::Scalar(0), -1);
     if (best < 0) continue;
@@ -337,7 +355,8 @@ void cover(Tracks& final_set, std::vector<Track>& cands, const std::vector<std::
       bad = rejected_bad[best];
       t.status = TrackStatus::Kept;
       std::vector<int> w;
-      std::set_union(t.weak_frames.begin(), t.weak_frames.end(), bad.begin(), bad.end(), std::back_inserter(w));
+      std::set_union(t.weak_frames.begin(), t.weak_frames.end(), bad.begin(), bad.end(),
+                     std::back_inserter(w));
       t.weak_frames = std::move(w);
     }
     final_set.tracks.push_back(std::move(t));
@@ -355,8 +374,9 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   if (original.num_frames() < 1) throw Error("the sequence has no frames; nothing to track");
   if (in.head_fixed && (in.head_fixed->num_frames() != original.num_frames() ||
                         in.head_fixed->sequence().size() != original.size()))
-    throw Error("the head-fixed frames do not match the sequence (" + std::to_string(in.head_fixed->num_frames()) +
-                " frames against " + std::to_string(original.num_frames()) + "); read them from the same scan folder");
+    throw Error("the head-fixed frames do not match the sequence (" +
+                std::to_string(in.head_fixed->num_frames()) + " frames against " +
+                std::to_string(original.num_frames()) + "); read them from the same scan folder");
   // Everything is tracked head-fixed when the frames are given, and mapped
   // back to the textures at the end.
   const Sequence& seq = in.head_fixed ? in.head_fixed->sequence() : original;
@@ -378,14 +398,16 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     }
   } else {
     progress.step("seeding candidates", 0.0);
-    cv::Mat region = in.region.empty() ? cv::Mat(size, CV_8UC1, cv::Scalar(255)) : in.region.clone();
+    cv::Mat region =
+        in.region.empty() ? cv::Mat(size, CV_8UC1, cv::Scalar(255)) : in.region.clone();
     CV_Assert(region.size() == size && region.type() == CV_8UC1);
     // Keep templates inside the scanned area: erode by the largest half-template.
     int margin = o.params.template_size / 2 + 2;
     for (int t : o.search.template_sizes) margin = std::max(margin, t / 2 + 2);
     cv::rectangle(region, cv::Rect(0, 0, size.width, size.height), cv::Scalar(0), 1);
-    cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE,
-                                                        cv::Size(2 * margin + 1, 2 * margin + 1)));
+    cv::erode(
+        region, region,
+        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * margin + 1, 2 * margin + 1)));
     if (!in.mask.empty()) {
       CV_Assert(in.mask.size() == size && in.mask.type() == CV_8UC1);
       cv::Mat m;
@@ -395,8 +417,9 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     cover_region = region;
     start = seed_candidates(grey0, region, o.seeding);
     if (start.empty())
-      throw Error("no candidate landmarks could be seeded on frame 0: the scanned region (minus "
-                  "mask.png) is empty or too small; check frame 0's texture and mask.png");
+      throw Error(
+          "no candidate landmarks could be seeded on frame 0: the scanned region (minus "
+          "mask.png) is empty or too small; check frame 0's texture and mask.png");
     for (size_t i = 0; i < start.size(); ++i) names.push_back(auto_name(i));
   }
   for (const Landmark& l : in.hand) check_inside(l.px, size, "hand landmark \"" + l.name + "\"");
@@ -417,7 +440,8 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
           if (levels <= seq.max_levels()) grid.push_back({t, radius, levels, u});
     double best = std::numeric_limits<double>::infinity();
     for (size_t g = 0; g < grid.size(); ++g) {
-      progress.step("choosing tracker parameters", 0.02 + 0.55 * static_cast<double>(g) / grid.size());
+      progress.step("choosing tracker parameters",
+                    0.02 + 0.55 * static_cast<double>(g) / grid.size());
       RoundTrip rt = track_round_trip(seq, subset, grid[g], o.round_trip);
       std::vector<float> e;
       for (size_t i = 0; i < subset.size(); ++i) e.push_back(error_of(rt, i, o.measure));
@@ -445,7 +469,8 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     if (!guides.empty())
       for (const Eigen::Vector2f& p : hand_start) hand_prior.push_back(neighbour_motion(guides, p));
   }
-  std::vector<Track> hand = track_hand_landmarks(seq, hand_start, o.hand, hand_prior.empty() ? nullptr : &hand_prior);
+  std::vector<Track> hand =
+      track_hand_landmarks(seq, hand_start, o.hand, hand_prior.empty() ? nullptr : &hand_prior);
   for (size_t i = 0; i < hand.size(); ++i) {
     hand[i].name = in.hand[i].name;
     rep.weak_hand_frames += static_cast<int>(hand[i].weak_frames.size());
@@ -508,14 +533,17 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
       prio.push_back(errs[i]);
     }
     for (int k : thin_by_spacing(pts, prio, keep, o.target_count))
-      if (k >= static_cast<int>(hand.size())) res.tracks.tracks.push_back(cands[kept[k - hand.size()]]);
+      if (k >= static_cast<int>(hand.size()))
+        res.tracks.tracks.push_back(cands[kept[k - hand.size()]]);
   }
-  if (!cover_region.empty() && o.coverage_px > 0) cover(res.tracks, cands, rejected_bad, cover_region, o, rep);
+  if (!cover_region.empty() && o.coverage_px > 0)
+    cover(res.tracks, cands, rejected_bad, cover_region, o, rep);
   if (in.head_fixed) {
     progress.step("mapping tracks back to the textures", 0.97);
     for (Tracks* t : {&res.tracks, &res.candidates})
       for (Track& tr : t->tracks)
-        for (int f = 1; f < static_cast<int>(tr.px.size()); ++f) tr.px[f] = in.head_fixed->to_texture(f, tr.px[f]);
+        for (int f = 1; f < static_cast<int>(tr.px.size()); ++f)
+          tr.px[f] = in.head_fixed->to_texture(f, tr.px[f]);
   }
   // A point carried past the texture's edge (the chin, when the head moves
   // down past the cylinder's range) stays on the edge, its frames weak.
@@ -528,7 +556,8 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
         if (c == p) continue;
         p = c;
         if (!std::binary_search(tr.weak_frames.begin(), tr.weak_frames.end(), f))
-          tr.weak_frames.insert(std::upper_bound(tr.weak_frames.begin(), tr.weak_frames.end(), f), f);
+          tr.weak_frames.insert(std::upper_bound(tr.weak_frames.begin(), tr.weak_frames.end(), f),
+                                f);
       }
   rep.final_count = static_cast<int>(res.tracks.tracks.size());
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -3,14 +3,14 @@
 #include "model/synth/performance.h"
 
 #include <algorithm>
-#include <cmath>
-
 #include <catch2/catch.hpp>
+#include <cmath>
 
 using namespace hf::synth;
 
-TEST_CASE("realistic performance: head beyond +-10 degrees and +-15 mm, jaw wide open, frame 0 neutral",
-          "[synth][performance]") {
+TEST_CASE(
+    "realistic performance: head beyond +-10 degrees and +-15 mm, jaw wide open, frame 0 neutral",
+    "[synth][performance]") {
   for (std::uint64_t seed : {3u, 4u}) {
     for (int frames : {120, 300}) {
       const std::vector<FrameState> p = make_performance(frames, seed, PerformanceKind::Real, 30.0);
@@ -22,10 +22,9 @@ TEST_CASE("realistic performance: head beyond +-10 degrees and +-15 mm, jaw wide
       Eigen::Vector3f tlo = Eigen::Vector3f::Zero(), thi = Eigen::Vector3f::Zero();
       float jaw = 0, press = 0, blink = 0, fastest = 0;
       for (int f = 0; f < frames; ++f) {
-        const Eigen::Matrix3f& R = p[f].pose.R;  // Ry(yaw) Rx(pitch) Rz(roll)
-        const Eigen::Vector3f ypr(std::atan2(R(0, 2), R(2, 2)), std::asin(-R(1, 2)), std::atan2(R(1, 0), R(1, 1)));
-        lo = lo.cwiseMin(ypr * 57.29578f);
-        hi = hi.cwiseMax(ypr * 57.29578f);
+        const Eigen::Vector3f ypr = yaw_pitch_roll_deg(p[f].pose.R);
+        lo = lo.cwiseMin(ypr);
+        hi = hi.cwiseMax(ypr);
         tlo = tlo.cwiseMin(p[f].pose.t);
         thi = thi.cwiseMax(p[f].pose.t);
         jaw = std::max(jaw, p[f].expression.jaw);
@@ -40,14 +39,18 @@ TEST_CASE("realistic performance: head beyond +-10 degrees and +-15 mm, jaw wide
         CHECK(tlo[k] <= -15.0f);
         CHECK(thi[k] >= 15.0f);
       }
-      CHECK(jaw >= 2.3f);    // 23 degrees and more: lips about 60 mm apart
+      CHECK(jaw >= 2.3f);     // 23 degrees and more: lips about 60 mm apart
       CHECK(fastest > 0.2f);  // a wide opening takes a quarter of a second (2 degrees a frame)
       CHECK(press > 0.5f);
       CHECK(blink > 0.9f);
     }
   }
+  // The angles read back are the ones a pose was made of.
+  const Eigen::Vector3f ypr(11.f, -7.f, 4.f);
+  CHECK((yaw_pitch_roll_deg(pose_from(ypr, Eigen::Vector3f::Zero()).R) - ypr).norm() < 1e-3f);
   // Deterministic for a seed, different for another.
-  const auto a = make_performance(90, 5, PerformanceKind::Real, 30.0), b = make_performance(90, 5, PerformanceKind::Real, 30.0),
+  const auto a = make_performance(90, 5, PerformanceKind::Real, 30.0),
+             b = make_performance(90, 5, PerformanceKind::Real, 30.0),
              c = make_performance(90, 6, PerformanceKind::Real, 30.0);
   CHECK(a[40].pose.t == b[40].pose.t);
   CHECK(a[40].pose.t != c[40].pose.t);

@@ -14,9 +14,11 @@
 
 using namespace hf;
 
-TEST_CASE("head pose: the scans' rigid motion is found within half a millimetre, and head-fixed frames map back to "
-          "the truth",
-          "[track][head]") {
+TEST_CASE(
+    "head pose: the scans' rigid motion is found within half a millimetre, and head-fixed frames "
+    "map back to "
+    "the truth",
+    "[track][head]") {
   static const test::TempDir tmp("head_pose");
   const auto dir = tmp.path() / "scan";
   synth::Options so;
@@ -26,7 +28,8 @@ TEST_CASE("head pose: the scans' rigid motion is found within half a millimetre,
   so.seed = 12;
   so.performance = synth::PerformanceKind::Real;
   synth::generate(dir, so);
-  const std::vector<synth::FrameState> perf = synth::make_performance(24, 12, synth::PerformanceKind::Real, 30.0);
+  const std::vector<synth::FrameState> perf =
+      synth::make_performance(24, 12, synth::PerformanceKind::Real, 30.0);
   ScanFolder folder(dir);
   track::ScanTrackingInput in = track::read_for_tracking(folder);
   REQUIRE(in.input.head_fixed);
@@ -36,7 +39,8 @@ TEST_CASE("head pose: the scans' rigid motion is found within half a millimetre,
   for (int f = 1; f < 24; ++f) {
     // Truth, frame f -> frame 0: p0 = R^T (p - pivot - t) + pivot.
     const synth::Pose& P = perf[f].pose;
-    for (const Eigen::Vector3f probe : {Eigen::Vector3f(0, 20, 95), Eigen::Vector3f(40, 0, 70), Eigen::Vector3f(-40, 40, 75)}) {
+    for (const Eigen::Vector3f probe :
+         {Eigen::Vector3f(0, 20, 95), Eigen::Vector3f(40, 0, 70), Eigen::Vector3f(-40, 40, 75)}) {
       const Eigen::Vector3f truth = P.R.transpose() * (probe - P.pivot - P.t) + P.pivot;
       worst = std::max(worst, (hf.poses()[f].apply(probe) - truth).norm());
       moved = std::max(moved, (probe - truth).norm());
@@ -50,7 +54,9 @@ TEST_CASE("head pose: the scans' rigid motion is found within half a millimetre,
   const GroundTruthPoints gt = read_ground_truth_points(dir / "ground_truth" / "points.json");
   std::vector<float> err;
   for (size_t i = 0; i < gt.names.size(); ++i) {
-    if (gt.names[i] != "nose_bridge" && gt.names[i] != "brow_left_outer" && gt.names[i] != "nose_tip") continue;
+    if (gt.names[i] != "nose_bridge" && gt.names[i] != "brow_left_outer" &&
+        gt.names[i] != "nose_tip")
+      continue;
     for (int f = 1; f < 24; ++f) {
       if (!gt.uv_px[0][i] || !gt.uv_px[f][i]) continue;
       err.push_back((hf.to_texture(f, *gt.uv_px[0][i]) - *gt.uv_px[f][i]).norm());
