@@ -1,10 +1,11 @@
 #include "model/track/hand.h"
 
-#include <cassert>
-#include <cmath>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/LU>
-#include <tbb/parallel_for.h>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
 
 namespace hf::track {
 
@@ -108,7 +109,9 @@ float ncc(const Normalised& t, const Normalised& s, const std::vector<float>& w)
   return static_cast<float>(acc);
 }
 
-int num_params(HandWarp k) { return k == HandWarp::Translation ? 2 : k == HandWarp::Similarity ? 4 : 6; }
+int num_params(HandWarp k) {
+  return k == HandWarp::Translation ? 2 : k == HandWarp::Similarity ? 4 : 6;
+}
 constexpr int kGapParams = 2;
 
 // Parameters are relative to a base warp (the previous frame's): centre
@@ -116,7 +119,8 @@ constexpr int kGapParams = 2;
 // entries applied as A = (I + D) A_base.
 // With a seam, the last two parameters add to the gap.
 Warp to_warp(const Eigen::VectorXd& q, const Warp& base, HandWarp k, bool seam) {
-  Warp w{base.c + Eigen::Vector2f(static_cast<float>(q[0]), static_cast<float>(q[1])), base.A, base.g};
+  Warp w{base.c + Eigen::Vector2f(static_cast<float>(q[0]), static_cast<float>(q[1])), base.A,
+         base.g};
   if (seam) {
     const Eigen::Index j = q.size() - kGapParams;
     w.g += Eigen::Vector2f(static_cast<float>(q[j]), static_cast<float>(q[j + 1]));
@@ -143,9 +147,18 @@ Patch make_patch(const std::vector<float>& v, const Grid& g, const std::vector<f
   return {normalise(v, g.w), normalise(v, wf)};
 }
 
+// Texels at or below this grey level hold no surface (a scan's texture is
+// near-black outside the captured region): they take no part in a patch's
+// score, so a chin point near the bottom edge of the capture follows the
+// skin instead of the edge.
+constexpr float kNoData = 12.0f;
+
+bool has_no_data(const std::vector<float>& v) {
+  return std::any_of(v.begin(), v.end(), [](float x) { return x <= kNoData; });
+}
+
 HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
-                   const std::vector<Eigen::Vector2f>* prior,
-                   const HandOptions& o, const Grid& g) {
+                   const std::vector<Eigen::Vector2f>* prior, const HandOptions& o, const Grid& g) {
   const int dir = to >= from ? 1 : -1;
   const int steps = std::abs(to - from);
   HandPass out;
@@ -186,17 +199,38 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
     if (wf > 0) s += wf * ncc(a.fine, b.fine, wfine);
     return s;
   };
+  const bool anchor_gaps = has_no_data(anchor_px);
+  // The score of samples s against the anchor and the previous frame's
+  // patch (raw grey levels prev_px, normalised prev): over the texels that
+  // hold a surface in all three.
+  auto score_of = [&](const std::vector<float>& prev_px, const Patch& prev,
+                      const std::vector<float>& s_px) {
+    const float wa = o.anchor_weight;
+    if (!anchor_gaps && !has_no_data(prev_px) && !has_no_data(s_px)) {
+      const Patch s = make_patch(s_px, g, wfine);
+      return wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
+    }
+    std::vector<float> w = g.w, w_fine = wfine;
+    for (size_t i = 0; i < w.size(); ++i)
+      if (anchor_px[i] <= kNoData || prev_px[i] <= kNoData || s_px[i] <= kNoData)
+        w[i] = w_fine[i] = 0.0f;
+    auto sim = [&](const std::vector<float>& a, const std::vector<float>& b) {
+      float r = (1.0f - wf) * ncc(normalise(a, w), normalise(b, w), w);
+      if (wf > 0) r += wf * ncc(normalise(a, w_fine), normalise(b, w_fine), w_fine);
+      return r;
+    };
+    return wa * sim(anchor_px, s_px) + (1.0f - wa) * sim(prev_px, s_px);
+  };
   for (int k = 1; k <= steps; ++k) {
     const int f = from + k * dir, fp = f - dir;
     const cv::Mat& img = seq.level(f, 0);
-    const Patch prev = make_patch(sample_patch(seq.level(fp, 0), g, cur, side), g, wfine);
-    const float wa = o.anchor_weight;
+    const std::vector<float> prev_px = sample_patch(seq.level(fp, 0), g, cur, side);
+    const Patch prev = make_patch(prev_px, g, wfine);
     auto cost = [&](const Eigen::VectorXd& q) -> double {
       Warp w = to_warp(q, cur, o.warp, out.seam);
       float det = w.A.determinant();
       if (!(det > 0.4f && det < 2.5f)) return std::numeric_limits<double>::infinity();
-      Patch s = make_patch(sample_patch(img, g, w, side), g, wfine);
-      double score = wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
+      const double score = score_of(prev_px, prev, sample_patch(img, g, w, side));
       return -score + o.smoothness * (w.A - cur.A).squaredNorm();
     };
     Eigen::VectorXd step(np);
@@ -246,8 +280,7 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       }
     }
     Warp w = to_warp(best.x, cur, o.warp, out.seam);
-    Patch s = make_patch(sample_patch(img, g, w, side), g, wfine);
-    float score = wa * similarity(anchor, s) + (1.0f - wa) * similarity(prev, s);
+    const float score = score_of(prev_px, prev, sample_patch(img, g, w, side));
     cur = w;
     out.px.push_back(cur.c);
     out.score.push_back(score);
@@ -259,14 +292,16 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
 
 }  // namespace
 
-std::vector<HandPass> track_hand_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                      int from, int to, const HandOptions& options,
+std::vector<HandPass> track_hand_pass(const Sequence& seq,
+                                      const std::vector<Eigen::Vector2f>& start, int from, int to,
+                                      const HandOptions& options,
                                       const std::vector<std::vector<Eigen::Vector2f>>* prior) {
   assert(options.coarse.levels <= seq.max_levels());
   const Grid g(options.patch_radius, options.fine_sigma);
   std::vector<HandPass> out(start.size());
   tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
-    out[i] = track_one(seq, start[i], from, to, prior && i < prior->size() ? &(*prior)[i] : nullptr, options, g);
+    out[i] = track_one(seq, start[i], from, to, prior && i < prior->size() ? &(*prior)[i] : nullptr,
+                       options, g);
   });
   return out;
 }

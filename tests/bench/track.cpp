@@ -14,6 +14,7 @@
 // frame-0 positions.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -193,6 +194,10 @@ void report_accuracy() {
   TrackOptions o;
   // HEIGHTFACE_BENCH_TRACK_GAP: another TrackOptions::max_gap_fraction (tuning).
   if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP")) o.max_gap_fraction = static_cast<float>(std::atof(g));
+  // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR.
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_SMOOTH")) o.hand.smoothness = static_cast<float>(std::atof(v));
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_RADIUS")) o.hand.patch_radius = std::atoi(v);
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_ANCHOR")) o.hand.anchor_weight = static_cast<float>(std::atof(v));
   TrackInput in;
   in.candidates = fx.material;
   in.hand = fx.named;
@@ -248,6 +253,29 @@ void report_accuracy() {
                 testing::pct(tt.err, 0.5), tt.max_err(), r.candidates.tracks[h].weak_frames.size());
   }
   std::printf("hand landmarks: median %.3f px, max %.3f px\n", testing::pct(all, 0.5), worst);
+  // HEIGHTFACE_BENCH_TRACK_HAND_CSV: every hand landmark's frames (name, frame,
+  // tracked x y, true x y, weak) for a plot of where a landmark is lost.
+  if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_CSV")) {
+    if (FILE* csv = std::fopen(path, "w")) {
+      std::fprintf(csv, "name,frame,x,y,true_x,true_y,weak,prior_x,prior_y\n");
+      std::vector<Track> guides;
+      for (const Track& t : autos)
+        if (t.status == TrackStatus::Kept && t.weak_frames.empty()) guides.push_back(t);
+      for (size_t h = 0; h < fx.named.size(); ++h) {
+        const Track& t = r.candidates.tracks[h];
+        const std::vector<Eigen::Vector2f> prior = neighbour_motion(guides, t.px[0]);
+        for (size_t f = 0; f < t.px.size() && f < fx.gt.uv_px.size(); ++f) {
+          const auto& g = fx.gt.uv_px[f][fx.named_index[h]];
+          if (!g) continue;
+          const bool weak = std::find(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f)) !=
+                            t.weak_frames.end();
+          std::fprintf(csv, "%s,%zu,%.2f,%.2f,%.2f,%.2f,%d,%.2f,%.2f\n", fx.named[h].name.c_str(), f,
+                       t.px[f].x(), t.px[f].y(), g->x(), g->y(), weak ? 1 : 0, prior[f].x(), prior[f].y());
+        }
+      }
+      std::fclose(csv);
+    }
+  }
 
   const Speed ours_s = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
   const Speed ncc_s =
