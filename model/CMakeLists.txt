@@ -17,7 +17,7 @@ target_compile_options(heightface_model PRIVATE $<$<CONFIG:Sanitize>:${HEIGHTFAC
 # rest of the library does not (it would only slow the build).
 set(HEIGHTFACE_READER_SOURCES scan/mesh_io.cpp scan/landmarks.cpp scan/scan_folder.cpp scan/ground_truth.cpp
     track/tracks.cpp pca/model_io.cpp gltf/gltf_reader.cpp gltf/glb_meshopt.cpp gltf/param_track.cpp
-    ingest/cameras.cpp)
+    ingest/cameras.cpp anim/keys.cpp)
 if(HEIGHTFACE_BUILD_FUZZERS)
   list(TRANSFORM HEIGHTFACE_READER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
   set_source_files_properties(${HEIGHTFACE_READER_SOURCES} TARGET_DIRECTORY heightface_model

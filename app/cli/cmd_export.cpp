@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
+#include "model/anim/keys.h"
 #include "model/core/error.h"
 #include "model/export/frame_meshes.h"
 #include "model/export/landmarks_export.h"
@@ -35,8 +36,10 @@ const char* kHelp =
     "  -o FILE|DIR        output (.glb, .gltf, or a folder with --meshes / --tracks)\n"
     "  --lod L            subdivisions per coarse edge, 1..64 (default 8)\n"
     "  --modes K          export the first K modes (default: all)\n"
-    "  --animation A      training (default): the training performance; none; or a\n"
-    "                     parameter track FILE (JSON, docs/export.md)\n"
+    "  --animation A      training (default): the training performance; none; or\n"
+    "                     FILE: a keyframe file (heightface-keys, docs/animation.md),\n"
+    "                     sampled at its fps (duration x fps + 1 frames), or a\n"
+    "                     parameter track (heightface-params, docs/export.md)\n"
     "  --range SD         each target spans +-SD standard deviations, widened to the\n"
     "                     animation's parameters (default 3)\n"
     "  --split-signed     two targets per mode (+ and -) on the mean face instead\n"
@@ -45,6 +48,7 @@ const char* kHelp =
     "  --compress         EXT_meshopt_compression of the buffers (three.js, Babylon.js\n"
     "                     and gltfpack read it; Khronos' validator does not know it)\n"
     "  --meshes obj|ply   one exactly regenerated mesh per animation frame into DIR\n"
+    "                     (a keyframe file: duration x fps + 1 meshes)\n"
     "  --model-space      with --meshes: leave out the head pose\n"
     "  --tracks FILE      write the tracked landmarks of FILE per frame into DIR\n"
     "  --format F         with --tracks: pts, json or both (default both)\n"
@@ -107,7 +111,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     o.animation = gltf::AnimationSource::Training;
   } else {
     o.animation = gltf::AnimationSource::Track;
-    track = gltf::read_param_track(anim);
+    track = anim::read_track_or_keys(anim);
   }
 
   exports::FrameMeshOptions mo;

@@ -22,6 +22,7 @@
 #include "engine/render/image_view.h"
 #include "engine/render/offscreen.h"
 #include "engine/render/scan_view.h"
+#include "model/anim/edit.h"
 #include "model/pca/appearance_model.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/edit.h"
@@ -51,6 +52,7 @@ struct ViewSettings {
   bool light_off = false, wireframe = false, coarse = false;
   int image = -1;     // ImagePanel, -1: unchanged
   bool landmarks = false;
+  bool timeline = false;  // open the (collapsed) timeline
   std::vector<std::array<float, 3>> mask_discs;  // X, Y, R in mean-shape texels
 };
 // Throws hf::Error naming the bad item.
@@ -81,6 +83,11 @@ struct Options {
   // frame); --orbit turns the camera every frame.
   int sweep_mode = -1;
   bool orbit = false;
+  // --keys FILE: the timeline's animation (heightface-keys); --time T shows
+  // it at T seconds; --play plays it (looping) from there.
+  std::filesystem::path keys;
+  double time = -1.0;
+  bool play = false;
   // --recover yes|no answers the modal; ask shows it even in a batch run
   // (which otherwise leaves a recovery file alone).
   enum class Recover { Default, Ask, Yes, No } recover = Recover::Default;
@@ -91,13 +98,14 @@ struct ExportSettings {
   std::string path = "face.glb";  // .glb, or .gltf (+ .bin and _basecolor.png beside it)
   int lod = 8;
   int modes = 0;  // 0: all
-  enum class Animation { None, Training, File } animation = Animation::Training;
-  std::string animation_file;  // a parameter track (docs/export.md)
+  enum class Animation { None, Training, File, Authored } animation = Animation::Training;
+  std::string animation_file;  // a keyframe file or parameter track (docs/animation.md)
+  anim::Animation authored;    // Authored: the timeline's animation (copied at the start)
   float range_sd = 3.0f;
   bool split_signed = false, color_morphs = false, quantize = false;
 };
 // Parses --export-options: comma-separated lod=L, modes=K, range=SD,
-// animation=training|none|FILE, split-signed, color-morphs, quantize.
+// animation=training|none|authored|FILE (authored: the timeline's keys), split-signed, color-morphs, quantize.
 // Throws hf::Error naming the bad item.
 ExportSettings parse_export_settings(const std::string& text, ExportSettings base = {});
 
@@ -213,6 +221,27 @@ struct ScanSide {
   std::string status;
 };
 
+// The timeline (panel_timeline.cpp, timeline.cpp): the authored animation
+// under edit (model/anim: keys, undo, transport, recorder), the head pose
+// sliders, the selected key, the presets' blend, and the keys file.
+struct Timeline {
+  anim::KeyEditor editor;
+  anim::Transport transport;
+  anim::Recorder recorder;
+  bool apply = false;  // set the sliders from the curves this frame (the time or the keys changed)
+  std::array<float, anim::kPoseChannels> pose{};  // the head pose now: degrees, mm
+  anim::Target selected{};
+  double selected_t = -1.0;  // the selected key's time; < 0: none
+  bool dragging = false;
+  std::filesystem::path file;      // the keys file loaded or saved last
+  int autosaved_version = 0;       // editor.version() last autosaved
+  int preset = -1;                 // the preset the blend slider goes toward
+  float blend = 0.0f;
+  std::vector<float> blend_from;   // sd, the sliders when the blend started
+  bool expand = false;             // open the collapsed window (--view timeline)
+  std::string status;
+};
+
 struct App {
   Options options;
 
@@ -250,6 +279,23 @@ struct App {
 
   LandmarkEditor landmarks;
   ScanSide scan;
+  Timeline timeline;
+  // --- timeline.cpp
+  std::vector<float> params_sd() const;          // the sliders (sd)
+  void set_params_sd(const std::vector<float>& v);
+  // Sets the sliders and the head pose from the animation at the playhead
+  // (modes the recorder is taking from the user excepted).
+  void apply_timeline();
+  // Advances the playhead, records, applies (once a frame, from tick()).
+  void tick_timeline(double dt);
+  // Keys from the sliders at the playhead: every mode and pose channel, or one target.
+  void key_sliders(const anim::Target* only = nullptr);
+  // Reads a keys file into the timeline (one undo step); throws hf::Error.
+  void load_keys(const std::filesystem::path& path);
+  void save_keys(const std::filesystem::path& path);
+  // After a model is shown: --keys, or the authored animation autosaved beside it.
+  void open_timeline();
+  void autosave_keys();
   // The tracks' round-trip errors (px) for the plots, from the tracks file.
   struct RoundTrip {
     std::vector<float> errors;  // one per track the tracker ran (kept and rejected)
@@ -389,6 +435,9 @@ void panel_menu(App& app);      // panel_menu.cpp: the main menu bar
 void panel_model(App& app);     // panel_model.cpp: open, build progress, info
 void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random
 void panel_playback(App& app);  // panel_playback.cpp
+void panel_timeline(App& app);  // panel_timeline.cpp: keys, curves, transport, recording, presets
+// The authored animation's autosave: MODEL_DIR.keys.json beside the model folder.
+std::filesystem::path keys_autosave_path(const std::filesystem::path& model_dir);
 void panel_display(App& app);   // panel_display.cpp: LOD, shading, overlays
 void panel_images(App& app);    // panel_images.cpp: texture/height/mask views, mask editor
 void panel_plots(App& app);     // panel_plots.cpp

@@ -34,7 +34,8 @@ const char* kUsage =
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
     "                  [--export FILE.glb [--export-options OPTS]]\n"
-    "                  [--recover yes|no|ask] [--autosave] [--sweep-mode I] [--orbit]\n\n"
+    "                  [--recover yes|no|ask] [--autosave] [--sweep-mode I] [--orbit]\n"
+    "                  [--keys KEYS.json [--time T] [--play]]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -42,6 +43,10 @@ const char* kUsage =
     "                     and N more frames have passed, then exit\n"
     "  --frames N         frames before the screenshot (default 30; alias --after-frames)\n"
     "  --mode I=V         set mode I (0-based) to V standard deviations\n"
+    "  --keys FILE        open the keyframe file FILE (heightface-keys,\n"
+    "                     docs/animation.md) in the timeline\n"
+    "  --time T           show the keys' animation at T seconds\n"
+    "  --play             play the keys' animation (looping) once the model is shown\n"
     "  --lod L            subdivisions per coarse edge, 1..64 (default 16)\n"
     "  --auto-lod         choose the LOD from the face's size on screen\n"
     "  --frame F          show training frame F\n"
@@ -50,7 +55,8 @@ const char* kUsage =
     "  --view ITEMS       set up the views once the model is shown, comma-separated:\n"
     "                     shading=textured|clay|height|normals, light=off,\n"
     "                     wireframe, coarse, image=texture|height|mask,\n"
-    "                     landmarks (open the landmark editor), mask-disc=X:Y:R\n"
+    "                     landmarks (open the landmark editor), timeline (open\n"
+    "                     the timeline), mask-disc=X:Y:R\n"
     "                     (paint the mask editor and preview the substitutes)\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"
@@ -64,7 +70,8 @@ const char* kUsage =
     "  --export FILE      once the model is shown, export it as the File > Export\n"
     "                     dialog does (.glb or .gltf), in the background\n"
     "  --export-options OPTS  the dialog's settings, comma-separated: lod=L,\n"
-    "                     modes=K, range=SD, animation=training|none|FILE,\n"
+    "                     modes=K, range=SD, animation=training|none|authored|FILE\n"
+    "                     (authored: the timeline's animation),\n"
     "                     split-signed, color-morphs, quantize\n"
     "  --recover yes|no   answer \"Recover unsaved edits?\" (the autosave of a\n"
     "                     session that did not end cleanly) without asking; ask:\n"
@@ -199,6 +206,7 @@ int main(int argc, char** argv) {
     hf::gui::panel_model(app);
     hf::gui::panel_modes(app);
     hf::gui::panel_playback(app);
+    hf::gui::panel_timeline(app);
     hf::gui::panel_display(app);
     hf::gui::panel_images(app);
     hf::gui::panel_plots(app);

@@ -37,6 +37,15 @@ Options parse_options(int argc, char** argv) {
       if (o.sweep_mode < 0) throw Error("--sweep-mode must be a mode index (0-based)");
     } else if (a == "--orbit") {
       o.orbit = true;
+    } else if (a == "--keys") {
+      o.keys = value(i, a);
+    } else if (a == "--time") {
+      const std::string v = value(i, a);
+      char* end = nullptr;
+      o.time = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(o.time >= 0)) throw Error("--time takes seconds >= 0");
+    } else if (a == "--play") {
+      o.play = true;
     } else if (a == "--auto-lod") {
       o.auto_lod = true;
     } else if (a == "--frame") {
@@ -111,6 +120,7 @@ Options parse_options(int argc, char** argv) {
       throw Error("one folder only (got " + o.input.string() + " and " + a + ")");
     }
   }
+  if ((o.time >= 0 || o.play) && o.keys.empty()) throw Error("--time and --play need --keys FILE");
   if (o.headless && o.screenshot.empty() && o.stats.empty())
     throw Error("--headless needs --screenshot FILE or --stats FILE (there is no window to look at)");
   return o;

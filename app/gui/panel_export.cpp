@@ -51,13 +51,15 @@ ExportSettings parse_export_settings(const std::string& text, ExportSettings s) 
     } else if (key == "animation") {
       if (value == "training") {
         s.animation = ExportSettings::Animation::Training;
+      } else if (value == "authored") {
+        s.animation = ExportSettings::Animation::Authored;
       } else if (value == "none") {
         s.animation = ExportSettings::Animation::None;
       } else if (!value.empty()) {
         s.animation = ExportSettings::Animation::File;
         s.animation_file = value;
       } else {
-        throw Error("export option animation takes training, none or a FILE");
+        throw Error("export option animation takes training, none, authored or a FILE");
       }
     } else if (key == "split-signed" && eq == std::string::npos) {
       s.split_signed = true;
@@ -67,14 +69,16 @@ ExportSettings parse_export_settings(const std::string& text, ExportSettings s) 
       s.quantize = true;
     } else {
       throw Error("unknown export option '" + item +
-                  "' (lod=L, modes=K, range=SD, animation=training|none|FILE, split-signed, "
+                  "' (lod=L, modes=K, range=SD, animation=training|none|authored|FILE, split-signed, "
                   "color-morphs, quantize)");
     }
   }
   return s;
 }
 
-void App::start_export(const ExportSettings& s) {
+void App::start_export(const ExportSettings& settings) {
+  ExportSettings s = settings;
+  s.authored = timeline.editor.animation();
   if (!loaded) {
     report("export: no model is open");
     return;
@@ -121,7 +125,12 @@ void App::start_export(const ExportSettings& s) {
           break;
         case ExportSettings::Animation::File:
           o.animation = gltf::AnimationSource::Track;
-          track = gltf::read_param_track(s.animation_file);
+          track = anim::read_track_or_keys(s.animation_file);
+          break;
+        case ExportSettings::Animation::Authored:
+          if (s.authored.curves.empty()) throw Error("export: the timeline has no keys to export");
+          o.animation = gltf::AnimationSource::Track;
+          track = anim::sample_track(s.authored, std::max(1, anim::modes_used(s.authored)));
           break;
       }
       const gltf::FaceExport e = gltf::build_face_export(
@@ -218,11 +227,13 @@ void panel_export(App& app) {
   ImGui::RadioButton("training", &anim, 1);
   ImGui::SameLine();
   ImGui::RadioButton("file", &anim, 2);
+  ImGui::SameLine();
+  ImGui::RadioButton("timeline", &anim, 3);
   s.animation = static_cast<ExportSettings::Animation>(anim);
   if (s.animation == ExportSettings::Animation::File) {
     static char file[1024] = "";
     ImGui::SetNextItemWidth(-90);
-    if (ImGui::InputTextWithHint("track", "parameter track .json", file, sizeof file))
+    if (ImGui::InputTextWithHint("track", "keys or parameter track .json", file, sizeof file))
       s.animation_file = file;
   }
   ImGui::Checkbox("split signed (+ and - target per mode)", &s.split_signed);

@@ -38,6 +38,8 @@ void panel_modes(App& app) {
     if (ImGui::SliderFloat(label, &v, -3.0f, 3.0f, "%+.2f sd")) {
       p[k] = v * sd[k];
       changed = true;
+      // While recording, a moved slider is taken from the user from now on.
+      app.timeline.recorder.sample({anim::Target::Kind::Mode, k}, app.timeline.transport.time, v);
     }
     ImGui::EndDisabled();
     ImGui::PopID();

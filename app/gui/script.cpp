@@ -43,6 +43,8 @@ ViewSettings parse_view_settings(const std::string& text) {
       v.image = pick({"texture", "height", "mask"});
     } else if (key == "landmarks" && val.empty()) {
       v.landmarks = true;
+    } else if (key == "timeline" && val.empty()) {
+      v.timeline = true;
     } else if (key == "mask-disc") {
       std::array<float, 3> d{};
       char* e = nullptr;
@@ -56,7 +58,7 @@ ViewSettings parse_view_settings(const std::string& text) {
       v.mask_discs.push_back(d);
     } else {
       throw Error("--view: unknown item '" + item +
-                  "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, mask-disc=X:Y:R)");
+                  "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, timeline, mask-disc=X:Y:R)");
     }
   }
   return v;
@@ -102,6 +104,7 @@ void apply_view(App& app, const ViewSettings& v) {
     if (!app.landmarks.editor) open_landmark_editor(app);
     app.landmarks.expand = true;
   }
+  if (v.timeline) app.timeline.expand = true;
 }
 
 }  // namespace
@@ -164,6 +167,15 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     for (size_t k = 0; k < app.params.size(); ++k)
       sd.push_back(app.loaded->face.sd[k] > 0 ? app.params[k] / app.loaded->face.sd[k] : 0.0f);
     j["params_sd"] = sd;
+    const anim::Animation& a = app.timeline.editor.animation();
+    int keys = 0;
+    for (const anim::Curve& c : a.curves) keys += static_cast<int>(c.keys.size());
+    j["timeline"] = {{"time", app.timeline.transport.time},
+                     {"duration", a.duration()},
+                     {"curves", a.curves.size()},
+                     {"keys", keys},
+                     {"presets", a.presets.size()},
+                     {"pose", app.timeline.pose}};
     j["model_dir"] = app.loaded->model_dir.string();
   }
   j["split"] = app.scan.on;

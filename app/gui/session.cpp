@@ -250,6 +250,7 @@ void App::tick(double dt) {
     show_frame(
         std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
   }
+  tick_timeline(dt);
   if (auto_lod) apply_lod();
   update_scan_side();
   autosave();
@@ -376,6 +377,7 @@ void App::upload(LoadedModel m) {
   }
   apply_lod();
   if (options.frame >= 0) show_frame(options.frame);
+  open_timeline();
 }
 
 void App::set_params(const std::vector<float>& p) {
@@ -517,6 +519,17 @@ glm::mat4 App::scan_matrix(int f) const {
 }
 
 glm::mat4 App::pose_matrix() const {
+  if (loaded && frame < 0) {
+    // The timeline's head pose (about the model's origin, as the export's node).
+    const auto& p = timeline.pose;
+    if (std::all_of(p.begin(), p.end(), [](float v) { return v == 0.0f; })) return glm::mat4(1.0f);
+    const Eigen::Matrix3f R = anim::pose_rotation(p).toRotationMatrix();
+    glm::mat4 m(1.0f);
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) m[c][r] = R(r, c);
+    m[3] = glm::vec4(p[3], p[4], p[5], 1.0f);
+    return m;
+  }
   if (!rigid_pose || !loaded || frame < 0) return glm::mat4(1.0f);
   const pca::Pose& p = loaded->model->frames[frame].pose;
   glm::mat4 m(1.0f);

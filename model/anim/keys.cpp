@@ -159,6 +159,13 @@ bool has_pose(const Animation& a) {
                      [](const Curve& c) { return c.target.kind == Target::Kind::Pose; });
 }
 
+int modes_used(const Animation& a) {
+  int n = 0;
+  for (const Curve& c : a.curves)
+    if (c.target.kind == Target::Kind::Mode) n = std::max(n, c.target.index + 1);
+  return n;
+}
+
 Eigen::Quaternionf pose_rotation(const std::array<float, kPoseChannels>& p) {
   return Eigen::Quaternionf(
       synth::pose_from(Eigen::Vector3f(p[0], p[1], p[2]), Eigen::Vector3f::Zero()).R);
@@ -329,6 +336,15 @@ std::string file_format(std::string_view text) {
   if (j.is_discarded() || !j.is_object() || !j.contains("format") || !j["format"].is_string())
     return {};
   return j["format"].get<std::string>();
+}
+
+gltf::ParamTrack read_track_or_keys(const std::filesystem::path& path) {
+  const std::string text = read_file(path);
+  if (file_format(text) == "heightface-keys") {
+    const Animation a = parse_keys(text, path);
+    return sample_track(a, std::max(1, modes_used(a)));
+  }
+  return gltf::parse_param_track(text, path);
 }
 
 std::vector<float> blend_toward(const std::vector<float>& from, const Preset& preset, float w) {

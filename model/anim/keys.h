@@ -103,6 +103,8 @@ struct Sample {
 };
 Sample evaluate(const Animation& a, double t, int modes);
 bool has_pose(const Animation& a);
+// One more than the highest mode a curve or a preset drives (0: none).
+int modes_used(const Animation& a);
 // The pose channels as a rotation (unit quaternion) and a translation (mm).
 Eigen::Quaternionf pose_rotation(const std::array<float, kPoseChannels>& pose);
 
@@ -112,6 +114,10 @@ Eigen::Quaternionf pose_rotation(const std::array<float, kPoseChannels>& pose);
 // pose curves. This is what the glTF and per-frame mesh exports take.
 gltf::ParamTrack sample_track(const Animation& a, int modes);
 int sample_count(const Animation& a);
+// A parameter track file (heightface-params) or a keyframe file
+// (heightface-keys, sampled with sample_track at modes_used() modes, at
+// least one), told apart by its "format". Throws hf::Error naming the file.
+gltf::ParamTrack read_track_or_keys(const std::filesystem::path& path);
 
 std::string keys_to_json(const Animation& a);
 // Throws hf::Error naming `name`, the key path and the problem.

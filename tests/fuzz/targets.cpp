@@ -14,6 +14,7 @@
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/gltf/gltf_io.h"
+#include "model/anim/keys.h"
 #include "model/gltf/param_track.h"
 #include "model/ingest/cameras.h"
 #include "model/pca/build.h"
@@ -100,6 +101,23 @@ void param_track(std::string_view bytes) {
           "params: round trip changed sizes");
 }
 
+void keys_json(std::string_view bytes) {
+  const anim::Animation a = anim::parse_keys(bytes, "keys.json");
+  for (const anim::Curve& c : a.curves) {
+    promise(!c.keys.empty(), "keys: a curve without keys");
+    double lo = c.keys[0].v, hi = lo;
+    for (const anim::Key& k : c.keys) lo = std::min(lo, k.v), hi = std::max(hi, k.v);
+    for (double t : {-1.0, c.keys[0].t, 0.5 * (c.keys[0].t + c.keys.back().t), c.keys.back().t + 1}) {
+      const double v = anim::evaluate(c, t);
+      promise(v >= lo && v <= hi, "keys: a curve left the range of its keys");
+    }
+  }
+  // Sampling is duration * fps: only where that stays small.
+  if (a.duration() * a.fps < 1e5)
+    promise(anim::sample_track(a, 2).num_frames() == anim::sample_count(a), "keys: sample count");
+  promise(anim::parse_keys(anim::keys_to_json(a), "again.json") == a, "keys: round trip changed it");
+}
+
 // The model folder: a small valid model (16^2, 3 modes, masked fill and Gram
 // matrices) is saved once per process; an input replaces one of its files
 // (the first byte picks which, in name order; the rest is the content) and
@@ -168,6 +186,7 @@ const std::vector<Target>& targets() {
       {"model_folder", model_folder},
       {"cameras_json", cameras_json},
       {"param_track", param_track},
+      {"keys_json", keys_json},
   };
   return t;
 }

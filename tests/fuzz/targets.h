@@ -38,6 +38,10 @@ void cameras_json(std::string_view bytes);
 // The parameter track that drives an export (heightface-params): what it
 // parses to must survive writing and reading back.
 void param_track(std::string_view bytes);
+// The keyframe file (heightface-keys): what it parses to must evaluate
+// within its keys' range, sample to duration * fps + 1 frames and survive
+// writing and reading back.
+void keys_json(std::string_view bytes);
 
 // The model folder: a small valid model (16^2, 3 modes, masked fill and Gram
 // matrices) is saved once per process into a temporary folder; an input

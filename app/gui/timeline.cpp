@@ -1,0 +1,158 @@
+// The timeline's wiring (the panel is panel_timeline.cpp; the state without
+// drawing is model/anim): the sliders from the curves at the playhead, keys
+// from the sliders, recording, the keys file and its autosave.
+#include <algorithm>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "app/gui/app.h"
+#include "model/core/error.h"
+
+namespace hf::gui {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool autosaves(const App& app) {
+  const bool batch = app.options.headless || !app.options.screenshot.empty();
+  return !batch || app.options.autosave_batch;
+}
+
+anim::Target mode_target(int k) { return {anim::Target::Kind::Mode, k}; }
+anim::Target pose_target(int c) { return {anim::Target::Kind::Pose, c}; }
+
+}  // namespace
+
+fs::path keys_autosave_path(const fs::path& model_dir) {
+  return model_dir.parent_path() / (model_dir.filename().string() + ".keys.json");
+}
+
+std::vector<float> App::params_sd() const {
+  std::vector<float> v(params.size(), 0.0f);
+  for (size_t k = 0; k < v.size(); ++k) {
+    const float s = loaded->face.sd[k];
+    v[k] = s > 0 ? params[k] / s : 0.0f;
+  }
+  return v;
+}
+
+void App::set_params_sd(const std::vector<float>& v) {
+  std::vector<float> p(params.size(), 0.0f);
+  for (size_t k = 0; k < p.size() && k < v.size(); ++k) p[k] = v[k] * loaded->face.sd[k];
+  set_params(p);
+}
+
+void App::apply_timeline() {
+  if (!loaded) return;
+  Timeline& tl = timeline;
+  const anim::Sample s = anim::evaluate(tl.editor.animation(), tl.transport.time, num_modes());
+  std::vector<float> v = params_sd();
+  for (int k = 0; k < num_modes(); ++k)
+    if (!tl.recorder.touched(mode_target(k))) v[k] = s.modes[k];
+  for (int c = 0; c < anim::kPoseChannels; ++c)
+    if (!tl.recorder.touched(pose_target(c))) tl.pose[c] = s.pose[c];
+  frame = -1;
+  playing = false;
+  set_params_sd(v);
+}
+
+void App::tick_timeline(double dt) {
+  Timeline& tl = timeline;
+  const double duration = tl.editor.animation().duration();
+  if (tl.transport.playing) {
+    // Recording goes on past the last key (a take may lengthen the animation).
+    const double end =
+        tl.recorder.recording() ? std::max(duration, tl.transport.time + 1.0) : duration;
+    tl.transport.advance(dt, end);
+    tl.apply = true;
+  }
+  if (tl.recorder.recording()) {
+    const std::vector<float> v = params_sd();
+    for (int k = 0; k < num_modes(); ++k)
+      if (tl.recorder.touched(mode_target(k)))
+        tl.recorder.sample(mode_target(k), tl.transport.time, v[k]);
+    for (int c = 0; c < anim::kPoseChannels; ++c)
+      if (tl.recorder.touched(pose_target(c)))
+        tl.recorder.sample(pose_target(c), tl.transport.time, tl.pose[c]);
+    if (!tl.transport.playing) {  // stopped (or the end without loop): the take ends
+      const int n = tl.recorder.stop(tl.editor);
+      tl.status = "recorded " + std::to_string(n) + " keys";
+    }
+  }
+  if (tl.apply) {
+    tl.apply = false;
+    apply_timeline();
+  }
+  autosave_keys();
+}
+
+void App::key_sliders(const anim::Target* only) {
+  if (!loaded) return;
+  const std::vector<float> v = params_sd();
+  std::vector<std::pair<anim::Target, double>> keys;
+  const anim::Animation& a = timeline.editor.animation();
+  for (int k = 0; k < num_modes(); ++k)
+    if (only ? *only == mode_target(k) : (v[k] != 0.0f || a.find(mode_target(k))))
+      keys.emplace_back(mode_target(k), v[k]);
+  for (int c = 0; c < anim::kPoseChannels; ++c)
+    if (only ? *only == pose_target(c) : (timeline.pose[c] != 0.0f || a.find(pose_target(c))))
+      keys.emplace_back(pose_target(c), timeline.pose[c]);
+  timeline.editor.set_keys(keys, timeline.transport.time);
+  timeline.status = "keyed " + std::to_string(keys.size()) + " curves at " +
+                    std::to_string(timeline.transport.time).substr(0, 5) + " s";
+}
+
+void App::load_keys(const fs::path& path) {
+  anim::Animation a = anim::read_keys(path);
+  if (const int m = anim::modes_used(a); m > num_modes())
+    timeline.status = "the file keys " + std::to_string(m) + " modes, the model has " +
+                      std::to_string(num_modes()) + ": the rest are not shown";
+  else
+    timeline.status = "read " + path.string();
+  timeline.editor.replace(std::move(a));
+  timeline.file = path;
+  timeline.apply = true;
+}
+
+void App::save_keys(const fs::path& path) {
+  anim::write_keys(path, timeline.editor.animation());
+  timeline.file = path;
+  timeline.status = "saved " + path.string();
+}
+
+void App::open_timeline() {
+  Timeline& tl = timeline;
+  tl.editor = anim::KeyEditor();
+  tl.transport = {};
+  tl.pose = {};
+  tl.selected_t = -1;
+  try {
+    if (!options.keys.empty()) {
+      load_keys(options.keys);
+      tl.apply = options.time >= 0 || options.play;
+      tl.transport.time = std::max(0.0, options.time);
+      tl.transport.playing = options.play;
+    } else if (const fs::path f = keys_autosave_path(loaded->model_dir); fs::exists(f)) {
+      // The authored animation of the last session: back under edit, the
+      // face left as it is until the playhead moves.
+      tl.editor = anim::KeyEditor(anim::read_keys(f));
+      tl.status = "the animation autosaved in " + f.string();
+    }
+  } catch (const std::exception& e) {
+    report(std::string("cannot read the keys: ") + e.what());
+  }
+  tl.autosaved_version = tl.editor.version();
+}
+
+void App::autosave_keys() {
+  if (!loaded || !autosaves(*this) || timeline.editor.version() == timeline.autosaved_version)
+    return;
+  try {
+    anim::write_keys(keys_autosave_path(loaded->model_dir), timeline.editor.animation());
+  } catch (const std::exception& e) {
+    report(std::string("autosave of the keys failed: ") + e.what());
+  }
+  timeline.autosaved_version = timeline.editor.version();
+}
+
+}  // namespace hf::gui
