@@ -138,3 +138,55 @@ TEST_CASE("cli export: bad usage exits 2, a missing model exits 1", "[cli][expor
   const Run r = run_cli("export " + q + "/nope -o " + q + "/x.glb");
   CHECK(r.status == 1);
 }
+
+TEST_CASE("cli export: a keyframe file drives the glb's animation and one mesh per sample",
+          "[cli][export][anim]") {
+  hf::test::TempDir dir("cli_export");
+  hf::pca::save_model(dir / "model", hf::test::make_model());
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  // 1.2 s at 10 fps: 13 samples; at 0.5 s (sample 5) mode 0 is at its key, 2 sd.
+  dir.write("keys.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 10,
+    "curves": [{"mode": 0, "interpolation": "cubic", "keys": [[0.0, 0.0], [0.5, 2.0], [1.2, -1.0]]},
+               {"mode": 2, "interpolation": "step", "keys": [[0.0, -1.0], [0.6, 1.0]]},
+               {"pose": "yaw", "interpolation": "linear", "keys": [[0.0, 0.0], [1.0, 10.0]]}]})");
+  Run r = run_cli("--json --quiet export " + q + "/model -o " + q + "/face.glb --lod 4 --animation " + q +
+                  "/keys.json");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  const auto j = last_json(r.out);
+  CHECK(j["animation_frames"] == 13);
+  CHECK(j["duration_s"].get<double>() == Approx(1.2).epsilon(1e-6));
+  const hf::gltf::Asset asset = hf::gltf::read_gltf(dir / "face.glb");
+  REQUIRE(asset.animations.size() == 1);
+  CHECK(asset.animations[0].duration() == Approx(1.2).epsilon(1e-6));
+  if (hf::test::node_tools_ready(dir.path())) {
+    const auto v = hf::test::run_node("validate.mjs", dir / "face.glb", dir / "v.log");
+    INFO(v.output);
+    CHECK(v.status == 0);
+  }
+
+  r = run_cli("--quiet export " + q + "/model -o " + q + "/frames --meshes ply --lod 3 --model-space --animation " +
+              q + "/keys.json");
+  REQUIRE(r.status == 0);
+  int meshes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "frames"))
+    meshes += e.path().extension() == ".ply";
+  CHECK(meshes == 13);  // duration x fps + 1
+  // Sample 5 is the face at the keys' values then: mode 0 = 2 sd, mode 2 = -1 sd.
+  dir.write("at05.json", R"({"format": "heightface-params", "version": 1, "units": "sd",
+    "frames": [{"time": 0, "params": [2.0, 0.0, -1.0]}]})");
+  r = run_cli("--quiet export " + q + "/model -o " + q + "/one --meshes ply --lod 3 --model-space --animation " + q +
+              "/at05.json");
+  REQUIRE(r.status == 0);
+  const hf::Mesh a = hf::read_ply(dir / "frames" / "frame_0005.ply");
+  const hf::Mesh b = hf::read_ply(dir / "one" / "frame_0000.ply");
+  REQUIRE(a.num_vertices() == b.num_vertices());
+  CHECK((a.V - b.V).cwiseAbs().maxCoeff() < 1e-4f);
+  CHECK((a.V - hf::read_ply(dir / "frames" / "frame_0004.ply").V).cwiseAbs().maxCoeff() > 1e-3f);
+  // A bad keys file is refused naming the key path.
+  dir.write("bad.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 10,
+    "curves": [{"mode": 0, "interpolation": "cubic", "keys": [[0.5, 0.0], [0.5, 2.0]]}]})");
+  r = run_cli("--quiet export " + q + "/model -o " + q + "/bad.glb --animation " + q + "/bad.json");
+  CHECK(r.status == 1);
+  CHECK(r.out.find("curves[0].keys[1][0]: times must be strictly increasing") != std::string::npos);
+}

@@ -366,3 +366,39 @@ TEST_CASE("gui: after a crash the autosaved session is offered and recovered", "
   CHECK(!std::filesystem::exists(file));
 }
 #endif
+
+#ifdef HEIGHTFACE_GUI_PATH
+TEST_CASE("gui: --keys at a key's time shows the face of those values set with --mode", "[gui][anim]") {
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_keys");
+  const auto keys = work.write("keys.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
+    "curves": [{"mode": 0, "interpolation": "cubic", "keys": [[0.0, 0.0], [0.5, 1.5], [1.0, -1.0]]},
+               {"mode": 1, "interpolation": "linear", "keys": [[0.0, -1.0], [0.5, 2.0], [1.0, 1.0]]}],
+    "presets": [{"name": "smile", "modes": [1.0]}]})");
+  const std::string k = "--keys " + quote(keys.string());
+  const GuiRun at = run_gui(scan, k + " --time 0.5", work.path(), true, "at");
+  const GuiRun set = run_gui(scan, "--mode 0=1.5 --mode 1=2", work.path(), true, "set");
+  const GuiRun before = run_gui(scan, k + " --time 0.2", work.path(), true, "before");
+  require_ok(at);
+  require_ok(set);
+  require_ok(before);
+  CHECK(at.stats["params_sd"][0].get<double>() == Approx(1.5).margin(1e-5));
+  CHECK(at.stats["params_sd"][1].get<double>() == Approx(2.0).margin(1e-5));
+  CHECK(at.stats["timeline"]["curves"] == 2);
+  CHECK(at.stats["timeline"]["keys"] == 6);
+  CHECK(at.stats["timeline"]["presets"] == 1);
+  CHECK(at.stats["timeline"]["duration"].get<double>() == 1.0);
+  const PixelDiff same = diff(at.shot, set.shot, view_rect(), 2);
+  const PixelDiff other = diff(at.shot, before.shot, view_rect(), 8);
+  INFO("at the key vs --mode: " << same.fraction * 100 << "% differ; vs 0.2 s: " << other.fraction * 100 << "%");
+  CHECK(same.fraction < 0.001);
+  CHECK(other.fraction > 0.01);
+  // A bad file is an error naming the key path; --time needs --keys.
+  const auto bad = work.write("bad.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
+    "curves": [{"mode": 0, "interpolation": "smooth", "keys": [[0.0, 0.0]]}]})");
+  const GuiRun b = run_gui(scan, "--keys " + quote(bad.string()), work.path(), true, "bad");
+  CHECK(b.status == 1);
+  CHECK(b.output.find("curves[0].interpolation") != std::string::npos);
+  CHECK(run_gui(scan, "--time 1", work.path(), true, "t").status == 2);
+}
+#endif
