@@ -31,6 +31,7 @@
 #include "engine/render/allocator.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/offscreen.h"
+#include "model/anim/keys.h"
 #include "model/core/atomic_file.h"
 
 using namespace hf;
@@ -77,7 +78,9 @@ void BM_Face_100k_20modes(benchmark::State& st) {
   for (auto _ : st) s.frame();
   st.counters["triangles"] = s.renderer.num_grid_triangles();
   st.counters["modes"] = s.renderer.num_modes();
-  st.SetLabel(std::string(st.range(0) == 0 ? "textured" : st.range(0) == 1 ? "clay" : "height") +
+  st.SetLabel(std::string(st.range(0) == 0   ? "textured"
+                          : st.range(0) == 1 ? "clay"
+                                             : "height") +
               (st.range(1) ? ", lit" : ", unlit"));
 }
 BENCHMARK(BM_Face_100k_20modes)
@@ -116,11 +119,48 @@ void BM_Face_Moving_100k_20modes(benchmark::State& st) {
   st.counters["syntheses_per_frame"] =
       double(s.renderer.synthesis_generation() - before) / std::max<int64_t>(st.iterations(), 1);
   st.counters["triangles"] = s.renderer.num_grid_triangles();
-  st.SetLabel(st.range(0) >= 0 ? "slider drag (one mode), textured, lit" : "playback (every mode), textured, lit");
+  st.SetLabel(st.range(0) >= 0 ? "slider drag (one mode), textured, lit"
+                               : "playback (every mode), textured, lit");
 }
 BENCHMARK(BM_Face_Moving_100k_20modes)
     ->Arg(0)
     ->Arg(-1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
+
+// An authored animation (issue 15 item 6): 20 cubic curves, every mode
+// moving, keys every 0.4 s over 4 s, played at 30 frames a second.
+anim::Animation authored_20_modes() {
+  anim::Animation a;
+  for (int k = 0; k < 20; ++k) {
+    anim::Curve c;
+    c.target = {anim::Target::Kind::Mode, k};
+    for (int i = 0; i <= 10; ++i)
+      c.keys.push_back({0.4 * i, 2.0 * std::sin(0.9 * i + 0.7 * k) / (1 + k % 4)});
+    a.curves.push_back(c);
+  }
+  return a;
+}
+
+// The authored animation's frames: the curves evaluated, the parameters set,
+// the frame drawn (the face alone; BM_App_Frame "authored" is the whole app).
+void BM_Face_Authored_100k_20modes(benchmark::State& st) {
+  Scene& s = scene();
+  s.draw = {};
+  const anim::Animation a = authored_20_modes();
+  double t = 0.0;
+  for (auto _ : st) {
+    const anim::Sample smp = anim::evaluate(a, t, 20);
+    s.renderer.set_params(std::vector<float>(smp.modes.data(), smp.modes.data() + 20));
+    s.frame();
+    t = std::fmod(t + 1.0 / 30.0, a.duration());
+  }
+  st.counters["triangles"] = s.renderer.num_grid_triangles();
+  st.SetLabel("authored animation (20 modes moving), textured, lit");
+}
+BENCHMARK(BM_Face_Authored_100k_20modes)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0)
     ->Repetitions(3)
@@ -185,12 +225,13 @@ double median(std::vector<float> v) {
 }
 
 // Runs the GUI binary headless on the cached demo with `args`; its --stats.
-bool run_app(const fs::path& model, const std::string& env, const std::string& args, nlohmann::json& j,
-             double& wall, std::string& error) {
+bool run_app(const fs::path& model, const std::string& env, const std::string& args,
+             nlohmann::json& j, double& wall, std::string& error) {
   const fs::path stats =
       fs::temp_directory_path() / ("bench_gui_frame_" + std::to_string(::getpid()) + ".json");
   const std::string cmd = env + " " + std::string(HEIGHTFACE_GUI_PATH) + " '" + model.string() +
-                          "' --headless " + args + " --stats '" + stats.string() + "' > /dev/null 2>&1";
+                          "' --headless " + args + " --stats '" + stats.string() +
+                          "' > /dev/null 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = std::system(cmd.c_str());
   wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -248,7 +289,8 @@ void BM_App_Start(benchmark::State& st) {
       evict(model);
       evict(HEIGHTFACE_GUI_PATH);
     }
-    if (kind == 0 && n == 0 && !run_app(model, env, "--frames 2", j, wall, error)) {  // warms the caches
+    if (kind == 0 && n == 0 &&
+        !run_app(model, env, "--frames 2", j, wall, error)) {  // warms the caches
       st.SkipWithError(error.c_str());
       return;
     }
@@ -267,13 +309,16 @@ void BM_App_Start(benchmark::State& st) {
   st.counters["start_to_all_modes_s"] = all / std::max(n, 1);
   st.counters["exec_to_main_s"] = age;
   st.counters["process_s"] = wall;
-  st.SetLabel(kind == 0 ? "warm" : kind == 1 ? "cold shader cache" : "cold (shader and page cache)");
+  st.SetLabel(kind == 0   ? "warm"
+              : kind == 1 ? "cold shader cache"
+                          : "cold (shader and page cache)");
 }
 BENCHMARK(BM_App_Start)->Arg(0)->Arg(1)->Arg(2)->Iterations(3)->Unit(benchmark::kSecond);
 
 // The whole app frame at LOD 24 (~100k triangles, the demo's 33 modes), once
 // the model is in: still (range 0), a slider drag of mode 1 (--sweep-mode 0),
-// the camera orbiting (--orbit); range(1): MSAA samples.
+// the camera orbiting (--orbit), the authored animation of 20 moving modes
+// played by the timeline (--keys --play, range 3); range(1): MSAA samples.
 void BM_App_Frame(benchmark::State& st) {
   const fs::path model = demo_model();
   if (!fs::exists(model / "model.json")) {
@@ -281,13 +326,19 @@ void BM_App_Frame(benchmark::State& st) {
     return;
   }
   const int kind = static_cast<int>(st.range(0));
-  const std::string motion = kind == 1 ? " --sweep-mode 0" : kind == 2 ? " --orbit" : "";
+  std::string motion = kind == 1 ? " --sweep-mode 0" : kind == 2 ? " --orbit" : "";
+  const fs::path keys =
+      fs::temp_directory_path() / ("bench_gui_keys_" + std::to_string(::getpid()) + ".json");
+  if (kind == 3) {
+    anim::write_keys(keys, authored_20_modes());
+    motion = " --keys '" + keys.string() + "' --play";
+  }
   nlohmann::json j;
   double wall = 0;
   std::string error;
   for (auto _ : st) {
-    if (!run_app(model, "", "--lod 24 --frames 60 --msaa " + std::to_string(st.range(1)) + motion, j, wall,
-                 error)) {
+    if (!run_app(model, "", "--lod 24 --frames 60 --msaa " + std::to_string(st.range(1)) + motion,
+                 j, wall, error)) {
       st.SkipWithError(error.c_str());
       return;
     }
@@ -302,13 +353,18 @@ void BM_App_Frame(benchmark::State& st) {
   st.counters["view_ms_median"] = median(tail(view));
   st.counters["triangles"] = j["triangles"].get<double>();
   st.counters["modes"] = j["modes"].get<double>();
-  st.SetLabel(std::string(kind == 0 ? "still" : kind == 1 ? "slider drag" : "orbit") + ", msaa " +
-              std::to_string(st.range(1)));
+  if (kind == 3) fs::remove(keys);
+  st.SetLabel(std::string(kind == 0   ? "still"
+                          : kind == 1 ? "slider drag"
+                          : kind == 2 ? "orbit"
+                                      : "authored animation, 20 modes moving") +
+              ", msaa " + std::to_string(st.range(1)));
 }
 BENCHMARK(BM_App_Frame)
     ->Args({0, 0})
     ->Args({1, 0})
     ->Args({2, 0})
+    ->Args({3, 0})
     ->Args({0, 4})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
