@@ -137,6 +137,8 @@ double evaluate(const Curve& c, double t) {
   const double s2 = s * s, s3 = s2 * s;
   const double v = (2 * s3 - 3 * s2 + 1) * a.v + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * b.v +
                    (s3 - s2) * m1;
+  // Keys a few ulps apart make the slopes overflow: then the straight line.
+  if (!std::isfinite(v)) return a.v + s * (b.v - a.v);
   // Rounding can put v a few ulps outside [a.v, b.v].
   return std::clamp(v, std::min(a.v, b.v), std::max(a.v, b.v));
 }

@@ -106,6 +106,13 @@ TEST_CASE("keys: the cubic never leaves the range of its neighbouring keys", "[a
     }
   }
   CHECK(checked == 200 * 11 * 49);
+  // Keys a denormal apart (slopes overflow to infinity) stay in range too.
+  const Curve tiny{mode(0), Interpolation::Cubic, {{0.0, -1e6}, {1e-310, 1e6}, {1.0, 0.0}}};
+  for (double t : {0.3e-310, 0.5, 0.999}) {
+    const double v = evaluate(tiny, t);
+    CHECK(v >= -1e6);
+    CHECK(v <= 1e6);
+  }
   // And it is smooth, not linear: the issue example's cubic between 0 and
   // 0.5 eases in (Fritsch-Carlson: tangent 0 at the maximum 2.0).
   const Animation a = parse_keys(kIssueExample, "k.json");
