@@ -13,6 +13,7 @@
 // The texels are those of the R x R mean-shape image space (docs/design.md) whose
 // mask value is 0, in row-major order (index y * R + x), ascending.
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -81,6 +82,9 @@ struct MaskedFill {
 
 struct AppearanceModel {
   geom::CoarseTopology topology;
+  // L names of the coarse vertices (the tracked landmarks' names, then
+  // "steiner N"); empty when the model was built without them.
+  std::vector<std::string> landmark_names;
   cv::Mat mask;            // R x R CV_8UC1, 255 = left out of the model, 0 = modelled
   std::vector<int> texels; // M unmasked texels, y * R + x, ascending (derived from mask)
   double fps = 30.0;

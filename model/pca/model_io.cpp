@@ -202,6 +202,11 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
             m.topology.mean_px);
   rd.matrix(rd.field(topo, "mean_img", "topology"), "topology.mean_img", static_cast<std::size_t>(L), 2,
             m.topology.mean_img);
+  if (auto names = j.find("landmark_names"); names != j.end() && !names->is_null()) {
+    const json& a = rd.array(*names, "landmark_names", static_cast<std::size_t>(L));
+    for (std::size_t l = 0; l < a.size(); ++l)
+      m.landmark_names.push_back(rd.string(a[l], "landmark_names[" + std::to_string(l) + "]"));
+  }
 
   const json& al = rd.field(j, "alignment", "");
   std::string sc = rd.string(rd.field(al, "scaling", "alignment"), "alignment.scaling");
@@ -516,6 +521,12 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vec
     j["topology"] = {{"triangles", rows_json(m.topology.triangles)},
                      {"mean_px", rows_json(m.topology.mean_px)},
                      {"mean_img", rows_json(m.topology.mean_img)}};
+    if (!m.landmark_names.empty()) {
+      if (static_cast<int>(m.landmark_names.size()) != L)
+        throw Error(dir.string() + ": the model has " + std::to_string(m.landmark_names.size()) +
+                    " landmark names for " + std::to_string(L) + " landmarks");
+      j["landmark_names"] = m.landmark_names;
+    }
     j["alignment"] = {{"scaling", m.scaling == Scaling::Rigid ? "rigid" : "similarity"}};
     j["block_weights"] = {{"weighting", m.weighting == BlockWeighting::EqualVariance ? "equal_variance" : "manual"},
                           {"shape", m.weights.shape},

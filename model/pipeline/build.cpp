@@ -427,6 +427,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     throw Error(scan_dir.string() + ": " + e.what());  // name the folder the frames came from
   }
   model.fps = folder.info().fps;
+  // The coarse vertices' names (the last entry of `names` keys the topology options).
+  model.landmark_names.assign(names.begin(), names.begin() + V);
   sw.lap("PCA");
 
   // 5. What the renderer needs at the masked texels (the substitutes' fills),

@@ -127,6 +127,22 @@ TEST_CASE("model folder: the images open as 16-bit pictures with zero at mid-gre
   CHECK(mask.at<uchar>(0, 0) == 255);
 }
 
+TEST_CASE("model folder: landmark names round-trip, a wrong count is rejected, none is allowed", "[pca][model_io]") {
+  AppearanceModel m = small_model(2);
+  for (int l = 0; l < m.num_landmarks(); ++l) m.landmark_names.push_back("p" + std::to_string(l));
+  fs::path dir = fresh_dir("model_names");
+  save_model(dir, m);
+  CHECK(load_model(dir).landmark_names == m.landmark_names);
+  edit_json(dir, [](nlohmann::json& j) { j["landmark_names"].erase(0); });
+  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("landmark_names has") && Catch::Contains("model.json"));
+  edit_json(dir, [](nlohmann::json& j) { j["landmark_names"].push_back(7); });
+  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("must be a string"));
+  edit_json(dir, [](nlohmann::json& j) { j.erase("landmark_names"); });
+  CHECK(load_model(dir).landmark_names.empty());
+  m.landmark_names.pop_back();
+  CHECK_THROWS_WITH(save_model(fresh_dir("model_names2"), m), Catch::Contains("landmark names"));
+}
+
 TEST_CASE("model folder: malformed model.json is rejected with a clear message", "[pca][model_io]") {
   AppearanceModel m = small_model(3);
   fs::path dir = fresh_dir("model_bad");
