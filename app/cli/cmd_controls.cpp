@@ -59,6 +59,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       list.push_back({{"index", i},
                       {"name", lc.name},
                       {"region", pca::region_name(lc.region)},
+                      {"both_sides", lc.both_sides},
+                      {"detail", lc.detail},
                       {"region_share", lc.region_share},
                       {"locality", lc.locality},
                       {"energy_share", lc.energy_share},
@@ -80,6 +82,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"mean_locality_modes", c.mean_locality_modes},
                         {"mean_locality_controls", c.mean_locality_controls},
                         {"mode_locality", c.mode_locality},
+                        {"local_threshold", o.local_threshold},
+                        {"num_local", c.num_local},
+                        {"energy_local", c.energy_local},
+                        {"energy_local_modes", c.energy_local_modes},
                         {"residual_modes", c.residual_modes},
                         {"residual_controls", c.residual_controls},
                         {"residual_relative_change", rel},
@@ -109,8 +115,16 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     std::printf("%3d  %-16s %7.0f%% %8.1f%% %7.1f%% %9.3f\n", i, lc.name.c_str(),
                 100 * lc.region_share, 100 * lc.locality, 100 * lc.energy_share, lc.rms_mm);
   }
+  int local_modes = 0;
+  for (double l : c.mode_locality) local_modes += l >= o.local_threshold;
   std::printf("\nmean locality (energy-weighted): modes %.1f %%, controls %.1f %%\n",
               100 * c.mean_locality_modes, 100 * c.mean_locality_controls);
+  std::printf(
+      "locality >= %.0f %%: %d of %d controls holding %.1f %% of the displacement variance; %d "
+      "modes "
+      "holding %.1f %%\n",
+      100 * o.local_threshold, c.num_local, c.num_controls(), 100 * c.energy_local, local_modes,
+      100 * c.energy_local_modes);
   std::printf(
       "training frames' residual |W(f - f(b))|^2, mean: %d modes %.6g, %d controls %.6g (%+.2g "
       "%%)\n",

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -344,6 +345,17 @@ LocalControls compute_local_controls(const AppearanceModel& m, const LocalContro
     const auto best = std::max_element(share.begin(), share.end());
     c.region = static_cast<FaceRegion>(best - share.begin());
     c.region_share = ei > 0 ? *best / ei : 0.0;
+    // Both cheeks, eyes or brows when each side holds a good part and the
+    // two together more than any single region.
+    for (FaceRegion r : {FaceRegion::RightCheek, FaceRegion::RightEye, FaceRegion::RightBrow}) {
+      const double a = share[static_cast<std::size_t>(r)],
+                   b = share[static_cast<std::size_t>(r) + 1];
+      if (ei > 0 && a + b > *best && std::min(a, b) > 0.3 * (a + b)) {
+        c.region = r;
+        c.both_sides = true;
+        c.region_share = (a + b) / ei;
+      }
+    }
     c.locality = locality(rho.col(i), s.area, o.area_fraction);
     c.energy_share = total > 0 ? ei / total : 0.0;
     c.rms_mm = std::sqrt(ei / s.total_area);
@@ -352,26 +364,43 @@ LocalControls compute_local_controls(const AppearanceModel& m, const LocalContro
   }
   out.mean_locality_controls /= std::max(total, 1e-300);
 
-  // Order: by region (jaw first), then by energy; number repeated names.
+  // Order: by region (jaw first), then by energy, the detail controls last;
+  // number repeated names.
+  for (LocalControl& c : controls) c.detail = c.energy_share < o.detail_share;
+  auto key = [](const LocalControl& c) {
+    return c.detail ? 3 * kNumFaceRegions : 3 * int(c.region) + (c.both_sides ? 0 : 1);
+  };
   std::vector<int> order(static_cast<std::size_t>(K));
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     const LocalControl &ca = controls[static_cast<std::size_t>(a)],
                        &cb = controls[static_cast<std::size_t>(b)];
-    if (ca.region != cb.region) return ca.region < cb.region;
+    if (key(ca) != key(cb)) return key(ca) < key(cb);
     return ca.energy_share > cb.energy_share;
   });
   out.rotation.resize(K, K);
-  std::array<int, kNumFaceRegions> seen{};
+  std::map<std::string, int> seen;
   for (int i = 0; i < K; ++i) {
     const int from = order[static_cast<std::size_t>(i)];
     out.rotation.col(i) = Q.col(from);
     LocalControl c = controls[static_cast<std::size_t>(from)];
-    const int n = ++seen[static_cast<std::size_t>(c.region)];
-    c.name = region_name(c.region);
-    if (n > 1) c.name += " " + std::to_string(n);
+    std::string base = region_name(c.region);
+    if (c.both_sides)
+      base = c.region == FaceRegion::RightCheek ? "cheeks"
+             : c.region == FaceRegion::RightEye ? "eyes"
+                                                : "brows";
+    if (c.detail) base = "detail";
+    const int n = ++seen[base];
+    c.name = n > 1 ? base + " " + std::to_string(n) : base;
+    if (c.locality >= o.local_threshold) {
+      ++out.num_local;
+      out.energy_local += c.energy_share;
+    }
     out.controls.push_back(std::move(c));
   }
+  for (int k = 0; k < K; ++k)
+    if (out.mode_locality[static_cast<std::size_t>(k)] >= o.local_threshold)
+      out.energy_local_modes += rho_modes.col(k).dot(s.area) / std::max(total, 1e-300);
 
   // Reconstruction: the K modes' residual, and the residual after the
   // parameters went to controls and back (the weighted modes are orthonormal

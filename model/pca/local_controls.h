@@ -21,7 +21,10 @@
 // face's area where its energy density |d|^2 is highest. A field spread evenly
 // over the face scores 0.25, one confined to a quarter of the face scores 1.
 //
-// Each control is named after the face region holding most of its energy. The
+// Each control is named after the face region holding most of its energy
+// ("brows", "eyes", "cheeks" when both sides share it; "detail" when it carries
+// under 0.1 % of the modes' displacement variance: scanner noise and small
+// corrections no rotation makes local). The
 // regions are the Voronoi cells, in the mean-shape image, of anchors placed
 // from the model's landmark names (AppearanceModel::landmark_names: brow_*,
 // eye_*, nose_*, mouth_*, lip_*, chin, as the synthetic scanner and
@@ -58,11 +61,16 @@ struct LocalControlOptions {
   double tolerance = 1e-10;   // stop when the criterion grows by less than this, relatively
   int max_samples = 6000;  // surface samples: the texel grid's stride is chosen to stay under this
   double area_fraction = 0.25;  // locality: the share of the face's area the energy is measured in
+  double local_threshold =
+      0.9;  // a field counts as local at this locality (LocalControls::num_local)
+  double detail_share = 1e-3;  // controls with less of the energy are "detail N", listed last
 };
 
 struct LocalControl {
   std::string name;  // the region's name, numbered when several controls share it ("lips 2")
-  FaceRegion region = FaceRegion::Jaw;
+  FaceRegion region = FaceRegion::Jaw;  // with both_sides: the right one of the pair
+  bool both_sides = false;              // both cheeks, eyes or brows ("cheeks", "eyes", "brows")
+  bool detail = false;      // less than detail_share of the energy (noise, small corrections)
   double region_share = 0;  // fraction of its energy inside its region
   double locality = 0;      // fraction of its energy in the densest area_fraction of the face
   double energy_share = 0;  // its share of the K modes' surface displacement variance
@@ -75,8 +83,12 @@ struct LocalControls {
   // K x K orthogonal: mode_sd = rotation * control_sd, control_sd = rotation^T * mode_sd.
   // Column i is control i, in the order of `controls`.
   Eigen::MatrixXd rotation;
-  std::vector<LocalControl>
-      controls;  // K, ordered by region (jaw first, forehead last), then by energy
+  // K, ordered by region (jaw first, forehead last; both sides before each
+  // side), then by energy; the detail controls last.
+  std::vector<LocalControl> controls;
+  int num_local = 0;                  // controls with locality >= local_threshold
+  double energy_local = 0;            // their share of the displacement variance
+  double energy_local_modes = 0;      // the same for the modes
   std::vector<double> mode_locality;  // K: the same locality figure of each mode, for comparison
   double mean_locality_modes = 0, mean_locality_controls = 0;  // energy-weighted means
   // Reconstruction of the training frames: mean over frames of the weighted

@@ -229,3 +229,24 @@ TEST_CASE("local controls: a model without landmark names is named from the face
   CHECK(c.controls[0].name == "jaw");
   CHECK(c.controls[1].name == "left eye");
 }
+
+TEST_CASE("local controls: a motion of both brows is named brows, a tiny one detail",
+          "[pca][controls]") {
+  AppearanceModel face = flat_face();
+  // A brow raise over the whole upper face (both brow anchors at x = 18 and
+  // 46), a right-eye motion, and a 0.02 mm flicker near the chin: under
+  // 0.1 % of the energy.
+  std::vector<Field> fields = {bump(face, {32.f, 11.f}, 8.f, 0.f, {0.f, 3.f, 0.f}),
+                               bump(face, {18.f, 25.f}, 3.f, 2.0f, Eigen::Vector3f::Zero()),
+                               bump(face, {32.f, 58.f}, 3.f, 0.02f, Eigen::Vector3f::Zero())};
+  Eigen::MatrixXd mixing;
+  const AppearanceModel m = mixed_model(face, fields, Eigen::Vector3d(3.0, 2.0, 1.0), mixing);
+  const LocalControls c = compute_local_controls(m);
+  REQUIRE(c.num_controls() == 3);
+  CHECK(c.controls[0].name == "right eye");
+  CHECK(c.controls[1].name == "brows");
+  CHECK(c.controls[1].both_sides);
+  CHECK(c.controls[2].name == "detail");
+  CHECK(c.controls[2].detail);
+  CHECK(c.controls[2].energy_share < 1e-3);
+}
