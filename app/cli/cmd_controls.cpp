@@ -13,7 +13,8 @@ namespace hf::cli {
 namespace {
 
 const char* kHelp =
-    "usage: heightface-cli controls MODEL_DIR [--png FILE] [--gamma G] [--area-fraction F]\n\n"
+    "usage: heightface-cli controls MODEL_DIR [--png FILE [--tile PX] [--no-detail]] [--gamma G]\n"
+    "                               [--area-fraction F]\n\n"
     "Computes the model's local controls: its K modes rotated (varimax of their surface\n"
     "displacement: coarse shape plus height, area-weighted) so that each control moves one\n"
     "region of the face. Prints, per control, the region it is named after and the share\n"
@@ -26,11 +27,13 @@ const char* kHelp =
     "model folder.\n\n"
     "  --png FILE           also write a picture: each control's displacement magnitude over\n"
     "                       the mean texture\n"
+    "  --tile PX            the picture's tile size (default 256)\n"
+    "  --no-detail          leave the detail controls out of the picture\n"
     "  --gamma G            orthomax family: 1 varimax (default), 0 quartimax\n"
     "  --area-fraction F    the share of the face's area locality is measured in (default 0.25)\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
-  Args a(argv, {"--png", "--gamma", "--area-fraction"}, {});
+  Args a(argv, {"--png", "--tile", "--gamma", "--area-fraction"}, {"--no-detail"});
   if (a.positional().size() > 1) throw UsageError("controls takes one MODEL_DIR");
   const std::string dir = a.positional_at(0, "MODEL_DIR");
   pca::LocalControlOptions o;
@@ -45,7 +48,12 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   std::string png;
   if (auto p = a.get("--png")) {
     png = *p;
-    write_image_atomic(png, pca::local_controls_picture(model, c));
+    const int tile = a.get_int("--tile", 256);
+    if (tile < 32 || tile > 2048) throw UsageError("--tile must be between 32 and 2048");
+    int count = 0;
+    for (const pca::LocalControl& lc : c.controls) count += !lc.detail;
+    write_image_atomic(
+        png, pca::local_controls_picture(model, c, tile, 6, a.has("--no-detail") ? count : -1));
   }
   const double rel =
       c.residual_modes > 0 ? (c.residual_controls - c.residual_modes) / c.residual_modes : 0.0;

@@ -475,8 +475,9 @@ cv::Mat control_magnitude_image(const AppearanceModel& m, const LocalControls& c
 }
 
 cv::Mat local_controls_picture(const AppearanceModel& m, const LocalControls& c, int tile,
-                               int columns) {
-  const int K = c.num_controls();
+                               int columns, int count) {
+  const int K = count < 0 ? c.num_controls() : std::min(count, c.num_controls());
+  if (K < 1) throw Error("local controls: no control to draw");
   columns = std::max(1, std::min(columns, K));
   const int rows = (K + columns - 1) / columns, label = 36;
   cv::Mat out(rows * (tile + label), columns * tile, CV_8UC3, cv::Scalar(255, 255, 255));

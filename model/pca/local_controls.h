@@ -135,8 +135,8 @@ cv::Mat control_magnitude_image(const AppearanceModel& model, const LocalControl
 // A grid of every control's magnitude image over the mean texture (grey),
 // each tile coloured from 0 (texture only) to the tile's own maximum (red),
 // labelled with its name, locality and RMS displacement; `tile` px square.
-// CV_8UC3 BGR.
+// The first `count` controls (< 0: all). CV_8UC3 BGR.
 cv::Mat local_controls_picture(const AppearanceModel& model, const LocalControls& controls,
-                               int tile = 256, int columns = 6);
+                               int tile = 256, int columns = 6, int count = -1);
 
 }  // namespace hf::pca
