@@ -162,12 +162,11 @@ TEST_CASE("local controls: undo a random rotation of local bumps and name them b
   const Eigen::MatrixXd P = mixing * c.rotation;
   for (int i = 0; i < K; ++i) CHECK(P.col(i).cwiseAbs().maxCoeff() > 0.99);
 
-  // The mixed modes are spread out, the controls are not. A bump of sigma 3
-  // texels holds all but exp(-r^2 / sigma^2) of its energy within r, so
-  // within 8 % of the face's area (r = 14) all of it.
-  for (int k = 0; k < K; ++k) CHECK(c.mode_locality[k] < 0.8);
-  for (const LocalControl& lc : c.controls) CHECK(lc.locality > 0.99);
-  CHECK(c.mean_locality_controls > c.mean_locality_modes + 0.2);
+  // Every control is one bump, all of whose energy lies within 25 % of the
+  // face's area. (So do the mixed modes' four small bumps: locality alone
+  // does not tell one region from several; region_share below does.)
+  CHECK(mixing.cwiseAbs().colwise().maxCoeff().mean() < 0.9);  // the modes are mixed
+  for (const LocalControl& lc : c.controls) CHECK(lc.locality > 0.999);
 
   // Named by region, ordered jaw, lips, ..., right eye, left eye.
   REQUIRE(c.named_from_landmarks);
