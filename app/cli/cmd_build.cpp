@@ -14,7 +14,8 @@ const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
     "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
-    "                            [--cache DIR | --no-cache] [--steiner N]\n\n"
+    "                            [--cache DIR | --no-cache] [--steiner N]\n"
+    "                            [--ray-smoothing N]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
@@ -39,13 +40,17 @@ const char* kHelp =
     "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
     "  --steiner N         at most N coarse vertices added where the surface stands far\n"
     "                      off the coarse mesh (nose, eye corners; try 48; default 0, none)\n"
+    "  --ray-smoothing N   how often the ray directions heights are measured along are\n"
+    "                      averaged with their neighbours, 0..16 (default 2; 0: the\n"
+    "                      paper's vertex normals, whose rays cross and fold the mesh\n"
+    "                      where the surface stands far off the coarse mesh)\n"
     "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
     "  --no-cache          neither read nor write the build cache: redo everything\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
-          "--scratch", "--cache", "--steiner"},
+          "--scratch", "--cache", "--steiner", "--ray-smoothing"},
          {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
@@ -91,6 +96,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   o.pca.scratch_dir = a.get_or("--scratch", "");
   o.refine.max_vertices = a.get_int("--steiner", o.refine.max_vertices);
   if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000) throw UsageError("--steiner must be between 0 and 2000");
+  o.topology.ray_smoothing = a.get_int("--ray-smoothing", o.topology.ray_smoothing);
+  if (o.topology.ray_smoothing < 0 || o.topology.ray_smoothing > 16)
+    throw UsageError("--ray-smoothing must be between 0 and 16");
   if (a.has("--cache") && a.has("--no-cache")) throw UsageError("give --cache or --no-cache, not both");
   o.cache_dir = a.get_or("--cache", "");
   if (a.has("--no-cache")) o.cache = pipeline::CacheMode::Off;

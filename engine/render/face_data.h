@@ -15,6 +15,8 @@ namespace hf::engine {
 //   mean_img       #L landmark positions in the mean-shape image, texels
 //                  (origin at the top-left corner, texel centres at +0.5)
 //   mean_shape     #L coarse 3D shape, mm (model coordinates)
+//   ray_smoothing  the topology's smoothing of the ray directions
+//                  (geom::CoarseTopology::ray_smoothing, geom::ray_normal_stencil)
 //   shape_modes    K x #L, mm per unit parameter
 //   mean_height    R x R CV_32FC1 mm (0 outside the face and at masked texels)
 //   height_modes   K x (R x R CV_32FC1), mm per unit parameter
@@ -42,6 +44,7 @@ struct FaceData {
   std::vector<glm::ivec3> triangles;
   std::vector<glm::vec2> mean_img;
   std::vector<glm::vec3> mean_shape;
+  int ray_smoothing = 0;
   std::vector<std::vector<glm::vec3>> shape_modes;
   cv::Mat mean_height;
   std::vector<cv::Mat> height_modes;

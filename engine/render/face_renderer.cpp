@@ -7,6 +7,7 @@
 
 #include "engine/gl/context.h"
 #include "model/core/error.h"
+#include "model/geom/surface.h"
 
 namespace hf::engine {
 
@@ -143,6 +144,22 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     tris_ = std::make_unique<Texture>(Texture::make_2d(triangles_, 1, GL_RGBA32I));
     tris_->set_filter(GL_NEAREST, GL_NEAREST);
     tris_->upload(tri);
+    // The ray directions' sums (geom::ray_normal_stencil), one entry a point;
+    // integers below 2^24 are exact in float.
+    MatX3i T(triangles_, 3);
+    for (int t = 0; t < triangles_; ++t)
+      T.row(t) << d.triangles[t].x, d.triangles[t].y, d.triangles[t].z;
+    const geom::NormalStencil st = geom::ray_normal_stencil(T, landmarks_, d.ray_smoothing);
+    stencil_entries_ = static_cast<int>(st.vertex.size());
+    stencil_width_ = std::clamp(stencil_entries_, 1, 4096);
+    const int rows = std::max(1, (stencil_entries_ + stencil_width_ - 1) / stencil_width_);
+    cv::Mat sm(rows, stencil_width_, CV_32FC4, cv::Scalar(0, 0, 0, 0));
+    for (int k = 0; k < stencil_entries_; ++k)
+      sm.at<cv::Vec4f>(k / stencil_width_, k % stencil_width_) = {
+          static_cast<float>(st.vertex[k]), static_cast<float>(st.triangle[k]), st.weight[k], 0.f};
+    stencil_ = std::make_unique<Texture>(Texture::make_2d(stencil_width_, rows, GL_RGBA32F));
+    stencil_->set_filter(GL_NEAREST, GL_NEAREST);
+    stencil_->upload(sm);
     coarse_index_.allocate(GL_ELEMENT_ARRAY_BUFFER, idx.size() * sizeof(GLuint), idx.data());
     coarse_vao_.elements(coarse_index_);
     glBindVertexArray(0);
@@ -205,7 +222,8 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   prog_shape_ = Program::from_files({"fullscreen.vert.glsl", "coarse_shape.frag.glsl"});
   prog_normals_ = Program::from_files({"coarse_normals.vert.glsl", "coarse_normals.frag.glsl"});
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
-  prog_synth_one_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"}, {"ONE_MODE 1"});
+  prog_synth_one_ =
+      Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"}, {"ONE_MODE 1"});
   prog_displace_ = Program::from_files({"face_displace.vert.glsl"}, {},
                                        {"v_model", "v_normal", "v_uv", "v_height"});
   prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"});
@@ -234,7 +252,9 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     const cv::Mat owner_map = engine::read_texture(*owner_, CV_32FC1);
     owner_cpu_.resize(static_cast<size_t>(size_) * size_);
     for (int y = 0; y < size_; ++y)
-      for (int x = 0; x < size_; ++x) owner_cpu_[static_cast<size_t>(y) * size_ + x] = static_cast<int>(owner_map.at<float>(y, x));
+      for (int x = 0; x < size_; ++x)
+        owner_cpu_[static_cast<size_t>(y) * size_ + x] =
+            static_cast<int>(owner_map.at<float>(y, x));
     img_cpu_ = d.mean_img;
     tris_cpu_ = d.triangles;
   }
@@ -315,7 +335,8 @@ void FaceRenderer::set_grid(const GridData& g) {
   grid_vao_.attribute(2, grid_vb_, 2, sizeof(Vertex), offsetof(Vertex, uv));
   grid_vao_.attribute_int(3, grid_vb_, 4, sizeof(Vertex), offsetof(Vertex, neighbour_triangle));
   grid_vao_.attribute(4, grid_vb_, 4, sizeof(Vertex), offsetof(Vertex, neighbour_l));
-  grid_vao_.attribute(5, grid_vb_, 4, sizeof(Vertex), offsetof(Vertex, neighbour_l) + 4 * sizeof(float));
+  grid_vao_.attribute(5, grid_vb_, 4, sizeof(Vertex),
+                      offsetof(Vertex, neighbour_l) + 4 * sizeof(float));
   grid_vao_.elements(grid_ib_);
   displaced_.allocate(GL_ARRAY_BUFFER, n * 9 * sizeof(float), nullptr, GL_DYNAMIC_COPY);
   displaced_vao_.attribute(0, displaced_, 3, 9 * sizeof(float), 0);
@@ -375,10 +396,13 @@ void FaceRenderer::synthesize() {
   prog_normals_.use();
   coarse_pos_->bind(0);
   tris_->bind(1);
+  stencil_->bind(2);
   prog_normals_.set("u_pos", 0);
   prog_normals_.set("u_tris", 1);
+  prog_normals_.set("u_stencil", 2);
+  prog_normals_.set("u_stencil_width", stencil_width_);
   prog_normals_.set("u_landmarks", landmarks_);
-  glDrawArrays(GL_POINTS, 0, 3 * triangles_);
+  glDrawArrays(GL_POINTS, 0, stencil_entries_);
   glDisable(GL_BLEND);
 
   // 3. texture + height synthesis. A slider drag changes one mode a frame:

@@ -136,6 +136,8 @@ class FaceRenderer {
   std::unique_ptr<Texture> mask_;        // R x R R8 (255 masked) or null
   std::unique_ptr<Texture> shape_;       // #L x (K+1) RGBA32F: row 0 mean, row k+1 mode k
   std::unique_ptr<Texture> tris_;        // #T x 1 RGBA32I landmark indices
+  std::unique_ptr<Texture> stencil_;     // W x H RGBA32F (vertex, triangle, weight): the ray normals' sums
+  int stencil_entries_ = 0, stencil_width_ = 1;
   std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)
   std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F
   std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)

@@ -13,6 +13,7 @@ FaceData face_data_topology(const pca::AppearanceModel& m) {
   FaceData d;
   const int R = m.image_size(), L = m.num_landmarks(), K = m.num_modes();
   d.image_size = R;
+  d.ray_smoothing = m.topology.ray_smoothing;
   const auto& T = m.topology.triangles;
   for (Eigen::Index t = 0; t < T.rows(); ++t) d.triangles.push_back({T(t, 0), T(t, 1), T(t, 2)});
   for (int i = 0; i < L; ++i) {

@@ -32,6 +32,10 @@ MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<Vali
 Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
                                           const Eigen::VectorXf& weight);
 
+// The smoothing of the ray directions a new topology gets (see
+// ray_normal_stencil in surface.h).
+inline constexpr int kDefaultRaySmoothing = 2;
+
 struct TopologyOptions {
   int image_size = 512;        // R of the mean-shape image
   float margin_fraction = 0.04f;  // free border of the mean shape in the image, fraction of R
@@ -49,6 +53,9 @@ struct TopologyOptions {
   // texture (the piecewise-affine warp absorbs the stretch).
   enum class Placement { Uniform, Fill } placement = Placement::Fill;
   ProcrustesOptions procrustes;
+  // CoarseTopology::ray_smoothing of the topology built (docs/geometry.md,
+  // "Ray directions").
+  int ray_smoothing = kDefaultRaySmoothing;
 };
 
 // Builds the topology from per-frame landmark pixels: Procrustes mean,

@@ -39,6 +39,10 @@ using ValidMask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 //   mean_img   #L x 2 the mean shape placed in the R x R image (texel units):
 //              mean_img = mean_px .* img_scale + img_offset (per axis)
 //   used       #L true when the landmark is a vertex of some kept triangle
+//   ray_smoothing  how many times the ray directions (the vertex normals
+//              heights are measured along) are averaged with their
+//              neighbours' (geom::ray_normal_stencil); 0, the paper's
+//              area-weighted vertex normals, for topologies written before
 struct CoarseTopology {
   MatX3i triangles;
   MatX2f mean_px;
@@ -47,6 +51,7 @@ struct CoarseTopology {
   Eigen::Vector2f img_scale = Eigen::Vector2f::Ones();
   Eigen::Vector2f img_offset = Eigen::Vector2f::Zero();
   ValidMask used;
+  int ray_smoothing = 0;
 
   int num_landmarks() const { return static_cast<int>(mean_px.rows()); }
   int num_triangles() const { return static_cast<int>(triangles.rows()); }

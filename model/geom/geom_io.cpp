@@ -75,6 +75,7 @@ void write_topology(const fs::path& path, const CoarseTopology& t) {
   json used = json::array();
   for (Eigen::Index i = 0; i < t.used.size(); ++i) used.push_back(static_cast<bool>(t.used(i)));
   j["used"] = used;
+  j["ray_smoothing"] = t.ray_smoothing;
   write_file_atomic(path, j.dump(1));
 }
 
@@ -93,10 +94,13 @@ CoarseTopology read_topology(const fs::path& path) {
     const json& used = j.at("used");
     t.used.resize(static_cast<Eigen::Index>(used.size()));
     for (size_t i = 0; i < used.size(); ++i) t.used(static_cast<Eigen::Index>(i)) = used[i].get<bool>();
+    t.ray_smoothing = j.value("ray_smoothing", 0);  // 0: written before the rays were smoothed
   } catch (const json::exception& e) {
     throw parse_error(path, 0, std::string("malformed topology (") + e.what() + ")");
   }
   const Eigen::Index L = t.mean_px.rows();
+  if (t.ray_smoothing < 0 || t.ray_smoothing > 16)
+    throw parse_error(path, 0, "\"ray_smoothing\" " + std::to_string(t.ray_smoothing) + " is out of range (0..16)");
   if (t.mean_img.rows() != L || t.used.size() != L || t.image_size < 8)
     throw parse_error(path, 0, "inconsistent topology (landmark counts differ or image too small)");
   if (t.triangles.size() > 0 && (t.triangles.minCoeff() < 0 || t.triangles.maxCoeff() >= L))

@@ -4,6 +4,7 @@
 // per-vertex normals, and bilinear sampling of float images in the pixel
 // convention of encoded_frame.h.
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/geom/encoded_frame.h"
 
@@ -18,8 +19,30 @@ MatX3f vertex_normals(const MatX3f& V, const MatX3i& F);
 // The same for a Mesh (uses mesh.V and mesh.F).
 MatX3f vertex_normals(const Mesh& mesh);
 
+// The ray directions of the coarse mesh (along which heights are measured and
+// regenerated) as a fixed weighted sum of its unnormalised face normals
+// (b-a) x (c-a): N_v = normalise(sum_k weight[k] n_triangle[k]) over the
+// entries k with vertex[k] = v. With smoothing 0 these are the area-weighted
+// vertex normals (weight 1 on each incident face); each further step replaces
+// a vertex's weights by the mean of its own and its edge neighbours' mean
+// (N <- (N + mean_neighbours N) / 2), which spreads them over one more ring,
+// so neighbouring rays turn less between vertices and cross farther out. The
+// weights depend on the triangles only (the GPU renderer uploads them once and
+// sums the same entries). Entries sorted by vertex, then triangle; weights
+// below 1e-4 of a vertex's largest are dropped.
+struct NormalStencil {
+  std::vector<int> vertex, triangle;
+  std::vector<float> weight;
+};
+NormalStencil ray_normal_stencil(const MatX3i& triangles, int num_landmarks, int smoothing);
+
+// The ray directions of one frame's coarse mesh (#L x 3 unit, zero for a
+// vertex on no face): the stencil of topology.ray_smoothing applied to shape3d.
+MatX3f ray_normals(const CoarseTopology& topology, const MatX3f& shape3d);
+MatX3f ray_normals(const NormalStencil& stencil, const MatX3i& triangles, const MatX3f& shape3d);
+
 // The coarse mesh of one frame, ready for interpolation: its landmarks in 3D
-// (mm) and their area-weighted normals.
+// (mm) and their ray directions (ray_normals).
 struct CoarseSurface {
   const MatX3i* triangles = nullptr;  // the topology's triangles (not owned)
   MatX3f V;                           // #L x 3 mm

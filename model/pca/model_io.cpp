@@ -202,6 +202,11 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
             m.topology.mean_px);
   rd.matrix(rd.field(topo, "mean_img", "topology"), "topology.mean_img", static_cast<std::size_t>(L), 2,
             m.topology.mean_img);
+  if (auto rs = topo.find("ray_smoothing"); rs != topo.end()) {  // absent: written before the rays were smoothed
+    m.topology.ray_smoothing = rd.integer(*rs, "topology.ray_smoothing");
+    if (m.topology.ray_smoothing < 0 || m.topology.ray_smoothing > 16)
+      rd.fail("\"topology.ray_smoothing\" " + std::to_string(m.topology.ray_smoothing) + " is out of range (0..16)");
+  }
 
   const json& al = rd.field(j, "alignment", "");
   std::string sc = rd.string(rd.field(al, "scaling", "alignment"), "alignment.scaling");
@@ -515,7 +520,8 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vec
     j["fps"] = m.fps;
     j["topology"] = {{"triangles", rows_json(m.topology.triangles)},
                      {"mean_px", rows_json(m.topology.mean_px)},
-                     {"mean_img", rows_json(m.topology.mean_img)}};
+                     {"mean_img", rows_json(m.topology.mean_img)},
+                     {"ray_smoothing", m.topology.ray_smoothing}};
     j["alignment"] = {{"scaling", m.scaling == Scaling::Rigid ? "rigid" : "similarity"}};
     j["block_weights"] = {{"weighting", m.weighting == BlockWeighting::EqualVariance ? "equal_variance" : "manual"},
                           {"shape", m.weights.shape},

@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kTopoMagic[8] = {'H', 'F', 'T', 'O', 'P', 'O', '1', '\0'};
+constexpr char kTopoMagic[8] = {'H', 'F', 'T', 'O', 'P', 'O', '2', '\0'};
 constexpr char kFrameMagic[8] = {'H', 'F', 'F', 'R', 'M', 'E', '1', '\0'};
 
 struct Writer {
@@ -141,7 +141,7 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
 
 std::uint64_t topology_key(const geom::CoarseTopology& t) {
   Hasher h;
-  h.add(std::string_view("topology 1")).add(t.image_size);
+  h.add(std::string_view("topology 2")).add(t.image_size).add(t.ray_smoothing);
   h.add_matrix(t.triangles).add_matrix(t.mean_px).add_matrix(t.mean_img);
   h.add_matrix(t.img_scale).add_matrix(t.img_offset);
   h.add(static_cast<std::int64_t>(t.used.size()));
@@ -224,6 +224,7 @@ std::optional<geom::CoarseTopology> BuildCache::load_topology(const std::vector<
   for (int c = 0; c < 2; ++c) t.img_offset[c] = r.get<float>();
   t.used.resize(L);
   for (int i = 0; i < L; ++i) t.used[i] = r.get<std::uint8_t>() != 0;
+  t.ray_smoothing = r.get<std::int32_t>();
   if (!r.ok || r.at != bytes->size()) return std::nullopt;
   return t;
 }
@@ -249,6 +250,7 @@ void BuildCache::save_topology(const geom::CoarseTopology& t, const std::vector<
   for (int c = 0; c < 2; ++c) w.put(t.img_scale[c]);
   for (int c = 0; c < 2; ++c) w.put(t.img_offset[c]);
   for (int i = 0; i < L; ++i) w.put(static_cast<std::uint8_t>(i < t.used.size() ? t.used[i] : true));
+  w.put(static_cast<std::int32_t>(t.ray_smoothing));
   std::error_code ec;
   fs::create_directories(dir_, ec);
   write_file_atomic(dir_ / "topology.bin", w.bytes);

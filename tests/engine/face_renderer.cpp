@@ -7,6 +7,7 @@
 
 #include "gl_fixture.h"
 #include "model/core/error.h"
+#include "model/geom/surface.h"
 #include "test_face.h"
 
 using namespace hf::engine;
@@ -28,12 +29,16 @@ CpuSynth cpu_synth(const FaceData& d, const std::vector<float>& w) {
     s.height += w[k] * d.height_modes[k];
     s.texture += w[k] * d.texture_modes[k];
   }
-  s.normals.assign(s.shape.size(), glm::vec3(0.0f));
-  for (const auto& t : d.triangles) {
-    const glm::vec3 n = glm::cross(s.shape[t.y] - s.shape[t.x], s.shape[t.z] - s.shape[t.x]);
-    for (int c = 0; c < 3; ++c) s.normals[t[c]] += n;
+  // The ray directions of the CPU path (geom::ray_normals, the face's ray smoothing).
+  hf::MatX3f V(static_cast<Eigen::Index>(s.shape.size()), 3);
+  for (size_t i = 0; i < s.shape.size(); ++i)
+    V.row(static_cast<Eigen::Index>(i)) << s.shape[i].x, s.shape[i].y, s.shape[i].z;
+  const hf::MatX3f N = hf::geom::ray_normals(hf::test::topology_of(d), V);
+  s.normals.resize(s.shape.size());
+  for (size_t i = 0; i < s.shape.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    s.normals[i] = {N(r, 0), N(r, 1), N(r, 2)};
   }
-  for (auto& n : s.normals) n = glm::normalize(n);
   return s;
 }
 
@@ -99,13 +104,15 @@ TEST_CASE("face renderer: a slider drag (one mode a frame) still gives the CPU s
     CHECK(cv::norm(r.read_texture(), c.texture, cv::NORM_INF) < 2e-5);
     const auto shape = r.read_coarse_shape();
     float max_p = 0;
-    for (int i = 0; i < d.num_landmarks(); ++i) max_p = std::max(max_p, glm::length(shape[i] - c.shape[i]));
+    for (int i = 0; i < d.num_landmarks(); ++i)
+      max_p = std::max(max_p, glm::length(shape[i] - c.shape[i]));
     CHECK(max_p < 1e-4f);
     CHECK(r.synthesis_generation() == generation);
   }
 }
 
-TEST_CASE("face renderer: the synthesis runs on the support only, with the same result", "[render]") {
+TEST_CASE("face renderer: the synthesis runs on the support only, with the same result",
+          "[render]") {
   hf::test::gl();
   FaceData d = hf::test::make_test_face(32, 4, 3);
   // Images zero outside a disc, as a model's are outside its texels.
@@ -126,7 +133,8 @@ TEST_CASE("face renderer: the synthesis runs on the support only, with the same 
   j.mean_height = d.mean_height.clone();
   j.mean_height.setTo(7.0, outside);
   FaceRenderer some(j);
-  for (const std::vector<float>& w : {std::vector<float>{1.5f, -2.0f, 0.7f}, {1.5f, 1.0f, 0.7f}, {1.5f, 0.2f, 0.7f}}) {
+  for (const std::vector<float>& w :
+       {std::vector<float>{1.5f, -2.0f, 0.7f}, {1.5f, 1.0f, 0.7f}, {1.5f, 0.2f, 0.7f}}) {
     all.set_params(w);
     some.set_params(w);
     const CpuSynth c = cpu_synth(d, w);

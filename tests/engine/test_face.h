@@ -7,6 +7,7 @@
 #include <random>
 
 #include "engine/render/face_data.h"
+#include "model/geom/coarse.h"
 
 namespace hf::test {
 
@@ -28,6 +29,7 @@ inline engine::FaceData make_test_face(int R = 32, int n = 4, int K = 3, unsigne
   std::normal_distribution<float> g(0.0f, 1.0f);
   engine::FaceData d;
   d.image_size = R;
+  d.ray_smoothing = geom::kDefaultRaySmoothing;  // the GPU's stencil sums, as new models have
   const float lo = R * 0.125f, hi = R * 0.875f;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -103,6 +105,7 @@ inline geom::CoarseTopology topology_of(const engine::FaceData& d) {
     t.mean_img(static_cast<Eigen::Index>(i), 1) = d.mean_img[i].y;
   }
   t.mean_px = t.mean_img;
+  t.ray_smoothing = d.ray_smoothing;
   return t;
 }
 
