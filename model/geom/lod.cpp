@@ -1,11 +1,13 @@
 #include "model/geom/lod.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
 #include <map>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <tbb/parallel_for.h>
 
 #include "model/core/error.h"
 #include "model/geom/surface.h"
@@ -26,7 +28,7 @@ LodGrid build_lod_grid(const CoarseTopology& topology, int level) {
     bary.push_back(b);
     return static_cast<int>(owner.size()) - 1;
   };
-  std::map<int, int> corner_point;                            // landmark -> point
+  std::map<int, int> corner_point;                              // landmark -> point
   std::map<std::pair<int, int>, std::vector<int>> edge_points;  // (lo, hi) -> L-1 points from lo
 
   std::vector<Eigen::Vector3i> faces;
@@ -51,9 +53,12 @@ LodGrid build_lod_grid(const CoarseTopology& topology, int level) {
           int kk = (u == key.first) ? s : L - s;  // steps from u
           // (i, j) of the point kk steps from u along u->v in this triangle:
           int ii, jj;
-          if (u == a && v == b) ii = kk, jj = 0;
-          else if (u == a && v == c) ii = 0, jj = kk;
-          else /* b -> c */ ii = L - kk, jj = kk;
+          if (u == a && v == b)
+            ii = kk, jj = 0;
+          else if (u == a && v == c)
+            ii = 0, jj = kk;
+          else /* b -> c */
+            ii = L - kk, jj = kk;
           pts[s - 1] = add_point(t, bary_of(ii, jj));
         }
         it = edge_points.emplace(key, std::move(pts)).first;
@@ -73,13 +78,20 @@ LodGrid build_lod_grid(const CoarseTopology& topology, int level) {
     for (int i = 0; i <= L; ++i)
       for (int j = 0; i + j <= L; ++j) {
         int p;
-        if (i == 0 && j == 0) p = corner(a, 0, 0);
-        else if (i == L) p = corner(b, L, 0);
-        else if (j == L) p = corner(c, 0, L);
-        else if (j == 0) p = edge_point(a, b, i, i, j);
-        else if (i == 0) p = edge_point(a, c, j, i, j);
-        else if (i + j == L) p = edge_point(b, c, j, i, j);
-        else p = add_point(t, bary_of(i, j));
+        if (i == 0 && j == 0)
+          p = corner(a, 0, 0);
+        else if (i == L)
+          p = corner(b, L, 0);
+        else if (j == L)
+          p = corner(c, 0, L);
+        else if (j == 0)
+          p = edge_point(a, b, i, i, j);
+        else if (i == 0)
+          p = edge_point(a, c, j, i, j);
+        else if (i + j == L)
+          p = edge_point(b, c, j, i, j);
+        else
+          p = add_point(t, bary_of(i, j));
         idx(i, j) = p;
       }
     for (int i = 0; i < L; ++i)
@@ -144,6 +156,36 @@ Mesh regenerate_mesh_from_nodes(const LodGrid& grid, const CoarseTopology& topol
   m.F = grid.faces;
   m.FUV = grid.faces;
   return m;
+}
+
+int folded_edges(const MatX3f& V, const MatX3i& F) {
+  const Eigen::Index nf = F.rows();
+  std::vector<Eigen::Vector3d> n(static_cast<size_t>(nf));
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)).transpose().cast<double>(),
+                          b = V.row(F(f, 1)).transpose().cast<double>(),
+                          c = V.row(F(f, 2)).transpose().cast<double>();
+    n[static_cast<size_t>(f)] = (b - a).cross(c - a);
+  }
+  // (lo, hi, face) for every edge of every face, sorted: the faces of an edge
+  // are then adjacent.
+  std::vector<std::array<int, 3>> e;
+  e.reserve(static_cast<size_t>(nf) * 3);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      e.push_back({std::min(a, b), std::max(a, b), static_cast<int>(f)});
+    }
+  std::sort(e.begin(), e.end());
+  int folds = 0;
+  for (size_t i = 0; i < e.size();) {
+    size_t j = i;
+    while (j < e.size() && e[j][0] == e[i][0] && e[j][1] == e[i][1]) ++j;
+    if (j - i == 2 && n[static_cast<size_t>(e[i][2])].dot(n[static_cast<size_t>(e[i + 1][2])]) < 0)
+      ++folds;
+    i = j;
+  }
+  return folds;
 }
 
 Mesh regenerate_mesh(const LodGrid& grid, const CoarseTopology& topology, const MatX3f& shape3d,

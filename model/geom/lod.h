@@ -30,6 +30,12 @@ VecXf node_heights(const LodGrid& grid, const cv::Mat& height);
 Mesh regenerate_mesh_from_nodes(const LodGrid& grid, const CoarseTopology& topology,
                                 const MatX3f& shape3d, const VecXf& heights);
 
+// Folded edges of a triangle mesh: edges shared by exactly two faces whose
+// normals point more than 90 degrees apart (the mesh turns back on itself
+// there: a crack in any renderer). Degenerate faces (zero area) count as not
+// folded. Deterministic: no hashing, no threads.
+int folded_edges(const MatX3f& V, const MatX3i& F);
+
 // node_heights + regenerate_mesh_from_nodes.
 Mesh regenerate_mesh(const LodGrid& grid, const CoarseTopology& topology, const MatX3f& shape3d,
                      const cv::Mat& height);

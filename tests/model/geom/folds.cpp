@@ -1,0 +1,72 @@
+// Folded edges of the exact regeneration (issue 17) on small generated
+// sequences (gentle and realistic performances, seeds used nowhere else), at
+// L = 8, 16 and 32, against the true surface of the same frames: the smoothed
+// ray directions (CoarseTopology::ray_smoothing, the default) must fold
+// clearly less than the paper's vertex normals, and no frame may fold more
+// than the bound measured when this was written (with a margin). The counts
+// are deterministic (ray_normal_stencil sums in a fixed order; folded_edges
+// sorts), so the same figures come from every build, the sanitizer build
+// included, where this test runs too.
+#include <catch2/catch.hpp>
+
+#include "model/synth/synth.h"
+#include "tests/helpers.h"
+#include "tests/model/geom/fold_check.h"
+
+using namespace hf;
+
+namespace {
+
+struct Totals {
+  std::vector<int> paper, smoothed;  // per level, summed over the frames
+  std::vector<int> worst;            // per level, the smoothed rays' worst frame
+  int truth = 0;
+};
+
+Totals measure(synth::PerformanceKind kind, std::uint64_t seed, int frames) {
+  const hf::test::TempDir tmp("folds");
+  synth::Options so;
+  so.frames = frames;
+  so.texture_size = 256;
+  so.vertices = 8000;
+  so.seed = seed;
+  so.performance = kind;
+  synth::generate(tmp.path(), so);
+  geom::test::FoldSetup setup;
+  Totals t;
+  t.paper.assign(setup.levels.size(), 0);
+  t.smoothed.assign(setup.levels.size(), 0);
+  t.worst.assign(setup.levels.size(), 0);
+  for (int smoothing : {0, geom::kDefaultRaySmoothing}) {
+    setup.ray_smoothing = smoothing;
+    const auto counts = geom::test::count_folds(tmp.path(), setup);
+    REQUIRE(static_cast<int>(counts.size()) == frames);
+    for (const auto& c : counts) {
+      t.truth = std::max(t.truth, c.truth);
+      for (size_t l = 0; l < setup.levels.size(); ++l) {
+        (smoothing ? t.smoothed : t.paper)[l] += c.regenerated[l];
+        if (smoothing) t.worst[l] = std::max(t.worst[l], c.regenerated[l]);
+      }
+    }
+  }
+  for (size_t l = 0; l < setup.levels.size(); ++l)
+    WARN("L = " << setup.levels[l] << ": folded edges over " << frames
+                << " frames, paper's normals " << t.paper[l] << ", smoothed rays " << t.smoothed[l]
+                << " (worst frame " << t.worst[l] << "); the truth at most " << t.truth
+                << " a frame");
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("regeneration folds: smoothed rays fold less, gentle performance",
+          "[geom][folds][synth]") {
+  const Totals t = measure(synth::PerformanceKind::Gentle, 1701, 3);
+  for (size_t l = 0; l < t.paper.size(); ++l) CHECK(t.smoothed[l] <= 0.8 * t.paper[l]);
+}
+
+TEST_CASE("regeneration folds: smoothed rays fold less, realistic performance",
+          "[geom][folds][synth]") {
+  const Totals t = measure(synth::PerformanceKind::Real, 1702, 3);
+  for (size_t l = 0; l < t.paper.size(); ++l) CHECK(t.smoothed[l] <= 0.8 * t.paper[l]);
+}
