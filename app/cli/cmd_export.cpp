@@ -19,6 +19,7 @@ const char* kHelp =
     "usage: heightface-cli export MODEL_DIR -o face.glb [--lod L] [--modes K]\n"
     "                             [--animation training|none|FILE] [--split-signed]\n"
     "                             [--color-morphs] [--quantize] [--compress] [--range SD]\n"
+    "                             [--central-differences]\n"
     "       heightface-cli export MODEL_DIR -o DIR --meshes obj|ply [--lod L] [--modes K]\n"
     "                             [--animation training|FILE] [--model-space]\n"
     "       heightface-cli export --tracks TRACKS.json -o DIR [--format pts|json|both]\n"
@@ -41,6 +42,9 @@ const char* kHelp =
     "                     animation's parameters (default 3)\n"
     "  --split-signed     two targets per mode (+ and -) on the mean face instead\n"
     "  --color-morphs     COLOR_0 deltas from the texture modes (per vertex)\n"
+    "  --central-differences  targets as each mode's secant over +-1 sd at the mean\n"
+    "                     face, instead of the default: base and targets fitted by\n"
+    "                     least squares to the exactly regenerated training frames\n"
     "  --quantize         KHR_mesh_quantization: 16-bit positions, 8-bit normals\n"
     "  --compress         EXT_meshopt_compression of the buffers (three.js, Babylon.js\n"
     "                     and gltfpack read it; Khronos' validator does not know it)\n"
@@ -81,7 +85,7 @@ int run_landmarks(const Args& a, const Globals& g) {
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--lod", "--modes", "--animation", "--range", "--meshes", "--tracks", "--format"},
-         {"--split-signed", "--color-morphs", "--quantize", "--compress", "--model-space",
+         {"--split-signed", "--central-differences", "--color-morphs", "--quantize", "--compress", "--model-space",
           "--include-rejected"});
   if (a.has("--tracks")) return run_landmarks(a, g);
   if (a.positional().size() > 1) throw UsageError("export takes one MODEL_DIR");
@@ -99,6 +103,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (!(o.range_sd > 0)) throw UsageError("--range must be positive");
   if (a.has("--split-signed")) o.mapping = gltf::WeightMapping::SplitSigned;
   o.color_morphs = a.has("--color-morphs");
+  o.fit_training = !a.has("--central-differences");
   const std::string anim = a.get_or("--animation", "training");
   gltf::ParamTrack track;
   if (anim == "none") {

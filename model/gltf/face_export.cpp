@@ -11,6 +11,7 @@
 #include "model/geom/coarse.h"
 #include "model/geom/lod.h"
 #include "model/gltf/gltf_io.h"
+#include "model/pca/masked_fill.h"
 
 namespace hf::gltf {
 namespace {
@@ -24,11 +25,14 @@ float sd(const pca::AppearanceModel& m, int k) {
   return static_cast<float>(std::sqrt(std::max(m.eigenvalues[k], 0.0)));
 }
 
-// Texels with no model data: masked, or not covered by any coarse triangle.
-cv::Mat unknown_texels(const pca::AppearanceModel& m) {
+// Texels with no value: neither modelled nor substituted (pca::MaskedFill:
+// the inner mouth and the eyes, as the app draws them), or not covered by any
+// coarse triangle.
+cv::Mat unknown_texels(const pca::AppearanceModel& m, const pca::MaskedFill& fill) {
   const int R = m.image_size();
   cv::Mat unknown(R, R, CV_8UC1, cv::Scalar(255));
   for (int t : m.texels) unknown.data[t] = 0;
+  for (int t : fill.texels) unknown.data[t] = 0;
   const geom::TexelMap tm = geom::build_texel_map(m.topology);
   for (int y = 0; y < R; ++y)
     for (int x = 0; x < R; ++x)
@@ -212,15 +216,46 @@ ParamSequence track_sequence(const pca::AppearanceModel& m, const ParamTrack& tr
 FilledImages fill_model_images(const pca::AppearanceModel& m, int modes, bool textures) {
   check_model(m);
   const int K = mode_count(m, modes);
-  const cv::Mat unknown = unknown_texels(m);
+  // The masked texels as the app draws them (engine::face_data_from_model):
+  // the harmonic fill of the mean and of each mode, then the substitute's
+  // affine map (texture' = a texture + c, height' = height + offset; the
+  // offset and c go to the mean, a scales the modes too).
+  const pca::MaskedFill fill = (m.mask.empty() || cv::countNonZero(m.mask) == 0)
+                                   ? pca::MaskedFill{}
+                                   : pca::masked_fill_for(m);
+  const int R = m.image_size();
+  cv::Mat colour, offset;
+  if (!fill.texels.empty()) pca::substitute_maps(fill, R, colour, offset);
+  auto substitute = [&](cv::Mat& height, cv::Mat& texture, bool mean) {
+    if (colour.empty()) return;
+    for (int t : fill.texels) {
+      const int y = t / R, x = t % R;
+      const cv::Vec4f s = colour.at<cv::Vec4f>(y, x);
+      if (!height.empty() && mean) height.at<float>(y, x) += offset.at<float>(y, x);
+      if (!texture.empty()) {
+        cv::Vec3f& c = texture.at<cv::Vec3f>(y, x);
+        for (int ch = 0; ch < 3; ++ch) c[ch] = s[3] * c[ch] + (mean ? s[ch] : 0.0f);
+      }
+    }
+  };
+  const cv::Mat unknown = unknown_texels(m, fill);
   FilledImages out;
-  out.mean_texture = fill_unknown(pca::mean_texture_image(m), unknown);
-  out.mean_height = fill_unknown(pca::mean_height_image(m), unknown);
+  {
+    cv::Mat h = pca::mean_height_image(m), t = pca::mean_texture_image(m);
+    if (!fill.texels.empty()) pca::apply_masked_fill(fill, 0, h, t);
+    substitute(h, t, true);
+    out.mean_texture = fill_unknown(t, unknown);
+    out.mean_height = fill_unknown(h, unknown);
+  }
   out.height_modes.resize(K);
   if (textures) out.texture_modes.resize(K);
   tbb::parallel_for(0, K, [&](int k) {
-    out.height_modes[k] = fill_unknown(pca::mode_height_image(m, k), unknown);
-    if (textures) out.texture_modes[k] = fill_unknown(pca::mode_texture_image(m, k), unknown);
+    cv::Mat h = pca::mode_height_image(m, k),
+            t = textures ? pca::mode_texture_image(m, k) : cv::Mat();
+    if (!fill.texels.empty()) pca::apply_masked_fill(fill, k + 1, h, t);
+    substitute(h, t, false);
+    out.height_modes[k] = fill_unknown(h, unknown);
+    if (textures) out.texture_modes[k] = fill_unknown(t, unknown);
   });
   return out;
 }
@@ -230,9 +265,54 @@ MatX3f regenerate_positions(const pca::AppearanceModel& m, const geom::LodGrid& 
   return regenerate(m, grid, node_heights(grid, img, static_cast<int>(params.size())), params);
 }
 
+namespace {
+
+// Replaces the central differences of `f` (mean and modes) by the least-squares
+// fit to the exact regenerations at the rows of `params` (N x K, model units):
+// min over M, D of sum_i |X(b_i) - M - sum_k b_ik D_k|^2
+//   + lambda N sum_k sd_k^2 |D_k - D_k^cd|^2,
+// the ridge (lambda = 1e-3, in units of one sd) pulling a mode the frames
+// barely move toward its central difference. Normal equations in double,
+// accumulated over blocks of frames in order (deterministic), solved once.
+void fit_to_frames(const pca::AppearanceModel& m, const geom::LodGrid& grid, const NodeHeights& h,
+                   const Eigen::MatrixXf& params, LinearFace& f) {
+  const int K = f.num_modes(), N = static_cast<int>(params.rows());
+  const Eigen::Index P = f.mean.rows() * 3;
+  Eigen::VectorXd sdv(K);
+  for (int k = 0; k < K; ++k) sdv[k] = sd(m, k) > 0 ? sd(m, k) : 1.0;
+  // Columns: 1, b_k / sd_k (well scaled); rows of the solution: M, sd_k D_k.
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(K + 1, K + 1), RHS = Eigen::MatrixXd::Zero(K + 1, P);
+  const int block = 16;
+  for (int i0 = 0; i0 < N; i0 += block) {
+    const int n = std::min(block, N - i0);
+    Eigen::MatrixXd A(n, K + 1), X(n, P);
+    tbb::parallel_for(0, n, [&](int r) {
+      const Eigen::VectorXf b = params.row(i0 + r).transpose().head(K);
+      const MatX3f x = regenerate(m, grid, h, b);
+      X.row(r) = Eigen::Map<const Eigen::RowVectorXf>(x.data(), P).cast<double>();
+      A(r, 0) = 1.0;
+      for (int k = 0; k < K; ++k) A(r, k + 1) = b[k] / sdv[k];
+    });
+    G.noalias() += A.transpose() * A;
+    RHS.noalias() += A.transpose() * X;
+  }
+  const double lambda = 1e-3 * N;
+  for (int k = 0; k < K; ++k) {
+    G(k + 1, k + 1) += lambda;
+    RHS.row(k + 1) +=
+        lambda * sdv[k] * Eigen::Map<const Eigen::RowVectorXf>(f.modes[k].data(), P).cast<double>();
+  }
+  const Eigen::MatrixXd S = G.ldlt().solve(RHS);
+  Eigen::Map<Eigen::RowVectorXf>(f.mean.data(), P) = S.row(0).cast<float>();
+  for (int k = 0; k < K; ++k)
+    Eigen::Map<Eigen::RowVectorXf>(f.modes[k].data(), P) = (S.row(k + 1) / sdv[k]).cast<float>();
+}
+
+}  // namespace
+
 LinearFace linearise(const pca::AppearanceModel& m, const geom::LodGrid& grid,
                      const FilledImages& img, const FaceExportOptions& o,
-                     const Eigen::MatrixXf* cover) {
+                     const Eigen::MatrixXf* cover, const Eigen::MatrixXf* fit) {
   const int K = static_cast<int>(img.height_modes.size());
   if (!(o.range_sd > 0)) throw Error("glTF export: the mode range must be positive (--range)");
   const NodeHeights h = node_heights(grid, img, K);
@@ -263,6 +343,7 @@ LinearFace linearise(const pca::AppearanceModel& m, const geom::LodGrid& grid,
       f.upper[k] = std::max(f.upper[k], cover->col(k).maxCoeff());
     }
   }
+  if (fit && fit->rows() > 0) fit_to_frames(m, grid, h, *fit, f);
   // glTF stores the texture once: the mean, 8-bit.
   img.mean_texture.convertTo(f.texture, CV_8UC3, 255.0);
   if (o.color_morphs) {
@@ -352,15 +433,24 @@ FaceExport build_face_export(const pca::AppearanceModel& m, const FaceExportOpti
   const FilledImages img = fill_model_images(m, K, o.color_morphs);
   progress.step("linearising the modes", 0.3);
   const geom::LodGrid grid = geom::build_lod_grid(m.topology, o.lod);
-  out.face = linearise(m, grid, img, o, animated && o.cover_animation ? &seq.params : nullptr);
+  // The training performance the targets are fitted to (when asked and there
+  // is one with more frames than modes).
+  Eigen::MatrixXf training;
+  if (o.fit_training && static_cast<int>(m.frames.size()) > K)
+    training =
+        o.animation == AnimationSource::Training ? seq.params : training_sequence(m, K).params;
+  out.face = linearise(m, grid, img, o, animated && o.cover_animation ? &seq.params : nullptr,
+                       training.rows() ? &training : nullptr);
   progress.step("morph targets", 0.6);
   out.asset.mesh = to_morph_mesh(out.face, o.mapping);
   if (animated) {
     out.asset.animations.push_back(to_animation(out.face, o.mapping, seq));
     progress.step("linearity check", 0.8);
-    // At most 60 frames spread over the performance: enough for the report.
+    // Every frame of a fitted training performance (what the fit promises);
+    // else at most 60 frames spread over the performance.
     const int N = static_cast<int>(seq.params.rows());
-    const int step = std::max(1, N / 60);
+    const int step =
+        training.rows() && o.animation == AnimationSource::Training ? 1 : std::max(1, N / 60);
     Eigen::MatrixXf sample((N + step - 1) / step, K);
     for (int i = 0, r = 0; i < N; i += step) sample.row(r++) = seq.params.row(i);
     out.linearity = linearisation_error(m, grid, img, out.face, sample);

@@ -9,7 +9,10 @@
 // point on the coarse mesh and n() its interpolated, renormalised normal. glTF
 // morph targets are linear, so each mode's target is the central difference
 //   D_k = (X(+d_k e_k) - X(-d_k e_k)) / (2 d_k),   d_k = one standard deviation,
-// the secant of the mode over +-1 sd, and the mean mesh X(0) is exact.
+// the secant of the mode over +-1 sd, and the mean mesh X(0) is exact; or,
+// by default when the model keeps its training frames, mean and targets are
+// fitted by least squares to the exact regenerations of those frames (see
+// linearise), so linear blending follows the performance itself.
 // linearisation_error() reports how far X(0) + sum b_k D_k is from X(b).
 //
 // Masked texels (inner mouth, eyes) and texels outside the face have no
@@ -38,6 +41,10 @@ struct FaceExportOptions {
   WeightMapping mapping = WeightMapping::ShiftToLower;
   bool color_morphs = false;  // COLOR_0 deltas from the texture modes
   AnimationSource animation = AnimationSource::Training;
+  // Mean and targets fitted by least squares to the exact regeneration of the
+  // model's training frames (see linearise), when it keeps more frames than
+  // the export has modes; false: the central differences alone.
+  bool fit_training = true;
 };
 
 // The model's parameters and pose over time, in model units (b_k).
@@ -73,9 +80,15 @@ MatX3f regenerate_positions(const pca::AppearanceModel& model, const geom::LodGr
 // modes D_k, ranges +-range_sd sd (widened to `cover` when given), target
 // names "mode_1".., the filled mean texture, and with colour morphs the
 // per-vertex colour factors (linear light, relative to the mean texture).
+// With `fit` (N x K parameters, model units, N > K: the training frames) the
+// mean and modes are instead the least-squares fit of M + sum_k b_k D_k to
+// the exact regenerations X(b_i) of those frames, with a small ridge (1e-3
+// per sd) toward the central differences for modes the frames hardly move:
+// linear blending then reproduces the performance the model was built from
+// as closely as a linear model can, instead of being exact at b = 0 only.
 LinearFace linearise(const pca::AppearanceModel& model, const geom::LodGrid& grid,
                      const FilledImages& images, const FaceExportOptions& options,
-                     const Eigen::MatrixXf* cover = nullptr);
+                     const Eigen::MatrixXf* cover = nullptr, const Eigen::MatrixXf* fit = nullptr);
 
 struct LinearityReport {
   int samples = 0;

@@ -9,6 +9,7 @@
 #include "model/core/error.h"
 #include "model/geom/lod.h"
 #include "model/gltf/gltf_io.h"
+#include "model/pca/masked_fill.h"
 #include "tests/helpers.h"
 #include "tests/model/gltf/node_tools.h"
 #include "tests/model/gltf/test_model.h"
@@ -59,16 +60,84 @@ TEST_CASE("face export: the linear form stays close to the exact regeneration wi
   CHECK(r.max_mm < 0.5);
 }
 
-TEST_CASE("face export: masked and outside texels are filled smoothly", "[gltf][face]") {
+TEST_CASE(
+    "face export: the eyes and the inner mouth as the app draws them, outside texels filled "
+    "smoothly",
+    "[gltf][face]") {
   const pca::AppearanceModel m = make_model();
   const gltf::FilledImages img = gltf::fill_model_images(m, -1, true);
-  // Inside the eye mask, the texture continues its neighbours (about 0.4 + 0.3 x).
-  const cv::Vec3f eye = img.mean_texture.at<cv::Vec3f>(24, 18);
-  CHECK(eye[0] == Approx(0.4f + 0.3f * 18.5f / kR).margin(0.03));
-  CHECK(eye[1] == Approx(0.5f).margin(0.01));
-  // Outside the coarse mesh (the 4-texel border) too.
+  // Inside the eye mask: the renderer's substitute (engine::face_data_from_model),
+  // texture' = a fill + c and height' = fill + offset, for the mean; a fill
+  // for the modes.
+  const pca::MaskedFill fill = pca::masked_fill_for(m);
+  REQUIRE(fill.num_texels() > 0);
+  cv::Mat colour, offset;
+  pca::substitute_maps(fill, kR, colour, offset);
+  cv::Mat h = pca::mean_height_image(m), t = pca::mean_texture_image(m);
+  pca::apply_masked_fill(fill, 0, h, t);
+  cv::Mat h2 = pca::mode_height_image(m, 2), t2 = pca::mode_texture_image(m, 2);
+  pca::apply_masked_fill(fill, 3, h2, t2);
+  int eye = 0;
+  for (int i = 0; i < fill.num_texels(); ++i) {
+    const int y = fill.texels[i] / kR, x = fill.texels[i] % kR;
+    const cv::Vec4f s = colour.at<cv::Vec4f>(y, x);
+    for (int c = 0; c < 3; ++c) {
+      CHECK(img.mean_texture.at<cv::Vec3f>(y, x)[c] ==
+            Approx(s[3] * t.at<cv::Vec3f>(y, x)[c] + s[c]).margin(1e-5));
+      CHECK(img.texture_modes[2].at<cv::Vec3f>(y, x)[c] ==
+            Approx(s[3] * t2.at<cv::Vec3f>(y, x)[c]).margin(1e-5));
+    }
+    CHECK(img.mean_height.at<float>(y, x) ==
+          Approx(h.at<float>(y, x) + offset.at<float>(y, x)).margin(1e-5));
+    CHECK(img.height_modes[2].at<float>(y, x) == Approx(h2.at<float>(y, x)).margin(1e-5));
+    eye += std::abs(s[3] - 1) > 1e-3 || std::abs(offset.at<float>(y, x)) > 1e-3;
+  }
+  CHECK(eye > fill.num_texels() / 2);  // the substitute is not the plain fill
+  // Outside the coarse mesh (the 4-texel border): the pull-push fill continues the face.
   CHECK(img.mean_texture.at<cv::Vec3f>(1, 1)[1] == Approx(0.5f).margin(0.01));
   CHECK(img.texture_modes.size() == 3);
+}
+
+TEST_CASE(
+    "face export: targets fitted to the training frames follow them closer than central "
+    "differences",
+    "[gltf][face]") {
+  const geom::LodGrid grid = geom::build_lod_grid(make_model().topology, 6);
+  Eigen::MatrixXf train(20, 3);
+  {
+    const pca::AppearanceModel m = make_model();
+    for (int f = 0; f < 20; ++f) train.row(f) = m.frames[f].params.transpose();
+  }
+  // A linear model (no heights): the fit is exact, like the central differences.
+  {
+    const pca::AppearanceModel m = make_model(true);
+    const gltf::FilledImages img = gltf::fill_model_images(m, -1, false);
+    const gltf::LinearFace f =
+        gltf::linearise(m, grid, img, gltf::FaceExportOptions{}, nullptr, &train);
+    CHECK(gltf::linearisation_error(m, grid, img, f, train).max_mm < 1e-3);
+  }
+  // With heights, regeneration bends: the fit halves the error over the frames.
+  const pca::AppearanceModel m = make_model();
+  const gltf::FilledImages img = gltf::fill_model_images(m, -1, false);
+  const gltf::LinearFace cd = gltf::linearise(m, grid, img, gltf::FaceExportOptions{});
+  const gltf::LinearFace fit =
+      gltf::linearise(m, grid, img, gltf::FaceExportOptions{}, nullptr, &train);
+  const gltf::LinearityReport a = gltf::linearisation_error(m, grid, img, cd, train);
+  const gltf::LinearityReport b = gltf::linearisation_error(m, grid, img, fit, train);
+  WARN("over the 20 training frames: central differences max "
+       << a.max_mm << " rms " << a.rms_mm << " mm; fitted max " << b.max_mm << " rms " << b.rms_mm
+       << " mm");
+  CHECK(a.rms_mm > 1e-3);
+  CHECK(b.rms_mm < 0.5 * a.rms_mm);
+  CHECK(b.max_mm < a.max_mm);
+  // The export fits by default and reports over every training frame.
+  gltf::FaceExportOptions o;
+  o.lod = 6;
+  const gltf::FaceExport e = gltf::build_face_export(m, o);
+  CHECK(e.linearity.samples == 20);
+  CHECK(e.linearity.rms_mm == Approx(b.rms_mm).epsilon(1e-3));
+  o.fit_training = false;
+  CHECK(gltf::build_face_export(m, o).linearity.rms_mm == Approx(a.rms_mm).epsilon(1e-3));
 }
 
 TEST_CASE("face export: the training performance becomes the animation, with the pose",
