@@ -165,7 +165,9 @@ BENCHMARK(BM_LodRegenerate)->Unit(benchmark::kMillisecond);
 // the truth under the default. Environment: HEIGHTFACE_BENCH_FOLDS_SEEDS
 // (default "5101 5102"), HEIGHTFACE_BENCH_FOLDS_FRAMES (default 12),
 // HEIGHTFACE_BENCH_FOLDS_SMOOTHING (default "0 2"), HEIGHTFACE_BENCH_FOLDS_DEBUG
-// (a folder: frame 0's folds drawn on its height image, red on grey, mask blue).
+// (a folder: frame 0's folds drawn on its height image, red on grey, mask blue),
+// HEIGHTFACE_BENCH_FOLDS_DIR (an existing generated folder instead, with
+// HEIGHTFACE_BENCH_FOLDS_STEP: every n-th frame of it).
 // Seeds 1701 and 1702 belong to the fast test.
 void BM_Folds(benchmark::State& st) {
   const synth::PerformanceKind kind =
@@ -187,9 +189,10 @@ void BM_Folds(benchmark::State& st) {
   int worse = 0;
   for (auto _ : st) {
     for (std::uint64_t seed : seeds) {
-      const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                        ("hf_bench_folds_" + std::string(kind_name) + "_" +
-                                         std::to_string(seed) + "_" + std::to_string(frames));
+      std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                  ("hf_bench_folds_" + std::string(kind_name) + "_" +
+                                   std::to_string(seed) + "_" + std::to_string(frames));
+      if (const char* d = std::getenv("HEIGHTFACE_BENCH_FOLDS_DIR"); d && *d) dir = d;
       if (!std::filesystem::exists(dir / "sequence.json")) {
         synth::Options so;
         so.frames = frames;
@@ -205,6 +208,7 @@ void BM_Folds(benchmark::State& st) {
         fs.ray_smoothing = smoothing;
         fs.surface_error = true;
         if (const char* d = std::getenv("HEIGHTFACE_BENCH_FOLDS_DEBUG")) fs.debug_dir = d;
+        fs.frame_step = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_STEP", "1"));
         const auto counts = test::count_folds(dir, fs);
         std::printf(
             "folds %s seed %llu, ray smoothing %d, %d frames: truth mean %.1f max %d\n", kind_name,

@@ -40,8 +40,9 @@ struct FoldSetup {
   int ray_smoothing = kDefaultRaySmoothing;
   std::vector<int> levels{8, 16, 32};
   bool surface_error = false;  // also the rms distance to the clean surface (slower)
-  std::filesystem::path
-      debug_dir;  // non-empty: frame 0's folds drawn on its height image, per level
+  int frame_step = 1;          // every n-th frame only
+  // Non-empty: frame 0's folds drawn on its height image, per level.
+  std::filesystem::path debug_dir;
 };
 
 inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, const FoldSetup& s) {
@@ -72,7 +73,7 @@ inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, cons
   std::vector<LodGrid> grids;
   for (int level : s.levels) grids.push_back(build_lod_grid(topo, level));
   std::vector<FoldCount> out;
-  for (int f = 0; f < F; ++f) {
+  for (int f = 0; f < F; f += std::max(1, s.frame_step)) {
     const Frame frame = folder.read_frame(f);
     const EncodedFrame e = encode_frame(frame.mesh, frame.texture, px[f], topo, tm, eo);
     char name[64];
