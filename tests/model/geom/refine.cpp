@@ -108,6 +108,10 @@ TEST_CASE("steiner vertices: cut the largest heights and remove the folds of the
   const cv::Mat scan_mask = folder.read_mask();
   TopologyOptions topt;
   topt.image_size = 256;
+  // The paper's vertex normals, what the refinement was tuned on: with the
+  // smoothed rays (the default) its vertices made the folds of this case
+  // worse (31 -> 91 at L = 8, gcc release); docs/geometry.md.
+  topt.ray_smoothing = 0;
   RefineOptions ro;
   ro.max_vertices = 48;
   ro.image_size = 160;
