@@ -15,7 +15,10 @@
 //
 // The difference from the CPU reference (geom::bake_heights): rays along the
 // triangle's flat normal instead of the interpolated vertex normal (see
-// docs/gpu-baking.md for the measured effect).
+// docs/gpu-baking.md for the measured effect), and the vertex normals are the
+// paper's (CoarseTopology::ray_smoothing 0): the smoothed ray directions of
+// new topologies turn farther from the flat normals. The pipeline bakes on
+// the CPU.
 #include <opencv2/core.hpp>
 
 #include "engine/gl/objects.h"
