@@ -207,6 +207,11 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     for (std::size_t l = 0; l < a.size(); ++l)
       m.landmark_names.push_back(rd.string(a[l], "landmark_names[" + std::to_string(l) + "]"));
   }
+  if (auto rs = topo.find("ray_smoothing"); rs != topo.end()) {  // absent: written before the rays were smoothed
+    m.topology.ray_smoothing = rd.integer(*rs, "topology.ray_smoothing");
+    if (m.topology.ray_smoothing < 0 || m.topology.ray_smoothing > 16)
+      rd.fail("\"topology.ray_smoothing\" " + std::to_string(m.topology.ray_smoothing) + " is out of range (0..16)");
+  }
 
   const json& al = rd.field(j, "alignment", "");
   std::string sc = rd.string(rd.field(al, "scaling", "alignment"), "alignment.scaling");
@@ -520,7 +525,8 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vec
     j["fps"] = m.fps;
     j["topology"] = {{"triangles", rows_json(m.topology.triangles)},
                      {"mean_px", rows_json(m.topology.mean_px)},
-                     {"mean_img", rows_json(m.topology.mean_img)}};
+                     {"mean_img", rows_json(m.topology.mean_img)},
+                     {"ray_smoothing", m.topology.ray_smoothing}};
     if (!m.landmark_names.empty()) {
       if (static_cast<int>(m.landmark_names.size()) != L)
         throw Error(dir.string() + ": the model has " + std::to_string(m.landmark_names.size()) +
