@@ -51,57 +51,6 @@ void fill_holes(cv::Mat& s, int reach) {
   }
 }
 
-// Extends the surface to the texels no surface covers: each gets the point
-// of the cylinder through its own (angle, height) at the radius of the
-// nearest covered texel (smoothed), so the map is defined everywhere. A chin
-// that moves below frame 0's scan when the jaw opens then stays in the
-// head-fixed frames instead of leaving them for a black band.
-void extend_outside(cv::Mat& s, const Cylinder& cyl) {
-  const int W = s.cols, H = s.rows;
-  cv::Mat holes(s.size(), CV_8U);
-  cv::Mat radius(s.size(), CV_32F, cv::Scalar(0));
-  bool any = false, none = true;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const cv::Vec3f& v = s.at<cv::Vec3f>(y, x);
-      const bool ok = valid(v);
-      holes.at<uchar>(y, x) =
-          ok ? 0 : 255;  // distanceTransform: distance to the covered (zero) texels
-      any |= !ok, none &= !ok;
-      if (ok) radius.at<float>(y, x) = std::hypot(v[0] - cyl.cx, v[2] - cyl.cz);
-    }
-  if (!any || none) return;
-  cv::Mat dist, labels;
-  cv::distanceTransform(holes, dist, labels, cv::DIST_L2, cv::DIST_MASK_PRECISE,
-                        cv::DIST_LABEL_PIXEL);
-  // Label k -> the radius of the k-th covered texel.
-  std::vector<float> of_label(1, 0.0f);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      if (holes.at<uchar>(y, x) == 0) {  // covered: its own label
-        const int k = labels.at<int>(y, x);
-        if (k >= static_cast<int>(of_label.size())) of_label.resize(k + 1, 0.0f);
-        of_label[k] = radius.at<float>(y, x);
-      }
-  cv::Mat outside(s.size(), CV_32F);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      outside.at<float>(y, x) =
-          holes.at<uchar>(y, x) && labels.at<int>(y, x) < static_cast<int>(of_label.size())
-              ? of_label[labels.at<int>(y, x)]
-              : radius.at<float>(y, x);
-  cv::GaussianBlur(outside, outside, cv::Size(0, 0), 0.01 * W);
-  const float two_pi = 2.0f * 3.14159265358979f;
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      if (!holes.at<uchar>(y, x)) continue;
-      const float u = (x + 0.5f) / W, v = 1.0f - (y + 0.5f) / H;
-      const float a = (u - 0.5f) * two_pi, r = outside.at<float>(y, x);
-      s.at<cv::Vec3f>(y, x) = cv::Vec3f(cyl.cx + r * std::sin(a), cyl.y0 + v * (cyl.y1 - cyl.y0),
-                                        cyl.cz + r * std::cos(a));
-    }
-}
-
 }  // namespace
 
 HeadFixedFrames::HeadFixedFrames(const cv::Mat& texture0, const Mesh& mesh0,
@@ -118,7 +67,6 @@ HeadFixedFrames::HeadFixedFrames(const cv::Mat& texture0, const Mesh& mesh0,
         surface_.at<cv::Vec3f>(y, x) = cv::Vec3f(p.x(), p.y(), p.z());
       }
   fill_holes(surface_, kFillPx);
-  extend_outside(surface_, cylinder_);
   seq_.add_frame(texture0);
   poses_.emplace_back();
 }
