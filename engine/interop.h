@@ -5,7 +5,7 @@
 #include <glm/glm.hpp>
 #include <vector>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::engine {
 

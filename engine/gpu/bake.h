@@ -21,7 +21,7 @@
 #include "engine/gl/objects.h"
 #include "engine/gl/shader.h"
 #include "model/geom/encoded_frame.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::engine {
 

@@ -8,8 +8,8 @@
 #include <opencv2/core.hpp>
 
 #include "model/ingest/atlas.h"
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 
 namespace hf::engine {
 

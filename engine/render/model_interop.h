@@ -4,7 +4,7 @@
 // GridData. Everything else in engine/render sees only engine types.
 #include "engine/render/face_data.h"
 #include "engine/render/scan_view.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 #include "model/geom/encoded_frame.h"
 #include "model/geom/mask.h"
 #include "model/pca/appearance_model.h"

@@ -8,7 +8,7 @@
 #include "model/geom/height.h"
 #include "model/geom/height_process.h"
 #include "model/geom/lift.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom {
 

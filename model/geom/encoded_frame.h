@@ -18,7 +18,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom {
 

@@ -9,7 +9,7 @@
 
 #include "model/core/progress.h"
 #include "model/geom/encoded_frame.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom {
 

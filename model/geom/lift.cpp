@@ -9,7 +9,7 @@
 
 #include "model/core/error.h"
 #include "model/geom/coarse.h"
-#include "model/scan/cylinder.h"
+#include "model/core/cylinder.h"
 
 namespace hf::geom {
 

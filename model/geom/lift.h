@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "model/geom/encoded_frame.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom {
 

@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 
 #include "model/geom/encoded_frame.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom {
 

@@ -27,7 +27,7 @@
 
 #include "model/geom/coarse.h"
 #include "model/geom/encode.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom {
 

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::gltf {
 

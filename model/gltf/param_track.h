@@ -29,7 +29,7 @@
 #include <string_view>
 #include <vector>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::gltf {
 

@@ -5,8 +5,8 @@
 // pipeline expects. The GPU path is engine/ingest/atlas_gl.h; both agree.
 #include <opencv2/core.hpp>
 
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 #include "model/scan/scan_folder.h"
 
 namespace hf::ingest {

@@ -160,24 +160,6 @@ void write_cameras_json(const fs::path& path, const std::vector<Camera>& cameras
   write_file_atomic(path, j.dump(2) + "\n");
 }
 
-cv::Size fused_texture_size(const fs::path& scan_dir) {
-  const fs::path seq = scan_dir / "sequence.json";
-  cv::Size size(1024, 1024);
-  if (!fs::exists(seq)) return size;
-  json j;
-  try {
-    j = json::parse(read_file(seq));
-  } catch (const json::exception& e) {
-    throw Error(seq.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!j.is_object() || !j.contains("texture_size")) return size;
-  const json& t = j["texture_size"];
-  if (!t.is_array() || t.size() != 2 || !t[0].is_number_integer() || !t[1].is_number_integer() ||
-      t[0].get<int>() < 16 || t[1].get<int>() < 16 || t[0].get<int>() > 16384 || t[1].get<int>() > 16384)
-    throw Error(seq.string() + ": \"texture_size\" must be [width, height], 16 to 16384 px");
-  return {t[0].get<int>(), t[1].get<int>()};
-}
-
 fs::path camera_image_path(const fs::path& mesh_path, const std::string& camera_name) {
   const fs::path base = mesh_path.parent_path() / (mesh_path.stem().string() + "_" + camera_name);
   for (const char* ext : {".png", ".jpg", ".jpeg", ".bmp", ".PNG", ".JPG"}) {

@@ -22,7 +22,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::ingest {
 
@@ -48,10 +48,6 @@ struct Camera {
 std::vector<Camera> parse_cameras_json(std::string_view text, const std::filesystem::path& name);
 std::vector<Camera> read_cameras_json(const std::filesystem::path& path);
 void write_cameras_json(const std::filesystem::path& path, const std::vector<Camera>& cameras);
-
-// The size of the cylindrical texture a camera folder asks for: sequence.json
-// "texture_size": [w, h], default 1024 x 1024. Throws hf::Error when malformed.
-cv::Size fused_texture_size(const std::filesystem::path& scan_dir);
 
 // The image of camera `camera_name` for the frame whose mesh is `mesh_path`:
 // <folder>/<mesh stem>_<camera_name>.{png,jpg,jpeg,bmp} (the first that exists).

@@ -4,8 +4,8 @@
 // triangle, and where in it, each cylindrical texel shows).
 #include <opencv2/core.hpp>
 
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 
 namespace hf::ingest {
 

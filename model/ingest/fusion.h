@@ -24,8 +24,8 @@
 #include "model/core/progress.h"
 #include "model/ingest/atlas.h"
 #include "model/ingest/cameras.h"
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 
 namespace hf::ingest {
 

@@ -8,7 +8,7 @@
 
 #include "model/ingest/image_ops.h"
 #include "model/ingest/seam.h"
-#include "model/scan/cylinder.h"
+#include "model/core/cylinder.h"
 
 namespace hf::ingest {
 namespace {

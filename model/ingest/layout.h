@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::ingest {
 

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::ingest {
 

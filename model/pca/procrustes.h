@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::pca {
 

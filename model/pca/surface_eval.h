@@ -10,7 +10,7 @@
 
 #include "model/core/progress.h"
 #include "model/pca/appearance_model.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::pca {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf {
 

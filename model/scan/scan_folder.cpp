@@ -15,7 +15,6 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
-#include "model/ingest/cameras.h"
 #include "model/scan/json_util.h"
 #include "model/scan/mesh_io.h"
 
@@ -240,7 +239,7 @@ ScanFolder::ScanFolder(const fs::path& dir) : dir_(dir) {
     frames_.push_back(std::move(f));
   }
 
-  texture_size_ = cameras ? ingest::fused_texture_size(dir) : read_texture_file(frames_[0].texture).size();
+  texture_size_ = cameras ? fused_texture_size(dir) : read_texture_file(frames_[0].texture).size();
 
   if (!info_.y_range_given) {
     // docs/scan-format.md: the first frame's bounding box in y, padded by 5 % at both ends.
@@ -333,6 +332,24 @@ cv::Mat ScanFolder::read_mask() const {
   // White means "leave out"; anything lighter than mid-grey counts as white.
   cv::threshold(m, m, 127, 255, cv::THRESH_BINARY);
   return m;
+}
+
+cv::Size fused_texture_size(const fs::path& scan_dir) {
+  const fs::path seq = scan_dir / "sequence.json";
+  cv::Size size(1024, 1024);
+  if (!fs::exists(seq)) return size;
+  json j;
+  try {
+    j = json::parse(read_file(seq));
+  } catch (const json::exception& e) {
+    throw Error(seq.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("texture_size")) return size;
+  const json& t = j["texture_size"];
+  if (!t.is_array() || t.size() != 2 || !t[0].is_number_integer() || !t[1].is_number_integer() ||
+      t[0].get<int>() < 16 || t[1].get<int>() < 16 || t[0].get<int>() > 16384 || t[1].get<int>() > 16384)
+    throw Error(seq.string() + ": \"texture_size\" must be [width, height], 16 to 16384 px");
+  return {t[0].get<int>(), t[1].get<int>()};
 }
 
 }  // namespace hf

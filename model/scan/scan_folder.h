@@ -11,9 +11,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "model/scan/cylinder.h"
+#include "model/core/cylinder.h"
 #include "model/scan/landmarks.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf {
 
@@ -88,6 +88,11 @@ class ScanFolder {
 // cylinder.center [cx, cz], cylinder.y_range [y0, y1] with y0 < y1. Unknown
 // fields are ignored. Throws hf::Error naming `name` and the field.
 SequenceInfo parse_sequence_json(std::string_view text, const std::filesystem::path& name);
+
+// The size of the cylindrical texture a camera folder asks for (model/ingest
+// fuses its camera images into it): sequence.json "texture_size": [w, h],
+// default 1024 x 1024. Throws hf::Error when malformed.
+cv::Size fused_texture_size(const std::filesystem::path& scan_dir);
 
 // Reads an image file as CV_8UC3 BGR. Throws hf::Error naming the file.
 cv::Mat read_texture_file(const std::filesystem::path& path);

@@ -13,8 +13,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 
 namespace hf::synth {
 

@@ -7,8 +7,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 #include "model/synth/head.h"
 #include "model/synth/skin.h"
 

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 #include "model/synth/head.h"
 #include "model/synth/raster.h"
 

@@ -15,8 +15,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "model/scan/cylinder.h"
-#include "model/scan/mesh.h"
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 #include "model/track/head_pose.h"
 #include "model/track/ncc.h"
 

@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::track {
 

@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 #include "model/track/tracks.h"
 
 namespace hf::track {

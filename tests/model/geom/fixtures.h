@@ -8,7 +8,7 @@
 
 #include "model/geom/coarse.h"
 #include "model/geom/encoded_frame.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom::test {
 

@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "model/geom/height.h"
-#include "model/scan/mesh.h"
+#include "model/core/mesh.h"
 
 namespace hf::geom::test {
 

@@ -16,7 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/atomic_file.h"
-#include "model/scan/cylinder.h"
+#include "model/core/cylinder.h"
 #include "model/scan/ground_truth.h"
 #include "model/scan/scan_folder.h"
 #include "model/scan/mesh_io.h"
