@@ -149,11 +149,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       progress.sub(0.0, 0.8));
   gltf::WriteOptions w;
   if (a.has("--quantize")) w.encoding = gltf::Encoding::Quantized;
-  if (a.has("--compress")) {
-    if (!gltf::meshopt_supported())
-      throw UsageError("--compress: this build has no libmeshoptimizer (install libmeshoptimizer-dev and rebuild)");
-    w.compression = gltf::Compression::Meshopt;
-  }
+  if (a.has("--compress")) w.compression = gltf::Compression::Meshopt;
   const gltf::WriteReport r = gltf::write_gltf(out, e.asset, w);
   finish_progress(g);
   for (const auto& msg : e.warnings) std::fprintf(stderr, "warning: %s\n", msg.c_str());

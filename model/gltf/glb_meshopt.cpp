@@ -3,9 +3,7 @@
 #include <cstdint>
 #include <cstring>
 
-#ifdef HEIGHTFACE_HAVE_MESHOPT
 #include <meshoptimizer.h>
-#endif
 
 #include "model/core/error.h"
 
@@ -97,10 +95,6 @@ void split_glb(std::string_view b, const std::string& name, json& j,
                b.begin() + static_cast<std::ptrdiff_t>(at + 8 + len));
   }
 }
-
-#ifdef HEIGHTFACE_HAVE_MESHOPT
-
-bool meshopt_available() { return true; }
 
 void meshopt_compress(json& j, std::vector<unsigned char>& bin) {
   meshopt_encodeVertexVersion(0);  // the version EXT_meshopt_compression specifies
@@ -247,23 +241,5 @@ void meshopt_decompress(json& j, std::vector<unsigned char>& bin, const std::str
   j["buffers"] = json::array({{{"byteLength", bin.size()}}});
   drop_extension(j, kExt);
 }
-
-#else
-
-bool meshopt_available() { return false; }
-
-void meshopt_compress(json&, std::vector<unsigned char>&) {
-  throw Error(
-      "glTF export: this build has no meshoptimizer, so it cannot write EXT_meshopt_compression; "
-      "install libmeshoptimizer-dev and rebuild, or leave out --compress");
-}
-
-void meshopt_decompress(json&, std::vector<unsigned char>&, const std::string& name) {
-  throw Error(name +
-              ": the file needs EXT_meshopt_compression, which this build cannot decode (install "
-              "libmeshoptimizer-dev and rebuild)");
-}
-
-#endif
 
 }  // namespace hf::gltf::detail

@@ -1,7 +1,7 @@
 #pragma once
 // Internals of the glTF writer and reader (not for other stages): the GLB
 // container, and EXT_meshopt_compression of vertex and index bufferViews with
-// Debian's libmeshoptimizer when the build found it (HEIGHTFACE_HAVE_MESHOPT).
+// Debian's libmeshoptimizer (required by the build).
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -16,15 +16,11 @@ std::string assemble_glb(const nlohmann::json& json, const std::vector<unsigned 
 void split_glb(std::string_view glb, const std::string& name, nlohmann::json& json,
                std::vector<unsigned char>& bin);
 
-// Whether this build can write and read EXT_meshopt_compression.
-bool meshopt_available();
-
 // Compresses every vertex attribute and index bufferView of buffer 0
 // (ATTRIBUTES and TRIANGLES modes, codec version 0 / 1, no filters): the
 // compressed streams stay in buffer 0, the views move to a fallback buffer 1
 // with no data, and the extension is marked used and required. Other views
-// (images, animation) stay uncompressed in buffer 0. Throws hf::Error when the
-// build has no meshoptimizer.
+// (images, animation) stay uncompressed in buffer 0.
 void meshopt_compress(nlohmann::json& json, std::vector<unsigned char>& bin);
 
 // The inverse, for files from any writer: decodes every compressed view into

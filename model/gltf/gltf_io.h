@@ -29,8 +29,8 @@ namespace hf::gltf {
 // separate files beside it (NAME.bin, NAME_basecolor.png). Auto: by extension.
 enum class Container { Auto, Glb, GltfSeparate };
 enum class Encoding { Float, Quantized };
-// EXT_meshopt_compression of the vertex and index data (needs a build with
-// libmeshoptimizer: meshopt_supported()). Khronos' validator does not know the
+// EXT_meshopt_compression of the vertex and index data (libmeshoptimizer,
+// in every build). Khronos' validator does not know the
 // extension; three.js (with its MeshoptDecoder), Babylon.js and gltfpack do.
 enum class Compression { None, Meshopt };
 
@@ -59,9 +59,6 @@ struct WriteReport {
 // Limits of common engines, for the warnings.
 inline constexpr int kGuaranteedMorphedAttributes = 8;  // glTF 2.0's implementation note
 inline constexpr int kCommonMaxTargets = 256;
-
-// Whether this build writes and reads EXT_meshopt_compression.
-bool meshopt_supported();
 
 // Warnings about the target count (empty when none applies).
 std::vector<std::string> target_warnings(const MorphMesh& mesh);

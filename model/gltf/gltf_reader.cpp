@@ -481,8 +481,6 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
   return decode(model, name.string());
 }
 
-bool meshopt_supported() { return detail::meshopt_available(); }
-
 Asset read_gltf(const std::filesystem::path& path) {
   const std::string bytes = read_file(path);
   const auto dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();

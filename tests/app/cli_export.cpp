@@ -70,7 +70,6 @@ TEST_CASE("cli export: .gltf with separate files, quantized, colour morphs, two 
 
 TEST_CASE("cli export: --compress writes a smaller EXT_meshopt_compression file that reads back",
           "[cli][export]") {
-  if (!hf::gltf::meshopt_supported()) return;  // a build without libmeshoptimizer
   hf::test::TempDir dir("cli_export");
   hf::pca::save_model(dir / "model", hf::test::make_model());
   const std::string q = hf::test::shell_quote(dir.path().string());

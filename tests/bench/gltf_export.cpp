@@ -65,10 +65,6 @@ void BM_EncodeGlb(benchmark::State& state) {
   hf::gltf::WriteOptions o;
   o.encoding = enc;
   if (state.range(2)) {
-    if (!hf::gltf::meshopt_supported()) {
-      state.SkipWithError("this build has no libmeshoptimizer");
-      return;
-    }
     o.compression = hf::gltf::Compression::Meshopt;
   }
   size_t bytes = 0;

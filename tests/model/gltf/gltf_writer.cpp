@@ -335,10 +335,6 @@ TEST_CASE("glTF reader: refuses an image whose bufferView leaves the buffer (fuz
 
 TEST_CASE("glTF: EXT_meshopt_compression shrinks the file and decodes to the same mesh",
           "[gltf][meshopt]") {
-  if (!gltf::meshopt_supported()) {
-    WARN("this build has no libmeshoptimizer: EXT_meshopt_compression is not tested");
-    return;
-  }
   test::TempDir dir("gltf_meshopt");
   const gltf::LinearFace f = test::synthetic_face(40, 4);
   gltf::Asset a;
