@@ -38,32 +38,51 @@ set(HEIGHTFACE_SANITIZE_MODEL_OPT -O1 CACHE STRING "Optimisation of heightface_m
 add_library(heightface_warnings INTERFACE)
 target_compile_options(heightface_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
-find_package(Eigen3 3.3 REQUIRED CONFIG)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo video calib3d)
-find_package(OpenMesh CONFIG REQUIRED)
-find_package(nlohmann_json 3 REQUIRED CONFIG)
-find_package(TinyGLTF CONFIG REQUIRED)
-find_package(embree 3 CONFIG REQUIRED)
-find_package(TBB CONFIG REQUIRED COMPONENTS tbb)
-find_package(Threads REQUIRED)
+# Every external library as one target, hf::<name> (third_party/CMakeLists.txt).
+add_subdirectory(third_party)
+
+# Include roots. Sources name headers from the repository root
+# ("model/scan/mesh_io.h"), but no target gets the whole root: each library
+# publishes only its own folder, through a directory under the build tree that
+# holds a link to it (include/<target>/<folder> -> source folder). A header of
+# a library a target does not link is then not found at all, so a wrong
+# dependency is a compile error, not a habit.
+function(heightface_include_root target folder)
+  set(root ${PROJECT_BINARY_DIR}/include/${target})
+  get_filename_component(parent ${root}/${folder} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    target_include_directories(${target} PRIVATE ${root})
+  else()
+    target_include_directories(${target} PUBLIC ${root})
+  endif()
+endfunction()
+
+# The layer rules the link graph cannot see (system headers are visible to
+# every target): fails the configure when a file under <folder> includes a
+# header matching <regex>.
+function(heightface_forbid_includes folder regex why)
+  file(GLOB_RECURSE files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.h
+       ${PROJECT_SOURCE_DIR}/${folder}/*.cpp)
+  foreach(file IN LISTS files)
+    file(STRINGS ${file} hits REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](${regex})")
+    if(hits)
+      file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${file})
+      message(FATAL_ERROR "${rel}: ${hits}: ${why}")
+    endif()
+  endforeach()
+endfunction()
 
 add_subdirectory(model)
 if(HEIGHTFACE_BUILD_GUI)
-  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-  find_package(glfw3 CONFIG REQUIRED)
-  find_package(glm CONFIG REQUIRED)
-  find_package(PkgConfig REQUIRED)
-  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
   add_subdirectory(engine)
 endif()
 add_subdirectory(app)
 
-# tests/ also holds the libFuzzer targets: .ci/fuzz.sh builds them with tests off.
+# tests/ also holds the libFuzzer targets (tests/fuzz).
 if(HEIGHTFACE_BUILD_TESTS OR HEIGHTFACE_BUILD_FUZZERS)
   enable_testing()
-  find_package(Catch2 2 REQUIRED CONFIG)
-  include(Catch)
   add_subdirectory(tests)
-elseif(HEIGHTFACE_BUILD_FUZZERS)
-  add_subdirectory(tests/fuzz)
 endif()

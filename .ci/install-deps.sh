@@ -4,9 +4,9 @@
 set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libglfw3-dev libglm-dev libimgui-dev libopencv-dev libopenmesh-dev
+  libglfw3-dev libglm-dev libimgui-dev libopencv-dev
   libeigen3-dev libtinygltf-dev catch2 libembree-dev libtbb-dev
-  nlohmann-json3-dev libstb-dev libbenchmark-dev
+  nlohmann-json3-dev libbenchmark-dev
   xvfb xauth libegl-dev libegl1-mesa-dev libgl1-mesa-dri libgles-dev mesa-utils
   clang libclang-rt-14-dev libmeshoptimizer-dev
 )

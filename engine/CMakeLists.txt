@@ -15,7 +15,15 @@ add_custom_command(OUTPUT ${HEIGHTFACE_EMBEDDED_SHADERS}
   DEPENDS ${HEIGHTFACE_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
   COMMENT "Embedding shaders/*.glsl" VERBATIM)
 add_library(heightface_engine STATIC ${HEIGHTFACE_ENGINE_SOURCES} ${HEIGHTFACE_EMBEDDED_SHADERS})
+heightface_include_root(heightface_engine engine)
 target_compile_definitions(heightface_engine PUBLIC GL_GLEXT_PROTOTYPES)
+# From the model, the engine takes plain data and the CPU references its GPU
+# paths must agree with: core (Mesh, Cylinder, errors), geom (EncodedFrame,
+# masks), pca (AppearanceModel, the masked fill), ingest (the atlas
+# reprojection). Never the scan stage (it never reads a scan file): that stage
+# is not linked here, and no engine file may include its headers.
 target_link_libraries(heightface_engine
-  PUBLIC heightface_model OpenGL::OpenGL OpenGL::EGL glm::glm glfw
+  PUBLIC model_core model_geom model_ingest model_pca hf::gl hf::glm hf::glfw
   PRIVATE heightface_warnings)
+heightface_forbid_includes(engine "model/scan/|app/|imgui"
+                           "the engine never reads scan files nor knows the app (docs/design.md)")

@@ -1,4 +1,7 @@
 # Tests mirror the source tree: tests/model/<stage>.cpp for model/<stage>/.
+# They name their own helpers from the repository root ("tests/helpers.h"), so
+# the tests (and only they) have the root on their include path.
+include(${Catch2_DIR}/Catch.cmake)
 file(GLOB_RECURSE HEIGHTFACE_TEST_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 # heightface_fuzz_readers (the readers behind the fuzz targets, replayed by
@@ -7,8 +10,12 @@ file(GLOB_RECURSE HEIGHTFACE_TEST_SOURCES CONFIGURE_DEPENDS
 add_subdirectory(fuzz)
 
 add_executable(heightface_tests main.cpp ${HEIGHTFACE_TEST_SOURCES})
-target_link_libraries(heightface_tests PRIVATE heightface_model heightface_fuzz_readers Catch2::Catch2 heightface_warnings)
+target_include_directories(heightface_tests PRIVATE ${PROJECT_SOURCE_DIR})
+# calib3d: the reference projection (cv::projectPoints) of the camera tests.
+target_link_libraries(heightface_tests PRIVATE heightface_model heightface_fuzz_readers hf::catch2
+                      hf::opencv_calib3d heightface_warnings)
 target_compile_definitions(heightface_tests PRIVATE
+  HEIGHTFACE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   HEIGHTFACE_CLI_PATH="$<TARGET_FILE:heightface-cli>")
 add_dependencies(heightface_tests heightface-cli)
@@ -22,7 +29,9 @@ if(TARGET heightface_engine)
   file(GLOB_RECURSE HEIGHTFACE_GL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp)
   if(HEIGHTFACE_GL_TEST_SOURCES)
     add_executable(heightface_gl_tests main.cpp ${HEIGHTFACE_GL_TEST_SOURCES})
-    target_link_libraries(heightface_gl_tests PRIVATE heightface_engine Catch2::Catch2 heightface_warnings)
+    target_include_directories(heightface_gl_tests PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(heightface_gl_tests PRIVATE heightface_engine heightface_model hf::catch2
+                          heightface_warnings)
     target_compile_definitions(heightface_gl_tests PRIVATE
       HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
     catch_discover_tests(heightface_gl_tests TEST_PREFIX "engine: "
@@ -31,19 +40,24 @@ if(TARGET heightface_engine)
 endif()
 
 if(HEIGHTFACE_BUILD_BENCHMARKS)
-  find_package(benchmark CONFIG)
-  if(benchmark_FOUND)
+  if(TARGET hf::benchmark)
     file(GLOB HEIGHTFACE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
     foreach(src ${HEIGHTFACE_BENCH_SOURCES})
       get_filename_component(name ${src} NAME_WE)
       add_executable(bench_${name} ${src})
-      target_link_libraries(bench_${name} PRIVATE heightface_model benchmark::benchmark heightface_warnings)
+      target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+      target_link_libraries(bench_${name} PRIVATE heightface_model hf::benchmark heightface_warnings)
+      if(name STREQUAL "track")  # the optical-flow baseline (cv::calcOpticalFlowPyrLK)
+        target_link_libraries(bench_${name} PRIVATE hf::opencv_video)
+      endif()
       if(name MATCHES "^(gl|gui)_" AND TARGET heightface_engine)  # GPU benchmarks (headless EGL)
         target_link_libraries(bench_${name} PRIVATE heightface_engine)
       endif()
       if(name MATCHES "^gui_" AND TARGET heightface)  # benchmarks that run the GUI binary
         target_compile_definitions(bench_${name} PRIVATE HEIGHTFACE_GUI_PATH="$<TARGET_FILE:heightface>")
         add_dependencies(bench_${name} heightface)
+        # As the GUI does: its allocator policy (app/gui/allocator.h).
+        target_sources(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/app/gui/allocator.cpp)
       endif()
     endforeach()
   endif()

@@ -18,10 +18,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "app/gui/allocator.h"
 #include "app/gui/app.h"
 #include "engine/gl/context.h"
 #include "engine/gl/objects.h"
-#include "engine/render/allocator.h"
 #include "engine/render/offscreen.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -115,8 +115,8 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
   // --- set up
-  hf::engine::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
-  hf::engine::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
+  hf::gui::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
+  hf::gui::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
   hf::gui::App app;
   app.process_age_s = process_age_s();
   try {

@@ -28,7 +28,7 @@
 
 #include "../engine/test_face.h"
 #include "engine/gl/context.h"
-#include "engine/render/allocator.h"
+#include "app/gui/allocator.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/offscreen.h"
 #include "model/core/atomic_file.h"
@@ -317,11 +317,11 @@ BENCHMARK(BM_App_Frame)
 }  // namespace
 
 int main(int argc, char** argv) {
-  // As the GUI does (engine/render/allocator.h); HEIGHTFACE_BENCH_NO_MALLOPT=1
+  // As the GUI does (app/gui/allocator.h); HEIGHTFACE_BENCH_NO_MALLOPT=1
   // measures without either.
   if (!std::getenv("HEIGHTFACE_BENCH_NO_MALLOPT")) {
-    hf::engine::reexec_with_huge_pages(argv);
-    hf::engine::keep_freed_memory_for_gl();
+    hf::gui::reexec_with_huge_pages(argv);
+    hf::gui::keep_freed_memory_for_gl();
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

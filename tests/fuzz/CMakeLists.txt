@@ -2,6 +2,8 @@
 # every libFuzzer target and into heightface_tests, which replays the corpus.
 add_library(heightface_fuzz_readers STATIC targets.cpp)
 target_link_libraries(heightface_fuzz_readers PUBLIC heightface_model PRIVATE heightface_warnings)
+# The fuzz targets and the replay name targets.h from the repository root.
+target_include_directories(heightface_fuzz_readers PUBLIC ${PROJECT_SOURCE_DIR})
 
 # libFuzzer targets, one per tests/fuzz/<name>.cpp, built as tests/fuzz_<name>
 # (clang only; see .ci/fuzz.sh). Added from tests/ or, when the test suite is

@@ -1,4 +1,4 @@
-#include "engine/render/allocator.h"
+#include "app/gui/allocator.h"
 
 #include <malloc.h>
 #include <unistd.h>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-namespace hf::engine {
+namespace hf::gui {
 
 void keep_freed_memory_for_gl() {
 #ifdef M_TRIM_THRESHOLD
@@ -27,4 +27,4 @@ void reexec_with_huge_pages(char** argv) {
   // Still here: run as we are (the variable stays, so no second try).
 }
 
-}  // namespace hf::engine
+}  // namespace hf::gui

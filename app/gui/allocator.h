@@ -1,4 +1,7 @@
 #pragma once
+// Process policy of the GUI program (also used by bench_gui_frame, which
+// measures the GUI's frame): how this process uses glibc's allocator.
+//
 // Mesa's software rasteriser (llvmpipe) allocates and frees its per-draw
 // vertex and bin storage every frame. glibc then trims the freed top of the
 // heap back to the kernel, and the next frame faults every page in again: at
@@ -6,7 +9,7 @@
 // thread's CPU time, measured with perf in bench_gui_frame). Keeping freed
 // memory in the process (a high trim threshold and some top padding) removes
 // it. Call once at start, before the first GL context.
-namespace hf::engine {
+namespace hf::gui {
 
 void keep_freed_memory_for_gl();
 
@@ -22,4 +25,4 @@ void keep_freed_memory_for_gl();
 // thing in main, before any thread or file is opened.
 void reexec_with_huge_pages(char** argv);
 
-}  // namespace hf::engine
+}  // namespace hf::gui
