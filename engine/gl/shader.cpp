@@ -2,25 +2,19 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <glm/gtc/type_ptr.hpp>
 #include <regex>
 #include <sstream>
 #include <utility>
 
+#include "engine/gl/context.h"
 #include "engine/gl/embedded_shaders.h"
+#include "model/core/atomic_file.h"
 #include "model/core/error.h"
 
 namespace hf::engine {
 
 namespace {
-
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Expands `#include "x.glsl"` lines and inserts the defines after #version.
 // Each file gets a source-string number (GLSL `#line L S`) so the compiler's
@@ -106,7 +100,7 @@ GLuint compile(const ShaderSource& src, const std::vector<std::string>& defines)
 std::string shader_text(const std::string& name) {
   if (const char* dir = std::getenv("HEIGHTFACE_SHADERS_DIR"); dir && *dir) {
     const std::filesystem::path p = std::filesystem::path(dir) / name;
-    if (std::filesystem::exists(p)) return read_text(p);
+    if (std::filesystem::exists(p)) return read_file(p);
   }
   if (const char* s = embedded_shader(name)) return s;
   throw Error("no shader named shaders/" + name +

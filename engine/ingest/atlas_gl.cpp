@@ -16,12 +16,7 @@ namespace hf::engine {
 ingest::CylindricalFrame reproject_atlas_gpu(const Mesh& mesh, const cv::Mat& atlas_texture,
                                              const Cylinder& cylinder, cv::Size size,
                                              const ingest::AtlasOptions& options) {
-  if (!mesh.has_uv())
-    throw Error("the mesh has no texture coordinates, so its atlas texture cannot be "
-                "reprojected; give every face vt indices, or mark the sequence "
-                "\"texture_projection\": \"cylindrical\"");
-  if (atlas_texture.empty() || atlas_texture.type() != CV_8UC3)
-    throw Error("the atlas texture is empty or not an 8-bit colour image");
+  ingest::check_atlas_input(mesh, atlas_texture);
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (atlas_texture.cols > max_size || atlas_texture.rows > max_size || size.width > max_size ||

@@ -14,6 +14,9 @@ namespace hf::engine {
 //   triangles      #T coarse triangles, indices into the landmarks
 //   mean_img       #L landmark positions in the mean-shape image, texels
 //                  (origin at the top-left corner, texel centres at +0.5)
+//   owner          R x R CV_32SC1: the coarse triangle covering each texel
+//                  centre, -1 outside the face (geom::TexelMap::triangle,
+//                  geom::build_texel_map: the one rasterisation rule)
 //   mean_shape     #L coarse 3D shape, mm (model coordinates)
 //   shape_modes    K x #L, mm per unit parameter
 //   mean_height    R x R CV_32FC1 mm (0 outside the face and at masked texels)
@@ -41,6 +44,7 @@ struct FaceData {
   int image_size = 0;
   std::vector<glm::ivec3> triangles;
   std::vector<glm::vec2> mean_img;
+  cv::Mat owner;
   std::vector<glm::vec3> mean_shape;
   std::vector<std::vector<glm::vec3>> shape_modes;
   cv::Mat mean_height;

@@ -59,6 +59,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
       if (t[c] < 0 || t[c] >= landmarks_)
         throw Error("face renderer: a coarse triangle indexes landmark " + std::to_string(t[c]) +
                     " of " + std::to_string(landmarks_));
+  check_image(d.owner, size_, CV_32SC1, "owner");
   check_image(d.mean_height, size_, CV_32FC1, "mean_height");
   check_image(d.mean_texture, size_, CV_32FC3, "mean_texture");
   for (int k = 0; k < modes_; ++k) {
@@ -193,7 +194,6 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     glClear(GL_DEPTH_BUFFER_BIT);
     glClearDepth(1.0);
   }
-  owner_ = make_target(size_, size_, GL_R32F, fb_owner_);
   synth_->set_filter(GL_LINEAR, GL_LINEAR);  // the face samples height bilinearly
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 
@@ -210,34 +210,10 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
                                        {"v_model", "v_normal", "v_uv", "v_height"});
   prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"});
   prog_coarse_ = Program::from_files({"coarse_overlay.vert.glsl", "flat_color.frag.glsl"});
-  {
-    // The owner map, once: the coarse triangles at their image positions.
-    Program owner = Program::from_files({"owner.vert.glsl", "owner.frag.glsl"});
-    fb_owner_.bind();
-    glViewport(0, 0, size_, size_);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_BLEND);
-    glClearColor(-1, 0, 0, 0);
-    glClear(GL_COLOR_BUFFER_BIT);
-    owner.use();
-    img_->bind(0);
-    tris_->bind(1);
-    owner.set("u_img", 0);
-    owner.set("u_tris", 1);
-    owner.set("u_size", static_cast<float>(size_));
-    empty_vao_.bind();
-    glDrawArrays(GL_TRIANGLES, 0, 3 * triangles_);
-    glBindVertexArray(0);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    glClearColor(0, 0, 0, 0);
-    // A CPU copy for set_grid (the shading normal's sample points).
-    const cv::Mat owner_map = engine::read_texture(*owner_, CV_32FC1);
-    owner_cpu_.resize(static_cast<size_t>(size_) * size_);
-    for (int y = 0; y < size_; ++y)
-      for (int x = 0; x < size_; ++x) owner_cpu_[static_cast<size_t>(y) * size_ + x] = static_cast<int>(owner_map.at<float>(y, x));
-    img_cpu_ = d.mean_img;
-    tris_cpu_ = d.triangles;
-  }
+  // For set_grid (the shading normal's sample points).
+  owner_cpu_ = d.owner;
+  img_cpu_ = d.mean_img;
+  tris_cpu_ = d.triangles;
   prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
   prog_synth_one_.bind_block("Weights", kWeightsBinding);
@@ -298,7 +274,7 @@ void FaceRenderer::set_grid(const GridData& g) {
       const glm::vec2 p = q + offsets[j];
       const int x = std::clamp(static_cast<int>(std::floor(p.x)), 0, size_ - 1),
                 y = std::clamp(static_cast<int>(std::floor(p.y)), 0, size_ - 1);
-      const int owner = owner_cpu_[static_cast<size_t>(y) * size_ + x];
+      const int owner = owner_cpu_.at<int>(y, x);
       const int t = owner >= 0 && owner < triangles_ ? owner : g.triangle[i];
       const glm::ivec3 tri = tris_cpu_[t];
       const glm::vec2 q0 = img_cpu_[tri.x], q1 = img_cpu_[tri.y], q2 = img_cpu_[tri.z];

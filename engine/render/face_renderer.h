@@ -139,11 +139,10 @@ class FaceRenderer {
   std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)
   std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F
   std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)
-  std::unique_ptr<Texture> owner_;       // R x R R32F: owner triangle per texel, -1 outside
   std::unique_ptr<Texture> synth_;       // R x R RGBA32F
   std::unique_ptr<Texture> base_;        // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
   std::unique_ptr<Renderbuffer> synth_depth_;  // R x R: 0 on the support, 1 elsewhere
-  Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_owner_, fb_synth_base_;
+  Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_synth_base_;
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;
@@ -152,8 +151,9 @@ class FaceRenderer {
   void displace();
   void synthesize();
 
-  // CPU copies for set_grid: owner triangle per texel (-1 outside), landmarks' image positions, triangles.
-  std::vector<int> owner_cpu_;
+  // CPU copies for set_grid: owner triangle per texel (FaceData::owner), landmarks' image
+  // positions, triangles.
+  cv::Mat owner_cpu_;
   std::vector<glm::vec2> img_cpu_;
   std::vector<glm::ivec3> tris_cpu_;
   Buffer grid_vb_, grid_ib_;

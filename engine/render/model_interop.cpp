@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "model/geom/coarse.h"
 #include "model/pca/masked_fill.h"
 
 namespace hf::engine {
@@ -15,6 +16,7 @@ FaceData face_data_topology(const pca::AppearanceModel& m) {
   d.image_size = R;
   const auto& T = m.topology.triangles;
   for (Eigen::Index t = 0; t < T.rows(); ++t) d.triangles.push_back({T(t, 0), T(t, 1), T(t, 2)});
+  d.owner = geom::build_texel_map(m.topology).triangle;
   for (int i = 0; i < L; ++i) {
     d.mean_img.push_back({m.topology.mean_img(i, 0), m.topology.mean_img(i, 1)});
     d.mean_shape.push_back({m.mean_shape(i, 0), m.mean_shape(i, 1), m.mean_shape(i, 2)});
@@ -117,16 +119,9 @@ GridData grid_from_lod(const geom::LodGrid& g) {
 ScanMeshData scan_mesh_from_frame(const Mesh& mesh, const cv::Mat& texture) {
   ScanMeshData d;
   d.texture = texture;
-  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
-  std::vector<glm::vec3> vn(static_cast<size_t>(nv), glm::vec3(0.0f));
+  const int nf = mesh.num_faces();
+  const MatX3f vn = vertex_normals(mesh);  // zero rows: no normal, shaded as +z
   auto vertex = [&](int i) { return glm::vec3(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)); };
-  for (int f = 0; f < nf; ++f) {
-    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
-    const glm::vec3 n = glm::cross(vertex(b) - vertex(a), vertex(c) - vertex(a));  // 2 x area
-    vn[a] += n;
-    vn[b] += n;
-    vn[c] += n;
-  }
   const bool uv = mesh.has_uv();
   d.positions.reserve(3 * static_cast<size_t>(nf));
   d.normals.reserve(d.positions.capacity());
@@ -135,8 +130,8 @@ ScanMeshData scan_mesh_from_frame(const Mesh& mesh, const cv::Mat& texture) {
     for (int c = 0; c < 3; ++c) {
       const int i = mesh.F(f, c);
       d.positions.push_back(vertex(i));
-      const float len = glm::length(vn[i]);
-      d.normals.push_back(len > 0 ? vn[i] / len : glm::vec3(0, 0, 1));
+      d.normals.push_back(vn.row(i).isZero(0) ? glm::vec3(0, 0, 1)
+                                              : glm::vec3(vn(i, 0), vn(i, 1), vn(i, 2)));
       if (uv) {
         const int t = mesh.FUV(f, c);
         d.uv.push_back({mesh.UV(t, 0), 1.0f - mesh.UV(t, 1)});

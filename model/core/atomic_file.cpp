@@ -4,13 +4,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <random>
-#include <sstream>
-#include <vector>
-
 #include <opencv2/imgcodecs.hpp>
+#include <random>
+#include <vector>
 
 #include "model/core/error.h"
 
@@ -73,11 +71,27 @@ void write_image_atomic(const fs::path& path, const cv::Mat& image) {
 }
 
 std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open the file; check that it exists and is readable");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // One read of the whole size (faster than streams for big meshes), then
+  // whatever a pipe, or a file that grew meanwhile, still gives.
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f)
+    throw Error(path.string() + ": cannot open the file; check that it exists and is readable");
+  std::string data;
+  if (std::fseek(f, 0, SEEK_END) == 0) {
+    const long size = std::ftell(f);
+    if (size > 0) {
+      std::rewind(f);
+      data.resize(static_cast<size_t>(size));
+      data.resize(std::fread(data.data(), 1, data.size(), f));
+    }
+  }
+  char chunk[65536];
+  size_t n;
+  while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) data.append(chunk, n);
+  const bool failed = std::ferror(f);
+  std::fclose(f);
+  if (failed) throw Error(path.string() + ": reading the file failed; check the disk");
+  return data;
 }
 
 }  // namespace hf

@@ -1,12 +1,14 @@
 #include "model/geom/height_process.h"
 
-#include <algorithm>
-#include <cmath>
-#include <vector>
-
-#include <opencv2/imgproc.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "model/core/bilinear.h"
 
 namespace hf::geom {
 
@@ -73,20 +75,15 @@ void solve(Grid& g, int iterations) {
       if (cnt[k]) c.v[k] /= cnt[k], c.unknown[k] = 0;
     solve(c, iterations);
     // Prolong: bilinear from the coarse level as the initial guess.
-    for (int y = 0; y < g.h; ++y) {
-      const float fy = std::clamp((y + 0.5f) / 2 - 0.5f, 0.f, static_cast<float>(c.h - 1));
-      const int y0 = std::min(static_cast<int>(fy), c.h - 1), y1 = std::min(y0 + 1, c.h - 1);
-      const float ay = fy - y0;
+    for (int y = 0; y < g.h; ++y)
       for (int x = 0; x < g.w; ++x) {
         const int i = y * g.w + x;
         if (!g.unknown[i]) continue;
-        const float fx = std::clamp((x + 0.5f) / 2 - 0.5f, 0.f, static_cast<float>(c.w - 1));
-        const int x0 = std::min(static_cast<int>(fx), c.w - 1), x1 = std::min(x0 + 1, c.w - 1);
-        const float ax = fx - x0;
-        g.v[i] = (1 - ay) * ((1 - ax) * c.v[y0 * c.w + x0] + ax * c.v[y0 * c.w + x1]) +
-                 ay * ((1 - ax) * c.v[y1 * c.w + x0] + ax * c.v[y1 * c.w + x1]);
+        const BilinearTaps t =
+            bilinear_taps((x + 0.5f) / 2 - 0.5f, (y + 0.5f) / 2 - 0.5f, c.w, c.h);
+        g.v[i] = t.blend(c.v[t.y0 * c.w + t.x0], c.v[t.y0 * c.w + t.x1], c.v[t.y1 * c.w + t.x0],
+                         c.v[t.y1 * c.w + t.x1]);
       }
-    }
   } else {
     double s = 0;
     int n = 0;

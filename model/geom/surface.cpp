@@ -1,28 +1,12 @@
 #include "model/geom/surface.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Dense>
+#include "model/core/bilinear.h"
 
 namespace hf::geom {
-
-MatX3f vertex_normals(const MatX3f& V, const MatX3i& F) {
-  MatX3f N = MatX3f::Zero(V.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    Eigen::Vector3f a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
-                    c = V.row(F(f, 2)).transpose();
-    Eigen::Vector3f n = (b - a).cross(c - a);  // length = 2 x area: area weighting
-    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n.transpose();
-  }
-  for (Eigen::Index i = 0; i < N.rows(); ++i) {
-    float len = N.row(i).norm();
-    if (len > 0) N.row(i) /= len;
-  }
-  return N;
-}
-
-MatX3f vertex_normals(const Mesh& mesh) { return vertex_normals(mesh.V, mesh.F); }
 
 CoarseSurface make_coarse_surface(const CoarseTopology& topology, const MatX3f& shape3d) {
   CoarseSurface s;
@@ -33,15 +17,7 @@ CoarseSurface make_coarse_surface(const CoarseTopology& topology, const MatX3f& 
 }
 
 float sample_bilinear(const cv::Mat& image, float x, float y) {
-  const float fx = std::clamp(x - 0.5f, 0.f, static_cast<float>(image.cols - 1));
-  const float fy = std::clamp(y - 0.5f, 0.f, static_cast<float>(image.rows - 1));
-  const int x0 = std::min(static_cast<int>(fx), image.cols - 1);
-  const int y0 = std::min(static_cast<int>(fy), image.rows - 1);
-  const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
-  const float ax = fx - x0, ay = fy - y0;
-  const float* r0 = image.ptr<float>(y0);
-  const float* r1 = image.ptr<float>(y1);
-  return (1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x1]);
+  return bilinear_at<float>(image, x - 0.5f, y - 0.5f);  // texel centres at +0.5
 }
 
 float mm_per_texel(const CoarseTopology& topology, const MatX3f& shape3d) {

@@ -1,22 +1,13 @@
 #pragma once
 // Small geometric helpers shared by the geometry stage: the coarse mesh's
-// interpolated surface (base point and normal at a barycentric position),
-// per-vertex normals, and bilinear sampling of float images in the pixel
-// convention of encoded_frame.h.
+// interpolated surface (base point and normal at a barycentric position;
+// vertex normals: hf::vertex_normals in model/scan/mesh.h), and bilinear sampling of float images
+// in the pixel convention of encoded_frame.h.
 #include <opencv2/core.hpp>
 
 #include "model/geom/encoded_frame.h"
 
 namespace hf::geom {
-
-// Area-weighted per-vertex normals (libigl per_vertex_normals, AREA): the sum
-// of the unnormalised face normals (b-a) x (c-a) around each vertex, then
-// normalised. V #V x 3, F #F x 3; returns #V x 3 unit vectors (zero for a
-// vertex on no face).
-MatX3f vertex_normals(const MatX3f& V, const MatX3i& F);
-
-// The same for a Mesh (uses mesh.V and mesh.F).
-MatX3f vertex_normals(const Mesh& mesh);
 
 // The coarse mesh of one frame, ready for interpolation: its landmarks in 3D
 // (mm) and their area-weighted normals.

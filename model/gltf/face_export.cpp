@@ -7,6 +7,7 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
+#include "model/core/bilinear.h"
 #include "model/core/error.h"
 #include "model/geom/coarse.h"
 #include "model/geom/lod.h"
@@ -95,18 +96,11 @@ cv::Mat fill_unknown(const cv::Mat& img, const cv::Mat& unknown) {
 // Bilinear sample of a CV_32FC(n) image at uv in [0, 1] (x / R, y / R).
 template <int N>
 Eigen::Matrix<float, N, 1> sample(const cv::Mat& img, float u, float v) {
-  const float x = std::clamp(u * img.cols - 0.5f, 0.0f, img.cols - 1.0f);
-  const float y = std::clamp(v * img.rows - 0.5f, 0.0f, img.rows - 1.0f);
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
-  const float fx = x - x0, fy = y - y0;
-  Eigen::Matrix<float, N, 1> r;
-  for (int c = 0; c < N; ++c) {
-    auto at = [&](int yy, int xx) { return img.ptr<float>(yy)[xx * N + c]; };
-    r[c] = (1 - fy) * ((1 - fx) * at(y0, x0) + fx * at(y0, x1)) +
-           fy * ((1 - fx) * at(y1, x0) + fx * at(y1, x1));
-  }
-  return r;
+  using Vec = Eigen::Matrix<float, N, 1>;
+  const BilinearTaps t =
+      bilinear_taps(u * img.cols - 0.5f, v * img.rows - 0.5f, img.cols, img.rows);
+  auto at = [&](int x, int y) { return Vec(Eigen::Map<const Vec>(img.ptr<float>(y) + x * N)); };
+  return t.blend<Vec>(at(t.x0, t.y0), at(t.x1, t.y0), at(t.x0, t.y1), at(t.x1, t.y1));
 }
 
 float srgb_to_linear(float c) {

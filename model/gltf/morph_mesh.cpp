@@ -103,23 +103,9 @@ float fit_colors(MorphMesh& m) {
 }  // namespace
 
 MatX3f vertex_normals(const MatX3f& positions, const MatX3i& triangles) {
-  MatX3f n = MatX3f::Zero(positions.rows(), 3);
-  for (Eigen::Index t = 0; t < triangles.rows(); ++t) {
-    const int a = triangles(t, 0), b = triangles(t, 1), c = triangles(t, 2);
-    const Eigen::Vector3f pa = positions.row(a), pb = positions.row(b), pc = positions.row(c);
-    // The cross product's length is twice the area: area weighting for free.
-    const Eigen::Vector3f fn = (pb - pa).cross(pc - pa);
-    n.row(a) += fn.transpose();
-    n.row(b) += fn.transpose();
-    n.row(c) += fn.transpose();
-  }
-  for (Eigen::Index v = 0; v < n.rows(); ++v) {
-    const float len = n.row(v).norm();
-    if (len > 1e-20f && std::isfinite(len))
-      n.row(v) /= len;
-    else
-      n.row(v) = Eigen::RowVector3f(0, 0, 1);
-  }
+  MatX3f n = hf::vertex_normals(positions, triangles);
+  for (Eigen::Index v = 0; v < n.rows(); ++v)
+    if (n.row(v).isZero(0)) n.row(v) = Eigen::RowVector3f(0, 0, 1);
   return n;
 }
 

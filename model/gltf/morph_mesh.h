@@ -151,8 +151,8 @@ MatX3f linear_positions(const LinearFace& face, const Eigen::VectorXf& params);
 // positions + sum_k weights_k targets[k].d_position.
 MatX3f morphed_positions(const MorphMesh& mesh, const Eigen::VectorXf& weights);
 
-// Area-weighted unit vertex normals of a triangle mesh (#V x 3). A vertex on
-// no triangle (or only on degenerate ones) gets +z.
+// hf::vertex_normals (model/scan/mesh.h) with +z where that gives none (a
+// vertex on no triangle, or only on degenerate ones): glTF wants unit normals.
 MatX3f vertex_normals(const MatX3f& positions, const MatX3i& triangles);
 
 }  // namespace hf::gltf

@@ -8,15 +8,19 @@
 
 namespace hf::ingest {
 
-CylindricalFrame reproject_atlas(const Mesh& mesh, const cv::Mat& atlas_texture,
-                                 const Cylinder& cylinder, cv::Size size,
-                                 const AtlasOptions& options) {
+void check_atlas_input(const Mesh& mesh, const cv::Mat& atlas_texture) {
   if (!mesh.has_uv())
     throw Error("the mesh has no texture coordinates, so its atlas texture cannot be "
                 "reprojected; give every face vt indices, or mark the sequence "
                 "\"texture_projection\": \"cylindrical\"");
   if (atlas_texture.empty() || atlas_texture.type() != CV_8UC3)
     throw Error("the atlas texture is empty or not an 8-bit colour image");
+}
+
+CylindricalFrame reproject_atlas(const Mesh& mesh, const cv::Mat& atlas_texture,
+                                 const Cylinder& cylinder, cv::Size size,
+                                 const AtlasOptions& options) {
+  check_atlas_input(mesh, atlas_texture);
   const CylindricalRaster raster = rasterise_cylindrical(mesh, cylinder, size);
   CylindricalFrame out;
   out.mesh = with_cylindrical_uv(mesh, cylinder);

@@ -27,6 +27,11 @@ struct CylindricalFrame {
   cv::Mat covered;  // CV_8UC1, 255 where a triangle of the mesh was sampled
 };
 
+// What every atlas reprojection (this CPU one, the engine's GPU one) needs:
+// texture coordinates on the mesh and an 8-bit colour atlas. Throws hf::Error
+// saying what to do otherwise.
+void check_atlas_input(const Mesh& mesh, const cv::Mat& atlas_texture);
+
 // Rasterises every triangle of `mesh` in cylindrical (u, v) space (a
 // `size` texture; outermost layer wins) and gives each covered texel the
 // colour of `atlas_texture` (CV_8UC3) at the same surface point, found by

@@ -13,21 +13,6 @@
 
 namespace hf::ingest {
 
-MatX3f vertex_normals(const Mesh& mesh) {
-  MatX3f N = MatX3f::Zero(mesh.num_vertices(), 3);
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    const Eigen::Vector3f a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
-                          c = mesh.V.row(mesh.F(f, 2));
-    const Eigen::Vector3f n = (b - a).cross(c - a);  // length = twice the area
-    for (int k = 0; k < 3; ++k) N.row(mesh.F(f, k)) += n.transpose();
-  }
-  for (int i = 0; i < N.rows(); ++i) {
-    const float len = N.row(i).norm();
-    if (len > 0) N.row(i) /= len;
-  }
-  return N;
-}
-
 namespace {
 
 // Distance (px) of every pixel to the nearest pixel that is off the surface

@@ -69,9 +69,4 @@ FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
                         cv::Size size, const FusionOptions& options = {},
                         const Progress& progress = no_progress());
 
-// Per-vertex unit normals: area-weighted mean of the adjacent faces' normals
-// (counter-clockwise faces seen from outside point outward; fusion uses the
-// absolute cosine, so a mesh wound the other way round works as well). #V x 3.
-MatX3f vertex_normals(const Mesh& mesh);
-
 }  // namespace hf::ingest

@@ -17,19 +17,10 @@ Eigen::Vector3f texel(const cv::Mat& m, int x, int y) {
 
 template <class T>
 Eigen::Vector3f bilinear(const cv::Mat& m, float x, float y, Wrap wrap) {
-  // Array coordinates: texel centres at integers.
-  const float ax = x - 0.5f, ay = y - 0.5f;
-  const int W = m.cols, H = m.rows;
-  int ix = static_cast<int>(std::floor(ax)), iy = static_cast<int>(std::floor(ay));
-  const float fx = ax - ix, fy = ay - iy;
-  auto cx = [&](int c) {
-    if (wrap == Wrap::RepeatX) return ((c % W) + W) % W;
-    return std::clamp(c, 0, W - 1);
-  };
-  auto cy = [&](int r) { return std::clamp(r, 0, H - 1); };
-  const int xa = cx(ix), xb = cx(ix + 1), ya = cy(iy), yb = cy(iy + 1);
-  return (1 - fy) * ((1 - fx) * texel<T>(m, xa, ya) + fx * texel<T>(m, xb, ya)) +
-         fy * ((1 - fx) * texel<T>(m, xa, yb) + fx * texel<T>(m, xb, yb));
+  const BilinearTaps t =
+      bilinear_taps(x - 0.5f, y - 0.5f, m.cols, m.rows, wrap);  // texel centres at +0.5
+  return t.blend<Eigen::Vector3f>(texel<T>(m, t.x0, t.y0), texel<T>(m, t.x1, t.y0),
+                                  texel<T>(m, t.x0, t.y1), texel<T>(m, t.x1, t.y1));
 }
 
 }  // namespace

@@ -6,17 +6,17 @@
 // Pixel convention (docs/scan-format.md): continuous pixel coordinates (x, y), origin
 // at the top-left corner of the image, x right, y down; pixel (c, r) covers
 // [c, c + 1) x [r, r + 1), so its centre is (c + 0.5, r + 0.5).
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Core>
 #include <opencv2/core.hpp>
+
+#include "model/core/bilinear.h"
 
 namespace hf::ingest {
 
-enum class Wrap { Clamp, RepeatX };  // RepeatX: the cylindrical map wraps around in u
-
-// Bilinear sample of a CV_8UC3 or CV_32FC3 image at continuous pixel (x, y).
+// Bilinear sample of a CV_8UC3 or CV_32FC3 image at continuous pixel (x, y)
+// (hf::bilinear_taps; Wrap::RepeatX: the cylindrical map wraps around in u).
 // Returns the channel values as stored (0..255 for 8-bit, as-is for float).
 Eigen::Vector3f sample_bilinear(const cv::Mat& image, float x, float y, Wrap wrap = Wrap::Clamp);
 

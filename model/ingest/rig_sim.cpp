@@ -79,7 +79,8 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
   const int S = opt.size, g = opt.gutter_px;
 
   // Face normals (true) and smoothed normals (mean of corner vertex normals).
-  std::vector<Eigen::Vector3f> fn(nf), vn(nv, Eigen::Vector3f::Zero());
+  std::vector<Eigen::Vector3f> fn(nf);
+  const MatX3f vn = vertex_normals(mesh);
   std::vector<float> farea(nf);
   for (int f = 0; f < nf; ++f) {
     const Eigen::Vector3f a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)),
@@ -87,7 +88,6 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
     const Eigen::Vector3f n = (b - a).cross(c - a);
     farea[f] = 0.5f * n.norm();
     fn[f] = n.normalized();
-    for (int k = 0; k < 3; ++k) vn[mesh.F(f, k)] += n;
   }
   std::vector<int> label(nf);
   auto best_axis = [&](const Eigen::Vector3f& n) {
@@ -98,7 +98,7 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
   };
   for (int f = 0; f < nf; ++f) {
     Eigen::Vector3f s = Eigen::Vector3f::Zero();
-    for (int k = 0; k < 3; ++k) s += vn[mesh.F(f, k)].normalized();
+    for (int k = 0; k < 3; ++k) s += vn.row(mesh.F(f, k)).transpose();
     int l = best_axis(s);
     if (fn[f].dot(kAxes[l]) <= opt.min_axis_dot) l = best_axis(fn[f]);
     label[f] = l;

@@ -3,7 +3,8 @@
 // generator's ground_truth/frame_NNNN_clean.obj): each frame is synthesised
 // from its first k model parameters, posed, regenerated at an LOD level
 // (geom::regenerate_mesh over the shared LodGrid) and every regenerated vertex
-// is measured to the clean surface (point to triangle, mm). Vertices whose
+// is measured to the clean surface (point to triangle, mm; the closest-point
+// query of geom::ScanRayCaster). Vertices whose
 // texel is masked (eyes, inner mouth: substituted, not modelled) are skipped.
 #include <filesystem>
 #include <vector>
@@ -13,19 +14,6 @@
 #include "model/scan/mesh.h"
 
 namespace hf::pca {
-
-// Closest-point queries on a triangle mesh (uniform grid of triangles).
-class SurfaceDistance {
- public:
-  explicit SurfaceDistance(const Mesh& surface);
-  // Distance (mm) from p to the nearest point of the surface; +inf when the
-  // surface is empty.
-  float distance(const Eigen::Vector3f& p) const;
-
- private:
-  struct Impl;
-  std::shared_ptr<const Impl> impl_;
-};
 
 struct SurfaceError {
   int modes = 0;

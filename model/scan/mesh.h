@@ -25,4 +25,15 @@ struct Mesh {
   bool has_uv() const { return UV.rows() > 0 && FUV.rows() == F.rows(); }
 };
 
+// Area-weighted per-vertex normals (libigl per_vertex_normals, AREA): the sum
+// of the unnormalised face normals (b - a) x (c - a) around each vertex, then
+// normalised. V #V x 3, F #F x 3 (counter-clockwise seen from outside: the
+// normals point outward); returns #V x 3. The one rule for a degenerate
+// vertex (on no face, or only on faces of zero area, or a non-finite sum):
+// its row is zero, so callers can tell it has no normal (a barycentric blend
+// of normals then ignores it; glTF, which needs unit normals, substitutes +z).
+MatX3f vertex_normals(const MatX3f& V, const MatX3i& F);
+// The same for mesh.V and mesh.F.
+MatX3f vertex_normals(const Mesh& mesh);
+
 }  // namespace hf

@@ -22,30 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Whole file into memory with one read (faster than streams for big meshes).
-std::string slurp(const fs::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw Error(path.string() + ": cannot open the file; check that it exists and is readable");
-  std::string data;
-  if (std::fseek(f, 0, SEEK_END) == 0) {
-    long size = std::ftell(f);
-    if (size > 0) {
-      std::rewind(f);
-      data.resize(static_cast<size_t>(size));
-      size_t got = std::fread(data.data(), 1, data.size(), f);
-      data.resize(got);
-    }
-  }
-  // Not seekable (a pipe) or grew meanwhile: read the rest in chunks.
-  char chunk[65536];
-  size_t n;
-  while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) data.append(chunk, n);
-  bool failed = std::ferror(f);
-  std::fclose(f);
-  if (failed) throw Error(path.string() + ": reading the file failed; check the disk");
-  return data;
-}
-
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f' || c == '\r'; }
 
 inline const char* skip_space(const char* p, const char* e) {
@@ -651,10 +627,10 @@ ObjResult parse_obj(std::string_view text, const fs::path& name) {
   return ObjParser(text, name).run();
 }
 
-ObjResult read_obj(const fs::path& path) { return parse_obj(slurp(path), path); }
+ObjResult read_obj(const fs::path& path) { return parse_obj(read_file(path), path); }
 
 fs::path read_mtl_map_kd(const fs::path& mtl_path) {
-  const std::string text = slurp(mtl_path);
+  const std::string text = read_file(mtl_path);
   const char* p = text.data();
   const char* const end = p + text.size();
   while (p < end) {
@@ -941,7 +917,7 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
   return m;
 }
 
-Mesh read_ply(const fs::path& path) { return parse_ply(slurp(path), path); }
+Mesh read_ply(const fs::path& path) { return parse_ply(read_file(path), path); }
 
 Mesh read_mesh(const fs::path& path) {
   const std::string ext = lower(path.extension().string());

@@ -8,9 +8,8 @@
 #include <numbers>
 #include <unordered_map>
 
-#include <tiny_gltf.h>
-
 #include "model/core/error.h"
+#include "model/gltf/gltf_io.h"
 
 namespace hf::synth {
 namespace fs = std::filesystem;
@@ -31,54 +30,6 @@ constexpr float kCropMaxFacingDeg = 100.f;  // normal from +z
 
 Eigen::Vector2f units_to_mm(float x, float y) {
   return {(x - kOriginUnits.x()) * kMmPerUnit, (y - kOriginUnits.y()) * kMmPerUnit};
-}
-
-// Reads accessor `index` as floats (components per element in `comps`).
-std::vector<float> read_floats(const tinygltf::Model& m, int index, int comps, const fs::path& file) {
-  if (index < 0 || index >= static_cast<int>(m.accessors.size()))
-    throw Error(file.string() + ": a mesh attribute names a missing accessor; the file is damaged");
-  const auto& a = m.accessors[index];
-  if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
-    throw Error(file.string() + ": expected float vertex attributes");
-  const auto& bv = m.bufferViews.at(a.bufferView);
-  const auto& buf = m.buffers.at(bv.buffer);
-  size_t stride = bv.byteStride ? bv.byteStride : comps * sizeof(float);
-  size_t base = bv.byteOffset + a.byteOffset;
-  if (base + (a.count ? (a.count - 1) * stride + comps * sizeof(float) : 0) > buf.data.size())
-    throw Error(file.string() + ": an accessor runs past the end of its buffer; the file is damaged");
-  std::vector<float> out(a.count * comps);
-  for (size_t i = 0; i < a.count; ++i)
-    std::memcpy(&out[i * comps], buf.data.data() + base + i * stride, comps * sizeof(float));
-  return out;
-}
-
-std::vector<int> read_indices(const tinygltf::Model& m, int index, const fs::path& file) {
-  const auto& a = m.accessors.at(index);
-  const auto& bv = m.bufferViews.at(a.bufferView);
-  const auto& buf = m.buffers.at(bv.buffer);
-  size_t size = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT     ? 4
-                : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                                                                             : 1;
-  size_t stride = bv.byteStride ? bv.byteStride : size;
-  size_t base = bv.byteOffset + a.byteOffset;
-  if (base + (a.count ? (a.count - 1) * stride + size : 0) > buf.data.size())
-    throw Error(file.string() + ": the index accessor runs past its buffer; the file is damaged");
-  std::vector<int> out(a.count);
-  for (size_t i = 0; i < a.count; ++i) {
-    const unsigned char* p = buf.data.data() + base + i * stride;
-    if (size == 4) {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      out[i] = static_cast<int>(v);
-    } else if (size == 2) {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      out[i] = v;
-    } else {
-      out[i] = *p;
-    }
-  }
-  return out;
 }
 
 // The quadratic through three points (x distinct), sampled at 9 points from
@@ -258,21 +209,6 @@ float polyline_distance(const Polyline2& line, const Eigen::Vector2f& p) {
   return best;
 }
 
-MatX3f vertex_normals(const MatX3f& V, const MatX3i& F) {
-  MatX3f N = MatX3f::Zero(V.rows(), 3);
-  for (int f = 0; f < F.rows(); ++f) {
-    Eigen::Vector3f a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    Eigen::Vector3f n = (b - a).cross(c - a);  // length = 2 * area: area weighting
-    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n.transpose();
-  }
-  for (int i = 0; i < N.rows(); ++i) {
-    float l = N.row(i).norm();
-    if (l > 0) N.row(i) /= l;
-    else N.row(i) = Eigen::RowVector3f(0, 0, 1);
-  }
-  return N;
-}
-
 namespace {
 
 SurfacePoint snap_frontal_where(const Head& head, float x, float y, float side) {
@@ -318,23 +254,12 @@ Head load_head(const fs::path& glb_in) {
   fs::path glb = glb_in.empty() ? fs::path(HEIGHTFACE_ASSETS_DIR) / "LeePerrySmith.glb" : glb_in;
   if (!fs::exists(glb))
     throw Error(glb.string() + ": the head model is missing; restore assets/LeePerrySmith.glb");
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  bool ok = glb.extension() == ".gltf" ? loader.LoadASCIIFromFile(&model, &err, &warn, glb.string())
-                                       : loader.LoadBinaryFromFile(&model, &err, &warn, glb.string());
-  if (!ok) throw Error(glb.string() + ": cannot read the glTF (" + err + ")");
-  const tinygltf::Primitive* prim = nullptr;
-  for (const auto& mesh : model.meshes)
-    for (const auto& p : mesh.primitives)
-      if (!prim && p.mode == TINYGLTF_MODE_TRIANGLES && p.indices >= 0 &&
-          p.attributes.count("POSITION"))
-        prim = &p;
-  if (!prim) throw Error(glb.string() + ": holds no indexed triangle mesh");
-
-  std::vector<float> pos = read_floats(model, prim->attributes.at("POSITION"), 3, glb);
-  std::vector<int> idx = read_indices(model, prim->indices, glb);
-  const int nv_raw = static_cast<int>(pos.size() / 3);
+  // The fuzzed reader (model/gltf): the first mesh's first triangle
+  // primitive, in the mesh node's parent frame.
+  const gltf::MorphMesh source = gltf::read_gltf(glb).mesh;
+  const MatX3f& pos = source.positions;
+  const MatX3i& idx = source.triangles;
+  const int nv_raw = static_cast<int>(pos.rows());
 
   // Weld the copies a UV atlas makes at its seams: the surface is one sheet.
   std::vector<int> weld(nv_raw);
@@ -353,12 +278,12 @@ Head load_head(const fs::path& glb_in) {
     std::unordered_map<Key, int, KeyHash> seen;
     for (int i = 0; i < nv_raw; ++i) {
       Key k;
-      std::memcpy(&k.a, &pos[3 * i], 4);
-      std::memcpy(&k.b, &pos[3 * i + 1], 4);
-      std::memcpy(&k.c, &pos[3 * i + 2], 4);
+      std::memcpy(&k.a, &pos(i, 0), 4);
+      std::memcpy(&k.b, &pos(i, 1), 4);
+      std::memcpy(&k.c, &pos(i, 2), 4);
       auto [it, inserted] = seen.emplace(k, static_cast<int>(welded.size()));
       if (inserted) {
-        Eigen::Vector3f p(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+        const Eigen::Vector3f p = pos.row(i).transpose();
         welded.push_back((p - kOriginUnits) * kMmPerUnit);
       }
       weld[i] = it->second;
@@ -368,11 +293,8 @@ Head load_head(const fs::path& glb_in) {
   MatX3f V(nv, 3);
   for (int i = 0; i < nv; ++i) V.row(i) = welded[i].transpose();
   std::vector<Eigen::Vector3i> tris;
-  for (size_t t = 0; t + 2 < idx.size(); t += 3) {
-    for (int k = 0; k < 3; ++k)
-      if (idx[t + k] < 0 || idx[t + k] >= nv_raw)
-        throw Error(glb.string() + ": a triangle index is out of range; the file is damaged");
-    Eigen::Vector3i f(weld[idx[t]], weld[idx[t + 1]], weld[idx[t + 2]]);
+  for (Eigen::Index t = 0; t < idx.rows(); ++t) {  // indices are in range: the reader checks
+    const Eigen::Vector3i f(weld[idx(t, 0)], weld[idx(t, 1)], weld[idx(t, 2)]);
     if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
     tris.push_back(f);
   }

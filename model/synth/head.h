@@ -86,7 +86,4 @@ float polyline_distance(const Polyline2& line, const Eigen::Vector2f& p);
 // Height of a polyline (monotone in x) at x; clamped at the ends.
 float polyline_y_at(const Polyline2& line, float x);
 
-// Per-vertex unit normals of a triangle mesh (area weighted).
-MatX3f vertex_normals(const MatX3f& V, const MatX3i& F);
-
 }  // namespace hf::synth

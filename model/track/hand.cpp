@@ -1,29 +1,16 @@
 #include "model/track/hand.h"
 
+#include <tbb/parallel_for.h>
+
+#include <Eigen/LU>
 #include <cassert>
 #include <cmath>
 
-#include <Eigen/LU>
-#include <tbb/parallel_for.h>
+#include "model/core/bilinear.h"
 
 namespace hf::track {
 
 namespace {
-
-// Bilinear sample of a CV_8UC1 image, clamped at the border.
-inline float sample(const cv::Mat& img, float x, float y) {
-  x = std::clamp(x, 0.0f, static_cast<float>(img.cols - 1));
-  y = std::clamp(y, 0.0f, static_cast<float>(img.rows - 1));
-  int x0 = std::min(static_cast<int>(x), img.cols - 2 < 0 ? 0 : img.cols - 2);
-  int y0 = std::min(static_cast<int>(y), img.rows - 2 < 0 ? 0 : img.rows - 2);
-  float fx = x - x0, fy = y - y0;
-  int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
-  const uchar* r0 = img.ptr<uchar>(y0);
-  const uchar* r1 = img.ptr<uchar>(y1);
-  float a = r0[x0] + fx * (r0[x1] - r0[x0]);
-  float b = r1[x0] + fx * (r1[x1] - r1[x0]);
-  return a + fy * (b - a);
-}
 
 struct Warp {
   Eigen::Vector2f c;
@@ -53,7 +40,7 @@ std::vector<float> sample_patch(const cv::Mat& img, const Grid& g, const Warp& w
   std::vector<float> v(g.x.size());
   for (size_t i = 0; i < g.x.size(); ++i) {
     Eigen::Vector2f p = w.c + w.A * g.x[i] + (0.5f * side[i]) * w.g;
-    v[i] = sample(img, p.x(), p.y());
+    v[i] = bilinear_at<uchar>(img, p.x(), p.y());
   }
   return v;
 }
@@ -73,9 +60,9 @@ float seam_test(const cv::Mat& img, const Eigen::Vector2f& p, float len, float o
     int m = 0;
     for (float t = 1.0f; t <= len; t += 1.0f, ++m) {
       const Eigen::Vector2f q = p + t * u;
-      line += sample(img, q.x(), q.y());
-      s1 += sample(img, q.x() + off * n.x(), q.y() + off * n.y());
-      s2 += sample(img, q.x() - off * n.x(), q.y() - off * n.y());
+      line += bilinear_at<uchar>(img, q.x(), q.y());
+      s1 += bilinear_at<uchar>(img, q.x() + off * n.x(), q.y() + off * n.y());
+      s2 += bilinear_at<uchar>(img, q.x() - off * n.x(), q.y() - off * n.y());
     }
     const float c = (std::min(s1, s2) - line) / std::max(m, 1);
     if (c > best) best = c, *normal = n;

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "model/geom/surface.h"
+#include "model/scan/mesh.h"
 
 namespace hf::track {
 
 ReferenceSurface::ReferenceSurface(const Mesh& frame0, float cell_mm)
-    : V_(frame0.V), N_(geom::vertex_normals(frame0)), cell_(cell_mm) {
+    : V_(frame0.V), N_(vertex_normals(frame0)), cell_(cell_mm) {
   for (int i = 0; i < V_.rows(); ++i) {
     if (N_.row(i).squaredNorm() == 0.0f) continue;  // on no face
     const Eigen::Vector3f p = V_.row(i);

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <opencv2/video/tracking.hpp>
 
+#include "model/core/bilinear.h"
 #include "model/track/ncc.h"
 
 namespace hf::track {
@@ -61,18 +62,13 @@ Eigen::Vector2f Sequence::predict(int from, int to, const Eigen::Vector2f& p) co
   const Motion& m = motion();
   const cv::Mat& flow = to > from ? m.forward[from] : m.backward[to];
   const float s = 1.0f / static_cast<float>(1 << m.level);
-  const float x = std::clamp(p.x() * s, 0.0f, static_cast<float>(flow.cols - 1));
-  const float y = std::clamp(p.y() * s, 0.0f, static_cast<float>(flow.rows - 1));
-  const int ix = std::min(static_cast<int>(x), flow.cols - 2),
-            iy = std::min(static_cast<int>(y), flow.rows - 2);
-  if (ix < 0 || iy < 0) return p;
-  const float fx = x - ix, fy = y - iy;
-  const cv::Vec2s* r0 = flow.ptr<cv::Vec2s>(iy) + ix;
-  const cv::Vec2s* r1 = flow.ptr<cv::Vec2s>(iy + 1) + ix;
-  Eigen::Vector2f d;
-  for (int c = 0; c < 2; ++c)
-    d[c] = (1 - fy) * ((1 - fx) * r0[0][c] + fx * r0[1][c]) +
-           fy * ((1 - fx) * r1[0][c] + fx * r1[1][c]);
+  const BilinearTaps t = bilinear_taps(p.x() * s, p.y() * s, flow.cols, flow.rows);
+  auto at = [&](int x, int y) {
+    const cv::Vec2s v = flow.at<cv::Vec2s>(y, x);
+    return Eigen::Vector2f(v[0], v[1]);
+  };
+  const Eigen::Vector2f d =
+      t.blend<Eigen::Vector2f>(at(t.x0, t.y0), at(t.x1, t.y0), at(t.x0, t.y1), at(t.x1, t.y1));
   return p + d / (kUnits * s);
 }
 

@@ -1,13 +1,14 @@
 #include "model/track/ncc.h"
 
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-
-#include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
-#include <tbb/parallel_for.h>
 
+#include "model/core/bilinear.h"
 #include "model/core/error.h"
 
 namespace hf::track {
@@ -406,17 +407,6 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
 
 namespace {
 
-// Bilinear sample of a CV_8UC1 image, clamped to its border.
-inline float sample(const cv::Mat& img, float x, float y) {
-  x = std::clamp(x, 0.0f, static_cast<float>(img.cols - 1));
-  y = std::clamp(y, 0.0f, static_cast<float>(img.rows - 1));
-  const int ix = std::min(static_cast<int>(x), img.cols - 2), iy = std::min(static_cast<int>(y), img.rows - 2);
-  const float fx = x - ix, fy = y - iy;
-  const uchar* r0 = img.ptr<uchar>(iy) + ix;
-  const uchar* r1 = img.ptr<uchar>(iy + 1) + ix;
-  return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-}
-
 // The frame-0 patch prepared for inverse-compositional affine registration
 // (Baker & Matthews 2004) with gain and bias projected out: its steepest-
 // descent images and Hessian depend on the patch only, so they are computed
@@ -489,7 +479,7 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
     for (int y = -h, k = 0; y <= h; ++y) {
       const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
       for (int x = -h; x <= h; ++x, ++k) {
-        const float v = sample(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+        const float v = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
         sc.win[k] = v;
         sp += v;
         spp += static_cast<double>(v) * v;

@@ -125,7 +125,7 @@ void BM_GpuBake_512(benchmark::State& st) {
   const int seg = static_cast<int>(st.range(0));
   const engine::FaceData d = test::make_test_face(512, 12, 0, 5);
   const geom::CoarseTopology topo = test::topology_of(d);
-  const geom::TexelMap tm = test::texel_map_of(topo);
+  const geom::TexelMap tm = geom::build_texel_map(topo);
   MatX3f shape(d.num_landmarks(), 3);
   for (int i = 0; i < d.num_landmarks(); ++i) {
     const glm::vec3 p = glm::normalize(d.mean_shape[i]) * 58.0f;

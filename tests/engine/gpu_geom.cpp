@@ -64,7 +64,7 @@ TEST_CASE("gpu warp: agrees with the CPU piecewise-affine warp (PSNR >= 40 dB)",
   const int R = 64;
   const hf::engine::FaceData d = hf::test::make_test_face(R, 4, 0);
   const hf::geom::CoarseTopology topo = hf::test::topology_of(d);
-  const hf::geom::TexelMap tm = hf::test::texel_map_of(topo);
+  const hf::geom::TexelMap tm = hf::geom::build_texel_map(topo);
   // A 96 x 80 source texture with a smooth pattern and landmarks at a
   // perturbed similarity of the mean shape.
   cv::Mat src(80, 96, CV_8UC3);
@@ -116,7 +116,7 @@ TEST_CASE(
   const int R = 48;
   hf::engine::FaceData d = hf::test::make_test_face(R, 4, 0);
   const hf::geom::CoarseTopology topo = hf::test::topology_of(d);
-  const hf::geom::TexelMap tm = hf::test::texel_map_of(topo);
+  const hf::geom::TexelMap tm = hf::geom::build_texel_map(topo);
   // Coarse landmarks on a sphere of radius 57 mm; the scan is the sphere of 60 mm.
   const float r_scan = 60.0f;
   hf::MatX3f shape(d.num_landmarks(), 3);
@@ -160,7 +160,7 @@ TEST_CASE("gpu baking: holes and surfaces beyond the bound leave texels missing"
   const int R = 32;
   hf::engine::FaceData d = hf::test::make_test_face(R, 3, 0);
   const hf::geom::CoarseTopology topo = hf::test::topology_of(d);
-  const hf::geom::TexelMap tm = hf::test::texel_map_of(topo);
+  const hf::geom::TexelMap tm = hf::geom::build_texel_map(topo);
   hf::MatX3f shape(d.num_landmarks(), 3);
   for (int i = 0; i < d.num_landmarks(); ++i)
     shape.row(i) << d.mean_shape[i].x, d.mean_shape[i].y, 0.0f;

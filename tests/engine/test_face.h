@@ -7,6 +7,8 @@
 #include <random>
 
 #include "engine/render/face_data.h"
+#include "model/geom/coarse.h"
+#include "model/geom/encoded_frame.h"
 
 namespace hf::test {
 
@@ -21,6 +23,22 @@ inline cv::Mat smooth_random(int size, int type, std::mt19937& rng, float scale)
   cv::minMaxLoc(m.reshape(1), &lo, &hi);
   m *= scale / std::max(std::abs(lo), std::abs(hi));
   return m;
+}
+
+// The coarse topology of a test face in geom's types.
+inline geom::CoarseTopology topology_of(const engine::FaceData& d) {
+  geom::CoarseTopology t;
+  t.image_size = d.image_size;
+  t.triangles.resize(static_cast<Eigen::Index>(d.triangles.size()), 3);
+  for (size_t i = 0; i < d.triangles.size(); ++i)
+    for (int c = 0; c < 3; ++c) t.triangles(static_cast<Eigen::Index>(i), c) = d.triangles[i][c];
+  t.mean_img.resize(static_cast<Eigen::Index>(d.mean_img.size()), 2);
+  for (size_t i = 0; i < d.mean_img.size(); ++i) {
+    t.mean_img(static_cast<Eigen::Index>(i), 0) = d.mean_img[i].x;
+    t.mean_img(static_cast<Eigen::Index>(i), 1) = d.mean_img[i].y;
+  }
+  t.mean_px = t.mean_img;
+  return t;
 }
 
 inline engine::FaceData make_test_face(int R = 32, int n = 4, int K = 3, unsigned seed = 7) {
@@ -54,6 +72,7 @@ inline engine::FaceData make_test_face(int R = 32, int n = 4, int K = 3, unsigne
     d.texture_modes.push_back(smooth_random(R, CV_32FC3, rng, 0.1f));
     d.sd.push_back(1.0f / (k + 1));
   }
+  d.owner = geom::build_texel_map(topology_of(d)).triangle;
   return d;
 }
 
@@ -82,57 +101,6 @@ inline engine::GridData make_test_grid(const engine::FaceData& d, int L) {
       }
   }
   return g;
-}
-
-}  // namespace hf::test
-
-#include "model/geom/encoded_frame.h"
-
-namespace hf::test {
-
-// The coarse topology of a test face in geom's types.
-inline geom::CoarseTopology topology_of(const engine::FaceData& d) {
-  geom::CoarseTopology t;
-  t.image_size = d.image_size;
-  t.triangles.resize(static_cast<Eigen::Index>(d.triangles.size()), 3);
-  for (size_t i = 0; i < d.triangles.size(); ++i)
-    for (int c = 0; c < 3; ++c) t.triangles(static_cast<Eigen::Index>(i), c) = d.triangles[i][c];
-  t.mean_img.resize(static_cast<Eigen::Index>(d.mean_img.size()), 2);
-  for (size_t i = 0; i < d.mean_img.size(); ++i) {
-    t.mean_img(static_cast<Eigen::Index>(i), 0) = d.mean_img[i].x;
-    t.mean_img(static_cast<Eigen::Index>(i), 1) = d.mean_img[i].y;
-  }
-  t.mean_px = t.mean_img;
-  return t;
-}
-
-// Per texel centre (x + 0.5, y + 0.5): the first triangle containing it and
-// the barycentrics there (a plain reference rasteriser).
-inline geom::TexelMap texel_map_of(const geom::CoarseTopology& t) {
-  const int R = t.image_size;
-  geom::TexelMap m;
-  m.size = R;
-  m.triangle = cv::Mat(R, R, CV_32SC1, cv::Scalar(-1));
-  m.barycentric = cv::Mat(R, R, CV_32FC3, cv::Scalar::all(0));
-  for (int y = 0; y < R; ++y)
-    for (int x = 0; x < R; ++x) {
-      const float px = x + 0.5f, py = y + 0.5f;
-      for (Eigen::Index k = 0; k < t.triangles.rows(); ++k) {
-        const Eigen::Vector2f a = t.mean_img.row(t.triangles(k, 0)),
-                              b = t.mean_img.row(t.triangles(k, 1)),
-                              c = t.mean_img.row(t.triangles(k, 2));
-        const float det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-        const float l1 = ((px - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (py - a.y())) / det;
-        const float l2 = ((b.x() - a.x()) * (py - a.y()) - (px - a.x()) * (b.y() - a.y())) / det;
-        const float l0 = 1 - l1 - l2;
-        if (l0 >= 0 && l1 >= 0 && l2 >= 0) {
-          m.triangle.at<int>(y, x) = static_cast<int>(k);
-          m.barycentric.at<cv::Vec3f>(y, x) = {l0, l1, l2};
-          break;
-        }
-      }
-    }
-  return m;
 }
 
 }  // namespace hf::test

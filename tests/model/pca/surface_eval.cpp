@@ -1,9 +1,10 @@
 #include "model/pca/surface_eval.h"
 
+#include <catch2/catch.hpp>
+#include <limits>
 #include <random>
 
-#include <catch2/catch.hpp>
-
+#include "model/geom/height.h"
 #include "model/geom/lod.h"
 #include "model/pca/build.h"
 #include "model/pca/oracle.h"
@@ -14,7 +15,9 @@ using namespace hf;
 using namespace hf::pca;
 namespace fs = std::filesystem;
 
-TEST_CASE("surface distance: point to a plane and to a sphere", "[pca][surface]") {
+TEST_CASE("surface distance: point to a plane and to a sphere, unbounded", "[pca][surface]") {
+  // The closest-point query surface_errors uses (geom::ScanRayCaster, no radius).
+  constexpr float inf = std::numeric_limits<float>::infinity();
   // A 20 x 20 mm plane at z = 0 split into triangles.
   Mesh plane;
   const int n = 11;
@@ -29,13 +32,13 @@ TEST_CASE("surface distance: point to a plane and to a sphere", "[pca][surface]"
       plane.F.row(f++) << a, a + 1, a + n;
       plane.F.row(f++) << a + 1, a + n + 1, a + n;
     }
-  SurfaceDistance sd(plane);
-  CHECK(sd.distance({5.3f, 7.1f, 1.5f}) == Approx(1.5f).margin(1e-5));
-  CHECK(sd.distance({5.3f, 7.1f, -0.25f}) == Approx(0.25f).margin(1e-5));
+  const geom::ScanRayCaster sd(plane);
+  CHECK(sd.distance({5.3f, 7.1f, 1.5f}, inf) == Approx(1.5f).margin(1e-5));
+  CHECK(sd.distance({5.3f, 7.1f, -0.25f}, inf) == Approx(0.25f).margin(1e-5));
   // Beyond the edge: distance to the border line.
-  CHECK(sd.distance({23.f, 10.f, 4.f}) == Approx(5.f).margin(1e-4));
+  CHECK(sd.distance({23.f, 10.f, 4.f}, inf) == Approx(5.f).margin(1e-4));
   // Far away, outside the grid.
-  CHECK(sd.distance({10.f, 10.f, 100.f}) == Approx(100.f).margin(1e-3));
+  CHECK(sd.distance({10.f, 10.f, 100.f}, inf) == Approx(100.f).margin(1e-3));
 
   // Icosphere-like: a UV sphere of radius 10; a point at radius 13 is ~3 away.
   Mesh s;
@@ -53,15 +56,15 @@ TEST_CASE("surface distance: point to a plane and to a sphere", "[pca][surface]"
       s.F.row(s.F.rows() - 2) << a, b, c;
       s.F.row(s.F.rows() - 1) << b, d, c;
     }
-  SurfaceDistance ss(s);
+  const geom::ScanRayCaster ss(s);
   std::mt19937 rng(2);
   std::normal_distribution<float> g;
   for (int t = 0; t < 20; ++t) {
     Eigen::Vector3f dir(g(rng), g(rng), g(rng));
     dir.normalize();
     // The tessellation is inside the sphere by at most ~0.06 mm here.
-    CHECK(ss.distance(13.f * dir) == Approx(3.f).margin(0.08));
-    CHECK(ss.distance(9.f * dir) == Approx(1.f).margin(0.08));
+    CHECK(ss.distance(13.f * dir, inf) == Approx(3.f).margin(0.08));
+    CHECK(ss.distance(9.f * dir, inf) == Approx(1.f).margin(0.08));
   }
 }
 

@@ -1,0 +1,65 @@
+#pragma once
+// Bilinear interpolation of images, the one kernel behind every sampler of
+// the tree (grey images in tracking, float height images, colour textures,
+// the optical flow): which four samples, with which weights.
+//
+// Coordinates here are array coordinates: sample (c, r) sits at (c, r), so a
+// caller in the project's pixel convention (docs/scan-format.md: pixel
+// centres at +0.5) subtracts 0.5 first.
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+
+namespace hf {
+
+enum class Wrap { Clamp, RepeatX };  // RepeatX: columns wrap around (cylindrical maps)
+
+// The four samples around (x, y) of a width x height image and the fractions
+// between them. Clamp: (x, y) is clamped into [0, width - 1] x [0, height - 1]
+// first (like GL_CLAMP_TO_EDGE); RepeatX: x wraps, y clamps.
+struct BilinearTaps {
+  int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  float fx = 0, fy = 0;
+
+  // (1 - fy) ((1 - fx) v00 + fx v10) + fy ((1 - fx) v01 + fx v11), where vCR
+  // is the value at (xC, yR). V: float, or a fixed-size Eigen vector.
+  template <class V>
+  V blend(const V& v00, const V& v10, const V& v01, const V& v11) const {
+    return (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
+  }
+};
+
+inline BilinearTaps bilinear_taps(float x, float y, int width, int height,
+                                  Wrap wrap = Wrap::Clamp) {
+  BilinearTaps t;
+  y = std::clamp(y, 0.0f, static_cast<float>(height - 1));
+  t.y0 = std::min(static_cast<int>(y), std::max(height - 2, 0));
+  t.y1 = std::min(t.y0 + 1, height - 1);
+  t.fy = y - static_cast<float>(t.y0);
+  if (wrap == Wrap::RepeatX) {
+    const float fl = std::floor(x);
+    t.fx = x - fl;
+    const int ix = static_cast<int>(fl);
+    t.x0 = ((ix % width) + width) % width;
+    t.x1 = (t.x0 + 1) % width;
+  } else {
+    x = std::clamp(x, 0.0f, static_cast<float>(width - 1));
+    t.x0 = std::min(static_cast<int>(x), std::max(width - 2, 0));
+    t.x1 = std::min(t.x0 + 1, width - 1);
+    t.fx = x - static_cast<float>(t.x0);
+  }
+  return t;
+}
+
+// Bilinear sample of a single-channel image of T (uchar, float, ...) at array
+// coordinates (x, y), clamped to the border.
+template <class T>
+float bilinear_at(const cv::Mat& image, float x, float y) {
+  const BilinearTaps t = bilinear_taps(x, y, image.cols, image.rows);
+  const T* r0 = image.ptr<T>(t.y0);
+  const T* r1 = image.ptr<T>(t.y1);
+  return t.blend(static_cast<float>(r0[t.x0]), static_cast<float>(r0[t.x1]),
+                 static_cast<float>(r1[t.x0]), static_cast<float>(r1[t.x1]));
+}
+
+}  // namespace hf
