@@ -3,6 +3,8 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#include <atomic>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 
@@ -82,6 +84,22 @@ void check_gl(const char* what) {
     if (errors.size() > 200) break;
   }
   if (!errors.empty()) throw Error(std::string("OpenGL error in ") + what + ": " + errors);
+}
+
+bool context_current() {
+  if (eglGetCurrentContext() != EGL_NO_CONTEXT) return true;
+  std::lock_guard lock(g_glfw_mutex);
+  return g_glfw_windows > 0 && glfwGetCurrentContext() != nullptr;
+}
+
+bool may_delete_gl_names() {
+  if (context_current()) return true;
+  static std::atomic<bool> reported{false};
+  if (!reported.exchange(true))
+    std::fprintf(stderr,
+                 "heightface: a GL object was released with no GL context current (destroyed after "
+                 "its context): skipped\n");
+  return false;
 }
 
 // ---------------------------------------------------------------- Window

@@ -18,6 +18,15 @@ struct ContextInfo {
 // Queries the context current on this thread.
 ContextInfo current_context_info();
 
+// Whether a context (a Window's or a HeadlessContext) is current on this
+// thread. The RAII owners of GL names (objects.h, Program) delete a name only
+// then: one released with no context current (destroyed after its context,
+// a destruction-order bug) is skipped, and the first such release is reported
+// on stderr ("a GL object was released with no GL context current").
+bool context_current();
+// Calls context_current() and reports (once per process) when it is false.
+bool may_delete_gl_names();
+
 // Throws hf::Error naming `what` when glGetError reports an error (drains
 // the whole error queue). Cheap enough for set-up code; not for per-draw use.
 void check_gl(const char* what);

@@ -8,11 +8,21 @@
 namespace hf::engine {
 
 namespace detail {
-void delete_buffer(GLuint id) { glDeleteBuffers(1, &id); }
-void delete_vertex_array(GLuint id) { glDeleteVertexArrays(1, &id); }
-void delete_texture(GLuint id) { glDeleteTextures(1, &id); }
-void delete_framebuffer(GLuint id) { glDeleteFramebuffers(1, &id); }
-void delete_renderbuffer(GLuint id) { glDeleteRenderbuffers(1, &id); }
+void delete_buffer(GLuint id) {
+  if (may_delete_gl_names()) glDeleteBuffers(1, &id);
+}
+void delete_vertex_array(GLuint id) {
+  if (may_delete_gl_names()) glDeleteVertexArrays(1, &id);
+}
+void delete_texture(GLuint id) {
+  if (may_delete_gl_names()) glDeleteTextures(1, &id);
+}
+void delete_framebuffer(GLuint id) {
+  if (may_delete_gl_names()) glDeleteFramebuffers(1, &id);
+}
+void delete_renderbuffer(GLuint id) {
+  if (may_delete_gl_names()) glDeleteRenderbuffers(1, &id);
+}
 }  // namespace detail
 
 namespace {

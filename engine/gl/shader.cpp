@@ -170,7 +170,7 @@ Program Program::from_sources(const std::vector<ShaderSource>& sources,
 }
 
 Program::~Program() {
-  if (id_) glDeleteProgram(id_);
+  if (id_ && may_delete_gl_names()) glDeleteProgram(id_);
 }
 
 Program::Program(Program&& o) noexcept
@@ -178,7 +178,7 @@ Program::Program(Program&& o) noexcept
 
 Program& Program::operator=(Program&& o) noexcept {
   if (this != &o) {
-    if (id_) glDeleteProgram(id_);
+    if (id_ && may_delete_gl_names()) glDeleteProgram(id_);
     id_ = std::exchange(o.id_, 0);
     locations_ = std::move(o.locations_);
   }
