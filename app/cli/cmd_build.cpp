@@ -1,11 +1,11 @@
 // heightface-cli build: the whole pipeline from a scan folder to a model folder.
 #include <cstdio>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "app/cli/cli.h"
 #include "model/pipeline/build.h"
+#include "model/pipeline/project_paths.h"
 
 namespace hf::cli {
 namespace {
@@ -13,7 +13,8 @@ namespace {
 const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
-    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
+    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch "
+    "DIR]\n"
     "                            [--cache DIR | --no-cache] [--steiner N]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
@@ -23,7 +24,10 @@ const char* kHelp =
     "folder (docs/model-format.md). A rebuild redoes only what changed: tracks,\n"
     "topology and encoded frames are cached beside the model (MODEL_DIR.cache) and\n"
     "reused while their inputs are unchanged; MODEL_DIR/mask_edited.png (the app's\n"
-    "mask editor) overrides the scan folder's mask.png.\n\n"
+    "mask editor) overrides the scan folder's mask.png. The model folder records\n"
+    "where its scan folder and tracks file are (model.json \"source\", relative to\n"
+    "it where possible), so info, regen and the app find them; without --tracks or\n"
+    "--save-tracks the tracks used go into MODEL_DIR/tracks.json.\n\n"
     "  -o MODEL_DIR        output folder (default SCAN_DIR.model)\n"
     "  --tracks F          use these landmark tracks instead of tracking\n"
     "  --save-tracks F     write the tracks used to F\n"
@@ -50,10 +54,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
   std::filesystem::path out = a.get_or("-o", "");
-  if (out.empty()) {
-    out = scan.has_filename() ? scan : scan.parent_path();
-    out += ".model";
-  }
+  if (out.empty()) out = pipeline::default_model_dir(scan);
   pipeline::BuildOptions o;
   o.tracks_file = a.get_or("--tracks", "");
   o.save_tracks = a.get_or("--save-tracks", "");

@@ -118,17 +118,15 @@ struct ExportJob {
   }
 };
 
-// The tracks file of a model built from a scan folder (beside the model
-// folder): written by the first build, edited by the landmark editor, read by
-// every rebuild.
-std::filesystem::path tracks_path(const std::filesystem::path& model_dir);
-
 // Parses argv; throws hf::Error with the usage text on bad arguments.
 Options parse_options(int argc, char** argv);
 
 // A model loaded on a worker thread, ready to upload on the GL thread.
 struct LoadedModel {
-  std::filesystem::path model_dir, scan_dir;
+  // The model folder, and its scan folder and tracks file (pipeline::model_sources:
+  // what model.json records, else the layout; empty when not found). The
+  // tracks file is edited by the landmark editor and read by every rebuild.
+  std::filesystem::path model_dir, scan_dir, tracks;
   std::shared_ptr<const pca::AppearanceModel> model;
   engine::FaceData face;
   // False for the preview of a model read in steps (pca::read_model_start):
@@ -296,7 +294,7 @@ struct App {
 
   // Crash recovery (recovery.cpp): the session state (parameters, frame,
   // LOD, view, the mask under edit) is autosaved, at most once a second
-  // after a change, to recovery_path(); a clean exit removes it. Landmark
+  // after a change, to pipeline::recovery_file(); a clean exit removes it. Landmark
   // edits need none: they go straight to the tracks file.
   int mask_version = 0;             // bumped by every mask stroke
   nlohmann::json autosaved;         // the state last written
@@ -347,9 +345,15 @@ struct App {
   void open(const std::filesystem::path& input);
   // Builds the open model again from its scan folder (after landmark edits).
   void rebuild();
-  // The worker of open() and rebuild(): synthesises, builds, loads.
-  void start(const std::filesystem::path& model_dir, const std::filesystem::path& scan_dir, bool need_synth,
-             bool need_build);
+  // What the worker of open() and rebuild() does before it loads the model.
+  enum class Prepare {
+    Nothing,  // the model folder is there
+    Demo,     // pipeline::prepare_demo: the demo's capture and model, as needed
+    Build,    // build the model from scan_dir, with `tracks` (or tracking, saving them beside the
+              // model)
+  };
+  void start(const std::filesystem::path& model_dir, const std::filesystem::path& scan_dir,
+             const std::filesystem::path& tracks, Prepare prepare);
   // Polls the job; uploads its result. Advances playback. Call once a frame.
   void tick(double dt);
   // Uploads a loaded model (GL thread).
@@ -402,9 +406,6 @@ void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
 void panel_export(App& app);    // panel_export.cpp: the export dialog
 void panel_recovery(App& app);  // recovery.cpp: "Recover unsaved edits?"
-// The autosave of a model's session: beside the model folder,
-// MODEL_DIR.recovery.json (+ MODEL_DIR.recovery_mask.png for a mask edit).
-std::filesystem::path recovery_path(const std::filesystem::path& model_dir);
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
 // script.cpp: the options' scripted actions, once the model is shown (drags),
 // and each frame's --sweep-mode / --orbit step.

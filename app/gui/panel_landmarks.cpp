@@ -24,10 +24,12 @@ void save(App& app);
 
 void open_landmark_editor(App& app) {
   LandmarkEditor& e = app.landmarks;
-  const fs::path tracks = tracks_path(app.loaded->model_dir);
-  if (app.loaded->scan_dir.empty() || !fs::exists(tracks))
-    throw Error("no tracks for this model (" + tracks.string() +
-                "): the landmark editor works on models built from a scan folder here");
+  const fs::path tracks = app.loaded->tracks;
+  if (app.loaded->scan_dir.empty() || tracks.empty() || !fs::exists(tracks))
+    throw Error(
+        "no tracks for this model (" + app.loaded->model_dir.string() +
+        " records none and has no tracks.json beside it): the landmark editor works on models "
+        "built from a scan folder; rebuild it with heightface-cli build");
   e.folder = std::make_unique<ScanFolder>(app.loaded->scan_dir);
   e.input = std::make_unique<track::ScanTrackingInput>(track::read_for_tracking(*e.folder));
   e.editor = std::make_unique<track::TrackEditor>(track::read_tracks(tracks), e.input->sequence);

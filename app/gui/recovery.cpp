@@ -13,6 +13,7 @@
 #include "app/gui/app.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/pipeline/project_paths.h"
 
 namespace hf::gui {
 
@@ -20,20 +21,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path mask_path(const fs::path& model_dir) {
-  return model_dir.parent_path() / (model_dir.filename().string() + ".recovery_mask.png");
-}
-
 bool autosaves(const App& app) {
   const bool batch = app.options.headless || !app.options.screenshot.empty();
   return !batch || app.options.autosave_batch;
 }
 
 }  // namespace
-
-fs::path recovery_path(const fs::path& model_dir) {
-  return model_dir.parent_path() / (model_dir.filename().string() + ".recovery.json");
-}
 
 nlohmann::json App::session_state() const {
   nlohmann::json j;
@@ -62,8 +55,9 @@ void App::autosave(bool force) {
   nlohmann::json state = session_state();
   if (state == autosaved) return;
   try {
-    if (mask_dirty && !mask_edit.empty()) write_image_atomic(mask_path(loaded->model_dir), mask_edit);
-    write_file_atomic(recovery_path(loaded->model_dir), state.dump(1) + "\n");
+    if (mask_dirty && !mask_edit.empty())
+      write_image_atomic(pipeline::recovery_mask_file(loaded->model_dir), mask_edit);
+    write_file_atomic(pipeline::recovery_file(loaded->model_dir), state.dump(1) + "\n");
     autosaved = std::move(state);
   } catch (const std::exception& e) {
     report(std::string("autosave failed: ") + e.what());
@@ -73,7 +67,7 @@ void App::autosave(bool force) {
 
 void App::check_recovery() {
   if (!loaded) return;
-  const fs::path file = recovery_path(loaded->model_dir);
+  const fs::path file = pipeline::recovery_file(loaded->model_dir);
   std::error_code ec;
   if (!fs::exists(file, ec)) return;
   const auto model_time = fs::last_write_time(loaded->model_dir / "model.json", ec);
@@ -94,10 +88,12 @@ void App::check_recovery() {
   if (recovery.state.value("frame", -1) >= 0)
     what = "training frame " + std::to_string(recovery.state.value("frame", -1));
   what += ", LOD " + std::to_string(recovery.state.value("lod", lod)) + ", the view";
-  if (recovery.state.value("mask_edited", false) && fs::exists(mask_path(loaded->model_dir)))
+  if (recovery.state.value("mask_edited", false) &&
+      fs::exists(pipeline::recovery_mask_file(loaded->model_dir)))
     what += ", an unsaved mask edit";
-  const fs::path tracks = tracks_path(loaded->model_dir);
-  if (!loaded->scan_dir.empty() && fs::exists(tracks) && fs::last_write_time(tracks, ec) > model_time)
+  const fs::path& tracks = loaded->tracks;
+  if (!loaded->scan_dir.empty() && !tracks.empty() && fs::exists(tracks) &&
+      fs::last_write_time(tracks, ec) > model_time)
     what += "; and the tracks file holds landmark edits newer than the model (rebuild to use them)";
   recovery.what = what;
   if (options.recover == Options::Recover::Yes)
@@ -128,7 +124,7 @@ void App::apply_recovery() {
     camera.pitch = c.at("pitch").get<float>();
     draw.shading = static_cast<engine::Shading>(std::clamp(j.value("shading", 0), 0, 3));
     apply_lod();
-    const fs::path mp = mask_path(loaded->model_dir);
+    const fs::path mp = pipeline::recovery_mask_file(loaded->model_dir);
     if (j.value("mask_edited", false) && fs::exists(mp)) {
       cv::Mat m = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
       if (m.rows == loaded->model->image_size() && m.cols == m.rows) {
@@ -144,7 +140,7 @@ void App::apply_recovery() {
   }
   // Consumed: the recovered state is autosaved afresh from here on.
   std::error_code ec;
-  fs::remove(recovery_path(loaded->model_dir), ec);
+  fs::remove(pipeline::recovery_file(loaded->model_dir), ec);
   autosaved = nullptr;
 }
 
@@ -152,15 +148,15 @@ void App::discard_recovery() {
   recovery.offered = false;
   if (!loaded) return;
   std::error_code ec;
-  fs::remove(recovery_path(loaded->model_dir), ec);
-  fs::remove(mask_path(loaded->model_dir), ec);
+  fs::remove(pipeline::recovery_file(loaded->model_dir), ec);
+  fs::remove(pipeline::recovery_mask_file(loaded->model_dir), ec);
 }
 
 void App::clean_exit() {
   if (!loaded || recovery.offered || !autosaves(*this)) return;
   std::error_code ec;
-  fs::remove(recovery_path(loaded->model_dir), ec);
-  fs::remove(mask_path(loaded->model_dir), ec);
+  fs::remove(pipeline::recovery_file(loaded->model_dir), ec);
+  fs::remove(pipeline::recovery_mask_file(loaded->model_dir), ec);
 }
 
 void panel_recovery(App& app) {

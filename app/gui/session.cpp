@@ -12,8 +12,8 @@
 #include "model/geom/lod.h"
 #include "model/pca/masked_fill.h"
 #include "model/pca/model_io.h"
-#include "model/synth/synth.h"
 #include "model/pipeline/build.h"
+#include "model/pipeline/project_paths.h"
 #include "model/track/tracks.h"
 
 namespace hf::gui {
@@ -21,32 +21,6 @@ namespace hf::gui {
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path demo_dir() {
-  if (const char* d = std::getenv("HEIGHTFACE_DEMO_DIR"); d && *d) return d;
-  const char* home = std::getenv("HOME");
-  return fs::path(home ? home : ".") / ".cache" / "heightface" / "demo";
-}
-
-bool is_model_dir(const fs::path& p) { return fs::exists(p / "model.json"); }
-
-}  // namespace
-
-fs::path tracks_path(const fs::path& model_dir) { return model_dir.parent_path() / "tracks.json"; }
-
-namespace {
-
-// The scan folder a model folder was built from, where the layout tells:
-// SCAN/.heightface/model (heightface SCAN_DIR) or DIR/model beside DIR/scan
-// (the demo's cache). Empty when neither holds a scan folder.
-fs::path scan_of_model(const fs::path& model_dir) {
-  const fs::path m = fs::absolute(model_dir).lexically_normal();
-  const fs::path parent = m.has_filename() ? m.parent_path() : m.parent_path().parent_path();
-  std::error_code ec;
-  for (const fs::path& c : {parent.filename() == ".heightface" ? parent.parent_path() : fs::path(), parent / "scan"})
-    if (!c.empty() && fs::exists(c / "sequence.json", ec)) return c;
-  return {};
-}
 
 // The height view's colour range: the 95th percentile of |mean height| over
 // the face (a fixed range saturates on faces whose coarse mesh stands far off
@@ -81,7 +55,10 @@ LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Prog
   const bool stepped = K > 0 && (no_masked || pca::masked_fill_matches(am.masked_fill, am, {}));
   LoadedModel m;
   m.model_dir = model_dir;
-  m.scan_dir = scan_dir;
+  // For the landmark editor, the split view and the plots.
+  const pipeline::ModelSources sources = pipeline::model_sources(model_dir);
+  m.scan_dir = scan_dir.empty() ? sources.scan_dir : scan_dir;
+  m.tracks = sources.tracks;
   if (!stepped) {  // no prepared fill (an older folder): it needs every mode, so read them all first
     am.texture_modes.resize(3 * M, K);
     am.height_modes.resize(M, K);
@@ -145,15 +122,16 @@ LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Prog
   return m;  // m.face empty: the GL thread keeps the preview's
 }
 
-// Builds the model; the tracks are saved beside it for the landmark editor,
-// and once they exist (edited by hand or not) a rebuild uses them.
-void build(const fs::path& scan_dir, const fs::path& model_dir, const Progress& progress) {
+// Builds the model from `tracks` where they exist (a rebuild after landmark
+// edits); else the build tracks and saves the tracks beside the model
+// (pipeline::tracks_beside) for the landmark editor and later rebuilds.
+void build(const fs::path& scan_dir, const fs::path& model_dir, const fs::path& tracks,
+           const Progress& progress) {
   pipeline::BuildOptions o;
-  const fs::path tracks = tracks_path(model_dir);
-  if (fs::exists(tracks))
+  if (!tracks.empty() && fs::exists(tracks))
     o.tracks_file = tracks;
   else
-    o.save_tracks = tracks;
+    o.save_tracks = pipeline::tracks_beside(model_dir);
   pipeline::build_model(scan_dir, model_dir, o, progress);
 }
 
@@ -165,28 +143,30 @@ void App::open(const fs::path& input) {
     return;
   }
   job = std::make_unique<Job>();
-  fs::path model_dir, scan_dir;
-  bool need_synth = false, need_build = false;
+  fs::path model_dir, scan_dir, tracks;
+  Prepare prepare = Prepare::Nothing;
   if (input.empty()) {
-    const fs::path demo = demo_dir();
-    scan_dir = demo / "scan";
-    model_dir = demo / "model";
-    need_synth = !fs::exists(scan_dir / "sequence.json");
-    need_build = !is_model_dir(model_dir);
-    job->title = need_build ? "Building the demo (once; cached in " + demo.string() + ")"
-                          : "Loading the demo";
-  } else if (is_model_dir(input)) {
-    model_dir = input;
-    scan_dir = scan_of_model(input);  // for the landmark editor, the split view and the plots
+    const pipeline::Demo demo = pipeline::demo_folders();
+    scan_dir = demo.scan;
+    model_dir = demo.model;
+    prepare = Prepare::Demo;
+    job->title = pipeline::demo_work(demo).build
+                     ? "Building the demo (once; cached in " + demo.dir.string() + ")"
+                     : "Loading the demo";
+  } else if (pipeline::is_model_dir(input)) {
+    model_dir = input;  // its scan folder: what model.json records, else the layout (load)
     job->title = "Loading " + input.filename().string();
   } else {
     scan_dir = input;
-    model_dir = input / ".heightface" / "model";
-    need_build = !is_model_dir(model_dir);
+    model_dir = pipeline::app_model_dir(input);
+    // A first build reuses tracks kept from an earlier model.
+    tracks = pipeline::tracks_beside(model_dir);
+    const bool need_build = !pipeline::is_model_dir(model_dir);
+    if (need_build) prepare = Prepare::Build;
     job->title =
         (need_build ? "Building a model of " : "Loading the model of ") + input.filename().string();
   }
-  start(model_dir, scan_dir, need_synth, need_build);
+  start(model_dir, scan_dir, tracks, prepare);
 }
 
 void App::rebuild() {
@@ -197,12 +177,13 @@ void App::rebuild() {
   }
   job = std::make_unique<Job>();
   job->title = "Rebuilding the model of " + loaded->scan_dir.filename().string();
-  start(loaded->model_dir, loaded->scan_dir, false, true);
+  start(loaded->model_dir, loaded->scan_dir, loaded->tracks, Prepare::Build);
 }
 
-void App::start(const fs::path& model_dir, const fs::path& scan_dir, bool need_synth, bool need_build) {
+void App::start(const fs::path& model_dir, const fs::path& scan_dir, const fs::path& tracks,
+                Prepare prepare) {
   Job* j = job.get();
-  j->thread = std::thread([j, model_dir, scan_dir, need_synth, need_build] {
+  j->thread = std::thread([j, model_dir, scan_dir, tracks, prepare] {
     const Progress progress(
         [j](std::string_view stage, double f) {
           std::lock_guard lock(j->mutex);
@@ -212,14 +193,11 @@ void App::start(const fs::path& model_dir, const fs::path& scan_dir, bool need_s
         &j->cancel);
     try {
       double at = 0.0;
-      if (need_synth) {
-        synth::Options o;
-        o.frames = 40;
-        synth::generate(scan_dir, o, progress.sub(0.0, 0.3));
-        at = 0.3;
-      }
-      if (need_build) {
-        build(scan_dir, model_dir, progress.sub(at, 0.9));
+      if (prepare == Prepare::Demo) {
+        if (pipeline::prepare_demo(pipeline::demo_folders(), progress.sub(0.0, 0.9)).build)
+          at = 0.9;
+      } else if (prepare == Prepare::Build) {
+        build(scan_dir, model_dir, tracks, progress.sub(0.0, 0.9));
         at = 0.9;
       }
       LoadedModel m = load(model_dir, scan_dir, progress.sub(at, 1.0), *j);
@@ -367,7 +345,8 @@ void App::upload(LoadedModel m) {
   if (options.split) scan.on = true;
   frame_camera();
   round_trip = {};
-  if (const fs::path t = tracks_path(loaded->model_dir); !loaded->scan_dir.empty() && fs::exists(t)) {
+  if (const fs::path& t = loaded->tracks;
+      !loaded->scan_dir.empty() && !t.empty() && fs::exists(t)) {
     try {
       set_round_trip(track::read_tracks(t), t.string());
     } catch (const std::exception& e) {

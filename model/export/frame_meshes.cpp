@@ -9,47 +9,89 @@
 
 namespace hf::exports {
 
-FrameMeshReport export_frame_meshes(const pca::AppearanceModel& model,
-                                    const gltf::ParamSequence& seq,
-                                    const std::filesystem::path& dir, const FrameMeshOptions& o,
-                                    const Progress& progress) {
-  const int N = static_cast<int>(seq.params.rows());
-  if (N == 0) throw Error("mesh export: the sequence has no frames");
-  const int K = static_cast<int>(seq.params.cols());
-  const gltf::FilledImages img = gltf::fill_model_images(model, K, false);
-  const geom::LodGrid grid = geom::build_lod_grid(model.topology, o.lod);
-  FrameMeshReport r;
-  r.vertices = grid.num_points();
-  r.faces = grid.num_faces();
+namespace {
+
+// What every frame's mesh shares: the filled images, the LOD grid, the UVs
+// and faces; and the texture file an OBJ names (written beside it).
+struct FrameMeshWriter {
+  gltf::FilledImages img;
+  geom::LodGrid grid;
+  Mesh mesh;
   std::string texture_name;
-  if (o.format == MeshFormat::Obj) {
-    texture_name = "texture.png";
+
+  FrameMeshWriter(const pca::AppearanceModel& model, int K, const FrameMeshOptions& o)
+      : img(gltf::fill_model_images(model, K, false)),
+        grid(geom::build_lod_grid(model.topology, o.lod)) {
+    if (o.format == MeshFormat::Obj) texture_name = "texture.png";
+    mesh.UV.resize(grid.num_points(), 2);
+    for (int p = 0; p < grid.num_points(); ++p)
+      mesh.UV.row(p) << grid.uv(p, 0), 1.0f - grid.uv(p, 1);  // OBJ: v up
+    mesh.F = grid.faces;
+    mesh.FUV = grid.faces;
+  }
+
+  void write_texture(const std::filesystem::path& dir, FrameMeshReport& r) const {
+    if (texture_name.empty()) return;
     cv::Mat tex8;
     img.mean_texture.convertTo(tex8, CV_8UC3, 255.0);
     write_image_atomic(dir / texture_name, tex8);
     r.files.push_back(dir / texture_name);
   }
-  Mesh mesh;
-  mesh.UV.resize(grid.num_points(), 2);
-  for (int p = 0; p < grid.num_points(); ++p)
-    mesh.UV.row(p) << grid.uv(p, 0), 1.0f - grid.uv(p, 1);  // OBJ: v up
-  mesh.F = grid.faces;
-  mesh.FUV = grid.faces;
-  for (int i = 0; i < N; ++i) {
+
+  void write_frame(const pca::AppearanceModel& model, const gltf::ParamSequence& seq, int i,
+                   const std::filesystem::path& file, const FrameMeshOptions& o,
+                   FrameMeshReport& r) {
+    const int N = static_cast<int>(seq.params.rows());
     mesh.V = gltf::regenerate_positions(model, grid, img, seq.params.row(i).transpose());
     if (o.posed && static_cast<int>(seq.poses.size()) == N) mesh.V = seq.poses[i].apply(mesh.V);
-    char stem[32];
-    std::snprintf(stem, sizeof stem, "%04d", i);
-    const std::filesystem::path file =
-        dir / (o.prefix + stem + (o.format == MeshFormat::Obj ? ".obj" : ".ply"));
     if (o.format == MeshFormat::Obj)
       write_obj(file, mesh, texture_name);
     else
       write_ply_binary(file, mesh);
     r.files.push_back(file);
     ++r.frames;
+  }
+};
+
+}  // namespace
+
+std::filesystem::path frame_mesh_name(int frame, const FrameMeshOptions& o) {
+  char stem[32];
+  std::snprintf(stem, sizeof stem, "%04d", frame);
+  return o.prefix + stem + (o.format == MeshFormat::Obj ? ".obj" : ".ply");
+}
+
+FrameMeshReport export_frame_meshes(const pca::AppearanceModel& model,
+                                    const gltf::ParamSequence& seq,
+                                    const std::filesystem::path& dir, const FrameMeshOptions& o,
+                                    const Progress& progress) {
+  const int N = static_cast<int>(seq.params.rows());
+  if (N == 0) throw Error("mesh export: the sequence has no frames");
+  FrameMeshWriter w(model, static_cast<int>(seq.params.cols()), o);
+  FrameMeshReport r;
+  r.vertices = w.grid.num_points();
+  r.faces = w.grid.num_faces();
+  w.write_texture(dir, r);
+  for (int i = 0; i < N; ++i) {
+    w.write_frame(model, seq, i, dir / frame_mesh_name(i, o), o, r);
     progress.step("writing meshes", static_cast<double>(i + 1) / N);
   }
+  return r;
+}
+
+FrameMeshReport export_frame_mesh(const pca::AppearanceModel& model, const gltf::ParamSequence& seq,
+                                  int frame, const std::filesystem::path& file,
+                                  const FrameMeshOptions& o) {
+  const int N = static_cast<int>(seq.params.rows());
+  if (frame < 0 || frame >= N)
+    throw Error("mesh export: no frame " + std::to_string(frame) + "; the sequence has frames 0.." +
+                std::to_string(N - 1));
+  FrameMeshWriter w(model, static_cast<int>(seq.params.cols()), o);
+  FrameMeshReport r;
+  r.vertices = w.grid.num_points();
+  r.faces = w.grid.num_faces();
+  w.write_texture(file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path(), r);
+  w.write_frame(model, seq, frame, file, o, r);
   return r;
 }
 

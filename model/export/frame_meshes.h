@@ -35,4 +35,14 @@ FrameMeshReport export_frame_meshes(const pca::AppearanceModel& model,
                                     const FrameMeshOptions& options = {},
                                     const Progress& progress = no_progress());
 
+// The name export_frame_meshes gives frame i: PREFIX0000.obj (or .ply).
+std::filesystem::path frame_mesh_name(int frame, const FrameMeshOptions& options);
+
+// Frame `frame` of `seq` alone, exactly as export_frame_meshes writes it (the
+// same bytes for the same file name), to `file`, plus texture.png beside it
+// for OBJ. Throws hf::Error (also for a frame outside the sequence).
+FrameMeshReport export_frame_mesh(const pca::AppearanceModel& model, const gltf::ParamSequence& seq,
+                                  int frame, const std::filesystem::path& file,
+                                  const FrameMeshOptions& options = {});
+
 }  // namespace hf::exports

@@ -79,6 +79,18 @@ struct MaskedFill {
   int num_texels() const { return static_cast<int>(texels.size()); }
 };
 
+// Where a model was built from, as model.json's "source" records it
+// (docs/model-format.md): the scan folder and the tracks file, each relative
+// to the model folder where possible, else absolute; "" when not recorded
+// (folders written before the record, or models not built from a folder).
+// pipeline::model_sources resolves them.
+struct BuildSource {
+  std::string scan_dir;
+  std::string tracks;
+
+  bool empty() const { return scan_dir.empty() && tracks.empty(); }
+};
+
 struct AppearanceModel {
   geom::CoarseTopology topology;
   cv::Mat mask;            // R x R CV_8UC1, 255 = left out of the model, 0 = modelled
@@ -100,6 +112,7 @@ struct AppearanceModel {
   std::vector<TrainingFrame> frames;
   TrainingGram gram;             // empty when not kept
   MaskedFill masked_fill;        // empty when not prepared (computed on demand then)
+  BuildSource source;            // where it was built from (may be empty)
 
   int num_modes() const { return static_cast<int>(eigenvalues.size()); }
   int num_landmarks() const { return static_cast<int>(mean_shape.rows()); }

@@ -301,6 +301,20 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     o.pupil_colour = colour("pupil_colour");
     o.lid_shadow_px = num("lid_shadow_px");
   }
+
+  // Where the model was built from (optional: older folders lack it).
+  if (auto src = j.find("source"); src != j.end()) {
+    if (!src->is_object()) rd.fail("\"source\" must be an object");
+    for (const auto& [key, value] : src->items()) {
+      std::string* to = key == "scan_dir" ? &m.source.scan_dir
+                        : key == "tracks" ? &m.source.tracks
+                                          : nullptr;
+      if (!to) rd.fail("source." + key + " is not a known key (\"scan_dir\", \"tracks\")");
+      *to = rd.string(value, "source." + key);
+      if (to->empty() || to->find('\0') != std::string::npos)
+        rd.fail("source." + key + " must be a non-empty path");
+    }
+  }
   return h;
 }
 
@@ -494,7 +508,8 @@ cv::Mat quantise16(const cv::Mat& image, const cv::Mat& mask, bool symmetric, Im
 
 void save_model(const fs::path& dir, const AppearanceModel& m) { save_model(dir, m, {}); }
 
-void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vector<ExtraImage>& extra) {
+void save_model(const fs::path& dir_in, const AppearanceModel& m,
+                const std::vector<ExtraFile>& extra) {
   const fs::path dir = dir_in.has_filename() ? dir_in : dir_in.parent_path();
   const int K = m.num_modes(), L = m.num_landmarks(), R = m.image_size();
   std::random_device rd;
@@ -572,10 +587,20 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m, const std::vec
                           {"texels", m.masked_fill.num_texels()},
                           {"options", substitute_json(m.masked_fill.options)}};
     }
-    for (const ExtraImage& e : extra) {
-      if (e.file.empty() || e.file.find("..") != std::string::npos || e.file[0] == '/' || e.file == "mask.png")
+    for (const ExtraFile& e : extra) {
+      if (e.file.empty() || e.file.find("..") != std::string::npos || e.file[0] == '/' ||
+          e.file == "mask.png" || e.file == "model.json")
         throw Error(e.file + ": an extra file of the model folder must be a new relative path inside it");
-      write_image_atomic(tmp / e.file, e.image);
+      if (!e.image.empty())
+        write_image_atomic(tmp / e.file, e.image);
+      else
+        write_file_atomic(tmp / e.file, e.bytes);
+    }
+    if (!m.source.empty()) {
+      json src = json::object();
+      if (!m.source.scan_dir.empty()) src["scan_dir"] = m.source.scan_dir;
+      if (!m.source.tracks.empty()) src["tracks"] = m.source.tracks;
+      j["source"] = src;
     }
     write_file_atomic(tmp / "model.json", j.dump(1));
 

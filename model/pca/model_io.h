@@ -32,11 +32,14 @@ struct ModelHeader {
   int num_texels = 0;                               // M as model.json states it
 };
 
-// An extra 8-bit image saved inside the model folder with the model (for
-// example mask_edited.png, the mask editor's mask carried to this model).
-struct ExtraImage {
+// An extra file saved inside the model folder with the model: an 8-bit image
+// (for example mask_edited.png, the mask editor's mask carried to this model),
+// encoded by the file's extension, or, when `image` is empty, `bytes` as they
+// are (for example tracks.json, the tracks the model was built from).
+struct ExtraFile {
   std::string file;  // relative to the model folder
   cv::Mat image;
+  std::string bytes;
 };
 
 // Writes the model folder `dir` atomically: everything goes into a temporary
@@ -45,9 +48,9 @@ struct ExtraImage {
 // model.masked_fill is written (masked_fill.bin) when it is prepared for the
 // model's mask.
 void save_model(const std::filesystem::path& dir, const AppearanceModel& model);
-// The same with extra images written into the folder before it is swapped in.
+// The same with extra files written into the folder before it is swapped in.
 void save_model(const std::filesystem::path& dir, const AppearanceModel& model,
-                const std::vector<ExtraImage>& extra);
+                const std::vector<ExtraFile>& extra);
 
 // Reads a model folder; checks the format version, every size and every
 // image. Throws hf::Error naming the file and what is wrong. The prepared

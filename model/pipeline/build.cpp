@@ -1,17 +1,14 @@
 #include "model/pipeline/build.h"
 
 #include <sys/resource.h>
-
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
-#include <optional>
-
 #include <nlohmann/json.hpp>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -21,6 +18,7 @@
 #include "model/pca/model_io.h"
 #include "model/pipeline/cache.h"
 #include "model/pipeline/memory.h"
+#include "model/pipeline/project_paths.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/kept.h"
 #include "model/track/scan_input.h"
@@ -164,7 +162,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   // 1. Landmark tracks.
   const BuildCache cache(o.cache == CacheMode::Off ? fs::path()
                          : !o.cache_dir.empty()    ? o.cache_dir
-                                                   : fs::path(model_dir.string() + ".cache"));
+                                                   : default_cache_dir(model_dir));
   std::uint64_t tracks_key = 0;
   track::Tracks tracks;
   if (!o.tracks_file.empty()) {
@@ -436,8 +434,24 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
 
   // 6. The model folder.
   progress.step("writing", 0.0);
-  std::vector<pca::ExtraImage> extra;
-  if (sum.mask_edited) extra.push_back({"mask_edited.png", mask});  // in this model's space now
+  std::vector<pca::ExtraFile> extra;
+  if (sum.mask_edited) extra.push_back({"mask_edited.png", mask, {}});  // in this model's space now
+  // What the folder records of its sources (model.json "source"): the scan
+  // folder, and the tracks file given or saved; without one (or given the
+  // folder's own), the tracks go into the folder, so the model always knows them.
+  model.source.scan_dir = path_from_model(model_dir, scan_dir);
+  std::error_code same_ec;
+  const fs::path own_tracks = model_dir / kTracksInModel;
+  const bool own = !o.tracks_file.empty() && fs::exists(own_tracks) &&
+                   fs::equivalent(o.tracks_file, own_tracks, same_ec);
+  if (!o.save_tracks.empty()) {
+    model.source.tracks = path_from_model(model_dir, o.save_tracks);
+  } else if (!o.tracks_file.empty() && !own) {
+    model.source.tracks = path_from_model(model_dir, o.tracks_file);
+  } else {
+    extra.push_back({kTracksInModel, {}, track::tracks_to_json(tracks)});
+    model.source.tracks = kTracksInModel;
+  }
   pca::save_model(model_dir, model, extra);
   progress.step("writing", 1.0);
   sw.lap("writing");

@@ -138,3 +138,34 @@ TEST_CASE("cli export: bad usage exits 2, a missing model exits 1", "[cli][expor
   const Run r = run_cli("export " + q + "/nope -o " + q + "/x.glb");
   CHECK(r.status == 1);
 }
+
+TEST_CASE("cli regen: a model folder's frame is exactly the mesh export --meshes writes",
+          "[cli][export][regen]") {
+  hf::test::TempDir dir("cli_regen");
+  hf::pca::save_model(dir / "model", hf::test::make_model());
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  for (const std::string fmt : {"obj", "ply"}) {
+    INFO(fmt);
+    const Run all = run_cli("--quiet export " + q + "/model -o " + q + "/all_" + fmt +
+                            " --meshes " + fmt + " --lod 4 --modes 2");
+    INFO(all.out);
+    REQUIRE(all.status == 0);
+    const std::string name = "frame_0003." + fmt;
+    const Run one = run_cli("--json --quiet regen " + q + "/model --frame 3 --lod 4 --modes 2 -o " +
+                            q + "/one_" + fmt + "/" + name);
+    INFO(one.out);
+    REQUIRE(one.status == 0);
+    CHECK(last_json(one.out)["frame"] == 3);
+    const std::string exported = hf::read_file(dir / ("all_" + fmt) / name);
+    CHECK(exported.size() > 1000);
+    CHECK(hf::read_file(dir / ("one_" + fmt) / name) == exported);
+    if (fmt == "obj")
+      CHECK(hf::read_file(dir / "one_obj" / "texture.png") ==
+            hf::read_file(dir / "all_obj" / "texture.png"));
+    // Another frame is another mesh.
+    CHECK(hf::read_file(dir / ("all_" + fmt) / ("frame_0004." + fmt)) != exported);
+  }
+  const Run bad = run_cli("regen " + q + "/model --frame 20 -o " + q + "/x.obj");
+  CHECK(bad.status == 2);
+  CHECK(bad.out.find("--frame must be below 20") != std::string::npos);
+}

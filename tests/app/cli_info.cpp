@@ -1,11 +1,11 @@
 // heightface-cli info on a small folder written by hand: the --json summary
 // holds what the folder holds; a broken folder exits 1 naming the problem.
-#include <catch2/catch.hpp>
-
 #include <sys/wait.h>
 
+#include <catch2/catch.hpp>
 #include <cstdio>
-
+#include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
@@ -74,4 +74,65 @@ TEST_CASE("cli info: summarises a scan folder as json", "[cli][info]") {
   Run bad = run_cli("info " + dir.path().string());
   CHECK(bad.status == 1);
   CHECK_THAT(bad.out, Catch::Matchers::Contains("frame_0001.obj:3:"));
+}
+
+#include "model/pca/model_io.h"
+#include "tests/model/gltf/node_tools.h"
+#include "tests/model/gltf/test_model.h"
+
+TEST_CASE("cli info: summarises a model folder and names its scan folder and tracks",
+          "[cli][info]") {
+  hf::test::TempDir dir("info_model");
+  hf::pca::AppearanceModel m = hf::test::make_model();
+  m.source.scan_dir = "../../captures/scan";
+  m.source.tracks = "../tracks.json";
+  hf::pca::save_model(dir / "models" / "face", m);
+  dir.write("captures/scan/sequence.json", "{}");
+  dir.write("models/tracks.json", "{}");
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  Run r = run_cli("--json info " + q + "/models/face --lod 4", hf::test::Stderr::Drop);
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["frames"] == 20);
+  CHECK(j["modes"] == 3);
+  CHECK(j["variance_kept"].get<double>() == Approx(1.0));
+  CHECK(j["landmarks"] == m.num_landmarks());
+  CHECK(j["coarse_triangles"] == m.topology.num_triangles());
+  CHECK(j["lod"]["level"] == 4);
+  CHECK(j["lod"]["triangles"] == 16 * m.topology.num_triangles());
+  CHECK(j["scan_dir"] == (dir / "captures" / "scan").lexically_normal().string());
+  CHECK(j["tracks"] == (dir / "models" / "tracks.json").lexically_normal().string());
+  CHECK(j["sources_from"] == "model.json");
+
+  // Not recorded, and no layout to tell: both null; the text names them "not found".
+  m.source = {};
+  hf::pca::save_model(dir / "lone", m);
+  r = run_cli("--json info " + q + "/lone", hf::test::Stderr::Drop);
+  REQUIRE(r.status == 0);
+  j = nlohmann::json::parse(r.out);
+  CHECK(j["scan_dir"].is_null());
+  CHECK(j["tracks"].is_null());
+  r = run_cli("info " + q + "/lone");
+  CHECK(r.out.find("scan folder   (not found)") != std::string::npos);
+  CHECK(r.out.find("variance") != std::string::npos);
+  r = run_cli("info " + q + "/lone --frame 2");
+  CHECK(r.status == 2);
+}
+
+TEST_CASE("cli demo: --dir names the demo folder ($HEIGHTFACE_DEMO_DIR) and makes nothing",
+          "[cli][demo]") {
+  hf::test::TempDir dir("demo_dir");
+  const std::string where = (dir / "d").string();
+  const char* before = std::getenv("HEIGHTFACE_DEMO_DIR");
+  const std::string saved = before ? before : "";
+  ::setenv("HEIGHTFACE_DEMO_DIR", where.c_str(), 1);
+  const Run r = run_cli("demo --dir", hf::test::Stderr::Drop);
+  if (before)
+    ::setenv("HEIGHTFACE_DEMO_DIR", saved.c_str(), 1);
+  else
+    ::unsetenv("HEIGHTFACE_DEMO_DIR");
+  REQUIRE(r.status == 0);
+  CHECK(r.out == where + "\n");
+  CHECK_FALSE(std::filesystem::exists(where));
 }

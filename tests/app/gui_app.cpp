@@ -26,6 +26,8 @@ void require_ok(const GuiRun& r) {
   REQUIRE(r.shot.cols == kWidth);
   REQUIRE(r.shot.rows == kHeight);
   REQUIRE(r.stats.value("model_loaded", false));
+  // Every GL object went while its context was current (engine/gl/context.h).
+  CHECK(r.output.find("released with no GL context current") == std::string::npos);
 }
 
 }  // namespace
@@ -238,6 +240,33 @@ TEST_CASE("gui: the split view shows the training frame's raw scan beside the mo
   // the background alone gives next to none.
   CHECK(face > right.area() / 6);
   CHECK(diff(one.shot, split.shot, right, 8).fraction > 0.2);
+}
+
+TEST_CASE("gui: a model built elsewhere (build SCAN -o ELSEWHERE) finds its scan and tracks",
+          "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_elsewhere");
+  // Its own copy of the tracks (the landmark editor may write them), found
+  // only through the model folder's record: no layout tells here.
+  fs::copy_file(scan / ".heightface" / "tracks.json", work / "tracks.json");
+  hf::pipeline::BuildOptions bo;
+  bo.tracks_file = work / "tracks.json";
+  bo.topology.image_size = 64;
+  const fs::path model = work / "models" / "face";
+  hf::pipeline::build_model(scan, model, bo);
+  const GuiRun r =
+      run_gui(model, "--frame 2 --split --view landmarks", work.path(), true, "elsewhere");
+  require_ok(r);
+  CHECK(r.output.find("no scan folder") == std::string::npos);
+  CHECK(r.output.find("no tracks") == std::string::npos);
+  CHECK(r.stats["split"] == true);
+  CHECK(r.stats["scan_view"]["training_frame"] == 2);
+  CHECK(r.stats["scan_view"]["triangles"].get<int>() > 0);
+  CHECK(r.stats["view"]["landmark_editor"] == true);
+  const hf::track::Tracks t = hf::track::read_tracks(work / "tracks.json");
+  REQUIRE(r.stats["round_trip"].is_object());
+  CHECK(r.stats["round_trip"]["tracks"] == t.candidate_errors.size());
 }
 
 TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors", "[gui]") {

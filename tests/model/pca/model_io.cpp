@@ -187,3 +187,34 @@ TEST_CASE("model folder: malformed model.json is rejected with a clear message",
   CHECK_THROWS_AS(parse_model_json("[1, 2]", "x.json"), Error);
   CHECK_THROWS_AS(parse_model_json("{\"format\": \"heightface-model\", \"version\": \"1\"}", "x.json"), Error);
 }
+
+TEST_CASE(
+    "model folder: the source record (scan folder, tracks) round-trips, strictly, and is optional",
+    "[pca][model_io]") {
+  AppearanceModel m = small_model(2);
+  fs::path dir = fresh_dir("model_source");
+  // Without a record (older folders): no "source" key, an empty record back.
+  save_model(dir, m);
+  CHECK_FALSE(nlohmann::json::parse(read_file(dir / "model.json")).contains("source"));
+  CHECK(load_model(dir).source.empty());
+
+  m.source.scan_dir = "../scan";
+  m.source.tracks = "/data/tracks.json";
+  fs::remove_all(dir);
+  save_model(dir, m);
+  const nlohmann::json j = nlohmann::json::parse(read_file(dir / "model.json"));
+  CHECK(j["source"] == nlohmann::json({{"scan_dir", "../scan"}, {"tracks", "/data/tracks.json"}}));
+  const AppearanceModel l = load_model(dir);
+  CHECK(l.source.scan_dir == "../scan");
+  CHECK(l.source.tracks == "/data/tracks.json");
+
+  edit_json(dir, [](nlohmann::json& e) { e["source"] = "../scan"; });
+  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("\"source\" must be an object") &&
+                                         Catch::Contains("model.json"));
+  edit_json(dir, [](nlohmann::json& e) { e["source"] = {{"scan", "../scan"}}; });
+  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("source.scan is not a known key"));
+  edit_json(dir, [](nlohmann::json& e) { e["source"] = {{"tracks", 3}}; });
+  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("source.tracks must be a string"));
+  edit_json(dir, [](nlohmann::json& e) { e["source"] = {{"scan_dir", ""}}; });
+  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("source.scan_dir must be a non-empty path"));
+}

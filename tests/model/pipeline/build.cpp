@@ -1,15 +1,15 @@
 #include "model/pipeline/build.h"
 
-#include <random>
-
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "model/core/atomic_file.h"
 #include "model/pca/evaluate.h"
 #include "model/pca/model_io.h"
 #include "model/pca/surface_eval.h"
+#include "model/pipeline/project_paths.h"
 #include "model/scan/mesh_io.h"
 #include "model/track/tracks.h"
 #include "tests/helpers.h"
@@ -128,6 +128,18 @@ TEST_CASE("pipeline: builds a model from a scan folder and known tracks", "[pca]
   std::vector<pca::SurfaceError> e = pca::surface_errors(m, pca::clean_surface_files(scan), so);
   CHECK(e[1].rms_mm < 0.1);
   CHECK(e[1].rms_mm < 0.5 * e[0].rms_mm);
+
+  // The folder records its sources relative to itself (model.json "source"),
+  // so they are found after the three move together.
+  CHECK(m.source.scan_dir == "../scan");
+  CHECK(m.source.tracks == "../tracks.json");
+  fs::create_directories(tmp / "moved");
+  for (const char* f : {"scan", "model", "tracks.json"}) fs::rename(tmp / f, tmp / "moved" / f);
+  const pipeline::ModelSources src = pipeline::model_sources(tmp / "moved" / "model");
+  CHECK(src.recorded);
+  CHECK(src.scan_dir == (tmp / "moved" / "scan").lexically_normal());
+  CHECK(src.tracks == (tmp / "moved" / "tracks.json").lexically_normal());
+  for (const char* f : {"scan", "model", "tracks.json"}) fs::rename(tmp / "moved" / f, tmp / f);
 
   // Cancelling stops the build with hf::Cancelled.
   cancel = true;
@@ -260,6 +272,15 @@ TEST_CASE("pipeline: a second build without a tracks file reuses the tracking", 
   pipeline::BuildSummary a = pipeline::build_model(s.scan, model, o);
   CHECK(a.tracked);
   CHECK_FALSE(a.tracks_from_cache);
+  // No tracks file given or saved: the tracks go into the model folder, which records them.
+  {
+    const pca::AppearanceModel m = pca::load_model(model);
+    CHECK(m.source.tracks == "tracks.json");
+    CHECK(track::read_tracks(model / "tracks.json").num_frames == s.seq.frames);
+    const pipeline::ModelSources src = pipeline::model_sources(model);
+    CHECK(src.tracks == (model / "tracks.json").lexically_normal());
+    CHECK(src.scan_dir == fs::absolute(s.scan).lexically_normal());
+  }
   std::vector<std::string> stages;
   Progress progress([&](std::string_view st, double) {
     if (stages.empty() || stages.back() != st) stages.emplace_back(st);
