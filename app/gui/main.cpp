@@ -117,6 +117,12 @@ int main(int argc, char** argv) {
   // --- set up
   hf::engine::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
   hf::engine::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
+  // The GL context is declared before the App, so the App (and every GL
+  // object it holds: the renderer, the scan view, the view cache's target, the
+  // textures) is destroyed first, while its context is still current.
+  std::unique_ptr<hf::engine::Window> window;
+  std::unique_ptr<hf::engine::HeadlessContext> context;
+  std::unique_ptr<hf::engine::OffscreenTarget> target;
   hf::gui::App app;
   app.process_age_s = process_age_s();
   try {
@@ -131,9 +137,6 @@ int main(int argc, char** argv) {
   }
   const bool headless = app.options.headless;
   const bool batch = headless || !app.options.screenshot.empty();
-  std::unique_ptr<hf::engine::Window> window;
-  std::unique_ptr<hf::engine::HeadlessContext> context;
-  std::unique_ptr<hf::engine::OffscreenTarget> target;
   try {
     if (headless) {
       context = std::make_unique<hf::engine::HeadlessContext>();
