@@ -21,11 +21,13 @@ struct BilinearTaps {
   int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
   float fx = 0, fy = 0;
 
-  // (1 - fy) ((1 - fx) v00 + fx v10) + fy ((1 - fx) v01 + fx v11), where vCR
-  // is the value at (xC, yR). V: float, or a fixed-size Eigen vector.
+  // The value at (x, y) from vCR, the value at (xC, yR): two lerps along x,
+  // then one along y, a + f (b - a) (this exact form: the hand tracker's
+  // iterations follow it to the last bit). V: float, or a fixed-size Eigen vector.
   template <class V>
   V blend(const V& v00, const V& v10, const V& v01, const V& v11) const {
-    return (1 - fy) * ((1 - fx) * v00 + fx * v10) + fy * ((1 - fx) * v01 + fx * v11);
+    const V a = v00 + fx * (v10 - v00), b = v01 + fx * (v11 - v01);
+    return a + fy * (b - a);
   }
 };
 
