@@ -48,7 +48,7 @@ heightface_stage(geom DEPS core scan PRIVATE_DEPS hf::json hf::embree hf::tbb)
 # Atlas and camera-rig folders to cylindrical frames.
 heightface_stage(ingest DEPS core scan PRIVATE_DEPS hf::json hf::tbb)
 # The synthetic scanner (generated scan folders with ground truth).
-heightface_stage(synth DEPS core PRIVATE_DEPS scan hf::json hf::tinygltf hf::tbb)
+heightface_stage(synth DEPS core PRIVATE_DEPS scan gltf hf::json hf::tinygltf hf::tbb)
 target_compile_definitions(model_synth PRIVATE HEIGHTFACE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 # Landmark tracking through a sequence, the tracks file.
 heightface_stage(track DEPS core scan PRIVATE_DEPS geom ingest hf::json hf::opencv_video hf::tbb)
@@ -57,10 +57,12 @@ heightface_stage(pca DEPS core scan geom hf::json PRIVATE_DEPS hf::tbb)
 # glTF: writing the morph-target face, reading glTF, meshopt compression.
 heightface_stage(gltf DEPS core geom pca hf::json
                  PRIVATE_DEPS hf::tinygltf hf::meshoptimizer hf::tbb)
+# Keyframe animation: the keys file, curves, edits, recording; sampled to a ParamTrack.
+heightface_stage(anim DEPS core gltf PRIVATE_DEPS synth hf::json)
 # Per-frame meshes and landmarks out of a model.
 heightface_stage(export DEPS core gltf pca track PRIVATE_DEPS geom scan)
 # The whole build: scan folder to model folder, and its cache.
-heightface_stage(pipeline DEPS core geom pca track PRIVATE_DEPS ingest scan hf::json)
+heightface_stage(pipeline DEPS core geom pca track PRIVATE_DEPS ingest scan synth hf::json)
 
 # Every folder of model/ is a stage: one left out would be silently unbuilt.
 get_property(stages GLOBAL PROPERTY HEIGHTFACE_MODEL_STAGES)
