@@ -455,6 +455,9 @@ void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
 void panel_errors(App& app);    // panel_errors.cpp: the error modal
 void panel_export(App& app);    // panel_export.cpp: the export dialog
 void panel_recovery(App& app);  // recovery.cpp: "Recover unsaved edits?"
+// recovery.cpp: whether this run autosaves edits (windowed runs; batch runs only
+// with the autosave test hook): one rule for the mask, tracks and keys autosaves.
+bool autosaves(const App& app);
 void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
 // script.cpp: the options' scripted actions, once the model is shown (drags),
 // and each frame's --sweep-mode / --orbit step.

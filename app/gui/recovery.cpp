@@ -19,14 +19,12 @@ namespace hf::gui {
 
 namespace fs = std::filesystem;
 
-namespace {
-
 bool autosaves(const App& app) {
   const bool batch = app.options.headless || !app.options.screenshot.empty();
   return !batch || app.options.autosave_batch;
 }
 
-}  // namespace
+namespace {}  // namespace
 
 nlohmann::json App::session_state() const {
   nlohmann::json j;

@@ -13,11 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool autosaves(const App& app) {
-  const bool batch = app.options.headless || !app.options.screenshot.empty();
-  return !batch || app.options.autosave_batch;
-}
-
 anim::Target mode_target(int k) { return {anim::Target::Kind::Mode, k}; }
 anim::Target pose_target(int c) { return {anim::Target::Kind::Pose, c}; }
 
