@@ -39,7 +39,7 @@ endfunction()
 
 # Dependency order. core holds what every stage shares: errors, progress,
 # atomic file writes, and the plain data types Mesh and Cylinder.
-heightface_stage(core DEPS hf::eigen hf::opencv hf::threads)
+heightface_stage(core DEPS hf::eigen hf::opencv hf::threads hf::json)
 # Reading and writing scan folders: meshes, textures, landmarks, sequence.json,
 # ground truth.
 heightface_stage(scan DEPS core hf::json)

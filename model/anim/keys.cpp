@@ -8,6 +8,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/core/json_util.h"
 #include "model/synth/performance.h"
 
 namespace hf::anim {
@@ -16,31 +17,6 @@ namespace {
 using json = nlohmann::json;
 
 constexpr const char* kPoseNames[kPoseChannels] = {"yaw", "pitch", "roll", "x", "y", "z"};
-
-[[noreturn]] void fail(const std::filesystem::path& name, const std::string& where,
-                       const std::string& what) {
-  throw Error(name.string() + ": " + (where.empty() ? "" : where + ": ") + what);
-}
-
-void only_keys(const json& o, const std::set<std::string>& allowed,
-               const std::filesystem::path& name, const std::string& where) {
-  for (auto it = o.begin(); it != o.end(); ++it)
-    if (!allowed.count(it.key()))
-      fail(name, where.empty() ? it.key() : where + "." + it.key(), "unknown key");
-}
-
-double number(const json& v, const std::filesystem::path& name, const std::string& where) {
-  if (!v.is_number()) fail(name, where, "expected a number");
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail(name, where, "expected a finite number");
-  return x;
-}
-
-int index(const json& v, const std::filesystem::path& name, const std::string& where) {
-  if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() > 100000)
-    fail(name, where, "expected a 0-based index (an integer >= 0)");
-  return static_cast<int>(v.get<long long>());
-}
 
 const char* interpolation_name(Interpolation i) {
   return i == Interpolation::Step ? "step" : i == Interpolation::Linear ? "linear" : "cubic";
@@ -229,53 +205,47 @@ std::string keys_to_json(const Animation& a) {
 }
 
 Animation parse_keys(std::string_view text, const std::filesystem::path& name) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    fail(name, "", std::string("not valid JSON (") + e.what() + ")");
-  }
-  if (!j.is_object()) fail(name, "", "expected a JSON object");
-  only_keys(j, {"format", "version", "units", "fps", "curves", "presets"}, name, "");
-  if (!j.contains("format") || j["format"] != "heightface-keys")
-    fail(name, "format", "expected \"heightface-keys\" (a keyframe file written by Heightface)");
-  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<int>() != 1)
-    fail(name, "version", "this reader reads version 1");
-  if (!j.contains("units") || j["units"] != "sd")
-    fail(name, "units", "expected \"sd\" (mode values in standard deviations)");
+  const detail::StrictJson in(name);
+  const json j = in.parse_object(text);
+  in.only_keys(j, {"format", "version", "units", "fps", "curves", "presets"}, "");
+  if (!in.is_string(j, "format", "heightface-keys"))
+    in.fail("format", "expected \"heightface-keys\" (a keyframe file written by Heightface)");
+  in.version(j, 1);
+  if (!in.is_string(j, "units", "sd"))
+    in.fail("units", "expected \"sd\" (mode values in standard deviations)");
   Animation a;
-  if (!j.contains("fps")) fail(name, "fps", "missing (the rate exports sample at, e.g. 30)");
-  a.fps = number(j["fps"], name, "fps");
-  if (!(a.fps > 0 && a.fps <= 1000)) fail(name, "fps", "expected a rate in (0, 1000]");
+  if (!j.contains("fps")) in.fail("fps", "missing (the rate exports sample at, e.g. 30)");
+  a.fps = in.number(j["fps"], "fps");
+  if (!(a.fps > 0 && a.fps <= 1000)) in.fail("fps", "expected a rate in (0, 1000]");
   if (!j.contains("curves") || !j["curves"].is_array())
-    fail(name, "curves", "expected an array of curves");
+    in.fail("curves", "expected an array of curves");
   const json& curves = j["curves"];
   for (size_t ci = 0; ci < curves.size(); ++ci) {
     const std::string where = "curves[" + std::to_string(ci) + "]";
     const json& o = curves[ci];
-    if (!o.is_object()) fail(name, where, "expected an object");
-    only_keys(o, {"mode", "pose", "control", "interpolation", "keys"}, name, where);
+    if (!o.is_object()) in.fail(where, "expected an object");
+    in.only_keys(o, {"mode", "pose", "control", "interpolation", "keys"}, where);
     Curve c;
     const int targets = o.contains("mode") + o.contains("pose") + o.contains("control");
-    if (targets != 1) fail(name, where, "expected exactly one of \"mode\", \"pose\"");
+    if (targets != 1) in.fail(where, "expected exactly one of \"mode\", \"pose\"");
     if (o.contains("mode")) {
-      c.target = {Target::Kind::Mode, index(o["mode"], name, where + ".mode")};
+      c.target = {Target::Kind::Mode, in.index(o["mode"], where + ".mode")};
     } else if (o.contains("pose")) {
       const auto it = o["pose"].is_string()
                           ? std::find(std::begin(kPoseNames), std::end(kPoseNames),
                                       o["pose"].get<std::string>())
                           : std::end(kPoseNames);
       if (it == std::end(kPoseNames))
-        fail(name, where + ".pose", "expected \"yaw\", \"pitch\", \"roll\", \"x\", \"y\" or \"z\"");
+        in.fail(where + ".pose", "expected \"yaw\", \"pitch\", \"roll\", \"x\", \"y\" or \"z\"");
       c.target = {Target::Kind::Pose, static_cast<int>(it - std::begin(kPoseNames))};
     } else {
-      fail(name, where + ".control",
+      in.fail(where + ".control",
            "control curves are reserved for the local controls and not read by this version");
     }
     if (a.find(c.target))
-      fail(name, where, "a second curve on " + target_name(c.target) + " (one curve a target)");
+      in.fail(where, "a second curve on " + target_name(c.target) + " (one curve a target)");
     if (!o.contains("interpolation") || !o["interpolation"].is_string())
-      fail(name, where + ".interpolation", "expected \"step\", \"linear\" or \"cubic\"");
+      in.fail(where + ".interpolation", "expected \"step\", \"linear\" or \"cubic\"");
     const std::string interp = o["interpolation"].get<std::string>();
     if (interp == "step")
       c.interpolation = Interpolation::Step;
@@ -284,18 +254,18 @@ Animation parse_keys(std::string_view text, const std::filesystem::path& name) {
     else if (interp == "cubic")
       c.interpolation = Interpolation::Cubic;
     else
-      fail(name, where + ".interpolation", "expected \"step\", \"linear\" or \"cubic\"");
+      in.fail(where + ".interpolation", "expected \"step\", \"linear\" or \"cubic\"");
     if (!o.contains("keys") || !o["keys"].is_array() || o["keys"].empty())
-      fail(name, where + ".keys", "expected a non-empty array of [time, value] keys");
+      in.fail(where + ".keys", "expected a non-empty array of [time, value] keys");
     for (size_t ki = 0; ki < o["keys"].size(); ++ki) {
       const std::string kw = where + ".keys[" + std::to_string(ki) + "]";
       const json& k = o["keys"][ki];
-      if (!k.is_array() || k.size() != 2) fail(name, kw, "expected [time in seconds, value]");
-      const Key key{number(k[0], name, kw + "[0]"), number(k[1], name, kw + "[1]")};
-      if (key.t < 0 || key.t > 1e6) fail(name, kw + "[0]", "expected a time in [0, 1e6] seconds");
+      if (!k.is_array() || k.size() != 2) in.fail(kw, "expected [time in seconds, value]");
+      const Key key{in.number(k[0], kw + "[0]"), in.number(k[1], kw + "[1]")};
+      if (key.t < 0 || key.t > 1e6) in.fail(kw + "[0]", "expected a time in [0, 1e6] seconds");
       if (!c.keys.empty() && !(key.t > c.keys.back().t))
-        fail(name, kw + "[0]", "times must be strictly increasing");
-      if (std::abs(key.v) > 1e6) fail(name, kw + "[1]", "expected a value within +-1e6");
+        in.fail(kw + "[0]", "times must be strictly increasing");
+      if (std::abs(key.v) > 1e6) in.fail(kw + "[1]", "expected a value within +-1e6");
       c.keys.push_back(key);
     }
     a.curves.push_back(std::move(c));
@@ -303,22 +273,22 @@ Animation parse_keys(std::string_view text, const std::filesystem::path& name) {
   std::sort(a.curves.begin(), a.curves.end(),
             [](const Curve& x, const Curve& y) { return x.target < y.target; });
   if (j.contains("presets")) {
-    if (!j["presets"].is_array()) fail(name, "presets", "expected an array of presets");
+    if (!j["presets"].is_array()) in.fail("presets", "expected an array of presets");
     for (size_t pi = 0; pi < j["presets"].size(); ++pi) {
       const std::string where = "presets[" + std::to_string(pi) + "]";
       const json& o = j["presets"][pi];
-      if (!o.is_object()) fail(name, where, "expected an object");
-      only_keys(o, {"name", "modes"}, name, where);
+      if (!o.is_object()) in.fail(where, "expected an object");
+      in.only_keys(o, {"name", "modes"}, where);
       if (!o.contains("name") || !o["name"].is_string() || o["name"].get<std::string>().empty())
-        fail(name, where + ".name", "expected a non-empty string");
+        in.fail(where + ".name", "expected a non-empty string");
       if (!o.contains("modes") || !o["modes"].is_array())
-        fail(name, where + ".modes", "expected an array of mode values (sd)");
+        in.fail(where + ".modes", "expected an array of mode values (sd)");
       Preset p;
       p.name = o["name"].get<std::string>();
       for (size_t k = 0; k < o["modes"].size(); ++k) {
-        const double v = number(o["modes"][k], name, where + ".modes[" + std::to_string(k) + "]");
+        const double v = in.number(o["modes"][k], where + ".modes[" + std::to_string(k) + "]");
         if (std::abs(v) > 1e6)
-          fail(name, where + ".modes[" + std::to_string(k) + "]", "expected a value within +-1e6");
+          in.fail(where + ".modes[" + std::to_string(k) + "]", "expected a value within +-1e6");
         p.modes.push_back(static_cast<float>(v));
       }
       a.presets.push_back(std::move(p));

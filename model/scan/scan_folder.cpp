@@ -15,7 +15,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
-#include "model/scan/json_util.h"
+#include "model/core/json_util.h"
 #include "model/scan/mesh_io.h"
 
 namespace hf {

@@ -197,7 +197,7 @@ TEST_CASE("keys: the reader names the key path of what is wrong", "[anim]") {
       error_of(
           R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30, "curves": [], "presets": [{"name": "a", "modes": [1], "pose": 0}]})"),
       Catch::Contains("presets[0].pose: unknown key"));
-  CHECK_THAT(error_of("[1"), Catch::Contains("not valid JSON"));
+  CHECK_THAT(error_of("[1"), Catch::Contains("invalid JSON"));
 }
 
 TEST_CASE("keys: set, delete, move and copy keys, each undone and redone", "[anim]") {

@@ -62,7 +62,7 @@ TEST_CASE("param track: round-trips through its file", "[gltf][params]") {
 
 TEST_CASE("param track: malformed files name the frame and the problem", "[gltf][params]") {
   const std::string head = R"({"format": "heightface-params", "version": 1, "frames": )";
-  CHECK_THAT(track_error("{"), Contains("not valid JSON"));
+  CHECK_THAT(track_error("{"), Contains("invalid JSON"));
   CHECK_THAT(track_error(R"({"format": "x", "version": 1, "frames": []})"),
              Contains("heightface-params"));
   CHECK_THAT(track_error(R"({"format": "heightface-params", "version": 2, "frames": []})"),
