@@ -41,6 +41,19 @@ target_compile_options(heightface_warnings INTERFACE -Wall -Wextra -Wpedantic -W
 # Every external library as one target, hf::<name> (third_party/CMakeLists.txt).
 add_subdirectory(third_party)
 
+# Precompiled headers: the system headers nearly every source includes
+# (the standard library's most used, Eigen, OpenCV, nlohmann::json; Catch2 for
+# the tests), parsed once per target instead of once per file: about 4 s of
+# every file's compile. CI builds twice from nothing (release, sanitizers).
+option(HEIGHTFACE_PCH "Precompile the common system headers" ON)
+function(heightface_pch target)
+  if(HEIGHTFACE_PCH)
+    target_precompile_headers(${target} PRIVATE <algorithm> <cmath> <filesystem> <string>
+      <vector> <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp> <opencv2/imgproc.hpp>
+      <nlohmann/json.hpp> ${ARGN})
+  endif()
+endfunction()
+
 # Include roots. Sources name headers from the repository root
 # ("model/scan/mesh_io.h"), but no target gets the whole root: each library
 # publishes only its own folder, through a directory under the build tree that

@@ -9,6 +9,7 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${HEIGHTFACE_SANITIZE_DIR:-build-sanitize}
 LAUNCHER=()
 command -v ccache >/dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+export CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime  # see build.sh
 # Line tables only (readable stacks). The tests and the CLI at -O0: instrumented
 # code compiles about twice as fast as at -O1; the numeric library at -O1
 # (HEIGHTFACE_SANITIZE_MODEL_OPT), so the suite still runs in minutes.

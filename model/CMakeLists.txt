@@ -31,6 +31,7 @@ function(heightface_stage stage)
     set(arg_${scope} ${libs})
   endforeach()
   target_link_libraries(${target} PUBLIC ${arg_DEPS} PRIVATE ${arg_PRIVATE_DEPS} heightface_warnings)
+  heightface_pch(${target})
   # Build type Sanitize (.ci/sanitize.sh): the numeric stages at -O1 so the
   # instrumented suite runs in minutes.
   target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:${HEIGHTFACE_SANITIZE_MODEL_OPT}>)
@@ -59,8 +60,9 @@ heightface_stage(gltf DEPS core geom pca hf::json
                  PRIVATE_DEPS hf::tinygltf hf::meshoptimizer hf::tbb)
 # Keyframe animation: the keys file, curves, edits, recording; sampled to a ParamTrack.
 heightface_stage(anim DEPS core gltf PRIVATE_DEPS synth hf::json)
-# Per-frame meshes and landmarks out of a model.
-heightface_stage(export DEPS core gltf pca track PRIVATE_DEPS geom scan)
+# What leaves Heightface: a model as glTF or per-frame meshes (the one export
+# path of the CLI and the app), landmarks as files.
+heightface_stage(export DEPS core gltf pca track PRIVATE_DEPS anim geom scan)
 # The whole build: scan folder to model folder, and its cache.
 heightface_stage(pipeline DEPS core geom pca track PRIVATE_DEPS ingest scan synth hf::json)
 

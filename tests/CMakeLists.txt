@@ -9,7 +9,11 @@ file(GLOB_RECURSE HEIGHTFACE_TEST_SOURCES CONFIGURE_DEPENDS
 # the libFuzzer targets.
 add_subdirectory(fuzz)
 
-add_executable(heightface_tests main.cpp ${HEIGHTFACE_TEST_SOURCES})
+# Catch2's main (about 25 s to compile), once for both test programs.
+add_library(heightface_catch_main OBJECT main.cpp)
+target_link_libraries(heightface_catch_main PRIVATE hf::catch2)
+add_executable(heightface_tests $<TARGET_OBJECTS:heightface_catch_main> ${HEIGHTFACE_TEST_SOURCES})
+heightface_pch(heightface_tests <catch2/catch.hpp>)
 target_include_directories(heightface_tests PRIVATE ${PROJECT_SOURCE_DIR})
 # calib3d: the reference projection (cv::projectPoints) of the camera tests.
 target_link_libraries(heightface_tests PRIVATE heightface_model heightface_fuzz_readers hf::catch2
@@ -28,7 +32,7 @@ catch_discover_tests(heightface_tests TEST_PREFIX "model: " PROPERTIES TIMEOUT 6
 if(TARGET heightface_engine)
   file(GLOB_RECURSE HEIGHTFACE_GL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp)
   if(HEIGHTFACE_GL_TEST_SOURCES)
-    add_executable(heightface_gl_tests main.cpp ${HEIGHTFACE_GL_TEST_SOURCES})
+    add_executable(heightface_gl_tests $<TARGET_OBJECTS:heightface_catch_main> ${HEIGHTFACE_GL_TEST_SOURCES})
     target_include_directories(heightface_gl_tests PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_libraries(heightface_gl_tests PRIVATE heightface_engine heightface_model hf::catch2
                           heightface_warnings)
