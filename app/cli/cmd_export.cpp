@@ -4,12 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
-#include "model/anim/keys.h"
 #include "model/core/error.h"
-#include "model/export/frame_meshes.h"
 #include "model/export/landmarks_export.h"
-#include "model/gltf/face_export.h"
-#include "model/gltf/gltf_io.h"
+#include "model/export/model_export.h"
 #include "model/pca/model_io.h"
 #include "model/track/tracks.h"
 
@@ -89,8 +86,8 @@ int run_landmarks(const Args& a, const Globals& g) {
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--lod", "--modes", "--animation", "--range", "--meshes", "--tracks", "--format"},
-         {"--split-signed", "--central-differences", "--color-morphs", "--quantize", "--compress", "--model-space",
-          "--include-rejected"});
+         {"--split-signed", "--central-differences", "--color-morphs", "--quantize", "--compress",
+          "--model-space", "--include-rejected"});
   if (a.has("--tracks")) return run_landmarks(a, g);
   if (a.positional().size() > 1) throw UsageError("export takes one MODEL_DIR");
   const std::string model_dir = a.positional_at(0, "MODEL_DIR");
@@ -98,99 +95,53 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (out.empty())
     throw UsageError("export needs -o OUTPUT (.glb, .gltf, or a folder with --meshes)");
 
-  gltf::FaceExportOptions o;
-  o.lod = a.get_int("--lod", o.lod);
-  if (o.lod < 1 || o.lod > 64) throw UsageError("--lod must be between 1 and 64");
-  o.modes = a.get_int("--modes", -1);
-  if (a.has("--modes") && o.modes < 1) throw UsageError("--modes must be at least 1");
-  o.range_sd = static_cast<float>(a.get_double("--range", o.range_sd));
-  if (!(o.range_sd > 0)) throw UsageError("--range must be positive");
-  if (a.has("--split-signed")) o.mapping = gltf::WeightMapping::SplitSigned;
-  o.color_morphs = a.has("--color-morphs");
-  o.fit_training = !a.has("--central-differences");
+  exports::ModelExportOptions o;
+  o.out = out;
+  o.face.lod = a.get_int("--lod", o.face.lod);
+  if (o.face.lod < 1 || o.face.lod > 64) throw UsageError("--lod must be between 1 and 64");
+  o.face.modes = a.get_int("--modes", -1);
+  if (a.has("--modes") && o.face.modes < 1) throw UsageError("--modes must be at least 1");
+  o.face.range_sd = static_cast<float>(a.get_double("--range", o.face.range_sd));
+  if (!(o.face.range_sd > 0)) throw UsageError("--range must be positive");
+  if (a.has("--split-signed")) o.face.mapping = gltf::WeightMapping::SplitSigned;
+  o.face.color_morphs = a.has("--color-morphs");
+  o.face.fit_training = !a.has("--central-differences");
   const std::string anim = a.get_or("--animation", "training");
-  gltf::ParamTrack track;
   if (anim == "none") {
-    o.animation = gltf::AnimationSource::None;
+    o.animation = exports::AnimationChoice::None;
   } else if (anim == "training") {
-    o.animation = gltf::AnimationSource::Training;
+    o.animation = exports::AnimationChoice::Training;
   } else {
-    o.animation = gltf::AnimationSource::Track;
-    track = anim::read_track_or_keys(anim);
+    o.animation = exports::AnimationChoice::File;
+    o.animation_file = anim;
   }
-
-  exports::FrameMeshOptions mo;
+  if (a.has("--quantize")) o.encoding = gltf::Encoding::Quantized;
+  if (a.has("--compress")) o.compression = gltf::Compression::Meshopt;
   if (a.has("--meshes")) {
     const std::string f = *a.get("--meshes");
     if (f == "ply")
-      mo.format = exports::MeshFormat::Ply;
+      o.mesh_format = exports::MeshFormat::Ply;
     else if (f != "obj")
       throw UsageError("--meshes must be obj or ply");
-    if (o.animation == gltf::AnimationSource::None)
+    if (o.animation == exports::AnimationChoice::None)
       throw UsageError("--meshes needs an animation: training or FILE");
+    o.kind = exports::ExportKind::Meshes;
+    o.posed = !a.has("--model-space");
+  }
+  try {
+    exports::check_export_options(o);
+  } catch (const Error& e) {
+    throw UsageError(e.what());
   }
 
   const pca::AppearanceModel model = pca::load_model(model_dir);
-  const Progress progress = make_progress(g);
-
-  if (a.has("--meshes")) {
-    mo.lod = o.lod;
-    mo.modes = o.modes;
-    mo.posed = !a.has("--model-space");
-    const gltf::ParamSequence seq = o.animation == gltf::AnimationSource::Training
-                                        ? gltf::training_sequence(model, o.modes)
-                                        : gltf::track_sequence(model, track, o.modes);
-    const auto r = exports::export_frame_meshes(model, seq, out, mo, progress);
-    finish_progress(g);
-    if (g.json)
-      print_json(
-          nlohmann::json(
-              {{"out", out}, {"frames", r.frames}, {"vertices", r.vertices}, {"faces", r.faces}})
-              .dump(2));
-    else if (!g.quiet)
-      std::printf("wrote %d meshes (%d vertices, %d triangles each) to %s\n", r.frames, r.vertices,
-                  r.faces, out.c_str());
-    return kOk;
-  }
-
-  const gltf::FaceExport e = gltf::build_face_export(
-      model, o, o.animation == gltf::AnimationSource::Track ? &track : nullptr,
-      progress.sub(0.0, 0.8));
-  gltf::WriteOptions w;
-  if (a.has("--quantize")) w.encoding = gltf::Encoding::Quantized;
-  if (a.has("--compress")) w.compression = gltf::Compression::Meshopt;
-  const gltf::WriteReport r = gltf::write_gltf(out, e.asset, w);
+  const exports::ModelExportReport r = exports::export_model(model, o, make_progress(g));
   finish_progress(g);
-  for (const auto& msg : e.warnings) std::fprintf(stderr, "warning: %s\n", msg.c_str());
-  const double duration = e.asset.animations.empty() ? 0.0 : e.asset.animations[0].duration();
-  if (g.json) {
-    nlohmann::json files = nlohmann::json::array();
-    for (const auto& f : r.files) files.push_back({{"path", f.path.string()}, {"bytes", f.bytes}});
-    nlohmann::json j = {
-        {"out", out},
-        {"lod", e.lod},
-        {"vertices", e.vertices},
-        {"triangles", e.triangles},
-        {"modes", e.modes},
-        {"targets", r.targets},
-        {"quantized", a.has("--quantize")},
-        {"compressed", a.has("--compress")},
-        {"bytes", r.total_bytes},
-        {"files", files},
-        {"animation_frames", e.asset.animations.empty() ? 0 : e.asset.animations[0].num_frames()},
-        {"duration_s", duration},
-        {"linear_vs_exact_max_mm", e.linearity.max_mm},
-        {"linear_vs_exact_rms_mm", e.linearity.rms_mm},
-        {"warnings", e.warnings}};
-    print_json(j.dump(2));
-  } else if (!g.quiet) {
-    std::printf(
-        "wrote %s: %d vertices, %d triangles, %d morph targets, %.1f s of animation, %.2f MiB\n",
-        out.c_str(), e.vertices, e.triangles, r.targets, duration, r.total_bytes / 1048576.0);
-    if (e.linearity.samples)
-      std::printf("morph targets vs exact regeneration over %d frames: max %.4f mm, rms %.4f mm\n",
-                  e.linearity.samples, e.linearity.max_mm, e.linearity.rms_mm);
-  }
+  for (const auto& msg : r.warnings) std::fprintf(stderr, "warning: %s\n", msg.c_str());
+  if (g.json)
+    print_json(r.json.dump(2));
+  else if (!g.quiet)
+    std::printf("%s\n", r.summary.c_str());
   return kOk;
 }
 

@@ -10,19 +10,20 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "app/gui/job.h"
 #include "engine/render/camera.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
 #include "engine/render/offscreen.h"
 #include "engine/render/scan_view.h"
 #include "model/anim/edit.h"
+#include "model/export/model_export.h"
 #include "model/pca/appearance_model.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/edit.h"
@@ -48,11 +49,11 @@ struct LandmarkDrag {
 //   mask editor and preview the substitutes, as the brush and the
 //   "Preview substitutes" button do).
 struct ViewSettings {
-  int shading = -1;   // engine::Shading, -1: unchanged
+  int shading = -1;  // engine::Shading, -1: unchanged
   bool light_off = false, wireframe = false, coarse = false;
-  int image = -1;     // ImagePanel, -1: unchanged
+  int image = -1;  // ImagePanel, -1: unchanged
   bool landmarks = false;
-  bool timeline = false;  // open the (collapsed) timeline
+  bool timeline = false;                         // open the (collapsed) timeline
   std::vector<std::array<float, 3>> mask_discs;  // X, Y, R in mean-shape texels
 };
 // Throws hf::Error naming the bad item.
@@ -68,16 +69,16 @@ struct Options {
   int frame = -1;  // --frame F: show training frame F
   bool auto_lod = false;
   int width = 1280, height = 720;
-  bool split = false;                // --split: the original scan frame beside the model
-  bool headless = false;             // EGL, no window: render into an offscreen target
-  int msaa = -1;                     // samples of the window (or offscreen target); -1: auto
-                                     // (4 on a GPU, 0 on a software rasteriser like llvmpipe)
-  std::filesystem::path stats;       // write a JSON of what was shown (tests, benches)
-  std::vector<LandmarkDrag> drags;   // --drag-landmark, done once the model is shown
-  ViewSettings view;                 // --view, applied once the model is shown
-  std::filesystem::path export_path; // --export FILE: export (as the dialog does) once shown
-  std::string export_options;        // --export-options lod=L,modes=K,animation=A,...
-  bool autosave_batch = false;       // --autosave: batch runs (--screenshot, --headless) autosave too
+  bool split = false;                 // --split: the original scan frame beside the model
+  bool headless = false;              // EGL, no window: render into an offscreen target
+  int msaa = -1;                      // samples of the window (or offscreen target); -1: auto
+                                      // (4 on a GPU, 0 on a software rasteriser like llvmpipe)
+  std::filesystem::path stats;        // write a JSON of what was shown (tests, benches)
+  std::vector<LandmarkDrag> drags;    // --drag-landmark, done once the model is shown
+  ViewSettings view;                  // --view, applied once the model is shown
+  std::filesystem::path export_path;  // --export FILE: export (as the dialog does) once shown
+  std::string export_options;         // --export-options lod=L,modes=K,animation=A,...
+  bool autosave_batch = false;  // --autosave: batch runs (--screenshot, --headless) autosave too
   // Animation for benchmarks, once the model is shown: --sweep-mode I moves
   // mode I every frame as a slider drag does (-2..+2 sd and back, 0.1 sd a
   // frame); --orbit turns the camera every frame.
@@ -91,39 +92,6 @@ struct Options {
   // --recover yes|no answers the modal; ask shows it even in a batch run
   // (which otherwise leaves a recovery file alone).
   enum class Recover { Default, Ask, Yes, No } recover = Recover::Default;
-};
-
-// The export dialog's settings (heightface-cli export's options).
-struct ExportSettings {
-  std::string path = "face.glb";  // .glb, or .gltf (+ .bin and _basecolor.png beside it)
-  int lod = 8;
-  int modes = 0;  // 0: all
-  enum class Animation { None, Training, File, Authored } animation = Animation::Training;
-  std::string animation_file;  // a keyframe file or parameter track (docs/animation.md)
-  anim::Animation authored;    // Authored: the timeline's animation (copied at the start)
-  float range_sd = 3.0f;
-  bool split_signed = false, color_morphs = false, quantize = false;
-};
-// Parses --export-options: comma-separated lod=L, modes=K, range=SD,
-// animation=training|none|authored|FILE (authored: the timeline's keys), split-signed, color-morphs, quantize.
-// Throws hf::Error naming the bad item.
-ExportSettings parse_export_settings(const std::string& text, ExportSettings base = {});
-
-// An export running in the background (progress, cancel, outcome).
-struct ExportJob {
-  std::thread thread;
-  std::atomic<bool> cancel{false};
-  std::atomic<bool> done{false};
-  std::mutex mutex;
-  std::string stage = "starting";
-  double fraction = 0.0;
-  std::string error;    // set when it failed
-  std::string summary;  // set when it succeeded
-  nlohmann::json report;
-  ~ExportJob() {
-    cancel = true;
-    if (thread.joinable()) thread.join();
-  }
 };
 
 // Parses argv; throws hf::Error with the usage text on bad arguments.
@@ -150,28 +118,16 @@ struct ModeLayer {
   cv::Mat layer;  // R x R CV_32FC4
 };
 
-// A background job (build or load) with progress and cancel. The worker
-// writes progress under the mutex; the GL thread polls.
-struct Job {
-  std::thread thread;
-  std::atomic<bool> cancel{false};
-  std::atomic<bool> done{false};
-  std::mutex mutex;
-  std::string stage = "starting";
-  double fraction = 0.0;
-  std::string error;                  // set when it failed
-  std::optional<LoadedModel> result;  // set when it succeeded
-  std::string title;
-  // A model read in steps: the preview (everything but the mode images) as
-  // soon as the mean is in, then each mode's layer as it is decoded; the
-  // result is the complete model once every mode is read.
+// What the stepped read hands the GL thread while it runs: the preview (the
+// model without its mode images, as soon as the mean is in), then each mode's
+// layer as it is decoded. The job's result is the complete model.
+struct LoadStream {
   std::optional<LoadedModel> preview;
   std::vector<ModeLayer> layers;
-  ~Job() {
-    cancel = true;
-    if (thread.joinable()) thread.join();
-  }
 };
+// A build and/or load of a model, and an export.
+using LoadJob = Job<LoadedModel, LoadStream>;
+using ExportJob = Job<exports::ModelExportReport>;
 
 enum class ImagePanel { Texture, Height, Mask };
 
@@ -206,15 +162,14 @@ bool landmark_drop(App& app, int index, const Eigen::Vector2f& pos);
 // editor's preview does: the same modes, the masked texels substituted.
 void apply_mask(App& app, const cv::Mat& mask);
 
-
 // The original scan frame beside the model (View menu): the training
 // frame's raw mesh and texture, read on a worker thread when the frame changes.
 struct ScanSide {
   bool on = false;
   std::shared_ptr<const ScanFolder> folder;
   std::unique_ptr<engine::ScanView> view;
-  int shown = -1;         // training frame shown (model->frames index)
-  int pending_frame = -1; // training frame being read
+  int shown = -1;          // training frame shown (model->frames index)
+  int pending_frame = -1;  // training frame being read
   std::future<engine::ScanMeshData> pending;
   std::string status;
 };
@@ -231,12 +186,12 @@ struct Timeline {
   anim::Target selected{};
   double selected_t = -1.0;  // the selected key's time; < 0: none
   bool dragging = false;
-  std::filesystem::path file;      // the keys file loaded or saved last
-  int autosaved_version = 0;       // editor.version() last autosaved
-  int preset = -1;                 // the preset the blend slider goes toward
+  std::filesystem::path file;  // the keys file loaded or saved last
+  int autosaved_version = 0;   // editor.version() last autosaved
+  int preset = -1;             // the preset the blend slider goes toward
   float blend = 0.0f;
-  std::vector<float> blend_from;   // sd, the sliders when the blend started
-  bool expand = false;             // open the collapsed window (--view timeline)
+  std::vector<float> blend_from;  // sd, the sliders when the blend started
+  bool expand = false;            // open the collapsed window (--view timeline)
   std::string status;
 };
 
@@ -279,7 +234,7 @@ struct App {
   ScanSide scan;
   Timeline timeline;
   // --- timeline.cpp
-  std::vector<float> params_sd() const;          // the sliders (sd)
+  std::vector<float> params_sd() const;  // the sliders (sd)
   void set_params_sd(const std::vector<float>& v);
   // Sets the sliders and the head pose from the animation at the playhead
   // (modes the recorder is taking from the user excepted).
@@ -299,8 +254,9 @@ struct App {
     std::vector<float> errors;  // one per track the tracker ran (kept and rejected)
     float threshold = 1.0f;     // the rejection threshold used
     int rejected = 0;
-    bool all_candidates = false;  // errors of every candidate tracked (tracker.candidate_errors), not only the kept
-    std::string source;         // the file, empty when there is none
+    bool all_candidates =
+        false;  // errors of every candidate tracked (tracker.candidate_errors), not only the kept
+    std::string source;  // the file, empty when there is none
   } round_trip;
   void set_round_trip(const track::Tracks& tracks, const std::string& source);
 
@@ -328,13 +284,15 @@ struct App {
   bool script_done = false;  // the options' scripted actions have run
 
   // Export (File > Export glTF): the dialog's settings, the running job, the last outcome.
-  ExportSettings export_settings;
+  // The settings are heightface-cli export's (model/export/model_export.h);
+  // animation Authored takes the timeline's keys at the start.
+  exports::ModelExportOptions export_settings;
   bool export_dialog = false;
   std::unique_ptr<ExportJob> export_job;
   std::string export_status;
   nlohmann::json export_report;  // the last successful export (for --stats)
   // Starts exporting the loaded model with `s` on a worker thread.
-  void start_export(const ExportSettings& s);
+  void start_export(exports::ModelExportOptions s);
   // Collects a finished export (GL thread, once a frame).
   void poll_export();
 
@@ -342,8 +300,8 @@ struct App {
   // LOD, view, the mask under edit) is autosaved, at most once a second
   // after a change, to pipeline::recovery_file(); a clean exit removes it. Landmark
   // edits need none: they go straight to the tracks file.
-  int mask_version = 0;             // bumped by every mask stroke
-  nlohmann::json autosaved;         // the state last written
+  int mask_version = 0;      // bumped by every mask stroke
+  nlohmann::json autosaved;  // the state last written
   std::chrono::steady_clock::time_point last_autosave{};
   struct Recovery {
     bool offered = false;  // the modal is up
@@ -366,7 +324,7 @@ struct App {
   void clean_exit();
 
   // Work in the background, and errors for the modal.
-  std::unique_ptr<Job> job;
+  std::unique_ptr<LoadJob> job;
   std::vector<std::string> errors;
 
   // Timing.
@@ -374,17 +332,19 @@ struct App {
   size_t frame_ms_next = 0;
   std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
   double first_frame_s = -1.0;  // start_time to the first face on screen
-  double process_age_s = 0.0;   // the process's age at start_time (exec, re-exec, loading the libraries)
-  double load_s = -1.0;         // start to the model uploaded (the mean, when read in steps)
-  double all_modes_s = -1.0;    // start to every mode layer uploaded
+  double process_age_s =
+      0.0;               // the process's age at start_time (exec, re-exec, loading the libraries)
+  double load_s = -1.0;  // start to the model uploaded (the mean, when read in steps)
+  double all_modes_s = -1.0;  // start to every mode layer uploaded
   // Start-up phases (seconds since start_time, in order), for --stats.
   std::vector<std::pair<std::string, double>> startup;
   void mark(const std::string& what) {
-    startup.emplace_back(what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count());
+    startup.emplace_back(
+        what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count());
   }
-  std::vector<float> loop_ms;   // whole frames (UI, 3D view, ImGui drawing, finished), in order,
-                                // once the model is shown and settled (as --frames counts)
-  int animation_step = 0;       // --sweep-mode / --orbit frames so far
+  std::vector<float> loop_ms;  // whole frames (UI, 3D view, ImGui drawing, finished), in order,
+                               // once the model is shown and settled (as --frames counts)
+  int animation_step = 0;      // --sweep-mode / --orbit frames so far
 
   // --- session.cpp
   // Starts loading or building `input` (empty: the demo) in the background.
@@ -398,8 +358,9 @@ struct App {
     Build,    // build the model from scan_dir, with `tracks` (or tracking, saving them beside the
               // model)
   };
-  void start(const std::filesystem::path& model_dir, const std::filesystem::path& scan_dir,
-             const std::filesystem::path& tracks, Prepare prepare);
+  void start(const std::string& title, const std::filesystem::path& model_dir,
+             const std::filesystem::path& scan_dir, const std::filesystem::path& tracks,
+             Prepare prepare);
   // Polls the job; uploads its result. Advances playback. Call once a frame.
   void tick(double dt);
   // Uploads a loaded model (GL thread).
@@ -428,7 +389,8 @@ struct App {
   glm::mat4 scan_matrix(int f) const;
   // Work that a batch run (--screenshot) waits for before counting frames.
   bool settling() const {
-    return scan.pending.valid() || export_job != nullptr || modes_loading() || (loaded && !loaded->complete);
+    return scan.pending.valid() || export_job != nullptr || modes_loading() ||
+           (loaded && !loaded->complete);
   }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
   void report(const std::string& error) { errors.push_back(error); }
@@ -442,9 +404,9 @@ void panel_playback(App& app);  // panel_playback.cpp
 void panel_timeline(App& app);  // panel_timeline.cpp: keys, curves, transport, recording, presets
 // The authored animation's autosave: MODEL_DIR.keys.json beside the model folder.
 std::filesystem::path keys_autosave_path(const std::filesystem::path& model_dir);
-void panel_display(App& app);   // panel_display.cpp: LOD, shading, overlays
-void panel_images(App& app);    // panel_images.cpp: texture/height/mask views, mask editor
-void panel_plots(App& app);     // panel_plots.cpp
+void panel_display(App& app);  // panel_display.cpp: LOD, shading, overlays
+void panel_images(App& app);   // panel_images.cpp: texture/height/mask views, mask editor
+void panel_plots(App& app);    // panel_plots.cpp
 // panel_plots.cpp: the round-trip error histogram's range (px: twice the
 // threshold, widened to the largest error up to four times it) and counts
 // in `bins` equal bins over it (errors beyond it in the last).
@@ -452,9 +414,9 @@ inline constexpr int kRoundTripBins = 24;
 float round_trip_range(const std::vector<float>& errors, float threshold);
 std::vector<int> round_trip_histogram(const std::vector<float>& errors, float threshold, int bins);
 void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
-void panel_errors(App& app);    // panel_errors.cpp: the error modal
-void panel_export(App& app);    // panel_export.cpp: the export dialog
-void panel_recovery(App& app);  // recovery.cpp: "Recover unsaved edits?"
+void panel_errors(App& app);     // panel_errors.cpp: the error modal
+void panel_export(App& app);     // panel_export.cpp: the export dialog
+void panel_recovery(App& app);   // recovery.cpp: "Recover unsaved edits?"
 // recovery.cpp: whether this run autosaves edits (windowed runs; batch runs only
 // with the autosave test hook): one rule for the mask, tracks and keys autosaves.
 bool autosaves(const App& app);

@@ -1,6 +1,9 @@
 #pragma once
-// Where the panels sit on first use: a column on each side of the 3D view.
+// Where the panels sit on first use: a column on each side of the 3D view;
+// and the one widget every background job shows (progress and cancel).
 #include <imgui.h>
+
+#include "app/gui/job.h"
 
 namespace hf::gui {
 
@@ -18,6 +21,17 @@ inline void place(bool left, float y0, float y1) {
   const float top = menu_height(), h = d.y - top;
   ImGui::SetNextWindowPos(ImVec2(left ? 0.0f : d.x - w, top + h * y0), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(w, h * (y1 - y0)), ImGuiCond_FirstUseEver);
+}
+
+// A running job's stage and fraction as a progress bar, and its Cancel button.
+template <class JobT>
+void job_progress(JobT& job) {
+  const JobStatus st = job.status();
+  ImGui::ProgressBar(static_cast<float>(st.fraction), ImVec2(-1, 0), st.stage.c_str());
+  if (job.cancelling())
+    ImGui::TextDisabled("cancelling...");
+  else if (ImGui::Button("Cancel", ImVec2(120, 0)))
+    job.cancel();
 }
 
 }  // namespace hf::gui

@@ -33,7 +33,7 @@ const char* kUsage =
     "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
-    "                  [--export FILE.glb [--export-options OPTS]]\n"
+    "                  [--export OUT [--export-options OPTS]]\n"
     "                  [--recover yes|no|ask] [--autosave] [--sweep-mode I] [--orbit]\n"
     "                  [--keys KEYS.json [--time T] [--play]]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
@@ -67,12 +67,14 @@ const char* kUsage =
     "  --drag-landmark NAME:FRAME:X,Y\n"
     "                     once the model is shown, drag landmark NAME on FRAME to\n"
     "                     texture pixel (X, Y) in the landmark editor (autosaved)\n"
-    "  --export FILE      once the model is shown, export it as the File > Export\n"
-    "                     dialog does (.glb or .gltf), in the background\n"
+    "  --export OUT       once the model is shown, export it as the File > Export\n"
+    "                     dialog and heightface-cli export do (.glb or .gltf; a\n"
+    "                     folder with meshes=obj|ply), in the background\n"
     "  --export-options OPTS  the dialog's settings, comma-separated: lod=L,\n"
     "                     modes=K, range=SD, animation=training|none|authored|FILE\n"
-    "                     (authored: the timeline's animation),\n"
-    "                     split-signed, color-morphs, quantize\n"
+    "                     (authored: the timeline's animation), meshes=obj|ply,\n"
+    "                     model-space, split-signed, color-morphs,\n"
+    "                     central-differences, quantize, compress\n"
     "  --recover yes|no   answer \"Recover unsaved edits?\" (the autosave of a\n"
     "                     session that did not end cleanly) without asking; ask:\n"
     "                     ask even in a batch run (which otherwise leaves it)\n"
@@ -105,12 +107,14 @@ double process_age_s() {
   if (!p) return 0.0;
   unsigned long long start = 0;
   // Fields 3.. after the name; the start time is field 22.
-  if (std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %*u %*u %*d %*d %*d %*d %*d %*d %llu",
-                  &start) != 1)
+  if (std::sscanf(
+          p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %*u %*u %*d %*d %*d %*d %*d %*d %llu",
+          &start) != 1)
     return 0.0;
   timespec now{};
   clock_gettime(CLOCK_BOOTTIME, &now);
-  const double age = now.tv_sec + now.tv_nsec * 1e-9 - static_cast<double>(start) / sysconf(_SC_CLK_TCK);
+  const double age =
+      now.tv_sec + now.tv_nsec * 1e-9 - static_cast<double>(start) / sysconf(_SC_CLK_TCK);
   return age > 0 ? age : 0.0;
 }
 
@@ -123,7 +127,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 int main(int argc, char** argv) {
   // --- set up
   hf::gui::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
-  hf::gui::keep_freed_memory_for_gl();  // llvmpipe's per-frame page faults (allocator.h)
+  hf::gui::keep_freed_memory_for_gl();    // llvmpipe's per-frame page faults (allocator.h)
   // The GL context is declared before the App, so the App (and every GL
   // object it holds: the renderer, the scan view, the view cache's target, the
   // textures) is destroyed first, while its context is still current.
@@ -228,7 +232,8 @@ int main(int argc, char** argv) {
       // llvmpipe renders on submission: the whole frame's time. (A headless
       // run has no swap to wait for the frame: without this its frames queue.)
       glFinish();
-      if (app.renderer && !app.settling()) app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
+      if (app.renderer && !app.settling())
+        app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }
 
     if (app.renderer && !app.settling()) ++frames_with_model;
@@ -258,7 +263,8 @@ int main(int argc, char** argv) {
     // more than 30 frames a second: the rest of the CPU goes to the job.
     if (app.job) {
       const double rest_ms = 1000.0 / 30.0 - ms_since(frame_start);
-      if (rest_ms > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(rest_ms));
+      if (rest_ms > 0)
+        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(rest_ms));
     }
   }
 

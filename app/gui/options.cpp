@@ -70,7 +70,7 @@ Options parse_options(int argc, char** argv) {
       o.export_path = value(i, a);
     } else if (a == "--export-options") {
       o.export_options = value(i, a);
-      parse_export_settings(o.export_options);  // reject bad options now
+      exports::parse_export_options(o.export_options);  // reject bad options now
     } else if (a == "--autosave") {
       o.autosave_batch = true;
     } else if (a == "--recover") {
@@ -122,7 +122,8 @@ Options parse_options(int argc, char** argv) {
   }
   if ((o.time >= 0 || o.play) && o.keys.empty()) throw Error("--time and --play need --keys FILE");
   if (o.headless && o.screenshot.empty() && o.stats.empty())
-    throw Error("--headless needs --screenshot FILE or --stats FILE (there is no window to look at)");
+    throw Error(
+        "--headless needs --screenshot FILE or --stats FILE (there is no window to look at)");
   return o;
 }
 

@@ -10,7 +10,7 @@ void panel_menu(App& app) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open the demo", nullptr, false, !app.job)) app.open({});
-    if (ImGui::MenuItem("Export glTF...", nullptr, false, app.loaded.has_value()))
+    if (ImGui::MenuItem("Export...", nullptr, false, app.loaded.has_value()))
       app.export_dialog = true;
     ImGui::EndMenu();
   }

@@ -12,19 +12,8 @@ void panel_model(App& app) {
   place(true, 0.0f, 0.2f);
   ImGui::Begin("Model");
   if (app.job) {
-    std::string stage;
-    double f;
-    {
-      std::lock_guard lock(app.job->mutex);
-      stage = app.job->stage;
-      f = app.job->fraction;
-    }
-    ImGui::TextWrapped("%s", app.job->title.c_str());
-    ImGui::ProgressBar(static_cast<float>(f), ImVec2(-1, 0), stage.c_str());
-    if (app.job->cancel)
-      ImGui::TextDisabled("cancelling...");
-    else if (ImGui::Button("Cancel"))
-      app.job->cancel = true;
+    ImGui::TextWrapped("%s", app.job->title().c_str());
+    job_progress(*app.job);
   } else if (app.loaded) {
     const auto& m = *app.loaded->model;
     ImGui::TextWrapped("%s", app.loaded->model_dir.string().c_str());

@@ -22,7 +22,8 @@ ViewSettings parse_view_settings(const std::string& text) {
     start = end + 1;
     if (item.empty()) continue;
     const auto eq = item.find('=');
-    const std::string key = item.substr(0, eq), val = eq == std::string::npos ? "" : item.substr(eq + 1);
+    const std::string key = item.substr(0, eq),
+                      val = eq == std::string::npos ? "" : item.substr(eq + 1);
     auto pick = [&](std::initializer_list<const char*> names) {
       int i = 0;
       for (const char* n : names) {
@@ -51,14 +52,16 @@ ViewSettings parse_view_settings(const std::string& text) {
       const char* c = val.c_str();
       for (int k = 0; k < 3; ++k) {
         d[k] = std::strtof(c, &e);
-        if (e == c || (k < 2 && *e != ':') || (k == 2 && *e)) throw Error("--view " + item + ": takes mask-disc=X:Y:R");
+        if (e == c || (k < 2 && *e != ':') || (k == 2 && *e))
+          throw Error("--view " + item + ": takes mask-disc=X:Y:R");
         c = e + 1;
       }
       if (d[2] <= 0) throw Error("--view " + item + ": the radius must be positive");
       v.mask_discs.push_back(d);
     } else {
       throw Error("--view: unknown item '" + item +
-                  "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, timeline, mask-disc=X:Y:R)");
+                  "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, timeline, "
+                  "mask-disc=X:Y:R)");
     }
   }
   return v;
@@ -92,10 +95,11 @@ void apply_view(App& app, const ViewSettings& v) {
   if (!v.mask_discs.empty()) {
     app.image_panel = ImagePanel::Mask;
     const int R = app.renderer->image_size();
-    cv::Mat edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1) : app.loaded->face.mask.clone();
+    cv::Mat edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
+                                                 : app.loaded->face.mask.clone();
     for (const auto& d : v.mask_discs)
-      cv::circle(edit, cv::Point(static_cast<int>(d[0]), static_cast<int>(d[1])), static_cast<int>(d[2]),
-                 cv::Scalar(255), cv::FILLED);
+      cv::circle(edit, cv::Point(static_cast<int>(d[0]), static_cast<int>(d[1])),
+                 static_cast<int>(d[2]), cv::Scalar(255), cv::FILLED);
     apply_mask(app, edit);
     app.mask_edit = edit;
     app.mask_dirty = true;  // previewed, not saved
@@ -134,8 +138,9 @@ void run_script(App& app) {
   }
   if (!app.options.export_path.empty()) {
     try {
-      ExportSettings s = parse_export_settings(app.options.export_options, app.export_settings);
-      s.path = app.options.export_path.string();
+      exports::ModelExportOptions s =
+          exports::parse_export_options(app.options.export_options, app.export_settings);
+      s.out = app.options.export_path;
       app.export_settings = s;
       app.export_dialog = true;  // shows the dialog with its progress, as from the menu
       app.start_export(s);
@@ -170,12 +175,9 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     const anim::Animation& a = app.timeline.editor.animation();
     int keys = 0;
     for (const anim::Curve& c : a.curves) keys += static_cast<int>(c.keys.size());
-    j["timeline"] = {{"time", app.timeline.transport.time},
-                     {"duration", a.duration()},
-                     {"curves", a.curves.size()},
-                     {"keys", keys},
-                     {"presets", a.presets.size()},
-                     {"pose", app.timeline.pose}};
+    j["timeline"] = {{"time", app.timeline.transport.time}, {"duration", a.duration()},
+                     {"curves", a.curves.size()},           {"keys", keys},
+                     {"presets", a.presets.size()},         {"pose", app.timeline.pose}};
     j["model_dir"] = app.loaded->model_dir.string();
   }
   j["split"] = app.scan.on;
@@ -190,7 +192,8 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
   if (app.scan.on) {
     nlohmann::json sv;
     sv["training_frame"] = app.scan.shown;
-    sv["scan_frame"] = app.scan.shown >= 0 && app.loaded ? app.loaded->model->frames[app.scan.shown].frame : -1;
+    sv["scan_frame"] =
+        app.scan.shown >= 0 && app.loaded ? app.loaded->model->frames[app.scan.shown].frame : -1;
     sv["triangles"] = app.scan.view ? app.scan.view->num_triangles() : 0;
     sv["status"] = app.scan.status;
     j["scan_view"] = sv;
@@ -219,8 +222,10 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     j["frame_ms_median"] = ms[ms.size() / 2];
   }
   j["loop_ms"] = app.loop_ms;
-  j["view_drawn"] = app.view_cache.drawn;    // frames whose 3D view was drawn
-  j["view_reused"] = app.view_cache.reused;  // frames that copied the unchanged view  // whole frames, in order (batch runs)
+  j["view_drawn"] = app.view_cache.drawn;  // frames whose 3D view was drawn
+  j["view_reused"] =
+      app.view_cache
+          .reused;  // frames that copied the unchanged view  // whole frames, in order (batch runs)
   j["landmark_edits"] = app.landmarks.edits;
   if (!app.export_report.is_null()) j["export"] = app.export_report;
   j["errors"] = app.errors;

@@ -30,7 +30,8 @@ float height_range(const engine::FaceData& f) {
   if (f.mean_height.type() != CV_32FC1) return 3.0f;
   for (int y = 0; y < f.mean_height.rows; ++y)
     for (int x = 0; x < f.mean_height.cols; ++x)
-      if (f.mask.empty() || f.mask.at<uchar>(y, x) == 0) h.push_back(std::abs(f.mean_height.at<float>(y, x)));
+      if (f.mask.empty() || f.mask.at<uchar>(y, x) == 0)
+        h.push_back(std::abs(f.mean_height.at<float>(y, x)));
   if (h.empty()) return 3.0f;
   auto p95 = h.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(h.size() - 1));
   std::nth_element(h.begin(), p95, h.end());
@@ -43,7 +44,8 @@ float height_range(const engine::FaceData& f) {
 // thread as soon as it is in, then each mode's layer as it is decoded (in
 // mode order, on every core), so the first frame waits for 3 of the 2K + 3
 // images only.
-LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Progress& progress, Job& job) {
+LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Progress& progress,
+                 LoadJob& job) {
   progress.step("loading the model", 0.0);
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
@@ -59,7 +61,8 @@ LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Prog
   const pipeline::ModelSources sources = pipeline::model_sources(model_dir);
   m.scan_dir = scan_dir.empty() ? sources.scan_dir : scan_dir;
   m.tracks = sources.tracks;
-  if (!stepped) {  // no prepared fill (an older folder): it needs every mode, so read them all first
+  if (!stepped) {  // no prepared fill (an older folder): it needs every mode, so read them all
+                   // first
     am.texture_modes.resize(3 * M, K);
     am.height_modes.resize(M, K);
     for (int k = 0; k < K; ++k) {
@@ -83,8 +86,7 @@ LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Prog
     preview.face = engine::face_data_without_modes(am, fill);
     preview.model = std::make_shared<pca::AppearanceModel>(am);  // no mode images: small
     preview.read_s = seconds(t0, std::chrono::steady_clock::now());
-    std::lock_guard lock(job.mutex);
-    job.preview = std::move(preview);
+    job.with_stream([&](LoadStream& st) { st.preview = std::move(preview); });
   }
   am.texture_modes.resize(3 * M, K);
   am.height_modes.resize(M, K);
@@ -95,15 +97,13 @@ LoadedModel load(const fs::path& model_dir, const fs::path& scan_dir, const Prog
   auto work = [&] {
     try {
       for (int k; !failed && (k = next++) < K;) {
-        if (job.cancel) throw Cancelled();
+        progress.check_cancel();
         float* t = am.texture_modes.col(k).data();
         float* h = am.height_modes.col(k).data();
         pca::read_model_mode(r, k, t, h);
         cv::Mat layer = engine::face_mode_layer(am, fill, k, t, h);
-        std::lock_guard lock(job.mutex);
-        job.layers.push_back({k, std::move(layer)});
-        job.stage = "loading the modes";
-        job.fraction = 0.1 + 0.9 * (++done) / K;
+        job.with_stream([&](LoadStream& st) { st.layers.push_back({k, std::move(layer)}); });
+        progress.step("loading the modes", 0.1 + 0.9 * (++done) / K);
       }
     } catch (...) {
       failed = true;
@@ -138,24 +138,24 @@ void build(const fs::path& scan_dir, const fs::path& model_dir, const fs::path& 
 }  // namespace
 
 void App::open(const fs::path& input) {
-  if (job && !job->done) {
+  if (job && !job->done()) {
     report("a job is already running: cancel it first");
     return;
   }
-  job = std::make_unique<Job>();
   fs::path model_dir, scan_dir, tracks;
   Prepare prepare = Prepare::Nothing;
+  std::string title;
   if (input.empty()) {
     const pipeline::Demo demo = pipeline::demo_folders();
     scan_dir = demo.scan;
     model_dir = demo.model;
     prepare = Prepare::Demo;
-    job->title = pipeline::demo_work(demo).build
-                     ? "Building the demo (once; cached in " + demo.dir.string() + ")"
-                     : "Loading the demo";
+    title = pipeline::demo_work(demo).build
+                ? "Building the demo (once; cached in " + demo.dir.string() + ")"
+                : "Loading the demo";
   } else if (pipeline::is_model_dir(input)) {
     model_dir = input;  // its scan folder: what model.json records, else the layout (load)
-    job->title = "Loading " + input.filename().string();
+    title = "Loading " + input.filename().string();
   } else {
     scan_dir = input;
     model_dir = pipeline::app_model_dir(input);
@@ -163,54 +163,34 @@ void App::open(const fs::path& input) {
     tracks = pipeline::tracks_beside(model_dir);
     const bool need_build = !pipeline::is_model_dir(model_dir);
     if (need_build) prepare = Prepare::Build;
-    job->title =
+    title =
         (need_build ? "Building a model of " : "Loading the model of ") + input.filename().string();
   }
-  start(model_dir, scan_dir, tracks, prepare);
+  start(title, model_dir, scan_dir, tracks, prepare);
 }
 
 void App::rebuild() {
   if (!loaded || loaded->scan_dir.empty()) return;
-  if (job && !job->done) {
+  if (job && !job->done()) {
     report("a job is already running: cancel it first");
     return;
   }
-  job = std::make_unique<Job>();
-  job->title = "Rebuilding the model of " + loaded->scan_dir.filename().string();
-  start(loaded->model_dir, loaded->scan_dir, loaded->tracks, Prepare::Build);
+  start("Rebuilding the model of " + loaded->scan_dir.filename().string(), loaded->model_dir,
+        loaded->scan_dir, loaded->tracks, Prepare::Build);
 }
 
-void App::start(const fs::path& model_dir, const fs::path& scan_dir, const fs::path& tracks,
-                Prepare prepare) {
-  Job* j = job.get();
-  j->thread = std::thread([j, model_dir, scan_dir, tracks, prepare] {
-    const Progress progress(
-        [j](std::string_view stage, double f) {
-          std::lock_guard lock(j->mutex);
-          j->stage = std::string(stage);
-          j->fraction = f;
-        },
-        &j->cancel);
-    try {
-      double at = 0.0;
-      if (prepare == Prepare::Demo) {
-        if (pipeline::prepare_demo(pipeline::demo_folders(), progress.sub(0.0, 0.9)).build)
-          at = 0.9;
-      } else if (prepare == Prepare::Build) {
-        build(scan_dir, model_dir, tracks, progress.sub(0.0, 0.9));
-        at = 0.9;
-      }
-      LoadedModel m = load(model_dir, scan_dir, progress.sub(at, 1.0), *j);
-      std::lock_guard lock(j->mutex);
-      j->result = std::move(m);
-    } catch (const Cancelled&) {
-      std::lock_guard lock(j->mutex);
-      j->error = "cancelled";
-    } catch (const std::exception& e) {
-      std::lock_guard lock(j->mutex);
-      j->error = e.what();
+void App::start(const std::string& title, const fs::path& model_dir, const fs::path& scan_dir,
+                const fs::path& tracks, Prepare prepare) {
+  job = std::make_unique<LoadJob>(title);
+  job->start([model_dir, scan_dir, tracks, prepare](const Progress& progress, LoadJob& j) {
+    double at = 0.0;
+    if (prepare == Prepare::Demo) {
+      if (pipeline::prepare_demo(pipeline::demo_folders(), progress.sub(0.0, 0.9)).build) at = 0.9;
+    } else if (prepare == Prepare::Build) {
+      build(scan_dir, model_dir, tracks, progress.sub(0.0, 0.9));
+      at = 0.9;
     }
-    j->done = true;
+    return load(model_dir, scan_dir, progress.sub(at, 1.0), j);
   });
 }
 
@@ -235,11 +215,8 @@ void App::tick(double dt) {
 }
 
 void App::poll_job() {
-  std::optional<LoadedModel> preview;
-  {
-    std::lock_guard lock(job->mutex);
-    preview.swap(job->preview);
-  }
+  std::optional<LoadedModel> preview =
+      job->with_stream([](LoadStream& st) { return std::exchange(st.preview, std::nullopt); });
   if (preview) {
     try {
       mark("mean read (worker " + std::to_string(preview->read_s) + " s)");
@@ -247,43 +224,37 @@ void App::poll_job() {
       check_recovery();
       mark("mean uploaded");
       if (load_s < 0)
-        load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+        load_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
     } catch (const std::exception& e) {
       report(std::string("cannot show the model: ") + e.what());
-      job->cancel = true;
+      job->cancel();
     }
   }
   // Mode layers, in the order decoded, a few milliseconds' worth a frame (an
   // upload copies 16 R^2 bytes) so the window stays responsive.
   const auto t0 = std::chrono::steady_clock::now();
   while (renderer && loaded && !loaded->complete) {
-    ModeLayer l;
-    {
-      std::lock_guard lock(job->mutex);
-      if (job->layers.empty()) break;
-      l = std::move(job->layers.front());
-      job->layers.erase(job->layers.begin());
-    }
-    renderer->upload_mode(l.mode, l.layer);
+    std::optional<ModeLayer> l = job->with_stream([](LoadStream& st) -> std::optional<ModeLayer> {
+      if (st.layers.empty()) return std::nullopt;
+      ModeLayer front = std::move(st.layers.front());
+      st.layers.erase(st.layers.begin());
+      return front;
+    });
+    if (!l) break;
+    renderer->upload_mode(l->mode, l->layer);
     if (!modes_loading() && all_modes_s < 0) {
-      all_modes_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+      all_modes_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
       mark("all modes uploaded");
     }
     if (std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(8)) break;
   }
-  if (!job->done) return;
-  {
-    std::lock_guard lock(job->mutex);
-    if (!job->layers.empty() && job->error.empty()) return;  // next frame
-  }
-  if (job->thread.joinable()) job->thread.join();
-  std::optional<LoadedModel> result;
+  if (!job->done()) return;
+  if (job->error().empty() && job->with_stream([](LoadStream& st) { return !st.layers.empty(); }))
+    return;  // layers left: uploaded on the next frames
   std::string error;
-  {
-    std::lock_guard lock(job->mutex);
-    result = std::move(job->result);
-    error = job->error;
-  }
+  std::optional<LoadedModel> result = job->take(&error);
   job.reset();
   if (!result && loaded && !loaded->complete) {
     // A stepped read that stopped (cancelled, failed) leaves a model without
