@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libtinygltf-dev catch2 libembree-dev libtbb-dev
   nlohmann-json3-dev libbenchmark-dev
   xvfb xauth libegl-dev libegl1-mesa-dev libgl1-mesa-dri libgles-dev mesa-utils
-  clang libclang-rt-14-dev libmeshoptimizer-dev
+  clang libclang-rt-14-dev clang-format libmeshoptimizer-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,11 +1,11 @@
 #pragma once
 // Shared test helpers. Keep this small.
+#include <unistd.h>
+
 #include <atomic>
 #include <filesystem>
 #include <string>
 #include <string_view>
-
-#include <unistd.h>
 
 #include "model/core/atomic_file.h"
 #include "model/synth/synth.h"

@@ -122,35 +122,37 @@ const std::atomic<bool>* cancel_flag() {
 Progress make_progress(const Globals& g) {
   if (g.quiet) return Progress(nullptr, cancel_flag());
   const bool tty = ::isatty(STDERR_FILENO);
-  return Progress([tty](std::string_view stage, double f) {
-    BarState& b = bar();
-    std::lock_guard lock(b.mu);
-    f = std::clamp(f, 0.0, 1.0);
-    if (stage != b.stage) {
-      if (b.drawn && tty) std::fputc('\n', stderr);
-      b.stage = std::string(stage);
-      b.last_decile = -1;
-      b.drawn = false;
-    }
-    if (tty) {
-      auto now = std::chrono::steady_clock::now();
-      if (f < 1.0 && b.drawn && now - b.last_draw < std::chrono::milliseconds(50)) return;
-      b.last_draw = now;
-      const int width = 30;
-      int filled = static_cast<int>(std::lround(f * width));
-      std::fprintf(stderr, "\r%-24.24s [%s%s] %3d%%", b.stage.c_str(),
-                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
-                   static_cast<int>(std::lround(f * 100)));
-      b.drawn = true;
-    } else {
-      int decile = static_cast<int>(f * 10);
-      if (decile != b.last_decile) {
-        b.last_decile = decile;
-        std::fprintf(stderr, "%s: %d%%\n", b.stage.c_str(), decile * 10);
-      }
-    }
-    std::fflush(stderr);
-  }, cancel_flag());
+  return Progress(
+      [tty](std::string_view stage, double f) {
+        BarState& b = bar();
+        std::lock_guard lock(b.mu);
+        f = std::clamp(f, 0.0, 1.0);
+        if (stage != b.stage) {
+          if (b.drawn && tty) std::fputc('\n', stderr);
+          b.stage = std::string(stage);
+          b.last_decile = -1;
+          b.drawn = false;
+        }
+        if (tty) {
+          auto now = std::chrono::steady_clock::now();
+          if (f < 1.0 && b.drawn && now - b.last_draw < std::chrono::milliseconds(50)) return;
+          b.last_draw = now;
+          const int width = 30;
+          int filled = static_cast<int>(std::lround(f * width));
+          std::fprintf(stderr, "\r%-24.24s [%s%s] %3d%%", b.stage.c_str(),
+                       std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
+                       static_cast<int>(std::lround(f * 100)));
+          b.drawn = true;
+        } else {
+          int decile = static_cast<int>(f * 10);
+          if (decile != b.last_decile) {
+            b.last_decile = decile;
+            std::fprintf(stderr, "%s: %d%%\n", b.stage.c_str(), decile * 10);
+          }
+        }
+        std::fflush(stderr);
+      },
+      cancel_flag());
 }
 
 void finish_progress(const Globals& g) {

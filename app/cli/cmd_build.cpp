@@ -13,7 +13,8 @@ namespace {
 const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
-    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch DIR]\n"
+    "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch "
+    "DIR]\n"
     "                            [--cache DIR | --no-cache] [--steiner N]\n"
     "                            [--ray-smoothing N]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
@@ -52,8 +53,8 @@ const char* kHelp =
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
-         {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights", "--memory-limit",
-          "--scratch", "--cache", "--steiner", "--ray-smoothing"},
+         {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights",
+          "--memory-limit", "--scratch", "--cache", "--steiner", "--ray-smoothing"},
          {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
@@ -65,7 +66,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   o.topology.image_size = a.get_int("--resolution", o.topology.image_size);
   if (o.topology.image_size < 32 || o.topology.image_size > 8192)
     throw UsageError("--resolution must be between 32 and 8192");
-  if (a.has("--modes") && a.has("--variance")) throw UsageError("give --modes or --variance, not both");
+  if (a.has("--modes") && a.has("--variance"))
+    throw UsageError("give --modes or --variance, not both");
   o.pca.modes = a.get_int("--modes", 0);
   if (a.has("--modes") && o.pca.modes < 1) throw UsageError("--modes must be at least 1");
   o.pca.variance_fraction = a.get_double("--variance", o.pca.variance_fraction);
@@ -95,11 +97,13 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   }
   o.pca.scratch_dir = a.get_or("--scratch", "");
   o.refine.max_vertices = a.get_int("--steiner", o.refine.max_vertices);
-  if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000) throw UsageError("--steiner must be between 0 and 2000");
+  if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000)
+    throw UsageError("--steiner must be between 0 and 2000");
   o.topology.ray_smoothing = a.get_int("--ray-smoothing", o.topology.ray_smoothing);
   if (o.topology.ray_smoothing < 0 || o.topology.ray_smoothing > 16)
     throw UsageError("--ray-smoothing must be between 0 and 16");
-  if (a.has("--cache") && a.has("--no-cache")) throw UsageError("give --cache or --no-cache, not both");
+  if (a.has("--cache") && a.has("--no-cache"))
+    throw UsageError("give --cache or --no-cache, not both");
   o.cache_dir = a.get_or("--cache", "");
   if (a.has("--no-cache")) o.cache = pipeline::CacheMode::Off;
 
@@ -108,48 +112,59 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (g.json) {
     nlohmann::json times = nlohmann::json::object();
     for (const auto& t : s.times) times[t.stage] = t.seconds;
-    nlohmann::json j = {{"model_dir", s.model_dir.string()},
-                        {"frames", s.frames},
-                        {"landmarks", s.landmarks},
-                        {"steiner_vertices", s.steiner},
-                        {"steiner_from_cache", s.steiner_from_cache},
-                        {"max_height_mm", {{"before", s.max_height_before_mm}, {"after", s.max_height_after_mm}}},
-                        {"triangles", s.triangles},
-                        {"image_size", s.image_size},
-                        {"texels", s.texels},
-                        {"modes", s.modes},
-                        {"rank", s.rank},
-                        {"variance_kept", s.variance_kept},
-                        {"store_on_disk", s.store_on_disk},
-                        {"stage_seconds", times},
-                        {"seconds", s.seconds},
-                        {"peak_rss_mib", s.peak_rss_mib},
-                        {"estimated_mib", s.estimated_mib},
-                        {"estimated_peak_rss_mib", s.estimated_peak_rss_mib},
-                        {"tracked", s.tracked},
-                        {"tracks_from_cache", s.tracks_from_cache},
-                        {"topology_from_cache", s.topology_from_cache},
-                        {"frames_encoded", s.frames_encoded},
-                        {"frames_from_cache", s.frames_from_cache},
-                        {"mask_edited", s.mask_edited},
-                        {"cache_note", s.cache_note}};
+    nlohmann::json j = {
+        {"model_dir", s.model_dir.string()},
+        {"frames", s.frames},
+        {"landmarks", s.landmarks},
+        {"steiner_vertices", s.steiner},
+        {"steiner_from_cache", s.steiner_from_cache},
+        {"max_height_mm", {{"before", s.max_height_before_mm}, {"after", s.max_height_after_mm}}},
+        {"triangles", s.triangles},
+        {"image_size", s.image_size},
+        {"texels", s.texels},
+        {"modes", s.modes},
+        {"rank", s.rank},
+        {"variance_kept", s.variance_kept},
+        {"store_on_disk", s.store_on_disk},
+        {"stage_seconds", times},
+        {"seconds", s.seconds},
+        {"peak_rss_mib", s.peak_rss_mib},
+        {"estimated_mib", s.estimated_mib},
+        {"estimated_peak_rss_mib", s.estimated_peak_rss_mib},
+        {"tracked", s.tracked},
+        {"tracks_from_cache", s.tracks_from_cache},
+        {"topology_from_cache", s.topology_from_cache},
+        {"frames_encoded", s.frames_encoded},
+        {"frames_from_cache", s.frames_from_cache},
+        {"mask_edited", s.mask_edited},
+        {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
-    std::printf("wrote %s: %d frames, %d landmarks, %d triangles, %d x %d image (%d texels), %d modes of %d "
-                "(%.1f %% of the variance) in %.1f s, peak memory %.0f MiB\n",
-                s.model_dir.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size,
-                s.texels, s.modes, s.rank, 100.0 * s.variance_kept, s.seconds, s.peak_rss_mib);
-    std::printf("  frames encoded %d, from the cache %d; tracks %s; topology %s%s\n", s.frames_encoded,
-                s.frames_from_cache, s.tracked ? "tracked" : s.tracks_from_cache ? "from the cache" : "from the file",
-                s.topology_from_cache ? "from the cache" : "built", s.mask_edited ? "; mask from mask_edited.png" : "");
+    std::printf(
+        "wrote %s: %d frames, %d landmarks, %d triangles, %d x %d image (%d texels), %d modes of "
+        "%d "
+        "(%.1f %% of the variance) in %.1f s, peak memory %.0f MiB\n",
+        s.model_dir.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size,
+        s.image_size, s.texels, s.modes, s.rank, 100.0 * s.variance_kept, s.seconds,
+        s.peak_rss_mib);
+    std::printf("  frames encoded %d, from the cache %d; tracks %s; topology %s%s\n",
+                s.frames_encoded, s.frames_from_cache,
+                s.tracked             ? "tracked"
+                : s.tracks_from_cache ? "from the cache"
+                                      : "from the file",
+                s.topology_from_cache ? "from the cache" : "built",
+                s.mask_edited ? "; mask from mask_edited.png" : "");
     if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
     if (s.steiner > 0 && s.steiner_from_cache)
-      std::printf("  %d coarse vertices added where the surface stands off the coarse mesh (from the build cache)\n",
-                  s.steiner);
+      std::printf(
+          "  %d coarse vertices added where the surface stands off the coarse mesh (from the build "
+          "cache)\n",
+          s.steiner);
     else if (s.steiner > 0)
-      std::printf("  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
-                  "|height| %.1f -> %.1f mm)\n",
-                  s.steiner, s.max_height_before_mm, s.max_height_after_mm);
+      std::printf(
+          "  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
+          "|height| %.1f -> %.1f mm)\n",
+          s.steiner, s.max_height_before_mm, s.max_height_after_mm);
     for (const auto& t : s.times) std::printf("  %-18s %7.1f s\n", t.stage.c_str(), t.seconds);
   }
   return kOk;

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
@@ -13,8 +12,8 @@
 #include "model/geom/geom_io.h"
 #include "model/ingest/convert.h"
 #include "model/scan/scan_folder.h"
-#include "model/track/scan_input.h"
 #include "model/track/kept.h"
+#include "model/track/scan_input.h"
 #include "model/track/tracks.h"
 
 namespace hf::cli {
@@ -25,7 +24,8 @@ namespace {
 class Converted {
  public:
   Converted(const std::filesystem::path& scan_dir, const Progress& progress) {
-    tmp_ = std::filesystem::temp_directory_path() / ("heightface-encode-" + std::to_string(::getpid()));
+    tmp_ = std::filesystem::temp_directory_path() /
+           ("heightface-encode-" + std::to_string(::getpid()));
     std::filesystem::remove_all(tmp_);
     ingest::convert_to_cylindrical(scan_dir, tmp_, {}, progress);
   }
@@ -88,14 +88,14 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     track::ScanTrackingInput in = track::read_for_tracking(folder, 5, progress.sub(0.0, 0.1));
     tracks = track::track_sequence(in.sequence, in.input, {}, progress.sub(0.1, 0.4)).tracks;
   }
-  const track::KeptLandmarks kept =
-      track::kept_landmarks(tracks, N, tex.width, tex.height, a.get_or("--tracks", scan_dir.string()), scan_dir.string());
+  const track::KeptLandmarks kept = track::kept_landmarks(
+      tracks, N, tex.width, tex.height, a.get_or("--tracks", scan_dir.string()), scan_dir.string());
   const std::vector<MatX2f>& px = kept.px;
   const std::vector<std::string>& names = kept.names;
 
   const bool tracked = !a.has("--tracks");
-  const geom::FolderEncodeSummary s =
-      geom::encode_folder(folder, px, {}, names, out, o, tracked ? progress.sub(0.4, 1.0) : progress);
+  const geom::FolderEncodeSummary s = geom::encode_folder(
+      folder, px, {}, names, out, o, tracked ? progress.sub(0.4, 1.0) : progress);
   finish_progress(g);
   if (g.json) {
     nlohmann::json j = {{"enc_dir", out.string()},
@@ -111,13 +111,16 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"seconds", s.seconds}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
-    std::printf("wrote %s: %d frames, %d landmarks, %d coarse triangles, %d x %d images in %.1f s\n",
-                out.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size, s.seconds);
+    std::printf(
+        "wrote %s: %d frames, %d landmarks, %d coarse triangles, %d x %d images in %.1f s\n",
+        out.string().c_str(), s.frames, s.landmarks, s.triangles, s.image_size, s.image_size,
+        s.seconds);
   }
   return kOk;
 }
 
-const Command kCommand{"encode", "encode a scan folder: coarse meshes, shape-free textures, height images",
+const Command kCommand{"encode",
+                       "encode a scan folder: coarse meshes, shape-free textures, height images",
                        kHelp, &run, 25};
 
 }  // namespace

@@ -1,15 +1,13 @@
 // heightface-cli eval: the model's evaluation curves, as a table and PNG plots.
 #include <cstdio>
-
-#include "model/core/error.h"
-
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
+#include "model/core/error.h"
 #include "model/pca/evaluate.h"
 #include "model/pca/model_io.h"
-#include "model/pca/report.h"
 #include "model/pca/oracle.h"
+#include "model/pca/report.h"
 #include "model/pca/surface_eval.h"
 #include "model/scan/ground_truth.h"
 
@@ -64,7 +62,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     std::filesystem::path scan = a.positional()[1];
     std::vector<std::filesystem::path> clean = pca::clean_surface_files(scan);
     if (clean.empty())
-      throw Error(scan.string() + ": no ground_truth/frame_*_clean.obj; the surface error needs a generated " +
+      throw Error(scan.string() +
+                  ": no ground_truth/frame_*_clean.obj; the surface error needs a generated " +
                   "scan folder's clean surfaces");
     pca::SurfaceEvalOptions so;
     so.lod_level = a.get_int("--lod", so.lod_level);
@@ -100,8 +99,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     std::printf("%s\n%s\n", pca::model_summary(model).c_str(), pca::evaluation_table(ev).c_str());
     if (!surf.empty()) std::printf("%s\n", pca::surface_error_table(surf).c_str());
     if (!oracle.empty()) {
-      std::printf("oracle: PCA of the true correspondences (ground_truth/points.json), same alignment\n"
-                  "modes  oracle RMS   ours RMS   ratio\n");
+      std::printf(
+          "oracle: PCA of the true correspondences (ground_truth/points.json), same alignment\n"
+          "modes  oracle RMS   ours RMS   ratio\n");
       for (size_t i = 0; i < oracle.size(); ++i)
         std::printf("%5d %11.3f %10.3f %7.2f\n", oracle[i].modes, oracle[i].rms_mm, surf[i].rms_mm,
                     surf[i].rms_mm / oracle[i].rms_mm);
@@ -112,7 +112,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   return kOk;
 }
 
-const Command kCommand{"eval", "evaluate a model: compactness, generalisation, specificity", kHelp, &run, 40};
+const Command kCommand{"eval", "evaluate a model: compactness, generalisation, specificity", kHelp,
+                       &run, 40};
 
 }  // namespace
 }  // namespace hf::cli

@@ -113,8 +113,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   }
   finish_progress(g);
 
-  const char* projection = info.projection == TextureProjection::Cylindrical ? "cylindrical" : "atlas";
-  const int n_landmarks = scan.landmarks() ? static_cast<int>(scan.landmarks()->landmarks.size()) : 0;
+  const char* projection =
+      info.projection == TextureProjection::Cylindrical ? "cylindrical" : "atlas";
+  const int n_landmarks =
+      scan.landmarks() ? static_cast<int>(scan.landmarks()->landmarks.size()) : 0;
   if (g.json) {
     nlohmann::json frames = nlohmann::json::array();
     for (const Row& r : rows) {
@@ -127,20 +129,19 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"faces", r.faces},
                         {"y_range", {r.y_min, r.y_max}}});
     }
-    nlohmann::json j = {
-        {"scan_dir", dir},
-        {"frames", scan.num_frames()},
-        {"fps", info.fps},
-        {"units", info.units},
-        {"texture_projection", projection},
-        {"cylinder",
-         {{"center", {info.cylinder.cx, info.cylinder.cz}},
-          {"y_range", {info.cylinder.y0, info.cylinder.y1}},
-          {"y_range_from", info.y_range_given ? "sequence.json" : "frame 0"}}},
-        {"texture_size", {scan.texture_size().width, scan.texture_size().height}},
-        {"landmarks", n_landmarks},
-        {"mask", scan.has_mask()},
-        {"frame_details", frames}};
+    nlohmann::json j = {{"scan_dir", dir},
+                        {"frames", scan.num_frames()},
+                        {"fps", info.fps},
+                        {"units", info.units},
+                        {"texture_projection", projection},
+                        {"cylinder",
+                         {{"center", {info.cylinder.cx, info.cylinder.cz}},
+                          {"y_range", {info.cylinder.y0, info.cylinder.y1}},
+                          {"y_range_from", info.y_range_given ? "sequence.json" : "frame 0"}}},
+                        {"texture_size", {scan.texture_size().width, scan.texture_size().height}},
+                        {"landmarks", n_landmarks},
+                        {"mask", scan.has_mask()},
+                        {"frame_details", frames}};
     print_json(j.dump(2));
     return kOk;
   }
@@ -164,7 +165,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 f.texture.filename().c_str(), r.vertices, r.faces, r.y_min, r.y_max);
   }
   if (static_cast<int>(rows.size()) < scan.num_frames() && !a.get("--frame"))
-    std::printf("(%d more; --all lists every frame)\n", scan.num_frames() - static_cast<int>(rows.size()));
+    std::printf("(%d more; --all lists every frame)\n",
+                scan.num_frames() - static_cast<int>(rows.size()));
   return kOk;
 }
 

@@ -1,6 +1,5 @@
 // heightface-cli ingest: an atlas or camera-rig scan folder to a cylindrical one.
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
@@ -10,7 +9,8 @@ namespace hf::cli {
 namespace {
 
 const char* kHelp =
-    "usage: heightface-cli ingest SCAN_DIR OUT_DIR [--texture-size PX] [--blend multiband|average|best]\n"
+    "usage: heightface-cli ingest SCAN_DIR OUT_DIR [--texture-size PX] [--blend "
+    "multiband|average|best]\n"
     "                                              [--no-balance]\n\n"
     "Converts a scan folder whose textures are a UV atlas (sequence.json\n"
     "\"texture_projection\": \"atlas\") or come from a calibrated camera rig (\"cameras\",\n"
@@ -36,34 +36,37 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     o.texture_size = cv::Size(px, px);
   }
   const std::string blend = a.get_or("--blend", "multiband");
-  if (blend == "multiband") o.fusion.blend = ingest::Blend::MultiBand;
-  else if (blend == "average") o.fusion.blend = ingest::Blend::WeightedAverage;
-  else if (blend == "best") o.fusion.blend = ingest::Blend::BestCamera;
-  else throw UsageError("--blend must be multiband, average or best");
+  if (blend == "multiband")
+    o.fusion.blend = ingest::Blend::MultiBand;
+  else if (blend == "average")
+    o.fusion.blend = ingest::Blend::WeightedAverage;
+  else if (blend == "best")
+    o.fusion.blend = ingest::Blend::BestCamera;
+  else
+    throw UsageError("--blend must be multiband, average or best");
   if (a.has("--no-balance")) o.fusion.balance = ingest::ColourBalance::None;
 
   const ingest::IngestSummary s = ingest::convert_to_cylindrical(in, out, o, make_progress(g));
   finish_progress(g);
   const char* from = s.from == TextureProjection::Atlas ? "atlas" : "cameras";
   if (g.json) {
-    nlohmann::json j = {{"out_dir", out},
-                        {"from", from},
-                        {"frames", s.frames},
-                        {"texture_size", {s.texture_size.width, s.texture_size.height}},
-                        {"landmarks", s.landmarks},
-                        {"mask", s.mask},
-                        {"seconds", s.seconds}};
+    nlohmann::json j = {
+        {"out_dir", out},           {"from", from},
+        {"frames", s.frames},       {"texture_size", {s.texture_size.width, s.texture_size.height}},
+        {"landmarks", s.landmarks}, {"mask", s.mask},
+        {"seconds", s.seconds}};
     if (s.from == TextureProjection::Cameras) j["mean_seen"] = s.mean_seen;
     print_json(j.dump(2));
   } else if (!g.quiet) {
-    std::printf("converted %d %s frames of %s to %dx%d cylindrical textures in %s (%.1f s)\n", s.frames,
-                from, in.c_str(), s.texture_size.width, s.texture_size.height, out.c_str(), s.seconds);
+    std::printf("converted %d %s frames of %s to %dx%d cylindrical textures in %s (%.1f s)\n",
+                s.frames, from, in.c_str(), s.texture_size.width, s.texture_size.height,
+                out.c_str(), s.seconds);
   }
   return kOk;
 }
 
-const Command kCommand{"ingest", "convert an atlas or camera-rig scan folder to a cylindrical one", kHelp,
-                       &run, 15};
+const Command kCommand{"ingest", "convert an atlas or camera-rig scan folder to a cylindrical one",
+                       kHelp, &run, 15};
 
 }  // namespace
 }  // namespace hf::cli

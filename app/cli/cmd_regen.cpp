@@ -93,7 +93,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (ext == ".obj") {
     // The .mtl beside the .obj names the shape-free texture relative to it.
     const std::filesystem::path texture = enc / (geom::encoded_frame_stem(frame) + "_texture.png");
-    std::filesystem::path dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
+    std::filesystem::path dir =
+        out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
     std::filesystem::create_directories(dir);
     const std::string rel = std::filesystem::relative(texture, dir).generic_string();
     write_obj(out, mesh, rel.empty() ? texture.generic_string() : rel);
@@ -104,13 +105,15 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   progress.step("writing", 1.0);
   finish_progress(g);
   if (g.json) {
-    nlohmann::json j = {{"mesh", out.string()},      {"frame", frame},
-                        {"lod", lod},                {"vertices", mesh.num_vertices()},
+    nlohmann::json j = {{"mesh", out.string()},
+                        {"frame", frame},
+                        {"lod", lod},
+                        {"vertices", mesh.num_vertices()},
                         {"triangles", mesh.num_faces()}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
-    std::printf("wrote %s: frame %d at LOD %d, %d vertices, %d triangles\n", out.string().c_str(), frame, lod,
-                mesh.num_vertices(), mesh.num_faces());
+    std::printf("wrote %s: frame %d at LOD %d, %d vertices, %d triangles\n", out.string().c_str(),
+                frame, lod, mesh.num_vertices(), mesh.num_faces());
   }
   return kOk;
 }

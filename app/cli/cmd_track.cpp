@@ -1,6 +1,5 @@
 // heightface-cli track: landmarks tracked through a scan sequence.
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 
 #include "app/cli/cli.h"
@@ -74,7 +73,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     throw UsageError("--template-size must be odd, between 5 and 101");
   if (o.params.search_radius < 1 || o.params.search_radius > 64)
     throw UsageError("--search-radius must be between 1 and 64");
-  if (o.params.levels < 1 || o.params.levels > 5) throw UsageError("--levels must be between 1 and 5");
+  if (o.params.levels < 1 || o.params.levels > 5)
+    throw UsageError("--levels must be between 1 and 5");
 
   ScanFolder folder(dir);
   Progress progress = make_progress(g);
@@ -111,26 +111,28 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                         {"levels", row.params.levels},
                         {"update", track::to_string(row.params.update)},
                         {"error_quantile", row.statistic}});
-    nlohmann::json j = {{"tracks", out},
-                        {"frames", in.sequence.num_frames()},
-                        {"candidates", rep.candidates},
-                        {"survivors", rep.survivors},
-                        {"hand", rep.hand},
-                        {"weak_hand_frames", rep.weak_hand_frames},
-                        {"written", written.tracks.size()},
-                        {"error_px", {{"p50", rep.error_p50}, {"p80", rep.error_p80}, {"p95", rep.error_p95}}},
-                        {"max_error", o.max_error},
-                        {"parameters",
-                         {{"template_size", rep.chosen.template_size},
-                          {"search_radius", rep.chosen.search_radius},
-                          {"levels", rep.chosen.levels},
-                          {"update", track::to_string(rep.chosen.update)}}},
-                        {"search", search},
-                        {"seconds", rep.seconds}};
+    nlohmann::json j = {
+        {"tracks", out},
+        {"frames", in.sequence.num_frames()},
+        {"candidates", rep.candidates},
+        {"survivors", rep.survivors},
+        {"hand", rep.hand},
+        {"weak_hand_frames", rep.weak_hand_frames},
+        {"written", written.tracks.size()},
+        {"error_px", {{"p50", rep.error_p50}, {"p80", rep.error_p80}, {"p95", rep.error_p95}}},
+        {"max_error", o.max_error},
+        {"parameters",
+         {{"template_size", rep.chosen.template_size},
+          {"search_radius", rep.chosen.search_radius},
+          {"levels", rep.chosen.levels},
+          {"update", track::to_string(rep.chosen.update)}}},
+        {"search", search},
+        {"seconds", rep.seconds}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
     std::printf(
-        "tracked %d candidates over %d frames: %d survive (forward-backward and warp error <= %.2f px)\n"
+        "tracked %d candidates over %d frames: %d survive (forward-backward and warp error <= %.2f "
+        "px)\n"
         "error percentiles over all candidates: p50 %.2f  p80 %.2f  p95 %.2f px\n"
         "parameters: template %d px, search radius %d px, %d levels, %s update%s\n"
         "%d hand landmarks (%d weak frames to look at)\n"

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <opencv2/core/utility.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core/utility.hpp>
 
 #include "app/cli/cli.h"
 #include "model/core/error.h"
@@ -61,9 +60,12 @@ int main(int argc, char** argv) {
   bool want_help = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (!cmd && (a == "--quiet" || a == "-q")) g.quiet = true;
-    else if (!cmd && a == "--json") g.json = true;
-    else if (a == "--help" || a == "-h") want_help = true;
+    if (!cmd && (a == "--quiet" || a == "-q"))
+      g.quiet = true;
+    else if (!cmd && a == "--json")
+      g.json = true;
+    else if (a == "--help" || a == "-h")
+      want_help = true;
     else if (!cmd && a == "--version") {
       std::printf("heightface-cli 0.1.0\n");
       return kOk;
@@ -76,9 +78,12 @@ int main(int argc, char** argv) {
         return kUsage;
       }
     } else {
-      if (a == "--quiet") g.quiet = true;
-      else if (a == "--json") g.json = true;
-      else rest.push_back(a);
+      if (a == "--quiet")
+        g.quiet = true;
+      else if (a == "--json")
+        g.json = true;
+      else
+        rest.push_back(a);
     }
   }
   if (!cmd) {
@@ -107,7 +112,9 @@ int main(int argc, char** argv) {
     return kUserError;
   } catch (const std::exception& e) {
     finish_progress(g);
-    std::fprintf(stderr, "heightface-cli %s: internal error: %s\n(please report this with the input that caused it)\n",
+    std::fprintf(stderr,
+                 "heightface-cli %s: internal error: %s\n(please report this with the input that "
+                 "caused it)\n",
                  cmd->name, e.what());
     return 3;
   }

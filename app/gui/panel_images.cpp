@@ -18,7 +18,8 @@ namespace hf::gui {
 void apply_mask(App& app, const cv::Mat& mask) {
   // The preview model: the same modes, the edited mask. Texels newly
   // unmasked have no model data (zero) until the model is rebuilt.
-  if (!app.model_complete()) throw Error("the model's modes are still loading; try again in a moment");
+  if (!app.model_complete())
+    throw Error("the model's modes are still loading; try again in a moment");
   auto edited = std::make_shared<pca::AppearanceModel>(*app.loaded->model);
   edited->mask = mask.clone();
   LoadedModel m = *app.loaded;

@@ -3,9 +3,9 @@
 // rejected ones grey); drag one to correct it (track::TrackEditor locks it
 // and re-tracks the frames around), unlock to re-track, undo and redo. Every
 // edit is saved at once, atomically, to the tracks file the next build reads.
-#include <cmath>
-
 #include <imgui.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "app/gui/app.h"
@@ -90,8 +90,9 @@ void panel_landmarks(App& app) {
     return;
   }
   if (!e.editor) {
-    ImGui::TextWrapped("Corrects the tracked landmarks of %s by hand.",
-                       app.loaded->scan_dir.empty() ? "the scan" : app.loaded->scan_dir.string().c_str());
+    ImGui::TextWrapped(
+        "Corrects the tracked landmarks of %s by hand.",
+        app.loaded->scan_dir.empty() ? "the scan" : app.loaded->scan_dir.string().c_str());
     if (ImGui::Button("Load the scan's textures and tracks")) {
       try {
         open_landmark_editor(app);
@@ -118,7 +119,8 @@ void panel_landmarks(App& app) {
     cv::Mat bgr = e.folder->read_texture(e.frame), rgb;
     cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
     if (!e.texture || e.texture->width() != rgb.cols || e.texture->height() != rgb.rows)
-      e.texture = std::make_unique<engine::Texture>(engine::Texture::make_2d(rgb.cols, rgb.rows, GL_RGB8));
+      e.texture =
+          std::make_unique<engine::Texture>(engine::Texture::make_2d(rgb.cols, rgb.rows, GL_RGB8));
     e.texture->upload(rgb);
     e.texture_frame = e.frame;
   }
@@ -130,7 +132,9 @@ void panel_landmarks(App& app) {
   const bool hovered = ImGui::IsItemHovered();
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 mouse = ImGui::GetIO().MousePos;
-  auto to_screen = [&](const Eigen::Vector2f& p) { return ImVec2(origin.x + p.x() * scale, origin.y + p.y() * scale); };
+  auto to_screen = [&](const Eigen::Vector2f& p) {
+    return ImVec2(origin.x + p.x() * scale, origin.y + p.y() * scale);
+  };
   int nearest = -1;
   float best = 8.0f;  // screen pixels
   for (int i = 0; i < static_cast<int>(tracks.tracks.size()); ++i) {
@@ -138,7 +142,9 @@ void panel_landmarks(App& app) {
     const Eigen::Vector2f p = (i == e.dragging) ? e.drag_pos : t.px[e.frame];
     const ImVec2 s = to_screen(p);
     const bool rejected = t.status == track::TrackStatus::Rejected;
-    dl->AddCircleFilled(s, 3.5f, rejected ? IM_COL32(140, 140, 140, 200) : confidence_colour(t.confidence[e.frame]));
+    dl->AddCircleFilled(
+        s, 3.5f,
+        rejected ? IM_COL32(140, 140, 140, 200) : confidence_colour(t.confidence[e.frame]));
     if (t.locked(e.frame)) dl->AddCircle(s, 6.0f, IM_COL32(255, 255, 255, 255), 12, 1.5f);
     if (i == e.selected) dl->AddCircle(s, 8.0f, IM_COL32(80, 160, 255, 255), 12, 2.0f);
     const float dist = std::hypot(s.x - mouse.x, s.y - mouse.y);
@@ -166,8 +172,9 @@ void panel_landmarks(App& app) {
   }
   if (e.selected >= 0) {
     const track::Track& t = tracks.tracks[e.selected];
-    ImGui::Text("%s (%s): confidence %.2f, tracking error %.2f px%s", t.name.c_str(), track::to_string(t.kind),
-                t.confidence[e.frame], t.error > 0 ? t.error : t.round_trip_error,
+    ImGui::Text("%s (%s): confidence %.2f, tracking error %.2f px%s", t.name.c_str(),
+                track::to_string(t.kind), t.confidence[e.frame],
+                t.error > 0 ? t.error : t.round_trip_error,
                 t.locked(e.frame) ? ", locked here" : "");
     ImGui::BeginDisabled(!t.locked(e.frame));
     if (ImGui::Button("Unlock and re-track")) {

@@ -22,7 +22,8 @@ std::vector<int> round_trip_histogram(const std::vector<float>& errors, float th
   std::vector<int> h(static_cast<size_t>(std::max(bins, 1)), 0);
   const float hi = round_trip_range(errors, threshold);
   for (float e : errors) {
-    const int b = static_cast<int>(std::floor(std::max(e, 0.0f) / hi * static_cast<float>(h.size())));
+    const int b =
+        static_cast<int>(std::floor(std::max(e, 0.0f) / hi * static_cast<float>(h.size())));
     ++h[static_cast<size_t>(std::clamp(b, 0, static_cast<int>(h.size()) - 1))];
   }
   return h;
@@ -90,7 +91,8 @@ void panel_plots(App& app) {
     const float x = at.x + w * std::min(rt.threshold / hi_px, 1.0f);
     ImGui::GetWindowDrawList()->AddLine(ImVec2(x, at.y), ImVec2(x, at.y + 60),
                                         IM_COL32(255, 80, 60, 255), 1.5f);
-    ImGui::TextDisabled("tracking error (forward-backward and warp checks), 0 .. %.2f px (red: threshold)", hi_px);
+    ImGui::TextDisabled(
+        "tracking error (forward-backward and warp checks), 0 .. %.2f px (red: threshold)", hi_px);
   }
   if (!app.frame_ms.empty()) {
     ImGui::PlotLines("##frametime", app.frame_ms.data(), static_cast<int>(app.frame_ms.size()),

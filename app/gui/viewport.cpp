@@ -22,8 +22,7 @@ void viewport_input(App& app) {
            (ImGui::IsMouseDragging(ImGuiMouseButton_Left) && io.KeyShift))
     app.camera.pan(d.x, d.y, static_cast<float>(app.viewport[3]));
   if (io.MouseWheel != 0.0f) app.camera.zoom(io.MouseWheel);
-  if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left) && app.renderer)
-    app.frame_camera();
+  if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left) && app.renderer) app.frame_camera();
 }
 
 void viewport_overlay(App& app) {
@@ -49,8 +48,8 @@ void viewport_overlay(App& app) {
   else
     std::snprintf(label, sizeof label, "scan: reading...");
   dl->AddText(ImVec2(x0 + w * 0.5f + 8, y + 24), text, label);
-  dl->AddLine(ImVec2(x0 + w * 0.5f, menu_height()), ImVec2(x0 + w * 0.5f, ImGui::GetIO().DisplaySize.y),
-              IM_COL32(90, 90, 90, 255));
+  dl->AddLine(ImVec2(x0 + w * 0.5f, menu_height()),
+              ImVec2(x0 + w * 0.5f, ImGui::GetIO().DisplaySize.y), IM_COL32(90, 90, 90, 255));
 }
 
 void viewport_draw(App& app, int fb_width, int fb_height) {
@@ -87,7 +86,8 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
     app.renderer->draw(view_proj, pose, view, app.draw);
     if (split) {
       glViewport(x + half, y, app.viewport[2] - half, app.viewport[3]);
-      if (app.scan.view && f >= 0) app.scan.view->draw(view_proj, app.scan_matrix(f), view, app.draw);
+      if (app.scan.view && f >= 0)
+        app.scan.view->draw(view_proj, app.scan_matrix(f), view, app.draw);
     }
   };
   // A single-sample target keeps the view's image: drawn again only when
@@ -100,13 +100,19 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
     cache.target.reset();
     draw_view(app.viewport[0], app.viewport[1]);
   } else {
-    const App::ViewCache::Key key{view_proj,           pose,
-                                  view,                app.draw,
-                                  app.view_objects,    app.renderer->draw_generation(),
-                                  app.viewport[2],     app.viewport[3],
-                                  split,               f};
+    const App::ViewCache::Key key{view_proj,
+                                  pose,
+                                  view,
+                                  app.draw,
+                                  app.view_objects,
+                                  app.renderer->draw_generation(),
+                                  app.viewport[2],
+                                  app.viewport[3],
+                                  split,
+                                  f};
     if (!cache.target || !(cache.key == key)) {
-      if (!cache.target || cache.target->width() != key.width || cache.target->height() != key.height)
+      if (!cache.target || cache.target->width() != key.width ||
+          cache.target->height() != key.height)
         cache.target = std::make_unique<engine::OffscreenTarget>(key.width, key.height, 0);
       glBindFramebuffer(GL_FRAMEBUFFER, cache.target->draw_framebuffer());
       glClearColor(0.16f, 0.17f, 0.19f, 1.0f);
@@ -120,8 +126,8 @@ void viewport_draw(App& app, int fb_width, int fb_height) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, cache.target->draw_framebuffer());
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, app.target_framebuffer);
     glBlitFramebuffer(0, 0, key.width, key.height, app.viewport[0], app.viewport[1],
-                      app.viewport[0] + key.width, app.viewport[1] + key.height, GL_COLOR_BUFFER_BIT,
-                      GL_NEAREST);
+                      app.viewport[0] + key.width, app.viewport[1] + key.height,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
     glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
   }
   glViewport(0, 0, fb_width, fb_height);

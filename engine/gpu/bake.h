@@ -23,8 +23,8 @@
 
 #include "engine/gl/objects.h"
 #include "engine/gl/shader.h"
-#include "model/geom/encoded_frame.h"
 #include "model/core/mesh.h"
+#include "model/geom/encoded_frame.h"
 
 namespace hf::engine {
 

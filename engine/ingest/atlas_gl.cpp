@@ -22,8 +22,10 @@ ingest::CylindricalFrame reproject_atlas_gpu(const Mesh& mesh, const cv::Mat& at
   if (atlas_texture.cols > max_size || atlas_texture.rows > max_size || size.width > max_size ||
       size.height > max_size)
     throw Error("the atlas texture (" + std::to_string(atlas_texture.cols) + "x" +
-                std::to_string(atlas_texture.rows) + ") or the cylindrical map is larger than this "
-                "GPU's largest texture (" + std::to_string(max_size) + "); use the CPU path");
+                std::to_string(atlas_texture.rows) +
+                ") or the cylindrical map is larger than this "
+                "GPU's largest texture (" +
+                std::to_string(max_size) + "); use the CPU path");
 
   ingest::CylindricalFrame out;
   out.mesh = ingest::with_cylindrical_uv(mesh, cylinder);

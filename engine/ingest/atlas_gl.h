@@ -7,9 +7,9 @@
 // (GL_LINEAR, clamp to edge) at the interpolated atlas UV.
 #include <opencv2/core.hpp>
 
-#include "model/ingest/atlas.h"
 #include "model/core/cylinder.h"
 #include "model/core/mesh.h"
+#include "model/ingest/atlas.h"
 
 namespace hf::engine {
 

@@ -120,8 +120,8 @@ class FaceRenderer {
   int size_ = 0, modes_ = 0, landmarks_ = 0, triangles_ = 0;
   std::vector<float> params_;
   bool dirty_ = true;
-  int modes_ready_ = 0;          // modes 0..modes_ready_-1 are uploaded
-  std::vector<char> mode_in_;    // per mode: uploaded
+  int modes_ready_ = 0;        // modes 0..modes_ready_-1 are uploaded
+  std::vector<char> mode_in_;  // per mode: uploaded
   // What the last synthesis summed (parameters, modes), and which mode
   // base_ leaves out (-1: none, the full sum).
   std::vector<float> synth_params_;
@@ -136,13 +136,14 @@ class FaceRenderer {
   std::unique_ptr<Texture> mask_;        // R x R R8 (255 masked) or null
   std::unique_ptr<Texture> shape_;       // #L x (K+1) RGBA32F: row 0 mean, row k+1 mode k
   std::unique_ptr<Texture> tris_;        // #T x 1 RGBA32I landmark indices
-  std::unique_ptr<Texture> stencil_;     // W x H RGBA32F (vertex, triangle, weight): the ray normals' sums
+  std::unique_ptr<Texture>
+      stencil_;  // W x H RGBA32F (vertex, triangle, weight): the ray normals' sums
   int stencil_entries_ = 0, stencil_width_ = 1;
   std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)
   std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F
   std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)
   std::unique_ptr<Texture> synth_;       // R x R RGBA32F
-  std::unique_ptr<Texture> base_;        // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
+  std::unique_ptr<Texture> base_;  // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
   std::unique_ptr<Renderbuffer> synth_depth_;  // R x R: 0 on the support, 1 elsewhere
   Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_synth_base_;
   Buffer weights_;       // uniform block Weights

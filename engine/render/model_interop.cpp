@@ -60,7 +60,8 @@ FaceData face_data_from_model(const pca::AppearanceModel& m, const geom::Substit
   d.support = support_of(m, fill);
   if (fill.texels.empty()) return d;
   pca::apply_masked_fill(fill, 0, d.mean_height, d.mean_texture);
-  for (int k = 0; k < K; ++k) pca::apply_masked_fill(fill, k + 1, d.height_modes[k], d.texture_modes[k]);
+  for (int k = 0; k < K; ++k)
+    pca::apply_masked_fill(fill, k + 1, d.height_modes[k], d.texture_modes[k]);
   pca::substitute_maps(fill, R, d.substitute, d.substitute_height);
   return d;
 }

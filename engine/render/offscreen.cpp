@@ -25,7 +25,8 @@ OffscreenTarget::OffscreenTarget(int width, int height, int samples)
     ms_color_ = std::make_unique<Renderbuffer>(width, height, GL_RGBA8, samples_);
     ms_depth_ = std::make_unique<Renderbuffer>(width, height, GL_DEPTH_COMPONENT24, samples_);
     draw_fb_.bind();
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_color_->id());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                              ms_color_->id());
     draw_fb_.attach_depth(*ms_depth_);
     draw_fb_.check_complete();
   }
@@ -37,7 +38,8 @@ cv::Mat OffscreenTarget::read_rgba() {
   if (samples_ > 0) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, draw_fb_.id());
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fb_.id());
-    glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
+                      GL_NEAREST);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
   }
   cv::Mat rgba = read_pixels(samples_ > 0 ? resolve_fb_.id() : draw_fb_.id(), 0, 0, 0, width_,

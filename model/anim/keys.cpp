@@ -240,7 +240,7 @@ Animation parse_keys(std::string_view text, const std::filesystem::path& name) {
       c.target = {Target::Kind::Pose, static_cast<int>(it - std::begin(kPoseNames))};
     } else {
       in.fail(where + ".control",
-           "control curves are reserved for the local controls and not read by this version");
+              "control curves are reserved for the local controls and not read by this version");
     }
     if (a.find(c.target))
       in.fail(where, "a second curve on " + target_name(c.target) + " (one curve a target)");

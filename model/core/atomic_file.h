@@ -4,9 +4,8 @@
 // renamed over the target, so a crash leaves either the old file or the new
 // one, never a torn one.
 #include <filesystem>
-#include <string_view>
-
 #include <opencv2/core.hpp>
+#include <string_view>
 
 namespace hf {
 

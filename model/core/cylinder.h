@@ -4,15 +4,14 @@
 //   u = 0.5 + atan2(x - cx, z - cz) / (2 pi)   (0.5 straight ahead, growing toward +x)
 //   v = (y - y0) / (y1 - y0)
 //   pixel (col, row) = (u * width, (1 - v) * height), origin top-left.
+#include <Eigen/Core>
 #include <cmath>
 #include <numbers>
-
-#include <Eigen/Core>
 
 namespace hf {
 
 struct Cylinder {
-  float cx = 0.f, cz = 0.f;  // axis position, mm
+  float cx = 0.f, cz = 0.f;       // axis position, mm
   float y0 = -120.f, y1 = 120.f;  // y range mapped to v in [0, 1], mm
 
   Eigen::Vector2f uv(const Eigen::Vector3f& p) const {

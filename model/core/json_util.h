@@ -10,12 +10,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <initializer_list>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "model/core/error.h"
 
@@ -40,8 +39,8 @@ inline nlohmann::json parse_json(std::string_view text, const std::filesystem::p
     // error while parsing value - invalid literal; last read: '...'": keep what follows ": ".
     if (auto k = what.find(": "); k != std::string::npos) what = what.substr(k + 2);
     throw parse_error(name, line,
-                      "invalid JSON at column " + std::to_string(at - line_start + 1) + " (" + what +
-                          "); fix the file");
+                      "invalid JSON at column " + std::to_string(at - line_start + 1) + " (" +
+                          what + "); fix the file");
   } catch (const nlohmann::json::exception& e) {
     // Found by fuzzing: a number too large for a double ("1e999") is an out_of_range
     // error, not a parse_error, and carries no position. The message quotes the
@@ -53,7 +52,8 @@ inline nlohmann::json parse_json(std::string_view text, const std::filesystem::p
       if (q2 != std::string::npos && q2 > q + 1) {
         const std::string number = what.substr(q + 1, q2 - q - 1);
         if (auto at = text.find(number); at != std::string_view::npos)
-          line = 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+          line = 1 + static_cast<long>(
+                         std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
       }
     }
     if (auto k = what.find("] "); k != std::string::npos) what = what.substr(k + 2);
@@ -81,14 +81,13 @@ inline double finite_number(const nlohmann::json& j, const std::filesystem::path
                             const std::string& field) {
   if (!j.is_number())
     throw parse_error(name, 0,
-                      "field '" + field + "' must be a number, found " + std::string(j.type_name()) +
-                          "; fix the file");
+                      "field '" + field + "' must be a number, found " +
+                          std::string(j.type_name()) + "; fix the file");
   double v = j.get<double>();
   if (!std::isfinite(v))
     throw parse_error(name, 0, "field '" + field + "' must be a finite number; fix the file");
   return v;
 }
-
 
 // Strict reading of one JSON document. Every check names the file and the
 // key path of the value ("k.json: curves[0].keys[2][0]: expected a number"),

@@ -4,10 +4,9 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
-
-#include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
 
@@ -151,7 +150,8 @@ MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<Vali
     Eigen::VectorXf cnt = Eigen::VectorXf::Zero(L);
     for (size_t f = 0; f < frames.size(); ++f) {
       Eigen::VectorXf w(L);
-      for (Eigen::Index i = 0; i < L; ++i) w(i) = (is_valid(valid, f, i) && known(i) > 0) ? 1.f : 0.f;
+      for (Eigen::Index i = 0; i < L; ++i)
+        w(i) = (is_valid(valid, f, i) && known(i) > 0) ? 1.f : 0.f;
       if (w.sum() < 2) continue;
       MatX2f aligned = apply(fit_transform(frames[f], mean, w, options.transform), frames[f]);
       for (Eigen::Index i = 0; i < L; ++i)
@@ -174,7 +174,8 @@ MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<Vali
 CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options,
                                       const ValidMask& include) {
   const int L = static_cast<int>(mean_px.rows());
-  if (L < 3) throw Error("coarse topology: need at least 3 landmarks, got " + std::to_string(L) + ".");
+  if (L < 3)
+    throw Error("coarse topology: need at least 3 landmarks, got " + std::to_string(L) + ".");
   if (include.size() != 0 && include.size() != L)
     throw Error("coarse topology: the include mask has the wrong size.");
   auto included = [&](int i) { return include.size() == 0 || include(i); };
@@ -187,7 +188,8 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     }
   if (lo.x() > hi.x()) throw Error("coarse topology: no landmark was ever tracked.");
   const float pad = 10.f + 0.1f * (hi - lo).maxCoeff();
-  cv::Rect rect(static_cast<int>(std::floor(lo.x() - pad)), static_cast<int>(std::floor(lo.y() - pad)),
+  cv::Rect rect(static_cast<int>(std::floor(lo.x() - pad)),
+                static_cast<int>(std::floor(lo.y() - pad)),
                 static_cast<int>(std::ceil(hi.x() - lo.x() + 2 * pad)) + 1,
                 static_cast<int>(std::ceil(hi.y() - lo.y() + 2 * pad)) + 1);
   cv::Subdiv2D subdiv(rect);
@@ -199,7 +201,8 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     index_of[key] = i;
     subdiv.insert(cv::Point2f(key.first, key.second));
   }
-  if (index_of.size() < 3) throw Error("coarse topology: need at least 3 distinct landmark positions.");
+  if (index_of.size() < 3)
+    throw Error("coarse topology: need at least 3 distinct landmark positions.");
 
   std::vector<cv::Vec6f> list;
   subdiv.getTriangleList(list);
@@ -210,8 +213,10 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     bool ok = true;
     for (int k = 0; k < 3 && ok; ++k) {
       auto it = index_of.find({t[2 * k], t[2 * k + 1]});
-      if (it == index_of.end()) ok = false;  // a triangle on Subdiv2D's virtual outer vertices
-      else id[k] = it->second;
+      if (it == index_of.end())
+        ok = false;  // a triangle on Subdiv2D's virtual outer vertices
+      else
+        id[k] = it->second;
     }
     if (!ok) continue;
     float c = cross2(P(id[1]) - P(id[0]), P(id[2]) - P(id[0]));
@@ -239,7 +244,8 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     for (size_t k = 0; k < tris.size(); ++k) {
       Eigen::Vector2f c = (P(tris[k][0]) + P(tris[k][1]) + P(tris[k][2])) / 3.f;
       int x = static_cast<int>(std::floor(c.x())), y = static_cast<int>(std::floor(c.y()));
-      if (x < 0 || y < 0 || x >= cov.cols || y >= cov.rows || cov.at<uint8_t>(y, x) == 0) keep[k] = 0;
+      if (x < 0 || y < 0 || x >= cov.cols || y >= cov.rows || cov.at<uint8_t>(y, x) == 0)
+        keep[k] = 0;
     }
   }
   // Median edge length of the Delaunay triangulation, the scale of "too long".
@@ -298,8 +304,10 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     topo.triangles.row(r++) = tris[k].transpose();
     for (int e = 0; e < 3; ++e) topo.used(tris[k][e]) = true;
   }
-  if (n == 0) throw Error("coarse topology: every triangle was removed as off the face or a sliver; "
-                          "check the landmarks and the coverage mask.");
+  if (n == 0)
+    throw Error(
+        "coarse topology: every triangle was removed as off the face or a sliver; "
+        "check the landmarks and the coverage mask.");
   // Place the used landmarks' bounding box in the R x R image with a margin.
   Eigen::Vector2f ulo = Eigen::Vector2f::Constant(1e30f), uhi = Eigen::Vector2f::Constant(-1e30f);
   for (int i = 0; i < L; ++i) {
@@ -329,8 +337,10 @@ CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
   if (!valid.empty()) {
     ever = ValidMask::Constant(frames.empty() ? 0 : frames[0].rows(), false);
     for (const ValidMask& v : valid) {
-      if (v.size() == 0) ever.setConstant(true);
-      else if (v.size() == ever.size()) ever = ever || v;
+      if (v.size() == 0)
+        ever.setConstant(true);
+      else if (v.size() == ever.size())
+        ever = ever || v;
     }
   }
   return triangulate_mean_shape(procrustes_mean(frames, valid, options.procrustes), options, ever);
@@ -342,9 +352,11 @@ bool barycentric_2d(const Eigen::Vector2f& p, const Eigen::Vector2f& a, const Ei
                    static_cast<double>(c.x() - a.x()) * (b.y() - a.y());
   if (std::abs(d) < 1e-12) return false;
   const double l1 = (static_cast<double>(p.x() - a.x()) * (c.y() - a.y()) -
-                     static_cast<double>(c.x() - a.x()) * (p.y() - a.y())) / d;
+                     static_cast<double>(c.x() - a.x()) * (p.y() - a.y())) /
+                    d;
   const double l2 = (static_cast<double>(b.x() - a.x()) * (p.y() - a.y()) -
-                     static_cast<double>(p.x() - a.x()) * (b.y() - a.y())) / d;
+                     static_cast<double>(p.x() - a.x()) * (b.y() - a.y())) /
+                    d;
   out = Eigen::Vector3f(static_cast<float>(1.0 - l1 - l2), static_cast<float>(l1),
                         static_cast<float>(l2));
   return true;
@@ -395,7 +407,8 @@ cv::Mat scan_coverage(const Mesh& scan, int width, int height) {
       Eigen::Vector2f uv = scan.UV.row(scan.FUV(f, k)).transpose();
       float x = uv.x() * width, y = (1.f - uv.y()) * height;
       lo = std::min(lo, x), hi = std::max(hi, x);
-      pts[k] = cv::Point(static_cast<int>(std::lround(x * 16)) + 16, static_cast<int>(std::lround(y * 16)) + 16);
+      pts[k] = cv::Point(static_cast<int>(std::lround(x * 16)) + 16,
+                         static_cast<int>(std::lround(y * 16)) + 16);
     }
     if (hi - lo > 0.5f * width) continue;  // across the seam
     cv::fillConvexPoly(cov, pts, 3, cv::Scalar(255), cv::LINE_8, 4);

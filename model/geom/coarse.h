@@ -2,9 +2,8 @@
 // The coarse topology (paper section 3): a Delaunay triangulation of the
 // landmarks on their mean 2D shape, and its rasterisation into the mean-shape
 // image space (TexelMap).
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/geom/encoded_frame.h"
 
@@ -37,12 +36,12 @@ Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
 inline constexpr int kDefaultRaySmoothing = 2;
 
 struct TopologyOptions {
-  int image_size = 512;        // R of the mean-shape image
+  int image_size = 512;           // R of the mean-shape image
   float margin_fraction = 0.04f;  // free border of the mean shape in the image, fraction of R
   // Boundary triangles are peeled off (repeatedly, from the outside in, so no
   // hole is ever opened inside the mesh) while one of these holds:
-  float min_angle_deg = 12.f;    // a sliver: smallest angle below this
-  float max_edge_factor = 3.f;   // an edge on the boundary longer than this times the median edge
+  float min_angle_deg = 12.f;   // a sliver: smallest angle below this
+  float max_edge_factor = 3.f;  // an edge on the boundary longer than this times the median edge
   // Optional coverage in the mean_px frame (source texture pixels, CV_8UC1,
   // non-zero = face): a triangle whose centroid is outside it is removed
   // wherever it lies (also inside the mesh).

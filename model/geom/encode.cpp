@@ -21,15 +21,17 @@ EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   if (px.rows() != topology.num_landmarks())
-    throw Error("encode: the frame has " + std::to_string(px.rows()) + " landmarks, the coarse topology " +
-                std::to_string(topology.num_landmarks()) + "; track the same landmark list in every frame.");
+    throw Error("encode: the frame has " + std::to_string(px.rows()) +
+                " landmarks, the coarse topology " + std::to_string(topology.num_landmarks()) +
+                "; track the same landmark list in every frame.");
   if (valid.size() != 0 && valid.size() != px.rows())
     throw Error("encode: the validity mask has " + std::to_string(valid.size()) + " entries for " +
                 std::to_string(px.rows()) + " landmarks.");
   if (texture.empty()) throw Error("encode: the frame has no texture.");
   if (texel_map.size != topology.image_size)
-    throw Error("encode: the texel map is " + std::to_string(texel_map.size) + " texels, the topology " +
-                std::to_string(topology.image_size) + "; rebuild the texel map.");
+    throw Error("encode: the texel map is " + std::to_string(texel_map.size) +
+                " texels, the topology " + std::to_string(topology.image_size) +
+                "; rebuild the texel map.");
   EncodeTimings t;
   EncodedFrame enc;
   progress.step("encode", 0.0);

@@ -3,12 +3,12 @@
 // landmarks lifted to 3D, shape-free texture, processed height image.
 #include <opencv2/core.hpp>
 
+#include "model/core/mesh.h"
 #include "model/core/progress.h"
 #include "model/geom/encoded_frame.h"
 #include "model/geom/height.h"
 #include "model/geom/height_process.h"
 #include "model/geom/lift.h"
-#include "model/core/mesh.h"
 
 namespace hf::geom {
 
@@ -37,6 +37,7 @@ struct EncodeTimings {
 EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f& px,
                           const CoarseTopology& topology, const TexelMap& texel_map,
                           const EncodeOptions& options = {}, const ValidMask& valid = {},
-                          EncodeTimings* timings = nullptr, const Progress& progress = no_progress());
+                          EncodeTimings* timings = nullptr,
+                          const Progress& progress = no_progress());
 
 }  // namespace hf::geom

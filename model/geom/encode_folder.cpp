@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-
 #include <nlohmann/json.hpp>
 
 #include "model/core/atomic_file.h"
@@ -48,30 +47,34 @@ Mesh coarse_mesh(const CoarseTopology& topo, const MatX3f& shape3d) {
 }  // namespace
 
 FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<MatX2f>& px,
-                                  const std::vector<ValidMask>& valid, const std::vector<std::string>& names,
-                                  const fs::path& out_dir, const FolderEncodeOptions& o, const Progress& progress) {
+                                  const std::vector<ValidMask>& valid,
+                                  const std::vector<std::string>& names, const fs::path& out_dir,
+                                  const FolderEncodeOptions& o, const Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const int N = folder.num_frames();
   const std::string where = folder.dir().string();
   if (static_cast<int>(px.size()) != N)
-    throw Error(where + ": " + std::to_string(px.size()) + " frames of landmarks for " + std::to_string(N) +
-                " scan frames; track this folder again or pass its own tracks");
+    throw Error(where + ": " + std::to_string(px.size()) + " frames of landmarks for " +
+                std::to_string(N) + " scan frames; track this folder again or pass its own tracks");
   if (!valid.empty() && static_cast<int>(valid.size()) != N)
     throw Error(where + ": landmark validity given for " + std::to_string(valid.size()) + " of " +
                 std::to_string(N) + " frames");
   if (folder.info().projection != TextureProjection::Cylindrical)
-    throw Error(where + ": the folder's textures are not cylindrical (" +
-                (folder.info().projection == TextureProjection::Atlas ? "a UV atlas" : "camera images") +
-                "); convert it with `heightface-cli ingest` first");
+    throw Error(
+        where + ": the folder's textures are not cylindrical (" +
+        (folder.info().projection == TextureProjection::Atlas ? "a UV atlas" : "camera images") +
+        "); convert it with `heightface-cli ingest` first");
   const int L = N > 0 ? static_cast<int>(px[0].rows()) : 0;
   for (int f = 0; f < N; ++f)
     if (px[f].rows() != L)
       throw Error(where + ": frame " + std::to_string(f) + " has " + std::to_string(px[f].rows()) +
                   " landmarks, frame 0 has " + std::to_string(L));
   if (!names.empty() && static_cast<int>(names.size()) != L)
-    throw Error(where + ": " + std::to_string(names.size()) + " landmark names for " + std::to_string(L) +
-                " landmarks");
-  auto valid_of = [&](int f) { return valid.empty() ? ValidMask() : valid[static_cast<size_t>(f)]; };
+    throw Error(where + ": " + std::to_string(names.size()) + " landmark names for " +
+                std::to_string(L) + " landmarks");
+  auto valid_of = [&](int f) {
+    return valid.empty() ? ValidMask() : valid[static_cast<size_t>(f)];
+  };
 
   // 1. Topology on the mean shape, limited to what frame 0 scanned.
   progress.step("topology", 0.0);
@@ -83,7 +86,8 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
   const TexelMap map = build_texel_map(topo);
   EncodeOptions eo = o.encode;
   if (folder.has_mask())
-    eo.mask = carry_mask(folder.read_mask(), map, topo, complete_landmarks(px[0], valid_of(0), topo.mean_px));
+    eo.mask = carry_mask(folder.read_mask(), map, topo,
+                         complete_landmarks(px[0], valid_of(0), topo.mean_px));
   fs::create_directories(out_dir);
   fs::remove(out_dir / "mask.png");  // write_encoded_frame keeps an existing one: no stale mask
   write_topology(out_dir / "topology.json", topo);
@@ -107,7 +111,8 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
     write_encoded_frame(out_dir, e);
     if (o.write_coarse_obj) {
       const std::string stem = encoded_frame_stem(e.frame);
-      write_obj(out_dir / (stem + "_coarse.obj"), coarse_mesh(topo, e.shape3d), stem + "_texture.png");
+      write_obj(out_dir / (stem + "_coarse.obj"), coarse_mesh(topo, e.shape3d),
+                stem + "_texture.png");
     }
     numbers.push_back(e.frame);
     sum.missing_texels += cv::countNonZero(e.missing);
@@ -122,8 +127,9 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
   j["landmarks"] = names.empty() ? json::array() : json(names);
   j["height_png"] = {{"scale_mm", short_decimal(kHeightScaleMm)},
                      {"offset_mm", short_decimal(kHeightOffsetMm)},
-                     {"meaning", "h_mm = offset_mm + scale_mm * value, signed elevation along the coarse "
-                                 "mesh's interpolated normal, positive outward"}};
+                     {"meaning",
+                      "h_mm = offset_mm + scale_mm * value, signed elevation along the coarse "
+                      "mesh's interpolated normal, positive outward"}};
   write_file_atomic(out_dir / "encoding.json", j.dump(1) + "\n");
 
   sum.frames = N;
@@ -137,8 +143,10 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
 std::vector<int> encoded_frame_numbers(const fs::path& enc_dir) {
   const fs::path p = enc_dir / "encoding.json";
   if (!fs::exists(p))
-    throw Error(enc_dir.string() + ": not an encoded folder (no encoding.json); write one with "
-                                   "`heightface-cli encode SCAN_DIR -o " + enc_dir.string() + "`");
+    throw Error(enc_dir.string() +
+                ": not an encoded folder (no encoding.json); write one with "
+                "`heightface-cli encode SCAN_DIR -o " +
+                enc_dir.string() + "`");
   std::vector<int> out;
   try {
     const json j = json::parse(read_file(p));
@@ -154,9 +162,11 @@ Mesh regenerate_encoded(const fs::path& enc_dir, int frame, int level) {
   bool found = false;
   for (int f : frames) found |= f == frame;
   if (!found) {
-    std::string range = frames.empty() ? "none" : std::to_string(frames.front()) + ".." + std::to_string(frames.back());
-    throw Error(enc_dir.string() + ": frame " + std::to_string(frame) + " is not encoded there (frames " + range +
-                "); pick one of those with --frame");
+    std::string range = frames.empty()
+                            ? "none"
+                            : std::to_string(frames.front()) + ".." + std::to_string(frames.back());
+    throw Error(enc_dir.string() + ": frame " + std::to_string(frame) +
+                " is not encoded there (frames " + range + "); pick one of those with --frame");
   }
   if (level < 1 || level > 64)
     throw Error("level of detail " + std::to_string(level) + " is outside 1..64");

@@ -46,8 +46,10 @@ struct FolderEncodeSummary {
 // hf::Error naming the folder and frame (sizes that do not match, a frame
 // without texture, a non-cylindrical folder) or hf::Cancelled.
 FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<MatX2f>& px,
-                                  const std::vector<ValidMask>& valid, const std::vector<std::string>& names,
-                                  const std::filesystem::path& out_dir, const FolderEncodeOptions& options = {},
+                                  const std::vector<ValidMask>& valid,
+                                  const std::vector<std::string>& names,
+                                  const std::filesystem::path& out_dir,
+                                  const FolderEncodeOptions& options = {},
                                   const Progress& progress = no_progress());
 
 // The frame numbers an encoded folder holds (from encoding.json). Throws

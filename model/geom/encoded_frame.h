@@ -11,12 +11,11 @@
 // (j + 0.5, i + 0.5). This is the convention of landmarks.json and of the
 // cylindrical projection (pixel = u * width). OpenCV's remap/warp functions put
 // pixel centres on integers: subtract 0.5 when handing coordinates to them.
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/core/mesh.h"
 

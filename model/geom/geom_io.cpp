@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <string>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -36,11 +35,14 @@ json rows_to_json(const M& m) {
 
 template <typename M>
 M rows_from_json(const json& a, const fs::path& file, const char* what) {
-  if (!a.is_array()) throw parse_error(file, 0, std::string("\"") + what + "\" must be an array of rows");
+  if (!a.is_array())
+    throw parse_error(file, 0, std::string("\"") + what + "\" must be an array of rows");
   M m(static_cast<Eigen::Index>(a.size()), M::ColsAtCompileTime);
   for (size_t i = 0; i < a.size(); ++i) {
     if (!a[i].is_array() || a[i].size() != static_cast<size_t>(M::ColsAtCompileTime))
-      throw parse_error(file, 0, std::string("row ") + std::to_string(i) + " of \"" + what + "\" has the wrong length");
+      throw parse_error(
+          file, 0,
+          std::string("row ") + std::to_string(i) + " of \"" + what + "\" has the wrong length");
     for (Eigen::Index j = 0; j < M::ColsAtCompileTime; ++j)
       m(static_cast<Eigen::Index>(i), j) = a[i][static_cast<size_t>(j)].get<typename M::Scalar>();
   }
@@ -58,7 +60,8 @@ json parse_json_file(const fs::path& path) {
 
 cv::Mat read_image(const fs::path& path, int flags) {
   cv::Mat m = cv::imread(path.string(), flags);
-  if (m.empty()) throw Error(path.string() + ": cannot read the image; is the encoded folder complete?");
+  if (m.empty())
+    throw Error(path.string() + ": cannot read the image; is the encoded folder complete?");
   return m;
 }
 
@@ -87,20 +90,24 @@ CoarseTopology read_topology(const fs::path& path) {
     const json& sc = j.at("img_scale");
     t.img_scale = sc.is_array() ? Eigen::Vector2f(sc.at(0).get<float>(), sc.at(1).get<float>())
                                 : Eigen::Vector2f::Constant(sc.get<float>());
-    t.img_offset = Eigen::Vector2f(j.at("img_offset").at(0).get<float>(), j.at("img_offset").at(1).get<float>());
+    t.img_offset = Eigen::Vector2f(j.at("img_offset").at(0).get<float>(),
+                                   j.at("img_offset").at(1).get<float>());
     t.triangles = rows_from_json<MatX3i>(j.at("triangles"), path, "triangles");
     t.mean_px = rows_from_json<MatX2f>(j.at("mean_px"), path, "mean_px");
     t.mean_img = rows_from_json<MatX2f>(j.at("mean_img"), path, "mean_img");
     const json& used = j.at("used");
     t.used.resize(static_cast<Eigen::Index>(used.size()));
-    for (size_t i = 0; i < used.size(); ++i) t.used(static_cast<Eigen::Index>(i)) = used[i].get<bool>();
+    for (size_t i = 0; i < used.size(); ++i)
+      t.used(static_cast<Eigen::Index>(i)) = used[i].get<bool>();
     t.ray_smoothing = j.value("ray_smoothing", 0);  // 0: written before the rays were smoothed
   } catch (const json::exception& e) {
     throw parse_error(path, 0, std::string("malformed topology (") + e.what() + ")");
   }
   const Eigen::Index L = t.mean_px.rows();
   if (t.ray_smoothing < 0 || t.ray_smoothing > 16)
-    throw parse_error(path, 0, "\"ray_smoothing\" " + std::to_string(t.ray_smoothing) + " is out of range (0..16)");
+    throw parse_error(
+        path, 0,
+        "\"ray_smoothing\" " + std::to_string(t.ray_smoothing) + " is out of range (0..16)");
   if (t.mean_img.rows() != L || t.used.size() != L || t.image_size < 8)
     throw parse_error(path, 0, "inconsistent topology (landmark counts differ or image too small)");
   if (t.triangles.size() > 0 && (t.triangles.minCoeff() < 0 || t.triangles.maxCoeff() >= L))
@@ -116,7 +123,9 @@ void write_encoded_frame(const fs::path& dir, const EncodedFrame& enc) {
   j["px"] = rows_to_json(enc.px);
   json st = json::array();
   for (LiftStatus s : enc.status)
-    st.push_back(s == LiftStatus::OnSurface ? "on_surface" : s == LiftStatus::InHole ? "in_hole" : "not_tracked");
+    st.push_back(s == LiftStatus::OnSurface ? "on_surface"
+                 : s == LiftStatus::InHole  ? "in_hole"
+                                            : "not_tracked");
   j["status"] = st;
   j["height_png"] = {{"scale_mm", kHeightScaleMm}, {"offset_mm", kHeightOffsetMm}};
   write_file_atomic(dir / (stem + ".json"), j.dump(1));
@@ -131,7 +140,8 @@ void write_encoded_frame(const fs::path& dir, const EncodedFrame& enc) {
     write_image_atomic(dir / (stem + "_height.png"), h16);
   }
   if (!enc.missing.empty()) write_image_atomic(dir / (stem + "_missing.png"), enc.missing);
-  if (!enc.mask.empty() && !fs::exists(dir / "mask.png")) write_image_atomic(dir / "mask.png", enc.mask);
+  if (!enc.mask.empty() && !fs::exists(dir / "mask.png"))
+    write_image_atomic(dir / "mask.png", enc.mask);
 }
 
 EncodedFrame read_encoded_frame(const fs::path& dir, int frame) {
@@ -160,7 +170,8 @@ EncodedFrame read_encoded_frame(const fs::path& dir, int frame) {
   cv::Mat t8 = read_image(dir / (stem + "_texture.png"), cv::IMREAD_COLOR);
   t8.convertTo(enc.texture, CV_32FC3, 1 / 255.0);
   cv::Mat h16 = read_image(dir / (stem + "_height.png"), cv::IMREAD_UNCHANGED);
-  if (h16.type() != CV_16UC1) throw Error((dir / (stem + "_height.png")).string() + ": not a 16-bit grey image.");
+  if (h16.type() != CV_16UC1)
+    throw Error((dir / (stem + "_height.png")).string() + ": not a 16-bit grey image.");
   h16.convertTo(enc.height, CV_32FC1, scale, offset);
   enc.missing = read_image(dir / (stem + "_missing.png"), cv::IMREAD_GRAYSCALE);
   if (fs::exists(dir / "mask.png")) enc.mask = read_image(dir / "mask.png", cv::IMREAD_GRAYSCALE);

@@ -1,12 +1,12 @@
 #include "model/geom/height.h"
 
-#include <cmath>
-#include <limits>
-#include <string>
-
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
 
 #include "model/core/error.h"
 #include "model/geom/surface.h"
@@ -47,9 +47,9 @@ ScanRayCaster::ScanRayCaster(const Mesh& scan) : impl_(std::make_unique<Impl>())
                                                            static_cast<size_t>(nv)));
     for (Eigen::Index i = 0; i < nv; ++i)
       for (int k = 0; k < 3; ++k) vb[3 * i + k] = scan.V(i, k);
-    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
-                                                              RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                              static_cast<size_t>(nf)));
+    auto* ib = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(unsigned), static_cast<size_t>(nf)));
     for (Eigen::Index f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<unsigned>(scan.F(f, k));
     rtcCommitGeometry(geom);
@@ -133,8 +133,8 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   const unsigned f = args->primID;
   const auto& F = *q->F;
   const auto& V = *q->V;
-  Eigen::Vector3f c = closest_on_triangle(q->p, V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(),
-                                          V.row(F(f, 2)).transpose());
+  Eigen::Vector3f c = closest_on_triangle(q->p, V.row(F(f, 0)).transpose(),
+                                          V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose());
   const float d = (c - q->p).norm();
   if (d < q->dist) {
     q->dist = d;
@@ -147,7 +147,8 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
 
 }  // namespace
 
-float ScanRayCaster::distance(const Eigen::Vector3f& p, float max_dist, Eigen::Vector3f* closest) const {
+float ScanRayCaster::distance(const Eigen::Vector3f& p, float max_dist,
+                              Eigen::Vector3f* closest) const {
   RTCPointQuery query;
   query.x = p.x();
   query.y = p.y();
@@ -167,7 +168,8 @@ HeightImage bake_heights(const ScanRayCaster& scan, const CoarseTopology& topolo
                          const HeightOptions& options, const Progress& progress) {
   if (shape3d.rows() != topology.num_landmarks())
     throw Error("height baking: the frame has " + std::to_string(shape3d.rows()) +
-                " lifted landmarks, the topology " + std::to_string(topology.num_landmarks()) + ".");
+                " lifted landmarks, the topology " + std::to_string(topology.num_landmarks()) +
+                ".");
   const int R = texel_map.triangle.rows, C = texel_map.triangle.cols;
   const CoarseSurface surf = make_coarse_surface(topology, shape3d);
   HeightImage out;
@@ -176,31 +178,34 @@ HeightImage bake_heights(const ScanRayCaster& scan, const CoarseTopology& topolo
   const int chunk = 32;
   for (int r0 = 0; r0 < R; r0 += chunk) {
     progress.step("height image", static_cast<double>(r0) / R);
-    tbb::parallel_for(tbb::blocked_range<int>(r0, std::min(R, r0 + chunk)),
-                      [&](const tbb::blocked_range<int>& rows) {
-      for (int i = rows.begin(); i < rows.end(); ++i) {
-        const int* tri = texel_map.triangle.ptr<int>(i);
-        const cv::Vec3f* bar = texel_map.barycentric.ptr<cv::Vec3f>(i);
-        float* h = out.height.ptr<float>(i);
-        uint8_t* miss = out.missing.ptr<uint8_t>(i);
-        for (int j = 0; j < C; ++j) {
-          if (tri[j] < 0) continue;
-          Eigen::Vector3f base, n;
-          base_and_normal(surf, tri[j], {bar[j][0], bar[j][1], bar[j][2]}, base, n);
-          float v = scan.signed_hit(base, n, options.bound_mm);
-          if (std::isnan(v)) miss[j] = 255;
-          else h[j] = v;
-        }
-      }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<int>(r0, std::min(R, r0 + chunk)),
+        [&](const tbb::blocked_range<int>& rows) {
+          for (int i = rows.begin(); i < rows.end(); ++i) {
+            const int* tri = texel_map.triangle.ptr<int>(i);
+            const cv::Vec3f* bar = texel_map.barycentric.ptr<cv::Vec3f>(i);
+            float* h = out.height.ptr<float>(i);
+            uint8_t* miss = out.missing.ptr<uint8_t>(i);
+            for (int j = 0; j < C; ++j) {
+              if (tri[j] < 0) continue;
+              Eigen::Vector3f base, n;
+              base_and_normal(surf, tri[j], {bar[j][0], bar[j][1], bar[j][2]}, base, n);
+              float v = scan.signed_hit(base, n, options.bound_mm);
+              if (std::isnan(v))
+                miss[j] = 255;
+              else
+                h[j] = v;
+            }
+          }
+        });
   }
   progress.step("height image", 1.0);
   return out;
 }
 
-HeightImage bake_heights(const Mesh& scan, const CoarseTopology& topology, const TexelMap& texel_map,
-                         const MatX3f& shape3d, const HeightOptions& options,
-                         const Progress& progress) {
+HeightImage bake_heights(const Mesh& scan, const CoarseTopology& topology,
+                         const TexelMap& texel_map, const MatX3f& shape3d,
+                         const HeightOptions& options, const Progress& progress) {
   return bake_heights(ScanRayCaster(scan), topology, texel_map, shape3d, options, progress);
 }
 

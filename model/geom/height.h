@@ -4,12 +4,11 @@
 // the interpolated normal. CPU reference (Embree 3); the engine's GPU path must
 // match it.
 #include <memory>
-
 #include <opencv2/core.hpp>
 
+#include "model/core/mesh.h"
 #include "model/core/progress.h"
 #include "model/geom/encoded_frame.h"
-#include "model/core/mesh.h"
 
 namespace hf::geom {
 
@@ -38,7 +37,8 @@ class ScanRayCaster {
   // Point-to-surface distance (mm): the distance from p to the closest point
   // of the mesh, searched within max_dist; +inf when nothing is that close.
   // `closest` (optional) receives the closest point. Thread-safe.
-  float distance(const Eigen::Vector3f& p, float max_dist, Eigen::Vector3f* closest = nullptr) const;
+  float distance(const Eigen::Vector3f& p, float max_dist,
+                 Eigen::Vector3f* closest = nullptr) const;
 
  private:
   struct Impl;
@@ -62,11 +62,13 @@ struct HeightImage {
 };
 HeightImage bake_heights(const ScanRayCaster& scan, const CoarseTopology& topology,
                          const TexelMap& texel_map, const MatX3f& shape3d,
-                         const HeightOptions& options = {}, const Progress& progress = no_progress());
+                         const HeightOptions& options = {},
+                         const Progress& progress = no_progress());
 
 // Builds the caster and bakes.
-HeightImage bake_heights(const Mesh& scan, const CoarseTopology& topology, const TexelMap& texel_map,
-                         const MatX3f& shape3d, const HeightOptions& options = {},
+HeightImage bake_heights(const Mesh& scan, const CoarseTopology& topology,
+                         const TexelMap& texel_map, const MatX3f& shape3d,
+                         const HeightOptions& options = {},
                          const Progress& progress = no_progress());
 
 // The surface points of a height image: per texel inside the face,

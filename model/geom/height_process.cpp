@@ -43,9 +43,10 @@ void relax(Grid& g, int iterations) {
   for (int it = 0; it < iterations; ++it)
     for (int colour = 0; colour < 2; ++colour) {
       if (parallel)
-        tbb::parallel_for(tbb::blocked_range<int>(0, g.h, 16), [&](const tbb::blocked_range<int>& r) {
-          for (int y = r.begin(); y < r.end(); ++y) sweep_row(y, colour);
-        });
+        tbb::parallel_for(tbb::blocked_range<int>(0, g.h, 16),
+                          [&](const tbb::blocked_range<int>& r) {
+                            for (int y = r.begin(); y < r.end(); ++y) sweep_row(y, colour);
+                          });
       else
         for (int y = 0; y < g.h; ++y) sweep_row(y, colour);
     }
@@ -98,7 +99,8 @@ void solve(Grid& g, int iterations) {
 }  // namespace
 
 void harmonic_fill(cv::Mat& image, const cv::Mat& unknown, int iterations) {
-  CV_Assert(image.type() == CV_32FC1 && unknown.type() == CV_8UC1 && image.size() == unknown.size());
+  CV_Assert(image.type() == CV_32FC1 && unknown.type() == CV_8UC1 &&
+            image.size() == unknown.size());
   Grid g;
   g.w = image.cols;
   g.h = image.rows;
@@ -149,8 +151,10 @@ cv::Mat process_height(const cv::Mat& height, const cv::Mat& missing, const Texe
   }
   if (options.detail == Detail::FromTexture && !texture.empty()) {
     cv::Mat y;
-    if (texture.channels() == 3) cv::cvtColor(texture, y, cv::COLOR_BGR2GRAY);
-    else y = texture;
+    if (texture.channels() == 3)
+      cv::cvtColor(texture, y, cv::COLOR_BGR2GRAY);
+    else
+      y = texture;
     y.convertTo(y, CV_32F);
     cv::Mat blur;
     cv::GaussianBlur(y, blur, cv::Size(), options.detail_sigma_px);

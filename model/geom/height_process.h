@@ -26,8 +26,8 @@ struct HeightProcessOptions {
   int fill_iterations = 24;
   Denoise denoise = Denoise::None;
   float gaussian_sigma_px = 1.0f;
-  float bilateral_sigma_px = 2.0f;   // spatial
-  float bilateral_sigma_mm = 0.3f;   // range
+  float bilateral_sigma_px = 2.0f;  // spatial
+  float bilateral_sigma_mm = 0.3f;  // range
   // Fine detail from the shape-free texture's high frequencies (pores,
   // wrinkles): h += gain * (Y - blur(Y)), Y the luminance in [0, 1].
   Detail detail = Detail::None;

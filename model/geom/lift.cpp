@@ -1,22 +1,22 @@
 #include "model/geom/lift.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <unordered_map>
 
-#include <Eigen/Dense>
-
+#include "model/core/cylinder.h"
 #include "model/core/error.h"
 #include "model/geom/coarse.h"
-#include "model/core/cylinder.h"
 
 namespace hf::geom {
 
 UvTriangleIndex::UvTriangleIndex(const Mesh& scan, int W, int H) : mesh_(&scan) {
   if (!scan.has_uv())
-    throw Error("landmark lifting: the scan mesh has no texture coordinates; landmarks cannot be "
-                "placed on it. Re-export the frame with UVs.");
+    throw Error(
+        "landmark lifting: the scan mesh has no texture coordinates; landmarks cannot be "
+        "placed on it. Re-export the frame with UVs.");
   const int nf = scan.num_faces();
   corner_px_.resize(3 * static_cast<size_t>(nf));
   std::vector<char> keep(nf, 1);
@@ -28,10 +28,12 @@ UvTriangleIndex::UvTriangleIndex(const Mesh& scan, int W, int H) : mesh_(&scan) 
       int t = scan.FUV(f, k);
       if (t < 0 || t >= scan.UV.rows())
         throw Error("landmark lifting: face " + std::to_string(f) + " indexes texture coordinate " +
-                    std::to_string(t) + " of " + std::to_string(scan.UV.rows()) + "; the mesh is corrupt.");
+                    std::to_string(t) + " of " + std::to_string(scan.UV.rows()) +
+                    "; the mesh is corrupt.");
       corner_px_[3 * f + k] = uv_to_pixel(scan.UV.row(t).transpose(), W, H);
     }
-    const Eigen::Vector2f &a = corner_px_[3 * f], &b = corner_px_[3 * f + 1], &c = corner_px_[3 * f + 2];
+    const Eigen::Vector2f &a = corner_px_[3 * f], &b = corner_px_[3 * f + 1],
+                          &c = corner_px_[3 * f + 2];
     Eigen::Vector2f flo = a.cwiseMin(b).cwiseMin(c), fhi = a.cwiseMax(b).cwiseMax(c);
     if (fhi.x() - flo.x() > 0.5f * W) {  // wraps around the cylindrical seam
       keep[f] = 0;
@@ -55,11 +57,14 @@ UvTriangleIndex::UvTriangleIndex(const Mesh& scan, int W, int H) : mesh_(&scan) 
   cell_ = std::max(cell_, std::max((hi.x() - lo.x()) / nx_, (hi.y() - lo.y()) / ny_) * 1.0001f);
   std::vector<int> count(static_cast<size_t>(nx_) * ny_ + 1, 0);
   auto cells_of = [&](int f, auto&& fn) {
-    const Eigen::Vector2f &a = corner_px_[3 * f], &b = corner_px_[3 * f + 1], &c = corner_px_[3 * f + 2];
+    const Eigen::Vector2f &a = corner_px_[3 * f], &b = corner_px_[3 * f + 1],
+                          &c = corner_px_[3 * f + 2];
     Eigen::Vector2f flo = (a.cwiseMin(b).cwiseMin(c) - origin_) / cell_;
     Eigen::Vector2f fhi = (a.cwiseMax(b).cwiseMax(c) - origin_) / cell_;
-    int x0 = std::clamp(static_cast<int>(flo.x()), 0, nx_ - 1), x1 = std::clamp(static_cast<int>(fhi.x()), 0, nx_ - 1);
-    int y0 = std::clamp(static_cast<int>(flo.y()), 0, ny_ - 1), y1 = std::clamp(static_cast<int>(fhi.y()), 0, ny_ - 1);
+    int x0 = std::clamp(static_cast<int>(flo.x()), 0, nx_ - 1),
+        x1 = std::clamp(static_cast<int>(fhi.x()), 0, nx_ - 1);
+    int y0 = std::clamp(static_cast<int>(flo.y()), 0, ny_ - 1),
+        y1 = std::clamp(static_cast<int>(fhi.y()), 0, ny_ - 1);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) fn(y * nx_ + x);
   };
@@ -84,7 +89,8 @@ UvTriangleIndex::Hit UvTriangleIndex::locate(const Eigen::Vector2f& px) const {
   for (int k = start_[c]; k < start_[c + 1]; ++k) {
     int f = items_[k];
     Eigen::Vector3f b;
-    if (!barycentric_2d(px, corner_px_[3 * f], corner_px_[3 * f + 1], corner_px_[3 * f + 2], b)) continue;
+    if (!barycentric_2d(px, corner_px_[3 * f], corner_px_[3 * f + 1], corner_px_[3 * f + 2], b))
+      continue;
     if (b.minCoeff() >= best) {
       best = b.minCoeff();
       hit.face = f;
@@ -110,13 +116,16 @@ std::vector<std::pair<int, Eigen::Vector2f>> UvTriangleIndex::neighbours(
         int v = mesh_->F(f, j);
         const Eigen::Vector2f& p = corner_px_[3 * f + j];
         auto it = found.find(v);
-        if (it == found.end()) found.emplace(v, p);
-        else if ((p - px).squaredNorm() < (it->second - px).squaredNorm()) it->second = p;
+        if (it == found.end())
+          found.emplace(v, p);
+        else if ((p - px).squaredNorm() < (it->second - px).squaredNorm())
+          it->second = p;
       }
     }
   };
   for (int r = 0; r <= max_ring; ++r) {
-    if (r == 0) visit_cell(cx, cy);
+    if (r == 0)
+      visit_cell(cx, cy);
     else
       for (int d = -r; d <= r; ++d) {
         visit_cell(cx + d, cy - r);
@@ -220,9 +229,11 @@ MatX2f complete_landmarks(const MatX2f& px, const ValidMask& valid, const MatX2f
     if (valid(i)) continue;
     std::vector<int> nb = good;
     std::sort(nb.begin(), nb.end(), [&](int a, int b) {
-      return (mean_px.row(a) - mean_px.row(i)).squaredNorm() < (mean_px.row(b) - mean_px.row(i)).squaredNorm();
+      return (mean_px.row(a) - mean_px.row(i)).squaredNorm() <
+             (mean_px.row(b) - mean_px.row(i)).squaredNorm();
     });
-    if (static_cast<int>(nb.size()) > std::max(3, neighbours)) nb.resize(static_cast<size_t>(std::max(3, neighbours)));
+    if (static_cast<int>(nb.size()) > std::max(3, neighbours))
+      nb.resize(static_cast<size_t>(std::max(3, neighbours)));
     const int n = static_cast<int>(nb.size());
     Eigen::Vector2f offset = Eigen::Vector2f::Zero();
     for (int j : nb) offset += (px.row(j) - mean_px.row(j)).transpose() / static_cast<float>(n);

@@ -4,8 +4,8 @@
 // coordinates carried to the triangle's 3D corners.
 #include <vector>
 
-#include "model/geom/encoded_frame.h"
 #include "model/core/mesh.h"
+#include "model/geom/encoded_frame.h"
 
 namespace hf::geom {
 
@@ -20,7 +20,7 @@ class UvTriangleIndex {
   UvTriangleIndex(const Mesh& scan, int texture_width, int texture_height);
 
   struct Hit {
-    int face = -1;            // -1 when no triangle contains the point
+    int face = -1;  // -1 when no triangle contains the point
     Eigen::Vector3f bary{0, 0, 0};
   };
   // The triangle containing the pixel position px (pixel convention of

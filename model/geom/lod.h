@@ -3,8 +3,8 @@
 // subdivision level L from a frame's coarse 3D mesh and its height image.
 #include <opencv2/core.hpp>
 
-#include "model/geom/encoded_frame.h"
 #include "model/core/mesh.h"
+#include "model/geom/encoded_frame.h"
 
 namespace hf::geom {
 

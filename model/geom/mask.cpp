@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -16,15 +15,18 @@ cv::Mat carry_mask(const cv::Mat& mask_frame0, const TexelMap& texel_map,
                    const CoarseTopology& topology, const MatX2f& px0) {
   if (mask_frame0.empty()) return {};
   cv::Mat m;
-  if (mask_frame0.channels() == 3) cv::cvtColor(mask_frame0, m, cv::COLOR_BGR2GRAY);
-  else m = mask_frame0;
-  cv::Mat binary = m > 0;                                     // 255 / 0 whatever the depth
+  if (mask_frame0.channels() == 3)
+    cv::cvtColor(mask_frame0, m, cv::COLOR_BGR2GRAY);
+  else
+    m = mask_frame0;
+  cv::Mat binary = m > 0;                                      // 255 / 0 whatever the depth
   cv::Mat f = warp_to_mean(binary, texel_map, topology, px0);  // [0, 1]
   cv::Mat out = (f >= 0.5f) & (texel_map.triangle >= 0);
   return out;
 }
 
-std::vector<MaskRegion> mask_regions(const cv::Mat& mask, const TexelMap& texel_map, int min_texels) {
+std::vector<MaskRegion> mask_regions(const cv::Mat& mask, const TexelMap& texel_map,
+                                     int min_texels) {
   std::vector<MaskRegion> regions;
   if (mask.empty()) return regions;
   cv::Mat labels, stats, centroids;
@@ -43,9 +45,9 @@ std::vector<MaskRegion> mask_regions(const cv::Mat& mask, const TexelMap& texel_
     regions.push_back(std::move(r));
   }
   if (regions.empty()) return regions;
-  auto lowest = std::max_element(regions.begin(), regions.end(), [](const MaskRegion& a, const MaskRegion& b) {
-    return a.centre.y() < b.centre.y();
-  });
+  auto lowest = std::max_element(
+      regions.begin(), regions.end(),
+      [](const MaskRegion& a, const MaskRegion& b) { return a.centre.y() < b.centre.y(); });
   if (regions.size() >= 3) {
     lowest->kind = MaskRegionKind::Mouth;
   } else if (regions.size() == 2) {
@@ -53,7 +55,8 @@ std::vector<MaskRegion> mask_regions(const cv::Mat& mask, const TexelMap& texel_
     if (std::abs(d.y()) >= std::abs(d.x())) lowest->kind = MaskRegionKind::Mouth;
   } else {
     cv::Rect face = cv::boundingRect(texel_map.triangle >= 0);
-    if (regions[0].centre.y() > face.y + 0.5f * face.height) regions[0].kind = MaskRegionKind::Mouth;
+    if (regions[0].centre.y() > face.y + 0.5f * face.height)
+      regions[0].kind = MaskRegionKind::Mouth;
   }
   return regions;
 }
@@ -113,10 +116,12 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
             t = (1 - s) * t * 0.5f + s * o.mouth_colour;
           }
         } else {
-          const Eigen::Vector2f off = (Eigen::Vector2f(x + 0.5f, y + 0.5f) - r.centre).cwiseProduct(mm_xy);
+          const Eigen::Vector2f off =
+              (Eigen::Vector2f(x + 0.5f, y + 0.5f) - r.centre).cwiseProduct(mm_xy);
           const float rr_mm = off.norm();
           const float r_mm = std::min(rr_mm, Rb);
-          if (!height.empty()) height.at<float>(y, x) += std::max(0.f, std::sqrt(Rb * Rb - r_mm * r_mm) - cap0);
+          if (!height.empty())
+            height.at<float>(y, x) += std::max(0.f, std::sqrt(Rb * Rb - r_mm * r_mm) - cap0);
           if (!texture.empty()) {
             const float rn = rr_mm / std::max(r0_mm, 1e-3f);  // 0 at the centre, ~1 at the lids
             const float aa = 1.f / std::max(r.radius, 1.f);   // about one texel of antialiasing

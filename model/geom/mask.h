@@ -3,9 +3,8 @@
 // image, and the substitutes drawn in the masked regions when a face is
 // synthesised: a dark cavity set back behind the lips for the inner mouth, an
 // eyeball (spherical bulge; sclera, iris, pupil) for the eyes.
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/geom/encoded_frame.h"
 
@@ -24,9 +23,9 @@ enum class MaskRegionKind { Mouth, Eye };
 // One connected masked region of the mean-shape image.
 struct MaskRegion {
   MaskRegionKind kind = MaskRegionKind::Mouth;
-  cv::Mat pixels;            // R x R CV_8UC1, 255 inside the region
-  Eigen::Vector2f centre;    // centroid, texel units (pixel convention)
-  float radius = 0;          // sqrt(area / pi), texels
+  cv::Mat pixels;          // R x R CV_8UC1, 255 inside the region
+  Eigen::Vector2f centre;  // centroid, texel units (pixel convention)
+  float radius = 0;        // sqrt(area / pi), texels
   cv::Rect box;
 };
 
@@ -67,6 +66,7 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
 // The same with a scale per image axis (geom::mm_per_texel_xy), so eyes stay
 // round in mm on an image filled per axis.
 void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<MaskRegion>& regions,
-                       const Eigen::Vector2f& mm_per_texel_xy, const SubstituteOptions& options = {});
+                       const Eigen::Vector2f& mm_per_texel_xy,
+                       const SubstituteOptions& options = {});
 
 }  // namespace hf::geom

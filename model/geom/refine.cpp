@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -16,7 +15,9 @@ float median_edge_img(const CoarseTopology& topo) {
   len.reserve(3 * static_cast<std::size_t>(topo.num_triangles()));
   for (int t = 0; t < topo.num_triangles(); ++t)
     for (int k = 0; k < 3; ++k)
-      len.push_back((topo.mean_img.row(topo.triangles(t, k)) - topo.mean_img.row(topo.triangles(t, (k + 1) % 3))).norm());
+      len.push_back((topo.mean_img.row(topo.triangles(t, k)) -
+                     topo.mean_img.row(topo.triangles(t, (k + 1) % 3)))
+                        .norm());
   if (len.empty()) return 0.f;
   std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
   return len[len.size() / 2];
@@ -44,7 +45,8 @@ struct Candidate {
 
 }  // namespace
 
-Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vector<RefineSample>& samples,
+Refinement refine_coarse_vertices(const std::vector<MatX2f>& px,
+                                  const std::vector<RefineSample>& samples,
                                   const cv::Mat& scan_mask, const TopologyOptions& topology,
                                   const EncodeOptions& encode, const RefineOptions& options) {
   Refinement r;
@@ -64,7 +66,9 @@ Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vect
     eo.mask = scan_mask.empty() ? cv::Mat() : carry_mask(scan_mask, tm, topo, r.px[0]);
     std::vector<cv::Mat> heights;
     for (const RefineSample& s : samples)
-      heights.push_back(encode_frame(*s.scan, *s.texture, r.px[static_cast<std::size_t>(s.frame)], topo, tm, eo).height);
+      heights.push_back(
+          encode_frame(*s.scan, *s.texture, r.px[static_cast<std::size_t>(s.frame)], topo, tm, eo)
+              .height);
     const cv::Mat score = median_abs_height(heights);
 
     // Where a vertex may go: inside the face, away from the border and the
@@ -83,7 +87,8 @@ Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vect
     for (int y = 0; y < R; ++y)
       for (int x = 0; x < R; ++x) {
         if (tm.triangle.at<int>(y, x) < 0) continue;
-        if (eo.mask.empty() || eo.mask.at<uchar>(y, x) == 0) max_score = std::max(max_score, score.at<float>(y, x));
+        if (eo.mask.empty() || eo.mask.at<uchar>(y, x) == 0)
+          max_score = std::max(max_score, score.at<float>(y, x));
         if (dist.at<float>(y, x) < 0.5f * spacing) continue;
         const float s = score.at<float>(y, x);
         if (s >= options.min_height_mm) cand.push_back({s, x, y});
@@ -92,14 +97,16 @@ Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vect
     r.max_height_after_mm = max_score;
     if (round == options.rounds || r.added >= options.max_vertices || cand.empty()) break;
 
-    std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+    std::sort(cand.begin(), cand.end(),
+              [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
     std::vector<Eigen::Vector2f> taken;
     for (int v = 0; v < topo.num_landmarks(); ++v)
       if (topo.used[v]) taken.push_back(topo.mean_img.row(v).transpose());
     const std::size_t before = taken.size();
     std::vector<std::pair<int, Eigen::Vector3f>> added;  // coarse triangle, barycentric
     for (const Candidate& c : cand) {
-      if (static_cast<int>(added.size()) >= options.per_round || r.added + static_cast<int>(added.size()) >= options.max_vertices)
+      if (static_cast<int>(added.size()) >= options.per_round ||
+          r.added + static_cast<int>(added.size()) >= options.max_vertices)
         break;
       const Eigen::Vector2f p(c.x + 0.5f, c.y + 0.5f);
       // The farther the surface stands off, the closer a new vertex may come
@@ -152,8 +159,9 @@ std::vector<MatX2f> apply_steiner(const std::vector<MatX2f>& px, const Eigen::Ma
   out.reserve(px.size());
   for (std::size_t f = 0; f < px.size(); ++f) {
     if (px[f].rows() != weights.cols())
-      throw Error("Steiner vertices: defined over " + std::to_string(weights.cols()) + " landmarks, frame " +
-                  std::to_string(f) + " has " + std::to_string(px[f].rows()));
+      throw Error("Steiner vertices: defined over " + std::to_string(weights.cols()) +
+                  " landmarks, frame " + std::to_string(f) + " has " +
+                  std::to_string(px[f].rows()));
     MatX2f g(px[f].rows() + weights.rows(), 2);
     g.topRows(px[f].rows()) = px[f];
     if (weights.rows() > 0) g.bottomRows(weights.rows()) = weights * px[f];

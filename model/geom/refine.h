@@ -21,13 +21,12 @@
 // They are not tracked and have no name: the tracks file and the landmark
 // editor never see them; the model's coarse vertices are the landmarks
 // followed by them.
+#include <opencv2/core.hpp>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
+#include "model/core/mesh.h"
 #include "model/geom/coarse.h"
 #include "model/geom/encode.h"
-#include "model/core/mesh.h"
 
 namespace hf::geom {
 
@@ -36,14 +35,14 @@ struct RefineOptions {
   // of its test (clang, -O1) the vertices it chose made the folds worse
   // (73 -> 395 instead of 60 -> 29), so the choice is not yet robust.
   int max_vertices = 0;
-  int per_round = 12;            // at most this many per round
+  int per_round = 12;  // at most this many per round
   int rounds = 5;
-  float min_height_mm = 2.5f;    // stop when the median |height| is below this everywhere
+  float min_height_mm = 2.5f;  // stop when the median |height| is below this everywhere
   // Least distance to any other coarse vertex, x median coarse edge, where
   // the height is min_height_mm; where it is h, that times sqrt(min_height_mm / h)
   // (at least 0.35 of it): the nose tip takes vertices closer together.
   float spacing = 0.6f;
-  int image_size = 160;          // R of the refinement's mean-shape images (cheap encodes)
+  int image_size = 160;  // R of the refinement's mean-shape images (cheap encodes)
 };
 
 // A scan frame the refinement measures heights on.
@@ -71,7 +70,8 @@ struct Refinement {
 // encoding options (the mask is carried from `scan_mask`, frame 0's mask.png,
 // may be empty). `samples` must not be empty. Throws hf::Error as
 // build_coarse_topology and encode_frame do.
-Refinement refine_coarse_vertices(const std::vector<MatX2f>& px, const std::vector<RefineSample>& samples,
+Refinement refine_coarse_vertices(const std::vector<MatX2f>& px,
+                                  const std::vector<RefineSample>& samples,
                                   const cv::Mat& scan_mask, const TopologyOptions& topology,
                                   const EncodeOptions& encode, const RefineOptions& options = {});
 

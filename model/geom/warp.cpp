@@ -39,9 +39,11 @@ cv::Mat remap_coords(const TexelMap& map, const MatX3i& T, const MatX2f& to) {
 }
 }  // namespace
 
-cv::Mat source_pixel_map(const TexelMap& texel_map, const CoarseTopology& topology, const MatX2f& px) {
+cv::Mat source_pixel_map(const TexelMap& texel_map, const CoarseTopology& topology,
+                         const MatX2f& px) {
   if (px.rows() != topology.num_landmarks())
-    throw Error("texture warp: " + std::to_string(px.rows()) + " landmark positions for a topology of " +
+    throw Error("texture warp: " + std::to_string(px.rows()) +
+                " landmark positions for a topology of " +
                 std::to_string(topology.num_landmarks()) + ".");
   cv::Mat m = remap_coords(texel_map, topology.triangles, px);
   // Back to the pixel convention (centres at +0.5), outside kept as marker.
@@ -57,13 +59,16 @@ cv::Mat warp_to_mean(const cv::Mat& texture, const TexelMap& texel_map,
                      const CoarseTopology& topology, const MatX2f& px) {
   if (texture.empty()) throw Error("texture warp: the frame has no texture.");
   if (px.rows() != topology.num_landmarks())
-    throw Error("texture warp: " + std::to_string(px.rows()) + " landmark positions for a topology of " +
+    throw Error("texture warp: " + std::to_string(px.rows()) +
+                " landmark positions for a topology of " +
                 std::to_string(topology.num_landmarks()) + ".");
   cv::Mat map = remap_coords(texel_map, topology.triangles, px);
   cv::Mat warped;
-  cv::remap(texture, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  cv::remap(texture, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar::all(0));
   cv::Mat out;
-  const double scale = texture.depth() == CV_8U ? 1.0 / 255.0 : (texture.depth() == CV_16U ? 1.0 / 65535.0 : 1.0);
+  const double scale =
+      texture.depth() == CV_8U ? 1.0 / 255.0 : (texture.depth() == CV_16U ? 1.0 / 65535.0 : 1.0);
   warped.convertTo(out, CV_MAKETYPE(CV_32F, texture.channels()), scale);
   return out;
 }
@@ -71,12 +76,14 @@ cv::Mat warp_to_mean(const cv::Mat& texture, const TexelMap& texel_map,
 cv::Mat warp_from_mean(const cv::Mat& mean_image, const CoarseTopology& topology, const MatX2f& px,
                        cv::Size out_size) {
   if (px.rows() != topology.num_landmarks())
-    throw Error("inverse texture warp: " + std::to_string(px.rows()) + " landmark positions for a topology of " +
+    throw Error("inverse texture warp: " + std::to_string(px.rows()) +
+                " landmark positions for a topology of " +
                 std::to_string(topology.num_landmarks()) + ".");
   TexelMap frame_map = rasterise_triangles(topology.triangles, px, out_size.width, out_size.height);
   cv::Mat map = remap_coords(frame_map, topology.triangles, topology.mean_img);
   cv::Mat out;
-  cv::remap(mean_image, out, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  cv::remap(mean_image, out, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar::all(0));
   return out;
 }
 

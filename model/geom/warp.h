@@ -12,7 +12,8 @@ namespace hf::geom {
 // sum_k b_k px[tri_k] (pixel convention of encoded_frame.h, not OpenCV's).
 // Returns R x R CV_32FC2 (x, y); (-1e6, -1e6) outside the face.
 //   px  #L x 2 the frame's landmark pixels
-cv::Mat source_pixel_map(const TexelMap& texel_map, const CoarseTopology& topology, const MatX2f& px);
+cv::Mat source_pixel_map(const TexelMap& texel_map, const CoarseTopology& topology,
+                         const MatX2f& px);
 
 // Warps a frame texture (CV_8UC3/CV_8UC1/CV_32FC*, any size) to the mean shape:
 // bilinear cv::remap through source_pixel_map. Returns R x R, CV_32F with the

@@ -1,9 +1,9 @@
 #include "model/gltf/glb_meshopt.h"
 
+#include <meshoptimizer.h>
+
 #include <cstdint>
 #include <cstring>
-
-#include <meshoptimizer.h>
 
 #include "model/core/error.h"
 

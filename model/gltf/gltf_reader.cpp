@@ -462,7 +462,8 @@ Asset parse_gltf(std::string_view bytes, const std::filesystem::path& name,
         if (j.contains("extensionsUsed") && j["extensionsUsed"].is_array())
           for (const auto& e : j["extensionsUsed"])
             if (e == "EXT_meshopt_compression")
-              throw Error(name.string() + ": EXT_meshopt_compression: the file still uses it after decoding");
+              throw Error(name.string() +
+                          ": EXT_meshopt_compression: the file still uses it after decoding");
         return parse_gltf(detail::assemble_glb(j, bin), name, base_dir);
       }
     }

@@ -42,8 +42,7 @@ ParamTrack parse_param_track(std::string_view text, const std::filesystem::path&
   const json j = in.parse_object(text);
   in.only_keys(j, {"format", "version", "units", "frames"}, "");
   if (!in.is_string(j, "format", "heightface-params"))
-    in.fail("format",
-         "expected \"heightface-params\" (a parameter track written by Heightface)");
+    in.fail("format", "expected \"heightface-params\" (a parameter track written by Heightface)");
   in.version(j, 1);
   ParamTrack t;
   if (j.contains("units")) {
@@ -78,7 +77,7 @@ ParamTrack parse_param_track(std::string_view text, const std::filesystem::path&
       t.params.resize(N, P);
     } else if (static_cast<int>(p.size()) != P) {
       in.fail(where + ".params",
-           "has " + std::to_string(p.size()) + " values, frame 0 has " + std::to_string(P));
+              "has " + std::to_string(p.size()) + " values, frame 0 has " + std::to_string(P));
     }
     for (int k = 0; k < P; ++k) t.params(i, k) = static_cast<float>(p[k]);
     if ((i == 0) ? false : (f.contains("pose") != pose))

@@ -10,9 +10,10 @@ namespace hf::ingest {
 
 void check_atlas_input(const Mesh& mesh, const cv::Mat& atlas_texture) {
   if (!mesh.has_uv())
-    throw Error("the mesh has no texture coordinates, so its atlas texture cannot be "
-                "reprojected; give every face vt indices, or mark the sequence "
-                "\"texture_projection\": \"cylindrical\"");
+    throw Error(
+        "the mesh has no texture coordinates, so its atlas texture cannot be "
+        "reprojected; give every face vt indices, or mark the sequence "
+        "\"texture_projection\": \"cylindrical\"");
   if (atlas_texture.empty() || atlas_texture.type() != CV_8UC3)
     throw Error("the atlas texture is empty or not an 8-bit colour image");
 }
@@ -36,9 +37,9 @@ CylindricalFrame reproject_atlas(const Mesh& mesh, const cv::Mat& atlas_texture,
       for (int k = 0; k < 3; ++k) uv += b[k] * mesh.UV.row(mesh.FUV(f, k)).transpose();
       const Eigen::Vector2f px = uv_to_pixel(uv, Wa, Ha);
       const Eigen::Vector3f c = sample_bilinear(atlas_texture, px.x(), px.y());
-      out.texture.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c[0]),
-                                                  cv::saturate_cast<uchar>(c[1]),
-                                                  cv::saturate_cast<uchar>(c[2]));
+      out.texture.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                    cv::saturate_cast<uchar>(c[2]));
     }
   });
   if (options.fill == HoleFill::PushPull) fill_push_pull(out.texture, out.covered);

@@ -1,13 +1,12 @@
 #include "model/ingest/cameras.h"
 
-#include <cmath>
-#include <limits>
-#include <set>
-
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -75,7 +74,8 @@ std::vector<Camera> parse_cameras_json(std::string_view text, const fs::path& na
     throw Error(name.string() + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object() || !j.contains("cameras") || !j["cameras"].is_array() || j["cameras"].empty())
-    throw Error(name.string() + ": expected an object with a non-empty \"cameras\" array "
+    throw Error(name.string() +
+                ": expected an object with a non-empty \"cameras\" array "
                 "(see docs/scan-format-cameras.md)");
   std::vector<Camera> cams;
   std::set<std::string> names;
@@ -91,7 +91,8 @@ std::vector<Camera> parse_cameras_json(std::string_view text, const fs::path& na
     } else {
       cam.name = "cam" + std::to_string(i);
     }
-    if (!names.insert(cam.name).second) throw camera_error(name, cam.name, "the name is used twice");
+    if (!names.insert(cam.name).second)
+      throw camera_error(name, cam.name, "the name is used twice");
     if (!c.contains("image_size") || !c["image_size"].is_array() || c["image_size"].size() != 2 ||
         !c["image_size"][0].is_number_integer() || !c["image_size"][1].is_number_integer() ||
         c["image_size"][0].get<int>() <= 0 || c["image_size"][1].get<int>() <= 0)
@@ -105,20 +106,25 @@ std::vector<Camera> parse_cameras_json(std::string_view text, const fs::path& na
     if (c.contains("distortion")) {
       const json& d = c["distortion"];
       if (!d.is_array() || (d.size() != 4 && d.size() < 5))
-        throw camera_error(name, cam.name, "\"distortion\" must be [k1, k2, p1, p2] or [k1, k2, p1, p2, k3]");
+        throw camera_error(name, cam.name,
+                           "\"distortion\" must be [k1, k2, p1, p2] or [k1, k2, p1, p2, k3]");
       for (size_t k = 0; k < d.size(); ++k) {
-        if (!d[k].is_number()) throw camera_error(name, cam.name, "\"distortion\" holds a non-number");
+        if (!d[k].is_number())
+          throw camera_error(name, cam.name, "\"distortion\" holds a non-number");
         const double v = d[k].get<double>();
-        if (k < 5) cam.distortion[static_cast<int>(k)] = v;
+        if (k < 5)
+          cam.distortion[static_cast<int>(k)] = v;
         else if (v != 0)
-          throw camera_error(name, cam.name, "rational or thin-prism distortion (more than 5 "
-                                             "non-zero coefficients) is not supported");
+          throw camera_error(name, cam.name,
+                             "rational or thin-prism distortion (more than 5 "
+                             "non-zero coefficients) is not supported");
       }
     }
     cam.R = read_3x3(c, name, cam.name, "R");
     if ((cam.R * cam.R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
         std::abs(cam.R.determinant() - 1) > 1e-3)
-      throw camera_error(name, cam.name, "\"R\" is not a rotation matrix (orthonormal, determinant 1)");
+      throw camera_error(name, cam.name,
+                         "\"R\" is not a rotation matrix (orthonormal, determinant 1)");
     if (!c.contains("t") || !c["t"].is_array() || c["t"].size() != 3)
       throw camera_error(name, cam.name, "\"t\" must be [tx, ty, tz] in mm");
     for (int k = 0; k < 3; ++k) {
@@ -147,14 +153,15 @@ void write_cameras_json(const fs::path& path, const std::vector<Camera>& cameras
       K.push_back({c.K(r, 0), c.K(r, 1), c.K(r, 2)});
       R.push_back({c.R(r, 0), c.R(r, 1), c.R(r, 2)});
     }
-    arr.push_back({{"name", c.name},
-                   {"image_size", {c.image_size.width, c.image_size.height}},
-                   {"K", K},
-                   {"distortion", {c.distortion[0], c.distortion[1], c.distortion[2],
-                                   c.distortion[3], c.distortion[4]}},
-                   {"R", R},
-                   {"t", {c.t[0], c.t[1], c.t[2]}},
-                   {"colour_reference", c.colour_reference}});
+    arr.push_back(
+        {{"name", c.name},
+         {"image_size", {c.image_size.width, c.image_size.height}},
+         {"K", K},
+         {"distortion",
+          {c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3], c.distortion[4]}},
+         {"R", R},
+         {"t", {c.t[0], c.t[1], c.t[2]}},
+         {"colour_reference", c.colour_reference}});
   }
   json j = {{"convention", "opencv"}, {"units", "mm"}, {"cameras", arr}};
   write_file_atomic(path, j.dump(2) + "\n");
@@ -168,16 +175,19 @@ fs::path camera_image_path(const fs::path& mesh_path, const std::string& camera_
     if (fs::exists(p)) return p;
   }
   throw Error(base.string() + ".png: camera \"" + camera_name + "\"'s image of frame " +
-              mesh_path.filename().string() + " is missing; every camera in cameras.json needs "
+              mesh_path.filename().string() +
+              " is missing; every camera in cameras.json needs "
               "an image <frame stem>_<camera name>.png beside the frame's mesh");
 }
 
-std::vector<cv::Mat> read_camera_images(const fs::path& mesh_path, const std::vector<Camera>& cameras) {
+std::vector<cv::Mat> read_camera_images(const fs::path& mesh_path,
+                                        const std::vector<Camera>& cameras) {
   std::vector<cv::Mat> images;
   for (const Camera& c : cameras) {
     const fs::path p = camera_image_path(mesh_path, c.name);
     cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
-    if (img.empty()) throw Error(p.string() + ": cannot decode the image; is it a valid PNG, JPG or BMP?");
+    if (img.empty())
+      throw Error(p.string() + ": cannot decode the image; is it a valid PNG, JPG or BMP?");
     if (img.size() != c.image_size)
       throw Error(p.string() + ": the image is " + std::to_string(img.cols) + "x" +
                   std::to_string(img.rows) + " but cameras.json calibrates camera \"" + c.name +
@@ -193,7 +203,8 @@ CameraRaster rasterise_camera(const Mesh& mesh, const Camera& camera) {
   CameraRaster r;
   r.face = cv::Mat(camera.image_size, CV_32SC1, cv::Scalar(-1));
   r.bary = cv::Mat(camera.image_size, CV_32FC3, cv::Scalar(0, 0, 0));
-  r.depth = cv::Mat(camera.image_size, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  r.depth =
+      cv::Mat(camera.image_size, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
   // Beyond about 1.5 times the image's half-diagonal the polynomial lens model
   // can fold back; corners out there are not projected.
   const double hx = std::max(camera.K(0, 2), W - camera.K(0, 2)) / camera.K(0, 0);

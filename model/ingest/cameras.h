@@ -14,26 +14,25 @@
 //                                         of the top-left pixel is (0, 0)
 // (The project's texture convention puts that centre at (0.5, 0.5); the
 // conversion is done where camera images are sampled.)
+#include <Eigen/Core>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "model/core/mesh.h"
 
 namespace hf::ingest {
 
 struct Camera {
-  std::string name;                 // also names its images: <frame stem>_<name>.png
-  cv::Size image_size;              // px
+  std::string name;     // also names its images: <frame stem>_<name>.png
+  cv::Size image_size;  // px
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   Eigen::Matrix<double, 5, 1> distortion = Eigen::Matrix<double, 5, 1>::Zero();  // k1 k2 p1 p2 k3
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // world to camera rotation
   Eigen::Vector3d t = Eigen::Vector3d::Zero();      // world to camera translation, mm
-  bool colour_reference = false;    // fusion keeps this camera's colours as they are
+  bool colour_reference = false;  // fusion keeps this camera's colours as they are
 
   // The camera centre in world coordinates, mm.
   Eigen::Vector3d centre() const { return -R.transpose() * t; }

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -27,7 +26,8 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
   const ScanFolder scan(scan_dir);
   const SequenceInfo& info = scan.info();
   if (info.projection == TextureProjection::Cylindrical)
-    throw Error(scan_dir.string() + ": the folder is already cylindrical (sequence.json "
+    throw Error(scan_dir.string() +
+                ": the folder is already cylindrical (sequence.json "
                 "\"texture_projection\"); run the pipeline on it directly");
   if (fs::exists(out_dir) && fs::equivalent(out_dir, scan_dir))
     throw Error(out_dir.string() + ": write the converted folder somewhere else than the input");
@@ -41,7 +41,8 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
   if (cams) {
     const fs::path cj = scan_dir / "cameras.json";
     if (!fs::exists(cj))
-      throw Error(cj.string() + ": a \"cameras\" scan folder needs its rig's calibration in "
+      throw Error(cj.string() +
+                  ": a \"cameras\" scan folder needs its rig's calibration in "
                   "cameras.json (see docs/scan-format-cameras.md)");
     cameras = read_cameras_json(cj);
   }
@@ -56,11 +57,13 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
       if (cams) {
         const std::vector<cv::Mat> images = read_camera_images(fr.files.mesh, cameras);
         FusedFrame f = fuse_cameras(fr.mesh, cameras, images, info.cylinder, size, options.fusion);
-        sum.mean_seen += cv::countNonZero(f.seen) / std::max(1.0, double(cv::countNonZero(f.covered)));
+        sum.mean_seen +=
+            cv::countNonZero(f.seen) / std::max(1.0, double(cv::countNonZero(f.covered)));
         mesh = std::move(f.mesh);
         texture = std::move(f.texture);
       } else {
-        CylindricalFrame c = reproject_atlas(fr.mesh, fr.texture, info.cylinder, size, options.atlas);
+        CylindricalFrame c =
+            reproject_atlas(fr.mesh, fr.texture, info.cylinder, size, options.atlas);
         mesh = std::move(c.mesh);
         texture = std::move(c.texture);
       }
@@ -83,7 +86,8 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
 
   // sequence.json: the input's, now cylindrical, with the cylinder spelled out.
   json seq = json::object();
-  if (fs::exists(scan_dir / "sequence.json")) seq = json::parse(read_file(scan_dir / "sequence.json"));
+  if (fs::exists(scan_dir / "sequence.json"))
+    seq = json::parse(read_file(scan_dir / "sequence.json"));
   seq["texture_projection"] = "cylindrical";
   seq.erase("texture_size");
   seq["cylinder"] = {{"center", {info.cylinder.cx, info.cylinder.cz}},
@@ -96,11 +100,12 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
       const cv::Size atlas_size = scan.texture_size();
       for (Landmark& l : lm.landmarks) {
         // A landmark at the edge of a hole (eye corners) may sit just off the surface.
-        const auto where = locate_uv(first_atlas, pixel_to_uv(l.px, atlas_size.width, atlas_size.height),
-                                     kLandmarkReachPx / atlas_size.width);
+        const auto where =
+            locate_uv(first_atlas, pixel_to_uv(l.px, atlas_size.width, atlas_size.height),
+                      kLandmarkReachPx / atlas_size.width);
         if (!where)
-          throw Error((scan_dir / "landmarks.json").string() + ": landmark \"" + l.name + "\" at (" +
-                      std::to_string(l.px.x()) + ", " + std::to_string(l.px.y()) +
+          throw Error((scan_dir / "landmarks.json").string() + ": landmark \"" + l.name +
+                      "\" at (" + std::to_string(l.px.x()) + ", " + std::to_string(l.px.y()) +
                       ") lies on no triangle of frame 0's atlas; move it onto the face");
         Eigen::Vector2f uv = uv_at(first_cyl, *where);
         uv.x() -= std::floor(uv.x());

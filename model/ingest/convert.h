@@ -4,7 +4,6 @@
 // heightface-cli `ingest` command, and what the pipeline does first when it is
 // given such a folder.
 #include <filesystem>
-
 #include <opencv2/core.hpp>
 
 #include "model/core/progress.h"

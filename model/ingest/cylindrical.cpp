@@ -33,7 +33,8 @@ Mesh with_cylindrical_uv(const Mesh& mesh, const Cylinder& cylinder) {
     }
   }
   out.UV.resize(static_cast<Eigen::Index>(uv.size()), 2);
-  for (size_t i = 0; i < uv.size(); ++i) out.UV.row(static_cast<Eigen::Index>(i)) = uv[i].transpose();
+  for (size_t i = 0; i < uv.size(); ++i)
+    out.UV.row(static_cast<Eigen::Index>(i)) = uv[i].transpose();
   return out;
 }
 

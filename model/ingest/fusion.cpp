@@ -1,11 +1,11 @@
 #include "model/ingest/fusion.h"
 
-#include <cmath>
-#include <limits>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
-#include <tbb/parallel_for.h>
 
 #include "model/core/error.h"
 #include "model/ingest/cylindrical.h"
@@ -66,8 +66,8 @@ std::vector<cv::Mat> gaussian_pyramid(const cv::Mat& img, int levels) {
 }  // namespace
 
 FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
-                        const std::vector<cv::Mat>& images, const Cylinder& cylinder,
-                        cv::Size size, const FusionOptions& opt, const Progress& progress) {
+                        const std::vector<cv::Mat>& images, const Cylinder& cylinder, cv::Size size,
+                        const FusionOptions& opt, const Progress& progress) {
   if (cameras.empty()) throw Error("texture fusion needs at least one camera");
   if (images.size() != cameras.size())
     throw Error("texture fusion got " + std::to_string(images.size()) + " images for " +
@@ -123,8 +123,10 @@ FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
         const Eigen::Vector3d p(pv[0], pv[1], pv[2]);
         double z = 0;
         const Eigen::Vector2d q = cam.project(p, &z);
-        if (!(z > 1.0) || !(q.x() >= 0 && q.y() >= 0 && q.x() <= iw - 1 && q.y() <= ih - 1)) continue;
-        const int qx = static_cast<int>(std::lround(q.x())), qy = static_cast<int>(std::lround(q.y()));
+        if (!(z > 1.0) || !(q.x() >= 0 && q.y() >= 0 && q.x() <= iw - 1 && q.y() <= ih - 1))
+          continue;
+        const int qx = static_cast<int>(std::lround(q.x())),
+                  qy = static_cast<int>(std::lround(q.y()));
         const float d = cr.depth.at<float>(qy, qx);
         if (!(z <= d + opt.depth_tolerance_mm + 0.005 * z)) continue;  // occluded
         const Eigen::Vector3d view = (C - p).normalized();
@@ -137,8 +139,9 @@ FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
         const float w = static_cast<float>(wa * wb * ws);
         if (w <= 0) continue;
         out.weights[c].at<float>(y, x) = w;
-        const Eigen::Vector3f col =
-            sample_bilinear(images[c], static_cast<float>(q.x() + 0.5), static_cast<float>(q.y() + 0.5)) / 255.f;
+        const Eigen::Vector3f col = sample_bilinear(images[c], static_cast<float>(q.x() + 0.5),
+                                                    static_cast<float>(q.y() + 0.5)) /
+                                    255.f;
         I[c].at<cv::Vec3f>(y, x) = cv::Vec3f(col[0], col[1], col[2]);
       }
     });
@@ -166,7 +169,8 @@ FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
         Eigen::Vector3d sa = Eigen::Vector3d::Zero(), sb = Eigen::Vector3d::Zero();
         for (int y = 0; y < H; ++y)
           for (int x = 0; x < W; ++x) {
-            const float m = std::min(out.weights[a].at<float>(y, x), out.weights[b].at<float>(y, x));
+            const float m =
+                std::min(out.weights[a].at<float>(y, x), out.weights[b].at<float>(y, x));
             if (m <= 0) continue;
             const cv::Vec3f ia = I[a].at<cv::Vec3f>(y, x), ib = I[b].at<cv::Vec3f>(y, x);
             n += m;
@@ -195,7 +199,8 @@ FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
     for (int c = 0; c < K; ++c)
       for (int k = 0; k < 3; ++k) out.gains[c][k] = static_cast<float>(std::exp(L(c, k)));
     for (int c = 0; c < K; ++c)
-      I[c] = I[c].mul(cv::Mat(size, CV_32FC3, cv::Scalar(out.gains[c][0], out.gains[c][1], out.gains[c][2])));
+      I[c] = I[c].mul(
+          cv::Mat(size, CV_32FC3, cv::Scalar(out.gains[c][0], out.gains[c][1], out.gains[c][2])));
   }
   progress.step("fusing camera images", 0.85);
 

@@ -17,23 +17,22 @@
 // reprojection, combined per band with Gaussian-pyramid-smoothed winner-
 // takes-all weights, so fine detail comes from the best camera and
 // low-frequency transitions are spread wide enough not to show.
+#include <opencv2/core.hpp>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
+#include "model/core/cylinder.h"
+#include "model/core/mesh.h"
 #include "model/core/progress.h"
 #include "model/ingest/atlas.h"
 #include "model/ingest/cameras.h"
-#include "model/core/cylinder.h"
-#include "model/core/mesh.h"
 
 namespace hf::ingest {
 
 enum class ColourBalance { None, GainPerChannel };
 enum class Blend {
-  MultiBand,      // Laplacian-pyramid blending of the best-camera masks (default)
-  WeightedAverage, // per texel, the normalised-weight average (feathering)
-  BestCamera       // per texel, the camera of largest weight (a baseline: shows seams)
+  MultiBand,        // Laplacian-pyramid blending of the best-camera masks (default)
+  WeightedAverage,  // per texel, the normalised-weight average (feathering)
+  BestCamera        // per texel, the camera of largest weight (a baseline: shows seams)
 };
 
 struct FusionOptions {
@@ -45,18 +44,18 @@ struct FusionOptions {
   float depth_tolerance_mm = 1.5f;  // visibility: z <= depth map + this + 0.5 % of z
   ColourBalance balance = ColourBalance::GainPerChannel;
   Blend blend = Blend::MultiBand;
-  int levels = 5;                   // pyramid levels (fewer for small textures)
+  int levels = 5;                      // pyramid levels (fewer for small textures)
   HoleFill fill = HoleFill::PushPull;  // texels no camera sees
 };
 
 struct FusedFrame {
-  Mesh mesh;                         // V, F as given; cylindrical UV / FUV
-  cv::Mat texture;                   // CV_8UC3 BGR
-  cv::Mat covered;                   // CV_8UC1, 255 where the mesh covers the texel
-  cv::Mat seen;                      // CV_8UC1, 255 where at least one camera sees it
+  Mesh mesh;                           // V, F as given; cylindrical UV / FUV
+  cv::Mat texture;                     // CV_8UC3 BGR
+  cv::Mat covered;                     // CV_8UC1, 255 where the mesh covers the texel
+  cv::Mat seen;                        // CV_8UC1, 255 where at least one camera sees it
   std::vector<Eigen::Vector3f> gains;  // per camera (B, G, R), as applied
-  std::vector<cv::Mat> weights;      // per camera CV_32FC1 weight in [0, 1], texture size
-  int reference = 0;                 // the camera whose colours were kept
+  std::vector<cv::Mat> weights;        // per camera CV_32FC1 weight in [0, 1], texture size
+  int reference = 0;                   // the camera whose colours were kept
 };
 
 // `images[i]` (CV_8UC3) is camera `cameras[i]`'s view of the surface `mesh`.
@@ -65,8 +64,8 @@ struct FusedFrame {
 // largest total weight. Throws hf::Error on an image whose size does not
 // match its calibration.
 FusedFrame fuse_cameras(const Mesh& mesh, const std::vector<Camera>& cameras,
-                        const std::vector<cv::Mat>& images, const Cylinder& cylinder,
-                        cv::Size size, const FusionOptions& options = {},
+                        const std::vector<cv::Mat>& images, const Cylinder& cylinder, cv::Size size,
+                        const FusionOptions& options = {},
                         const Progress& progress = no_progress());
 
 }  // namespace hf::ingest

@@ -1,9 +1,8 @@
 #include "model/ingest/image_ops.h"
 
 #include <limits>
-#include <vector>
-
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace hf::ingest {
 
@@ -34,7 +33,8 @@ Eigen::Vector3f sample_bilinear(const cv::Mat& image, float x, float y, Wrap wra
 void fill_push_pull(cv::Mat& image, const cv::Mat& known) {
   CV_Assert(image.type() == CV_8UC3 || image.type() == CV_32FC3);
   CV_Assert(known.type() == CV_8UC1 && known.size() == image.size());
-  if (cv::countNonZero(known) == 0 || cv::countNonZero(known) == static_cast<int>(known.total())) return;
+  if (cv::countNonZero(known) == 0 || cv::countNonZero(known) == static_cast<int>(known.total()))
+    return;
   cv::Mat img;
   image.convertTo(img, CV_32FC3);
   cv::Mat w;

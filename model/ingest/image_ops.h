@@ -53,8 +53,10 @@ void rasterise_triangle(const Eigen::Vector2f& p0, const Eigen::Vector2f& p1,
     const float py = y + 0.5f;
     for (int x = x0; x <= x1; ++x) {
       const float px = x + 0.5f;
-      const float b1 = ((px - p0.x()) * (p2.y() - p0.y()) - (p2.x() - p0.x()) * (py - p0.y())) * inv;
-      const float b2 = ((p1.x() - p0.x()) * (py - p0.y()) - (px - p0.x()) * (p1.y() - p0.y())) * inv;
+      const float b1 =
+          ((px - p0.x()) * (p2.y() - p0.y()) - (p2.x() - p0.x()) * (py - p0.y())) * inv;
+      const float b2 =
+          ((p1.x() - p0.x()) * (py - p0.y()) - (px - p0.x()) * (p1.y() - p0.y())) * inv;
       const float b0 = 1.f - b1 - b2;
       if (b0 < eps || b1 < eps || b2 < eps) continue;
       fn(x, y, b0, b1, b2);

@@ -3,18 +3,18 @@
 #include <array>
 #include <cmath>
 #include <limits>
-
 #include <opencv2/imgproc.hpp>
 
+#include "model/core/cylinder.h"
 #include "model/ingest/image_ops.h"
 #include "model/ingest/seam.h"
-#include "model/core/cylinder.h"
 
 namespace hf::ingest {
 namespace {
 
 // Barycentric coordinates of p in triangle t (any winding); nullopt if degenerate.
-std::optional<Eigen::Vector3f> bary(const std::array<Eigen::Vector2f, 3>& t, const Eigen::Vector2f& p) {
+std::optional<Eigen::Vector3f> bary(const std::array<Eigen::Vector2f, 3>& t,
+                                    const Eigen::Vector2f& p) {
   const Eigen::Vector2f e1 = t[1] - t[0], e2 = t[2] - t[0], d = p - t[0];
   const float det = e1.x() * e2.y() - e2.x() * e1.y();
   if (std::abs(det) < 1e-14f) return std::nullopt;
@@ -25,7 +25,8 @@ std::optional<Eigen::Vector3f> bary(const std::array<Eigen::Vector2f, 3>& t, con
 
 }  // namespace
 
-std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector2f& uv, float tolerance) {
+std::optional<SurfaceLocation> locate_uv(const Mesh& layout, const Eigen::Vector2f& uv,
+                                         float tolerance) {
   std::optional<SurfaceLocation> best;
   float best_out = std::numeric_limits<float>::infinity();
   for (int f = 0; f < layout.num_faces(); ++f) {
@@ -59,8 +60,10 @@ cv::Mat transfer_image(const Mesh& from, const cv::Mat& image, bool from_wraps, 
   CV_Assert(image.type() == CV_8UC1 || image.type() == CV_8UC3);
   CV_Assert(from.F.rows() == to.F.rows());
   cv::Mat src;
-  if (image.channels() == 1) cv::cvtColor(image, src, cv::COLOR_GRAY2BGR);
-  else src = image;
+  if (image.channels() == 1)
+    cv::cvtColor(image, src, cv::COLOR_GRAY2BGR);
+  else
+    src = image;
   cv::Mat out(to_size, CV_8UC3, cv::Scalar(0, 0, 0));
   const int W = to_size.width, H = to_size.height;
   for (int f = 0; f < to.num_faces(); ++f) {
@@ -75,13 +78,16 @@ cv::Mat transfer_image(const Mesh& from, const cv::Mat& image, bool from_wraps, 
     for (float dx : {0.f, -static_cast<float>(W)}) {
       if (dx != 0.f && !past) break;
       const Eigen::Vector2f o(dx, 0.f);
-      rasterise_triangle(p[0] + o, p[1] + o, p[2] + o, W, H, [&](int x, int y, float b0, float b1, float b2) {
-        const Eigen::Vector2f u = b0 * fs[0] + b1 * fs[1] + b2 * fs[2];
-        const Eigen::Vector2f q = uv_to_pixel(u, src.cols, src.rows);
-        const Eigen::Vector3f c = sample_bilinear(src, q.x(), q.y(), from_wraps ? Wrap::RepeatX : Wrap::Clamp);
-        out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
-                                            cv::saturate_cast<uchar>(c[2]));
-      });
+      rasterise_triangle(
+          p[0] + o, p[1] + o, p[2] + o, W, H, [&](int x, int y, float b0, float b1, float b2) {
+            const Eigen::Vector2f u = b0 * fs[0] + b1 * fs[1] + b2 * fs[2];
+            const Eigen::Vector2f q = uv_to_pixel(u, src.cols, src.rows);
+            const Eigen::Vector3f c =
+                sample_bilinear(src, q.x(), q.y(), from_wraps ? Wrap::RepeatX : Wrap::Clamp);
+            out.at<cv::Vec3b>(y, x) =
+                cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                          cv::saturate_cast<uchar>(c[2]));
+          });
     }
   }
   if (image.channels() == 1) cv::cvtColor(out, out, cv::COLOR_BGR2GRAY);
@@ -96,7 +102,8 @@ void mask_holes(cv::Mat& mask, const cv::Mat& covered) {
     const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
     const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
     if (x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows) continue;
-    const cv::Rect box = cv::Rect(x - 3, y - 3, w + 6, h + 6) & cv::Rect(0, 0, mask.cols, mask.rows);
+    const cv::Rect box =
+        cv::Rect(x - 3, y - 3, w + 6, h + 6) & cv::Rect(0, 0, mask.cols, mask.rows);
     const cv::Mat comp = labels(box) == l;
     cv::Mat rim;
     cv::dilate(comp, rim, kernel);
@@ -105,7 +112,6 @@ void mask_holes(cv::Mat& mask, const cv::Mat& covered) {
     if (ring > 0 && cv::countNonZero(rim & mask(box)) >= ring / 4) mask(box).setTo(255, comp);
   }
 }
-
 
 void mark_hole_rims(cv::Mat& mask, const cv::Mat& covered) {
   cv::Mat labels, stats, centroids;
@@ -116,7 +122,8 @@ void mark_hole_rims(cv::Mat& mask, const cv::Mat& covered) {
     const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
     const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
     if (x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows) continue;
-    const cv::Rect box = cv::Rect(x - 2, y - 2, w + 4, h + 4) & cv::Rect(0, 0, mask.cols, mask.rows);
+    const cv::Rect box =
+        cv::Rect(x - 2, y - 2, w + 4, h + 4) & cv::Rect(0, 0, mask.cols, mask.rows);
     const cv::Mat comp = labels(box) == l;
     const int area = cv::countNonZero(comp);
     if (cv::countNonZero(comp & mask(box)) * 2 < area) continue;

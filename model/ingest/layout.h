@@ -2,10 +2,9 @@
 // Moving things between two UV layouts of one mesh (for example its atlas and
 // its cylindrical map): points (landmarks) and images (masks). Both layouts
 // are per-corner UVs (Mesh::UV / FUV, OBJ convention) over the same V and F.
-#include <optional>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "model/core/mesh.h"
 

@@ -1,14 +1,14 @@
 #include "model/ingest/rig_sim.h"
 
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <numeric>
 #include <random>
-
-#include <Eigen/Geometry>
-#include <tbb/parallel_for.h>
 
 #include "model/core/error.h"
 #include "model/ingest/cylindrical.h"
@@ -30,15 +30,16 @@ struct Chart {
   int x = 0, y = 0;        // top-left of its rectangle in the atlas, px (gutter included)
 };
 
-const std::array<Eigen::Vector3f, 6> kAxes = {
-    Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(1, 0, 0),  Eigen::Vector3f(-1, 0, 0),
-    Eigen::Vector3f(0, 1, 0), Eigen::Vector3f(0, -1, 0), Eigen::Vector3f(0, 0, -1)};
+const std::array<Eigen::Vector3f, 6> kAxes = {Eigen::Vector3f(0, 0, 1),  Eigen::Vector3f(1, 0, 0),
+                                              Eigen::Vector3f(-1, 0, 0), Eigen::Vector3f(0, 1, 0),
+                                              Eigen::Vector3f(0, -1, 0), Eigen::Vector3f(0, 0, -1)};
 
 // In-plane basis of an axis: e1 x e2 = axis, so front-facing triangles keep
 // their orientation; e2 is "up" in the chart (v up, as OBJ).
 std::pair<Eigen::Vector3f, Eigen::Vector3f> basis(int axis) {
   const Eigen::Vector3f a = kAxes[axis];
-  const Eigen::Vector3f up = std::abs(a.y()) > 0.5f ? Eigen::Vector3f(0, 0, -a.y()) : Eigen::Vector3f(0, 1, 0);
+  const Eigen::Vector3f up =
+      std::abs(a.y()) > 0.5f ? Eigen::Vector3f(0, 0, -a.y()) : Eigen::Vector3f(0, 1, 0);
   const Eigen::Vector3f e1 = up.cross(a).normalized();
   return {e1, a.cross(e1)};
 }
@@ -115,7 +116,8 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
   std::sort(edges.begin(), edges.end());
   std::vector<std::vector<int>> adj(nf);
   for (size_t i = 0; i + 1 < edges.size(); ++i)
-    for (size_t j = i + 1; j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]; ++j) {
+    for (size_t j = i + 1;
+         j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]; ++j) {
       adj[edges[i][2]].push_back(edges[j][2]);
       adj[edges[j][2]].push_back(edges[i][2]);
     }
@@ -126,8 +128,10 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
     for (int f = 0; f < nf; ++f) {
       std::array<int, 6> count{};
       for (int o : adj[f]) ++count[label[o]];
-      const int maj = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
-      if (maj != label[f] && count[maj] >= 2 && fn[f].dot(kAxes[maj]) > opt.min_axis_dot) next[f] = maj;
+      const int maj =
+          static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+      if (maj != label[f] && count[maj] >= 2 && fn[f].dot(kAxes[maj]) > opt.min_axis_dot)
+        next[f] = maj;
     }
     label = next;
   }
@@ -194,8 +198,10 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
     double lo = 0, hi = S / std::sqrt(std::max(area, 1e-6));
     for (int it = 0; it < 30; ++it) {
       const double mid = 0.5 * (lo + hi);
-      if (shelf_pack(rects_at(mid), S, pos)) lo = mid;
-      else hi = mid;
+      if (shelf_pack(rects_at(mid), S, pos))
+        lo = mid;
+      else
+        hi = mid;
     }
     if (!shelf_pack(rects_at(lo), S, pos))
       throw Error("make_atlas: " + std::to_string(charts.size()) + " charts do not fit a " +
@@ -218,7 +224,8 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
         Eigen::Vector2f p[3];
         for (int k = 0; k < 3; ++k) {
           const Eigen::Vector2f q = project(c.axis, mesh.F(f, k));
-          p[k] = Eigen::Vector2f((q.x() - c.lo.x()) * scale + 0.5f, (c.hi.y() - q.y()) * scale + 0.5f);
+          p[k] =
+              Eigen::Vector2f((q.x() - c.lo.x()) * scale + 0.5f, (c.hi.y() - q.y()) * scale + 0.5f);
         }
         bool clash = false;
         rasterise_triangle(p[0], p[1], p[2], w, h, [&](int x, int y, float, float, float) {
@@ -278,7 +285,8 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
     for (int v : used) slot[v] = -1;
   }
   out.mesh.UV.resize(static_cast<Eigen::Index>(uv.size()), 2);
-  for (size_t i = 0; i < uv.size(); ++i) out.mesh.UV.row(static_cast<Eigen::Index>(i)) = uv[i].transpose();
+  for (size_t i = 0; i < uv.size(); ++i)
+    out.mesh.UV.row(static_cast<Eigen::Index>(i)) = uv[i].transpose();
 
   // Re-render the texture into the atlas.
   out.texture = cv::Mat(S, S, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -314,7 +322,8 @@ AtlasFrame make_atlas(const Mesh& mesh_in, const cv::Mat& cylindrical_texture,
             ++n;
           }
         if (n == 0) continue;
-        out.texture.at<cv::Vec3b>(y, x) = to8(sum / static_cast<float>(n) + Eigen::Vector3f::Constant(0.5f));
+        out.texture.at<cv::Vec3b>(y, x) =
+            to8(sum / static_cast<float>(n) + Eigen::Vector3f::Constant(0.5f));
         next.at<uchar>(y, x) = 255;
       }
     known = next;
@@ -332,7 +341,8 @@ std::vector<SimCamera> frontal_rig(const Eigen::Vector3f& centre, const RigOptio
   const int reference = K / 2;
   const float deg = std::numbers::pi_v<float> / 180.f;
   for (int i = 0; i < K; ++i) {
-    const float yaw = K == 1 ? 0.f : (-0.5f * opt.yaw_span_deg + opt.yaw_span_deg * i / (K - 1)) * deg;
+    const float yaw =
+        K == 1 ? 0.f : (-0.5f * opt.yaw_span_deg + opt.yaw_span_deg * i / (K - 1)) * deg;
     const float pitch = (i % 2 ? 6.f : -4.f) * deg;
     const Eigen::Vector3f C =
         centre + opt.distance_mm * Eigen::Vector3f(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
@@ -357,7 +367,9 @@ std::vector<SimCamera> frontal_rig(const Eigen::Vector3f& centre, const RigOptio
         d * 0.0008 * U(rng), d * 0.005 * U(rng);
     c.colour_reference = i == reference;
     if (i != reference)
-      for (int ch = 0; ch < 3; ++ch) s.gain[ch] = 1.f + opt.exposure_spread * (0.06f * U(rng) + (i < reference ? 0.08f : -0.08f));
+      for (int ch = 0; ch < 3; ++ch)
+        s.gain[ch] =
+            1.f + opt.exposure_spread * (0.06f * U(rng) + (i < reference ? 0.08f : -0.08f));
     rig.push_back(s);
   }
   return rig;
@@ -367,7 +379,8 @@ cv::Mat render_camera(const Mesh& mesh_in, const cv::Mat& cylindrical_texture, c
                       const cv::Scalar& background) {
   if (cylindrical_texture.empty() || cylindrical_texture.type() != CV_8UC3)
     throw Error("render_camera: the cylindrical texture must be an 8-bit colour image");
-  if (!mesh_in.has_uv()) throw Error("render_camera: the mesh needs cylindrical texture coordinates");
+  if (!mesh_in.has_uv())
+    throw Error("render_camera: the mesh needs cylindrical texture coordinates");
   const Mesh& mesh = mesh_in;
   const CameraRaster r = rasterise_camera(mesh, sim.camera);
   cv::Mat img(sim.camera.image_size, CV_8UC3, background);

@@ -11,20 +11,19 @@
 //    balance, imaging the textured mesh (the input of hf::ingest::fuse_cameras).
 #include <cstdint>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
-#include "model/core/progress.h"
-#include "model/ingest/cameras.h"
 #include "model/core/cylinder.h"
 #include "model/core/mesh.h"
+#include "model/core/progress.h"
+#include "model/ingest/cameras.h"
 
 namespace hf::ingest {
 
 struct AtlasLayoutOptions {
-  int size = 1024;      // width = height of the atlas texture, px
-  int gutter_px = 4;    // free texels around each chart (filled by dilation)
+  int size = 1024;            // width = height of the atlas texture, px
+  int gutter_px = 4;          // free texels around each chart (filled by dilation)
   float min_axis_dot = 0.2f;  // a face joins a chart only if its normal is this close to the axis
 };
 
@@ -41,13 +40,13 @@ AtlasFrame make_atlas(const Mesh& mesh, const cv::Mat& cylindrical_texture,
                       const Cylinder& cylinder, const AtlasLayoutOptions& options = {});
 
 struct RigOptions {
-  int cameras = 3;                 // K >= 1, spread over the yaw range
-  cv::Size image_size{640, 640};   // px
-  float distance_mm = 450.f;       // from the face centre
-  float yaw_span_deg = 80.f;       // first to last camera, centred on the face
-  float field_mm = 300.f;          // height of the face region that fills the image
-  float distortion = 1.f;          // scales the default mild k1 k2 p1 p2 k3
-  float exposure_spread = 1.f;     // scales the per-camera gain differences (0: all equal)
+  int cameras = 3;                // K >= 1, spread over the yaw range
+  cv::Size image_size{640, 640};  // px
+  float distance_mm = 450.f;      // from the face centre
+  float yaw_span_deg = 80.f;      // first to last camera, centred on the face
+  float field_mm = 300.f;         // height of the face region that fills the image
+  float distortion = 1.f;         // scales the default mild k1 k2 p1 p2 k3
+  float exposure_spread = 1.f;    // scales the per-camera gain differences (0: all equal)
   std::uint64_t seed = 1;
 };
 
@@ -82,8 +81,8 @@ struct VariantOptions {
   ScanVariant variant = ScanVariant::Atlas;
   int atlas_size = 0;  // atlas texture size, px; 0: the cylindrical texture's size
   int gutter_px = 4;
-  RigOptions rig;      // cameras: K, image size, ...; the image size 0 x 0 means
-                       // 1.25 x the texture size
+  RigOptions rig;  // cameras: K, image size, ...; the image size 0 x 0 means
+                   // 1.25 x the texture size
 };
 
 struct VariantSummary {

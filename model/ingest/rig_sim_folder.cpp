@@ -1,7 +1,6 @@
 // rewrite_scan_variant (model/ingest/rig_sim.h): a generated cylindrical scan
 // folder rewritten as its atlas or camera-rig variant.
 #include <algorithm>
-
 #include <nlohmann/json.hpp>
 
 #include "model/core/atomic_file.h"
@@ -42,7 +41,8 @@ VariantSummary rewrite_scan_variant(const std::filesystem::path& dir, const Vari
   }
 
   for (int i = 0; i < scan.num_frames(); ++i) {
-    progress.step(atlas ? "writing atlas frames" : "rendering camera images", double(i) / scan.num_frames());
+    progress.step(atlas ? "writing atlas frames" : "rendering camera images",
+                  double(i) / scan.num_frames());
     const Frame fr = scan.read_frame(i);
     const fs::path mesh_path = fr.files.mesh;
     const std::string stem = mesh_path.stem().string();
@@ -67,9 +67,11 @@ VariantSummary rewrite_scan_variant(const std::filesystem::path& dir, const Vari
           LandmarkSet lm = *scan.landmarks();
           for (Landmark& l : lm.landmarks) {
             // A landmark at the edge of a hole (eye corners) may sit just off the surface.
-            const auto where = locate_uv(cyl, pixel_to_uv(l.px, tex.width, tex.height), 6.f / tex.width);
+            const auto where =
+                locate_uv(cyl, pixel_to_uv(l.px, tex.width, tex.height), 6.f / tex.width);
             if (!where)
-              throw Error(dir.string() + ": landmark \"" + l.name + "\" lies on no triangle of frame 0");
+              throw Error(dir.string() + ": landmark \"" + l.name +
+                          "\" lies on no triangle of frame 0");
             l.px = uv_to_pixel(uv_at(a.mesh, *where), lo.size, lo.size);
           }
           lm.image_width = lm.image_height = lo.size;

@@ -1,9 +1,8 @@
 #pragma once
 // UVs across the cylindrical map's seam (u = 0 = 1, behind the head).
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
-
-#include <Eigen/Core>
 
 #include "model/core/mesh.h"
 

@@ -15,15 +15,18 @@ std::vector<int> unmasked_texels(const cv::Mat& mask) {
   return out;
 }
 
-cv::Mat texels_to_image(const float* values, int channels, const std::vector<int>& texels, int size, float fill) {
+cv::Mat texels_to_image(const float* values, int channels, const std::vector<int>& texels, int size,
+                        float fill) {
   cv::Mat img(size, size, CV_32FC(channels), cv::Scalar::all(fill));
   float* base = img.ptr<float>(0);  // continuous: freshly allocated
   for (std::size_t i = 0; i < texels.size(); ++i)
-    for (int c = 0; c < channels; ++c) base[static_cast<std::size_t>(texels[i]) * channels + c] = values[i * channels + c];
+    for (int c = 0; c < channels; ++c)
+      base[static_cast<std::size_t>(texels[i]) * channels + c] = values[i * channels + c];
   return img;
 }
 
-void image_to_texels(const cv::Mat& image, int channels, const std::vector<int>& texels, float* out) {
+void image_to_texels(const cv::Mat& image, int channels, const std::vector<int>& texels,
+                     float* out) {
   assert(image.type() == CV_32FC(channels));
   const int R = image.cols;
   if (image.isContinuous()) {  // the usual case: no division per texel
@@ -35,7 +38,8 @@ void image_to_texels(const cv::Mat& image, int channels, const std::vector<int>&
     return;
   }
   for (std::size_t i = 0; i < texels.size(); ++i) {
-    const float* p = image.ptr<float>(texels[i] / R) + static_cast<std::size_t>(texels[i] % R) * channels;
+    const float* p =
+        image.ptr<float>(texels[i] / R) + static_cast<std::size_t>(texels[i] % R) * channels;
     for (int c = 0; c < channels; ++c) out[i * channels + c] = p[c];
   }
 }

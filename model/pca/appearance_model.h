@@ -12,12 +12,11 @@
 // and b_k has variance eigenvalues[k] over the training frames.
 // The texels are those of the R x R mean-shape image space (docs/design.md) whose
 // mask value is 0, in row-major order (index y * R + x), ascending.
+#include <Eigen/Core>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "model/geom/encoded_frame.h"
 #include "model/geom/mask.h"
@@ -97,26 +96,26 @@ struct AppearanceModel {
   // L names of the coarse vertices (the tracked landmarks' names, then
   // "steiner N"); empty when the model was built without them.
   std::vector<std::string> landmark_names;
-  cv::Mat mask;            // R x R CV_8UC1, 255 = left out of the model, 0 = modelled
-  std::vector<int> texels; // M unmasked texels, y * R + x, ascending (derived from mask)
+  cv::Mat mask;             // R x R CV_8UC1, 255 = left out of the model, 0 = modelled
+  std::vector<int> texels;  // M unmasked texels, y * R + x, ascending (derived from mask)
   double fps = 30.0;
   Scaling scaling = Scaling::Rigid;
   BlockWeighting weighting = BlockWeighting::EqualVariance;
   BlockWeights weights;
 
-  MatX3f mean_shape;             // L x 3, mm, model coordinates (centred)
-  Eigen::VectorXf mean_height;   // M, mm
-  Eigen::VectorXf mean_texture;  // 3M, BGR interleaved, [0, 1]
-  Eigen::MatrixXf shape_modes;   // 3L x K, mm per unit parameter
-  Eigen::MatrixXf height_modes;  // M x K, mm per unit parameter
-  Eigen::MatrixXf texture_modes; // 3M x K, per unit parameter
-  Eigen::VectorXd eigenvalues;   // K: variance of each parameter over the training frames
+  MatX3f mean_shape;                // L x 3, mm, model coordinates (centred)
+  Eigen::VectorXf mean_height;      // M, mm
+  Eigen::VectorXf mean_texture;     // 3M, BGR interleaved, [0, 1]
+  Eigen::MatrixXf shape_modes;      // 3L x K, mm per unit parameter
+  Eigen::MatrixXf height_modes;     // M x K, mm per unit parameter
+  Eigen::MatrixXf texture_modes;    // 3M x K, per unit parameter
+  Eigen::VectorXd eigenvalues;      // K: variance of each parameter over the training frames
   Eigen::VectorXd all_eigenvalues;  // every non-zero one (at most N - 1), for compactness
   Eigen::Vector3d block_variance = Eigen::Vector3d::Zero();  // unweighted total variance of s, h, t
   std::vector<TrainingFrame> frames;
-  TrainingGram gram;             // empty when not kept
-  MaskedFill masked_fill;        // empty when not prepared (computed on demand then)
-  BuildSource source;            // where it was built from (may be empty)
+  TrainingGram gram;       // empty when not kept
+  MaskedFill masked_fill;  // empty when not prepared (computed on demand then)
+  BuildSource source;      // where it was built from (may be empty)
 
   int num_modes() const { return static_cast<int>(eigenvalues.size()); }
   int num_landmarks() const { return static_cast<int>(mean_shape.rows()); }
@@ -135,7 +134,8 @@ cv::Mat texels_to_image(const float* values, int channels, const std::vector<int
 
 // Gathers an image's unmasked texels into `out` (channels floats per texel).
 // image: R x R CV_32FC(channels).
-void image_to_texels(const cv::Mat& image, int channels, const std::vector<int>& texels, float* out);
+void image_to_texels(const cv::Mat& image, int channels, const std::vector<int>& texels,
+                     float* out);
 
 // A mode's height (M rows of height_modes column k) or texture as an image.
 cv::Mat mode_height_image(const AppearanceModel& model, int k);

@@ -1,18 +1,17 @@
 #include "model/pca/build.h"
 
 #include <fcntl.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <mutex>
 #include <string>
-
-#include <Eigen/Eigenvalues>
-#include <tbb/combinable.h>
-#include <tbb/parallel_for.h>
 
 #include "model/core/error.h"
 
@@ -22,7 +21,8 @@ namespace {
 
 std::string gib(std::size_t bytes) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f GiB", static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
+  std::snprintf(buf, sizeof buf, "%.2f GiB",
+                static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
   return buf;
 }
 
@@ -48,15 +48,16 @@ class TexelStore {
     std::size_t need = expected_rows * row_ * sizeof(float);
     fs::space_info sp = fs::space(folder, ec);
     if (!ec && sp.available < need)
-      throw Error(folder.string() + ": the scratch file for the model's training data needs " + gib(need) +
-                  " but only " + gib(sp.available) +
+      throw Error(folder.string() + ": the scratch file for the model's training data needs " +
+                  gib(need) + " but only " + gib(sp.available) +
                   " are free there; free some space or choose another scratch folder");
     std::string tmpl = (folder / "heightface-pca-XXXXXX").string();
     std::vector<char> name(tmpl.begin(), tmpl.end());
     name.push_back('\0');
     fd_ = ::mkstemp(name.data());
     if (fd_ < 0)
-      throw Error(folder.string() + ": cannot create the scratch file for the model's training data (" +
+      throw Error(folder.string() +
+                  ": cannot create the scratch file for the model's training data (" +
                   std::strerror(errno) + "); choose a writable scratch folder");
     ::unlink(name.data());  // removed by the system when closed, even after a crash
     for (int r = 0; r < rows_; ++r) write_row(r, mem_[r].data());
@@ -87,7 +88,9 @@ class TexelStore {
       while (bytes > 0) {
         ssize_t got = ::pread(fd_, p, bytes, off);
         if (got < 0 && errno == EINTR) continue;
-        if (got <= 0) throw Error(std::string("reading the model's scratch file failed (") + std::strerror(errno) + ")");
+        if (got <= 0)
+          throw Error(std::string("reading the model's scratch file failed (") +
+                      std::strerror(errno) + ")");
         bytes -= static_cast<std::size_t>(got);
         p += got;
         off += got;
@@ -104,8 +107,8 @@ class TexelStore {
       ssize_t put = ::pwrite(fd_, p, bytes, off);
       if (put < 0 && errno == EINTR) continue;
       if (put <= 0)
-        throw Error(std::string("writing the model's scratch file failed (") + std::strerror(errno) +
-                    "); is the disk full?");
+        throw Error(std::string("writing the model's scratch file failed (") +
+                    std::strerror(errno) + "); is the disk full?");
       bytes -= static_cast<std::size_t>(put);
       p += put;
       off += put;
@@ -126,7 +129,8 @@ struct Chunk {
 
 std::vector<Chunk> make_chunks(std::size_t M, int N) {
   // About 16 MiB of doubles per chunk buffer.
-  std::size_t width = std::max<std::size_t>(256, (std::size_t{16} << 20) / (sizeof(double) * std::max(1, N)));
+  std::size_t width =
+      std::max<std::size_t>(256, (std::size_t{16} << 20) / (sizeof(double) * std::max(1, N)));
   std::vector<Chunk> chunks;
   auto add = [&](std::size_t b, std::size_t e, int block) {
     for (std::size_t c = b; c < e; c += width) chunks.push_back({c, std::min(e, c + width), block});
@@ -139,8 +143,8 @@ std::vector<Chunk> make_chunks(std::size_t M, int N) {
 }  // namespace
 
 std::size_t store_bytes(int num_frames, int num_texels) {
-  return static_cast<std::size_t>(std::max(0, num_frames)) * 4u * static_cast<std::size_t>(std::max(0, num_texels)) *
-         sizeof(float);
+  return static_cast<std::size_t>(std::max(0, num_frames)) * 4u *
+         static_cast<std::size_t>(std::max(0, num_texels)) * sizeof(float);
 }
 
 std::size_t default_memory_limit() {
@@ -178,25 +182,30 @@ struct ModelBuilder::Impl {
   std::vector<float> row;
 };
 
-ModelBuilder::ModelBuilder(const geom::CoarseTopology& topology, const cv::Mat& mask, const BuildOptions& options,
-                           int expected_frames)
+ModelBuilder::ModelBuilder(const geom::CoarseTopology& topology, const cv::Mat& mask,
+                           const BuildOptions& options, int expected_frames)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.topology = topology;
   m.options = options;
   const int R = topology.image_size;
-  if (R <= 0) throw Error("model build: the coarse topology's image size is " + std::to_string(R) + "; it must be positive");
+  if (R <= 0)
+    throw Error("model build: the coarse topology's image size is " + std::to_string(R) +
+                "; it must be positive");
   if (mask.empty()) {
     m.mask = cv::Mat::zeros(R, R, CV_8UC1);
   } else {
     if (mask.type() != CV_8UC1 || mask.rows != R || mask.cols != R)
-      throw Error("model build: the mask must be an " + std::to_string(R) + " x " + std::to_string(R) +
-                  " 8-bit single-channel image in mean-shape image space (got " + std::to_string(mask.cols) + " x " +
-                  std::to_string(mask.rows) + ", " + std::to_string(mask.channels()) + " channel(s))");
+      throw Error("model build: the mask must be an " + std::to_string(R) + " x " +
+                  std::to_string(R) +
+                  " 8-bit single-channel image in mean-shape image space (got " +
+                  std::to_string(mask.cols) + " x " + std::to_string(mask.rows) + ", " +
+                  std::to_string(mask.channels()) + " channel(s))");
     m.mask = mask.clone();
   }
   m.texels = unmasked_texels(m.mask);
-  if (m.texels.empty()) throw Error("model build: the mask leaves no texel to model; check the mask image");
+  if (m.texels.empty())
+    throw Error("model build: the mask leaves no texel to model; check the mask image");
   if (topology.mean_px.rows() > 0) m.L = static_cast<int>(topology.mean_px.rows());
   m.limit = options.memory_limit_bytes ? options.memory_limit_bytes : default_memory_limit();
   const std::size_t rowlen = 4 * m.texels.size();
@@ -206,8 +215,9 @@ ModelBuilder::ModelBuilder(const geom::CoarseTopology& topology, const cv::Mat& 
   if (expected_frames > 0) {
     std::size_t need = store_bytes(expected_frames, static_cast<int>(m.texels.size()));
     if (options.storage == Storage::Memory && need > m.limit)
-      throw Error("model build: " + std::to_string(expected_frames) + " frames of " + std::to_string(m.texels.size()) +
-                  " texels x 4 floats need " + gib(need) + " in memory, over the limit of " + gib(m.limit) +
+      throw Error("model build: " + std::to_string(expected_frames) + " frames of " +
+                  std::to_string(m.texels.size()) + " texels x 4 floats need " + gib(need) +
+                  " in memory, over the limit of " + gib(m.limit) +
                   "; use disk storage, a lower resolution or fewer frames");
     if (options.storage == Storage::Disk || (options.storage == Storage::Auto && need > m.limit))
       m.store->to_disk(options.scratch_dir, static_cast<std::size_t>(expected_frames));
@@ -231,26 +241,30 @@ void ModelBuilder::add(const geom::EncodedFrame& f) {
                 std::to_string(m.L) + " (at least 3 are needed)");
   if (f.texture.type() != CV_32FC3 || f.texture.rows != R || f.texture.cols != R)
     throw Error(who + ": its texture must be " + std::to_string(R) + " x " + std::to_string(R) +
-                " CV_32FC3 (got " + std::to_string(f.texture.cols) + " x " + std::to_string(f.texture.rows) +
-                ", type " + std::to_string(f.texture.type()) + ")");
+                " CV_32FC3 (got " + std::to_string(f.texture.cols) + " x " +
+                std::to_string(f.texture.rows) + ", type " + std::to_string(f.texture.type()) +
+                ")");
   if (f.height.type() != CV_32FC1 || f.height.rows != R || f.height.cols != R)
-    throw Error(who + ": its height image must be " + std::to_string(R) + " x " + std::to_string(R) +
-                " CV_32FC1 (got " + std::to_string(f.height.cols) + " x " + std::to_string(f.height.rows) +
-                ", type " + std::to_string(f.height.type()) + ")");
+    throw Error(who + ": its height image must be " + std::to_string(R) + " x " +
+                std::to_string(R) + " CV_32FC1 (got " + std::to_string(f.height.cols) + " x " +
+                std::to_string(f.height.rows) + ", type " + std::to_string(f.height.type()) + ")");
   if (!f.shape3d.allFinite()) throw Error(who + " has a non-finite landmark position");
   const std::size_t M = m.texels.size();
   image_to_texels(f.height, 1, m.texels, m.row.data());
   image_to_texels(f.texture, 3, m.texels, m.row.data() + M);
   for (float v : m.row)
-    if (!std::isfinite(v)) throw Error(who + " has a non-finite height or texture value inside the mask");
+    if (!std::isfinite(v))
+      throw Error(who + " has a non-finite height or texture value inside the mask");
   if (m.options.storage == Storage::Auto && !m.store->on_disk() &&
       store_bytes(m.store->rows() + 1, static_cast<int>(M)) > m.limit)
     m.store->to_disk(m.options.scratch_dir, static_cast<std::size_t>(m.store->rows()) * 2 + 1);
-  if (m.options.storage == Storage::Memory && store_bytes(m.store->rows() + 1, static_cast<int>(M)) > m.limit)
+  if (m.options.storage == Storage::Memory &&
+      store_bytes(m.store->rows() + 1, static_cast<int>(M)) > m.limit)
     throw Error(who + ": the training data would exceed the memory limit of " + gib(m.limit) +
                 "; use disk storage, a lower resolution or fewer frames");
   m.store->append(m.row.data());
-  m.sum += Eigen::Map<const Eigen::VectorXf>(m.row.data(), static_cast<Eigen::Index>(m.row.size())).cast<double>();
+  m.sum += Eigen::Map<const Eigen::VectorXf>(m.row.data(), static_cast<Eigen::Index>(m.row.size()))
+               .cast<double>();
   m.shapes.push_back(f.shape3d);
   m.frame_numbers.push_back(f.frame);
 }
@@ -278,7 +292,8 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
     Ys.row(i) = Eigen::Map<const Eigen::RowVectorXf>(al.aligned[i].data(), 3 * L).cast<double>();
   Eigen::RowVectorXd mean_s = Ys.colwise().mean();
   Ys.rowwise() -= mean_s;
-  model.mean_shape = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(mean_s.data(), L, 3)
+  model.mean_shape = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(
+                         mean_s.data(), L, 3)
                          .cast<float>();
   Eigen::VectorXf mean_img = (m.sum / static_cast<double>(N)).cast<float>();
   model.mean_height = mean_img.head(M);
@@ -291,7 +306,9 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
   struct Acc {
     Eigen::MatrixXd h, t;
   };
-  tbb::combinable<Acc> acc([N] { return Acc{Eigen::MatrixXd::Zero(N, N), Eigen::MatrixXd::Zero(N, N)}; });
+  tbb::combinable<Acc> acc([N] {
+    return Acc{Eigen::MatrixXd::Zero(N, N), Eigen::MatrixXd::Zero(N, N)};
+  });
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   auto load_chunk = [&](const Chunk& c, std::vector<float>& buf, Eigen::MatrixXd& X) {
@@ -301,9 +318,10 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
     Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> F(
         buf.data(), N, static_cast<Eigen::Index>(w));
     X = F.cast<double>();
-    X.rowwise() -= mean_img.segment(static_cast<Eigen::Index>(c.begin), static_cast<Eigen::Index>(w))
-                       .cast<double>()
-                       .transpose();
+    X.rowwise() -=
+        mean_img.segment(static_cast<Eigen::Index>(c.begin), static_cast<Eigen::Index>(w))
+            .cast<double>()
+            .transpose();
   };
   auto tick = [&](const char* stage) {
     std::size_t d = ++done;
@@ -337,10 +355,12 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
   const double power[3] = {mean_s.squaredNorm(), mean_img.head(M).cast<double>().squaredNorm(),
                            mean_img.tail(3 * M).cast<double>().squaredNorm()};
   bool constant[3];
-  for (int b = 0; b < 3; ++b) constant[b] = !(model.block_variance[b] > std::max(1e-30, 1e-10 * power[b]));
+  for (int b = 0; b < 3; ++b)
+    constant[b] = !(model.block_variance[b] > std::max(1e-30, 1e-10 * power[b]));
   if (constant[0] && constant[1] && constant[2])
     throw Error("model build: the " + std::to_string(N) +
-                " training frames are all identical (no variance beyond rounding); there is nothing to model, "
+                " training frames are all identical (no variance beyond rounding); there is "
+                "nothing to model, "
                 "use a sequence in which the face moves");
   if (m.options.weighting == BlockWeighting::EqualVariance) {
     auto w = [&](int b) { return constant[b] ? 0.0 : 1.0 / std::sqrt(model.block_variance[b]); };
@@ -351,31 +371,39 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
       throw Error("model build: block weights must not be negative");
   }
   const BlockWeights& w = model.weights;
-  Eigen::MatrixXd G = w.shape * w.shape * model.gram.shape + w.height * w.height * model.gram.height +
+  Eigen::MatrixXd G = w.shape * w.shape * model.gram.shape +
+                      w.height * w.height * model.gram.height +
                       w.texture * w.texture * model.gram.texture;
 
   // 4. PCA of the N x N Gram (snapshot method): G = V diag(lambda) V^T.
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G);
-  if (es.info() != Eigen::Success) throw Error("model build: the eigen-decomposition of the Gram matrix failed");
+  if (es.info() != Eigen::Success)
+    throw Error("model build: the eigen-decomposition of the Gram matrix failed");
   Eigen::VectorXd lam = es.eigenvalues().reverse();
   Eigen::MatrixXd V = es.eigenvectors().rowwise().reverse();
   const double lmax = std::max(lam.size() ? lam[0] : 0.0, 0.0);
   int rank = 0;
-  while (rank < std::min<int>(N - 1, static_cast<int>(lam.size())) && lam[rank] > lmax * 1e-12 && lam[rank] > 1e-300)
+  while (rank < std::min<int>(N - 1, static_cast<int>(lam.size())) && lam[rank] > lmax * 1e-12 &&
+         lam[rank] > 1e-300)
     ++rank;
   if (rank == 0)
-    throw Error("model build: the training frames are all identical (zero variance); there is nothing to model, "
-                "use a sequence in which the face moves");
+    throw Error(
+        "model build: the training frames are all identical (zero variance); there is nothing to "
+        "model, "
+        "use a sequence in which the face moves");
   model.all_eigenvalues = lam.head(rank) / dof;
   const int K = select_modes(model.all_eigenvalues, m.options.modes, m.options.variance_fraction);
   model.eigenvalues = model.all_eigenvalues.head(K);
 
-  std::size_t mode_bytes = static_cast<std::size_t>(K) * static_cast<std::size_t>(3 * L + 4 * M) * sizeof(float);
-  std::size_t resident = mode_bytes + (m.store->on_disk() ? 0 : store_bytes(N, static_cast<int>(M)));
+  std::size_t mode_bytes =
+      static_cast<std::size_t>(K) * static_cast<std::size_t>(3 * L + 4 * M) * sizeof(float);
+  std::size_t resident =
+      mode_bytes + (m.store->on_disk() ? 0 : store_bytes(N, static_cast<int>(M)));
   if (resident > m.limit)
-    throw Error("model build: " + std::to_string(K) + " modes of " + std::to_string(M) + " texels need " +
-                gib(mode_bytes) + " (" + gib(resident) + " with the training data), over the memory limit of " +
-                gib(m.limit) + "; keep fewer modes (--modes or --variance) or lower the resolution");
+    throw Error("model build: " + std::to_string(K) + " modes of " + std::to_string(M) +
+                " texels need " + gib(mode_bytes) + " (" + gib(resident) +
+                " with the training data), over the memory limit of " + gib(m.limit) +
+                "; keep fewer modes (--modes or --variance) or lower the resolution");
 
   // 5. Modes: Phi_b = Y_b^T A with A = V_K diag(lambda_K)^(-1/2).
   Eigen::MatrixXd A = V.leftCols(K) * lam.head(K).cwiseSqrt().cwiseInverse().asDiagonal();
@@ -403,7 +431,8 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
     TrainingFrame& t = model.frames[j];
     t.frame = m.frame_numbers[j];
     t.pose = al.poses[j];
-    Eigen::VectorXd b = (V.row(j).head(K).transpose().array() * lam.head(K).cwiseSqrt().array()).matrix();
+    Eigen::VectorXd b =
+        (V.row(j).head(K).transpose().array() * lam.head(K).cwiseSqrt().array()).matrix();
     t.params = b.cast<float>();
     t.residual = std::max(0.0, G(j, j) - b.squaredNorm());
   }
@@ -412,8 +441,8 @@ AppearanceModel ModelBuilder::build(const Progress& progress) {
 }
 
 AppearanceModel build_model(const geom::CoarseTopology& topology, const cv::Mat& mask,
-                            const std::vector<geom::EncodedFrame>& frames, const BuildOptions& options,
-                            const Progress& progress) {
+                            const std::vector<geom::EncodedFrame>& frames,
+                            const BuildOptions& options, const Progress& progress) {
   ModelBuilder b(topology, mask, options, static_cast<int>(frames.size()));
   for (const auto& f : frames) b.add(f);
   return b.build(progress);

@@ -56,8 +56,8 @@ class ModelBuilder {
   // Mat models every texel).
   // expected_frames, when known (> 0), lets the memory check happen now.
   // Throws hf::Error for inconsistent inputs or when the data cannot fit.
-  ModelBuilder(const geom::CoarseTopology& topology, const cv::Mat& mask, const BuildOptions& options,
-               int expected_frames = 0);
+  ModelBuilder(const geom::CoarseTopology& topology, const cv::Mat& mask,
+               const BuildOptions& options, int expected_frames = 0);
   ~ModelBuilder();
   ModelBuilder(const ModelBuilder&) = delete;
   ModelBuilder& operator=(const ModelBuilder&) = delete;

@@ -1,5 +1,8 @@
 #include "model/pca/evaluate.h"
 
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -7,9 +10,6 @@
 #include <mutex>
 #include <random>
 #include <string>
-
-#include <Eigen/Eigenvalues>
-#include <tbb/parallel_for.h>
 
 #include "model/core/error.h"
 
@@ -27,7 +27,9 @@ Eig eig_desc(const Eigen::MatrixXd& G, int max_rank) {
   Eigen::MatrixXd V = es.eigenvectors().rowwise().reverse();
   const double lmax = lam.size() ? std::max(lam[0], 0.0) : 0.0;
   int r = 0;
-  while (r < std::min<int>(max_rank, static_cast<int>(lam.size())) && lam[r] > lmax * 1e-12 && lam[r] > 1e-300) ++r;
+  while (r < std::min<int>(max_rank, static_cast<int>(lam.size())) && lam[r] > lmax * 1e-12 &&
+         lam[r] > 1e-300)
+    ++r;
   return {lam.head(r), V.leftCols(r)};
 }
 
@@ -46,9 +48,12 @@ double BlockError::texture_psnr_db() const {
 
 Evaluation evaluate(const AppearanceModel& m, const EvalOptions& o, const Progress& progress) {
   if (m.gram.empty())
-    throw Error("evaluation needs the model's training Gram matrices (gram.bin), and this model has none; rebuild it");
+    throw Error(
+        "evaluation needs the model's training Gram matrices (gram.bin), and this model has none; "
+        "rebuild it");
   const int N = m.gram.num_frames();
-  if (N < 3) throw Error("evaluation needs at least 3 training frames, the model has " + std::to_string(N));
+  if (N < 3)
+    throw Error("evaluation needs at least 3 training frames, the model has " + std::to_string(N));
   const int L = m.num_landmarks(), M = m.num_texels();
   const std::array<const Eigen::MatrixXd*, 3> H = {&m.gram.shape, &m.gram.height, &m.gram.texture};
   const Eigen::Vector3d w2(m.weights.shape * m.weights.shape, m.weights.height * m.weights.height,
@@ -90,7 +95,8 @@ Evaluation evaluate(const AppearanceModel& m, const EvalOptions& o, const Progre
   progress.step("evaluating", 0.05);
 
   // --- generalisation: leave one out ---
-  std::vector<std::vector<Eigen::Vector3d>> loo(N, std::vector<Eigen::Vector3d>(kmax, Eigen::Vector3d::Zero()));
+  std::vector<std::vector<Eigen::Vector3d>> loo(
+      N, std::vector<Eigen::Vector3d>(kmax, Eigen::Vector3d::Zero()));
   std::atomic<int> done{0};
   std::mutex pm;
   tbb::parallel_for(0, N, [&](int i) {
@@ -153,7 +159,8 @@ Evaluation evaluate(const AppearanceModel& m, const EvalOptions& o, const Progre
   // --- specificity ---
   // b ~ N(0, lambda / (N - 1)); sample = sum_k b_k phi_k with phi_k's block b
   // Y_b^T a_k, a_k = v_k / sqrt(lambda_k). Distances via Q_b = A^T H_b A and C_b = A^T H_b.
-  Eigen::MatrixXd A = full.V.leftCols(kmax) * full.lam.head(kmax).cwiseSqrt().cwiseInverse().asDiagonal();
+  Eigen::MatrixXd A =
+      full.V.leftCols(kmax) * full.lam.head(kmax).cwiseSqrt().cwiseInverse().asDiagonal();
   std::vector<Eigen::MatrixXd> Q(3), C(3);
   for (int b = 0; b < 3; ++b) {
     C[b] = A.transpose() * *H[b];  // kmax x N

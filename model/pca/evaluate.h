@@ -25,22 +25,23 @@ struct BlockError {
 };
 
 struct EvalOptions {
-  int max_modes = 30;        // curves for 1..max_modes modes (at most the data's rank)
-  int samples = 200;         // specificity: random parameter vectors per mode count
-  std::uint64_t seed = 1;    // specificity's random numbers
+  int max_modes = 30;      // curves for 1..max_modes modes (at most the data's rank)
+  int samples = 200;       // specificity: random parameter vectors per mode count
+  std::uint64_t seed = 1;  // specificity's random numbers
 };
 
 struct Evaluation {
   int num_frames = 0;
-  std::vector<int> modes;               // 1..k_max
-  std::vector<double> compactness;      // [k-1]: fraction of the total variance in the first k modes
+  std::vector<int> modes;           // 1..k_max
+  std::vector<double> compactness;  // [k-1]: fraction of the total variance in the first k modes
   std::vector<BlockError> generalisation;  // leave-one-out: RMS over frames of the error of
                                            // reconstructing frame i by a model built without it
-  std::vector<BlockError> specificity;  // mean over random samples b ~ N(0, eigenvalues) of the
-                                        // distance to the nearest training frame (nearest by the
-                                        // weighted distance)
-  std::vector<BlockError> reconstruction;  // RMS over training frames of their k-mode reconstruction
-                                           // error against their encoded state vector
+  std::vector<BlockError> specificity;     // mean over random samples b ~ N(0, eigenvalues) of the
+                                           // distance to the nearest training frame (nearest by the
+                                           // weighted distance)
+  std::vector<BlockError>
+      reconstruction;  // RMS over training frames of their k-mode reconstruction
+                       // error against their encoded state vector
 };
 
 // Computes every curve. Needs the model's TrainingGram (hf::Error otherwise)

@@ -27,7 +27,8 @@ bool same_substitute_options(const geom::SubstituteOptions& a, const geom::Subst
          a.pupil_colour == b.pupil_colour && a.lid_shadow_px == b.lid_shadow_px;
 }
 
-MaskedFill prepare_masked_fill(const AppearanceModel& m, const geom::SubstituteOptions& o, const Progress& progress) {
+MaskedFill prepare_masked_fill(const AppearanceModel& m, const geom::SubstituteOptions& o,
+                               const Progress& progress) {
   progress.step("renderer data", 0.0);
   MaskedFill out;
   const int R = m.image_size(), K = m.num_modes();
@@ -84,7 +85,8 @@ MaskedFill prepare_masked_fill(const AppearanceModel& m, const geom::SubstituteO
   return out;
 }
 
-bool masked_fill_matches(const MaskedFill& f, const AppearanceModel& m, const geom::SubstituteOptions& o) {
+bool masked_fill_matches(const MaskedFill& f, const AppearanceModel& m,
+                         const geom::SubstituteOptions& o) {
   if (f.empty() || !same_substitute_options(f.options, o)) return false;
   const int R = m.image_size(), K = m.num_modes(), T = f.num_texels();
   if (f.height.rows() != T || f.height.cols() != K + 1 || f.texture.rows() != 3 * T ||
@@ -112,7 +114,8 @@ void apply_masked_fill(const MaskedFill& f, int column, cv::Mat& height, cv::Mat
     CV_Assert(texture.type() == CV_32FC3 && texture.isContinuous());
     float* t = texture.ptr<float>(0);
     for (int i = 0; i < T; ++i)
-      for (int c = 0; c < 3; ++c) t[3 * static_cast<std::size_t>(f.texels[i]) + c] = f.texture(3 * i + c, column);
+      for (int c = 0; c < 3; ++c)
+        t[3 * static_cast<std::size_t>(f.texels[i]) + c] = f.texture(3 * i + c, column);
   }
 }
 
@@ -121,7 +124,8 @@ void substitute_maps(const MaskedFill& f, int R, cv::Mat& colour, cv::Mat& heigh
   height_offset = cv::Mat::zeros(R, R, CV_32FC1);
   for (int i = 0; i < f.num_texels(); ++i) {
     const int y = f.texels[i] / R, x = f.texels[i] % R;
-    colour.at<cv::Vec4f>(y, x) = {f.substitute(i, 0), f.substitute(i, 1), f.substitute(i, 2), f.substitute(i, 3)};
+    colour.at<cv::Vec4f>(y, x) = {f.substitute(i, 0), f.substitute(i, 1), f.substitute(i, 2),
+                                  f.substitute(i, 3)};
     height_offset.at<float>(y, x) = f.substitute(i, 4);
   }
 }

@@ -30,7 +30,8 @@ inline constexpr int kMaskedFillVersion = 1;
 // image axis (geom::mm_per_texel_xy). A model without a mask or without regions gives a
 // prepared fill with no texels. CPU cost: (K + 1) * 4 + 8 harmonic fills of the
 // R x R image per region. Progress stage "renderer data".
-MaskedFill prepare_masked_fill(const AppearanceModel& model, const geom::SubstituteOptions& options = {},
+MaskedFill prepare_masked_fill(const AppearanceModel& model,
+                               const geom::SubstituteOptions& options = {},
                                const Progress& progress = no_progress());
 
 // Whether `fill` was prepared for this model's mask (same size, same masked
@@ -40,7 +41,8 @@ bool masked_fill_matches(const MaskedFill& fill, const AppearanceModel& model,
 
 // model.masked_fill when it matches (masked_fill_matches), else a freshly
 // prepared one (the slow path for old model folders and edited masks).
-MaskedFill masked_fill_for(const AppearanceModel& model, const geom::SubstituteOptions& options = {});
+MaskedFill masked_fill_for(const AppearanceModel& model,
+                           const geom::SubstituteOptions& options = {});
 
 // Writes column `column` of the fill (0: the mean, k + 1: mode k) into the
 // image's texels: height R x R CV_32FC1, texture R x R CV_32FC3 (either may
@@ -49,7 +51,8 @@ void apply_masked_fill(const MaskedFill& fill, int column, cv::Mat& height, cv::
 
 // The substitute as R x R images: colour CV_32FC4 (c_b, c_g, c_r, a) and
 // height offset CV_32FC1; identity (0, 0, 0, 1) and 0 outside the fill's texels.
-void substitute_maps(const MaskedFill& fill, int image_size, cv::Mat& colour, cv::Mat& height_offset);
+void substitute_maps(const MaskedFill& fill, int image_size, cv::Mat& colour,
+                     cv::Mat& height_offset);
 
 // Field-by-field equality of two SubstituteOptions.
 bool same_substitute_options(const geom::SubstituteOptions& a, const geom::SubstituteOptions& b);

@@ -2,20 +2,18 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <cassert>
 #include <cerrno>
-#include <cstdio>
-
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
-#include <random>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <tbb/parallel_for.h>
+#include <random>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -50,10 +48,16 @@ json rows_json(const M& m) {
   return a;
 }
 
-json vec_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-json vec_json(const Eigen::VectorXf& v) { return std::vector<float>(v.data(), v.data() + v.size()); }
+json vec_json(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+json vec_json(const Eigen::VectorXf& v) {
+  return std::vector<float>(v.data(), v.data() + v.size());
+}
 
-json ref_json(const ImageRef& r) { return {{"file", r.file}, {"scale", r.scale}, {"offset", r.offset}}; }
+json ref_json(const ImageRef& r) {
+  return {{"file", r.file}, {"scale", r.scale}, {"offset", r.offset}};
+}
 
 void write_gram(const fs::path& path, const TrainingGram& g) {
   const int32_t n = g.num_frames(), blocks = 3;
@@ -62,7 +66,8 @@ void write_gram(const fs::path& path, const TrainingGram& g) {
   bytes.append(reinterpret_cast<const char*>(&blocks), 4);
   for (const Eigen::MatrixXd* m : {&g.shape, &g.height, &g.texture}) {
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = *m;
-    bytes.append(reinterpret_cast<const char*>(r.data()), sizeof(double) * static_cast<std::size_t>(r.size()));
+    bytes.append(reinterpret_cast<const char*>(r.data()),
+                 sizeof(double) * static_cast<std::size_t>(r.size()));
   }
   write_file_atomic(path, bytes);
 }
@@ -70,11 +75,16 @@ void write_gram(const fs::path& path, const TrainingGram& g) {
 json colour_json(const cv::Vec3f& c) { return {c[0], c[1], c[2]}; }
 
 json substitute_json(const geom::SubstituteOptions& o) {
-  return {{"mouth_depth_mm", o.mouth_depth_mm},       {"mouth_ramp_px", o.mouth_ramp_px},
-          {"mouth_colour", colour_json(o.mouth_colour)}, {"eyeball_radius_mm", o.eyeball_radius_mm},
-          {"iris_fraction", o.iris_fraction},         {"pupil_fraction", o.pupil_fraction},
-          {"sclera_colour", colour_json(o.sclera_colour)}, {"iris_colour", colour_json(o.iris_colour)},
-          {"pupil_colour", colour_json(o.pupil_colour)}, {"lid_shadow_px", o.lid_shadow_px}};
+  return {{"mouth_depth_mm", o.mouth_depth_mm},
+          {"mouth_ramp_px", o.mouth_ramp_px},
+          {"mouth_colour", colour_json(o.mouth_colour)},
+          {"eyeball_radius_mm", o.eyeball_radius_mm},
+          {"iris_fraction", o.iris_fraction},
+          {"pupil_fraction", o.pupil_fraction},
+          {"sclera_colour", colour_json(o.sclera_colour)},
+          {"iris_colour", colour_json(o.iris_colour)},
+          {"pupil_colour", colour_json(o.pupil_colour)},
+          {"lid_shadow_px", o.lid_shadow_px}};
 }
 
 template <class T>
@@ -130,7 +140,8 @@ struct Reader {
   const json& array(const json& j, const std::string& what, std::size_t size) const {
     if (!j.is_array()) fail(what + " must be an array");
     if (size != static_cast<std::size_t>(-1) && j.size() != size)
-      fail(what + " has " + std::to_string(j.size()) + " entries, expected " + std::to_string(size));
+      fail(what + " has " + std::to_string(j.size()) + " entries, expected " +
+           std::to_string(size));
     return j;
   }
   // A rows x cols array of arrays of numbers into an Eigen matrix.
@@ -139,7 +150,8 @@ struct Reader {
     array(j, what, rows);
     out.resize(static_cast<Eigen::Index>(j.size()), cols);
     for (std::size_t i = 0; i < j.size(); ++i) {
-      const json& r = array(j[i], what + "[" + std::to_string(i) + "]", static_cast<std::size_t>(cols));
+      const json& r =
+          array(j[i], what + "[" + std::to_string(i) + "]", static_cast<std::size_t>(cols));
       for (int c = 0; c < cols; ++c)
         out(static_cast<Eigen::Index>(i), c) =
             static_cast<typename M::Scalar>(number(r[static_cast<std::size_t>(c)], what));
@@ -175,13 +187,15 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     rd.fail("this is not a Heightface model (\"format\" must be \"heightface-model\")");
   int version = rd.integer(rd.field(j, "version", ""), "\"version\"");
   if (version != kModelFormatVersion)
-    rd.fail("model format version " + std::to_string(version) + " is not supported (this build reads version " +
-            std::to_string(kModelFormatVersion) + "); rebuild the model with this version of heightface-cli");
+    rd.fail("model format version " + std::to_string(version) +
+            " is not supported (this build reads version " + std::to_string(kModelFormatVersion) +
+            "); rebuild the model with this version of heightface-cli");
 
   ModelHeader h;
   AppearanceModel& m = h.model;
   const int R = rd.integer(rd.field(j, "image_size", ""), "\"image_size\"");
-  if (R < 1 || R > 16384) rd.fail("\"image_size\" " + std::to_string(R) + " is out of range (1..16384)");
+  if (R < 1 || R > 16384)
+    rd.fail("\"image_size\" " + std::to_string(R) + " is out of range (1..16384)");
   const int L = rd.integer(rd.field(j, "num_landmarks", ""), "\"num_landmarks\"");
   const int K = rd.integer(rd.field(j, "num_modes", ""), "\"num_modes\"");
   const int N = rd.integer(rd.field(j, "num_frames", ""), "\"num_frames\"");
@@ -189,74 +203,98 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
   if (L < 3) rd.fail("\"num_landmarks\" must be at least 3");
   if (K < 0 || N < 0) rd.fail("\"num_modes\" and \"num_frames\" must not be negative");
   if (h.num_texels < 1 || static_cast<int64_t>(h.num_texels) > static_cast<int64_t>(R) * R)
-    rd.fail("\"num_texels\" " + std::to_string(h.num_texels) + " does not fit an image of " + std::to_string(R) + "^2");
+    rd.fail("\"num_texels\" " + std::to_string(h.num_texels) + " does not fit an image of " +
+            std::to_string(R) + "^2");
   m.fps = rd.number(rd.field(j, "fps", ""), "\"fps\"");
 
   const json& topo = rd.field(j, "topology", "");
   m.topology.image_size = R;
-  const json& tris = rd.array(rd.field(topo, "triangles", "topology"), "topology.triangles", static_cast<std::size_t>(-1));
+  const json& tris = rd.array(rd.field(topo, "triangles", "topology"), "topology.triangles",
+                              static_cast<std::size_t>(-1));
   rd.matrix(tris, "topology.triangles", tris.size(), 3, m.topology.triangles);
-  if (m.topology.triangles.size() && (m.topology.triangles.minCoeff() < 0 || m.topology.triangles.maxCoeff() >= L))
+  if (m.topology.triangles.size() &&
+      (m.topology.triangles.minCoeff() < 0 || m.topology.triangles.maxCoeff() >= L))
     rd.fail("topology.triangles index a landmark outside 0.." + std::to_string(L - 1));
-  rd.matrix(rd.field(topo, "mean_px", "topology"), "topology.mean_px", static_cast<std::size_t>(L), 2,
-            m.topology.mean_px);
-  rd.matrix(rd.field(topo, "mean_img", "topology"), "topology.mean_img", static_cast<std::size_t>(L), 2,
-            m.topology.mean_img);
+  rd.matrix(rd.field(topo, "mean_px", "topology"), "topology.mean_px", static_cast<std::size_t>(L),
+            2, m.topology.mean_px);
+  rd.matrix(rd.field(topo, "mean_img", "topology"), "topology.mean_img",
+            static_cast<std::size_t>(L), 2, m.topology.mean_img);
   if (auto names = j.find("landmark_names"); names != j.end() && !names->is_null()) {
     const json& a = rd.array(*names, "landmark_names", static_cast<std::size_t>(L));
     for (std::size_t l = 0; l < a.size(); ++l)
       m.landmark_names.push_back(rd.string(a[l], "landmark_names[" + std::to_string(l) + "]"));
   }
-  if (auto rs = topo.find("ray_smoothing"); rs != topo.end()) {  // absent: written before the rays were smoothed
+  if (auto rs = topo.find("ray_smoothing");
+      rs != topo.end()) {  // absent: written before the rays were smoothed
     m.topology.ray_smoothing = rd.integer(*rs, "topology.ray_smoothing");
     if (m.topology.ray_smoothing < 0 || m.topology.ray_smoothing > 16)
-      rd.fail("\"topology.ray_smoothing\" " + std::to_string(m.topology.ray_smoothing) + " is out of range (0..16)");
+      rd.fail("\"topology.ray_smoothing\" " + std::to_string(m.topology.ray_smoothing) +
+              " is out of range (0..16)");
   }
 
   const json& al = rd.field(j, "alignment", "");
   std::string sc = rd.string(rd.field(al, "scaling", "alignment"), "alignment.scaling");
-  if (sc == "rigid") m.scaling = Scaling::Rigid;
-  else if (sc == "similarity") m.scaling = Scaling::Similarity;
-  else rd.fail("alignment.scaling must be \"rigid\" or \"similarity\"");
+  if (sc == "rigid")
+    m.scaling = Scaling::Rigid;
+  else if (sc == "similarity")
+    m.scaling = Scaling::Similarity;
+  else
+    rd.fail("alignment.scaling must be \"rigid\" or \"similarity\"");
 
   const json& bw = rd.field(j, "block_weights", "");
   std::string wt = rd.string(rd.field(bw, "weighting", "block_weights"), "block_weights.weighting");
-  if (wt == "equal_variance") m.weighting = BlockWeighting::EqualVariance;
-  else if (wt == "manual") m.weighting = BlockWeighting::Manual;
-  else rd.fail("block_weights.weighting must be \"equal_variance\" or \"manual\"");
+  if (wt == "equal_variance")
+    m.weighting = BlockWeighting::EqualVariance;
+  else if (wt == "manual")
+    m.weighting = BlockWeighting::Manual;
+  else
+    rd.fail("block_weights.weighting must be \"equal_variance\" or \"manual\"");
   m.weights.shape = rd.number(rd.field(bw, "shape", "block_weights"), "block_weights.shape");
   m.weights.height = rd.number(rd.field(bw, "height", "block_weights"), "block_weights.height");
   m.weights.texture = rd.number(rd.field(bw, "texture", "block_weights"), "block_weights.texture");
-  if (m.weights.shape < 0 || m.weights.height < 0 || m.weights.texture < 0) rd.fail("block weights must not be negative");
+  if (m.weights.shape < 0 || m.weights.height < 0 || m.weights.texture < 0)
+    rd.fail("block weights must not be negative");
   const json& bv = rd.field(j, "block_variance", "");
-  m.block_variance = {rd.number(rd.field(bv, "shape", "block_variance"), "block_variance.shape"),
-                      rd.number(rd.field(bv, "height", "block_variance"), "block_variance.height"),
-                      rd.number(rd.field(bv, "texture", "block_variance"), "block_variance.texture")};
+  m.block_variance = {
+      rd.number(rd.field(bv, "shape", "block_variance"), "block_variance.shape"),
+      rd.number(rd.field(bv, "height", "block_variance"), "block_variance.height"),
+      rd.number(rd.field(bv, "texture", "block_variance"), "block_variance.texture")};
 
-  rd.matrix(rd.field(j, "mean_shape", ""), "mean_shape", static_cast<std::size_t>(L), 3, m.mean_shape);
-  const json& sm = rd.array(rd.field(j, "shape_modes", ""), "shape_modes", static_cast<std::size_t>(K));
+  rd.matrix(rd.field(j, "mean_shape", ""), "mean_shape", static_cast<std::size_t>(L), 3,
+            m.mean_shape);
+  const json& sm =
+      rd.array(rd.field(j, "shape_modes", ""), "shape_modes", static_cast<std::size_t>(K));
   m.shape_modes.resize(3 * L, K);
   for (int k = 0; k < K; ++k) {
     MatX3f d;
-    rd.matrix(sm[static_cast<std::size_t>(k)], "shape_modes[" + std::to_string(k) + "]", static_cast<std::size_t>(L), 3, d);
+    rd.matrix(sm[static_cast<std::size_t>(k)], "shape_modes[" + std::to_string(k) + "]",
+              static_cast<std::size_t>(L), 3, d);
     m.shape_modes.col(k) = Eigen::Map<const Eigen::VectorXf>(d.data(), 3 * L);
   }
-  m.eigenvalues = rd.vector(rd.field(j, "eigenvalues", ""), "eigenvalues", static_cast<std::size_t>(K));
-  m.all_eigenvalues = rd.vector(rd.field(j, "all_eigenvalues", ""), "all_eigenvalues", static_cast<std::size_t>(-1));
-  if (m.all_eigenvalues.size() < K) rd.fail("all_eigenvalues has fewer entries than there are modes");
-  if (m.all_eigenvalues.size() && m.all_eigenvalues.minCoeff() < 0) rd.fail("eigenvalues must not be negative");
+  m.eigenvalues =
+      rd.vector(rd.field(j, "eigenvalues", ""), "eigenvalues", static_cast<std::size_t>(K));
+  m.all_eigenvalues = rd.vector(rd.field(j, "all_eigenvalues", ""), "all_eigenvalues",
+                                static_cast<std::size_t>(-1));
+  if (m.all_eigenvalues.size() < K)
+    rd.fail("all_eigenvalues has fewer entries than there are modes");
+  if (m.all_eigenvalues.size() && m.all_eigenvalues.minCoeff() < 0)
+    rd.fail("eigenvalues must not be negative");
   for (int k = 0; k < K; ++k)
-    if (m.eigenvalues[k] != m.all_eigenvalues[k]) rd.fail("eigenvalues must be the first num_modes of all_eigenvalues");
+    if (m.eigenvalues[k] != m.all_eigenvalues[k])
+      rd.fail("eigenvalues must be the first num_modes of all_eigenvalues");
 
   h.mask_file = rd.string(rd.field(j, "mask", ""), "\"mask\"");
   const json& im = rd.field(j, "images", "");
   h.mean_texture = rd.ref(rd.field(im, "mean_texture", "images"), "images.mean_texture");
   h.mean_height = rd.ref(rd.field(im, "mean_height", "images"), "images.mean_height");
-  const json& modes = rd.array(rd.field(im, "modes", "images"), "images.modes", static_cast<std::size_t>(K));
+  const json& modes =
+      rd.array(rd.field(im, "modes", "images"), "images.modes", static_cast<std::size_t>(K));
   for (int k = 0; k < K; ++k) {
     std::string w = "images.modes[" + std::to_string(k) + "]";
-    h.mode_texture.push_back(rd.ref(rd.field(modes[static_cast<std::size_t>(k)], "texture", w), w + ".texture"));
-    h.mode_height.push_back(rd.ref(rd.field(modes[static_cast<std::size_t>(k)], "height", w), w + ".height"));
+    h.mode_texture.push_back(
+        rd.ref(rd.field(modes[static_cast<std::size_t>(k)], "texture", w), w + ".texture"));
+    h.mode_height.push_back(
+        rd.ref(rd.field(modes[static_cast<std::size_t>(k)], "height", w), w + ".height"));
   }
 
   const json& frames = rd.array(rd.field(j, "frames", ""), "frames", static_cast<std::size_t>(N));
@@ -274,29 +312,35 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     t.pose.t = rd.vector(rd.field(p, "translation", w + ".pose"), w + ".pose.translation", 3);
     t.pose.scale = rd.number(rd.field(p, "scale", w + ".pose"), w + ".pose.scale");
     if (!(t.pose.scale > 0)) rd.fail(w + ".pose.scale must be positive");
-    t.params = rd.vector(rd.field(f, "params", w), w + ".params", static_cast<std::size_t>(K)).cast<float>();
+    t.params = rd.vector(rd.field(f, "params", w), w + ".params", static_cast<std::size_t>(K))
+                   .cast<float>();
     t.residual = rd.number(rd.field(f, "residual", w), w + ".residual");
     m.frames.push_back(std::move(t));
   }
-  if (auto g = j.find("gram"); g != j.end() && !g->is_null()) h.gram_file = rd.string(rd.field(*g, "file", "gram"), "gram.file");
+  if (auto g = j.find("gram"); g != j.end() && !g->is_null())
+    h.gram_file = rd.string(rd.field(*g, "file", "gram"), "gram.file");
   if (auto f = j.find("masked_fill"); f != j.end() && !f->is_null()) {
     h.masked_fill_file = rd.string(rd.field(*f, "file", "masked_fill"), "masked_fill.file");
     if (h.masked_fill_file.empty() || h.masked_fill_file.find("..") != std::string::npos ||
         h.masked_fill_file[0] == '/')
       rd.fail("masked_fill.file must be a relative path inside the model folder");
     h.masked_fill_texels = rd.integer(rd.field(*f, "texels", "masked_fill"), "masked_fill.texels");
-    if (rd.integer(rd.field(*f, "version", "masked_fill"), "masked_fill.version") != kMaskedFillVersion)
+    if (rd.integer(rd.field(*f, "version", "masked_fill"), "masked_fill.version") !=
+        kMaskedFillVersion)
       h.masked_fill_file.clear();  // made another way: ignored (computed when needed)
-    if (h.masked_fill_texels < 0 || static_cast<int64_t>(h.masked_fill_texels) > static_cast<int64_t>(R) * R)
+    if (h.masked_fill_texels < 0 ||
+        static_cast<int64_t>(h.masked_fill_texels) > static_cast<int64_t>(R) * R)
       rd.fail("masked_fill.texels is out of range");
     const json& so = rd.field(*f, "options", "masked_fill");
     auto num = [&](const char* key) {
-      return static_cast<float>(rd.number(rd.field(so, key, "masked_fill.options"), std::string("masked_fill.options.") + key));
+      return static_cast<float>(rd.number(rd.field(so, key, "masked_fill.options"),
+                                          std::string("masked_fill.options.") + key));
     };
     auto colour = [&](const char* key) {
       const std::string w = std::string("masked_fill.options.") + key;
       const json& c = rd.array(rd.field(so, key, "masked_fill.options"), w, 3);
-      return cv::Vec3f(static_cast<float>(rd.number(c[0], w)), static_cast<float>(rd.number(c[1], w)),
+      return cv::Vec3f(static_cast<float>(rd.number(c[0], w)),
+                       static_cast<float>(rd.number(c[1], w)),
                        static_cast<float>(rd.number(c[2], w)));
     };
     geom::SubstituteOptions& o = h.masked_fill_options;
@@ -329,25 +373,28 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
 }
 
 // The stored 16-bit samples, checked (decoded with value = offset + scale * q by the caller).
-cv::Mat read_png16_raw(const fs::path& dir, const ImageRef& ref, int channels, int R, const fs::path& json_name) {
+cv::Mat read_png16_raw(const fs::path& dir, const ImageRef& ref, int channels, int R,
+                       const fs::path& json_name) {
   fs::path p = dir / ref.file;
   if (!fs::exists(p))
     throw Error(p.string() + ": this image named in " + json_name.string() +
                 " is missing; the model folder is incomplete, rebuild it");
   cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-  if (img.empty()) throw Error(p.string() + ": cannot decode the image; the model folder is damaged, rebuild it");
+  if (img.empty())
+    throw Error(p.string() + ": cannot decode the image; the model folder is damaged, rebuild it");
   if (img.depth() != CV_16U || img.channels() != channels || img.rows != R || img.cols != R)
-    throw Error(p.string() + ": expected a " + std::to_string(R) + " x " + std::to_string(R) + " 16-bit image with " +
-                std::to_string(channels) + " channel(s), found " + std::to_string(img.cols) + " x " +
-                std::to_string(img.rows) + " with " + std::to_string(img.channels()) + " channel(s) of depth " +
+    throw Error(p.string() + ": expected a " + std::to_string(R) + " x " + std::to_string(R) +
+                " 16-bit image with " + std::to_string(channels) + " channel(s), found " +
+                std::to_string(img.cols) + " x " + std::to_string(img.rows) + " with " +
+                std::to_string(img.channels()) + " channel(s) of depth " +
                 std::to_string(img.depth()) + "; the model folder is damaged, rebuild it");
   return img;
 }
 
 // Decodes the image's samples at `texels` straight into `out` (channels floats
 // per texel): no float copy of the whole image.
-void gather_png16(const fs::path& dir, const ImageRef& ref, int channels, int R, const fs::path& json_name,
-                  const std::vector<int>& texels, float* out) {
+void gather_png16(const fs::path& dir, const ImageRef& ref, int channels, int R,
+                  const fs::path& json_name, const std::vector<int>& texels, float* out) {
   cv::Mat img = read_png16_raw(dir, ref, channels, R, json_name);
   if (!img.isContinuous()) img = img.clone();
   const uint16_t* base = img.ptr<uint16_t>(0);
@@ -358,18 +405,19 @@ void gather_png16(const fs::path& dir, const ImageRef& ref, int channels, int R,
   }
 }
 
-
 TrainingGram read_gram(const fs::path& p, int N) {
   std::string bytes = read_file(p);
-  const std::size_t need = 16 + 3 * sizeof(double) * static_cast<std::size_t>(N) * static_cast<std::size_t>(N);
+  const std::size_t need =
+      16 + 3 * sizeof(double) * static_cast<std::size_t>(N) * static_cast<std::size_t>(N);
   if (bytes.size() < 16 || std::memcmp(bytes.data(), kGramMagic, 8) != 0)
     throw Error(p.string() + ": not a Heightface Gram file (bad header); rebuild the model");
   int32_t n = 0, blocks = 0;
   std::memcpy(&n, bytes.data() + 8, 4);
   std::memcpy(&blocks, bytes.data() + 12, 4);
   if (n != N || blocks != 3 || bytes.size() != need)
-    throw Error(p.string() + ": holds " + std::to_string(n) + " frames x " + std::to_string(blocks) +
-                " blocks, model.json has " + std::to_string(N) + " frames; rebuild the model");
+    throw Error(p.string() + ": holds " + std::to_string(n) + " frames x " +
+                std::to_string(blocks) + " blocks, model.json has " + std::to_string(N) +
+                " frames; rebuild the model");
   TrainingGram g;
   const char* src = bytes.data() + 16;
   for (Eigen::MatrixXd* m : {&g.shape, &g.height, &g.texture}) {
@@ -383,7 +431,8 @@ TrainingGram read_gram(const fs::path& p, int N) {
 
 // Reads masked_fill.bin for a model whose mask (CV_8UC1) is known; every size
 // and texel is checked against model.json and the mask.
-MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int K, const cv::Mat& mask) {
+MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int K,
+                            const cv::Mat& mask) {
   if (!fs::exists(p))
     throw Error(p.string() + ": the masked fill named in model.json is missing; rebuild the model");
   const std::string bytes = read_file(p);
@@ -396,13 +445,15 @@ MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int 
   int32_t head[3];
   std::memcpy(head, bytes.data() + 8, sizeof head);
   if (head[0] != R || head[1] != K || head[2] != T)
-    throw damaged("holds " + std::to_string(head[2]) + " texels of a " + std::to_string(head[0]) + "^2 image with " +
-                  std::to_string(head[1]) + " modes, model.json says " + std::to_string(T) + " texels, " +
-                  std::to_string(R) + "^2, " + std::to_string(K) + " modes");
+    throw damaged("holds " + std::to_string(head[2]) + " texels of a " + std::to_string(head[0]) +
+                  "^2 image with " + std::to_string(head[1]) + " modes, model.json says " +
+                  std::to_string(T) + " texels, " + std::to_string(R) + "^2, " + std::to_string(K) +
+                  " modes");
   const std::size_t t = static_cast<std::size_t>(T), k1 = static_cast<std::size_t>(K) + 1;
   const std::size_t need = 20 + 4 * t + 4 * (t * k1 + 3 * t * k1 + 5 * t);
   if (bytes.size() != need)
-    throw damaged("has " + std::to_string(bytes.size()) + " bytes, expected " + std::to_string(need));
+    throw damaged("has " + std::to_string(bytes.size()) + " bytes, expected " +
+                  std::to_string(need));
   MaskedFill f;
   f.mask = mask.clone();
   f.options = h.masked_fill_options;
@@ -419,7 +470,8 @@ MaskedFill read_masked_fill(const fs::path& p, const ModelHeader& h, int R, int 
     const int v = f.texels[i];
     if (v < 0 || v >= R * R || (i && v <= f.texels[i - 1]))
       throw damaged("texel " + std::to_string(i) + " is out of range or out of order");
-    if (mask.at<uchar>(v / R, v % R) == 0) throw damaged("texel " + std::to_string(i) + " is not masked in the mask");
+    if (mask.at<uchar>(v / R, v % R) == 0)
+      throw damaged("texel " + std::to_string(i) + " is not masked in the mask");
   }
   f.height.resize(T, K + 1);
   f.texture.resize(3 * T, K + 1);
@@ -472,7 +524,8 @@ void remove_stale_siblings(const fs::path& dir) {
   for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
     long pid = sibling_pid(it->path().filename().string(), name);
     if (pid <= 0 || pid == ::getpid()) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // its writer may still run
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH)
+      continue;  // its writer may still run
     std::error_code rm;
     const bool old = it->path().filename().string().compare(name.size(), 4, ".old") == 0;
     if (old && !fs::exists(dir, rm)) {
@@ -549,12 +602,14 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m,
       j["landmark_names"] = m.landmark_names;
     }
     j["alignment"] = {{"scaling", m.scaling == Scaling::Rigid ? "rigid" : "similarity"}};
-    j["block_weights"] = {{"weighting", m.weighting == BlockWeighting::EqualVariance ? "equal_variance" : "manual"},
-                          {"shape", m.weights.shape},
-                          {"height", m.weights.height},
-                          {"texture", m.weights.texture}};
-    j["block_variance"] = {
-        {"shape", m.block_variance[0]}, {"height", m.block_variance[1]}, {"texture", m.block_variance[2]}};
+    j["block_weights"] = {
+        {"weighting", m.weighting == BlockWeighting::EqualVariance ? "equal_variance" : "manual"},
+        {"shape", m.weights.shape},
+        {"height", m.weights.height},
+        {"texture", m.weights.texture}};
+    j["block_variance"] = {{"shape", m.block_variance[0]},
+                           {"height", m.block_variance[1]},
+                           {"texture", m.block_variance[2]}};
     j["mean_shape"] = rows_json(m.mean_shape);
     json sm = json::array();
     for (int k = 0; k < K; ++k) {
@@ -590,8 +645,10 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m,
 
     json frames = json::array();
     for (const TrainingFrame& f : m.frames)
-      frames.push_back(
-          {{"frame", f.frame}, {"pose", pose_json(f.pose)}, {"params", vec_json(f.params)}, {"residual", f.residual}});
+      frames.push_back({{"frame", f.frame},
+                        {"pose", pose_json(f.pose)},
+                        {"params", vec_json(f.params)},
+                        {"residual", f.residual}});
     j["frames"] = frames;
     if (!m.gram.empty()) {
       write_gram(tmp / "gram.bin", m.gram);
@@ -607,7 +664,8 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m,
     for (const ExtraFile& e : extra) {
       if (e.file.empty() || e.file.find("..") != std::string::npos || e.file[0] == '/' ||
           e.file == "mask.png" || e.file == "model.json")
-        throw Error(e.file + ": an extra file of the model folder must be a new relative path inside it");
+        throw Error(e.file +
+                    ": an extra file of the model folder must be a new relative path inside it");
       if (!e.image.empty())
         write_image_atomic(tmp / e.file, e.image);
       else
@@ -666,7 +724,8 @@ ModelReading read_model_start(const fs::path& dir) {
   const fs::path jpath = dir / "model.json";
   if (!fs::is_directory(dir)) throw Error(dir.string() + ": no such model folder");
   if (!fs::exists(jpath))
-    throw Error(jpath.string() + ": missing; " + dir.string() + " is not a model folder (build one with heightface-cli build)");
+    throw Error(jpath.string() + ": missing; " + dir.string() +
+                " is not a model folder (build one with heightface-cli build)");
   ModelReading r;
   r.dir = dir;
   r.header = parse_model_json(read_file(jpath), jpath);
@@ -677,15 +736,17 @@ ModelReading read_model_start(const fs::path& dir) {
   const int R = m.image_size(), K = m.num_modes();
 
   fs::path mp = dir / h.mask_file;
-  if (!fs::exists(mp)) throw Error(mp.string() + ": the mask named in model.json is missing; rebuild the model");
+  if (!fs::exists(mp))
+    throw Error(mp.string() + ": the mask named in model.json is missing; rebuild the model");
   m.mask = cv::imread(mp.string(), cv::IMREAD_UNCHANGED);
   if (m.mask.type() != CV_8UC1 || m.mask.rows != R || m.mask.cols != R)
-    throw Error(mp.string() + ": the mask must be an " + std::to_string(R) + " x " + std::to_string(R) +
-                " 8-bit grey image; rebuild the model");
+    throw Error(mp.string() + ": the mask must be an " + std::to_string(R) + " x " +
+                std::to_string(R) + " 8-bit grey image; rebuild the model");
   m.texels = unmasked_texels(m.mask);
   if (m.num_texels() != h.num_texels)
-    throw Error(mp.string() + ": the mask leaves " + std::to_string(m.num_texels()) + " texels but model.json says " +
-                std::to_string(h.num_texels) + "; the folder is inconsistent, rebuild the model");
+    throw Error(mp.string() + ": the mask leaves " + std::to_string(m.num_texels()) +
+                " texels but model.json says " + std::to_string(h.num_texels) +
+                "; the folder is inconsistent, rebuild the model");
   const Eigen::Index M = m.num_texels();
   m.mean_texture.resize(3 * M);
   m.mean_height.resize(M);
@@ -696,7 +757,8 @@ ModelReading read_model_start(const fs::path& dir) {
       gather_png16(dir, h.mean_height, 1, R, jpath, m.texels, m.mean_height.data());
   });
   if (!h.gram_file.empty()) m.gram = read_gram(dir / h.gram_file, m.num_frames());
-  if (!h.masked_fill_file.empty()) m.masked_fill = read_masked_fill(dir / h.masked_fill_file, h, R, K, m.mask);
+  if (!h.masked_fill_file.empty())
+    m.masked_fill = read_masked_fill(dir / h.masked_fill_file, h, R, K, m.mask);
   return r;
 }
 

@@ -1,16 +1,15 @@
 #include "model/pca/oracle.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Eigenvalues>
 
 #include "model/core/error.h"
 
 namespace hf::pca {
 
-std::vector<OracleError> oracle_point_errors(const GroundTruthPoints& gt, const std::vector<int>& modes,
-                                             Scaling scaling) {
+std::vector<OracleError> oracle_point_errors(const GroundTruthPoints& gt,
+                                             const std::vector<int>& modes, Scaling scaling) {
   const int N = static_cast<int>(gt.xyz.size());
   if (N < 2) throw Error("oracle: the ground truth needs at least 2 frames");
   const size_t P = gt.xyz[0].size();
@@ -20,7 +19,8 @@ std::vector<OracleError> oracle_point_errors(const GroundTruthPoints& gt, const 
     for (int f = 0; f < N && all; ++f) all = p < gt.xyz[f].size() && gt.xyz[f][p].has_value();
     if (all) keep.push_back(static_cast<int>(p));
   }
-  if (keep.size() < 3) throw Error("oracle: fewer than 3 ground-truth points are visible in every frame");
+  if (keep.size() < 3)
+    throw Error("oracle: fewer than 3 ground-truth points are visible in every frame");
   const int L = static_cast<int>(keep.size());
   std::vector<MatX3f> shapes(N, MatX3f(L, 3));
   for (int f = 0; f < N; ++f)
@@ -29,7 +29,8 @@ std::vector<OracleError> oracle_point_errors(const GroundTruthPoints& gt, const 
   ao.scaling = scaling;
   Alignment al = align_shapes(shapes, ao);
   Eigen::MatrixXd Y(N, 3 * L);
-  for (int f = 0; f < N; ++f) Y.row(f) = Eigen::Map<const Eigen::RowVectorXf>(al.aligned[f].data(), 3 * L).cast<double>();
+  for (int f = 0; f < N; ++f)
+    Y.row(f) = Eigen::Map<const Eigen::RowVectorXf>(al.aligned[f].data(), 3 * L).cast<double>();
   Y.rowwise() -= Y.colwise().mean();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Y * Y.transpose());
   Eigen::MatrixXd V = es.eigenvectors().rowwise().reverse();

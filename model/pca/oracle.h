@@ -19,7 +19,8 @@ struct OracleError {
 
 // Uses the points visible in every frame. Throws hf::Error with fewer than 3
 // such points or fewer than 2 frames.
-std::vector<OracleError> oracle_point_errors(const GroundTruthPoints& gt, const std::vector<int>& modes,
+std::vector<OracleError> oracle_point_errors(const GroundTruthPoints& gt,
+                                             const std::vector<int>& modes,
                                              Scaling scaling = Scaling::Rigid);
 
 }  // namespace hf::pca

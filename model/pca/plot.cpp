@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
 #include <opencv2/imgproc.hpp>
 
 namespace hf::pca {
@@ -51,7 +50,8 @@ void draw_panel(cv::Mat& img, const PlotPanel& p) {
     std::string s = fmt(t, ystep);
     int base = 0;
     cv::Size ts = cv::getTextSize(s, font, 0.45, 1, &base);
-    cv::putText(img, s, {area.x - 8 - ts.width, y + ts.height / 2}, font, 0.45, black, 1, cv::LINE_AA);
+    cv::putText(img, s, {area.x - 8 - ts.width, y + ts.height / 2}, font, 0.45, black, 1,
+                cv::LINE_AA);
   }
   for (double t : xt) {
     int x = static_cast<int>(std::lround(X(t)));
@@ -60,7 +60,8 @@ void draw_panel(cv::Mat& img, const PlotPanel& p) {
     std::string s = fmt(t, xstep);
     int base = 0;
     cv::Size ts = cv::getTextSize(s, font, 0.45, 1, &base);
-    cv::putText(img, s, {x - ts.width / 2, area.y + area.height + 8 + ts.height}, font, 0.45, black, 1, cv::LINE_AA);
+    cv::putText(img, s, {x - ts.width / 2, area.y + area.height + 8 + ts.height}, font, 0.45, black,
+                1, cv::LINE_AA);
   }
   cv::rectangle(img, area, black, 1);
 
@@ -68,7 +69,8 @@ void draw_panel(cv::Mat& img, const PlotPanel& p) {
     std::vector<cv::Point> pts;
     for (size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      pts.emplace_back(static_cast<int>(std::lround(X(s.x[i]))), static_cast<int>(std::lround(Y(s.y[i]))));
+      pts.emplace_back(static_cast<int>(std::lround(X(s.x[i]))),
+                       static_cast<int>(std::lround(Y(s.y[i]))));
     }
     if (pts.size() > 1) cv::polylines(img, pts, false, s.color, 2, cv::LINE_AA);
     for (const auto& q : pts) cv::circle(img, q, 3, s.color, cv::FILLED, cv::LINE_AA);
@@ -78,7 +80,8 @@ void draw_panel(cv::Mat& img, const PlotPanel& p) {
   cv::Size ts = cv::getTextSize(p.title, font, 0.6, 1, &base);
   cv::putText(img, p.title, {(W - ts.width) / 2, 26}, font, 0.6, black, 1, cv::LINE_AA);
   ts = cv::getTextSize(p.xlabel, font, 0.5, 1, &base);
-  cv::putText(img, p.xlabel, {area.x + (area.width - ts.width) / 2, H - 14}, font, 0.5, black, 1, cv::LINE_AA);
+  cv::putText(img, p.xlabel, {area.x + (area.width - ts.width) / 2, H - 14}, font, 0.5, black, 1,
+              cv::LINE_AA);
   // Vertical y label: draw on a strip, rotate.
   ts = cv::getTextSize(p.ylabel, font, 0.5, 1, &base);
   cv::Mat strip(ts.height + base + 6, std::max(1, ts.width + 6), CV_8UC3, cv::Scalar::all(255));
@@ -112,7 +115,8 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
       break;
     }
   std::vector<double> t;
-  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step) t.push_back(v);
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step)
+    t.push_back(v);
   return t;
 }
 

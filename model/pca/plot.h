@@ -1,16 +1,15 @@
 #pragma once
 // Line plots drawn with OpenCV for the evaluation curves (heightface-cli eval):
 // axes with "nice" ticks, tick labels, axis labels, a title and a legend.
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace hf::pca {
 
 struct PlotSeries {
   std::string name;
-  std::vector<double> x, y;  // same length; non-finite points are skipped
+  std::vector<double> x, y;       // same length; non-finite points are skipped
   cv::Scalar color{200, 80, 30};  // BGR
 };
 

@@ -1,10 +1,9 @@
 #include "model/pca/procrustes.h"
 
-#include <cmath>
-#include <string>
-
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <cmath>
+#include <string>
 
 #include "model/core/error.h"
 
@@ -65,14 +64,18 @@ Pose umeyama(const MatX3f& src, const MatX3f& dst, Scaling scaling) {
 Alignment align_shapes(const std::vector<MatX3f>& shapes, const AlignOptions& options) {
   if (shapes.empty()) throw Error("Procrustes alignment: no shapes to align");
   const Eigen::Index L = shapes[0].rows();
-  if (L < 3) throw Error("Procrustes alignment: shapes need at least 3 landmarks (got " + std::to_string(L) + ")");
+  if (L < 3)
+    throw Error("Procrustes alignment: shapes need at least 3 landmarks (got " + std::to_string(L) +
+                ")");
   std::vector<Eigen::MatrixX3d> x(shapes.size());
   for (size_t i = 0; i < shapes.size(); ++i) {
     if (shapes[i].rows() != L)
       throw Error("Procrustes alignment: frame " + std::to_string(i) + " has " +
-                  std::to_string(shapes[i].rows()) + " landmarks, frame 0 has " + std::to_string(L));
+                  std::to_string(shapes[i].rows()) + " landmarks, frame 0 has " +
+                  std::to_string(L));
     if (!shapes[i].allFinite())
-      throw Error("Procrustes alignment: frame " + std::to_string(i) + " has a non-finite landmark position");
+      throw Error("Procrustes alignment: frame " + std::to_string(i) +
+                  " has a non-finite landmark position");
     x[i] = to_double(shapes[i]);
   }
   Eigen::MatrixX3d mean = x[0].rowwise() - x[0].colwise().mean();

@@ -4,9 +4,8 @@
 // transformation parameters between two point patterns", PAMI 1991) and its
 // iterated, generalised form that aligns every frame to the evolving mean.
 // The pose of each frame is kept apart from its expression (docs/design.md).
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "model/core/mesh.h"
 

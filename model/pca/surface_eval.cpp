@@ -34,7 +34,8 @@ std::vector<fs::path> clean_surface_files(const fs::path& scan_dir) {
   return out;
 }
 
-std::vector<SurfaceError> surface_errors(const AppearanceModel& m, const std::vector<fs::path>& clean,
+std::vector<SurfaceError> surface_errors(const AppearanceModel& m,
+                                         const std::vector<fs::path>& clean,
                                          const SurfaceEvalOptions& o, const Progress& progress) {
   std::vector<int> ks = o.modes.empty() ? std::vector<int>{m.num_modes()} : o.modes;
   for (int& k : ks) k = std::clamp(k, 0, m.num_modes());

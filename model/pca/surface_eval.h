@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <vector>
 
+#include "model/core/mesh.h"
 #include "model/core/progress.h"
 #include "model/pca/appearance_model.h"
-#include "model/core/mesh.h"
 
 namespace hf::pca {
 
@@ -22,9 +22,9 @@ struct SurfaceError {
 };
 
 struct SurfaceEvalOptions {
-  int lod_level = 8;        // subdivisions per coarse edge
-  std::vector<int> modes;   // numbers of modes to measure; empty: the model's K
-  int frame_stride = 1;     // measure every n-th training frame
+  int lod_level = 8;       // subdivisions per coarse edge
+  std::vector<int> modes;  // numbers of modes to measure; empty: the model's K
+  int frame_stride = 1;    // measure every n-th training frame
 };
 
 // The clean surfaces of a scan folder's ground truth, in frame order

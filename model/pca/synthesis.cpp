@@ -51,19 +51,19 @@ Projection project(const AppearanceModel& m, const geom::EncodedFrame& f, int mo
   const int R = m.image_size(), L = m.num_landmarks();
   const std::string who = "projection: encoded frame " + std::to_string(f.frame);
   if (f.shape3d.rows() != L)
-    throw Error(who + " has " + std::to_string(f.shape3d.rows()) + " landmarks; the model has " + std::to_string(L));
-  if (f.texture.type() != CV_32FC3 || f.texture.rows != R || f.texture.cols != R || f.height.type() != CV_32FC1 ||
-      f.height.rows != R || f.height.cols != R)
-    throw Error(who + ": its texture and height must be " + std::to_string(R) + " x " + std::to_string(R) +
-                " CV_32FC3 and CV_32FC1, like the model's");
+    throw Error(who + " has " + std::to_string(f.shape3d.rows()) + " landmarks; the model has " +
+                std::to_string(L));
+  if (f.texture.type() != CV_32FC3 || f.texture.rows != R || f.texture.cols != R ||
+      f.height.type() != CV_32FC1 || f.height.rows != R || f.height.cols != R)
+    throw Error(who + ": its texture and height must be " + std::to_string(R) + " x " +
+                std::to_string(R) + " CV_32FC3 and CV_32FC1, like the model's");
   const int K = modes < 0 ? m.num_modes() : std::min(modes, m.num_modes());
   Projection p;
   p.pose = umeyama(m.mean_shape, f.shape3d, m.scaling);
   MatX3f aligned = p.pose.remove(f.shape3d);
   const Eigen::Index M = m.num_texels();
-  Eigen::VectorXd ds =
-      Eigen::Map<const Eigen::VectorXf>(aligned.data(), 3 * L).cast<double>() -
-      Eigen::Map<const Eigen::VectorXf>(m.mean_shape.data(), 3 * L).cast<double>();
+  Eigen::VectorXd ds = Eigen::Map<const Eigen::VectorXf>(aligned.data(), 3 * L).cast<double>() -
+                       Eigen::Map<const Eigen::VectorXf>(m.mean_shape.data(), 3 * L).cast<double>();
   Eigen::VectorXf hv(M), tv(3 * M);
   image_to_texels(f.height, 1, m.texels, hv.data());
   image_to_texels(f.texture, 3, m.texels, tv.data());
@@ -74,7 +74,8 @@ Projection project(const AppearanceModel& m, const geom::EncodedFrame& f, int mo
   Eigen::VectorXd b = ws * (m.shape_modes.leftCols(K).cast<double>().transpose() * ds);
   // Mode columns are float; accumulate the long dot products in double.
   for (int k = 0; k < K; ++k) {
-    b[k] += wh * m.height_modes.col(k).cast<double>().dot(dh) + wt * m.texture_modes.col(k).cast<double>().dot(dt);
+    b[k] += wh * m.height_modes.col(k).cast<double>().dot(dh) +
+            wt * m.texture_modes.col(k).cast<double>().dot(dt);
   }
   p.params = b.cast<float>();
   // Residual: |W d|^2 - |b|^2 (orthonormal weighted modes).

@@ -30,11 +30,15 @@ struct Synthesis {
 
 // f(b) = mean + Phi b with b's first params.size() entries (at most K); the
 // shape is mapped through `pose` when given.
-Synthesis synthesize(const AppearanceModel& model, const Eigen::VectorXf& params, const Pose* pose = nullptr);
+Synthesis synthesize(const AppearanceModel& model, const Eigen::VectorXf& params,
+                     const Pose* pose = nullptr);
 
 // Synthesis of the state vector blocks only (texel vectors, no images).
-Eigen::VectorXf synthesize_shape(const AppearanceModel& model, const Eigen::VectorXf& params);   // 3L
-Eigen::VectorXf synthesize_height(const AppearanceModel& model, const Eigen::VectorXf& params);  // M
-Eigen::VectorXf synthesize_texture(const AppearanceModel& model, const Eigen::VectorXf& params); // 3M
+Eigen::VectorXf synthesize_shape(const AppearanceModel& model,
+                                 const Eigen::VectorXf& params);  // 3L
+Eigen::VectorXf synthesize_height(const AppearanceModel& model,
+                                  const Eigen::VectorXf& params);  // M
+Eigen::VectorXf synthesize_texture(const AppearanceModel& model,
+                                   const Eigen::VectorXf& params);  // 3M
 
 }  // namespace hf::pca

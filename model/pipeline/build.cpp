@@ -100,21 +100,25 @@ cv::Mat model_mask(const geom::TexelMap& tm, const cv::Mat& carried, int band_px
   return mask;
 }
 
-cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old, const geom::CoarseTopology& topo,
-                          const geom::TexelMap& tm, const fs::path& file) {
+cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old,
+                          const geom::CoarseTopology& topo, const geom::TexelMap& tm,
+                          const fs::path& file) {
   const int Ro = old.image_size, R = topo.image_size;
   if (edited.empty() || edited.rows != Ro || edited.cols != Ro || edited.depth() != CV_8U)
-    throw Error(file.string() + ": the edited mask must be a " + std::to_string(Ro) + " x " + std::to_string(Ro) +
-                " 8-bit image (the model's mean-shape image), found " + std::to_string(edited.cols) + " x " +
-                std::to_string(edited.rows) + "; save it again from the mask editor or remove it");
+    throw Error(file.string() + ": the edited mask must be a " + std::to_string(Ro) + " x " +
+                std::to_string(Ro) + " 8-bit image (the model's mean-shape image), found " +
+                std::to_string(edited.cols) + " x " + std::to_string(edited.rows) +
+                "; save it again from the mask editor or remove it");
   if (old.num_landmarks() != topo.num_landmarks())
-    throw Error(file.string() + ": the edited mask was painted on a model of " + std::to_string(old.num_landmarks()) +
-                " landmarks, this build has " + std::to_string(topo.num_landmarks()) +
+    throw Error(file.string() + ": the edited mask was painted on a model of " +
+                std::to_string(old.num_landmarks()) + " landmarks, this build has " +
+                std::to_string(topo.num_landmarks()) +
                 "; paint the mask again on the new model or remove the file");
   cv::Mat grey = edited;
   if (grey.channels() == 3) cv::cvtColor(edited, grey, cv::COLOR_BGR2GRAY);
   if (grey.channels() != 1)
-    throw Error(file.string() + ": the edited mask must be a grey image; save it again from the mask editor");
+    throw Error(file.string() +
+                ": the edited mask must be a grey image; save it again from the mask editor");
   const geom::TexelMap old_tm = geom::build_texel_map(old);
   cv::Mat out = cv::Mat::zeros(R, R, CV_8UC1);
   for (int y = 0; y < R; ++y)
@@ -142,21 +146,24 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   ScanFolder folder(ingested.dir());
   const int N = folder.num_frames();
   if (N < 2)
-    throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " + std::to_string(N) +
-                "; add frames to the folder");
+    throw Error(scan_dir.string() + ": a model needs at least 2 frames, the folder has " +
+                std::to_string(N) + "; add frames to the folder");
   bool store_on_disk = false;
   {
     // Refuse up front what the machine cannot hold, before hours of work.
     std::error_code ec;
     const auto mesh_bytes = fs::file_size(folder.frame_files(0).mesh, ec);
-    const MemoryEstimate est = estimate_build_memory(N, folder.texture_size().width, folder.texture_size().height,
-                                               ec ? 0 : static_cast<std::size_t>(mesh_bytes),
-                                               o.topology.image_size, o.tracks_file.empty(), o.pca);
+    const MemoryEstimate est =
+        estimate_build_memory(N, folder.texture_size().width, folder.texture_size().height,
+                              ec ? 0 : static_cast<std::size_t>(mesh_bytes), o.topology.image_size,
+                              o.tracks_file.empty(), o.pca);
     sum.estimated_mib = static_cast<double>(est.total()) / (1024.0 * 1024.0);
     store_on_disk = est.store_on_disk;
-    sum.estimated_peak_rss_mib = sum.estimated_mib + static_cast<double>(resident_memory()) / (1024.0 * 1024.0);
-    check_build_memory(est, o.available_memory_bytes ? o.available_memory_bytes : available_memory(), scan_dir, N,
-                       o.topology.image_size);
+    sum.estimated_peak_rss_mib =
+        sum.estimated_mib + static_cast<double>(resident_memory()) / (1024.0 * 1024.0);
+    check_build_memory(est,
+                       o.available_memory_bytes ? o.available_memory_bytes : available_memory(),
+                       scan_dir, N, o.topology.image_size);
   }
 
   // 1. Landmark tracks.
@@ -198,9 +205,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   sw.lap("tracking");
   if (!o.save_tracks.empty()) track::write_tracks(o.save_tracks, tracks);
   const cv::Size tex = folder.texture_size();
-  track::KeptLandmarks landmarks =
-      track::kept_landmarks(tracks, N, tex.width, tex.height,
-                            o.tracks_file.empty() ? scan_dir.string() : o.tracks_file.string(), scan_dir.string());
+  track::KeptLandmarks landmarks = track::kept_landmarks(
+      tracks, N, tex.width, tex.height,
+      o.tracks_file.empty() ? scan_dir.string() : o.tracks_file.string(), scan_dir.string());
   const std::vector<const track::Track*>& kept = landmarks.tracks;
   const int L = static_cast<int>(kept.size());
   {
@@ -216,11 +223,13 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       if (4 * weak[static_cast<std::size_t>(f)] >= 3 * L) lost.push_back(f);
     if (!lost.empty()) {
       std::string list;
-      for (std::size_t i = 0; i < lost.size() && i < 8; ++i) list += (i ? ", " : "") + std::to_string(lost[i]);
+      for (std::size_t i = 0; i < lost.size() && i < 8; ++i)
+        list += (i ? ", " : "") + std::to_string(lost[i]);
       if (lost.size() > 8) list += ", ... (" + std::to_string(lost.size()) + " frames)";
-      throw Error(scan_dir.string() + ": the landmarks are lost in frame(s) " + list + " (at least 3/4 of the " +
-                  std::to_string(L) +
-                  " kept landmarks match weakly there); check those frames' textures, correct the landmarks "
+      throw Error(scan_dir.string() + ": the landmarks are lost in frame(s) " + list +
+                  " (at least 3/4 of the " + std::to_string(L) +
+                  " kept landmarks match weakly there); check those frames' textures, correct the "
+                  "landmarks "
                   "and pass --tracks, or leave those frames out of the folder");
     }
   }
@@ -262,7 +271,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
           Eigen::MatrixXf w(static_cast<Eigen::Index>(rows.size()), L);
           for (std::size_t r = 0; r < rows.size(); ++r) {
             if (rows[r].size() != static_cast<std::size_t>(L)) throw Error("row size");
-            for (int l = 0; l < L; ++l) w(static_cast<Eigen::Index>(r), l) = rows[r][static_cast<std::size_t>(l)];
+            for (int l = 0; l < L; ++l)
+              w(static_cast<Eigen::Index>(r), l) = rows[r][static_cast<std::size_t>(l)];
           }
           weights = std::move(w);
           sum.steiner_from_cache = true;
@@ -275,9 +285,11 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       const int S = std::max(1, std::min(o.refine_samples, N));
       std::vector<Frame> frames;
       std::vector<geom::RefineSample> samples;
-      for (int s = 0; s < S; ++s) frames.push_back(folder.read_frame(S == 1 ? 0 : s * (N - 1) / (S - 1)));
       for (int s = 0; s < S; ++s)
-        samples.push_back({&frames[static_cast<std::size_t>(s)].mesh, &frames[static_cast<std::size_t>(s)].texture,
+        frames.push_back(folder.read_frame(S == 1 ? 0 : s * (N - 1) / (S - 1)));
+      for (int s = 0; s < S; ++s)
+        samples.push_back({&frames[static_cast<std::size_t>(s)].mesh,
+                           &frames[static_cast<std::size_t>(s)].texture,
                            frames[static_cast<std::size_t>(s)].index});
       const geom::Refinement ref =
           geom::refine_coarse_vertices(px, samples, folder.read_mask(), topt, o.encode, o.refine);
@@ -293,8 +305,10 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
         }
         try {
           fs::create_directories(cache.dir());
-          write_file_atomic(steiner_file,
-                            nlohmann::json{{"key", key}, {"landmarks", landmark_names}, {"weights", rows}}.dump());
+          write_file_atomic(
+              steiner_file,
+              nlohmann::json{{"key", key}, {"landmarks", landmark_names}, {"weights", rows}}
+                  .dump());
         } catch (const std::exception& e) {
           sum.cache_note = e.what();
         }
@@ -303,7 +317,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     px = geom::apply_steiner(px, *weights);
     sum.steiner = static_cast<int>(weights->rows());
   }
-  const int V = static_cast<int>(px[0].rows());  // coarse vertices: the landmarks, then the Steiner vertices
+  const int V =
+      static_cast<int>(px[0].rows());  // coarse vertices: the landmarks, then the Steiner vertices
   std::vector<std::string> names;
   for (const track::Track* t : kept) names.push_back(t->name);
   for (int v = L; v < V; ++v) names.push_back("steiner " + std::to_string(v - L));
@@ -316,11 +331,11 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     names.push_back("options " + hex(h.value()));
   }
   geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, topt);
-  if (auto cached = cache.load_topology(names); cached && cached->image_size == topo.image_size &&
-                                                cached->ray_smoothing == topo.ray_smoothing &&
-                                                cached->num_landmarks() == topo.num_landmarks() &&
-                                                (cached->mean_img - topo.mean_img).cwiseAbs().maxCoeff() <=
-                                                    o.topology_tolerance_px) {
+  if (auto cached = cache.load_topology(names);
+      cached && cached->image_size == topo.image_size &&
+      cached->ray_smoothing == topo.ray_smoothing &&
+      cached->num_landmarks() == topo.num_landmarks() &&
+      (cached->mean_img - topo.mean_img).cwiseAbs().maxCoeff() <= o.topology_tolerance_px) {
     topo = std::move(*cached);
     sum.topology_from_cache = true;
   } else {
@@ -375,7 +390,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
                                                             12 * static_cast<std::size_t>(V) + 64);
     if (!ec && sp.available < need + (std::size_t(1) << 30)) {
       save_frames = false;
-      sum.cache_note = cache.dir().string() + ": not enough free space for the encoded frames' cache";
+      sum.cache_note =
+          cache.dir().string() + ": not enough free space for the encoded frames' cache";
     }
   }
   std::vector<float> row;

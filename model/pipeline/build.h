@@ -11,8 +11,8 @@
 
 #include "model/core/progress.h"
 #include "model/geom/coarse.h"
-#include "model/geom/refine.h"
 #include "model/geom/encode.h"
+#include "model/geom/refine.h"
 #include "model/pca/build.h"
 #include "model/track/track.h"
 
@@ -28,8 +28,8 @@ struct BuildOptions {
   std::filesystem::path tracks_file;  // non-empty: load these tracks instead of tracking
   std::filesystem::path save_tracks;  // non-empty: write the tracks used here
   track::TrackOptions track;
-  geom::TopologyOptions topology;     // image_size is the model's resolution R
-  geom::EncodeOptions encode;         // its mask is set by the pipeline
+  geom::TopologyOptions topology;  // image_size is the model's resolution R
+  geom::EncodeOptions encode;      // its mask is set by the pipeline
   // Steiner vertices where the surface stands far off the coarse mesh
   // (model/geom/refine.h); max_vertices = 0 turns it off. Measured on
   // `refine_samples` frames spread over the sequence.
@@ -58,8 +58,8 @@ struct StageTime {
 struct BuildSummary {
   std::filesystem::path model_dir;
   int frames = 0, landmarks = 0, triangles = 0, image_size = 0, texels = 0;
-  int steiner = 0;                     // coarse vertices added by the refinement
-  bool steiner_from_cache = false;     // their weights came from the build cache
+  int steiner = 0;                  // coarse vertices added by the refinement
+  bool steiner_from_cache = false;  // their weights came from the build cache
   float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;
   double variance_kept = 0.0;
@@ -67,15 +67,17 @@ struct BuildSummary {
   std::vector<StageTime> times;
   double seconds = 0.0;
   double peak_rss_mib = 0.0;  // the process's peak resident memory so far
-  double estimated_mib = 0.0; // the up-front memory estimate (model/pipeline/memory.h): what the build adds
-  double estimated_peak_rss_mib = 0.0;  // the process's resident memory at the start + estimated_mib
+  double estimated_mib =
+      0.0;  // the up-front memory estimate (model/pipeline/memory.h): what the build adds
+  double estimated_peak_rss_mib =
+      0.0;  // the process's resident memory at the start + estimated_mib
   // The work done and the work the cache saved.
-  bool tracked = false;              // the tracker ran (no tracks file, no cached tracks)
+  bool tracked = false;  // the tracker ran (no tracks file, no cached tracks)
   bool tracks_from_cache = false;
   bool topology_from_cache = false;
   int frames_encoded = 0, frames_from_cache = 0;
-  bool mask_edited = false;          // MODEL_DIR/mask_edited.png set the mask
-  std::string cache_note;            // why the cache was not (fully) written, if so
+  bool mask_edited = false;  // MODEL_DIR/mask_edited.png set the mask
+  std::string cache_note;    // why the cache was not (fully) written, if so
 };
 
 // The model's mask in mean-shape image space (R x R CV_8UC1, 255 = left out):
@@ -91,8 +93,9 @@ cv::Mat model_mask(const geom::TexelMap& texel_map, const cv::Mat& carried, int 
 // image outside its face count as unmasked). Returns R x R CV_8UC1, 255 =
 // masked, inside the new face only. Throws hf::Error naming `file` when the
 // image does not fit the old model or the landmarks differ in number.
-cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old, const geom::CoarseTopology& topology,
-                          const geom::TexelMap& texel_map, const std::filesystem::path& file);
+cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old,
+                          const geom::CoarseTopology& topology, const geom::TexelMap& texel_map,
+                          const std::filesystem::path& file);
 
 // Runs the pipeline on `scan_dir` and writes `model_dir`. An atlas or
 // camera-rig folder is first converted to a cylindrical one in a temporary
@@ -116,8 +119,10 @@ cv::Mat carry_edited_mask(const cv::Mat& edited, const geom::CoarseTopology& old
 // its mesh, texture, landmark pixels, the topology and the encode options are
 // unchanged. The mask never invalidates an encoding (encoding does not use it):
 // a mask edit re-selects the model's texels from the cached frames. Procrustes,
-// PCA, the renderer data and the folder are always redone. Throws hf::Error (bad input) or hf::Cancelled.
-BuildSummary build_model(const std::filesystem::path& scan_dir, const std::filesystem::path& model_dir,
-                         const BuildOptions& options = {}, const Progress& progress = no_progress());
+// PCA, the renderer data and the folder are always redone. Throws hf::Error (bad input) or
+// hf::Cancelled.
+BuildSummary build_model(const std::filesystem::path& scan_dir,
+                         const std::filesystem::path& model_dir, const BuildOptions& options = {},
+                         const Progress& progress = no_progress());
 
 }  // namespace hf::pipeline

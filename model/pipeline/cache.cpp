@@ -1,7 +1,6 @@
 #include "model/pipeline/cache.h"
 
 #include <cstring>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/atomic_file.h"
@@ -21,7 +20,9 @@ struct Writer {
   void put(const T& v) {
     bytes.append(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  void put_floats(const float* p, std::size_t n) { bytes.append(reinterpret_cast<const char*>(p), 4 * n); }
+  void put_floats(const float* p, std::size_t n) {
+    bytes.append(reinterpret_cast<const char*>(p), 4 * n);
+  }
 };
 
 struct Reader {
@@ -111,7 +112,10 @@ void add_params(Hasher& h, const track::TrackerParams& p) {
 std::uint64_t track_options_key(const track::TrackOptions& o) {
   Hasher h;
   h.add(std::string_view("track options 1"));
-  h.add(o.seeding.count).add(o.seeding.corner_quality).add(o.seeding.corner_share).add(o.seeding.seed);
+  h.add(o.seeding.count)
+      .add(o.seeding.corner_quality)
+      .add(o.seeding.corner_share)
+      .add(o.seeding.seed);
   add_params(h, o.params);
   h.add(o.search.enabled).add(o.search.subset).add(o.search.quantile);
   for (int s : o.search.template_sizes) h.add(s);
@@ -121,7 +125,11 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   for (auto p : o.search.policies) h.add(p);
   h.add(o.measure).add(o.max_error).add(o.thinning).add(o.target_count).add(o.weak_auto_score);
   const track::HandOptions& d = o.hand;
-  h.add(d.patch_radius).add(d.warp).add(d.anchor_weight).add(d.weak_threshold).add(d.weak_disagreement);
+  h.add(d.patch_radius)
+      .add(d.warp)
+      .add(d.anchor_weight)
+      .add(d.weak_threshold)
+      .add(d.weak_disagreement);
   h.add(d.smoothness).add(d.fine_sigma).add(d.fine_weight).add(d.fine_grey_sigma);
   add_params(h, d.coarse);
   h.add(d.simplex.max_evaluations).add(d.simplex.f_tolerance).add(d.simplex.x_tolerance);
@@ -135,7 +143,11 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
   h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.height.bound_mm);
   const geom::HeightProcessOptions& p = o.process;
   h.add(p.fill_outside).add(p.fill_iterations).add(p.denoise).add(p.gaussian_sigma_px);
-  h.add(p.bilateral_sigma_px).add(p.bilateral_sigma_mm).add(p.detail).add(p.detail_gain_mm).add(p.detail_sigma_px);
+  h.add(p.bilateral_sigma_px)
+      .add(p.bilateral_sigma_mm)
+      .add(p.detail)
+      .add(p.detail_gain_mm)
+      .add(p.detail_sigma_px);
   return h.value();
 }
 
@@ -191,10 +203,12 @@ void BuildCache::save_tracks(std::uint64_t key, const track::Tracks& tracks) con
   track::write_tracks(dir_ / name, tracks);
 }
 
-std::optional<geom::CoarseTopology> BuildCache::load_topology(const std::vector<std::string>& names) const {
+std::optional<geom::CoarseTopology> BuildCache::load_topology(
+    const std::vector<std::string>& names) const {
   if (!enabled()) return std::nullopt;
   const auto bytes = try_read(dir_ / "topology.bin");
-  if (!bytes || bytes->size() < 8 || std::memcmp(bytes->data(), kTopoMagic, 8) != 0) return std::nullopt;
+  if (!bytes || bytes->size() < 8 || std::memcmp(bytes->data(), kTopoMagic, 8) != 0)
+    return std::nullopt;
   Reader r{*bytes, 8};
   const auto n = r.get<std::uint32_t>();
   if (!r.ok || n != names.size()) return std::nullopt;
@@ -229,7 +243,8 @@ std::optional<geom::CoarseTopology> BuildCache::load_topology(const std::vector<
   return t;
 }
 
-void BuildCache::save_topology(const geom::CoarseTopology& t, const std::vector<std::string>& names) const {
+void BuildCache::save_topology(const geom::CoarseTopology& t,
+                               const std::vector<std::string>& names) const {
   if (!enabled()) return;
   Writer w;
   w.bytes.assign(kTopoMagic, 8);
@@ -249,7 +264,8 @@ void BuildCache::save_topology(const geom::CoarseTopology& t, const std::vector<
       for (int c = 0; c < 2; ++c) w.put((*m)(i, c));
   for (int c = 0; c < 2; ++c) w.put(t.img_scale[c]);
   for (int c = 0; c < 2; ++c) w.put(t.img_offset[c]);
-  for (int i = 0; i < L; ++i) w.put(static_cast<std::uint8_t>(i < t.used.size() ? t.used[i] : true));
+  for (int i = 0; i < L; ++i)
+    w.put(static_cast<std::uint8_t>(i < t.used.size() ? t.used[i] : true));
   w.put(static_cast<std::int32_t>(t.ray_smoothing));
   std::error_code ec;
   fs::create_directories(dir_, ec);
@@ -269,10 +285,11 @@ bool BuildCache::load_frame(int frame, std::uint64_t key, int L, std::size_t F, 
   if (!enabled()) return false;
   const auto bytes = try_read(frame_path(dir_, frame));
   const std::size_t need = 8 + 8 + 4 + 4 + 8 + 4 * (3 * static_cast<std::size_t>(L) + 4 * F) + 8;
-  if (!bytes || bytes->size() != need || std::memcmp(bytes->data(), kFrameMagic, 8) != 0) return false;
+  if (!bytes || bytes->size() != need || std::memcmp(bytes->data(), kFrameMagic, 8) != 0)
+    return false;
   Reader r{*bytes, 8};
-  if (r.get<std::uint64_t>() != key || r.get<std::int32_t>() != frame || r.get<std::int32_t>() != L ||
-      r.get<std::uint64_t>() != F)
+  if (r.get<std::uint64_t>() != key || r.get<std::int32_t>() != frame ||
+      r.get<std::int32_t>() != L || r.get<std::uint64_t>() != F)
     return false;
   shape.resize(L, 3);
   for (int i = 0; i < L; ++i)
@@ -284,7 +301,8 @@ bool BuildCache::load_frame(int frame, std::uint64_t key, int L, std::size_t F, 
   return r.ok && Hasher().bytes(bytes->data(), bytes->size() - 8).value() == sum;
 }
 
-void BuildCache::save_frame(int frame, std::uint64_t key, const MatX3f& shape, const std::vector<float>& row) const {
+void BuildCache::save_frame(int frame, std::uint64_t key, const MatX3f& shape,
+                            const std::vector<float>& row) const {
   if (!enabled()) return;
   Writer w;
   w.bytes.reserve(48 + 12 * static_cast<std::size_t>(shape.rows()) + 4 * row.size());

@@ -17,16 +17,15 @@
 // Inputs are identified by size and modification time (nanoseconds), not by
 // content: a file rewritten with the same size within the same nanosecond
 // would be missed.
+#include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <optional>
-#include <type_traits>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "model/geom/coarse.h"
 #include "model/geom/encode.h"
@@ -64,7 +63,8 @@ class Hasher {
 std::string hex(std::uint64_t key);
 
 std::uint64_t track_options_key(const track::TrackOptions& o);
-std::uint64_t encode_options_key(const geom::EncodeOptions& o);  // all but the mask (which encode only copies)
+std::uint64_t encode_options_key(
+    const geom::EncodeOptions& o);  // all but the mask (which encode only copies)
 std::uint64_t topology_key(const geom::CoarseTopology& t);
 
 // The face's texels of a texel map: covered by a triangle, or within band_px
@@ -87,8 +87,10 @@ class BuildCache {
 
   // One encoded frame's shape (L x 3) and values at `texels` texels:
   // row = [h (F), t (3F)] with F = texels; false when absent or stale.
-  bool load_frame(int frame, std::uint64_t key, int L, std::size_t F, MatX3f& shape, std::vector<float>& row) const;
-  void save_frame(int frame, std::uint64_t key, const MatX3f& shape, const std::vector<float>& row) const;
+  bool load_frame(int frame, std::uint64_t key, int L, std::size_t F, MatX3f& shape,
+                  std::vector<float>& row) const;
+  void save_frame(int frame, std::uint64_t key, const MatX3f& shape,
+                  const std::vector<float>& row) const;
 
  private:
   std::filesystem::path dir_;

@@ -15,11 +15,11 @@ namespace hf::pipeline {
 // which assumes the modes kept (BuildOptions::pca.modes, else at most
 // kNominalModes; the PCA checks the real count again once it is known).
 struct MemoryEstimate {
-  std::size_t tracking = 0;  // every frame's grey pyramid (uint8, 4/3 x W x H), when tracking
-  std::size_t frame = 0;     // one frame in flight: colour texture, mesh, encoding images
-  std::size_t store = 0;     // the training data N x 4 R^2 float32, when held in memory
-  std::size_t modes = 0;     // K x 4 R^2 float32 mode images plus the shape modes
-  std::size_t work = 0;      // Gram matrices and column-chunk buffers
+  std::size_t tracking = 0;    // every frame's grey pyramid (uint8, 4/3 x W x H), when tracking
+  std::size_t frame = 0;       // one frame in flight: colour texture, mesh, encoding images
+  std::size_t store = 0;       // the training data N x 4 R^2 float32, when held in memory
+  std::size_t modes = 0;       // K x 4 R^2 float32 mode images plus the shape modes
+  std::size_t work = 0;        // Gram matrices and column-chunk buffers
   bool store_on_disk = false;  // the training data go to a scratch file instead
   std::size_t total() const { return tracking + frame + store + modes + work; }
   // "2.31 GiB (tracking 0.10 GiB, one frame 0.02 GiB, ...)"
@@ -32,8 +32,9 @@ inline constexpr int kNominalModes = 50;
 // size is close to its in-memory mesh), model resolution R, whether the
 // landmarks are tracked (no tracks file), the PCA's options (storage, memory
 // limit, modes).
-MemoryEstimate estimate_build_memory(int frames, int texture_width, int texture_height, std::size_t mesh_file_bytes,
-                                     int image_size, bool tracking, const pca::BuildOptions& pca);
+MemoryEstimate estimate_build_memory(int frames, int texture_width, int texture_height,
+                                     std::size_t mesh_file_bytes, int image_size, bool tracking,
+                                     const pca::BuildOptions& pca);
 
 // MemAvailable from /proc/meminfo in bytes; 0 when it cannot be read.
 std::size_t available_memory();
@@ -46,7 +47,7 @@ std::size_t resident_memory();
 
 // Throws hf::Error naming `scan_dir`, the estimate's terms and `available`
 // when the estimate exceeds it, with what to do. available == 0: no check.
-void check_build_memory(const MemoryEstimate& estimate, std::size_t available, const std::filesystem::path& scan_dir,
-                        int frames, int image_size);
+void check_build_memory(const MemoryEstimate& estimate, std::size_t available,
+                        const std::filesystem::path& scan_dir, int frames, int image_size);
 
 }  // namespace hf::pipeline

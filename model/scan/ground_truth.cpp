@@ -18,8 +18,9 @@ std::optional<Eigen::Matrix<float, N, 1>> point(const json& j, const fs::path& n
                                                 const std::string& where) {
   if (j.is_null()) return std::nullopt;
   if (!j.is_array() || j.size() != N)
-    throw parse_error(name, 0,
-                      where + " must be null or a list of " + std::to_string(N) + " numbers; fix the file");
+    throw parse_error(
+        name, 0,
+        where + " must be null or a list of " + std::to_string(N) + " numbers; fix the file");
   Eigen::Matrix<float, N, 1> p;
   for (int k = 0; k < N; ++k) {
     double v = detail::finite_number(j[static_cast<size_t>(k)], name, where);
@@ -36,10 +37,12 @@ GroundTruthPoints read_ground_truth_points(const fs::path& path) {
   const json j = detail::parse_json(text, path);
   if (!j.is_object() || !j.contains("names") || !j["names"].is_array() || !j.contains("frames") ||
       !j["frames"].is_array())
-    throw parse_error(path, 0, "expected {\"names\": [...], \"frames\": [...]}; see the scan folder format");
+    throw parse_error(path, 0,
+                      "expected {\"names\": [...], \"frames\": [...]}; see the scan folder format");
   GroundTruthPoints gt;
   for (const json& n : j["names"]) {
-    if (!n.is_string()) throw parse_error(path, 0, "every entry of 'names' must be a string; fix the file");
+    if (!n.is_string())
+      throw parse_error(path, 0, "every entry of 'names' must be a string; fix the file");
     gt.names.push_back(n.get<std::string>());
   }
   const size_t np = gt.names.size();
@@ -72,7 +75,8 @@ void write_ground_truth_points(const fs::path& path, const GroundTruthPoints& gt
   for (size_t f = 0; f < gt.uv_px.size(); ++f) {
     json uv = json::array(), xyz = json::array();
     for (const auto& p : gt.uv_px[f])
-      uv.push_back(p ? json{detail::json_float(p->x()), detail::json_float(p->y())} : json(nullptr));
+      uv.push_back(p ? json{detail::json_float(p->x()), detail::json_float(p->y())}
+                     : json(nullptr));
     if (f < gt.xyz.size())
       for (const auto& p : gt.xyz[f])
         xyz.push_back(p ? json{detail::json_float(p->x()), detail::json_float(p->y()),

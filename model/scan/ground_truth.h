@@ -1,12 +1,11 @@
 #pragma once
 // ground_truth/points.json, written by generators only: the same material
 // points of the skin followed through every frame, in texture pixels and mm.
+#include <Eigen/Core>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace hf {
 

@@ -28,8 +28,8 @@ std::string lower_ext(const fs::path& p) {
 LandmarkSet parse_landmarks_json(std::string_view text, const fs::path& name) {
   const json j = detail::parse_json(text, name);
   if (!j.is_object())
-    throw parse_error(name, 0,
-                      "expected a JSON object with \"landmarks\": [...]; see the scan folder format");
+    throw parse_error(
+        name, 0, "expected a JSON object with \"landmarks\": [...]; see the scan folder format");
   LandmarkSet set;
   if (auto it = j.find("image_size"); it != j.end()) {
     if (!it->is_array() || it->size() != 2)
@@ -38,8 +38,9 @@ LandmarkSet parse_landmarks_json(std::string_view text, const fs::path& name) {
     for (int k = 0; k < 2; ++k) {
       double v = detail::finite_number((*it)[k], name, k == 0 ? "image_size[0]" : "image_size[1]");
       if (v < 1 || v > 1 << 20 || v != std::floor(v))
-        throw parse_error(name, 0,
-                          "field 'image_size' must hold two positive whole numbers of pixels; fix the file");
+        throw parse_error(
+            name, 0,
+            "field 'image_size' must hold two positive whole numbers of pixels; fix the file");
       wh[k] = static_cast<int>(v);
     }
     set.image_width = wh[0];
@@ -47,13 +48,15 @@ LandmarkSet parse_landmarks_json(std::string_view text, const fs::path& name) {
   }
   auto it = j.find("landmarks");
   if (it == j.end() || !it->is_array())
-    throw parse_error(name, 0, "field 'landmarks' is missing or not a list; see the scan folder format");
+    throw parse_error(name, 0,
+                      "field 'landmarks' is missing or not a list; see the scan folder format");
   std::set<std::string> seen;
   for (size_t i = 0; i < it->size(); ++i) {
     const json& l = (*it)[i];
     const std::string where = "landmarks[" + std::to_string(i) + "]";
     if (!l.is_object())
-      throw parse_error(name, 0, where + " must be an object {\"name\", \"x\", \"y\"}; fix the file");
+      throw parse_error(name, 0,
+                        where + " must be an object {\"name\", \"x\", \"y\"}; fix the file");
     auto n = l.find("name");
     if (n == l.end() || !n->is_string() || n->get<std::string>().empty())
       throw parse_error(name, 0, where + " needs a non-empty \"name\" string; fix the file");
@@ -69,7 +72,8 @@ LandmarkSet parse_landmarks_json(std::string_view text, const fs::path& name) {
       throw parse_error(name, 0, label + " lies far off any image; fix the file");
     lm.px = {static_cast<float>(x), static_cast<float>(y)};
     if (!seen.insert(lm.name).second)
-      throw parse_error(name, 0, label + ": the name is used twice; give every landmark its own name");
+      throw parse_error(name, 0,
+                        label + ": the name is used twice; give every landmark its own name");
     set.landmarks.push_back(std::move(lm));
   }
   if (set.image_width > 0) check_landmarks_on_image(set, set.image_width, set.image_height, name);
@@ -105,7 +109,8 @@ LandmarkSet parse_pts(std::string_view text, const fs::path& name) {
         // Any version is read the same way.
       } else if (l.rfind("n_points:", 0) == 0) {
         std::string_view v = l.substr(9);
-        while (!v.empty() && std::isspace(static_cast<unsigned char>(v.front()))) v.remove_prefix(1);
+        while (!v.empty() && std::isspace(static_cast<unsigned char>(v.front())))
+          v.remove_prefix(1);
         long n = -1;
         auto r = std::from_chars(v.data(), v.data() + v.size(), n);
         if (r.ec != std::errc() || r.ptr != v.data() + v.size() || n < 0 || n > 100000)
@@ -119,8 +124,8 @@ LandmarkSet parse_pts(std::string_view text, const fs::path& name) {
     // kPoints
     if (l == "}") {
       if (static_cast<long>(set.landmarks.size()) != n_points)
-        throw fail("the file lists " + std::to_string(set.landmarks.size()) + " points but n_points says " +
-                   std::to_string(n_points) + "; fix the count");
+        throw fail("the file lists " + std::to_string(set.landmarks.size()) +
+                   " points but n_points says " + std::to_string(n_points) + "; fix the count");
       state = kDone;
       continue;
     }
@@ -144,7 +149,8 @@ LandmarkSet parse_pts(std::string_view text, const fs::path& name) {
     set.landmarks.push_back({"p" + std::to_string(set.landmarks.size() + 1), {xy[0], xy[1]}});
   }
   if (state != kDone)
-    throw parse_error(name, line, "the file ends before the closing '}' (truncated?); complete the file");
+    throw parse_error(name, line,
+                      "the file ends before the closing '}' (truncated?); complete the file");
   return set;
 }
 
@@ -172,7 +178,9 @@ void write_landmarks_json(const fs::path& path, const LandmarkSet& set) {
   if (set.image_width > 0) j["image_size"] = {set.image_width, set.image_height};
   json list = json::array();
   for (const Landmark& l : set.landmarks)
-    list.push_back({{"name", l.name}, {"x", detail::json_float(l.px.x())}, {"y", detail::json_float(l.px.y())}});
+    list.push_back({{"name", l.name},
+                    {"x", detail::json_float(l.px.x())},
+                    {"y", detail::json_float(l.px.y())}});
   j["landmarks"] = std::move(list);
   write_file_atomic(path, j.dump(2) + "\n");
 }

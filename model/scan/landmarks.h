@@ -1,12 +1,11 @@
 #pragma once
 // Landmarks a person placed on the first frame's texture: landmarks.json and
 // the iBUG 68-point .pts format. Pixels, origin top-left, x right, y down.
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace hf {
 

@@ -22,7 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f' || c == '\r'; }
+inline bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\v' || c == '\f' || c == '\r';
+}
 
 inline const char* skip_space(const char* p, const char* e) {
   while (p < e && is_space(*p)) ++p;
@@ -86,7 +88,8 @@ class ObjParser {
     precount(p, end);
     while (p < end) {
       ++line_;
-      const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
+      const char* eol =
+          static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
       if (!eol) eol = end;
       parse_line(p, eol);
       p = eol + 1;
@@ -102,12 +105,15 @@ class ObjParser {
     while (p < end) {
       p = skip_space(p, end);
       if (end - p >= 2 && p[0] == 'v') {
-        if (is_space(p[1])) ++nv;
-        else if (p[1] == 't' && end - p >= 3 && is_space(p[2])) ++nt;
+        if (is_space(p[1]))
+          ++nv;
+        else if (p[1] == 't' && end - p >= 3 && is_space(p[2]))
+          ++nt;
       } else if (end - p >= 2 && p[0] == 'f' && is_space(p[1])) {
         ++nf;
       }
-      const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
+      const char* eol =
+          static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
       if (!eol) break;
       p = eol + 1;
     }
@@ -117,7 +123,9 @@ class ObjParser {
     faces_guess_ = nf;
   }
 
-  [[noreturn]] void fail(const std::string& problem) const { throw parse_error(name_, line_, problem); }
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw parse_error(name_, line_, problem);
+  }
 
   void parse_line(const char* p, const char* e) {
     p = skip_space(p, e);
@@ -148,7 +156,8 @@ class ObjParser {
   }
 
   // Parses one float at p (after spaces). `what` and `i`/`n` describe it in errors.
-  const char* number(const char* p, const char* e, float& out, const char* what, int i, int n) const {
+  const char* number(const char* p, const char* e, float& out, const char* what, int i,
+                     int n) const {
     p = skip_space(p, e);
     if (p == e)
       fail(std::string(what) + " has " + std::to_string(i) + " numbers where " + std::to_string(n) +
@@ -276,8 +285,8 @@ class ObjParser {
       if (has_vt) corners_t_.push_back(ti);
     }
     if (corner < 3)
-      fail("face has " + std::to_string(corner) +
-           " corner" + (corner == 1 ? "" : "s") + ", at least 3 are needed (a truncated line?); fix or remove the face");
+      fail("face has " + std::to_string(corner) + " corner" + (corner == 1 ? "" : "s") +
+           ", at least 3 are needed (a truncated line?); fix or remove the face");
     if (faces_vt_ < 0) {
       faces_vt_ = face_vt;
       first_face_line_ = line_;
@@ -285,8 +294,7 @@ class ObjParser {
     } else if (faces_vt_ != face_vt) {
       fail(std::string("this face ") + (face_vt ? "has" : "has no") +
            " texture coordinates but the face on line " + std::to_string(first_face_line_) +
-           (faces_vt_ ? " has them" : " has none") +
-           "; give every face v/vt references (or none)");
+           (faces_vt_ ? " has them" : " has none") + "; give every face v/vt references (or none)");
     }
     // Fan triangulation of a convex polygon.
     for (int i = 1; i + 1 < corner; ++i) {
@@ -350,7 +358,6 @@ void check_mesh(const Mesh& m) {
   (void)m;
 }
 
-
 // ---------------------------------------------------------------- PLY
 
 enum class PlyType { I8, U8, I16, U16, I32, U32, F32, F64 };
@@ -376,11 +383,11 @@ bool is_integer(PlyType t) { return t != PlyType::F32 && t != PlyType::F64; }
 
 bool parse_type(const std::string& s, PlyType& t) {
   static const std::pair<const char*, PlyType> names[] = {
-      {"char", PlyType::I8},     {"int8", PlyType::I8},      {"uchar", PlyType::U8},
-      {"uint8", PlyType::U8},    {"short", PlyType::I16},    {"int16", PlyType::I16},
-      {"ushort", PlyType::U16},  {"uint16", PlyType::U16},   {"int", PlyType::I32},
-      {"int32", PlyType::I32},   {"uint", PlyType::U32},     {"uint32", PlyType::U32},
-      {"float", PlyType::F32},   {"float32", PlyType::F32},  {"double", PlyType::F64},
+      {"char", PlyType::I8},    {"int8", PlyType::I8},     {"uchar", PlyType::U8},
+      {"uint8", PlyType::U8},   {"short", PlyType::I16},   {"int16", PlyType::I16},
+      {"ushort", PlyType::U16}, {"uint16", PlyType::U16},  {"int", PlyType::I32},
+      {"int32", PlyType::I32},  {"uint", PlyType::U32},    {"uint32", PlyType::U32},
+      {"float", PlyType::F32},  {"float32", PlyType::F32}, {"double", PlyType::F64},
       {"float64", PlyType::F64}};
   for (const auto& [n, ty] : names)
     if (s == n) {
@@ -404,7 +411,8 @@ struct PlyElement {
   // Fewest bytes one instance can take: bounds the reservation for a lying count.
   size_t min_bytes(bool ascii) const {
     size_t n = 0;
-    for (const auto& p : props) n += ascii ? 2 : (p.list ? type_size(p.count_type) : type_size(p.type));
+    for (const auto& p : props)
+      n += ascii ? 2 : (p.list ? type_size(p.count_type) : type_size(p.type));
     return std::max<size_t>(n, 1);
   }
 };
@@ -414,7 +422,10 @@ struct PlyElement {
 class PlyBody {
  public:
   PlyBody(std::string_view bytes, size_t offset, PlyFormat format, const fs::path& name, long line)
-      : p_(bytes.data() + offset), e_(bytes.data() + bytes.size()), format_(format), name_(name),
+      : p_(bytes.data() + offset),
+        e_(bytes.data() + bytes.size()),
+        format_(format),
+        name_(name),
         line_(line) {}
 
   // Called before each element instance.
@@ -443,9 +454,7 @@ class PlyBody {
            "); fix the header or the data");
   }
 
-  double read(PlyType t) {
-    return format_ == PlyFormat::Ascii ? read_ascii(t) : read_binary(t);
-  }
+  double read(PlyType t) { return format_ == PlyFormat::Ascii ? read_ascii(t) : read_binary(t); }
 
   [[noreturn]] void fail(const std::string& problem) const {
     std::string what = *elem_ + " " + std::to_string(index_) + ": " + problem;
@@ -465,14 +474,40 @@ class PlyBody {
     const bool big = format_ == PlyFormat::BinaryBigEndian;
     if (big != (std::endian::native == std::endian::big)) std::reverse(b, b + n);
     switch (t) {
-      case PlyType::I8: return static_cast<double>(static_cast<int8_t>(b[0]));
-      case PlyType::U8: return static_cast<double>(b[0]);
-      case PlyType::I16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::U16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::I32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::U32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::F32: { float v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::F64: { double v; std::memcpy(&v, b, 8); return v; }
+      case PlyType::I8:
+        return static_cast<double>(static_cast<int8_t>(b[0]));
+      case PlyType::U8:
+        return static_cast<double>(b[0]);
+      case PlyType::I16: {
+        int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::U16: {
+        uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::I32: {
+        int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::U32: {
+        uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::F32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::F64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
     return 0;
   }
@@ -480,9 +515,10 @@ class PlyBody {
   double read_ascii(PlyType t) {
     p_ = skip_space(p_, e_);
     if (p_ == e_ || *p_ == '\n')
-      fail(p_ == e_ ? "the file ends early (truncated?); copy or export the mesh again"
-                    : "the line has fewer values than the header's properties declare (truncated?); "
-                      "fix the line");
+      fail(p_ == e_
+               ? "the file ends early (truncated?); copy or export the mesh again"
+               : "the line has fewer values than the header's properties declare (truncated?); "
+                 "fix the line");
     const char* s = p_;
     if (*s == '+') ++s;
     double v = 0;
@@ -534,10 +570,12 @@ PlyHeader parse_ply_header(std::string_view bytes, const fs::path& name) {
   while (!done) {
     ++line;
     if (p >= end)
-      throw parse_error(name, line, "the header ends without end_header (truncated?); re-export the mesh");
+      throw parse_error(name, line,
+                        "the header ends without end_header (truncated?); re-export the mesh");
     const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
     if (!eol)
-      throw parse_error(name, line, "the header ends without end_header (truncated?); re-export the mesh");
+      throw parse_error(name, line,
+                        "the header ends without end_header (truncated?); re-export the mesh");
     // Tokens of this header line.
     std::vector<std::string> tok;
     for (const char* q = p; q < eol;) {
@@ -547,7 +585,9 @@ PlyHeader parse_ply_header(std::string_view bytes, const fs::path& name) {
       if (q > t) tok.emplace_back(t, q);
     }
     p = eol + 1;
-    auto fail = [&](const std::string& problem) -> Error { return parse_error(name, line, problem); };
+    auto fail = [&](const std::string& problem) -> Error {
+      return parse_error(name, line, problem);
+    };
     if (line == 1) {
       if (tok.size() != 1 || tok[0] != "ply")
         throw fail("not a PLY file (the first line must be 'ply'); check the file");
@@ -556,11 +596,17 @@ PlyHeader parse_ply_header(std::string_view bytes, const fs::path& name) {
     if (tok.empty() || tok[0] == "comment" || tok[0] == "obj_info") continue;
     if (tok[0] == "format") {
       if (tok.size() != 3) throw fail("format line needs a format and a version");
-      if (tok[1] == "ascii") h.format = PlyFormat::Ascii;
-      else if (tok[1] == "binary_little_endian") h.format = PlyFormat::BinaryLittleEndian;
-      else if (tok[1] == "binary_big_endian") h.format = PlyFormat::BinaryBigEndian;
-      else throw fail("unknown PLY format '" + tok[1] + "'; use ascii, binary_little_endian or binary_big_endian");
-      if (tok[2] != "1.0") throw fail("unsupported PLY version '" + tok[2] + "'; only 1.0 is known");
+      if (tok[1] == "ascii")
+        h.format = PlyFormat::Ascii;
+      else if (tok[1] == "binary_little_endian")
+        h.format = PlyFormat::BinaryLittleEndian;
+      else if (tok[1] == "binary_big_endian")
+        h.format = PlyFormat::BinaryBigEndian;
+      else
+        throw fail("unknown PLY format '" + tok[1] +
+                   "'; use ascii, binary_little_endian or binary_big_endian");
+      if (tok[2] != "1.0")
+        throw fail("unsupported PLY version '" + tok[2] + "'; only 1.0 is known");
       have_format = true;
     } else if (tok[0] == "element") {
       if (tok.size() != 3) throw fail("element line needs a name and a count");
@@ -582,11 +628,13 @@ PlyHeader parse_ply_header(std::string_view bytes, const fs::path& name) {
                      "; list counts must be integers");
         prop.name = tok[4];
       } else if (tok.size() == 3 && tok[1] != "list") {
-        if (!parse_type(tok[1], prop.type)) throw fail("unknown type '" + tok[1] + "' of property '" + tok[2] + "'");
+        if (!parse_type(tok[1], prop.type))
+          throw fail("unknown type '" + tok[1] + "' of property '" + tok[2] + "'");
         prop.name = tok[2];
       } else {
-        throw fail("malformed property line; expected 'property TYPE NAME' or "
-                   "'property list COUNT_TYPE TYPE NAME'");
+        throw fail(
+            "malformed property line; expected 'property TYPE NAME' or "
+            "'property list COUNT_TYPE TYPE NAME'");
       }
       h.elements.back().props.push_back(std::move(prop));
     } else if (tok[0] == "end_header") {
@@ -595,7 +643,8 @@ PlyHeader parse_ply_header(std::string_view bytes, const fs::path& name) {
       throw fail("unknown header line '" + tok[0] + "'; fix the header");
     }
   }
-  if (!have_format) throw parse_error(name, 2, "the header has no format line; add 'format ascii 1.0' or similar");
+  if (!have_format)
+    throw parse_error(name, 2, "the header has no format line; add 'format ascii 1.0' or similar");
   h.body_offset = static_cast<size_t>(p - begin);
   h.body_line = line + 1;
   return h;
@@ -742,7 +791,8 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
     if (e.name == "vertex" && !vert_elem) vert_elem = &e;
     if (e.name == "face" && !face_elem) face_elem = &e;
   }
-  if (!vert_elem) throw parse_error(name, 0, "the PLY header declares no vertex element; re-export the mesh");
+  if (!vert_elem)
+    throw parse_error(name, 0, "the PLY header declares no vertex element; re-export the mesh");
   if (vert_elem->count > static_cast<uint64_t>(std::numeric_limits<int>::max()))
     throw parse_error(name, 0, "too many vertices (" + std::to_string(vert_elem->count) + ")");
   const int nv = static_cast<int>(vert_elem->count);
@@ -765,11 +815,16 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
       for (size_t i = 0; i < el.props.size(); ++i) {
         const auto& pr = el.props[i];
         int s = -1;
-        if (pr.name == "x") s = 0;
-        else if (pr.name == "y") s = 1;
-        else if (pr.name == "z") s = 2;
-        else if (name_in(pr.name, {"u", "s", "texture_u", "texture_s"})) s = 3;
-        else if (name_in(pr.name, {"v", "t", "texture_v", "texture_t"})) s = 4;
+        if (pr.name == "x")
+          s = 0;
+        else if (pr.name == "y")
+          s = 1;
+        else if (pr.name == "z")
+          s = 2;
+        else if (name_in(pr.name, {"u", "s", "texture_u", "texture_s"}))
+          s = 3;
+        else if (name_in(pr.name, {"v", "t", "texture_v", "texture_t"}))
+          s = 4;
         if (s >= 0 && !pr.list && slot_of[s] < 0) {
           slot_of[s] = static_cast<int>(i);
           slot[i] = s;
@@ -777,8 +832,9 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
       }
       for (int s = 0; s < 3; ++s)
         if (slot_of[s] < 0)
-          throw parse_error(name, 0, std::string("the vertex element has no '") + "xyz"[s] +
-                                         "' property; re-export the mesh with positions");
+          throw parse_error(name, 0,
+                            std::string("the vertex element has no '") + "xyz"[s] +
+                                "' property; re-export the mesh with positions");
       has_vertex_uv = slot_of[3] >= 0 && slot_of[4] >= 0;
       V.reserve(reserve);
       if (has_vertex_uv) vertex_uv.reserve(reserve);
@@ -800,7 +856,8 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
         for (int s = 0; s < (has_vertex_uv ? 5 : 3); ++s)
           if (!std::isfinite(to_float(val[s])))
             body.fail(std::string("coordinate ") + "xyzuv"[s] +
-                      " is not a finite number (NaN or infinity); re-export the mesh or remove the vertex");
+                      " is not a finite number (NaN or infinity); re-export the mesh or remove the "
+                      "vertex");
         float* r = V.append();
         r[0] = to_float(val[0]);
         r[1] = to_float(val[1]);
@@ -820,7 +877,8 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
         if (pr.list && tex_prop < 0 && pr.name == "texcoord") tex_prop = static_cast<int>(i);
       }
       if (idx_prop < 0)
-        throw parse_error(name, 0, "the face element has no vertex_indices list; re-export the mesh");
+        throw parse_error(name, 0,
+                          "the face element has no vertex_indices list; re-export the mesh");
       has_face_uv = tex_prop >= 0;
       F.reserve(reserve);
       if (has_face_uv) FUV.reserve(reserve);
@@ -844,8 +902,7 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
               double x = body.read(pr.type);
               if (!(x >= 0 && x < nv) || x != std::floor(x))
                 body.fail("corner " + std::to_string(corners.size() + 1) + " refers to vertex " +
-                          show(x) +
-                          " but the file has " + std::to_string(nv) +
+                          show(x) + " but the file has " + std::to_string(nv) +
                           " vertices (indices start at 0); fix the index or re-export the mesh");
               corners.push_back(static_cast<int>(x));
             }
@@ -863,10 +920,12 @@ Mesh parse_ply(std::string_view bytes, const fs::path& name) {
         body.end();
         if (has_face_uv && tex.size() != 2 * corners.size())
           body.fail("texcoord has " + std::to_string(tex.size()) + " values for " +
-                    std::to_string(corners.size()) + " corners (2 per corner are needed); re-export the mesh");
+                    std::to_string(corners.size()) +
+                    " corners (2 per corner are needed); re-export the mesh");
         const int base = static_cast<int>(corner_uv.size());
         if (has_face_uv) {
-          if (corner_uv.size() + static_cast<Eigen::Index>(corners.size()) >= std::numeric_limits<int>::max())
+          if (corner_uv.size() + static_cast<Eigen::Index>(corners.size()) >=
+              std::numeric_limits<int>::max())
             body.fail("too many texture coordinates for one mesh");
           for (size_t c = 0; c < corners.size(); ++c) {
             float* t = corner_uv.append();

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -31,7 +30,9 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string size_text(cv::Size s) { return std::to_string(s.width) + " x " + std::to_string(s.height); }
+std::string size_text(cv::Size s) {
+  return std::to_string(s.width) + " x " + std::to_string(s.height);
+}
 
 // The first `limit` bytes of a file ("" when it cannot be read: the full read reports that).
 std::string head_of(const fs::path& path, size_t limit) {
@@ -129,35 +130,42 @@ long long trailing_number(const std::string& stem) {
 SequenceInfo parse_sequence_json(std::string_view text, const fs::path& name) {
   const json j = detail::parse_json(text, name);
   if (!j.is_object())
-    throw parse_error(name, 0, "expected a JSON object such as {\"fps\": 30}; see the scan folder format");
+    throw parse_error(name, 0,
+                      "expected a JSON object such as {\"fps\": 30}; see the scan folder format");
   SequenceInfo info;
   auto field_error = [&](const std::string& field, const std::string& need) {
     return parse_error(name, 0, "field '" + field + "' " + need + "; fix the file");
   };
   if (auto it = j.find("fps"); it != j.end()) {
     double fps = detail::finite_number(*it, name, "fps");
-    if (!(fps > 0) || fps > 1e6) throw field_error("fps", "must be a positive number of frames per second");
+    if (!(fps > 0) || fps > 1e6)
+      throw field_error("fps", "must be a positive number of frames per second");
     info.fps = fps;
   }
   if (auto it = j.find("units"); it != j.end()) {
     if (!it->is_string()) throw field_error("units", "must be a string");
     if (it->get<std::string>() != "mm")
-      throw field_error("units", "is '" + it->get<std::string>() +
-                                     "' but only \"mm\" is supported (convert the meshes to millimetres)");
+      throw field_error("units",
+                        "is '" + it->get<std::string>() +
+                            "' but only \"mm\" is supported (convert the meshes to millimetres)");
     info.units = "mm";
   }
   if (auto it = j.find("texture_projection"); it != j.end()) {
     if (!it->is_string()) throw field_error("texture_projection", "must be a string");
     const std::string p = it->get<std::string>();
-    if (p == "cylindrical") info.projection = TextureProjection::Cylindrical;
-    else if (p == "atlas") info.projection = TextureProjection::Atlas;
-    else if (p == "cameras") info.projection = TextureProjection::Cameras;
+    if (p == "cylindrical")
+      info.projection = TextureProjection::Cylindrical;
+    else if (p == "atlas")
+      info.projection = TextureProjection::Atlas;
+    else if (p == "cameras")
+      info.projection = TextureProjection::Cameras;
     else
       throw field_error("texture_projection",
                         "is '" + p + "' but must be \"cylindrical\", \"atlas\" or \"cameras\"");
   }
   if (auto it = j.find("cylinder"); it != j.end()) {
-    if (!it->is_object()) throw field_error("cylinder", "must be an object {\"center\", \"y_range\"}");
+    if (!it->is_object())
+      throw field_error("cylinder", "must be an object {\"center\", \"y_range\"}");
     auto pair = [&](const char* key, double out[2]) {
       const std::string field = std::string("cylinder.") + key;
       const json& a = (*it)[key];
@@ -193,10 +201,12 @@ cv::Mat read_texture_file(const fs::path& path) {
   try {
     img = cv::imread(path.string(), cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
-    throw Error(path.string() + ": cannot read the image (" + e.what() + "); save it as PNG, JPG or BMP");
+    throw Error(path.string() + ": cannot read the image (" + e.what() +
+                "); save it as PNG, JPG or BMP");
   }
   if (img.empty())
-    throw Error(path.string() + ": cannot read the image (corrupt or not PNG, JPG or BMP); save it again");
+    throw Error(path.string() +
+                ": cannot read the image (corrupt or not PNG, JPG or BMP); save it again");
   if (img.type() != CV_8UC3) img.convertTo(img, CV_8UC3);
   return img;
 }
@@ -223,10 +233,12 @@ ScanFolder::ScanFolder(const fs::path& dir) : dir_(dir) {
   }
   if (ec) throw Error(dir.string() + ": cannot list the folder (" + ec.message() + ")");
   if (by_number.empty())
-    throw Error(dir.string() +
-                ": no frames found; a scan folder holds frame_0000.obj (or .ply), frame_0001.obj, ... "
-                "each with its texture");
-  if (fs::path seq = dir / "sequence.json"; fs::exists(seq)) info_ = parse_sequence_json(read_file(seq), seq);
+    throw Error(
+        dir.string() +
+        ": no frames found; a scan folder holds frame_0000.obj (or .ply), frame_0001.obj, ... "
+        "each with its texture");
+  if (fs::path seq = dir / "sequence.json"; fs::exists(seq))
+    info_ = parse_sequence_json(read_file(seq), seq);
   // A camera folder's frames have camera images instead of a texture
   // (docs/scan-format-cameras.md); model/ingest fuses them.
   const bool cameras = info_.projection == TextureProjection::Cameras;
@@ -288,8 +300,9 @@ Frame ScanFolder::read_frame(int i) const {
                 " mm from the origin; export the scan in millimetres");
   if (!fr.mesh.has_uv()) {
     if (info_.projection == TextureProjection::Atlas)
-      throw Error(fr.files.mesh.string() + ": frame " + std::to_string(i) +
-                  " has no texture coordinates, which an atlas texture needs; re-export it with vt");
+      throw Error(
+          fr.files.mesh.string() + ": frame " + std::to_string(i) +
+          " has no texture coordinates, which an atlas texture needs; re-export it with vt");
     // A cylindrical texture's coordinates follow from the positions.
     fr.mesh.UV.resize(fr.mesh.V.rows(), 2);
     for (Eigen::Index v = 0; v < fr.mesh.V.rows(); ++v)
@@ -303,8 +316,10 @@ Frame ScanFolder::read_frame(int i) const {
 cv::Mat ScanFolder::read_texture(int i) const {
   const FrameFiles& f = frames_.at(static_cast<size_t>(i));
   if (info_.projection == TextureProjection::Cameras)
-    throw Error(dir_.string() + ": frame " + std::to_string(i) + " has camera images, not a texture; "
-                "fuse them first with `heightface-cli ingest " + dir_.string() + " OUT_DIR`");
+    throw Error(dir_.string() + ": frame " + std::to_string(i) +
+                " has camera images, not a texture; "
+                "fuse them first with `heightface-cli ingest " +
+                dir_.string() + " OUT_DIR`");
   cv::Mat img = read_texture_file(f.texture);
   if (img.size() != texture_size_)
     throw Error(f.texture.string() + ": the texture of frame " + std::to_string(i) + " is " +
@@ -322,12 +337,14 @@ cv::Mat ScanFolder::read_mask() const {
   try {
     m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
   } catch (const cv::Exception& e) {
-    throw Error(path.string() + ": cannot read the mask (" + e.what() + "); save it as an 8-bit PNG");
+    throw Error(path.string() + ": cannot read the mask (" + e.what() +
+                "); save it as an 8-bit PNG");
   }
   if (m.empty()) throw Error(path.string() + ": cannot read the mask; save it as an 8-bit PNG");
   if (m.size() != texture_size_)
-    throw Error(path.string() + ": the mask is " + size_text(m.size()) + " but the first frame's texture is " +
-                size_text(texture_size_) + "; draw the mask on that texture, at its size");
+    throw Error(path.string() + ": the mask is " + size_text(m.size()) +
+                " but the first frame's texture is " + size_text(texture_size_) +
+                "; draw the mask on that texture, at its size");
   if (m.type() != CV_8UC1) m.convertTo(m, CV_8UC1);
   // White means "leave out"; anything lighter than mid-grey counts as white.
   cv::threshold(m, m, 127, 255, cv::THRESH_BINARY);
@@ -347,7 +364,8 @@ cv::Size fused_texture_size(const fs::path& scan_dir) {
   if (!j.is_object() || !j.contains("texture_size")) return size;
   const json& t = j["texture_size"];
   if (!t.is_array() || t.size() != 2 || !t[0].is_number_integer() || !t[1].is_number_integer() ||
-      t[0].get<int>() < 16 || t[1].get<int>() < 16 || t[0].get<int>() > 16384 || t[1].get<int>() > 16384)
+      t[0].get<int>() < 16 || t[1].get<int>() < 16 || t[0].get<int>() > 16384 ||
+      t[1].get<int>() > 16384)
     throw Error(seq.string() + ": \"texture_size\" must be [width, height], 16 to 16384 px");
   return {t[0].get<int>(), t[1].get<int>()};
 }

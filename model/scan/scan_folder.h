@@ -4,16 +4,15 @@
 // reads only the small files and lists the frames; frames are then read one at
 // a time (streamed), never all held in memory.
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
 #include "model/core/cylinder.h"
-#include "model/scan/landmarks.h"
 #include "model/core/mesh.h"
+#include "model/scan/landmarks.h"
 
 namespace hf {
 
@@ -38,7 +37,7 @@ struct FrameFiles {
 
 // One frame as read from disk.
 struct Frame {
-  int index = 0;   // position in the sequence, 0-based
+  int index = 0;  // position in the sequence, 0-based
   FrameFiles files;
   Mesh mesh;
   cv::Mat texture;  // CV_8UC3, BGR, rows = height; empty for a Cameras folder

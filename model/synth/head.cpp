@@ -25,8 +25,8 @@ const Eigen::Vector3f kOriginUnits(-0.09f, 0.9f, 0.3f);
 
 // What a frontal three-camera rig sees.
 constexpr float kCropYLo = -100.f, kCropYHi = 95.f;  // mm: from the neck to above the brows
-constexpr float kCropMaxAngleDeg = 100.f;  // around the axis, from straight ahead
-constexpr float kCropMaxFacingDeg = 100.f;  // normal from +z
+constexpr float kCropMaxAngleDeg = 100.f;            // around the axis, from straight ahead
+constexpr float kCropMaxFacingDeg = 100.f;           // normal from +z
 
 Eigen::Vector2f units_to_mm(float x, float y) {
   return {(x - kOriginUnits.x()) * kMmPerUnit, (y - kOriginUnits.y()) * kMmPerUnit};
@@ -244,7 +244,9 @@ SurfacePoint snap_frontal_where(const Head& head, float x, float y, float side) 
 
 }  // namespace
 
-SurfacePoint snap_frontal(const Head& head, float x, float y) { return snap_frontal_where(head, x, y, -1.f); }
+SurfacePoint snap_frontal(const Head& head, float x, float y) {
+  return snap_frontal_where(head, x, y, -1.f);
+}
 
 SurfacePoint snap_frontal_on_side(const Head& head, float x, float y, float side) {
   return snap_frontal_where(head, x, y, side);
@@ -308,7 +310,8 @@ Head load_head(const fs::path& glb_in) {
   for (int i = 1; i < nv; ++i)
     if (V(i, 2) > V(tip, 2)) tip = i;
   if (std::abs(V(tip, 0)) > 15.f || V(tip, 1) < -10.f || V(tip, 1) > 40.f || V(tip, 2) < 80.f)
-    throw Error(glb.string() + ": the front-most point is not where the nose of the LeePerrySmith "
+    throw Error(glb.string() +
+                ": the front-most point is not where the nose of the LeePerrySmith "
                 "scan should be; the head model is not the expected asset");
 
   Head head;
@@ -372,9 +375,12 @@ Head load_head(const fs::path& glb_in) {
     Eigen::Vector3f p = head.V.row(i), n = head.N.row(i);
     float yl = polyline_y_at(an.lip_line, p.x());
     bool lower;
-    if (p.y() > yl + 1.5f) lower = false;
-    else if (p.y() < yl - 1.5f) lower = true;
-    else lower = n.y() >= 0.f;
+    if (p.y() > yl + 1.5f)
+      lower = false;
+    else if (p.y() < yl - 1.5f)
+      lower = true;
+    else
+      lower = n.y() >= 0.f;
     head.jaw_side[i] = lower ? 1.f : 0.f;
   }
   // Triangles joining the upper and the lower lip's side (inside the mouth,
@@ -428,11 +434,13 @@ Head load_head(const fs::path& glb_in) {
       for (float d = 0.3f; d <= 3.f && lip[side].tri < 0; d += 0.1f) {
         lip[side] = snap_frontal_on_side(head, xy.x(), side == 0 ? yl + d : yl - d, float(side));
         // The lip's front, not a sheet of that side deep inside the mouth.
-        if (lip[side].tri >= 0 && std::abs(head.point(lip[side]).z() - z_front) > 3.f) lip[side].tri = -1;
+        if (lip[side].tri >= 0 && std::abs(head.point(lip[side]).z() - z_front) > 3.f)
+          lip[side].tri = -1;
       }
       if (lip[side].tri < 0)
         throw Error("synthetic head: no " + std::string(side == 0 ? "upper" : "lower") +
-                    " lip skin near the mouth corner; the head asset is not the expected LeePerrySmith scan");
+                    " lip skin near the mouth corner; the head asset is not the expected "
+                    "LeePerrySmith scan");
     }
     head.features.push_back({name, lip[0], lip[1]});
   };

@@ -3,15 +3,14 @@
 // its glTF, welded, converted to millimetres (y up, facing +z, the cylinder
 // axis x = 0, z = 0 through the head), cropped to what a frontal three-camera
 // rig sees, with the anatomy the performance and the skin need.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "model/core/cylinder.h"
 #include "model/core/mesh.h"
@@ -30,13 +29,13 @@ using Polyline2 = std::vector<Eigen::Vector2f>;
 
 // Anatomy of the rest head, mm. "left"/"right" are the subject's: left is +x.
 struct Anatomy {
-  Polyline2 lip_line;                // mouth corner (right, -x) to mouth corner (left, +x)
-  std::array<Polyline2, 2> eye_slit; // [right, left], inner to outer corner
-  std::array<Polyline2, 2> brow;     // [right, left], inner to outer end
+  Polyline2 lip_line;                 // mouth corner (right, -x) to mouth corner (left, +x)
+  std::array<Polyline2, 2> eye_slit;  // [right, left], inner to outer corner
+  std::array<Polyline2, 2> brow;      // [right, left], inner to outer end
   Eigen::Vector2f mouth_center{0, 0};
   float mouth_half_width = 20.f;
   Eigen::Vector3f nose_tip{0, 0, 0};
-  float chin_y = -55.f;              // pogonion height
+  float chin_y = -55.f;                    // pogonion height
   Eigen::Vector2f jaw_axis_yz{5.f, -5.f};  // the jaw's hinge: the line y, z = these, along x
 };
 
@@ -55,14 +54,14 @@ struct NamedFeature {
 enum class TriangleKind : std::uint8_t { Skin = 0, InnerMouth = 1 };
 
 struct Head {
-  MatX3f V;                           // #V x 3 rest positions, mm
-  MatX3f N;                           // #V x 3 rest unit normals
-  MatX3i F;                           // #F x 3 triangles, counter-clockwise seen from outside
-  std::vector<TriangleKind> kind;     // #F; InnerMouth triangles are rendered, never scanned
-  std::vector<float> jaw_side;        // #V: 1 below the lip line (moves with the jaw), 0 above
+  MatX3f V;                        // #V x 3 rest positions, mm
+  MatX3f N;                        // #V x 3 rest unit normals
+  MatX3i F;                        // #F x 3 triangles, counter-clockwise seen from outside
+  std::vector<TriangleKind> kind;  // #F; InnerMouth triangles are rendered, never scanned
+  std::vector<float> jaw_side;     // #V: 1 below the lip line (moves with the jaw), 0 above
   Anatomy anatomy;
   std::vector<NamedFeature> features;
-  Cylinder cylinder;                  // axis and y range of the sequence's textures
+  Cylinder cylinder;  // axis and y range of the sequence's textures
 
   Eigen::Vector3f point(const SurfacePoint& s) const {
     return s.bary[0] * V.row(F(s.tri, 0)).transpose() + s.bary[1] * V.row(F(s.tri, 1)).transpose() +

@@ -5,11 +5,10 @@
 // (mm), so every point of the skin keeps its material identity; the jaw is a
 // rotation about the temporomandibular axis, split hard at the lip line so the
 // mouth really opens.
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
 
 #include "model/synth/head.h"
 

@@ -54,8 +54,9 @@ class Rng {
 
 // Hash of an integer lattice point to [0, 1): the basis of the procedural noise.
 inline float hash01(std::uint64_t seed, int x, int y, int z, int channel = 0) {
-  std::uint64_t h = mix64(seed, (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
-                                    static_cast<std::uint32_t>(y),
+  std::uint64_t h = mix64(seed,
+                          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
+                              static_cast<std::uint32_t>(y),
                           (static_cast<std::uint64_t>(static_cast<std::uint32_t>(z)) << 8) |
                               static_cast<std::uint32_t>(channel));
   return static_cast<float>(h >> 40) * 0x1.0p-24f;

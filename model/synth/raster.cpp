@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 namespace hf::synth {
@@ -97,7 +96,8 @@ cv::Mat render_texture(const CylRaster& r, const Head& head, const MatX3f& norma
       Eigen::Vector3f rest = l0 * head.V.row(a) + l1 * head.V.row(b) + l2 * head.V.row(c);
       Eigen::Vector3f col = head.kind[f] == TriangleKind::InnerMouth ? skin.inner_mouth(rest)
                                                                      : skin.skin(rest, footprint);
-      Eigen::Vector3f n = (l0 * normals.row(a) + l1 * normals.row(b) + l2 * normals.row(c)).normalized();
+      Eigen::Vector3f n =
+          (l0 * normals.row(a) + l1 * normals.row(b) + l2 * normals.row(c)).normalized();
       float shade = 0.88f + 0.12f * std::max(0.f, n.dot(light));
       col *= shade;
       row[x] = cv::Vec3f(col.z(), col.y(), col.x());  // BGR

@@ -2,10 +2,9 @@
 // Rasterising a deformed head in cylindrical texture space (docs/scan-format.md's
 // projection): per pixel, the outermost triangle (largest distance from the
 // axis, what a camera outside sees) and the barycentric coordinates there.
-#include <vector>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/core/cylinder.h"
 #include "model/core/mesh.h"
@@ -16,10 +15,10 @@ namespace hf::synth {
 
 struct CylRaster {
   int width = 0, height = 0;
-  MatX2f px;                 // #V x 2 projected vertices, (col, row) in this raster's pixels
-  std::vector<int> tri;      // width*height, -1 where no surface
-  std::vector<float> l0, l1; // barycentrics of corners 0 and 1 (corner 2: 1 - l0 - l1)
-  std::vector<float> radius; // distance from the axis, mm
+  MatX2f px;                  // #V x 2 projected vertices, (col, row) in this raster's pixels
+  std::vector<int> tri;       // width*height, -1 where no surface
+  std::vector<float> l0, l1;  // barycentrics of corners 0 and 1 (corner 2: 1 - l0 - l1)
+  std::vector<float> radius;  // distance from the axis, mm
 
   int at(int col, int row) const { return tri[static_cast<size_t>(row) * width + col]; }
 };

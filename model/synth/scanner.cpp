@@ -5,9 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
-#include <unordered_map>
-
 #include <opencv2/imgproc.hpp>
+#include <unordered_map>
 
 #include "model/synth/random.h"
 
@@ -185,7 +184,8 @@ Mesh scan_frame(const Head& head, const MatX3f& V, const MatX3f& N, const CylRas
     const Sample& s = samples[i];
     const int a0 = head.F(s.tri, 0), a1 = head.F(s.tri, 1), a2 = head.F(s.tri, 2);
     clean.row(i) = s.bary[0] * V.row(a0) + s.bary[1] * V.row(a1) + s.bary[2] * V.row(a2);
-    normal.row(i) = (s.bary[0] * N.row(a0) + s.bary[1] * N.row(a1) + s.bary[2] * N.row(a2)).normalized();
+    normal.row(i) =
+        (s.bary[0] * N.row(a0) + s.bary[1] * N.row(a1) + s.bary[2] * N.row(a2)).normalized();
   }
   const float max_edge = static_cast<float>(5.5 * h_mm);
   std::vector<Eigen::Vector3i> faces;
@@ -195,13 +195,16 @@ Mesh scan_frame(const Head& head, const MatX3f& V, const MatX3f& N, const CylRas
     bool ok = true;
     for (int k = 0; k < 3 && ok; ++k) {
       auto it = index.find(key(cv::Point2f(t[2 * k], t[2 * k + 1])));
-      if (it == index.end()) ok = false;  // a corner of the virtual outer triangle
-      else id[k] = it->second;
+      if (it == index.end())
+        ok = false;  // a corner of the virtual outer triangle
+      else
+        id[k] = it->second;
     }
     if (!ok) continue;
     // Over a hole: the centroid or an edge midpoint lies where nothing is scanned.
     Eigen::Vector2f q0 = where[id[0]], q1 = where[id[1]], q2 = where[id[2]];
-    float e01 = (clean.row(id[0]) - clean.row(id[1])).norm(), e12 = (clean.row(id[1]) - clean.row(id[2])).norm(),
+    float e01 = (clean.row(id[0]) - clean.row(id[1])).norm(),
+          e12 = (clean.row(id[1]) - clean.row(id[2])).norm(),
           e20 = (clean.row(id[2]) - clean.row(id[0])).norm();
     if (std::max({e01, e12, e20}) > max_edge) continue;
     if (sample_at((q0 + q1 + q2) / 3.f).tri < 0) continue;

@@ -34,21 +34,23 @@ SkinMaterial::SkinMaterial(const Anatomy& anatomy, std::uint64_t seed) : an_(ana
   }
   // A few strong features (moles) a tracker can lock onto, on the cheeks,
   // forehead, temples and jaw; placed on the frontal surface by a cylinder.
-  const float spots[][2] = {{-38, -8}, {33, -18}, {-22, 72}, {28, 66}, {-55, 20},
+  const float spots[][2] = {{-38, -8}, {33, -18},  {-22, 72}, {28, 66}, {-55, 20},
                             {52, 28},  {-30, -55}, {20, -62}, {8, 20},  {-8, 80}};
   for (auto& s : spots) {
     float x = s[0] + static_cast<float>(rng.uniform(-4, 4));
     float y = s[1] + static_cast<float>(rng.uniform(-4, 4));
     // Rough z on the face surface: a radius ~100 mm around the axis.
     float z = std::sqrt(std::max(0.f, 100.f * 100.f - x * x));
-    moles_.push_back({{x, y, z}, static_cast<float>(rng.uniform(1.3, 2.4)),
+    moles_.push_back({{x, y, z},
+                      static_cast<float>(rng.uniform(1.3, 2.4)),
                       static_cast<float>(rng.uniform(0.45, 0.7))});
   }
 }
 
 float SkinMaterial::noise(const Eigen::Vector3f& p, int t) const {
   float fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-  int ix = static_cast<int>(fx) & 255, iy = static_cast<int>(fy) & 255, iz = static_cast<int>(fz) & 255;
+  int ix = static_cast<int>(fx) & 255, iy = static_cast<int>(fy) & 255,
+      iz = static_cast<int>(fz) & 255;
   float u = fade(p.x() - fx), v = fade(p.y() - fy), w = fade(p.z() - fz);
   const auto& P = perm_[t];
   const auto& Vt = value_[t];
@@ -116,18 +118,24 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
   for (const auto& m : moles_) {
     if (std::abs(p.x() - m.c.x()) > m.r || std::abs(p.y() - m.c.y()) > m.r) continue;
     float d = (p - m.c).norm();
-    if (d < m.r) c = lerp(c, Eigen::Vector3f(0.30f, 0.19f, 0.14f), m.dark * (1.f - smoothstep(0.6f * m.r, m.r, d)));
+    if (d < m.r)
+      c = lerp(c, Eigen::Vector3f(0.30f, 0.19f, 0.14f),
+               m.dark * (1.f - smoothstep(0.6f * m.r, m.r, d)));
   }
 
   // Stubble below the nose, around the mouth, on the chin and jaw.
   // Its upper edge runs from under the nose down the cheeks to the jaw's angle.
   float beard_top = -4.f - 0.018f * p.x() * p.x();
-  float beard = smoothstep(beard_top + 3.f, beard_top - 8.f, p.y()) * smoothstep(-95.f, -70.f, p.y());
-  if (beard > 0.f) beard *= 1.f - smoothstep(60.f, 78.f, std::abs(std::atan2(p.x(), p.z())) * 57.2958f);
+  float beard =
+      smoothstep(beard_top + 3.f, beard_top - 8.f, p.y()) * smoothstep(-95.f, -70.f, p.y());
+  if (beard > 0.f)
+    beard *= 1.f - smoothstep(60.f, 78.f, std::abs(std::atan2(p.x(), p.z())) * 57.2958f);
   if (beard > 0.f) {
     // The dots' mean coverage is about 0.25.
     float a = resolved(0.45f);
-    float dots = 0.25f + (a > 0.f ? a * (smoothstep(0.55f, 0.8f, noise(p * (1.f / 0.45f), 1)) - 0.25f) : 0.f);
+    float dots =
+        0.25f +
+        (a > 0.f ? a * (smoothstep(0.55f, 0.8f, noise(p * (1.f / 0.45f), 1)) - 0.25f) : 0.f);
     c = lerp(c, Eigen::Vector3f(0.42f, 0.36f, 0.35f), beard * (0.08f + 0.3f * dots));
   }
 
@@ -140,15 +148,19 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
     float yl = polyline_y_at(an_.lip_line, p.x());
     float top = yl + 7.5f * std::pow(1.f - d2, 0.45f) * (1.f - 0.15f * std::exp(-d2 / 0.012f));
     float bottom = yl - 9.0f * std::pow(1.f - d2, 0.6f);
-    float lip = smoothstep(top + 0.8f, top - 0.8f, p.y()) * smoothstep(bottom - 0.8f, bottom + 0.8f, p.y()) *
+    float lip = smoothstep(top + 0.8f, top - 0.8f, p.y()) *
+                smoothstep(bottom - 0.8f, bottom + 0.8f, p.y()) *
                 smoothstep(1.f, 0.9f, std::abs(dxm));
     if (lip > 0.f) {
-      float lines = 0.5f + resolved(0.8f) * (noise(Eigen::Vector3f(p.x() / 0.8f, p.y() / 5.f, p.z() / 0.8f), 2) - 0.5f);
+      float lines =
+          0.5f + resolved(0.8f) *
+                     (noise(Eigen::Vector3f(p.x() / 0.8f, p.y() / 5.f, p.z() / 0.8f), 2) - 0.5f);
       Eigen::Vector3f lc = Eigen::Vector3f(0.70f, 0.36f, 0.37f) * (0.88f + 0.24f * lines);
       c = lerp(c, lc, lip);
     }
     // Where the lips meet: a dark shadowed line.
-    c *= 1.f - 0.45f * (1.f - smoothstep(0.4f, 1.2f, std::abs(p.y() - yl))) * smoothstep(1.f, 0.85f, std::abs(dxm));
+    c *= 1.f - 0.45f * (1.f - smoothstep(0.4f, 1.2f, std::abs(p.y() - yl))) *
+                   smoothstep(1.f, 0.85f, std::abs(dxm));
   }
 
   // Brows: hair streaks along each brow, thicker at the inner end.
@@ -162,14 +174,20 @@ Eigen::Vector3f SkinMaterial::skin(const Eigen::Vector3f& p, float fp) const {
     float density = (1.f - smoothstep(0.55f * ht, ht, d)) * smoothstep(1.15f, 0.95f, along) *
                     smoothstep(-0.12f, 0.02f, along);
     Eigen::Vector2f dir = (b.back() - b.front()).normalized();
-    float s = (xy - b.front()).dot(dir), n = (xy - b.front()).dot(Eigen::Vector2f(-dir.y(), dir.x()));
-    float hair = 0.45f + resolved(0.45f) * (smoothstep(0.4f, 0.7f, noise(Eigen::Vector3f(s / 3.5f, n / 0.45f, p.z() / 3.f), 3)) - 0.45f);
+    float s = (xy - b.front()).dot(dir),
+          n = (xy - b.front()).dot(Eigen::Vector2f(-dir.y(), dir.x()));
+    float hair =
+        0.45f +
+        resolved(0.45f) *
+            (smoothstep(0.4f, 0.7f, noise(Eigen::Vector3f(s / 3.5f, n / 0.45f, p.z() / 3.f), 3)) -
+             0.45f);
     c = lerp(c, Eigen::Vector3f(0.22f, 0.16f, 0.12f), density * (0.5f + 0.45f * hair));
   }
 
   // Eyes: a dark lash line along each slit and a slight shadow around it.
   for (int k = 0; k < 2; ++k) {
-    if (p.y() < an_.eye_slit[k].back().y() - 12.f || p.y() > an_.eye_slit[k].front().y() + 12.f) continue;
+    if (p.y() < an_.eye_slit[k].back().y() - 12.f || p.y() > an_.eye_slit[k].front().y() + 12.f)
+      continue;
     float d = polyline_distance(an_.eye_slit[k], xy);
     if (d > 9.f) continue;
     c *= 1.f - 0.12f * (1.f - smoothstep(2.f, 9.f, d));
@@ -202,7 +220,8 @@ Eigen::Vector3f SkinMaterial::inner_mouth(const Eigen::Vector3f& p) const {
   if (dy < -0.3f && dy > -6.5f) return Eigen::Vector3f(tooth(smoothstep(-5.f, -6.5f, dy)) * 0.93f);
   if (dy <= -6.5f && dy > -17.f && ax < hw - 4.f) {
     const float t = noise(p * (1.f / 1.2f), 2);
-    return Eigen::Vector3f(Eigen::Vector3f(0.66f, 0.30f, 0.31f) * ((0.8f + 0.35f * t) * (1.f - 0.5f * depth)));
+    return Eigen::Vector3f(Eigen::Vector3f(0.66f, 0.30f, 0.31f) *
+                           ((0.8f + 0.35f * t) * (1.f - 0.5f * depth)));
   }
   return cavity;
 }

@@ -3,11 +3,10 @@
 // a function of the rest-pose position (mm), so it moves with the skin under
 // any deformation. Pores, freckles, moles, colour variation, redder cheeks and
 // nose, lips, brows, stubble, lash lines, and a dark mouth cavity.
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "model/synth/head.h"
 

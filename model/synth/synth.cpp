@@ -1,17 +1,17 @@
 // The synthetic 4D scanner: orchestration and files (synth.h).
 #include "model/synth/synth.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
-#include <regex>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
-#include <tbb/parallel_for.h>
+#include <regex>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -52,7 +52,8 @@ void prepare_out_dir(const fs::path& dir) {
     if (ec) throw Error(dir.string() + ": cannot create the folder (" + ec.message() + ")");
     return;
   }
-  if (!fs::is_directory(dir)) throw Error(dir.string() + ": exists and is not a folder; choose another OUT_DIR");
+  if (!fs::is_directory(dir))
+    throw Error(dir.string() + ": exists and is not a folder; choose another OUT_DIR");
   const std::regex ours(R"(frame_\d{4}(\.obj|\.mtl|\.png|_clean\.obj|_clean\.mtl))");
   bool has_frames = false;
   for (const auto& e : fs::directory_iterator(dir))
@@ -65,7 +66,8 @@ void prepare_out_dir(const fs::path& dir) {
   } catch (const std::exception&) {
   }
   if (!generated)
-    throw Error(dir.string() + ": already holds scan frames not written by `synth`; choose an empty "
+    throw Error(dir.string() +
+                ": already holds scan frames not written by `synth`; choose an empty "
                 "or new OUT_DIR");
   for (const fs::path& d : {dir, dir / "ground_truth"}) {
     if (!fs::is_directory(d)) continue;
@@ -139,8 +141,9 @@ float quantile_of(std::vector<float> v, double q) {
   return v[k];
 }
 
-PerformanceStats performance_stats(const std::vector<FrameState>& perf, const std::vector<float>& lip_gap,
-                                   const GroundTruthPoints& gt, int named, int W, double fps) {
+PerformanceStats performance_stats(const std::vector<FrameState>& perf,
+                                   const std::vector<float>& lip_gap, const GroundTruthPoints& gt,
+                                   int named, int W, double fps) {
   PerformanceStats st;
   const int n = static_cast<int>(perf.size());
   st.duration_s = n > 1 ? (n - 1) / fps : 0.0;
@@ -197,7 +200,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   // around the mouth).
   std::vector<bool> inner_mouth(head.kind.size());
   for (int f = 0; f < static_cast<int>(head.kind.size()); ++f) {
-    const Eigen::Vector3f c = (head.V.row(head.F(f, 0)) + head.V.row(head.F(f, 1)) + head.V.row(head.F(f, 2))) / 3.f;
+    const Eigen::Vector3f c =
+        (head.V.row(head.F(f, 0)) + head.V.row(head.F(f, 1)) + head.V.row(head.F(f, 2))) / 3.f;
     const Anatomy& an = head.anatomy;
     const bool by_mouth = std::abs(c.x() - an.mouth_center.x()) < an.mouth_half_width + 12.f &&
                           std::abs(c.y() - an.mouth_center.y()) < 30.f &&
@@ -224,16 +228,16 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   }
 
   prepare_out_dir(out_dir);
-  nlohmann::json seq = {
-      {"fps", o.fps},
-      {"units", "mm"},
-      {"texture_projection", "cylindrical"},
-      {"cylinder",
-       {{"center", {head.cylinder.cx, head.cylinder.cz}}, {"y_range", {head.cylinder.y0, head.cylinder.y1}}}},
-      {"generator", kGeneratorTag},
-      {"performance", o.performance == PerformanceKind::Real ? "real" : "gentle"},
-      {"seed", o.seed},
-      {"frames", o.frames}};
+  nlohmann::json seq = {{"fps", o.fps},
+                        {"units", "mm"},
+                        {"texture_projection", "cylindrical"},
+                        {"cylinder",
+                         {{"center", {head.cylinder.cx, head.cylinder.cz}},
+                          {"y_range", {head.cylinder.y0, head.cylinder.y1}}}},
+                        {"generator", kGeneratorTag},
+                        {"performance", o.performance == PerformanceKind::Real ? "real" : "gentle"},
+                        {"seed", o.seed},
+                        {"frames", o.frames}};
   write_file_atomic(out_dir / "sequence.json", seq.dump(2) + "\n");
 
   GroundTruthPoints gt;
@@ -264,7 +268,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     const std::string png = frame_name(f, ".png");
     write_image_atomic(out_dir / png, tex);
 
-    Mesh scan = scan_frame(head, V, N, r, so, mix64(seed, static_cast<std::uint64_t>(f), 0x6672ull));
+    Mesh scan =
+        scan_frame(head, V, N, r, so, mix64(seed, static_cast<std::uint64_t>(f), 0x6672ull));
     if (scan.num_faces() == 0)
       throw Error("synth: frame " + std::to_string(f) + " scanned empty; raise --vertices");
     write_obj(out_dir / frame_name(f, ".obj"), scan, png);
@@ -283,7 +288,9 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
     write_obj(out_dir / "ground_truth" / frame_name(f, "_clean.obj"), clean, "../" + png);
 
     if (lip_upper >= 0 && lip_lower >= 0)
-      lip_gap[f] = (surface_point(head.F, V, points[lip_upper]) - surface_point(head.F, V, points[lip_lower])).norm();
+      lip_gap[f] = (surface_point(head.F, V, points[lip_upper]) -
+                    surface_point(head.F, V, points[lip_lower]))
+                       .norm();
     auto& uv = gt.uv_px[f];
     auto& xyz = gt.xyz[f];
     uv.resize(points.size());
@@ -293,7 +300,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
       if (i < between.size() && between[i]) {
         // A midpoint feature (mouth corner): seen while both lip points face
         // the scanner (the seam between them is what it marks, not an occluder).
-        if (!point_facing(head, V, N, r, points[i]) || !point_facing(head, V, N, r, *between[i])) continue;
+        if (!point_facing(head, V, N, r, points[i]) || !point_facing(head, V, N, r, *between[i]))
+          continue;
         p = 0.5f * (p + surface_point(head.F, V, *between[i]));
       } else if (!point_visible(head, V, N, r, points[i])) {
         continue;
@@ -319,7 +327,8 @@ Summary generate(const fs::path& out_dir, const Options& o, const Progress& prog
   for (int i = 0; i < named; ++i) {
     if (!gt.uv_px[0][i]) continue;
     Eigen::Vector2f px = *gt.uv_px[0][i];
-    px += Eigen::Vector2f(static_cast<float>(click.normal(0.0, 0.7)), static_cast<float>(click.normal(0.0, 0.7)));
+    px += Eigen::Vector2f(static_cast<float>(click.normal(0.0, 0.7)),
+                          static_cast<float>(click.normal(0.0, 0.7)));
     lm.landmarks.push_back({names[i], px});
   }
   write_landmarks_json(out_dir / "landmarks.json", lm);

@@ -17,13 +17,13 @@ enum class TextureOutput { Cylindrical, Atlas };
 
 struct Options {
   int frames = 60;
-  int texture_size = 512;      // width = height of each frame's texture, px
+  int texture_size = 512;  // width = height of each frame's texture, px
   std::uint64_t seed = 1;
-  int vertices = 20000;        // approximate vertex count of each scan frame
+  int vertices = 20000;  // approximate vertex count of each scan frame
   double fps = 30.0;
   PerformanceKind performance = PerformanceKind::Gentle;
-  float noise_mm = 0.15f;      // std. dev. of the scanner's noise along the normal
-  bool holes = true;           // random drop-outs beyond eyes and mouth
+  float noise_mm = 0.15f;          // std. dev. of the scanner's noise along the normal
+  bool holes = true;               // random drop-outs beyond eyes and mouth
   std::filesystem::path head_glb;  // empty: assets/LeePerrySmith.glb
 };
 
@@ -31,7 +31,7 @@ struct Options {
 // is compared on (lip gap, head pose ranges, skin motion).
 struct PerformanceStats {
   double duration_s = 0.0;
-  float lip_gap_min_mm = 0, lip_gap_max_mm = 0;  // lip_upper to lip_lower, 3D
+  float lip_gap_min_mm = 0, lip_gap_max_mm = 0;                // lip_upper to lip_lower, 3D
   Eigen::Vector3f rot_min_deg{0, 0, 0}, rot_max_deg{0, 0, 0};  // yaw, pitch, roll
   Eigen::Vector3f trans_min_mm{0, 0, 0}, trans_max_mm{0, 0, 0};
   // Material points seen in two consecutive frames: how far they move

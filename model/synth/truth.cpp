@@ -24,7 +24,8 @@ std::vector<SurfacePoint> select_material_points(const Head& head, int count, st
   double total = 0.0;
   for (int f = 0; f < head.F.rows(); ++f) {
     if (head.kind[f] != TriangleKind::Skin) continue;
-    Eigen::Vector3f a = head.V.row(head.F(f, 0)), b = head.V.row(head.F(f, 1)), c = head.V.row(head.F(f, 2));
+    Eigen::Vector3f a = head.V.row(head.F(f, 0)), b = head.V.row(head.F(f, 1)),
+                    c = head.V.row(head.F(f, 2));
     total += 0.5 * (b - a).cross(c - a).norm();
     cum.push_back(total);
     tris.push_back(f);
@@ -43,15 +44,17 @@ std::vector<SurfacePoint> select_material_points(const Head& head, int count, st
     }
     SurfacePoint s{tris[i], Eigen::Vector3f(1.f - r1 - r2, r1, r2)};
     Eigen::Vector3f p = head.point(s);
-    Eigen::Vector3f n = (s.bary[0] * head.N.row(head.F(s.tri, 0)) + s.bary[1] * head.N.row(head.F(s.tri, 1)) +
-                         s.bary[2] * head.N.row(head.F(s.tri, 2)))
-                            .normalized();
+    Eigen::Vector3f n =
+        (s.bary[0] * head.N.row(head.F(s.tri, 0)) + s.bary[1] * head.N.row(head.F(s.tri, 1)) +
+         s.bary[2] * head.N.row(head.F(s.tri, 2)))
+            .normalized();
     float theta = std::abs(std::atan2(p.x(), p.z())) * 180.f / std::numbers::pi_v<float>;
     if (theta > 65.f || p.y() < an.chin_y - 12.f || p.y() > 80.f) continue;
     if (n.z() < 0.35f) continue;  // nostrils, under the nose and chin
     if (is_eye_hole(an, p)) continue;
     float yl = polyline_y_at(an.lip_line, p.x());
-    if (std::abs(p.x() - an.mouth_center.x()) < an.mouth_half_width + 2.f && std::abs(p.y() - yl) < 2.5f)
+    if (std::abs(p.x() - an.mouth_center.x()) < an.mouth_half_width + 2.f &&
+        std::abs(p.y() - yl) < 2.5f)
       continue;
     cand.push_back(s);
     cpos.push_back(p);

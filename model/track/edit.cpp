@@ -17,7 +17,8 @@ void check(const Tracks& t, int index, int frame, const Sequence& seq) {
                 std::to_string(t.num_frames) + " frames");
   if (seq.num_frames() != t.num_frames)
     throw Error("the tracks have " + std::to_string(t.num_frames) + " frames but the sequence " +
-                std::to_string(seq.num_frames()) + "; open the scan folder the tracks were made on");
+                std::to_string(seq.num_frames()) +
+                "; open the scan folder the tracks were made on");
 }
 
 struct Pass {
@@ -75,8 +76,10 @@ void retrack_around(Tracks& t, int index, int frame, const Sequence& seq, const 
     if (x > frame && next < 0) next = x;
   }
   auto to_next = [&](int from) {
-    if (next >= 0) retrack(t, index, from, next, true, seq, o);
-    else retrack(t, index, from, last, false, seq, o);
+    if (next >= 0)
+      retrack(t, index, from, next, true, seq, o);
+    else
+      retrack(t, index, from, last, false, seq, o);
   };
   if (frame == 0 || tr.locked(frame)) {  // `frame` is an anchor: both sides
     if (prev >= 0) retrack(t, index, prev, frame, true, seq, o);
@@ -100,7 +103,8 @@ void set_landmark(Tracks& t, int index, int frame, const Eigen::Vector2f& pos, c
   Track& tr = t.tracks[index];
   tr.px[frame] = pos;
   tr.confidence[frame] = 1.0f;
-  if (!tr.locked(frame)) tr.locks.insert(std::upper_bound(tr.locks.begin(), tr.locks.end(), frame), frame);
+  if (!tr.locked(frame))
+    tr.locks.insert(std::upper_bound(tr.locks.begin(), tr.locks.end(), frame), frame);
   retrack_around(t, index, frame, seq, o);
 }
 

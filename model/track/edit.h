@@ -4,9 +4,8 @@
 // seeded or placed, and every lock) are re-tracked in both directions and the
 // two passes blended linearly, so the track passes exactly through every
 // anchor. Undoable through TrackEditor. The GUI's editor is built on this.
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "model/track/hand.h"
 #include "model/track/ncc.h"

@@ -6,9 +6,8 @@
 // maximises a Gaussian-weighted NCC against the start frame's patch and the
 // previous frame's (warped) patch is found by Nelder-Mead, initialised from
 // the previous frame's warp and from a coarse-to-fine NCC translation search.
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "model/track/ncc.h"
 #include "model/track/nelder_mead.h"
@@ -32,17 +31,19 @@ enum class HandSeam {
 };
 
 struct HandOptions {
-  int patch_radius = 10;         // patch is (2r+1)^2 pixels of the start frame
+  int patch_radius = 10;  // patch is (2r+1)^2 pixels of the start frame
   HandWarp warp = HandWarp::Affine;
   HandSeam seam = HandSeam::Auto;
   // A seam: some ray from the landmark (seam_length px) darker than the
   // parallel rays seam_offset px to either side by at least this, in grey levels.
   float seam_contrast = 40.0f;
   float seam_length = 6.0f, seam_offset = 3.0f;
-  float anchor_weight = 0.5f;    // weight of the start frame's patch; 1 - this for the previous frame's
+  float anchor_weight =
+      0.5f;  // weight of the start frame's patch; 1 - this for the previous frame's
   float weak_threshold = 0.75f;  // frames whose score falls below are flagged weak
-  float weak_disagreement = 1.5f;  // px: frames where forward and backward passes differ more are weak
-  float smoothness = 0.5f;       // penalty weight on |A - A_previous|^2 (score units)
+  float weak_disagreement =
+      1.5f;                 // px: frames where forward and backward passes differ more are weak
+  float smoothness = 0.5f;  // penalty weight on |A - A_previous|^2 (score units)
   // A second, narrow Gaussian weighting (sigma px) of the same samples, mixed
   // into the score with this weight: it keeps the landmark on the right side
   // of an edge that the wide patch cannot tell apart (the two lips at a
@@ -62,8 +63,8 @@ struct HandOptions {
 
 // One hand landmark's pass, in pass order (element 0 is the start frame).
 struct HandPass {
-  std::vector<Eigen::Vector2f> px;  // texture pixels
-  std::vector<float> score;         // combined weighted NCC in [-1, 1]; 1 at the start
+  std::vector<Eigen::Vector2f> px;    // texture pixels
+  std::vector<float> score;           // combined weighted NCC in [-1, 1]; 1 at the start
   std::vector<Eigen::Matrix2f> warp;  // the local matrix A in each frame (identity at the start)
   std::vector<Eigen::Vector2f> gap;   // the seam's opening in each frame, px (zero without a seam)
   bool seam = false;                  // tracked with a crack along a seam
@@ -74,8 +75,9 @@ struct HandPass {
 // a time; points in parallel. Requires options.coarse.levels <= seq.max_levels().
 // prior (optional): prior[i][f], a guess of point i in frame f (from the
 // neighbouring automatic tracks), tried as one more start of the simplex.
-std::vector<HandPass> track_hand_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                      int from, int to, const HandOptions& options = {},
-                                      const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
+std::vector<HandPass> track_hand_pass(
+    const Sequence& seq, const std::vector<Eigen::Vector2f>& start, int from, int to,
+    const HandOptions& options = {},
+    const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
 
 }  // namespace hf::track

@@ -1,10 +1,9 @@
 #pragma once
 // The kept landmarks of a tracks file as the geometry stage takes them: one
 // pixel array per frame, checked against the scan folder they are used on.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "model/core/mesh.h"
 #include "model/track/tracks.h"
@@ -22,7 +21,7 @@ struct KeptLandmarks {
 // file, or the folder when tracked here) and `folder` name them in errors.
 // Throws hf::Error: another frame count or texture size, a kept track
 // without a position in every frame or off the texture, fewer than 3 kept.
-KeptLandmarks kept_landmarks(const Tracks& tracks, int frames, int width, int height, const std::string& source,
-                             const std::string& folder);
+KeptLandmarks kept_landmarks(const Tracks& tracks, int frames, int width, int height,
+                             const std::string& source, const std::string& folder);
 
 }  // namespace hf::track

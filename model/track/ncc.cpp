@@ -15,9 +15,12 @@ namespace hf::track {
 
 cv::Mat to_grey_u8(const cv::Mat& frame) {
   cv::Mat g;
-  if (frame.channels() == 3) cv::cvtColor(frame, g, cv::COLOR_BGR2GRAY);
-  else if (frame.channels() == 4) cv::cvtColor(frame, g, cv::COLOR_BGRA2GRAY);
-  else g = frame;
+  if (frame.channels() == 3)
+    cv::cvtColor(frame, g, cv::COLOR_BGR2GRAY);
+  else if (frame.channels() == 4)
+    cv::cvtColor(frame, g, cv::COLOR_BGRA2GRAY);
+  else
+    g = frame;
   if (g.depth() != CV_8U) {
     cv::Mat u;
     g.convertTo(u, CV_8U);
@@ -52,8 +55,8 @@ namespace {
 // A template ready for matching: its pixels made zero-mean with unit norm,
 // so NCC(T, W) = sum(T * W) / sqrt(sum W^2 - (sum W)^2 / n).
 struct Templ {
-  int t = 0;               // side
-  std::vector<float> z;    // t*t normalised pixels, row-major
+  int t = 0;             // side
+  std::vector<float> z;  // t*t normalised pixels, row-major
   bool flat = true;
 };
 
@@ -169,10 +172,18 @@ void ncc_scores(const Templ& T, const float* win, int r, float* scores, std::vec
   for (int oy = 0; oy < side; ++oy) {
     std::fill(acc, acc + side, 0.0f);
     switch (side) {  // the search radii in use get a fixed trip count (unrolled)
-      case 5: correlate_row<5>(T, win, ws, oy, side, acc); break;
-      case 9: correlate_row<9>(T, win, ws, oy, side, acc); break;
-      case 13: correlate_row<13>(T, win, ws, oy, side, acc); break;
-      default: correlate_row<0>(T, win, ws, oy, side, acc); break;
+      case 5:
+        correlate_row<5>(T, win, ws, oy, side, acc);
+        break;
+      case 9:
+        correlate_row<9>(T, win, ws, oy, side, acc);
+        break;
+      case 13:
+        correlate_row<13>(T, win, ws, oy, side, acc);
+        break;
+      default:
+        correlate_row<0>(T, win, ws, oy, side, acc);
+        break;
     }
     for (int ox = 0; ox < side; ++ox) {
       const double s1 = box(s1t, ox, oy), s2 = box(s2t, ox, oy);
@@ -305,8 +316,8 @@ Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
   assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
   cv::Mat c = templ.isContinuous() ? templ : templ.clone();
   Scratch sc;
-  return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score,
-                        subpixel, sc);
+  return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score, subpixel,
+                        sc);
 }
 
 namespace {
@@ -399,9 +410,8 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
   assert(from >= 0 && from < seq.num_frames() && to >= 0 && to < seq.num_frames());
   assert(params.template_size % 2 == 1);
   std::vector<PassTrack> out(start.size());
-  tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
-    out[i] = track_one(seq, start[i], from, to, params);
-  });
+  tbb::parallel_for(size_t(0), start.size(),
+                    [&](size_t i) { out[i] = track_one(seq, start[i], from, to, params); });
   return out;
 }
 
@@ -413,8 +423,8 @@ namespace {
 // once per track and reused in every frame of both passes.
 struct AffinePatch {
   int t = 0;
-  std::vector<float> tz;  // t*t zero-mean pixels
-  float tt = 0;           // sum tz^2
+  std::vector<float> tz;                       // t*t zero-mean pixels
+  float tt = 0;                                // sum tz^2
   std::vector<Eigen::Matrix<float, 6, 1>> sd;  // per pixel, orthogonal to the patch and to 1
   Eigen::Matrix<float, 6, 6> h_inv;
   bool ok = false;
@@ -465,9 +475,9 @@ AffinePatch make_affine_patch(const cv::Mat& img, const Eigen::Vector2f& p, int 
 
 // Inverse-compositional Gauss-Newton of I(A x + c) = g T(x) + b from c = start,
 // A = identity; gain and bias are fitted in closed form each step.
-std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffinePatch& P, Eigen::Vector2f start,
-                                                float max_shift, int iterations, Scratch& sc,
-                                                float* ncc_out = nullptr) {
+std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffinePatch& P,
+                                             Eigen::Vector2f start, float max_shift, int iterations,
+                                             Scratch& sc, float* ncc_out = nullptr) {
   if (!P.ok || image.cols < 2 || image.rows < 2) return std::nullopt;
   const int t = P.t, h = t / 2, n = t * t;
   const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
@@ -511,19 +521,23 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
     if (!(det > 0.5f && det < 2.0f) || !c.allFinite()) return std::nullopt;
     if ((c - start).norm() > max_shift) return std::nullopt;
     // Converged when the centre and the patch's corners move less than 0.005 px.
-    if (d.lpNorm<Eigen::Infinity>() < 0.005f && dp.tail<4>().lpNorm<Eigen::Infinity>() < 0.005f) break;
+    if (d.lpNorm<Eigen::Infinity>() < 0.005f && dp.tail<4>().lpNorm<Eigen::Infinity>() < 0.005f)
+      break;
   }
-  if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= image.cols - 1 && c.y() <= image.rows - 1)) return std::nullopt;
+  if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= image.cols - 1 && c.y() <= image.rows - 1))
+    return std::nullopt;
   return c;
 }
 
 }  // namespace
 
-std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from, const cv::Mat& to,
-                                               const Eigen::Vector2f& start, int size, float max_shift, int iterations) {
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from,
+                                               const cv::Mat& to, const Eigen::Vector2f& start,
+                                               int size, float max_shift, int iterations) {
   assert(from.type() == CV_8UC1 && to.type() == CV_8UC1 && size % 2 == 1);
   Scratch sc;
-  return refine_affine(to, make_affine_patch(from, p_from, size, sc), start, max_shift, iterations, sc);
+  return refine_affine(to, make_affine_patch(from, p_from, size, sc), start, max_shift, iterations,
+                       sc);
 }
 
 RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
@@ -543,7 +557,8 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   rt.warp_error.assign(start.size(), 0.0f);
   rt.forward_move.assign(start.size(), std::vector<float>(n, 0.0f));
   rt.backward_move.assign(start.size(), std::vector<float>(n, 0.0f));
-  for (size_t i = 0; i < start.size(); ++i) rt.round_trip_error[i] = (rt.backward[i].px[0] - start[i]).norm();
+  for (size_t i = 0; i < start.size(); ++i)
+    rt.round_trip_error[i] = (rt.backward[i].px[0] - start[i]).norm();
   if (options.refinement == Refinement::Affine) {
     // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
     // position and counts as a 2 px move: above any sensible threshold.
@@ -560,7 +575,8 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
           const bool fwd = pass == &rt.forward[i];
           float& m = (fwd ? rt.forward_move : rt.backward_move)[i][f];
           float ncc0 = 0.0f, raw = kMaxShift;
-          if (std::optional<Eigen::Vector2f> q = refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc, &ncc0)) {
+          if (std::optional<Eigen::Vector2f> q =
+                  refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc, &ncc0)) {
             raw = (*q - p).norm();
             p = *q;
           }
@@ -576,7 +592,8 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
   rt.fb_error.resize(start.size());
   for (size_t i = 0; i < start.size(); ++i) {
     float m = 0.0f;
-    for (int f = 0; f < n; ++f) m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
+    for (int f = 0; f < n; ++f)
+      m = std::max(m, (rt.forward[i].px[f] - rt.backward[i].px[f]).norm());
     rt.fb_error[i] = m;
   }
   return rt;

@@ -3,12 +3,11 @@
 // cross-correlation (TM_CCOEFF_NORMED) over a search window, coarse to fine
 // on a Gaussian pyramid, with sub-pixel refinement of the peak. Works on
 // images alone (no scan files), so it is tested on synthetic warps.
+#include <Eigen/Core>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "model/track/tracks.h"
 
@@ -131,8 +130,9 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
 // (at most `iterations` steps). Returns the refined centre, or nullopt when it
 // moved more than `max_shift` px from start, the warp degenerated, or the
 // patch is flat or textured along one direction only. Exposed for tests.
-std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from, const cv::Mat& to,
-                                               const Eigen::Vector2f& start, int size = 15, float max_shift = 2.0f,
+std::optional<Eigen::Vector2f> register_affine(const cv::Mat& from, const Eigen::Vector2f& p_from,
+                                               const cv::Mat& to, const Eigen::Vector2f& start,
+                                               int size = 15, float max_shift = 2.0f,
                                                int iterations = 10);
 
 // One coarse-to-fine step: registers the template of frame `from` at `p_from`

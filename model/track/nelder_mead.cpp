@@ -38,7 +38,8 @@ NelderMeadResult nelder_mead(const std::function<double(const Eigen::VectorXd&)>
     }
     double fspread = std::abs(fv[n] - fv[0]);
     double xspread = 0.0;
-    for (int i = 1; i <= n; ++i) xspread = std::max(xspread, (v[i] - v[0]).lpNorm<Eigen::Infinity>());
+    for (int i = 1; i <= n; ++i)
+      xspread = std::max(xspread, (v[i] - v[0]).lpNorm<Eigen::Infinity>());
     if (std::isfinite(fv[n]) && fspread <= o.f_tolerance && xspread <= o.x_tolerance) {
       converged = true;
       break;
@@ -52,8 +53,10 @@ NelderMeadResult nelder_mead(const std::function<double(const Eigen::VectorXd&)>
     if (fr < fv[0]) {
       Eigen::VectorXd xe = centroid + o.reflection * o.expansion * (centroid - v[n]);
       double fe = eval(xe);
-      if (fe < fr) v[n] = xe, fv[n] = fe;
-      else v[n] = xr, fv[n] = fr;
+      if (fe < fr)
+        v[n] = xe, fv[n] = fe;
+      else
+        v[n] = xr, fv[n] = fr;
       continue;
     }
     if (fr < fv[n - 1]) {
@@ -64,13 +67,17 @@ NelderMeadResult nelder_mead(const std::function<double(const Eigen::VectorXd&)>
     if (fr < fv[n]) {  // outside contraction
       Eigen::VectorXd xc = centroid + o.contraction * (xr - centroid);
       double fc = eval(xc);
-      if (fc <= fr) v[n] = xc, fv[n] = fc;
-      else shrink = true;
+      if (fc <= fr)
+        v[n] = xc, fv[n] = fc;
+      else
+        shrink = true;
     } else {  // inside contraction
       Eigen::VectorXd xcc = centroid - o.contraction * (centroid - v[n]);
       double fcc = eval(xcc);
-      if (fcc < fv[n]) v[n] = xcc, fv[n] = fcc;
-      else shrink = true;
+      if (fcc < fv[n])
+        v[n] = xcc, fv[n] = fcc;
+      else
+        shrink = true;
     }
     if (shrink) {
       for (int i = 1; i <= n; ++i) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 namespace hf::track {
@@ -20,15 +19,18 @@ cv::Mat draw_preview(const Tracks& t, const std::function<cv::Mat(int)>& texture
   if (frames.empty()) {
     int n = t.num_frames;
     for (int k = 0; k < std::min(4, n); ++k)
-      frames.push_back(n == 1 ? 0 : static_cast<int>(std::lround(k * (n - 1) / std::max(1.0, std::min(4, n) - 1.0))));
+      frames.push_back(n == 1 ? 0
+                              : static_cast<int>(std::lround(k * (n - 1) /
+                                                             std::max(1.0, std::min(4, n) - 1.0))));
     frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   }
   const int cols = std::max(1, std::min(o.columns, static_cast<int>(frames.size())));
   const int rows = (static_cast<int>(frames.size()) + cols - 1) / cols;
-  const double scale = std::min(1.0, static_cast<double>(o.max_side) /
-                                         std::max(t.image_width, t.image_height));
+  const double scale =
+      std::min(1.0, static_cast<double>(o.max_side) / std::max(t.image_width, t.image_height));
   // Small textures are drawn enlarged so markers stay legible.
-  const double zoom = std::max(scale, std::min(4.0, 512.0 / std::max(t.image_width, t.image_height)));
+  const double zoom =
+      std::max(scale, std::min(4.0, 512.0 / std::max(t.image_width, t.image_height)));
   const int tw = static_cast<int>(std::lround(t.image_width * zoom));
   const int th = static_cast<int>(std::lround(t.image_height * zoom));
   cv::Mat sheet(rows * th, cols * tw, CV_8UC3, cv::Scalar(30, 30, 30));
@@ -49,8 +51,10 @@ cv::Mat draw_preview(const Tracks& t, const std::function<cv::Mat(int)>& texture
       if (tr.status == TrackStatus::Rejected) {
         cv::Point c = P(tr.px[f]);
         int d = 3 << shift;
-        cv::line(tile, c - cv::Point(d, d), c + cv::Point(d, d), cv::Scalar(140, 140, 140), 1, cv::LINE_AA, shift);
-        cv::line(tile, c - cv::Point(d, -d), c + cv::Point(d, -d), cv::Scalar(140, 140, 140), 1, cv::LINE_AA, shift);
+        cv::line(tile, c - cv::Point(d, d), c + cv::Point(d, d), cv::Scalar(140, 140, 140), 1,
+                 cv::LINE_AA, shift);
+        cv::line(tile, c - cv::Point(d, -d), c + cv::Point(d, -d), cv::Scalar(140, 140, 140), 1,
+                 cv::LINE_AA, shift);
         continue;
       }
       cv::Scalar col = error_colour(tr.error, thr);
@@ -73,7 +77,8 @@ cv::Mat draw_preview(const Tracks& t, const std::function<cv::Mat(int)>& texture
     }
     cv::putText(tile, "frame " + std::to_string(f), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
                 cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    tile.copyTo(sheet(cv::Rect(static_cast<int>(k % cols) * tw, static_cast<int>(k / cols) * th, tw, th)));
+    tile.copyTo(
+        sheet(cv::Rect(static_cast<int>(k % cols) * tw, static_cast<int>(k / cols) * th, tw, th)));
   }
   return sheet;
 }

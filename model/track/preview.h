@@ -6,9 +6,8 @@
 // squares (magenta in frames flagged weak), and each landmark's trail over
 // the previous frames.
 #include <functional>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "model/track/tracks.h"
 

@@ -1,9 +1,8 @@
 #include "model/track/scan_input.h"
 
 #include <memory>
-#include <optional>
-
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "model/track/head_fixed.h"
 #include "model/track/head_pose.h"
@@ -31,7 +30,8 @@ ScanTrackingInput read_for_tracking(const ScanFolder& folder, int levels, const 
     if (i == 0) {
       out.input.region = face_region(fr.texture);
       reference.emplace(fr.mesh);
-      frames = std::make_shared<HeadFixedFrames>(fr.texture, fr.mesh, folder.info().cylinder, levels);
+      frames =
+          std::make_shared<HeadFixedFrames>(fr.texture, fr.mesh, folder.info().cylinder, levels);
     } else {
       pose = register_rigid(*reference, fr.mesh.V, pose);
       frames->add_frame(fr.texture, pose);

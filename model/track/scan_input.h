@@ -2,9 +2,8 @@
 // Reading what the tracking stage needs from a scan folder: every frame's
 // texture as a grey pyramid (streamed: one frame in memory at a time), the
 // head-fixed textures, frame 0's face region, mask.png and landmarks.json.
-#include <optional>
-
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "model/core/progress.h"
 #include "model/scan/scan_folder.h"
@@ -28,6 +27,7 @@ struct ScanTrackingInput {
 // tracks in; `sequence` keeps the textures as they are (the landmark editor
 // re-tracks there).
 ScanTrackingInput read_for_tracking(const ScanFolder& folder, int levels = 5,
-                                    const Progress& progress = no_progress(), bool head_fixed = true);
+                                    const Progress& progress = no_progress(),
+                                    bool head_fixed = true);
 
 }  // namespace hf::track

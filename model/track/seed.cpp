@@ -1,12 +1,11 @@
 #include "model/track/seed.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <random>
-
-#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace hf::track {
 
@@ -19,7 +18,8 @@ class SpacingGrid {
   // and at most 1024 per side (so a tiny d does not allocate a huge grid).
   SpacingGrid(float d, cv::Size size)
       : d_(d),
-        cell_(std::max({d, static_cast<float>(std::max(size.width, size.height)) / 1024.0f, 1e-3f})),
+        cell_(
+            std::max({d, static_cast<float>(std::max(size.width, size.height)) / 1024.0f, 1e-3f})),
         nx_(std::max(1, static_cast<int>(size.width / cell_) + 1)),
         ny_(std::max(1, static_cast<int>(size.height / cell_) + 1)),
         cells_(static_cast<size_t>(nx_) * ny_) {}
@@ -126,17 +126,22 @@ std::vector<int> thin_by_spacing(const std::vector<Eigen::Vector2f>& points,
   float lo = 0.0f, hi = box.isEmpty() ? 1.0f : box.diagonal().norm() + 1.0f;
   for (int it = 0; it < 30; ++it) {
     float mid = 0.5f * (lo + hi);
-    if (static_cast<int>(pick(mid).size()) >= target) lo = mid;
-    else hi = mid;
+    if (static_cast<int>(pick(mid).size()) >= target)
+      lo = mid;
+    else
+      hi = mid;
   }
   return pick(lo);
 }
 
 cv::Mat face_region(const cv::Mat& tex_in) {
   cv::Mat tex;
-  if (tex_in.channels() == 1) cv::cvtColor(tex_in, tex, cv::COLOR_GRAY2BGR);
-  else if (tex_in.channels() == 4) cv::cvtColor(tex_in, tex, cv::COLOR_BGRA2BGR);
-  else tex = tex_in;
+  if (tex_in.channels() == 1)
+    cv::cvtColor(tex_in, tex, cv::COLOR_GRAY2BGR);
+  else if (tex_in.channels() == 4)
+    cv::cvtColor(tex_in, tex, cv::COLOR_BGRA2BGR);
+  else
+    tex = tex_in;
   CV_Assert(tex.type() == CV_8UC3);
   // The background colour: the median of the border pixels (generators and
   // scanners fill texels no surface projects to with one flat colour, black
@@ -155,7 +160,8 @@ cv::Mat face_region(const cv::Mat& tex_in) {
     bg[c] = v[v.size() / 2];
   }
   auto is_bg = [&](const cv::Vec3b& p) {
-    return std::abs(p[0] - bg[0]) <= 2 && std::abs(p[1] - bg[1]) <= 2 && std::abs(p[2] - bg[2]) <= 2;
+    return std::abs(p[0] - bg[0]) <= 2 && std::abs(p[1] - bg[1]) <= 2 &&
+           std::abs(p[2] - bg[2]) <= 2;
   };
   size_t on_bg = std::count_if(border.begin(), border.end(), is_bg);
   if (on_bg * 2 < border.size()) return cv::Mat(tex.size(), CV_8UC1, cv::Scalar(255));

@@ -1,18 +1,17 @@
 #pragma once
 // Candidate landmarks on frame 0 and the thinning of the final set.
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Core>
+#include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace hf::track {
 
 struct SeedOptions {
-  int count = 1000;             // candidates wanted
-  double corner_quality = 0.01; // goodFeaturesToTrack quality level (fraction of the best corner)
-  double corner_share = 0.7;    // at most this fraction of `count` from corners; the rest on a grid
-  std::uint64_t seed = 1;       // jitter of the grid
+  int count = 1000;              // candidates wanted
+  double corner_quality = 0.01;  // goodFeaturesToTrack quality level (fraction of the best corner)
+  double corner_share = 0.7;  // at most this fraction of `count` from corners; the rest on a grid
+  std::uint64_t seed = 1;     // jitter of the grid
 };
 
 // Seeds candidates on `grey` (frame 0, CV_8UC1) inside `region` (CV_8UC1, 255

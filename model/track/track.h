@@ -5,10 +5,9 @@
 // sequence; hand-placed landmarks are tracked by Nelder-Mead and always kept;
 // the survivors are thinned to a well-spread set.
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "model/core/progress.h"
 #include "model/scan/landmarks.h"
@@ -49,9 +48,10 @@ struct TrackOptions {
   ParameterSearch search;
   RoundTripOptions round_trip;  // the affine refinement of both passes
   ErrorMeasure measure = ErrorMeasure::ForwardBackwardAndWarp;
-  float max_error = 1.5f;     // px: candidates whose error (by `measure`) is above are rejected (1.5: survival 80-82 %, p95 0.32-0.36 px on seeds 7, 8)
+  float max_error = 1.5f;  // px: candidates whose error (by `measure`) is above are rejected (1.5:
+                           // survival 80-82 %, p95 0.32-0.36 px on seeds 7, 8)
   Thinning thinning = Thinning::Spacing;
-  int target_count = 100;     // auto + hand landmarks after thinning
+  int target_count = 100;        // auto + hand landmarks after thinning
   float weak_auto_score = 0.7f;  // auto frames whose NCC is below are listed as weak
   // A candidate whose error is above max_error in at most this fraction of
   // the frames (its patch occluded or disoccluded for a while: the lips
@@ -67,7 +67,8 @@ struct TrackOptions {
   // nearest candidate joins, a rejected one moving with its neighbours in its
   // bad frames (listed weak). 0: off.
   float coverage_px = 24.0f;
-  float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival 64-78 %, p95 1.04-1.08 px)
+  float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
+                                  // 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;
 };
 
@@ -77,7 +78,7 @@ class HeadFixedFrames;
 struct TrackInput {
   cv::Mat region;  // CV_8UC1 on frame 0, 255 = the scan covers it (empty: the whole image)
   cv::Mat mask;    // CV_8UC1, 255 = leave out (mask.png); may be empty
-  std::vector<Landmark> hand;  // hand-placed on frame 0 (landmarks.json)
+  std::vector<Landmark> hand;                       // hand-placed on frame 0 (landmarks.json)
   std::optional<std::vector<Landmark>> candidates;  // given candidates instead of seeding
   // The same frames with the head's rigid motion removed (head_fixed.h):
   // when given, every tracker runs there and the tracks are mapped back to
@@ -93,7 +94,8 @@ struct SearchRow {
 struct TrackReport {
   int candidates = 0, survivors = 0, hand = 0, final_count = 0;
   int gapped = 0;  // survivors kept through a few bad frames (TrackOptions::max_gap_fraction)
-  int coverage_added = 0;  // candidates added to the final set for coverage (TrackOptions::coverage_px)
+  int coverage_added =
+      0;  // candidates added to the final set for coverage (TrackOptions::coverage_px)
   float error_p50 = 0, error_p80 = 0, error_p95 = 0;  // over all candidates, px, by `measure`
   TrackerParams chosen;
   std::vector<SearchRow> search;  // one row per setting tried (empty when disabled)
@@ -128,15 +130,16 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
 
 // Tracks hand landmarks forward and back (Nelder-Mead); kind Hand, always kept.
 // prior (optional): per landmark, a guess in every frame (track_hand_pass).
-std::vector<Track> track_hand_landmarks(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
-                                        const HandOptions& options,
-                                        const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
+std::vector<Track> track_hand_landmarks(
+    const Sequence& seq, const std::vector<Eigen::Vector2f>& start, const HandOptions& options,
+    const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
 
 // Where the motion of the kept tracks near p0 (on frame 0) carries it in
 // every frame: their displacements from frame 0 (the 8 nearest that are good
 // in that frame, not weak; nearer ones weighted more) fitted by an affine
 // field around p0, so turns and stretches of the skin are followed.
-std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks, const Eigen::Vector2f& p0);
+std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks,
+                                              const Eigen::Vector2f& p0);
 
 // The value quantile q in [0, 1] of v (nearest rank); 0 for an empty v.
 float quantile(std::vector<float> v, double q);

@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
-
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -27,9 +26,12 @@ const char* to_string(LandmarkKind k) { return k == LandmarkKind::Hand ? "hand" 
 const char* to_string(TrackStatus s) { return s == TrackStatus::Kept ? "kept" : "rejected"; }
 const char* to_string(UpdatePolicy p) {
   switch (p) {
-    case UpdatePolicy::Fixed: return "fixed";
-    case UpdatePolicy::Previous: return "previous";
-    case UpdatePolicy::Anchored: return "anchored";
+    case UpdatePolicy::Fixed:
+      return "fixed";
+    case UpdatePolicy::Previous:
+      return "previous";
+    case UpdatePolicy::Anchored:
+      return "anchored";
   }
   return "anchored";
 }
@@ -123,9 +125,10 @@ class Reader {
   }
   int integer(const json& v, const std::string& where, long lo, long hi) const {
     if (!v.is_number_integer()) fail(where, "expected an integer");
-    long long x = v.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(
-                                               v.get<std::uint64_t>(), INT64_MAX))
-                                         : v.get<long long>();
+    long long x =
+        v.is_number_unsigned()
+            ? static_cast<long long>(std::min<std::uint64_t>(v.get<std::uint64_t>(), INT64_MAX))
+            : v.get<long long>();
     if (x < lo || x > hi)
       fail(where, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
                       std::to_string(hi) + "]");
@@ -167,7 +170,8 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     r.fail("format", "expected \"heightface-tracks\"");
   int version = r.integer(r.member(j, "version", ""), "version", 0, 1000000);
   if (version != 1)
-    r.fail("version", "version " + std::to_string(version) + " is not supported (this reader reads 1)");
+    r.fail("version",
+           "version " + std::to_string(version) + " is not supported (this reader reads 1)");
 
   Tracks t;
   t.num_frames = r.integer(r.member(j, "frames", ""), "frames", 1, 10000000);
@@ -177,19 +181,25 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
   t.image_height = r.integer(size[1], "image_size[1]", 1, 1 << 20);
 
   const json& tr = r.object(r.member(j, "tracker", ""), "tracker");
-  r.only_keys(tr, {"template_size", "search_radius", "levels", "update", "max_round_trip_error", "candidate_errors"},
+  r.only_keys(tr,
+              {"template_size", "search_radius", "levels", "update", "max_round_trip_error",
+               "candidate_errors"},
               "tracker");
-  t.params.template_size = r.integer(r.member(tr, "template_size", "tracker"),
-                                     "tracker.template_size", 3, 1001);
+  t.params.template_size =
+      r.integer(r.member(tr, "template_size", "tracker"), "tracker.template_size", 3, 1001);
   if (t.params.template_size % 2 == 0) r.fail("tracker.template_size", "must be odd");
-  t.params.search_radius = r.integer(r.member(tr, "search_radius", "tracker"),
-                                     "tracker.search_radius", 1, 1000);
+  t.params.search_radius =
+      r.integer(r.member(tr, "search_radius", "tracker"), "tracker.search_radius", 1, 1000);
   t.params.levels = r.integer(r.member(tr, "levels", "tracker"), "tracker.levels", 1, 16);
   std::string up = r.string(r.member(tr, "update", "tracker"), "tracker.update");
-  if (up == "fixed") t.params.update = UpdatePolicy::Fixed;
-  else if (up == "previous") t.params.update = UpdatePolicy::Previous;
-  else if (up == "anchored") t.params.update = UpdatePolicy::Anchored;
-  else r.fail("tracker.update", "\"" + up + "\" is not one of fixed, previous, anchored");
+  if (up == "fixed")
+    t.params.update = UpdatePolicy::Fixed;
+  else if (up == "previous")
+    t.params.update = UpdatePolicy::Previous;
+  else if (up == "anchored")
+    t.params.update = UpdatePolicy::Anchored;
+  else
+    r.fail("tracker.update", "\"" + up + "\" is not one of fixed, previous, anchored");
   t.max_round_trip_error = static_cast<float>(
       r.number(r.member(tr, "max_round_trip_error", "tracker"), "tracker.max_round_trip_error"));
   if (t.max_round_trip_error < 0) r.fail("tracker.max_round_trip_error", "must not be negative");
@@ -214,17 +224,24 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     if (k.name.empty()) r.fail(w + ".name", "must not be empty");
     w += " \"" + k.name + "\"";
     if (!names.insert(k.name).second) r.fail(w, "duplicate name");
-    r.only_keys(l, {"name", "kind", "status", "round_trip_error", "fb_error", "warp_error", "scale_error", "error",
-                    "px", "confidence", "weak_frames", "locks"},
+    r.only_keys(l,
+                {"name", "kind", "status", "round_trip_error", "fb_error", "warp_error",
+                 "scale_error", "error", "px", "confidence", "weak_frames", "locks"},
                 w);
     std::string kind = r.string(r.member(l, "kind", w), w + ".kind");
-    if (kind == "hand") k.kind = LandmarkKind::Hand;
-    else if (kind == "auto") k.kind = LandmarkKind::Auto;
-    else r.fail(w + ".kind", "\"" + kind + "\" is not one of hand, auto");
+    if (kind == "hand")
+      k.kind = LandmarkKind::Hand;
+    else if (kind == "auto")
+      k.kind = LandmarkKind::Auto;
+    else
+      r.fail(w + ".kind", "\"" + kind + "\" is not one of hand, auto");
     std::string status = r.string(r.member(l, "status", w), w + ".status");
-    if (status == "kept") k.status = TrackStatus::Kept;
-    else if (status == "rejected") k.status = TrackStatus::Rejected;
-    else r.fail(w + ".status", "\"" + status + "\" is not one of kept, rejected");
+    if (status == "kept")
+      k.status = TrackStatus::Kept;
+    else if (status == "rejected")
+      k.status = TrackStatus::Rejected;
+    else
+      r.fail(w + ".status", "\"" + status + "\" is not one of kept, rejected");
     k.round_trip_error =
         static_cast<float>(r.number(r.member(l, "round_trip_error", w), w + ".round_trip_error"));
     k.fb_error = static_cast<float>(r.number(r.member(l, "fb_error", w), w + ".fb_error"));
@@ -234,7 +251,8 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
       k.warp_error = static_cast<float>(r.number(l["warp_error"], w + ".warp_error"));
     k.error = l.contains("error") ? static_cast<float>(r.number(l["error"], w + ".error"))
                                   : std::max({k.fb_error, k.warp_error, k.scale_error});
-    if (k.round_trip_error < 0 || k.fb_error < 0 || k.warp_error < 0 || k.scale_error < 0 || k.error < 0)
+    if (k.round_trip_error < 0 || k.fb_error < 0 || k.warp_error < 0 || k.scale_error < 0 ||
+        k.error < 0)
       r.fail(w, "errors must not be negative");
 
     const json& px = r.array(r.member(l, "px", w), w + ".px");
@@ -258,7 +276,8 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
       if (c < -1.0001 || c > 1.0001) r.fail(wf, "must lie in [-1, 1]");
       k.confidence.push_back(static_cast<float>(c));
     }
-    if (l.contains("weak_frames")) k.weak_frames = r.frame_list(l["weak_frames"], w + ".weak_frames", n);
+    if (l.contains("weak_frames"))
+      k.weak_frames = r.frame_list(l["weak_frames"], w + ".weak_frames", n);
     if (l.contains("locks")) k.locks = r.frame_list(l["locks"], w + ".locks", n);
     t.tracks.push_back(std::move(k));
   }

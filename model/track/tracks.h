@@ -26,9 +26,10 @@
 //         "status": "kept",                   "kept" | "rejected" (round trip too large)
 //         "round_trip_error": 0.21,           px: |start - end| after frames 0..N-1..0
 //         "fb_error": 0.35,                   px: max over frames |forward - backward|
-//         "warp_error": 0.4,                  px: max over frames |affine-refined - NCC match| (optional, 0)
-//         "scale_error": 0.4,                 px: older files' half-size template check (optional, 0)
-//         "error": 0.4,                       px: max(fb_error, warp_error), what rejects (optional:
+//         "warp_error": 0.4,                  px: max over frames |affine-refined - NCC match|
+//         (optional, 0) "scale_error": 0.4,                 px: older files' half-size template
+//         check (optional, 0) "error": 0.4,                       px: max(fb_error, warp_error),
+//         what rejects (optional:
 //                                             max of fb, warp and scale errors when absent)
 //         "px": [[x, y], ...],                N positions, pixels
 //         "confidence": [1.0, 0.93, ...],     N values in [-1, 1]: NCC of the match
@@ -39,12 +40,11 @@
 //   }
 // Every key is required except "weak_frames" and "locks" (default empty);
 // unknown keys are errors (a typo must not pass silently).
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace hf::track {
 
@@ -79,9 +79,11 @@ struct Track {
   std::vector<int> locks;           // sorted frames whose position a person set
   float round_trip_error = 0.0f;    // px, distance at frame 0 after the full round trip
   float fb_error = 0.0f;            // px, max over frames of |forward - backward|
-  float warp_error = 0.0f;          // px, max over frames of how far the affine refinement moved the NCC match
-  float scale_error = 0.0f;         // px, files written before the warp check: half-size template check (read, kept)
-  float error = 0.0f;               // px, max(fb_error, warp_error): the tracking error that rejects
+  float warp_error =
+      0.0f;  // px, max over frames of how far the affine refinement moved the NCC match
+  float scale_error =
+      0.0f;  // px, files written before the warp check: half-size template check (read, kept)
+  float error = 0.0f;  // px, max(fb_error, warp_error): the tracking error that rejects
 
   bool locked(int frame) const;
 };

@@ -73,20 +73,24 @@ TEST_CASE("cli export: --compress writes a smaller EXT_meshopt_compression file 
   hf::test::TempDir dir("cli_export");
   hf::pca::save_model(dir / "model", hf::test::make_model());
   const std::string q = hf::test::shell_quote(dir.path().string());
-  Run r = run_cli("--json --quiet export " + q + "/model -o " + q + "/plain.glb --lod 8 --quantize");
+  Run r =
+      run_cli("--json --quiet export " + q + "/model -o " + q + "/plain.glb --lod 8 --quantize");
   REQUIRE(r.status == 0);
-  r = run_cli("--json --quiet export " + q + "/model -o " + q + "/small.glb --lod 8 --quantize --compress");
+  r = run_cli("--json --quiet export " + q + "/model -o " + q +
+              "/small.glb --lod 8 --quantize --compress");
   INFO(r.out);
   REQUIRE(r.status == 0);
   CHECK(last_json(r.out)["compressed"] == true);
-  CHECK(std::filesystem::file_size(dir / "small.glb") < 0.8 * std::filesystem::file_size(dir / "plain.glb"));
+  CHECK(std::filesystem::file_size(dir / "small.glb") <
+        0.8 * std::filesystem::file_size(dir / "plain.glb"));
   const hf::gltf::Asset a = hf::gltf::read_gltf(dir / "plain.glb");
   const hf::gltf::Asset b = hf::gltf::read_gltf(dir / "small.glb");
   REQUIRE(a.mesh.num_vertices() == b.mesh.num_vertices());
   CHECK(a.mesh.positions == b.mesh.positions);  // meshopt is lossless
 }
 
-TEST_CASE("cli export: per-frame meshes are the exactly regenerated, posed frames", "[cli][export]") {
+TEST_CASE("cli export: per-frame meshes are the exactly regenerated, posed frames",
+          "[cli][export]") {
   hf::test::TempDir dir("cli_export");
   const hf::pca::AppearanceModel model = hf::test::make_model();
   hf::pca::save_model(dir / "model", model);
@@ -148,8 +152,8 @@ TEST_CASE("cli export: a keyframe file drives the glb's animation and one mesh p
     "curves": [{"mode": 0, "interpolation": "cubic", "keys": [[0.0, 0.0], [0.5, 2.0], [1.2, -1.0]]},
                {"mode": 2, "interpolation": "step", "keys": [[0.0, -1.0], [0.6, 1.0]]},
                {"pose": "yaw", "interpolation": "linear", "keys": [[0.0, 0.0], [1.0, 10.0]]}]})");
-  Run r = run_cli("--json --quiet export " + q + "/model -o " + q + "/face.glb --lod 4 --animation " + q +
-                  "/keys.json");
+  Run r = run_cli("--json --quiet export " + q + "/model -o " + q +
+                  "/face.glb --lod 4 --animation " + q + "/keys.json");
   INFO(r.out);
   REQUIRE(r.status == 0);
   const auto j = last_json(r.out);
@@ -164,8 +168,8 @@ TEST_CASE("cli export: a keyframe file drives the glb's animation and one mesh p
     CHECK(v.status == 0);
   }
 
-  r = run_cli("--quiet export " + q + "/model -o " + q + "/frames --meshes ply --lod 3 --model-space --animation " +
-              q + "/keys.json");
+  r = run_cli("--quiet export " + q + "/model -o " + q +
+              "/frames --meshes ply --lod 3 --model-space --animation " + q + "/keys.json");
   REQUIRE(r.status == 0);
   int meshes = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir / "frames"))
@@ -174,8 +178,8 @@ TEST_CASE("cli export: a keyframe file drives the glb's animation and one mesh p
   // Sample 5 is the face at the keys' values then: mode 0 = 2 sd, mode 2 = -1 sd.
   dir.write("at05.json", R"({"format": "heightface-params", "version": 1, "units": "sd",
     "frames": [{"time": 0, "params": [2.0, 0.0, -1.0]}]})");
-  r = run_cli("--quiet export " + q + "/model -o " + q + "/one --meshes ply --lod 3 --model-space --animation " + q +
-              "/at05.json");
+  r = run_cli("--quiet export " + q + "/model -o " + q +
+              "/one --meshes ply --lod 3 --model-space --animation " + q + "/at05.json");
   REQUIRE(r.status == 0);
   const hf::Mesh a = hf::read_ply(dir / "frames" / "frame_0005.ply");
   const hf::Mesh b = hf::read_ply(dir / "one" / "frame_0000.ply");

@@ -45,7 +45,8 @@ TEST_CASE("cli info: summarises a scan folder as json", "[cli][info]") {
   for (const char* t : {"frame_0000.png", "frame_0001.png"})
     hf::write_image_atomic(dir / t, cv::Mat(24, 48, CV_8UC3, cv::Scalar(1, 2, 3)));
   dir.write("sequence.json", R"({"fps": 25, "cylinder": {"y_range": [-50, 50]}})");
-  dir.write("landmarks.json", R"({"landmarks": [{"name": "a", "x": 1, "y": 2}, {"name": "b", "x": 3, "y": 4}]})");
+  dir.write("landmarks.json",
+            R"({"landmarks": [{"name": "a", "x": 1, "y": 2}, {"name": "b", "x": 3, "y": 4}]})");
 
   Run r = run_cli("--json info " + dir.path().string(), hf::test::Stderr::Drop);
   REQUIRE(r.status == 0);

@@ -19,8 +19,8 @@ enum class Stderr { Merge, Drop };
 // `args` are appended to the binary's path as shell words (quote paths with
 // shell_quote); stdout is captured, and stderr with it unless dropped.
 inline CliRun run_cli(const std::string& args, Stderr err = Stderr::Merge) {
-  const std::string cmd =
-      std::string(HEIGHTFACE_CLI_PATH) + " " + args + (err == Stderr::Merge ? " 2>&1" : " 2>/dev/null");
+  const std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " " + args +
+                          (err == Stderr::Merge ? " 2>&1" : " 2>/dev/null");
   CliRun r;
   std::FILE* p = ::popen(cmd.c_str(), "r");
   REQUIRE(p != nullptr);

@@ -13,10 +13,10 @@ namespace {
 
 using namespace hf::test::gui;
 
-#define REQUIRE_DISPLAY()                                          \
-  if (!have_display()) {                                           \
+#define REQUIRE_DISPLAY()                                                 \
+  if (!have_display()) {                                                  \
     WARN("no DISPLAY and no xvfb-run: the windowed GUI test is skipped"); \
-    return;                                                        \
+    return;                                                               \
   }
 
 void require_ok(const GuiRun& r) {
@@ -78,7 +78,8 @@ TEST_CASE("gui: a dragged landmark is saved to the tracks file, locked", "[gui]"
   // A kept, unlocked landmark; move it by (+3, -2) px on frame 2.
   int i = -1;
   for (int t = 0; t < static_cast<int>(before.tracks.size()) && i < 0; ++t)
-    if (before.tracks[t].status == hf::track::TrackStatus::Kept && !before.tracks[t].locked(2)) i = t;
+    if (before.tracks[t].status == hf::track::TrackStatus::Kept && !before.tracks[t].locked(2))
+      i = t;
   REQUIRE(i >= 0);
   const auto& tr = before.tracks[i];
   const Eigen::Vector2f to = tr.px[2] + Eigen::Vector2f(3.0f, -2.0f);
@@ -96,13 +97,15 @@ TEST_CASE("gui: a dragged landmark is saved to the tracks file, locked", "[gui]"
   // Frame 0 is the tracker's anchor: unchanged.
   CHECK((ta.px[0] - tr.px[0]).norm() < 1e-3f);
   // An unknown name is an error the GUI reports (and exits non-zero in batch mode).
-  const GuiRun bad = run_gui(scan, "--drag-landmark no_such_point:2:1,1", work.path(), false, "bad");
+  const GuiRun bad =
+      run_gui(scan, "--drag-landmark no_such_point:2:1,1", work.path(), false, "bad");
   INFO(bad.output);
   CHECK(bad.status == 1);
   CHECK(bad.output.find("no landmark called 'no_such_point'") != std::string::npos);
 }
 
-TEST_CASE("gui: a model folder opened directly finds its scan: the landmark editor saves there", "[gui]") {
+TEST_CASE("gui: a model folder opened directly finds its scan: the landmark editor saves there",
+          "[gui]") {
   REQUIRE_DISPLAY();
   hf::test::TempDir work("gui_model_dir");
   const auto scan = copy_small_scan(work.path());
@@ -111,7 +114,8 @@ TEST_CASE("gui: a model folder opened directly finds its scan: the landmark edit
   const auto& tr = before.tracks.back();
   const Eigen::Vector2f to = tr.px[1] + Eigen::Vector2f(-2.0f, 2.0f);
   char arg[256];
-  std::snprintf(arg, sizeof arg, "--drag-landmark %s:1:%.3f,%.3f --view landmarks", tr.name.c_str(), to.x(), to.y());
+  std::snprintf(arg, sizeof arg, "--drag-landmark %s:1:%.3f,%.3f --view landmarks", tr.name.c_str(),
+                to.x(), to.y());
   const GuiRun r = run_gui(scan / ".heightface" / "model", arg, work.path(), true, "drag");
   require_ok(r);
   CHECK(r.stats["landmark_edits"] == 1);
@@ -132,13 +136,15 @@ TEST_CASE("gui: --view sets up each view, and each changes what is shown", "[gui
     const char* args;
     bool view_changes, image_changes;
   };
-  for (const Case& c : {Case{"--view shading=clay", true, false}, Case{"--view shading=height", true, false},
-                        Case{"--view shading=normals", true, false}, Case{"--view wireframe,coarse", true, false},
-                        Case{"--view image=height", false, true}, Case{"--view image=mask", false, true}}) {
+  for (const Case& c :
+       {Case{"--view shading=clay", true, false}, Case{"--view shading=height", true, false},
+        Case{"--view shading=normals", true, false}, Case{"--view wireframe,coarse", true, false},
+        Case{"--view image=height", false, true}, Case{"--view image=mask", false, true}}) {
     INFO(c.args);
     const GuiRun r = run_gui(scan, c.args, work.path(), true, "v");
     require_ok(r);
-    const PixelDiff v = diff(plain.shot, r.shot, view_rect(), 8), im = diff(plain.shot, r.shot, image_rect, 8);
+    const PixelDiff v = diff(plain.shot, r.shot, view_rect(), 8),
+                    im = diff(plain.shot, r.shot, image_rect, 8);
     INFO("view " << v.fraction * 100 << "% changed, image panel " << im.fraction * 100 << "%");
     CHECK((v.fraction > 0.02) == c.view_changes);
     CHECK((im.fraction > 0.05) == c.image_changes);
@@ -147,7 +153,8 @@ TEST_CASE("gui: --view sets up each view, and each changes what is shown", "[gui
   const GuiRun m = run_gui(scan, "--view mask-disc=32:32:8", work.path(), true, "mask");
   require_ok(m);
   CHECK(m.stats["view"]["image"] == 2);
-  const int masked_before = cv::countNonZero(hf::pca::load_model(scan / ".heightface" / "model").mask);
+  const int masked_before =
+      cv::countNonZero(hf::pca::load_model(scan / ".heightface" / "model").mask);
   CHECK(m.stats["view"]["mask_texels"].get<int>() > masked_before + 100);
   CHECK(diff(plain.shot, m.shot, view_rect(), 8).fraction > 0.005);
   // A bad item is refused with the list of items.
@@ -190,8 +197,8 @@ TEST_CASE("gui: headless EGL renders the same frame as the window", "[gui]") {
     // The panels too (the model panel's text and the mode sliders).
     const PixelDiff panels = diff(w.shot, h.shot, cv::Rect(0, 0, 360, 300), 2);
     INFO(msaa << ": " << d.fraction * 100 << "% of the view differ by more than 2, max " << d.max
-              << "; panels " << panels.fraction * 100 << "%; samples: window "
-              << w.stats["samples"] << ", headless " << h.stats["samples"]);
+              << "; panels " << panels.fraction * 100 << "%; samples: window " << w.stats["samples"]
+              << ", headless " << h.stats["samples"]);
     if (w.stats["samples"] == 0 && h.stats["samples"] == 0) {
       // Same rasteriser, one sample a pixel: the same pixels.
       CHECK(d.fraction < 0.001);
@@ -232,7 +239,7 @@ TEST_CASE("gui: the split view shows the training frame's raw scan beside the mo
   for (int y = right.y; y < right.y + right.height; ++y)
     for (int x = right.x; x < right.x + right.width; ++x) {
       const cv::Vec3b p = split.shot.at<cv::Vec3b>(y, x);  // BGR
-      face += p[2] > 120 && p[2] > p[0] + 25;               // reddish skin, not the grey-blue background
+      face += p[2] > 120 && p[2] > p[0] + 25;  // reddish skin, not the grey-blue background
     }
   INFO(face << " skin pixels of " << right.area());
   // About a fifth either way (16143 with the NCC tracks, 15755 with the
@@ -296,7 +303,8 @@ TEST_CASE("gui: the plots' round-trip histogram counts the tracks file's errors"
   CHECK(total == static_cast<long>(errors.size()));
   // Each error lands in its bin (the last one holds what lies beyond the range).
   std::vector<int> expect(bins.size(), 0);
-  for (float e : errors) ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(e / range * bins.size()))];
+  for (float e : errors)
+    ++expect[std::min<size_t>(bins.size() - 1, static_cast<size_t>(e / range * bins.size()))];
   CHECK(bins == expect);
 }
 #endif
@@ -310,10 +318,10 @@ TEST_CASE("gui: the export dialog writes the model's glTF in the background", "[
   const auto model = hf::pca::load_model(scan / ".heightface" / "model");
   hf::test::TempDir work("gui_export");
   const auto out = work / "face.glb";
-  const GuiRun r = run_gui(scan,
-                           "--export " + quote(out.string()) +
-                               " --export-options lod=4,modes=2,split-signed,quantize",
-                           work.path(), true, "export");
+  const GuiRun r = run_gui(
+      scan,
+      "--export " + quote(out.string()) + " --export-options lod=4,modes=2,split-signed,quantize",
+      work.path(), true, "export");
   require_ok(r);
   REQUIRE(std::filesystem::exists(out));
   const auto& e = r.stats["export"];
@@ -328,10 +336,11 @@ TEST_CASE("gui: the export dialog writes the model's glTF in the background", "[
   CHECK(a.animations[0].duration() == Approx((model.num_frames() - 1) / model.fps).epsilon(1e-3));
 
   // A bad animation file: the error reaches the GUI's error modal (exit 1 in batch mode).
-  const GuiRun bad = run_gui(scan,
-                             "--export " + quote((work / "bad.glb").string()) +
-                                 " --export-options animation=" + quote((work / "none.json").string()),
-                             work.path(), true, "bad");
+  const GuiRun bad =
+      run_gui(scan,
+              "--export " + quote((work / "bad.glb").string()) +
+                  " --export-options animation=" + quote((work / "none.json").string()),
+              work.path(), true, "bad");
   INFO(bad.output);
   CHECK(bad.status == 1);
   CHECK(bad.output.find("export failed") != std::string::npos);
@@ -353,8 +362,8 @@ TEST_CASE("gui: after a crash the autosaved session is offered and recovered", "
     // A long headless run that autosaves; killed (SIGKILL, no clean exit) once
     // its autosave is on disk.
     const auto pid_file = work / "pid";
-    const std::string cmd = std::string(HEIGHTFACE_GUI_PATH) + " " + quote(scan.string()) + " " + args +
-                            " --headless --autosave --frames 1000000 --stats " +
+    const std::string cmd = std::string(HEIGHTFACE_GUI_PATH) + " " + quote(scan.string()) + " " +
+                            args + " --headless --autosave --frames 1000000 --stats " +
                             quote((work / "crash.json").string()) + " > " +
                             quote((work / "crash.log").string()) + " 2>&1 & echo $! > " +
                             quote(pid_file.string());
@@ -397,10 +406,12 @@ TEST_CASE("gui: after a crash the autosaved session is offered and recovered", "
 #endif
 
 #ifdef HEIGHTFACE_GUI_PATH
-TEST_CASE("gui: --keys at a key's time shows the face of those values set with --mode", "[gui][anim]") {
+TEST_CASE("gui: --keys at a key's time shows the face of those values set with --mode",
+          "[gui][anim]") {
   const auto& scan = small_scan();
   hf::test::TempDir work("gui_keys");
-  const auto keys = work.write("keys.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
+  const auto keys = work.write(
+      "keys.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
     "curves": [{"mode": 0, "interpolation": "cubic", "keys": [[0.0, 0.0], [0.5, 1.5], [1.0, -1.0]]},
                {"mode": 1, "interpolation": "linear", "keys": [[0.0, -1.0], [0.5, 2.0], [1.0, 1.0]]}],
     "presets": [{"name": "smile", "modes": [1.0]}]})");
@@ -419,11 +430,13 @@ TEST_CASE("gui: --keys at a key's time shows the face of those values set with -
   CHECK(at.stats["timeline"]["duration"].get<double>() == 1.0);
   const PixelDiff same = diff(at.shot, set.shot, view_rect(), 2);
   const PixelDiff other = diff(at.shot, before.shot, view_rect(), 8);
-  INFO("at the key vs --mode: " << same.fraction * 100 << "% differ; vs 0.2 s: " << other.fraction * 100 << "%");
+  INFO("at the key vs --mode: " << same.fraction * 100
+                                << "% differ; vs 0.2 s: " << other.fraction * 100 << "%");
   CHECK(same.fraction < 0.001);
   CHECK(other.fraction > 0.01);
   // A bad file is an error naming the key path; --time needs --keys.
-  const auto bad = work.write("bad.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
+  const auto bad = work.write(
+      "bad.json", R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
     "curves": [{"mode": 0, "interpolation": "smooth", "keys": [[0.0, 0.0]]}]})");
   const GuiRun b = run_gui(scan, "--keys " + quote(bad.string()), work.path(), true, "bad");
   CHECK(b.status == 1);

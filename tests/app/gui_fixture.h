@@ -112,8 +112,8 @@ inline GuiRun run_gui(const fs::path& input, const std::string& args, const fs::
 
 // Per-pixel largest channel difference of two images' regions.
 struct PixelDiff {
-  double mean = 0;          // mean of the per-pixel largest channel difference
-  double fraction = 0;      // share of pixels differing by more than `threshold`
+  double mean = 0;      // mean of the per-pixel largest channel difference
+  double fraction = 0;  // share of pixels differing by more than `threshold`
   int max = 0;
 };
 inline PixelDiff diff(const cv::Mat& a, const cv::Mat& b, cv::Rect r, int threshold) {

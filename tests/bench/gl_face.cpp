@@ -107,7 +107,8 @@ Mesh sphere(int seg) {
   for (int j = 0; j <= rings; ++j)
     for (int i = 0; i < seg; ++i) {
       const float th = float(M_PI) * j / rings, ph = 2 * float(M_PI) * i / seg;
-      m.V.row(j * seg + i) = 60.0f * Eigen::Vector3f(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      m.V.row(j * seg + i) = 60.0f * Eigen::Vector3f(std::sin(th) * std::cos(ph),
+                                                     std::sin(th) * std::sin(ph), std::cos(th));
     }
   m.F.resize(2 * rings * seg, 3);
   int k = 0;

@@ -7,10 +7,10 @@
 // `heightface-cli build` now writes) to $TMPDIR/heightface-bench-model; the
 // "Prepared" cases open that copy, the others the folder as it is.
 //   HEIGHTFACE_BENCH_MODEL=DIR bench_gl_model_load    (default: ~/.cache/heightface/demo/model)
+#include <benchmark/benchmark.h>
+
 #include <cstdlib>
 #include <filesystem>
-
-#include <benchmark/benchmark.h>
 
 #include "engine/gl/context.h"
 #include "engine/render/face_renderer.h"
@@ -28,7 +28,9 @@ std::filesystem::path model_dir() {
   return std::filesystem::path(home ? home : ".") / ".cache" / "heightface" / "demo" / "model";
 }
 
-std::filesystem::path prepared_dir() { return std::filesystem::temp_directory_path() / "heightface-bench-model"; }
+std::filesystem::path prepared_dir() {
+  return std::filesystem::temp_directory_path() / "heightface-bench-model";
+}
 
 void BM_Prepare(benchmark::State& st) {
   for (auto _ : st) {

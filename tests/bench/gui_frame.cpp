@@ -27,8 +27,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../engine/test_face.h"
-#include "engine/gl/context.h"
 #include "app/gui/allocator.h"
+#include "engine/gl/context.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/offscreen.h"
 #include "model/anim/keys.h"

@@ -2,13 +2,12 @@
 // cylinder (50,176 vertices, 99,458 triangles, v/vt faces), written the way
 // scanners write it (%.6f). Issue 2 asks for well under 100 ms per frame.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-
-#include <unistd.h>
 
 #include "model/core/atomic_file.h"
 #include "model/scan/mesh_io.h"
@@ -26,20 +25,22 @@ std::string make_obj() {
     for (int c = 0; c < kGrid; ++c) {
       double a = -1.4 + 2.8 * c / (kGrid - 1), y = -110.0 + 220.0 * r / (kGrid - 1);
       double rad = 85.0 + 3.0 * std::sin(0.37 * r) * std::cos(0.21 * c);
-      std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", rad * std::sin(a), y, rad * std::cos(a));
+      std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", rad * std::sin(a), y,
+                    rad * std::cos(a));
       s += line;
     }
   for (int r = 0; r < kGrid; ++r)
     for (int c = 0; c < kGrid; ++c) {
-      std::snprintf(line, sizeof line, "vt %.6f %.6f\n", 0.5 + (-1.4 + 2.8 * c / (kGrid - 1)) / 6.2832,
+      std::snprintf(line, sizeof line, "vt %.6f %.6f\n",
+                    0.5 + (-1.4 + 2.8 * c / (kGrid - 1)) / 6.2832,
                     static_cast<double>(r) / (kGrid - 1));
       s += line;
     }
   for (int r = 0; r + 1 < kGrid; ++r)
     for (int c = 0; c + 1 < kGrid; ++c) {
       int a = r * kGrid + c + 1, b = a + 1, d = a + kGrid, e = d + 1;
-      std::snprintf(line, sizeof line, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, b, b, e, e,
-                    a, a, e, e, d, d);
+      std::snprintf(line, sizeof line, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, b, b, e,
+                    e, a, a, e, e, d, d);
       s += line;
     }
   return s;
@@ -66,7 +67,8 @@ void BM_ParseObjFromMemory(benchmark::State& state) {
     hf::ObjResult r = hf::parse_obj(text, "bench.obj");
     benchmark::DoNotOptimize(r.mesh.F.data());
   }
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(text.size()));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(text.size()));
   state.counters["vertices"] = kGrid * kGrid;
   state.counters["triangles"] = 2 * (kGrid - 1) * (kGrid - 1);
 }
@@ -94,13 +96,14 @@ BENCHMARK(BM_WriteObj)->Unit(benchmark::kMillisecond);
 
 // The same mesh as binary PLY with per-face texcoords, for comparison.
 void BM_ParsePlyBinaryFromMemory(benchmark::State& state) {
-  const std::string bytes =
-      hf::format_ply(hf::parse_obj(obj_text(), "bench.obj").mesh, hf::PlyFormat::BinaryLittleEndian);
+  const std::string bytes = hf::format_ply(hf::parse_obj(obj_text(), "bench.obj").mesh,
+                                           hf::PlyFormat::BinaryLittleEndian);
   for (auto _ : state) {
     hf::Mesh m = hf::parse_ply(bytes, "bench.ply");
     benchmark::DoNotOptimize(m.F.data());
   }
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(bytes.size()));
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) *
+                          static_cast<int64_t>(bytes.size()));
 }
 BENCHMARK(BM_ParsePlyBinaryFromMemory)->Unit(benchmark::kMillisecond);
 

@@ -6,12 +6,11 @@
 // resident memory.
 //   bench_pca                                  60 x 512^2 and 300 x 512^2
 //   bench_pca --benchmark_filter=1024          300 x 1024^2 (the large case)
+#include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include <cmath>
 #include <random>
-
-#include <benchmark/benchmark.h>
 
 #include "model/pca/build.h"
 #include "model/pca/evaluate.h"
@@ -36,7 +35,8 @@ geom::EncodedFrame make_frame(int j, int R, int L, std::mt19937& rng) {
   f.frame = j;
   f.shape3d.resize(L, 3);
   for (int i = 0; i < L; ++i)
-    for (int d = 0; d < 3; ++d) f.shape3d(i, d) = 40.f * std::sin(1.7f * i + d) + 0.5f * c[(i + d) % 12];
+    for (int d = 0; d < 3; ++d)
+      f.shape3d(i, d) = 40.f * std::sin(1.7f * i + d) + 0.5f * c[(i + d) % 12];
   f.height.create(R, R, CV_32FC1);
   f.texture.create(R, R, CV_32FC3);
   std::uniform_real_distribution<float> u(-0.01f, 0.01f);
@@ -49,7 +49,8 @@ geom::EncodedFrame make_frame(int j, int R, int L, std::mt19937& rng) {
       float s = 0.f;
       for (int k = 0; k < 4; ++k) s += c[k] * std::sin((k + 1) * 3.1f * fx + k * fy * 2.3f);
       h[x] = 2.f * s + u(rng);
-      for (int ch = 0; ch < 3; ++ch) t[3 * x + ch] = 0.5f + 0.05f * s * (ch + 1) + c[4 + ch] * 0.02f * fy + u(rng);
+      for (int ch = 0; ch < 3; ++ch)
+        t[3 * x + ch] = 0.5f + 0.05f * s * (ch + 1) + c[4 + ch] * 0.02f * fy + u(rng);
     }
   }
   return f;
@@ -98,5 +99,11 @@ void BM_build(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_build)->Args({60, 512})->Args({300, 512})->Args({300, 1024})->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+BENCHMARK(BM_build)
+    ->Args({60, 512})
+    ->Args({300, 512})
+    ->Args({300, 1024})
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 BENCHMARK_MAIN();

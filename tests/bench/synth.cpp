@@ -2,20 +2,20 @@
 // textures and ~20k-vertex scans, written with ground truth into a temporary
 // folder (files, fsyncs and all). Run: build/tests/bench_synth
 // The budget: at most 30 s on the 2-core development machine.
+#include "model/synth/synth.h"
+
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <string>
-
-#include <unistd.h>
-
-#include "model/synth/synth.h"
 
 namespace {
 
 void BM_Synth60Frames512(benchmark::State& state) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("heightface_bench_synth_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("heightface_bench_synth_" + std::to_string(::getpid()));
   hf::synth::Options o;
   o.frames = 60;
   o.texture_size = 512;
@@ -34,7 +34,8 @@ BENCHMARK(BM_Synth60Frames512)->Unit(benchmark::kSecond)->Iterations(1)->UseReal
 
 void BM_Synth1Frame512(benchmark::State& state) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("heightface_bench_synth1_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("heightface_bench_synth1_" + std::to_string(::getpid()));
   hf::synth::Options o;
   o.frames = 1;
   for (auto _ : state) {

@@ -12,6 +12,8 @@
 // position and compared with the same point in every frame where it is
 // visible; the named features are tracked as hand landmarks from their true
 // frame-0 positions.
+#include "model/track/track.h"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -20,16 +22,14 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <regex>
-
 #include <opencv2/video/tracking.hpp>
+#include <regex>
 
 #include "model/scan/ground_truth.h"
 #include "model/scan/scan_folder.h"
 #include "model/synth/synth.h"
 #include "model/track/head_fixed.h"
 #include "model/track/scan_input.h"
-#include "model/track/track.h"
 #include "tests/model/track/evaluate.h"
 
 namespace fs = std::filesystem;
@@ -62,11 +62,12 @@ struct Fixture {
   fs::path dir;
   Sequence seq;
   hf::GroundTruthPoints gt;
-  std::vector<hf::Landmark> material, named;  // truth frame-0 positions
+  std::vector<hf::Landmark> material, named;     // truth frame-0 positions
   std::vector<int> material_index, named_index;  // into gt
   TrackerParams chosen;
   std::vector<Eigen::Vector2f> seeds1000;
-  std::shared_ptr<const HeadFixedFrames> head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
+  std::shared_ptr<const HeadFixedFrames>
+      head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
 };
 
 Fixture& fixture() {
@@ -77,8 +78,9 @@ Fixture& fixture() {
                 : fs::temp_directory_path() /
                       ("heightface-bench-track-" + std::string(bench_real() ? "real-" : "") +
                        std::to_string(bench_seed()) +
-                       (kFrames != 60 || kSize != 512 ? "-" + std::to_string(kFrames) + "x" + std::to_string(kSize)
-                                                      : std::string()));
+                       (kFrames != 60 || kSize != 512
+                            ? "-" + std::to_string(kFrames) + "x" + std::to_string(kSize)
+                            : std::string()));
     if (!fs::exists(f.dir / "ground_truth" / "points.json")) {
       hf::synth::Options o;
       o.frames = kFrames;
@@ -89,16 +91,18 @@ Fixture& fixture() {
       hf::synth::generate(f.dir, o);
     }
     hf::ScanFolder folder(f.dir);
-    // HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED=1: tracked in the textures as they are (as before issue 14).
+    // HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED=1: tracked in the textures as they are (as before issue
+    // 14).
     const auto t_read = std::chrono::steady_clock::now();
-    ScanTrackingInput in =
-        read_for_tracking(folder, 5, hf::no_progress(), !std::getenv("HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED"));
+    ScanTrackingInput in = read_for_tracking(folder, 5, hf::no_progress(),
+                                             !std::getenv("HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED"));
     std::printf("reading %d frames%s took %.1f s\n", folder.num_frames(),
                 in.input.head_fixed ? " (with head poses and head-fixed textures)" : "",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_read).count());
     f.head_fixed = in.input.head_fixed;
     f.seq = std::move(in.sequence);
-    // HEIGHTFACE_BENCH_TRACK_NO_PRIOR=1: the trackers without the dense motion prior (as before issue 14).
+    // HEIGHTFACE_BENCH_TRACK_NO_PRIOR=1: the trackers without the dense motion prior (as before
+    // issue 14).
     if (std::getenv("HEIGHTFACE_BENCH_TRACK_NO_PRIOR")) f.seq.set_motion_prior(false);
     f.gt = hf::read_ground_truth_points(f.dir / "ground_truth" / "points.json");
     const std::regex material_name("m[0-9]+");
@@ -120,8 +124,8 @@ Fixture& fixture() {
 std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                             const TrackOptions& o) {
   const int n = seq.num_frames();
-  auto pass = [&](std::vector<cv::Point2f> pts, int from, int to, std::vector<std::vector<cv::Point2f>>& out,
-                  std::vector<char>& lost) {
+  auto pass = [&](std::vector<cv::Point2f> pts, int from, int to,
+                  std::vector<std::vector<cv::Point2f>>& out, std::vector<char>& lost) {
     const int dir = to >= from ? 1 : -1;
     out.assign(n, {});
     out[from] = pts;
@@ -129,9 +133,9 @@ std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector
       std::vector<cv::Point2f> next;
       std::vector<uchar> status;
       std::vector<float> err;
-      cv::calcOpticalFlowPyrLK(seq.level(f - dir, 0), seq.level(f, 0), pts, next, status, err,
-                               cv::Size(21, 21), 3,
-                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+      cv::calcOpticalFlowPyrLK(
+          seq.level(f - dir, 0), seq.level(f, 0), pts, next, status, err, cv::Size(21, 21), 3,
+          cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
       for (size_t i = 0; i < pts.size(); ++i)
         if (!status[i]) lost[i] = 1, next[i] = pts[i];
       out[f] = next;
@@ -163,10 +167,12 @@ std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector
 }
 
 void print_auto(const char* who, const testing::AutoScore& s) {
-  std::printf("%-5s kept %3d/%3d  unoccluded survival %5.1f %% (%d/%d)  true error of kept: median %.3f  p95 %.3f px  "
-              "ROC AUC %.3f (%d tracks > 1 px)\n",
-              who, s.kept, s.candidates, 100.0 * s.survival(), s.unoccluded_kept, s.unoccluded, s.median,
-              s.p95, s.auc, s.positives);
+  std::printf(
+      "%-5s kept %3d/%3d  unoccluded survival %5.1f %% (%d/%d)  true error of kept: median %.3f  "
+      "p95 %.3f px  "
+      "ROC AUC %.3f (%d tracks > 1 px)\n",
+      who, s.kept, s.candidates, 100.0 * s.survival(), s.unoccluded_kept, s.unoccluded, s.median,
+      s.p95, s.auc, s.positives);
 }
 
 // Frames per second of a round trip (forward N-1 frames + back N-1) of the
@@ -183,7 +189,8 @@ Speed frames_per_s(const Sequence& seq, F&& round_trip) {
     const std::clock_t c0 = std::clock();
     round_trip();
     best_cpu = std::min(best_cpu, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-    best_wall = std::min(best_wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best_wall = std::min(
+        best_wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   const double frames = 2.0 * (seq.num_frames() - 1);
   return {frames / best_wall, frames / best_cpu};
@@ -193,11 +200,15 @@ void report_accuracy() {
   Fixture& fx = fixture();
   TrackOptions o;
   // HEIGHTFACE_BENCH_TRACK_GAP: another TrackOptions::max_gap_fraction (tuning).
-  if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP")) o.max_gap_fraction = static_cast<float>(std::atof(g));
+  if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP"))
+    o.max_gap_fraction = static_cast<float>(std::atof(g));
   // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR.
-  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_SMOOTH")) o.hand.smoothness = static_cast<float>(std::atof(v));
-  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_RADIUS")) o.hand.patch_radius = std::atoi(v);
-  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_ANCHOR")) o.hand.anchor_weight = static_cast<float>(std::atof(v));
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_SMOOTH"))
+    o.hand.smoothness = static_cast<float>(std::atof(v));
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_RADIUS"))
+    o.hand.patch_radius = std::atoi(v);
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_ANCHOR"))
+    o.hand.anchor_weight = static_cast<float>(std::atof(v));
   TrackInput in;
   in.candidates = fx.material;
   in.hand = fx.named;
@@ -216,31 +227,34 @@ void report_accuracy() {
     std::printf("  search: template %2d radius %d levels %d %-8s -> q%.0f %.3f px\n",
                 row.params.template_size, row.params.search_radius, row.params.levels,
                 to_string(row.params.update), 100 * o.search.quantile, row.statistic);
-  std::vector<Track> autos(r.candidates.tracks.begin() + fx.named.size(), r.candidates.tracks.end());
+  std::vector<Track> autos(r.candidates.tracks.begin() + fx.named.size(),
+                           r.candidates.tracks.end());
   auto err = [](const Track& t) { return t.error; };
   auto fb = [](const Track& t) { return t.fb_error; };
   auto warp = [](const Track& t) { return t.warp_error; };
   auto rt = [](const Track& t) { return t.round_trip_error; };
   testing::AutoScore ours = testing::score_auto(autos, fx.gt, fx.material_index, err);
   print_auto("ours", ours);
-  std::printf("      ROC AUC of the forward-backward error alone: %.3f, of the warp error alone: %.3f, "
-              "of the frame-0 round-trip error alone: %.3f\n",
-              testing::score_auto(autos, fx.gt, fx.material_index, fb).auc,
-              testing::score_auto(autos, fx.gt, fx.material_index, warp).auc,
-              testing::score_auto(autos, fx.gt, fx.material_index, rt).auc);
+  std::printf(
+      "      ROC AUC of the forward-backward error alone: %.3f, of the warp error alone: %.3f, "
+      "of the frame-0 round-trip error alone: %.3f\n",
+      testing::score_auto(autos, fx.gt, fx.material_index, fb).auc,
+      testing::score_auto(autos, fx.gt, fx.material_index, warp).auc,
+      testing::score_auto(autos, fx.gt, fx.material_index, rt).auc);
   // The NCC tracker alone (no affine refinement), same parameters and threshold.
   {
     TrackOptions plain = o;
     plain.round_trip.refinement = Refinement::None;
     std::vector<Eigen::Vector2f> start;
     for (const auto& l : fx.material) start.push_back(l.px);
-    testing::AutoScore s = testing::score_auto(track_candidates(fx.seq, start, fx.chosen, plain), fx.gt,
-                                               fx.material_index, err);
+    testing::AutoScore s = testing::score_auto(track_candidates(fx.seq, start, fx.chosen, plain),
+                                               fx.gt, fx.material_index, err);
     print_auto("NCC", s);
   }
   std::vector<Eigen::Vector2f> start;
   for (const auto& l : fx.material) start.push_back(l.px);
-  testing::AutoScore lk = testing::score_auto(track_lk(fx.seq, start, o), fx.gt, fx.material_index, fb);
+  testing::AutoScore lk =
+      testing::score_auto(track_lk(fx.seq, start, o), fx.gt, fx.material_index, fb);
   print_auto("LK", lk);
 
   std::vector<float> all;
@@ -249,8 +263,9 @@ void report_accuracy() {
     testing::TrackTruth tt = testing::truth_of(r.candidates.tracks[h], fx.gt, fx.named_index[h]);
     all.insert(all.end(), tt.err.begin(), tt.err.end());
     worst = std::max(worst, tt.max_err());
-    std::printf("  hand %-16s median %.3f  max %.3f px  weak frames %zu\n", fx.named[h].name.c_str(),
-                testing::pct(tt.err, 0.5), tt.max_err(), r.candidates.tracks[h].weak_frames.size());
+    std::printf("  hand %-16s median %.3f  max %.3f px  weak frames %zu\n",
+                fx.named[h].name.c_str(), testing::pct(tt.err, 0.5), tt.max_err(),
+                r.candidates.tracks[h].weak_frames.size());
   }
   std::printf("hand landmarks: median %.3f px, max %.3f px\n", testing::pct(all, 0.5), worst);
   // HEIGHTFACE_BENCH_TRACK_HAND_CSV: every hand landmark's frames (name, frame,
@@ -267,34 +282,43 @@ void report_accuracy() {
         for (size_t f = 0; f < t.px.size() && f < fx.gt.uv_px.size(); ++f) {
           const auto& g = fx.gt.uv_px[f][fx.named_index[h]];
           if (!g) continue;
-          const bool weak = std::find(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f)) !=
-                            t.weak_frames.end();
-          std::fprintf(csv, "%s,%zu,%.2f,%.2f,%.2f,%.2f,%d,%.2f,%.2f\n", fx.named[h].name.c_str(), f,
-                       t.px[f].x(), t.px[f].y(), g->x(), g->y(), weak ? 1 : 0, prior[f].x(), prior[f].y());
+          const bool weak = std::find(t.weak_frames.begin(), t.weak_frames.end(),
+                                      static_cast<int>(f)) != t.weak_frames.end();
+          std::fprintf(csv, "%s,%zu,%.2f,%.2f,%.2f,%.2f,%d,%.2f,%.2f\n", fx.named[h].name.c_str(),
+                       f, t.px[f].x(), t.px[f].y(), g->x(), g->y(), weak ? 1 : 0, prior[f].x(),
+                       prior[f].y());
         }
       }
       std::fclose(csv);
     }
   }
 
-  const Speed ours_s = frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
-  const Speed ncc_s =
-      frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen, {Refinement::None}); });
+  const Speed ours_s =
+      frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
+  const Speed ncc_s = frames_per_s(
+      fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen, {Refinement::None}); });
   const Speed lk_s = frames_per_s(fx.seq, [&] { track_lk(fx.seq, fx.seeds1000, o); });
   const double fps_ours = ours_s.wall, fps_lk = lk_s.wall;
-  std::printf("speed, %zu seeded candidates, round trip, frames/s (per CPU second): ours %.1f (%.1f), NCC alone "
-              "%.1f (%.1f), LK %.1f (%.1f)\n",
-              fx.seeds1000.size(), ours_s.wall, ours_s.cpu, ncc_s.wall, ncc_s.cpu, lk_s.wall, lk_s.cpu);
-  std::printf("summary: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  hand median %.3f max %.3f px  "
-              "ours %.1f frames/s | LK: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  %.1f frames/s\n",
-              ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst, fps_ours, lk.auc,
-              lk.median, lk.p95, 100 * lk.survival(), fps_lk);
-  std::printf("done-when: auto median <= 0.5 [%s], p95 <= 1.5 [%s], survival >= 70 %% [%s], "
-              "AUC >= 0.9 [%s], hand median <= 1 [%s], hand max <= 3 [%s], ours at least as accurate as LK [%s]\n\n",
-              ours.median <= 0.5 ? "ok" : "NO", ours.p95 <= 1.5 ? "ok" : "NO",
-              ours.survival() >= 0.7 ? "ok" : "NO", ours.auc >= 0.9 ? "ok" : "NO",
-              testing::pct(all, 0.5) <= 1.0 ? "ok" : "NO", worst <= 3.0 ? "ok" : "NO",
-              ours.median <= lk.median && ours.p95 <= lk.p95 ? "ok" : "NO");
+  std::printf(
+      "speed, %zu seeded candidates, round trip, frames/s (per CPU second): ours %.1f (%.1f), NCC "
+      "alone "
+      "%.1f (%.1f), LK %.1f (%.1f)\n",
+      fx.seeds1000.size(), ours_s.wall, ours_s.cpu, ncc_s.wall, ncc_s.cpu, lk_s.wall, lk_s.cpu);
+  std::printf(
+      "summary: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  hand median %.3f max %.3f px "
+      " "
+      "ours %.1f frames/s | LK: AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  %.1f "
+      "frames/s\n",
+      ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst,
+      fps_ours, lk.auc, lk.median, lk.p95, 100 * lk.survival(), fps_lk);
+  std::printf(
+      "done-when: auto median <= 0.5 [%s], p95 <= 1.5 [%s], survival >= 70 %% [%s], "
+      "AUC >= 0.9 [%s], hand median <= 1 [%s], hand max <= 3 [%s], ours at least as accurate as LK "
+      "[%s]\n\n",
+      ours.median <= 0.5 ? "ok" : "NO", ours.p95 <= 1.5 ? "ok" : "NO",
+      ours.survival() >= 0.7 ? "ok" : "NO", ours.auc >= 0.9 ? "ok" : "NO",
+      testing::pct(all, 0.5) <= 1.0 ? "ok" : "NO", worst <= 3.0 ? "ok" : "NO",
+      ours.median <= lk.median && ours.p95 <= lk.p95 ? "ok" : "NO");
   std::fflush(stdout);
 }
 
@@ -306,8 +330,8 @@ void BM_TrackOursRoundTrip(benchmark::State& state) {
     benchmark::DoNotOptimize(rt.fb_error.data());
   }
   state.counters["points"] = static_cast<double>(fx.seeds1000.size());
-  state.counters["frames_per_s"] = benchmark::Counter(2.0 * (fx.seq.num_frames() - 1) * state.iterations(),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] = benchmark::Counter(
+      2.0 * (fx.seq.num_frames() - 1) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrackOursRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 
@@ -319,8 +343,8 @@ void BM_TrackLKRoundTrip(benchmark::State& state) {
     benchmark::DoNotOptimize(t.data());
   }
   state.counters["points"] = static_cast<double>(fx.seeds1000.size());
-  state.counters["frames_per_s"] = benchmark::Counter(2.0 * (fx.seq.num_frames() - 1) * state.iterations(),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] = benchmark::Counter(
+      2.0 * (fx.seq.num_frames() - 1) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrackLKRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 

@@ -106,8 +106,9 @@ TEST_CASE("model interop: the mean-first face data and mode layers equal face_da
   CHECK(cv::norm(m.substitute_height, d.substitute_height, cv::NORM_INF) == 0.0);
   REQUIRE(cv::countNonZero(model.mask) > 0);
   for (int k = 0; k < model.num_modes(); ++k) {
-    const cv::Mat layer = engine::face_mode_layer(model, model.masked_fill, k, model.texture_modes.col(k).data(),
-                                                  model.height_modes.col(k).data());
+    const cv::Mat layer =
+        engine::face_mode_layer(model, model.masked_fill, k, model.texture_modes.col(k).data(),
+                                model.height_modes.col(k).data());
     REQUIRE(layer.type() == CV_32FC4);
     cv::Mat t, h;
     cv::cvtColor(layer, t, cv::COLOR_BGRA2BGR);

@@ -1,6 +1,8 @@
 // The readers behind every fuzz target (see targets.h).
 #include "tests/fuzz/targets.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -9,12 +11,10 @@
 #include <string_view>
 #include <vector>
 
-#include <unistd.h>
-
+#include "model/anim/keys.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/gltf/gltf_io.h"
-#include "model/anim/keys.h"
 #include "model/gltf/param_track.h"
 #include "model/ingest/cameras.h"
 #include "model/pca/build.h"
@@ -37,8 +37,10 @@ void promise(bool ok, const char* what) {
 // What every mesh reader promises about a mesh it returns.
 void check_mesh(const Mesh& m) {
   promise(m.FUV.rows() == 0 || m.FUV.rows() == m.F.rows(), "FUV has another row count than F");
-  promise(!m.F.size() || (m.F.minCoeff() >= 0 && m.F.maxCoeff() < m.V.rows()), "a face index is out of range");
-  promise(!m.FUV.size() || (m.FUV.minCoeff() >= 0 && m.FUV.maxCoeff() < m.UV.rows()), "a UV index is out of range");
+  promise(!m.F.size() || (m.F.minCoeff() >= 0 && m.F.maxCoeff() < m.V.rows()),
+          "a face index is out of range");
+  promise(!m.FUV.size() || (m.FUV.minCoeff() >= 0 && m.FUV.maxCoeff() < m.UV.rows()),
+          "a UV index is out of range");
   promise(m.V.allFinite() && m.UV.allFinite(), "a vertex or UV is not finite");
 }
 
@@ -66,7 +68,8 @@ void model_json(std::string_view bytes) {
 void tracks_json(std::string_view bytes) {
   const track::Tracks t = track::parse_tracks_json(bytes, "tracks.json");
   const track::Tracks back = track::parse_tracks_json(track::tracks_to_json(t), "again.json");
-  promise(back.tracks.size() == t.tracks.size() && back.num_frames == t.num_frames, "tracks: round trip changed sizes");
+  promise(back.tracks.size() == t.tracks.size() && back.num_frames == t.num_frames,
+          "tracks: round trip changed sizes");
   for (size_t i = 0; i < t.tracks.size(); ++i)
     promise(back.tracks[i].name == t.tracks[i].name && back.tracks[i].locks == t.tracks[i].locks,
             "tracks: round trip changed a name or locks");
@@ -85,7 +88,8 @@ void gltf_import(std::string_view bytes) {
 // A camera rig's cameras.json (ingest of camera folders).
 void cameras_json(std::string_view bytes) {
   for (const auto& c : ingest::parse_cameras_json(bytes, "cameras.json"))
-    promise(c.image_size.width > 0 && c.image_size.height > 0 && c.K.allFinite(), "cameras: a bad camera was accepted");
+    promise(c.image_size.width > 0 && c.image_size.height > 0 && c.K.allFinite(),
+            "cameras: a bad camera was accepted");
 }
 
 // The parameter track that drives an export (heightface-params): what it
@@ -107,7 +111,8 @@ void keys_json(std::string_view bytes) {
     promise(!c.keys.empty(), "keys: a curve without keys");
     double lo = c.keys[0].v, hi = lo;
     for (const anim::Key& k : c.keys) lo = std::min(lo, k.v), hi = std::max(hi, k.v);
-    for (double t : {-1.0, c.keys[0].t, 0.5 * (c.keys[0].t + c.keys.back().t), c.keys.back().t + 1}) {
+    for (double t :
+         {-1.0, c.keys[0].t, 0.5 * (c.keys[0].t + c.keys.back().t), c.keys.back().t + 1}) {
       const double v = anim::evaluate(c, t);
       promise(v >= lo && v <= hi, "keys: a curve left the range of its keys");
     }
@@ -115,7 +120,8 @@ void keys_json(std::string_view bytes) {
   // Sampling is duration * fps: only where that stays small.
   if (a.duration() * a.fps < 1e5)
     promise(anim::sample_track(a, 2).num_frames() == anim::sample_count(a), "keys: sample count");
-  promise(anim::parse_keys(anim::keys_to_json(a), "again.json") == a, "keys: round trip changed it");
+  promise(anim::parse_keys(anim::keys_to_json(a), "again.json") == a,
+          "keys: round trip changed it");
 }
 
 // The model folder: a small valid model (16^2, 3 modes, masked fill and Gram
@@ -127,7 +133,8 @@ const ModelFolder& model_folder_fixture() {
   static const ModelFolder f = [] {
     namespace fs = std::filesystem;
     ModelFolder m;
-    const fs::path root = fs::temp_directory_path() / ("heightface-fuzz-model-" + std::to_string(::getpid()));
+    const fs::path root =
+        fs::temp_directory_path() / ("heightface-fuzz-model-" + std::to_string(::getpid()));
     m.base = root / "base";
     m.work = root / "work";
     pca::test::SetOptions so;
@@ -171,7 +178,6 @@ void model_folder(std::string_view bytes) {
   promise(m.masked_fill.empty() || m.masked_fill.height.cols() == m.num_modes() + 1,
           "model folder: the masked fill has another mode count");
 }
-
 
 const std::vector<Target>& targets() {
   static const std::vector<Target> t = {

@@ -67,8 +67,8 @@ void run(const std::function<void(std::string_view)>& read, std::string_view byt
 }  // namespace hf::fuzz
 
 // The libFuzzer entry point of tests/fuzz/<name>.cpp.
-#define HF_FUZZ_TARGET(reader)                                                                      \
-  extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {                         \
+#define HF_FUZZ_TARGET(reader)                                                                    \
+  extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {                       \
     hf::fuzz::run(hf::fuzz::reader, std::string_view(reinterpret_cast<const char*>(data), size)); \
-    return 0;                                                                                       \
+    return 0;                                                                                     \
   }

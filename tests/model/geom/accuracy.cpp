@@ -6,7 +6,6 @@
 // true material-point pixels. The hidden "[.report]" case prints the tables
 // of docs/geometry.md at full size (HF_ACCURACY_* environment variables).
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -35,14 +34,15 @@ struct Row {
 };
 
 struct Measured {
-  double scan_rms = 0;           // the raw scan's vertices
-  double scan_rms_centroids = 0; // the raw scan's face centroids
+  double scan_rms = 0;            // the raw scan's vertices
+  double scan_rms_centroids = 0;  // the raw scan's face centroids
   std::vector<Row> rows;
 };
 
 // Encodes frame `frame` of a generated folder at R x R with the true point
 // pixels as landmarks and measures the regenerated mesh at each level.
-Measured measure(const std::filesystem::path& dir, int frame, int R, const std::vector<int>& levels) {
+Measured measure(const std::filesystem::path& dir, int frame, int R,
+                 const std::vector<int>& levels) {
   ScanFolder folder(dir);
   const GroundTruthPoints gt = read_ground_truth_points(dir / "ground_truth" / "points.json");
   const int F = folder.num_frames();
@@ -62,10 +62,12 @@ Measured measure(const std::filesystem::path& dir, int frame, int R, const std::
   const CoarseTopology topo = build_coarse_topology(px, valid, topt);
   const TexelMap map = build_texel_map(topo);
   EncodeOptions eo;
-  eo.mask = carry_mask(folder.read_mask(), map, topo, complete_landmarks(px[0], valid[0], topo.mean_px));
+  eo.mask =
+      carry_mask(folder.read_mask(), map, topo, complete_landmarks(px[0], valid[0], topo.mean_px));
 
   Frame fr = folder.read_frame(frame);
-  const EncodedFrame enc = encode_frame(fr.mesh, fr.texture, px[frame], topo, map, eo, valid[frame]);
+  const EncodedFrame enc =
+      encode_frame(fr.mesh, fr.texture, px[frame], topo, map, eo, valid[frame]);
   char name[64];
   std::snprintf(name, sizeof name, "frame_%04d_clean.obj", fr.files.number);
   const ScanRayCaster clean(read_obj(dir / "ground_truth" / name).mesh);
@@ -92,8 +94,8 @@ Measured measure(const std::filesystem::path& dir, int frame, int R, const std::
   return out;
 }
 
-std::filesystem::path generate(const hf::test::TempDir& dir, int frames, int texture, int vertices, float noise,
-                               std::uint64_t seed) {
+std::filesystem::path generate(const hf::test::TempDir& dir, int frames, int texture, int vertices,
+                               float noise, std::uint64_t seed) {
   synth::Options o;
   o.frames = frames;
   o.texture_size = texture;
@@ -105,19 +107,23 @@ std::filesystem::path generate(const hf::test::TempDir& dir, int frames, int tex
 }
 
 void print(const char* title, const Measured& m) {
-  std::printf("%s (raw scan RMS %.3f mm at its vertices, %.3f mm at its face centroids)\n", title, m.scan_rms,
-              m.scan_rms_centroids);
-  std::printf("| L | triangles | RMS measured (mm) | ratio to scan (vertices / centroids) | RMS in holes (mm) | "
-              "p95 in holes (mm) | RMS all (mm) | median (mm) | p95 (mm) | hole faces |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("%s (raw scan RMS %.3f mm at its vertices, %.3f mm at its face centroids)\n", title,
+              m.scan_rms, m.scan_rms_centroids);
+  std::printf(
+      "| L | triangles | RMS measured (mm) | ratio to scan (vertices / centroids) | RMS in holes "
+      "(mm) | "
+      "p95 in holes (mm) | RMS all (mm) | median (mm) | p95 (mm) | hole faces |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : m.rows) {
     char ratio[64];
     if (m.scan_rms > 1e-3)
-      std::snprintf(ratio, sizeof ratio, "%.2f / %.2f", r.rms_measured / m.scan_rms, r.rms_measured / m.scan_rms_centroids);
+      std::snprintf(ratio, sizeof ratio, "%.2f / %.2f", r.rms_measured / m.scan_rms,
+                    r.rms_measured / m.scan_rms_centroids);
     else
       std::snprintf(ratio, sizeof ratio, "- / %.2f", r.rms_measured / m.scan_rms_centroids);
-    std::printf("| %d | %d | %.3f | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %zu |\n", r.level, r.triangles,
-                r.rms_measured, ratio, r.rms_holes, r.p95_holes, r.rms_all, r.median, r.p95, r.n_holes);
+    std::printf("| %d | %d | %.3f | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %zu |\n", r.level,
+                r.triangles, r.rms_measured, ratio, r.rms_holes, r.p95_holes, r.rms_all, r.median,
+                r.p95, r.n_holes);
   }
   std::fflush(stdout);
 }
@@ -135,8 +141,8 @@ TEST_CASE("regenerated mesh: the scan's holes are filled within 1 mm of the clea
   const Measured m = measure(hf::test::small_synth_sequence(), 3, 256, {16});
   const Row& r = m.rows[0];
   INFO("holes: " << r.n_holes << " faces, RMS " << r.rms_holes << " mm, p95 " << r.p95_holes
-                 << "; measured RMS " << r.rms_measured << " vs scan " << m.scan_rms << " (vertices), "
-                 << m.scan_rms_centroids << " (face centroids)");
+                 << "; measured RMS " << r.rms_measured << " vs scan " << m.scan_rms
+                 << " (vertices), " << m.scan_rms_centroids << " (face centroids)");
   REQUIRE(r.n_holes > 200);  // the scan has holes the face covers
   CHECK(r.rms_holes <= 1.0);
   // At this small size (256^2 texture and image, 8k vertices) the scan's own
@@ -156,7 +162,8 @@ TEST_CASE("regenerated mesh: the static LeePerrySmith head, noise-free and with 
     const Row& coarse = m.rows[0];
     const Row& fine = m.rows[1];
     INFO("L 16: RMS " << fine.rms_all << " p95 " << fine.p95 << " holes " << fine.rms_holes << " ("
-                      << fine.n_holes << " faces); L 4: RMS " << coarse.rms_all << "; scan " << m.scan_rms);
+                      << fine.n_holes << " faces); L 4: RMS " << coarse.rms_all << "; scan "
+                      << m.scan_rms);
     CHECK(m.scan_rms < 0.1);  // the scan itself is exact up to its facets
     CHECK(fine.rms_all < 0.3);
     CHECK(fine.p95 <= 0.6);

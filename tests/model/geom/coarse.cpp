@@ -1,12 +1,10 @@
 #include "model/geom/coarse.h"
 
-#include <catch2/catch.hpp>
-
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
+#include <catch2/catch.hpp>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
 
@@ -22,7 +20,8 @@ MatX2f transform(const MatX2f& p, float s, float angle, Eigen::Vector2f t) {
   Eigen::Matrix2f R;
   R << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
   MatX2f out(p.rows(), 2);
-  for (Eigen::Index i = 0; i < p.rows(); ++i) out.row(i) = (s * R * p.row(i).transpose() + t).transpose();
+  for (Eigen::Index i = 0; i < p.rows(); ++i)
+    out.row(i) = (s * R * p.row(i).transpose() + t).transpose();
   return out;
 }
 
@@ -95,9 +94,11 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
                     c = px.row(T(t, 2)).cast<double>();
     double d = 2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
     Eigen::Vector2d o((a.squaredNorm() * (b.y() - c.y()) + b.squaredNorm() * (c.y() - a.y()) +
-                       c.squaredNorm() * (a.y() - b.y())) / d,
+                       c.squaredNorm() * (a.y() - b.y())) /
+                          d,
                       (a.squaredNorm() * (c.x() - b.x()) + b.squaredNorm() * (a.x() - c.x()) +
-                       c.squaredNorm() * (b.x() - a.x())) / d);
+                       c.squaredNorm() * (b.x() - a.x())) /
+                          d);
     double r = (a - o).norm();
     for (Eigen::Index i = 0; i < px.rows(); ++i) {
       if (i == T(t, 0) || i == T(t, 1) || i == T(t, 2)) continue;
@@ -130,7 +131,8 @@ TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", 
   // line of the even ones: Delaunay puts flat slivers (even, odd, even) on the hull.
   std::vector<Eigen::Vector2f> pts;
   for (int i = 0; i <= 5; ++i)
-    for (int j = 0; j <= 6; ++j) pts.emplace_back(100.f + 20.f * j + 0.3f * i, 100.f + 20.f * i + 0.2f * j);
+    for (int j = 0; j <= 6; ++j)
+      pts.emplace_back(100.f + 20.f * j + 0.3f * i, 100.f + 20.f * i + 0.2f * j);
   const int first = static_cast<int>(pts.size());
   for (int j = 0; j <= 6; ++j) pts.emplace_back(101.f + 20.f * j, 216.f - (j % 2 ? 1.f : 0.f));
   MatX2f px(static_cast<Eigen::Index>(pts.size()), 2);
@@ -148,7 +150,8 @@ TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", 
   auto min_angle = [&](const std::array<int, 3>& t) {
     float lo = 180;
     for (int e = 0; e < 3; ++e) {
-      Eigen::Vector2f u = px.row(t[(e + 1) % 3]) - px.row(t[e]), v = px.row(t[(e + 2) % 3]) - px.row(t[e]);
+      Eigen::Vector2f u = px.row(t[(e + 1) % 3]) - px.row(t[e]),
+                      v = px.row(t[(e + 2) % 3]) - px.row(t[e]);
       lo = std::min(lo, std::acos(u.dot(v) / (u.norm() * v.norm())) * 57.2958f);
     }
     return lo;
@@ -168,7 +171,8 @@ TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", 
   // No sliver is left on the boundary.
   std::map<std::pair<int, int>, int> count;
   for (const auto& t : kept)
-    for (int e = 0; e < 3; ++e) count[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}]++;
+    for (int e = 0; e < 3; ++e)
+      count[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}]++;
   for (const auto& t : kept) {
     bool boundary = false;
     for (int e = 0; e < 3; ++e)
@@ -187,10 +191,13 @@ TEST_CASE("coarse topology: triangles off the coverage mask are removed", "[geom
   int removed = 0;
   auto cut_set = triangle_set(cut.triangles);
   for (Eigen::Index t = 0; t < full.triangles.rows(); ++t) {
-    Eigen::Vector2f c = (px.row(full.triangles(t, 0)) + px.row(full.triangles(t, 1)) +
-                         px.row(full.triangles(t, 2))).transpose() / 3.f;
+    Eigen::Vector2f c =
+        (px.row(full.triangles(t, 0)) + px.row(full.triangles(t, 1)) + px.row(full.triangles(t, 2)))
+            .transpose() /
+        3.f;
     bool inside = c.x() >= 120 && c.x() < 180 && c.y() >= 120 && c.y() < 180;
-    bool kept = cut_set.count({full.triangles(t, 0), full.triangles(t, 1), full.triangles(t, 2)}) > 0;
+    bool kept =
+        cut_set.count({full.triangles(t, 0), full.triangles(t, 1), full.triangles(t, 2)}) > 0;
     CHECK(kept == !inside);
     removed += inside;
   }
@@ -217,17 +224,19 @@ std::vector<MatX2f> noisy_frames(const MatX2f& shape, const std::vector<int>& id
 
 // Every triangle of `a` (ids via a_ids) well away from `where` is in `b`.
 void check_local_change(const CoarseTopology& a, const std::vector<int>& a_ids,
-                        const CoarseTopology& b, const std::vector<int>& b_ids,
-                        const MatX2f& a_px, const Eigen::Vector2f& where) {
+                        const CoarseTopology& b, const std::vector<int>& b_ids, const MatX2f& a_px,
+                        const Eigen::Vector2f& where) {
   std::set<std::array<int, 3>> bs;
   for (Eigen::Index t = 0; t < b.triangles.rows(); ++t) {
-    std::array<int, 3> k{b_ids[b.triangles(t, 0)], b_ids[b.triangles(t, 1)], b_ids[b.triangles(t, 2)]};
+    std::array<int, 3> k{b_ids[b.triangles(t, 0)], b_ids[b.triangles(t, 1)],
+                         b_ids[b.triangles(t, 2)]};
     std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
     bs.insert(k);
   }
   int far = 0, near_changed = 0, kept = 0;
   for (Eigen::Index t = 0; t < a.triangles.rows(); ++t) {
-    std::array<int, 3> k{a_ids[a.triangles(t, 0)], a_ids[a.triangles(t, 1)], a_ids[a.triangles(t, 2)]};
+    std::array<int, 3> k{a_ids[a.triangles(t, 0)], a_ids[a.triangles(t, 1)],
+                         a_ids[a.triangles(t, 2)]};
     std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
     Eigen::Vector2f c = Eigen::Vector2f::Zero();
     for (int e = 0; e < 3; ++e) c += a_px.row(a.triangles(t, e)).transpose() / 3.f;
@@ -270,7 +279,9 @@ TEST_CASE("coarse topology: adding or removing a landmark changes only triangles
     // The landmark nearest the centre goes; the others keep their ids.
     int r = 0;
     for (int i = 0; i < L; ++i)
-      if ((base.row(i).array() - 200.f).matrix().norm() < (base.row(r).array() - 200.f).matrix().norm()) r = i;
+      if ((base.row(i).array() - 200.f).matrix().norm() <
+          (base.row(r).array() - 200.f).matrix().norm())
+        r = i;
     MatX2f fewer(L - 1, 2);
     std::vector<int> fewer_ids;
     for (int i = 0, k = 0; i < L; ++i)
@@ -290,7 +301,8 @@ TEST_CASE("texel map: every texel centre inside the mesh knows its triangle and 
   REQUIRE(map.size == 128);
   double area = 0;
   for (Eigen::Index t = 0; t < topo.triangles.rows(); ++t)
-    area += -0.5 * cross_px(topo.mean_img, topo.triangles(t, 0), topo.triangles(t, 1), topo.triangles(t, 2));
+    area += -0.5 * cross_px(topo.mean_img, topo.triangles(t, 0), topo.triangles(t, 1),
+                            topo.triangles(t, 2));
   int inside = 0;
   for (int i = 0; i < 128; ++i)
     for (int j = 0; j < 128; ++j) {
@@ -311,7 +323,8 @@ TEST_CASE("texel map: every texel centre inside the mesh knows its triangle and 
   CHECK(map.triangle.at<int>(0, 0) == -1);
 }
 
-TEST_CASE("scan coverage: the scan's texture footprint with its inner holes filled", "[geom][coarse]") {
+TEST_CASE("scan coverage: the scan's texture footprint with its inner holes filled",
+          "[geom][coarse]") {
   test::OrthoUV ortho;
   ortho.size = 256;
   auto hole = [](float x, float y) { return x * x + y * y < 100.f; };

@@ -1,7 +1,6 @@
 #include "model/geom/encode.h"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "model/core/error.h"
@@ -63,8 +62,10 @@ TEST_CASE("encode: a bumpy scan with a hole and a lost landmark encodes to the a
     const double e = std::abs(m.V(p, 2) - f(x, y));
     const bool near_border = std::hypot(x, y) > 30.f;
     if (near_border) continue;
-    if ((x + 12) * (x + 12) + (y - 6) * (y - 6) < 25.f) worst_hole = std::max(worst_hole, e);
-    else worst_surface = std::max(worst_surface, e);
+    if ((x + 12) * (x + 12) + (y - 6) * (y - 6) < 25.f)
+      worst_hole = std::max(worst_hole, e);
+    else
+      worst_surface = std::max(worst_surface, e);
   }
   CHECK(worst_surface < 0.06);
   CHECK(worst_hole < 0.3);

@@ -1,12 +1,10 @@
 // The geometry stage on generated scans (model/synth): frames encoded with the
 // true material-point pixels as landmarks, rebuilt at a moderate LOD and
 // compared with the clean surface; shape-free textures compared across frames.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/geom/coarse.h"
@@ -31,8 +29,9 @@ double percentile(std::vector<float> v, double q) {
 
 }  // namespace
 
-TEST_CASE("encode end to end: generated frames rebuild to their clean surface and share one texture",
-          "[geom][encode][synth]") {
+TEST_CASE(
+    "encode end to end: generated frames rebuild to their clean surface and share one texture",
+    "[geom][encode][synth]") {
   const auto& dir = hf::test::small_synth_sequence();
   ScanFolder folder(dir);
   GroundTruthPoints gt = read_ground_truth_points(dir / "ground_truth" / "points.json");
@@ -57,7 +56,8 @@ TEST_CASE("encode end to end: generated frames rebuild to their clean surface an
   TexelMap map = build_texel_map(topo);
   REQUIRE(topo.num_triangles() > 100);
   EncodeOptions eo;
-  eo.mask = carry_mask(folder.read_mask(), map, topo, complete_landmarks(px[0], valid[0], topo.mean_px));
+  eo.mask =
+      carry_mask(folder.read_mask(), map, topo, complete_landmarks(px[0], valid[0], topo.mean_px));
   REQUIRE(cv::countNonZero(eo.mask) > 0);
   const int R = topo.image_size;
   LodGrid grid = build_lod_grid(topo, 8);
@@ -115,7 +115,8 @@ TEST_CASE("encode end to end: generated frames rebuild to their clean surface an
   };
   // Control: the last frame warped with frame 0's landmarks (no correspondence).
   Frame last = folder.read_frame(F - 1);
-  cv::Mat wrong = warp_to_mean(last.texture, map, topo, complete_landmarks(px[0], valid[0], topo.mean_px));
+  cv::Mat wrong =
+      warp_to_mean(last.texture, map, topo, complete_landmarks(px[0], valid[0], topo.mean_px));
   const double good = residual(encoded[2].texture, encoded[0].texture);
   const double bad = residual(wrong, encoded[0].texture);
   INFO("texture residual " << good << " vs " << bad << " without correspondence");

@@ -6,9 +6,9 @@
 #include <functional>
 #include <random>
 
+#include "model/core/mesh.h"
 #include "model/geom/coarse.h"
 #include "model/geom/encoded_frame.h"
-#include "model/core/mesh.h"
 
 namespace hf::geom::test {
 
@@ -58,7 +58,8 @@ inline Mesh height_field_mesh(const std::function<float(float, float)>& f, float
       }
     }
   m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
-  for (size_t k = 0; k < faces.size(); ++k) m.F.row(static_cast<Eigen::Index>(k)) = faces[k].transpose();
+  for (size_t k = 0; k < faces.size(); ++k)
+    m.F.row(static_cast<Eigen::Index>(k)) = faces[k].transpose();
   m.FUV = m.F;
   return m;
 }
@@ -75,21 +76,24 @@ inline MatX2f jittered_disc(float radius, float spacing, float jitter, unsigned 
       if (p.norm() <= radius) pts.push_back(p);
     }
   MatX2f out(static_cast<Eigen::Index>(pts.size()), 2);
-  for (size_t i = 0; i < pts.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  for (size_t i = 0; i < pts.size(); ++i)
+    out.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
   return out;
 }
 
 // Landmark pixels of (x, y) positions under the orthographic projection.
 inline MatX2f to_pixels(const MatX2f& xy, const OrthoUV& ortho) {
   MatX2f px(xy.rows(), 2);
-  for (Eigen::Index i = 0; i < xy.rows(); ++i) px.row(i) = ortho.pixel(xy(i, 0), xy(i, 1)).transpose();
+  for (Eigen::Index i = 0; i < xy.rows(); ++i)
+    px.row(i) = ortho.pixel(xy(i, 0), xy(i, 1)).transpose();
   return px;
 }
 
 // The landmarks lifted exactly onto z = f(x, y).
 inline MatX3f lift_exact(const MatX2f& xy, const std::function<float(float, float)>& f) {
   MatX3f out(xy.rows(), 3);
-  for (Eigen::Index i = 0; i < xy.rows(); ++i) out.row(i) << xy(i, 0), xy(i, 1), f(xy(i, 0), xy(i, 1));
+  for (Eigen::Index i = 0; i < xy.rows(); ++i)
+    out.row(i) << xy(i, 0), xy(i, 1), f(xy(i, 0), xy(i, 1));
   return out;
 }
 

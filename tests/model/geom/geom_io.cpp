@@ -14,7 +14,8 @@ TEST_CASE("geom io: topology and encoded frames survive a round trip", "[geom][i
   hf::test::TempDir dir("geom_io");
   TopologyOptions opt;
   opt.image_size = 64;
-  CoarseTopology topo = triangulate_mean_shape(geom::test::jittered_disc(50, 20, 4, 71).array() + 100.f, opt);
+  CoarseTopology topo =
+      triangulate_mean_shape(geom::test::jittered_disc(50, 20, 4, 71).array() + 100.f, opt);
   write_topology(dir / "topology.json", topo);
   CoarseTopology back = read_topology(dir / "topology.json");
   CHECK(back.triangles == topo.triangles);

@@ -1,7 +1,6 @@
 #include "model/geom/height.h"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "model/geom/surface.h"
@@ -33,7 +32,8 @@ Scene make_scene(const std::function<float(float, float)>& f, int R = 128) {
 
 }  // namespace
 
-TEST_CASE("height image: a sphere scanned as a mesh gives the analytic elevations", "[geom][height]") {
+TEST_CASE("height image: a sphere scanned as a mesh gives the analytic elevations",
+          "[geom][height]") {
   auto f = [](float x, float y) { return test::sphere_z(x, y); };
   Scene s = make_scene(f);
   Mesh scan = test::height_field_mesh(f, 50, 1.f, s.ortho);
@@ -94,7 +94,8 @@ TEST_CASE("height image: a hole in the scan and a surface beyond the bound are m
   auto hole = [](float x, float y) { return (x - 10) * (x - 10) + (y - 8) * (y - 8) < 36; };
   Mesh scan = test::height_field_mesh(f, 50, 1.f, s.ortho, hole);
   HeightImage h = bake_heights(scan, s.topo, s.map, s.shape3d);
-  cv::Mat pts = rebuild_points(s.topo, s.map, s.shape3d, cv::Mat(h.height.size(), CV_32FC1, cv::Scalar(0)));
+  cv::Mat pts =
+      rebuild_points(s.topo, s.map, s.shape3d, cv::Mat(h.height.size(), CV_32FC1, cv::Scalar(0)));
   int in_hole = 0, missing_in_hole = 0, missing_elsewhere = 0;
   for (int i = 0; i < pts.rows; ++i)
     for (int j = 0; j < pts.cols; ++j) {
@@ -117,7 +118,8 @@ TEST_CASE("height image: a hole in the scan and a surface beyond the bound are m
   HeightImage none = bake_heights(scan, s.topo, s.map, shifted, tight);
   CHECK(cv::countNonZero(none.missing) == cv::countNonZero(s.map.triangle >= 0));
   HeightImage found = bake_heights(scan, s.topo, s.map, shifted);
-  CHECK(cv::mean(found.height, found.missing == 0 & s.map.triangle >= 0)[0] == Approx(-3.0).margin(0.5));
+  CHECK(cv::mean(found.height, found.missing == 0 & s.map.triangle >= 0)[0] ==
+        Approx(-3.0).margin(0.5));
 }
 
 TEST_CASE("scan distance: point-to-surface distance to a sphere mesh is the radial distance",
@@ -126,8 +128,9 @@ TEST_CASE("scan distance: point-to-surface distance to a sphere mesh is the radi
   test::OrthoUV ortho;
   ScanRayCaster scan(test::height_field_mesh(f, 40, 1.f, ortho));
   for (float off : {-2.f, -0.3f, 0.f, 0.5f, 3.f}) {
-    for (Eigen::Vector3f dir : {Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0.2f, -0.3f, 1).normalized(),
-                                Eigen::Vector3f(-0.35f, 0.1f, 1).normalized()}) {
+    for (Eigen::Vector3f dir :
+         {Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0.2f, -0.3f, 1).normalized(),
+          Eigen::Vector3f(-0.35f, 0.1f, 1).normalized()}) {
       Eigen::Vector3f p = dir * (80.f + off), c;
       float d = scan.distance(p, 10.f, &c);
       CHECK(d == Approx(std::abs(off)).margin(0.01));

@@ -1,10 +1,8 @@
 #include "model/geom/height_process.h"
 
 #include <catch2/catch.hpp>
-
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "model/geom/coarse.h"
 #include "tests/model/geom/fixtures.h"
@@ -30,7 +28,8 @@ cv::Mat linear_field(int R) {
 
 }  // namespace
 
-TEST_CASE("height processing: a hole in a linear field is filled exactly", "[geom][height_process]") {
+TEST_CASE("height processing: a hole in a linear field is filled exactly",
+          "[geom][height_process]") {
   const int R = 128;
   cv::Mat truth = linear_field(R);
   cv::Mat hole(R, R, CV_8UC1, cv::Scalar(0));

@@ -71,7 +71,8 @@ TEST_CASE("lift: lost landmarks are placed by their neighbours' affine motion", 
   A << 1.1f, 0.05f, -0.08f, 0.95f;
   Eigen::Vector2f t(7.f, -4.f);
   MatX2f px(mean.rows(), 2);
-  for (Eigen::Index i = 0; i < mean.rows(); ++i) px.row(i) = (A * mean.row(i).transpose() + t).transpose();
+  for (Eigen::Index i = 0; i < mean.rows(); ++i)
+    px.row(i) = (A * mean.row(i).transpose() + t).transpose();
   ValidMask valid = ValidMask::Constant(mean.rows(), true);
   MatX2f damaged = px;
   for (Eigen::Index i : {3, 10, 17}) valid(i) = false, damaged.row(i) << -1.f, -1.f;

@@ -1,7 +1,6 @@
 #include "model/geom/lod.h"
 
 #include <catch2/catch.hpp>
-
 #include <map>
 #include <set>
 
@@ -66,7 +65,8 @@ TEST_CASE("lod grid: counts, shared edges and no cracks at every level", "[geom]
     for (int p = 0; p < g.num_points(); ++p) {
       CHECK(g.bary.row(p).sum() == Approx(1.f).margin(1e-5));
       Eigen::Vector2f x = Eigen::Vector2f::Zero();
-      for (int k = 0; k < 3; ++k) x += g.bary(p, k) * topo.mean_img.row(topo.triangles(g.triangle(p), k)).transpose();
+      for (int k = 0; k < 3; ++k)
+        x += g.bary(p, k) * topo.mean_img.row(topo.triangles(g.triangle(p), k)).transpose();
       CHECK((x / topo.image_size - g.uv.row(p).transpose()).norm() < 1e-5f);
     }
   }
@@ -85,13 +85,15 @@ TEST_CASE("lod regeneration: a zero height image gives the subdivided coarse mes
   REQUIRE(m.has_uv());
   for (int p = 0; p < g.num_points(); ++p) {
     Eigen::Vector3f x = Eigen::Vector3f::Zero();
-    for (int k = 0; k < 3; ++k) x += g.bary(p, k) * shape3d.row(topo.triangles(g.triangle(p), k)).transpose();
+    for (int k = 0; k < 3; ++k)
+      x += g.bary(p, k) * shape3d.row(topo.triangles(g.triangle(p), k)).transpose();
     CHECK((m.V.row(p).transpose() - x).norm() < 1e-4f);
     CHECK(m.UV(p, 1) == Approx(1.f - g.uv(p, 1)));
   }
 }
 
-TEST_CASE("lod regeneration: a baked sphere comes back on the sphere at high levels", "[geom][lod]") {
+TEST_CASE("lod regeneration: a baked sphere comes back on the sphere at high levels",
+          "[geom][lod]") {
   auto f = [](float x, float y) { return test::sphere_z(x, y); };
   test::OrthoUV ortho;
   MatX2f xy = test::jittered_disc(40, 14, 3, 11);
@@ -124,7 +126,8 @@ TEST_CASE("lod regeneration: a baked sphere comes back on the sphere at high lev
     int fn = 0;
     for (int f = 0; f < m.num_faces(); ++f) {
       if (!interior[m.F(f, 0)] || !interior[m.F(f, 1)] || !interior[m.F(f, 2)]) continue;
-      Eigen::Vector3f c = (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3.f;
+      Eigen::Vector3f c =
+          (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))).transpose() / 3.f;
       double e = c.norm() - 80.0;
       fs += e * e, ++fn;
     }

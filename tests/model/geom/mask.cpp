@@ -1,7 +1,6 @@
 #include "model/geom/mask.h"
 
 #include <catch2/catch.hpp>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/geom/coarse.h"
@@ -48,7 +47,8 @@ TEST_CASE("mask: mask.png is carried to the mean shape through frame 0's warp", 
   const double expect = (2 * 3.14159 * 22 * 22 + 3.14159 * 50 * 16) * s2;
   CHECK(std::abs(cv::countNonZero(m) - expect) < 0.05 * expect);
   // The eye's centre lands where the mean-shape placement puts it.
-  Eigen::Vector2f c = Eigen::Vector2f(190.5f, 200.5f).cwiseProduct(f.topo.img_scale) + f.topo.img_offset;
+  Eigen::Vector2f c =
+      Eigen::Vector2f(190.5f, 200.5f).cwiseProduct(f.topo.img_scale) + f.topo.img_offset;
   CHECK(m.at<uint8_t>(static_cast<int>(c.y()), static_cast<int>(c.x())) == 255);
   CHECK(carry_mask(cv::Mat(), f.map, f.topo, f.px0).empty());
 }
@@ -88,7 +88,8 @@ TEST_CASE("mask: substitutes set the mouth back and dark, and draw bulging eyes 
     } else {
       // Spherical cap over the lids: highest in the middle, zero bulge at the border.
       const float r0 = r.radius * 0.5f;
-      const float cap = o.eyeball_radius_mm - std::sqrt(o.eyeball_radius_mm * o.eyeball_radius_mm - r0 * r0);
+      const float cap =
+          o.eyeball_radius_mm - std::sqrt(o.eyeball_radius_mm * o.eyeball_radius_mm - r0 * r0);
       CHECK(height.at<float>(c) == Approx(2.0f + cap).margin(0.1));
       CHECK(cv::norm(tex.at<cv::Vec3f>(c)) < 0.1);  // the pupil
       // Between iris and lids: sclera (bright).
@@ -99,5 +100,6 @@ TEST_CASE("mask: substitutes set the mouth back and dark, and draw bulging eyes 
   // Outside the mask nothing changed.
   cv::Mat any_mask = cv::Mat::zeros(256, 256, CV_8UC1);
   for (const auto& r : regions) any_mask |= r.pixels;
-  CHECK(cv::norm(height, cv::Mat(256, 256, CV_32FC1, cv::Scalar(2.0)), cv::NORM_INF, ~any_mask) == 0.0);
+  CHECK(cv::norm(height, cv::Mat(256, 256, CV_32FC1, cv::Scalar(2.0)), cv::NORM_INF, ~any_mask) ==
+        0.0);
 }

@@ -3,9 +3,10 @@
 // misses the nose; the refinement must cut the largest heights, remove the
 // fold-overs of the regenerated mesh and keep it at least as close to the
 // clean surface.
-#include <catch2/catch.hpp>
+#include "model/geom/refine.h"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -14,7 +15,6 @@
 #include "model/geom/encode.h"
 #include "model/geom/lod.h"
 #include "model/geom/mask.h"
-#include "model/geom/refine.h"
 #include "model/scan/ground_truth.h"
 #include "model/scan/mesh_io.h"
 #include "model/scan/scan_folder.h"
@@ -32,7 +32,8 @@ struct MeshQuality {
   double rms_mm = 0;   // face centroids to the clean surface, unmasked face
 };
 
-MeshQuality measure(const Mesh& m, const LodGrid& grid, const cv::Mat& mask, int R, const ScanRayCaster& clean) {
+MeshQuality measure(const Mesh& m, const LodGrid& grid, const cv::Mat& mask, int R,
+                    const ScanRayCaster& clean) {
   MeshQuality q;
   std::vector<Eigen::Vector3f> n(static_cast<std::size_t>(m.num_faces()));
   for (int f = 0; f < m.num_faces(); ++f) {
@@ -46,7 +47,9 @@ MeshQuality measure(const Mesh& m, const LodGrid& grid, const cv::Mat& mask, int
       edges[{std::min(a, b), std::max(a, b)}].push_back(f);
     }
   for (const auto& [e, fs] : edges)
-    if (fs.size() == 2 && n[static_cast<std::size_t>(fs[0])].dot(n[static_cast<std::size_t>(fs[1])]) < 0) ++q.fold_overs;
+    if (fs.size() == 2 &&
+        n[static_cast<std::size_t>(fs[0])].dot(n[static_cast<std::size_t>(fs[1])]) < 0)
+      ++q.fold_overs;
   double s = 0;
   int count = 0;
   for (int f = 0; f < m.num_faces(); ++f) {
@@ -56,7 +59,8 @@ MeshQuality measure(const Mesh& m, const LodGrid& grid, const cv::Mat& mask, int
       uv += grid.uv.row(m.F(f, k)).transpose() / 3.f;
       c += m.V.row(m.F(f, k)).transpose() / 3.f;
     }
-    const int x = std::min(R - 1, static_cast<int>(uv.x() * R)), y = std::min(R - 1, static_cast<int>(uv.y() * R));
+    const int x = std::min(R - 1, static_cast<int>(uv.x() * R)),
+              y = std::min(R - 1, static_cast<int>(uv.y() * R));
     if (!mask.empty() && mask.at<uint8_t>(y, x)) continue;
     const double d = std::min(clean.distance(c, 20.f), 20.f);
     s += d * d;
@@ -94,7 +98,8 @@ TEST_CASE("steiner vertices: cut the largest heights and remove the folds of the
   }
   std::vector<Eigen::Vector2f> pts0;
   for (int p : all) pts0.push_back(*gt.uv_px[0][p]);
-  const std::vector<int> pick = track::thin_by_spacing(pts0, std::vector<float>(pts0.size(), 0.f), {}, 100);
+  const std::vector<int> pick =
+      track::thin_by_spacing(pts0, std::vector<float>(pts0.size(), 0.f), {}, 100);
   REQUIRE(pick.size() >= 90);
   const int L = static_cast<int>(pick.size());
   std::vector<MatX2f> px(F, MatX2f(L, 2));
@@ -144,7 +149,8 @@ TEST_CASE("steiner vertices: cut the largest heights and remove the folds of the
     const LodGrid grid = build_lod_grid(topo, 8);
     MeshQuality& sum = (shape == &px) ? before_sum : after_sum;
     for (int f = 0; f < F; ++f) {
-      const EncodedFrame e = encode_frame(frames[f].mesh, frames[f].texture, (*shape)[f], topo, tm, eo);
+      const EncodedFrame e =
+          encode_frame(frames[f].mesh, frames[f].texture, (*shape)[f], topo, tm, eo);
       char name[64];
       std::snprintf(name, sizeof name, "frame_%04d_clean.obj", frames[f].files.number);
       const ScanRayCaster clean(read_obj(dir / "ground_truth" / name).mesh);
@@ -160,6 +166,7 @@ TEST_CASE("steiner vertices: cut the largest heights and remove the folds of the
   CHECK(after_sum.fold_overs <= 0.6 * before_sum.fold_overs);
   CHECK(after_sum.rms_mm <= before_sum.rms_mm);
   WARN("steiner: +" << ref.added << " vertices, median |h| " << ref.max_height_before_mm << " -> "
-                    << ref.max_height_after_mm << " mm, fold-overs " << before_sum.fold_overs << " -> "
-                    << after_sum.fold_overs << ", rms " << before_sum.rms_mm << " -> " << after_sum.rms_mm);
+                    << ref.max_height_after_mm << " mm, fold-overs " << before_sum.fold_overs
+                    << " -> " << after_sum.fold_overs << ", rms " << before_sum.rms_mm << " -> "
+                    << after_sum.rms_mm);
 }

@@ -6,12 +6,11 @@
 // Shared by the geometry accuracy tests and the CLI's encode/regen test.
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
-#include "model/geom/height.h"
 #include "model/core/mesh.h"
+#include "model/geom/height.h"
 
 namespace hf::geom::test {
 
@@ -63,7 +62,8 @@ inline RegenError regen_error(const Mesh& regen, const cv::Mat& mask, const cv::
 }
 
 // The raw scan's own distances to the clean surface (per vertex, capped).
-inline std::vector<float> scan_distances(const Mesh& scan, const ScanRayCaster& clean, float cap = 20.f) {
+inline std::vector<float> scan_distances(const Mesh& scan, const ScanRayCaster& clean,
+                                         float cap = 20.f) {
   std::vector<float> d;
   d.reserve(static_cast<size_t>(scan.num_vertices()));
   for (int v = 0; v < scan.num_vertices(); ++v)
@@ -73,11 +73,15 @@ inline std::vector<float> scan_distances(const Mesh& scan, const ScanRayCaster& 
 
 // The same at the raw scan's face centroids (between its vertices, so its
 // facets' chord error counts, as it does for the regenerated mesh).
-inline std::vector<float> scan_centroid_distances(const Mesh& scan, const ScanRayCaster& clean, float cap = 20.f) {
+inline std::vector<float> scan_centroid_distances(const Mesh& scan, const ScanRayCaster& clean,
+                                                  float cap = 20.f) {
   std::vector<float> d;
   d.reserve(static_cast<size_t>(scan.num_faces()));
   for (int f = 0; f < scan.num_faces(); ++f) {
-    const Eigen::Vector3f c = (scan.V.row(scan.F(f, 0)) + scan.V.row(scan.F(f, 1)) + scan.V.row(scan.F(f, 2))).transpose() / 3.f;
+    const Eigen::Vector3f c =
+        (scan.V.row(scan.F(f, 0)) + scan.V.row(scan.F(f, 1)) + scan.V.row(scan.F(f, 2)))
+            .transpose() /
+        3.f;
     d.push_back(std::min(clean.distance(c, cap), cap));
   }
   return d;

@@ -1,9 +1,7 @@
 #include "model/geom/warp.h"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/geom/coarse.h"
@@ -25,8 +23,9 @@ cv::Mat pattern_image(int size) {
   for (int i = 0; i < size; ++i)
     for (int j = 0; j < size; ++j) {
       cv::Vec3f c = pattern(j + 0.5f, i + 0.5f) * 255.f;
-      img.at<cv::Vec3b>(i, j) = cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
-                                          cv::saturate_cast<uint8_t>(c[2]));
+      img.at<cv::Vec3b>(i, j) =
+          cv::Vec3b(cv::saturate_cast<uint8_t>(c[0]), cv::saturate_cast<uint8_t>(c[1]),
+                    cv::saturate_cast<uint8_t>(c[2]));
     }
   return img;
 }
@@ -42,7 +41,8 @@ TEST_CASE("texture warp: each texel samples the frame texture at its piecewise-a
   TexelMap map = build_texel_map(topo);
   // The frame: the landmarks moved non-rigidly.
   MatX2f px = mean;
-  for (Eigen::Index i = 0; i < px.rows(); ++i) px(i, 0) += 6 * std::sin(0.02f * mean(i, 1)), px(i, 1) += 4 * std::cos(0.03f * mean(i, 0));
+  for (Eigen::Index i = 0; i < px.rows(); ++i)
+    px(i, 0) += 6 * std::sin(0.02f * mean(i, 1)), px(i, 1) += 4 * std::cos(0.03f * mean(i, 0));
   cv::Mat tex = pattern_image(512);
   cv::Mat src = source_pixel_map(map, topo, px);
   cv::Mat warped = warp_to_mean(tex, map, topo, px);

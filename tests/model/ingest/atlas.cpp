@@ -1,13 +1,12 @@
 // Atlas reprojection (model/ingest/atlas.h) and the atlas layout of the rig
 // simulation (model/ingest/rig_sim.h), on the analytic head of fixture.h.
+#include "model/ingest/atlas.h"
+
 #include <catch2/catch.hpp>
-
 #include <numbers>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
-#include "model/ingest/atlas.h"
 #include "model/ingest/image_ops.h"
 #include "model/ingest/rig_sim.h"
 #include "tests/model/ingest/fixture.h"
@@ -31,12 +30,14 @@ TEST_CASE("atlas: reprojection recovers the true cylindrical texture", "[ingest]
 
   AtlasOptions o;
   o.fill = HoleFill::None;
-  const CylindricalFrame back = reproject_atlas(atlas.mesh, atlas.texture, head.cylinder, {256, 256}, o);
+  const CylindricalFrame back =
+      reproject_atlas(atlas.mesh, atlas.texture, head.cylinder, {256, 256}, o);
   const double covered = cv::countNonZero(back.covered) / double(256 * 256);
   // theta span 2.6 rad of 2 pi, y 200 of 220 mm, minus three small holes.
   CHECK(covered == Approx(2.6 / (2 * std::numbers::pi) * 200.0 / 220.0).epsilon(0.05));
   const double db = psnr(back.texture, head.texture, back.covered);
-  INFO("atlas -> cylindrical PSNR " << db << " dB over " << cv::countNonZero(back.covered) << " texels");
+  INFO("atlas -> cylindrical PSNR " << db << " dB over " << cv::countNonZero(back.covered)
+                                    << " texels");
   CHECK(db >= 35.0);
   // The cylindrical vt of the result are those of the cylindrical projection.
   REQUIRE(back.mesh.UV.rows() == cyl.UV.rows());
@@ -46,15 +47,16 @@ TEST_CASE("atlas: reprojection recovers the true cylindrical texture", "[ingest]
   CHECK(cv::mean(back.texture, uncovered)[1] == 0.0);
 }
 
-TEST_CASE("atlas: triangles straddling the u seam are rasterised on both sides", "[ingest][atlas]") {
+TEST_CASE("atlas: triangles straddling the u seam are rasterised on both sides",
+          "[ingest][atlas]") {
   const auto head = test_ingest::make_test_head(256, 40, 120, 2 * std::numbers::pi_v<float>, false);
   const Mesh cyl = with_cylindrical_uv(head.mesh, head.cylinder);
   REQUIRE(cyl.UV.rows() > cyl.V.rows());  // some corners were unwrapped past u = 1
   AtlasLayoutOptions lo;
   lo.size = 768;
   const AtlasFrame atlas = make_atlas(head.mesh, head.texture, head.cylinder, lo);
-  const CylindricalFrame back = reproject_atlas(atlas.mesh, atlas.texture, head.cylinder, {256, 256},
-                                                {HoleFill::None});
+  const CylindricalFrame back =
+      reproject_atlas(atlas.mesh, atlas.texture, head.cylinder, {256, 256}, {HoleFill::None});
   // The surface goes all the way round: every column is covered on the rows
   // within its y range, the first and the last (at the seam) included.
   const int r0 = static_cast<int>(std::ceil((1 - (100.f + 110.f) / 220.f) * 256)) + 2;
@@ -70,7 +72,8 @@ TEST_CASE("atlas: triangles straddling the u seam are rasterised on both sides",
   seam.colRange(250, 256).setTo(255);
   seam &= back.covered;
   const double db_seam = psnr(back.texture, head.texture, seam);
-  INFO("PSNR at the seam " << db_seam << " dB, overall " << psnr(back.texture, head.texture, back.covered));
+  INFO("PSNR at the seam " << db_seam << " dB, overall "
+                           << psnr(back.texture, head.texture, back.covered));
   CHECK(db_seam >= 35.0);
 }
 

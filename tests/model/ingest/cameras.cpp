@@ -1,13 +1,12 @@
 // cameras.json, the lens model and the CPU camera raster (model/ingest/cameras.h).
-#include <catch2/catch.hpp>
-
-#include <filesystem>
+#include "model/ingest/cameras.h"
 
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
+#include <filesystem>
 #include <opencv2/calib3d.hpp>
 
 #include "model/core/error.h"
-#include "model/ingest/cameras.h"
 #include "model/ingest/rig_sim.h"
 
 using namespace hf;
@@ -47,7 +46,8 @@ TEST_CASE("cameras.json: golden file", "[ingest][cameras]") {
 
 TEST_CASE("cameras.json: malformed input names the file, camera and field", "[ingest][cameras]") {
   auto bad = [](const std::string& camera_fields, const char* expect) {
-    const std::string text = R"({"cameras": [{"name": "c", "image_size": [64, 48], )" + camera_fields + "}]}";
+    const std::string text =
+        R"({"cameras": [{"name": "c", "image_size": [64, 48], )" + camera_fields + "}]}";
     INFO(text);
     CHECK_THROWS_WITH(parse_cameras_json(text, "rig/cameras.json"),
                       Catch::Contains("rig/cameras.json") && Catch::Contains(expect));
@@ -62,11 +62,14 @@ TEST_CASE("cameras.json: malformed input names the file, camera and field", "[in
   bad(K + R + R"("t": [0, 0])", "\"t\" must be");
   bad(K + R + R"("t": [0, 0, 0], "distortion": [0.1, 0.2])", "\"distortion\" must be");
   bad(K + R + R"("t": [0, 0, 0], "distortion": [0, 0, 0, 0, 0, 0.5, 0, 0])", "not supported");
-  CHECK_THROWS_WITH(parse_cameras_json(R"({"cameras": []})", "x.json"), Catch::Contains("non-empty"));
+  CHECK_THROWS_WITH(parse_cameras_json(R"({"cameras": []})", "x.json"),
+                    Catch::Contains("non-empty"));
   CHECK_THROWS_WITH(parse_cameras_json("{", "x.json"), Catch::Contains("not valid JSON"));
-  CHECK_THROWS_WITH(parse_cameras_json(R"({"cameras": [{"name": "a", "image_size": [0, 1]}]})", "x.json"),
-                    Catch::Contains("\"a\"") && Catch::Contains("image_size"));
-  const std::string one = R"({"name": "a", "image_size": [8, 8], "K": [1,0,0,0,1,0,0,0,1], "R": [1,0,0,0,1,0,0,0,1], "t": [0,0,0]})";
+  CHECK_THROWS_WITH(
+      parse_cameras_json(R"({"cameras": [{"name": "a", "image_size": [0, 1]}]})", "x.json"),
+      Catch::Contains("\"a\"") && Catch::Contains("image_size"));
+  const std::string one =
+      R"({"name": "a", "image_size": [8, 8], "K": [1,0,0,0,1,0,0,0,1], "R": [1,0,0,0,1,0,0,0,1], "t": [0,0,0]})";
   CHECK_THROWS_WITH(parse_cameras_json("{\"cameras\": [" + one + "," + one + "]}", "x.json"),
                     Catch::Contains("used twice"));
 }

@@ -7,14 +7,13 @@
 // centres.
 #include <cmath>
 #include <numbers>
+#include <opencv2/core.hpp>
 #include <random>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
-#include "model/ingest/cylindrical.h"
 #include "model/core/cylinder.h"
 #include "model/core/mesh.h"
+#include "model/ingest/cylindrical.h"
 
 namespace hf::test_ingest {
 
@@ -25,8 +24,10 @@ struct TestHead {
 };
 
 inline float head_radius(float theta, float y) {
-  const float nose = 22.f * std::exp(-(theta * theta) / (2 * 0.12f * 0.12f) - (y * y) / (2 * 22.f * 22.f));
-  const float chin = 6.f * std::exp(-(theta * theta) / (2 * 0.35f * 0.35f) - ((y + 60) * (y + 60)) / (2 * 15.f * 15.f));
+  const float nose =
+      22.f * std::exp(-(theta * theta) / (2 * 0.12f * 0.12f) - (y * y) / (2 * 22.f * 22.f));
+  const float chin = 6.f * std::exp(-(theta * theta) / (2 * 0.35f * 0.35f) -
+                                    ((y + 60) * (y + 60)) / (2 * 15.f * 15.f));
   return 85.f + 6.f * std::cos(2 * theta) + nose + chin - 0.0015f * y * y;
 }
 
@@ -48,8 +49,9 @@ inline cv::Mat head_texture(int size) {
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       const cv::Vec3f c = head_colour((x + 0.5f) / size, 1.f - (y + 0.5f) / size);
-      tex.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
-                                          cv::saturate_cast<uchar>(c[2]));
+      tex.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                    cv::saturate_cast<uchar>(c[2]));
     }
   return tex;
 }
@@ -70,8 +72,10 @@ inline TestHead make_test_head(int texture_size, int rows, int cols, float theta
   std::vector<Eigen::Vector3f> V;
   for (int r = 0; r <= rows; ++r)
     for (int c = 0; c < ncols; ++c) {
-      const float jt = (r == 0 || r == rows) ? 0.f : U(rng), jc = (!full && (c == 0 || c == cols)) ? 0.f : U(rng);
-      const float theta = -0.5f * theta_span + theta_span * (c + jc) / cols + (full ? std::numbers::pi_v<float> : 0.f);
+      const float jt = (r == 0 || r == rows) ? 0.f : U(rng),
+                  jc = (!full && (c == 0 || c == cols)) ? 0.f : U(rng);
+      const float theta = -0.5f * theta_span + theta_span * (c + jc) / cols +
+                          (full ? std::numbers::pi_v<float> : 0.f);
       const float y = y0 + (y1 - y0) * (r + jt) / rows;
       const float rad = head_radius(std::remainder(theta, 2 * std::numbers::pi_v<float>), y);
       V.emplace_back(rad * std::sin(theta), y, rad * std::cos(theta));
@@ -112,10 +116,9 @@ inline TestHead make_test_head(int texture_size, int rows, int cols, float theta
 }  // namespace hf::test_ingest
 
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "model/core/atomic_file.h"
 #include "model/scan/landmarks.h"
@@ -127,7 +130,8 @@ namespace hf::test_ingest {
 // generator would: `frames` frames (each sampled afresh), sequence.json with
 // the cylinder, landmarks.json and mask.png on frame 0's texture. Returns the
 // frames' meshes and the (common) true texture.
-inline std::vector<TestHead> write_test_folder(const std::filesystem::path& dir, int frames, int texture_size) {
+inline std::vector<TestHead> write_test_folder(const std::filesystem::path& dir, int frames,
+                                               int texture_size) {
   std::filesystem::remove_all(dir);
   std::vector<TestHead> heads;
   for (int f = 0; f < frames; ++f) {
@@ -139,16 +143,19 @@ inline std::vector<TestHead> write_test_folder(const std::filesystem::path& dir,
     heads.push_back(std::move(h));
   }
   const Cylinder& c = heads[0].cylinder;
-  nlohmann::json seq = {{"fps", 30}, {"cylinder", {{"center", {c.cx, c.cz}}, {"y_range", {c.y0, c.y1}}}}};
+  nlohmann::json seq = {{"fps", 30},
+                        {"cylinder", {{"center", {c.cx, c.cz}}, {"y_range", {c.y0, c.y1}}}}};
   write_file_atomic(dir / "sequence.json", seq.dump(2));
   LandmarkSet lm;
   lm.image_width = lm.image_height = texture_size;
   const float s = texture_size / 256.f;
-  lm.landmarks = {{"nose_tip", {128.3f * s, 128.7f * s}}, {"mouth_left", {140.2f * s, 170.4f * s}},
+  lm.landmarks = {{"nose_tip", {128.3f * s, 128.7f * s}},
+                  {"mouth_left", {140.2f * s, 170.4f * s}},
                   {"brow_right", {101.6f * s, 90.1f * s}}};
   write_landmarks_json(dir / "landmarks.json", lm);
   cv::Mat mask(texture_size, texture_size, CV_8UC1, cv::Scalar(0));
-  cv::rectangle(mask, cv::Rect(int(110 * s), int(150 * s), int(36 * s), int(14 * s)), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(mask, cv::Rect(int(110 * s), int(150 * s), int(36 * s), int(14 * s)),
+                cv::Scalar(255), cv::FILLED);
   write_image_atomic(dir / "mask.png", mask);
   return heads;
 }

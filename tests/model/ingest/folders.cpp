@@ -2,20 +2,18 @@
 // camera variants (model/ingest/rig_sim.h), read back by ScanFolder and
 // converted to cylindrical again (model/ingest/convert.h).
 #include <catch2/catch.hpp>
-
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 
+#include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/ingest/cameras.h"
 #include "model/ingest/convert.h"
 #include "model/ingest/cylindrical.h"
 #include "model/ingest/image_ops.h"
 #include "model/ingest/layout.h"
-#include "model/core/atomic_file.h"
-#include "model/scan/mesh_io.h"
 #include "model/ingest/rig_sim.h"
+#include "model/scan/mesh_io.h"
 #include "model/scan/scan_folder.h"
 #include "tests/model/ingest/fixture.h"
 
@@ -43,12 +41,14 @@ Agreement compare(const fs::path& converted, const fs::path& original) {
   for (int i = 0; i < out.num_frames(); ++i) {
     const Frame f = out.read_frame(i);
     const Frame t = in.read_frame(i);
-    const CylindricalRaster r = rasterise_cylindrical(f.mesh, out.info().cylinder, f.texture.size());
+    const CylindricalRaster r =
+        rasterise_cylindrical(f.mesh, out.info().cylinder, f.texture.size());
     a.min_psnr = std::min(a.min_psnr, psnr(f.texture, t.texture, r.covered()));
   }
   REQUIRE(out.landmarks());
   for (size_t k = 0; k < in.landmarks()->landmarks.size(); ++k)
-    a.landmark_px = std::max(a.landmark_px, (out.landmarks()->landmarks[k].px - in.landmarks()->landmarks[k].px).norm());
+    a.landmark_px = std::max(
+        a.landmark_px, (out.landmarks()->landmarks[k].px - in.landmarks()->landmarks[k].px).norm());
   const cv::Mat mo = out.read_mask(), mi = in.read_mask();
   a.mask_iou = double(cv::countNonZero(mo & mi)) / cv::countNonZero(mo | mi);
   return a;
@@ -61,8 +61,10 @@ void copy_folder(const fs::path& from, const fs::path& to) {
 
 }  // namespace
 
-TEST_CASE("folders: the atlas variant converts back to the cylindrical folder", "[ingest][folders]") {
-  const fs::path orig = tmp("folder_cyl"), var = tmp("folder_atlas"), back = tmp("folder_atlas_back");
+TEST_CASE("folders: the atlas variant converts back to the cylindrical folder",
+          "[ingest][folders]") {
+  const fs::path orig = tmp("folder_cyl"), var = tmp("folder_atlas"),
+                 back = tmp("folder_atlas_back");
   test_ingest::write_test_folder(orig, 2, 256);
   copy_folder(orig, var);
   VariantOptions vo;
@@ -87,7 +89,8 @@ TEST_CASE("folders: the atlas variant converts back to the cylindrical folder", 
   o.texture_size = cv::Size(256, 256);
   convert_to_cylindrical(var, back, o);
   const Agreement a = compare(back, orig);
-  INFO("atlas folder: PSNR " << a.min_psnr << " dB, landmarks " << a.landmark_px << " px, mask IoU " << a.mask_iou);
+  INFO("atlas folder: PSNR " << a.min_psnr << " dB, landmarks " << a.landmark_px << " px, mask IoU "
+                             << a.mask_iou);
   CHECK(a.min_psnr >= 35.0);
   CHECK(a.landmark_px < 0.05f);
   CHECK(a.mask_iou > 0.9);
@@ -95,7 +98,8 @@ TEST_CASE("folders: the atlas variant converts back to the cylindrical folder", 
 }
 
 TEST_CASE("folders: the camera variant fuses back to the cylindrical folder", "[ingest][folders]") {
-  const fs::path orig = tmp("folder_cyl3"), var = tmp("folder_cams"), back = tmp("folder_cams_back");
+  const fs::path orig = tmp("folder_cyl3"), var = tmp("folder_cams"),
+                 back = tmp("folder_cams_back");
   test_ingest::write_test_folder(orig, 2, 256);
   copy_folder(orig, var);
   VariantOptions vo;
@@ -118,7 +122,8 @@ TEST_CASE("folders: the camera variant fuses back to the cylindrical folder", "[
   const IngestSummary is = convert_to_cylindrical(var, back);
   CHECK(is.mean_seen > 0.9);
   const Agreement a = compare(back, orig);
-  INFO("camera folder: PSNR " << a.min_psnr << " dB, landmarks " << a.landmark_px << " px, mask IoU " << a.mask_iou);
+  INFO("camera folder: PSNR " << a.min_psnr << " dB, landmarks " << a.landmark_px
+                              << " px, mask IoU " << a.mask_iou);
   CHECK(a.min_psnr >= 30.0);
   CHECK(a.landmark_px == 0.f);
   CHECK(a.mask_iou == 1.0);
@@ -128,8 +133,10 @@ TEST_CASE("folders: the camera variant fuses back to the cylindrical folder", "[
   CHECK_THROWS_WITH(convert_to_cylindrical(var, back), Catch::Contains("frame_0001_cam1.png"));
 }
 
-TEST_CASE("folders: PLY frames with per-face texcoords flow through the atlas path", "[ingest][folders][ply]") {
-  const fs::path orig = tmp("folder_cyl_ply"), var = tmp("folder_atlas_ply"), back = tmp("folder_atlas_ply_back");
+TEST_CASE("folders: PLY frames with per-face texcoords flow through the atlas path",
+          "[ingest][folders][ply]") {
+  const fs::path orig = tmp("folder_cyl_ply"), var = tmp("folder_atlas_ply"),
+                 back = tmp("folder_atlas_ply_back");
   test_ingest::write_test_folder(orig, 1, 256);
   copy_folder(orig, var);
   VariantOptions vo;
@@ -148,7 +155,8 @@ TEST_CASE("folders: PLY frames with per-face texcoords flow through the atlas pa
   CHECK(a.min_psnr >= 35.0);
 }
 
-TEST_CASE("folders: PLY frames with per-vertex u v flow through the atlas path", "[ingest][folders][ply]") {
+TEST_CASE("folders: PLY frames with per-vertex u v flow through the atlas path",
+          "[ingest][folders][ply]") {
   const fs::path dir = tmp("folder_ply_vertex_uv");
   fs::remove_all(dir);
   // One chart: the frontal orthographic projection as per-vertex u v.
@@ -156,21 +164,26 @@ TEST_CASE("folders: PLY frames with per-vertex u v flow through the atlas path",
   Mesh atlas = head.mesh;
   atlas.UV.resize(atlas.V.rows(), 2);
   for (int i = 0; i < atlas.V.rows(); ++i)
-    atlas.UV.row(i) << 0.05f + 0.9f * (atlas.V(i, 0) + 100.f) / 200.f, 0.05f + 0.9f * (atlas.V(i, 1) + 110.f) / 220.f;
+    atlas.UV.row(i) << 0.05f + 0.9f * (atlas.V(i, 0) + 100.f) / 200.f,
+        0.05f + 0.9f * (atlas.V(i, 1) + 110.f) / 220.f;
   atlas.FUV = atlas.F;
   const cv::Mat atlas_tex = transfer_image(head.mesh, head.texture, true, atlas, {512, 512});
-  std::string ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(atlas.V.rows()) +
-                    "\nproperty float x\nproperty float y\nproperty float z\nproperty float u\nproperty float v\n"
-                    "element face " + std::to_string(atlas.F.rows()) +
-                    "\nproperty list uchar int vertex_indices\nend_header\n";
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex " + std::to_string(atlas.V.rows()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty float u\nproperty float v\n"
+      "element face " +
+      std::to_string(atlas.F.rows()) + "\nproperty list uchar int vertex_indices\nend_header\n";
   for (int i = 0; i < atlas.V.rows(); ++i)
-    ply += std::to_string(atlas.V(i, 0)) + " " + std::to_string(atlas.V(i, 1)) + " " + std::to_string(atlas.V(i, 2)) +
-           " " + std::to_string(atlas.UV(i, 0)) + " " + std::to_string(atlas.UV(i, 1)) + "\n";
+    ply += std::to_string(atlas.V(i, 0)) + " " + std::to_string(atlas.V(i, 1)) + " " +
+           std::to_string(atlas.V(i, 2)) + " " + std::to_string(atlas.UV(i, 0)) + " " +
+           std::to_string(atlas.UV(i, 1)) + "\n";
   for (int f = 0; f < atlas.F.rows(); ++f)
-    ply += "3 " + std::to_string(atlas.F(f, 0)) + " " + std::to_string(atlas.F(f, 1)) + " " + std::to_string(atlas.F(f, 2)) + "\n";
+    ply += "3 " + std::to_string(atlas.F(f, 0)) + " " + std::to_string(atlas.F(f, 1)) + " " +
+           std::to_string(atlas.F(f, 2)) + "\n";
   write_file_atomic(dir / "frame_0000.ply", ply);
   write_image_atomic(dir / "frame_0000.png", atlas_tex);
-  write_file_atomic(dir / "sequence.json", R"({"texture_projection": "atlas", "cylinder": {"y_range": [-110, 110]}})");
+  write_file_atomic(dir / "sequence.json",
+                    R"({"texture_projection": "atlas", "cylinder": {"y_range": [-110, 110]}})");
   const ScanFolder scan(dir);
   Frame f = scan.read_frame(0);
   REQUIRE(f.mesh.has_uv());

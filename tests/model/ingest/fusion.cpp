@@ -1,16 +1,15 @@
 // Multi-camera texture fusion (model/ingest/fusion.h) from the simulated
 // frontal rig (model/ingest/rig_sim.h), on the analytic head of fixture.h.
-#include <catch2/catch.hpp>
-
-#include <filesystem>
+#include "model/ingest/fusion.h"
 
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
-#include "model/ingest/fusion.h"
 #include "model/ingest/image_ops.h"
 #include "model/ingest/rig_sim.h"
 #include "tests/model/ingest/fixture.h"
@@ -96,8 +95,8 @@ double seam_step(const FusedFrame& f, const cv::Mat& truth) {
 TEST_CASE("fusion: three cameras give the true cylindrical texture where they see the skin",
           "[ingest][fusion]") {
   const RigScene s = make_scene(3);
-  const FusedFrame f = fuse_cameras(untextured(s.head.mesh), s.cameras, s.images, s.head.cylinder,
-                                    {256, 256});
+  const FusedFrame f =
+      fuse_cameras(untextured(s.head.mesh), s.cameras, s.images, s.head.cylinder, {256, 256});
   // The rig sees most of the front: the mesh spans +-97 deg, the cameras +-40 deg.
   const double seen = cv::countNonZero(f.seen) / double(cv::countNonZero(f.covered));
   INFO("seen " << seen << " of the covered texels");
@@ -155,9 +154,11 @@ TEST_CASE("fusion: colour balance and multi-band blending are what hide the seam
   const FusedFrame raw = fuse_cameras(m, s.cameras, s.images, s.head.cylinder, {256, 256}, naive);
   const double db_good = psnr(good.texture, s.head.texture, good.seen);
   const double db_raw = psnr(raw.texture, s.head.texture, raw.seen);
-  const double seam_good = seam_step(good, s.head.texture), seam_raw = seam_step(raw, s.head.texture);
+  const double seam_good = seam_step(good, s.head.texture),
+               seam_raw = seam_step(raw, s.head.texture);
   INFO("balanced + multi-band " << db_good << " dB, seam step " << seam_good
-       << "; unbalanced best camera " << db_raw << " dB, seam step " << seam_raw);
+                                << "; unbalanced best camera " << db_raw << " dB, seam step "
+                                << seam_raw);
   CHECK(db_good > db_raw + 3.0);
   // Without balance the transitions between cameras show as a step.
   CHECK(seam_raw > 3.0);
@@ -201,8 +202,10 @@ TEST_CASE("fusion: an occluded camera does not paint the surface behind the occl
   for (int y = 0; y < 200; ++y)
     for (int x = 0; x < 200; ++x) {
       const int f = r.face.at<int>(y, x);
-      if (f >= 2) img.at<cv::Vec3b>(y, x) = {0, 0, 255};
-      else if (f >= 0) img.at<cv::Vec3b>(y, x) = {0, 255, 0};
+      if (f >= 2)
+        img.at<cv::Vec3b>(y, x) = {0, 0, 255};
+      else if (f >= 0)
+        img.at<cv::Vec3b>(y, x) = {0, 255, 0};
     }
   Cylinder cyl;
   cyl.cz = -200;  // axis well behind, so both plates map to the front of the cylinder

@@ -3,9 +3,7 @@
 // reprojected and fused against the true cylindrical textures in
 // ground_truth/.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -60,9 +58,11 @@ TEST_CASE("generated: the atlas variant reprojects to the true cylindrical textu
   REQUIRE(scan.info().projection == TextureProjection::Atlas);
   for (int i = 0; i < scan.num_frames(); ++i) {
     const Frame f = scan.read_frame(i);
-    const CylindricalFrame c = reproject_atlas(f.mesh, f.texture, scan.info().cylinder, {256, 256}, {HoleFill::None});
+    const CylindricalFrame c =
+        reproject_atlas(f.mesh, f.texture, scan.info().cylinder, {256, 256}, {HoleFill::None});
     const double db = psnr(c.texture, truth(dir, i), c.covered);
-    INFO("frame " << i << ": atlas -> cylindrical " << db << " dB over " << cv::countNonZero(c.covered) << " texels");
+    INFO("frame " << i << ": atlas -> cylindrical " << db << " dB over "
+                  << cv::countNonZero(c.covered) << " texels");
     CHECK(db >= 35.0);
     CHECK(cv::countNonZero(c.covered) > 256 * 256 / 5);
   }
@@ -80,17 +80,20 @@ TEST_CASE("generated: three cameras fuse to the true cylindrical texture", "[ing
   REQUIRE(cameras.size() == 3);
   const Frame f = scan.read_frame(0);
   const auto images = read_camera_images(f.files.mesh, cameras);
-  const FusedFrame fused = fuse_cameras(f.mesh, cameras, images, scan.info().cylinder, scan.texture_size());
+  const FusedFrame fused =
+      fuse_cameras(f.mesh, cameras, images, scan.info().cylinder, scan.texture_size());
   const cv::Mat t = truth(dir, 0);
   const double db = psnr(fused.texture, t, fused.seen);
   const double seen = cv::countNonZero(fused.seen) / double(cv::countNonZero(fused.covered));
-  INFO("fused " << db << " dB over " << cv::countNonZero(fused.seen) << " texels (" << seen << " of the covered)");
+  INFO("fused " << db << " dB over " << cv::countNonZero(fused.seen) << " texels (" << seen
+                << " of the covered)");
   CHECK(db >= 30.0);
   CHECK(seen > 0.7);
   // Without colour balance the cameras' exposure differences show.
   FusionOptions raw;
   raw.balance = ColourBalance::None;
-  const FusedFrame unbalanced = fuse_cameras(f.mesh, cameras, images, scan.info().cylinder, scan.texture_size(), raw);
+  const FusedFrame unbalanced =
+      fuse_cameras(f.mesh, cameras, images, scan.info().cylinder, scan.texture_size(), raw);
   const double db_raw = psnr(unbalanced.texture, t, unbalanced.seen);
   INFO("without colour balance " << db_raw << " dB");
   CHECK(db > db_raw + 2.0);
@@ -148,7 +151,8 @@ TEST_CASE("generated: heightface ingest turns both variants into the cylindrical
     // they get half the ~1 px a person's click carries; points on the surface
     // come back exactly.
     const float tolerance = name.rfind("eye_", 0) == 0 ? 0.5f : 0.05f;
-    CHECK((scan.landmarks()->landmarks[k].px - ref.landmarks()->landmarks[k].px).norm() < tolerance);
+    CHECK((scan.landmarks()->landmarks[k].px - ref.landmarks()->landmarks[k].px).norm() <
+          tolerance);
   }
   // The mask comes back conservative: all it masked (eyes and the inner
   // mouth, mostly holes of the scan), plus at most a texel or two around.

@@ -1,12 +1,11 @@
 // Moving points and images between UV layouts (model/ingest/layout.h).
+#include "model/ingest/layout.h"
+
 #include <catch2/catch.hpp>
-
 #include <numbers>
-
 #include <opencv2/imgproc.hpp>
 
 #include "model/ingest/cylindrical.h"
-#include "model/ingest/layout.h"
 #include "model/ingest/rig_sim.h"
 #include "tests/model/ingest/fixture.h"
 

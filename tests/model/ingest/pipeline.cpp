@@ -1,7 +1,6 @@
 // The whole pipeline (model/pipeline) on the atlas and camera variants of one
 // generated capture builds the same model as on its cylindrical original.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 
 #include "model/ingest/image_ops.h"
@@ -54,8 +53,9 @@ ModelAgreement compare(const pca::AppearanceModel& a, const pca::AppearanceModel
 
 }  // namespace
 
-TEST_CASE("pipeline: the atlas and camera variants build the same model as the cylindrical original",
-          "[ingest][pipeline]") {
+TEST_CASE(
+    "pipeline: the atlas and camera variants build the same model as the cylindrical original",
+    "[ingest][pipeline]") {
   const fs::path cyl = tmp("pipe_cyl");
   fs::remove_all(cyl);
   synth::Options so;
@@ -94,9 +94,9 @@ TEST_CASE("pipeline: the atlas and camera variants build the same model as the c
     const pca::AppearanceModel m = pca::load_model(tmp(name));
     const ModelAgreement r = compare(m0, m);
     INFO(name << ": mean texture " << r.texture_psnr << " dB, mean height " << r.height_rms_mm
-              << " mm rms, mean shape " << r.shape_rms_mm << " mm rms, mode 0 correlation " << r.mode0_corr
-              << ", eigenvalue 0 ratio " << r.var0_ratio << ", modes " << m.num_modes() << " vs "
-              << m0.num_modes());
+              << " mm rms, mean shape " << r.shape_rms_mm << " mm rms, mode 0 correlation "
+              << r.mode0_corr << ", eigenvalue 0 ratio " << r.var0_ratio << ", modes "
+              << m.num_modes() << " vs " << m0.num_modes());
     CHECK(r.texture_psnr >= 30.0);
     CHECK(r.height_rms_mm < 0.05);
     CHECK(r.shape_rms_mm < 0.05);

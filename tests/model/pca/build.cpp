@@ -66,7 +66,8 @@ TEST_CASE("pca: recovers known modes and eigenvalues of a low-rank sequence", "[
   // Parameters of the training frames are the true coefficients (up to each mode's sign).
   for (int k = 0; k < 3; ++k) {
     double sign = model_mode(m, k).dot(U.col(k)) > 0 ? 1.0 : -1.0;
-    for (int j = 0; j < so.frames; ++j) CHECK(m.frames[j].params[k] == Approx(sign * s.coeffs(j, k)).margin(1e-3));
+    for (int j = 0; j < so.frames; ++j)
+      CHECK(m.frames[j].params[k] == Approx(sign * s.coeffs(j, k)).margin(1e-3));
   }
   // Mean height and texture are the truth; masked garbage never enters.
   for (int i = 0; i < s.M; ++i) {
@@ -92,7 +93,8 @@ TEST_CASE("pca: noisy data still finds the known modes' subspace", "[pca]") {
   CHECK(m.all_eigenvalues.size() == so.frames - 1);
 }
 
-TEST_CASE("pca: equal-variance block weights give every block unit total variance", "[pca][weights]") {
+TEST_CASE("pca: equal-variance block weights give every block unit total variance",
+          "[pca][weights]") {
   test::SetOptions so;
   so.noise = 0.02;
   test::SyntheticSet s = test::make_set(so);
@@ -162,7 +164,8 @@ TEST_CASE("pca: projection and synthesis round trip exactly at full rank", "[pca
   }
 }
 
-TEST_CASE("pca: truncated projection is the least-squares fit and leaves the residual", "[pca][synthesis]") {
+TEST_CASE("pca: truncated projection is the least-squares fit and leaves the residual",
+          "[pca][synthesis]") {
   test::SetOptions so;
   so.noise = 0.01;
   test::SyntheticSet s = test::make_set(so);
@@ -171,7 +174,8 @@ TEST_CASE("pca: truncated projection is the least-squares fit and leaves the res
   AppearanceModel m = build_model(s.topology, s.mask, s.frames, o);
   Projection p3 = project(m, s.frames[4], 3);
   REQUIRE(p3.params.size() == 3);
-  // With 3 modes the residual is about the noise energy D * noise^2 (of D values, less the fitted ones).
+  // With 3 modes the residual is about the noise energy D * noise^2 (of D values, less the fitted
+  // ones).
   const double D = 3 * s.L + 4 * s.M;
   CHECK(p3.residual == Approx(D * 1e-4).epsilon(0.3));
   Projection pall = project(m, s.frames[4]);
@@ -186,7 +190,8 @@ TEST_CASE("pca: the builder rejects frames that do not match and too few frames"
   ModelBuilder b(s.topology, s.mask, BuildOptions{});
   geom::EncodedFrame bad = s.frames[0];
   bad.height = cv::Mat::zeros(8, 8, CV_32FC1);
-  CHECK_THROWS_WITH(b.add(bad), Catch::Contains("frame 0") && Catch::Contains("height image must be 16 x 16"));
+  CHECK_THROWS_WITH(b.add(bad),
+                    Catch::Contains("frame 0") && Catch::Contains("height image must be 16 x 16"));
   bad = s.frames[1];
   bad.shape3d.conservativeResize(5, 3);
   CHECK_THROWS_WITH(b.add(bad), Catch::Contains("has 5 landmarks"));

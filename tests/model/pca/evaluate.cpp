@@ -14,7 +14,8 @@ namespace {
 
 // Mean squared texture and height error over the unmasked texels between a
 // synthesis and an encoded frame.
-Eigen::Vector2d sq_errors(const AppearanceModel& m, const Eigen::VectorXf& b, const geom::EncodedFrame& f) {
+Eigen::Vector2d sq_errors(const AppearanceModel& m, const Eigen::VectorXf& b,
+                          const geom::EncodedFrame& f) {
   const int M = m.num_texels();
   Eigen::VectorXf h(M), t(3 * M);
   image_to_texels(f.height, 1, m.texels, h.data());
@@ -25,7 +26,8 @@ Eigen::Vector2d sq_errors(const AppearanceModel& m, const Eigen::VectorXf& b, co
 
 }  // namespace
 
-TEST_CASE("evaluation: compactness is monotone and generalisation falls with modes", "[pca][eval]") {
+TEST_CASE("evaluation: compactness is monotone and generalisation falls with modes",
+          "[pca][eval]") {
   test::SetOptions so;
   so.frames = 25;
   so.noise = 0.01;
@@ -35,7 +37,8 @@ TEST_CASE("evaluation: compactness is monotone and generalisation falls with mod
   eo.max_modes = 10;
   Evaluation ev = evaluate(m, eo);
   REQUIRE(ev.modes.size() == 10);
-  for (size_t k = 1; k < ev.compactness.size(); ++k) CHECK(ev.compactness[k] >= ev.compactness[k - 1]);
+  for (size_t k = 1; k < ev.compactness.size(); ++k)
+    CHECK(ev.compactness[k] >= ev.compactness[k - 1]);
   CHECK(ev.compactness.back() <= 1.0 + 1e-12);
   // Three true modes carry nearly all the variance.
   CHECK(ev.compactness[2] > 0.95);
@@ -102,7 +105,8 @@ TEST_CASE("evaluation: Gram-based leave-one-out matches rebuilding the model wit
   // Reconstruction of the training frames matches projecting them.
   for (int k : {2, 5}) {
     Eigen::Vector2d acc = Eigen::Vector2d::Zero();
-    for (int i = 0; i < so.frames; ++i) acc += sq_errors(m, m.frames[i].params.head(k), s.frames[i]);
+    for (int i = 0; i < so.frames; ++i)
+      acc += sq_errors(m, m.frames[i].params.head(k), s.frames[i]);
     acc /= so.frames;
     CHECK(std::sqrt(acc[1]) == Approx(ev.reconstruction[k - 1].texture).epsilon(1e-3));
     CHECK(std::sqrt(acc[0]) == Approx(ev.reconstruction[k - 1].height_mm).epsilon(1e-3));

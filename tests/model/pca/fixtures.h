@@ -8,13 +8,12 @@
 // optimum at the identity, so alignment does not mix pose into the modes (up
 // to one global rotation, fixed by the gauge). Every frame is then moved by a
 // random rigid pose.
-#include <cmath>
-#include <random>
-#include <vector>
-
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <opencv2/core.hpp>
+#include <random>
+#include <vector>
 
 #include "model/geom/encoded_frame.h"
 #include "model/pca/appearance_model.h"
@@ -24,23 +23,24 @@ namespace hf::pca::test {
 
 struct SetOptions {
   int frames = 30;
-  int size = 16;        // R
-  int landmarks = 12;   // L
-  std::vector<double> sigmas = {3.0, 2.0, 1.0};  // standard deviations of the true modes (unit weights)
-  double noise = 0.0;   // i.i.d. noise std added to every unmasked value (shape in mm too)
+  int size = 16;       // R
+  int landmarks = 12;  // L
+  std::vector<double> sigmas = {3.0, 2.0,
+                                1.0};  // standard deviations of the true modes (unit weights)
+  double noise = 0.0;  // i.i.d. noise std added to every unmasked value (shape in mm too)
   bool random_pose = true;
   unsigned seed = 7;
 };
 
 struct SyntheticSet {
   geom::CoarseTopology topology;
-  cv::Mat mask;                    // disk inside the R x R image; 255 outside
+  cv::Mat mask;  // disk inside the R x R image; 255 outside
   std::vector<int> texels;
   std::vector<geom::EncodedFrame> frames;
-  Eigen::VectorXd mean;            // D = 3L + 4M, in the model's layout (shape in model coordinates)
-  Eigen::MatrixXd modes;           // D x k, orthonormal (unit weights)
-  Eigen::MatrixXd coeffs;          // N x k, zero-mean, orthogonal columns: c_jk
-  std::vector<Pose> poses;         // the rigid pose of each frame
+  Eigen::VectorXd mean;     // D = 3L + 4M, in the model's layout (shape in model coordinates)
+  Eigen::MatrixXd modes;    // D x k, orthonormal (unit weights)
+  Eigen::MatrixXd coeffs;   // N x k, zero-mean, orthogonal columns: c_jk
+  std::vector<Pose> poses;  // the rigid pose of each frame
   int L = 0, M = 0;
 };
 
@@ -77,7 +77,8 @@ inline SyntheticSet make_set(const SetOptions& o) {
   s.topology.mean_px.resize(L, 2);
   s.topology.mean_img.resize(L, 2);
   for (int i = 0; i < L; ++i) {
-    s.topology.mean_px.row(i) << static_cast<float>(100 + ms(i, 0)), static_cast<float>(100 - ms(i, 1));
+    s.topology.mean_px.row(i) << static_cast<float>(100 + ms(i, 0)),
+        static_cast<float>(100 - ms(i, 1));
     s.topology.mean_img.row(i) << static_cast<float>(R / 2.0 + ms(i, 0) * R / 200),
         static_cast<float>(R / 2.0 - ms(i, 1) * R / 200);
   }
@@ -88,7 +89,8 @@ inline SyntheticSet make_set(const SetOptions& o) {
   for (int i = 0; i < L; ++i)
     for (int c = 0; c < 3; ++c) s.mean[3 * i + c] = ms(i, c);
   for (int i = 0; i < M; ++i) s.mean[3 * L + i] = 2.0 * std::sin(0.3 * i);  // heights, mm
-  for (int i = 0; i < 3 * M; ++i) s.mean[3 * L + M + i] = 0.5 + 0.2 * std::cos(0.11 * i);  // texture
+  for (int i = 0; i < 3 * M; ++i)
+    s.mean[3 * L + M + i] = 0.5 + 0.2 * std::cos(0.11 * i);  // texture
 
   // Modes: symmetric strains on the shape, random on heights and texture, then orthonormalised.
   Eigen::MatrixXd U(D, k);
@@ -97,7 +99,7 @@ inline SyntheticSet make_set(const SetOptions& o) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) S(a, b) = g(rng);
     S = (0.5 * (S + S.transpose())).eval();  // eval: transpose aliases S
-    Eigen::MatrixX3d d = ms * S;  // rows m_i^T S = (S m_i)^T
+    Eigen::MatrixX3d d = ms * S;             // rows m_i^T S = (S m_i)^T
     for (int i = 0; i < L; ++i)
       for (int c = 0; c < 3; ++c) U(3 * i + c, m) = d(i, c) * 0.05;
     for (int i = 3 * L; i < D; ++i) U(i, m) = g(rng) * 0.05;

@@ -3,12 +3,11 @@
 // faces, and recomputed when absent or stale.
 #include "model/pca/masked_fill.h"
 
-#include <filesystem>
-#include <random>
-
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -45,19 +44,22 @@ AppearanceModel grid_model(int R = 48) {
     for (int i = 0; i < 2; ++i) {
       const int a = 3 * j + i, b = a + 1, c = a + 3, d = a + 4;
       for (Eigen::Vector3i t : {Eigen::Vector3i(a, b, d), Eigen::Vector3i(a, d, c)}) {
-        const Eigen::Vector2f p = topo.mean_img.row(t[0]), q = topo.mean_img.row(t[1]), r = topo.mean_img.row(t[2]);
+        const Eigen::Vector2f p = topo.mean_img.row(t[0]), q = topo.mean_img.row(t[1]),
+                              r = topo.mean_img.row(t[2]);
         const Eigen::Vector2f u = q - p, v = r - p;
         if (u.x() * v.y() - u.y() * v.x() > 0) std::swap(t[1], t[2]);  // counter-clockwise, y down
         tris.push_back(t);
       }
     }
   topo.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (std::size_t t = 0; t < tris.size(); ++t) topo.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    topo.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
   topo.used = geom::ValidMask::Constant(L, true);
 
   const geom::TexelMap tm = geom::build_texel_map(topo);
   cv::Mat mask = (tm.triangle < 0);  // beyond the face
-  cv::ellipse(mask, cv::Point(R / 2, R * 2 / 3), cv::Size(R / 6, R / 14), 0, 0, 360, cv::Scalar(255), cv::FILLED);
+  cv::ellipse(mask, cv::Point(R / 2, R * 2 / 3), cv::Size(R / 6, R / 14), 0, 0, 360,
+              cv::Scalar(255), cv::FILLED);
   cv::circle(mask, cv::Point(R / 3, R / 3), R / 12, cv::Scalar(255), cv::FILLED);
   cv::circle(mask, cv::Point(2 * R / 3, R / 3), R / 12, cv::Scalar(255), cv::FILLED);
 
@@ -76,8 +78,10 @@ AppearanceModel grid_model(int R = 48) {
     for (int y = 0; y < R; ++y)
       for (int x = 0; x < R; ++x) {
         const float u = x / float(R), v = y / float(R);
-        e.height.at<float>(y, x) = 3.f * std::sin(3 * u) + w[0] * u * v + w[1] * std::cos(4 * v) + w[2] * u;
-        e.texture.at<cv::Vec3f>(y, x) = {0.5f + 0.1f * w[0] * u, 0.4f + 0.1f * w[1] * v, 0.3f + 0.1f * w[2] * u * v};
+        e.height.at<float>(y, x) =
+            3.f * std::sin(3 * u) + w[0] * u * v + w[1] * std::cos(4 * v) + w[2] * u;
+        e.texture.at<cv::Vec3f>(y, x) = {0.5f + 0.1f * w[0] * u, 0.4f + 0.1f * w[1] * v,
+                                         0.3f + 0.1f * w[2] * u * v};
       }
     e.missing = cv::Mat::zeros(R, R, CV_8UC1);
     frames.push_back(std::move(e));
@@ -87,15 +91,18 @@ AppearanceModel grid_model(int R = 48) {
 
 // The prepared synthesis at the fill's texels: fills of mean + sum b_k mode_k,
 // then the affine substitute.
-void prepared_synthesis(const MaskedFill& f, const Eigen::VectorXf& b, cv::Mat& height, cv::Mat& texture) {
+void prepared_synthesis(const MaskedFill& f, const Eigen::VectorXf& b, cv::Mat& height,
+                        cv::Mat& texture) {
   const int T = f.num_texels();
   Eigen::VectorXf h = f.height.col(0), t = f.texture.col(0);
-  for (Eigen::Index k = 0; k < b.size(); ++k) h += b[k] * f.height.col(k + 1), t += b[k] * f.texture.col(k + 1);
+  for (Eigen::Index k = 0; k < b.size(); ++k)
+    h += b[k] * f.height.col(k + 1), t += b[k] * f.texture.col(k + 1);
   const int R = height.cols;
   for (int i = 0; i < T; ++i) {
     const int y = f.texels[i] / R, x = f.texels[i] % R;
     height.at<float>(y, x) = h[i] + f.substitute(i, 4);
-    for (int c = 0; c < 3; ++c) texture.at<cv::Vec3f>(y, x)[c] = f.substitute(i, 3) * t[3 * i + c] + f.substitute(i, c);
+    for (int c = 0; c < 3; ++c)
+      texture.at<cv::Vec3f>(y, x)[c] = f.substitute(i, 3) * t[3 * i + c] + f.substitute(i, c);
   }
 }
 
@@ -172,7 +179,8 @@ TEST_CASE("masked fill: stored in the model folder, read back exactly, and old f
   CHECK((c.substitute - m.masked_fill.substitute).cwiseAbs().maxCoeff() < 1e-6);
 }
 
-TEST_CASE("masked fill: a stale fill (edited mask, other options) is not used", "[pca][masked_fill]") {
+TEST_CASE("masked fill: a stale fill (edited mask, other options) is not used",
+          "[pca][masked_fill]") {
   AppearanceModel m = grid_model();
   m.masked_fill = prepare_masked_fill(m);
   CHECK(masked_fill_matches(m.masked_fill, m, {}));
@@ -189,7 +197,8 @@ TEST_CASE("masked fill: a stale fill (edited mask, other options) is not used", 
   CHECK(e.num_texels() > m.masked_fill.num_texels());
 }
 
-TEST_CASE("masked fill: a damaged masked_fill.bin is refused with its name", "[pca][masked_fill][model_io]") {
+TEST_CASE("masked fill: a damaged masked_fill.bin is refused with its name",
+          "[pca][masked_fill][model_io]") {
   AppearanceModel m = grid_model();
   m.masked_fill = prepare_masked_fill(m);
   test::TempDir tmp("masked_fill_bad");
@@ -197,11 +206,13 @@ TEST_CASE("masked fill: a damaged masked_fill.bin is refused with its name", "[p
   save_model(dir, m);
   const std::string good = read_file(dir / "masked_fill.bin");
   write_file_atomic(dir / "masked_fill.bin", good.substr(0, good.size() - 4));
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("masked_fill.bin") && Catch::Contains("bytes"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("masked_fill.bin") && Catch::Contains("bytes"));
   std::string bad = good;
   bad[0] = 'X';
   write_file_atomic(dir / "masked_fill.bin", bad);
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("masked_fill.bin") && Catch::Contains("bad header"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("masked_fill.bin") && Catch::Contains("bad header"));
   // A texel the mask models (0 in mask.png) cannot be a masked one.
   bad = good;
   const int32_t unmasked = m.texels[m.texels.size() / 2];
@@ -209,5 +220,6 @@ TEST_CASE("masked fill: a damaged masked_fill.bin is refused with its name", "[p
   write_file_atomic(dir / "masked_fill.bin", bad);
   CHECK_THROWS_WITH(load_model(dir), Catch::Contains("masked_fill.bin"));
   fs::remove(dir / "masked_fill.bin");
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("masked_fill.bin") && Catch::Contains("missing"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("masked_fill.bin") && Catch::Contains("missing"));
 }

@@ -1,8 +1,7 @@
 #include "model/pca/model_io.h"
 
-#include <filesystem>
-
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -88,7 +87,8 @@ TEST_CASE("model folder: save and load round trip within 16-bit quantisation", "
   CHECK_FALSE(fs::exists(dir / "modes/texture_003.png"));
 }
 
-TEST_CASE("model folder: read in steps (the mean, then mode by mode) equals load_model", "[pca][model_io]") {
+TEST_CASE("model folder: read in steps (the mean, then mode by mode) equals load_model",
+          "[pca][model_io]") {
   AppearanceModel m = small_model(3);
   fs::path dir = fresh_dir("model_steps");
   save_model(dir, m);
@@ -114,7 +114,8 @@ TEST_CASE("model folder: read in steps (the mean, then mode by mode) equals load
   CHECK_THROWS_WITH(read_model_mode(r, 1, nullptr, h.data()), Catch::Contains("height_001.png"));
 }
 
-TEST_CASE("model folder: the images open as 16-bit pictures with zero at mid-grey", "[pca][model_io]") {
+TEST_CASE("model folder: the images open as 16-bit pictures with zero at mid-grey",
+          "[pca][model_io]") {
   AppearanceModel m = small_model(2);
   fs::path dir = fresh_dir("model_images");
   save_model(dir, m);
@@ -127,14 +128,16 @@ TEST_CASE("model folder: the images open as 16-bit pictures with zero at mid-gre
   CHECK(mask.at<uchar>(0, 0) == 255);
 }
 
-TEST_CASE("model folder: landmark names round-trip, a wrong count is rejected, none is allowed", "[pca][model_io]") {
+TEST_CASE("model folder: landmark names round-trip, a wrong count is rejected, none is allowed",
+          "[pca][model_io]") {
   AppearanceModel m = small_model(2);
   for (int l = 0; l < m.num_landmarks(); ++l) m.landmark_names.push_back("p" + std::to_string(l));
   fs::path dir = fresh_dir("model_names");
   save_model(dir, m);
   CHECK(load_model(dir).landmark_names == m.landmark_names);
   edit_json(dir, [](nlohmann::json& j) { j["landmark_names"].erase(0); });
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("landmark_names has") && Catch::Contains("model.json"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("landmark_names has") && Catch::Contains("model.json"));
   edit_json(dir, [](nlohmann::json& j) { j["landmark_names"].push_back(7); });
   CHECK_THROWS_WITH(load_model(dir), Catch::Contains("must be a string"));
   edit_json(dir, [](nlohmann::json& j) { j.erase("landmark_names"); });
@@ -143,7 +146,8 @@ TEST_CASE("model folder: landmark names round-trip, a wrong count is rejected, n
   CHECK_THROWS_WITH(save_model(fresh_dir("model_names2"), m), Catch::Contains("landmark names"));
 }
 
-TEST_CASE("model folder: malformed model.json is rejected with a clear message", "[pca][model_io]") {
+TEST_CASE("model folder: malformed model.json is rejected with a clear message",
+          "[pca][model_io]") {
   AppearanceModel m = small_model(3);
   fs::path dir = fresh_dir("model_bad");
   auto fresh = [&] {
@@ -153,7 +157,8 @@ TEST_CASE("model folder: malformed model.json is rejected with a clear message",
 
   fresh();
   edit_json(dir, [](nlohmann::json& j) { j["version"] = 2; });
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("version 2 is not supported") && Catch::Contains("model.json"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("version 2 is not supported") && Catch::Contains("model.json"));
 
   fresh();
   edit_json(dir, [](nlohmann::json& j) { j["eigenvalues"].erase(0); });
@@ -180,16 +185,20 @@ TEST_CASE("model folder: malformed model.json is rejected with a clear message",
   CHECK_THROWS_WITH(load_model(dir), Catch::Contains("\"fps\" is missing"));
 
   fresh();
-  edit_json(dir, [](nlohmann::json& j) { j["images"]["modes"][0]["texture"]["file"] = "../../etc/passwd"; });
+  edit_json(dir, [](nlohmann::json& j) {
+    j["images"]["modes"][0]["texture"]["file"] = "../../etc/passwd";
+  });
   CHECK_THROWS_WITH(load_model(dir), Catch::Contains("relative path inside the model folder"));
 
   fresh();
   fs::remove(dir / "modes/height_001.png");
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("height_001.png") && Catch::Contains("missing"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("height_001.png") && Catch::Contains("missing"));
 
   fresh();
   write_image_atomic(dir / "mean_height.png", cv::Mat::zeros(5, 5, CV_16UC1));
-  CHECK_THROWS_WITH(load_model(dir), Catch::Contains("mean_height.png") && Catch::Contains("16-bit image"));
+  CHECK_THROWS_WITH(load_model(dir),
+                    Catch::Contains("mean_height.png") && Catch::Contains("16-bit image"));
 
   fresh();
   write_file_atomic(dir / "gram.bin", "HFGRAM1");
@@ -201,7 +210,8 @@ TEST_CASE("model folder: malformed model.json is rejected with a clear message",
 
   CHECK_THROWS_WITH(load_model(fresh_dir("model_none")), Catch::Contains("no such model folder"));
   CHECK_THROWS_AS(parse_model_json("[1, 2]", "x.json"), Error);
-  CHECK_THROWS_AS(parse_model_json("{\"format\": \"heightface-model\", \"version\": \"1\"}", "x.json"), Error);
+  CHECK_THROWS_AS(
+      parse_model_json("{\"format\": \"heightface-model\", \"version\": \"1\"}", "x.json"), Error);
 }
 
 TEST_CASE(

@@ -1,8 +1,7 @@
 #include "model/pca/procrustes.h"
 
-#include <random>
-
 #include <catch2/catch.hpp>
+#include <random>
 
 #include "model/core/error.h"
 #include "tests/model/pca/fixtures.h"
@@ -19,7 +18,8 @@ MatX3f random_shape(std::mt19937& rng, int L, double spread) {
 }
 }  // namespace
 
-TEST_CASE("procrustes: umeyama recovers a known rotation, translation and scale", "[pca][procrustes]") {
+TEST_CASE("procrustes: umeyama recovers a known rotation, translation and scale",
+          "[pca][procrustes]") {
   std::mt19937 rng(3);
   MatX3f src = random_shape(rng, 20, 40.0);
   Pose truth;
@@ -44,7 +44,8 @@ TEST_CASE("procrustes: umeyama recovers a known rotation, translation and scale"
   CHECK((r.remove(truth.apply(src)) - src).cwiseAbs().maxCoeff() < 1e-3f);
 }
 
-TEST_CASE("procrustes: a mirror image gives a proper rotation, not a reflection", "[pca][procrustes]") {
+TEST_CASE("procrustes: a mirror image gives a proper rotation, not a reflection",
+          "[pca][procrustes]") {
   std::mt19937 rng(5);
   MatX3f src = random_shape(rng, 15, 30.0);
   MatX3f dst = src;
@@ -54,7 +55,8 @@ TEST_CASE("procrustes: a mirror image gives a proper rotation, not a reflection"
   CHECK((p.R * p.R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-9);
 }
 
-TEST_CASE("procrustes: generalised alignment recovers every frame's pose of one rigid shape", "[pca][procrustes]") {
+TEST_CASE("procrustes: generalised alignment recovers every frame's pose of one rigid shape",
+          "[pca][procrustes]") {
   std::mt19937 rng(11);
   MatX3f base = random_shape(rng, 25, 35.0);
   std::vector<MatX3f> shapes;
@@ -79,7 +81,8 @@ TEST_CASE("procrustes: generalised alignment recovers every frame's pose of one 
   }
 }
 
-TEST_CASE("procrustes: similarity alignment removes scale and keeps frame 0's size", "[pca][procrustes]") {
+TEST_CASE("procrustes: similarity alignment removes scale and keeps frame 0's size",
+          "[pca][procrustes]") {
   std::mt19937 rng(13);
   MatX3f base = random_shape(rng, 18, 30.0);
   std::vector<MatX3f> shapes;
@@ -102,7 +105,8 @@ TEST_CASE("procrustes: similarity alignment removes scale and keeps frame 0's si
   }
 }
 
-TEST_CASE("procrustes: shapes of different sizes are rejected with the frame named", "[pca][procrustes]") {
+TEST_CASE("procrustes: shapes of different sizes are rejected with the frame named",
+          "[pca][procrustes]") {
   std::mt19937 rng(1);
   std::vector<MatX3f> shapes = {random_shape(rng, 10, 1.0), random_shape(rng, 9, 1.0)};
   CHECK_THROWS_WITH(align_shapes(shapes), Catch::Contains("frame 1 has 9 landmarks"));

@@ -1,9 +1,8 @@
 #include "model/pca/report.h"
 
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
-
-#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -49,7 +48,8 @@ TEST_CASE("cli eval: prints the curves as JSON and writes the plots", "[pca][cli
   fs::path dir = fs::path(HEIGHTFACE_TEST_TMP) / "cli_eval_model";
   fs::remove_all(dir);
   save_model(dir, m);
-  std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " eval " + dir.string() + " --json --max-modes 5 2>/dev/null";
+  std::string cmd = std::string(HEIGHTFACE_CLI_PATH) + " eval " + dir.string() +
+                    " --json --max-modes 5 2>/dev/null";
   FILE* p = popen(cmd.c_str(), "r");
   REQUIRE(p);
   std::string out;
@@ -60,7 +60,8 @@ TEST_CASE("cli eval: prints the curves as JSON and writes the plots", "[pca][cli
   CHECK(j["modes"].size() == 5);
   CHECK(j["compactness"][4].get<double>() <= 1.0);
   CHECK(j["generalisation"][2]["texture_psnr_db"].get<double>() > 30.0);
-  for (const char* f : {"compactness.png", "generalisation.png", "specificity.png", "reconstruction.png"}) {
+  for (const char* f :
+       {"compactness.png", "generalisation.png", "specificity.png", "reconstruction.png"}) {
     cv::Mat img = cv::imread((dir / "eval" / f).string());
     CHECK(img.rows == 480);
     CHECK(img.cols == (std::string(f) == "compactness.png" ? 640 : 1280));

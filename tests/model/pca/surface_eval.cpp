@@ -47,11 +47,13 @@ TEST_CASE("surface distance: point to a plane and to a sphere, unbounded", "[pca
     for (int j = 0; j < lo; ++j) {
       double th = M_PI * i / la, ph = 2 * M_PI * j / lo;
       s.V.conservativeResize(s.V.rows() + 1, 3);
-      s.V.row(s.V.rows() - 1) << 10 * std::sin(th) * std::cos(ph), 10 * std::sin(th) * std::sin(ph), 10 * std::cos(th);
+      s.V.row(s.V.rows() - 1) << 10 * std::sin(th) * std::cos(ph), 10 * std::sin(th) * std::sin(ph),
+          10 * std::cos(th);
     }
   for (int i = 0; i < la; ++i)
     for (int j = 0; j < lo; ++j) {
-      int a = i * lo + j, b = i * lo + (j + 1) % lo, c = (i + 1) * lo + j, d = (i + 1) * lo + (j + 1) % lo;
+      int a = i * lo + j, b = i * lo + (j + 1) % lo, c = (i + 1) * lo + j,
+          d = (i + 1) * lo + (j + 1) % lo;
       s.F.conservativeResize(s.F.rows() + 2, 3);
       s.F.row(s.F.rows() - 2) << a, b, c;
       s.F.row(s.F.rows() - 1) << b, d, c;
@@ -104,7 +106,8 @@ TEST_CASE("surface error: a full-rank model regenerates its training surfaces", 
   CHECK(e[2].points > 0);
 }
 
-TEST_CASE("oracle: PCA of true points reconstructs a rank-2 motion exactly with 2 modes", "[pca][oracle]") {
+TEST_CASE("oracle: PCA of true points reconstructs a rank-2 motion exactly with 2 modes",
+          "[pca][oracle]") {
   // 30 points of an isotropic cloud moved by two symmetric strains (which
   // Procrustes leaves alone, see fixtures.h) plus a rigid pose per frame.
   std::mt19937 rng(9);

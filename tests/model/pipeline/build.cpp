@@ -91,9 +91,11 @@ TEST_CASE("pipeline: builds a model from a scan folder and known tracks", "[pca]
   o.pca.variance_fraction = 0.999;
   std::vector<std::string> stages;
   std::atomic<bool> cancel{false};
-  Progress progress([&](std::string_view st, double) {
-    if (stages.empty() || stages.back() != st) stages.emplace_back(st);
-  }, &cancel);
+  Progress progress(
+      [&](std::string_view st, double) {
+        if (stages.empty() || stages.back() != st) stages.emplace_back(st);
+      },
+      &cancel);
   pipeline::BuildSummary s = pipeline::build_model(scan, tmp / "model", o, progress);
   CHECK(s.frames == seq.frames);
   CHECK(s.landmarks == xy.rows());
@@ -157,7 +159,8 @@ TEST_CASE("pipeline: tracks of another length are refused", "[pca][pipeline]") {
   write_known_tracks(tmp / "tracks.json", seq.frames - 1, geom::test::to_pixels(xy, ortho), ortho);
   pipeline::BuildOptions o;
   o.tracks_file = tmp / "tracks.json";
-  CHECK_THROWS_WITH(pipeline::build_model(scan, tmp / "model", o), Catch::Contains("cover 9 frames"));
+  CHECK_THROWS_WITH(pipeline::build_model(scan, tmp / "model", o),
+                    Catch::Contains("cover 9 frames"));
 }
 
 namespace {
@@ -192,8 +195,10 @@ double max_rel_diff(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 }  // namespace
 
-TEST_CASE("pipeline: a rebuild with nothing changed encodes nothing, a corrected landmark re-encodes its frame",
-          "[pipeline][rebuild]") {
+TEST_CASE(
+    "pipeline: a rebuild with nothing changed encodes nothing, a corrected landmark re-encodes its "
+    "frame",
+    "[pipeline][rebuild]") {
   SmallScan s;
   const fs::path model = s.tmp / "model";
   pipeline::BuildSummary a = pipeline::build_model(s.scan, model, s.options());
@@ -262,7 +267,8 @@ TEST_CASE("pipeline: a rebuild with nothing changed encodes nothing, a corrected
   CHECK(max_rel_diff(me.eigenvalues, pca::load_model(model).eigenvalues) < 1e-6);
 }
 
-TEST_CASE("pipeline: a second build without a tracks file reuses the tracking", "[pipeline][rebuild]") {
+TEST_CASE("pipeline: a second build without a tracks file reuses the tracking",
+          "[pipeline][rebuild]") {
   SmallScan s;
   pipeline::BuildOptions o = s.options();
   o.tracks_file.clear();
@@ -297,8 +303,9 @@ TEST_CASE("pipeline: a second build without a tracks file reuses the tracking", 
   CHECK(c.tracked);
 }
 
-TEST_CASE("pipeline: mask_edited.png overrides mask.png without re-encoding and stays with the model",
-          "[pipeline][rebuild][mask]") {
+TEST_CASE(
+    "pipeline: mask_edited.png overrides mask.png without re-encoding and stays with the model",
+    "[pipeline][rebuild][mask]") {
   SmallScan s;
   // mask.png: a disc in frame 0's texture (the scan's inner mouth).
   cv::Mat scan_mask = cv::Mat::zeros(s.ortho.size, s.ortho.size, CV_8UC1);
@@ -345,7 +352,8 @@ TEST_CASE("pipeline: mask_edited.png overrides mask.png without re-encoding and 
                     Catch::Contains("mask_edited.png") && Catch::Contains("48 x 48"));
 }
 
-TEST_CASE("pipeline: an edited mask follows the mean shape when the topology moves", "[pipeline][mask]") {
+TEST_CASE("pipeline: an edited mask follows the mean shape when the topology moves",
+          "[pipeline][mask]") {
   // The old model's mean shape sits 3 texels right of the new one: a disc
   // painted in the old image comes back 3 texels left.
   geom::CoarseTopology t;

@@ -1,12 +1,11 @@
 // Degenerate sequences (issue 9 item 3): each case ends in a clear hf::Error
 // naming the file or frame and what to do, or in the fallback documented in
 // docs/reliability.md -- never a crash or a silently wrong model.
-#include <fstream>
-#include <random>
-
 #include <catch2/catch.hpp>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
@@ -45,7 +44,8 @@ std::string error_of(Fn&& fn) {
   return "";
 }
 
-void replace_in_file(const fs::path& p, const std::string& from, const std::string& to, int max_count = 1) {
+void replace_in_file(const fs::path& p, const std::string& from, const std::string& to,
+                     int max_count = 1) {
   std::string s = read_file(p);
   std::size_t at = 0;
   for (int n = 0; n < max_count; ++n) {
@@ -70,7 +70,8 @@ fs::path copy_synth(const fs::path& to) {
 TEST_CASE("degenerate: a single frame is refused with the folder and the count", "[reliability]") {
   hf::test::TempDir tmp("deg1");
   Dome d = write_dome(tmp.path(), {1.0});
-  std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
+  std::string msg =
+      error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
   CHECK_THAT(msg, Catch::Contains(d.scan.string()) && Catch::Contains("at least 2 frames") &&
                       Catch::Contains("has 1"));
   CHECK_FALSE(fs::exists(tmp / "model"));
@@ -91,10 +92,12 @@ TEST_CASE("degenerate: two frames give a one-mode model that loads", "[reliabili
   CHECK(m.eigenvalues.allFinite());
 }
 
-TEST_CASE("degenerate: identical frames are refused (zero variance), no division by zero", "[reliability]") {
+TEST_CASE("degenerate: identical frames are refused (zero variance), no division by zero",
+          "[reliability]") {
   hf::test::TempDir tmp("degsame");
   Dome d = write_dome(tmp.path(), {1.5, 1.5, 1.5, 1.5});
-  std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
+  std::string msg =
+      error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
   CHECK_THAT(msg, Catch::Contains("identical"));
   CHECK_THAT(msg, Catch::Contains(d.scan.string()));
   CHECK_FALSE(fs::exists(tmp / "model"));
@@ -105,8 +108,10 @@ TEST_CASE("degenerate: a frame with an empty mesh names the file", "[reliability
   Dome d = write_dome(tmp.path(), varied(4));
   fs::path obj = d.scan / (frame_stem(2) + ".obj");
   write_file_atomic(obj, "mtllib " + frame_stem(2) + ".mtl\n");
-  std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
-  CHECK_THAT(msg, Catch::Contains(obj.string()) && (Catch::Contains("empty") || Catch::Contains("no ")));
+  std::string msg =
+      error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
+  CHECK_THAT(msg,
+             Catch::Contains(obj.string()) && (Catch::Contains("empty") || Catch::Contains("no ")));
   CHECK_FALSE(fs::exists(tmp / "model"));
 }
 
@@ -126,7 +131,8 @@ TEST_CASE("degenerate: NaN and huge coordinates name the file", "[reliability]")
   SECTION("huge") {
     replace_in_file(obj, text.substr(v, text.find('\n', v + 1) - v), "\nv 1e30 0 1");
   }
-  std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
+  std::string msg =
+      error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
   CHECK_THAT(msg, Catch::Contains(obj.string()));
   CHECK_FALSE(fs::exists(tmp / "model"));
 }
@@ -136,7 +142,8 @@ TEST_CASE("degenerate: a texture of another size names the file and both sizes",
   Dome d = write_dome(tmp.path(), varied(4));
   fs::path png = d.scan / (frame_stem(3) + ".png");
   write_image_atomic(png, cv::Mat(64, 96, CV_8UC3, cv::Scalar(90, 90, 90)));
-  std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
+  std::string msg =
+      error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
   CHECK_THAT(msg, Catch::Contains(png.string()) && Catch::Contains("96") && Catch::Contains("128"));
   CHECK_FALSE(fs::exists(tmp / "model"));
 }
@@ -145,10 +152,14 @@ TEST_CASE("degenerate: a landmark off the texture is refused", "[reliability]") 
   hf::test::TempDir tmp("degoff");
   SECTION("in landmarks.json") {
     fs::path scan = copy_synth(tmp / "scan");
-    write_file_atomic(scan / "landmarks.json",
-                      R"({"image_size": [256, 256], "landmarks": [{"name": "nose", "x": 128, "y": 120},)"
-                      R"( {"name": "stray", "x": 400.5, "y": -20}]})");
-    std::string msg = error_of([&] { ScanFolder f(scan); pipeline::build_model(scan, tmp / "model"); });
+    write_file_atomic(
+        scan / "landmarks.json",
+        R"({"image_size": [256, 256], "landmarks": [{"name": "nose", "x": 128, "y": 120},)"
+        R"( {"name": "stray", "x": 400.5, "y": -20}]})");
+    std::string msg = error_of([&] {
+      ScanFolder f(scan);
+      pipeline::build_model(scan, tmp / "model");
+    });
     CHECK_THAT(msg, Catch::Contains("landmarks.json") && Catch::Contains("stray"));
   }
   SECTION("in a tracks file") {
@@ -156,7 +167,8 @@ TEST_CASE("degenerate: a landmark off the texture is refused", "[reliability]") 
     track::Tracks t = track::read_tracks(d.tracks);
     t.tracks[1].px[2] = {-300.f, 40.f};
     track::write_tracks(d.tracks, t);
-    std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
+    std::string msg =
+        error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d)); });
     CHECK_THAT(msg, Catch::Contains(d.tracks.string()) && Catch::Contains("frame 2"));
   }
   CHECK_FALSE(fs::exists(tmp / "model"));
@@ -179,7 +191,8 @@ TEST_CASE("degenerate: every track lost halfway is refused, not modelled", "[rel
   CHECK_FALSE(fs::exists(tmp / "model"));
 }
 
-TEST_CASE("degenerate: a scan folder that changes while it is read names the frame", "[reliability]") {
+TEST_CASE("degenerate: a scan folder that changes while it is read names the frame",
+          "[reliability]") {
   hf::test::TempDir tmp("degchange");
   Dome d = write_dome(tmp.path(), varied(5));
   ScanFolder folder(d.scan);
@@ -207,7 +220,8 @@ TEST_CASE("degenerate: a scan folder that changes while it is read names the fra
     Progress progress([&](std::string_view stage, double) {
       if (stage == "encoding" && !removed) removed = fs::remove(folder.frame_files(4).mesh);
     });
-    std::string msg = error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d), progress); });
+    std::string msg =
+        error_of([&] { pipeline::build_model(d.scan, tmp / "model", small_options(d), progress); });
     CHECK(removed);
     CHECK_THAT(msg, Catch::Contains(folder.frame_files(4).mesh.string()));
     CHECK_FALSE(fs::exists(tmp / "model"));

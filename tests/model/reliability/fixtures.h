@@ -4,10 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/imgproc.hpp>
 
 #include "model/core/atomic_file.h"
 #include "model/scan/mesh_io.h"
@@ -33,7 +32,8 @@ struct Dome {
   int landmarks = 0;
 };
 
-inline Dome write_dome(const std::filesystem::path& root, const std::vector<double>& bumps, int size = 128) {
+inline Dome write_dome(const std::filesystem::path& root, const std::vector<double>& bumps,
+                       int size = 128) {
   Dome d;
   d.ortho.size = size;
   d.scan = root / "scan";
@@ -48,7 +48,8 @@ inline Dome write_dome(const std::filesystem::path& root, const std::vector<doub
     double a = bumps[static_cast<std::size_t>(f)];
     auto z = [a](float x, float y) {
       return geom::test::sphere_z(x, y) +
-             static_cast<float>(a) * std::exp(-((x - 10) * (x - 10) + (y - 5) * (y - 5)) / (2 * 8.f * 8.f));
+             static_cast<float>(a) *
+                 std::exp(-((x - 10) * (x - 10) + (y - 5) * (y - 5)) / (2 * 8.f * 8.f));
     };
     Mesh m = geom::test::height_field_mesh(z, 45.f, 3.f, d.ortho);
     write_obj(d.scan / (frame_stem(f) + ".obj"), m, frame_stem(f) + ".png");

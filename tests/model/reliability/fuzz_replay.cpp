@@ -3,10 +3,9 @@
 // through the readers in every build, not only in the clang fuzz build: a
 // reader must parse it or throw hf::Error, nothing else.
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <string>
-
-#include <catch2/catch.hpp>
 
 #include "model/core/atomic_file.h"
 #include "tests/fuzz/targets.h"
@@ -57,7 +56,8 @@ TEST_CASE("fuzz inputs: corpus and past crashes parse or fail with hf::Error in 
     }
 }
 
-TEST_CASE("fuzz inputs: the model-folder target's seeds are the files of a valid model", "[reliability][fuzz]") {
+TEST_CASE("fuzz inputs: the model-folder target's seeds are the files of a valid model",
+          "[reliability][fuzz]") {
   // Each seed is <index byte><file>; the unmodified files load.
   const auto& fx = hf::fuzz::model_folder_fixture();
   REQUIRE(fx.files.size() >= 6);
@@ -72,7 +72,8 @@ TEST_CASE("fuzz inputs: the model-folder target's seeds are the files of a valid
     INFO(fx.files[i].string());
     std::string seed(1, static_cast<char>(i));
     seed += "damaged";
-    CHECK_THROWS_WITH(hf::fuzz::model_folder(seed), Catch::Contains(fx.files[i].filename().string()));
+    CHECK_THROWS_WITH(hf::fuzz::model_folder(seed),
+                      Catch::Contains(fx.files[i].filename().string()));
   }
 }
 

@@ -12,11 +12,13 @@
 using namespace hf;
 namespace fs = std::filesystem;
 
-TEST_CASE("memory estimate: terms follow frames, texture size and resolution", "[reliability][memory]") {
+TEST_CASE("memory estimate: terms follow frames, texture size and resolution",
+          "[reliability][memory]") {
   pca::BuildOptions p;
   p.memory_limit_bytes = std::size_t{64} << 30;  // the training data stay in memory
   p.modes = 10;
-  pipeline::MemoryEstimate e = pipeline::estimate_build_memory(100, 1024, 1024, 10 << 20, 512, true, p);
+  pipeline::MemoryEstimate e =
+      pipeline::estimate_build_memory(100, 1024, 1024, 10 << 20, 512, true, p);
   // Tracking: a uint8 pyramid (4/3 of the texture) per frame.
   CHECK(e.tracking == 100u * 1024 * 1024 * 4 / 3);
   // Training data: 100 frames x 4 floats x 512^2 texels.
@@ -24,20 +26,23 @@ TEST_CASE("memory estimate: terms follow frames, texture size and resolution", "
   CHECK_FALSE(e.store_on_disk);
   CHECK(e.modes == 10u * 4 * 512 * 512 * 4);
   // One frame is independent of the number of frames: streamed.
-  pipeline::MemoryEstimate e2 = pipeline::estimate_build_memory(1000, 1024, 1024, 10 << 20, 512, true, p);
+  pipeline::MemoryEstimate e2 =
+      pipeline::estimate_build_memory(1000, 1024, 1024, 10 << 20, 512, true, p);
   CHECK(e2.frame == e.frame);
   CHECK(e2.store == 10 * e.store);
   // With a tracks file nothing is tracked; over the limit the training data go to disk.
   p.memory_limit_bytes = std::size_t{1} << 30;
-  pipeline::MemoryEstimate e3 = pipeline::estimate_build_memory(1000, 1024, 1024, 10 << 20, 1024, false, p);
+  pipeline::MemoryEstimate e3 =
+      pipeline::estimate_build_memory(1000, 1024, 1024, 10 << 20, 1024, false, p);
   CHECK(e3.tracking == 0);
   CHECK(e3.store_on_disk);
   CHECK(e3.store == 0);
   CHECK(e3.total() < e2.total());
 }
 
-TEST_CASE("memory estimate: a build the machine cannot hold is refused before work, naming the numbers",
-          "[reliability][memory]") {
+TEST_CASE(
+    "memory estimate: a build the machine cannot hold is refused before work, naming the numbers",
+    "[reliability][memory]") {
   hf::test::TempDir tmp("memcheck");
   hf::test::Dome d = hf::test::write_dome(tmp.path(), hf::test::varied(4));
   pipeline::BuildOptions o;
@@ -54,7 +59,8 @@ TEST_CASE("memory estimate: a build the machine cannot hold is refused before wo
   }
   CHECK_FALSE(worked);  // refused before the first stage
   CHECK_THAT(msg, Catch::Contains(d.scan.string()) && Catch::Contains("4 frames at 48^2") &&
-                      Catch::Contains("0.00 GiB are available") && Catch::Contains("lower --resolution"));
+                      Catch::Contains("0.00 GiB are available") &&
+                      Catch::Contains("lower --resolution"));
   CHECK_FALSE(fs::exists(tmp / "model"));
   // The same build with the machine's real free memory goes through and reports its estimate.
   o.available_memory_bytes = 0;
@@ -65,7 +71,7 @@ TEST_CASE("memory estimate: a build the machine cannot hold is refused before wo
 
 TEST_CASE("memory estimate: 1000 frames at 1024^2 fit in a few GiB with the training data on disk",
           "[reliability][memory]") {
-  pca::BuildOptions p;  // the defaults: Auto storage, limit = half the RAM
+  pca::BuildOptions p;                          // the defaults: Auto storage, limit = half the RAM
   p.memory_limit_bytes = std::size_t{8} << 30;  // a 16 GiB machine
   const pipeline::MemoryEstimate e =
       pipeline::estimate_build_memory(1000, 1024, 1024, 8 << 20, 1024, true, p);
@@ -85,12 +91,14 @@ TEST_CASE("memory estimate: 1000 frames at 1024^2 fit in a few GiB with the trai
   } catch (const Error& err) {
     msg = err.what();
   }
-  CHECK_THAT(msg, Catch::Contains("1000 frames at 1024^2") && Catch::Contains("training data on disk") &&
+  CHECK_THAT(msg, Catch::Contains("1000 frames at 1024^2") &&
+                      Catch::Contains("training data on disk") &&
                       Catch::Contains("2.00 GiB are available") && Catch::Contains("--tracks"));
   CHECK_NOTHROW(pipeline::check_build_memory(e, std::size_t{4} << 30, "SCAN", 1000, 1024));
   // With room for it in memory (a 64 GiB limit) the same build needs 16 GiB more.
   p.memory_limit_bytes = std::size_t{64} << 30;
-  const pipeline::MemoryEstimate m = pipeline::estimate_build_memory(1000, 1024, 1024, 8 << 20, 1024, true, p);
+  const pipeline::MemoryEstimate m =
+      pipeline::estimate_build_memory(1000, 1024, 1024, 8 << 20, 1024, true, p);
   CHECK_FALSE(m.store_on_disk);
   CHECK(m.total() - e.total() == std::size_t{1000} * 16 * 1024 * 1024);
 }

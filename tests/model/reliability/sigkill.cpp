@@ -8,14 +8,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
+#include <catch2/catch.hpp>
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <random>
 #include <thread>
-
-#include <catch2/catch.hpp>
 
 #include "model/core/error.h"
 #include "model/pca/model_io.h"
@@ -43,7 +42,8 @@ pid_t spawn_cli(const std::vector<std::string>& args) {
   pid_t pid = -1;
   int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw Error(std::string(HEIGHTFACE_CLI_PATH) + ": cannot start it (" + std::strerror(rc) + ")");
+  if (rc != 0)
+    throw Error(std::string(HEIGHTFACE_CLI_PATH) + ": cannot start it (" + std::strerror(rc) + ")");
   return pid;
 }
 
@@ -81,13 +81,15 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
   hf::test::TempDir tmp("sigkill");
   hf::test::Dome d = hf::test::write_dome(tmp.path(), hf::test::varied(8));
   const fs::path model = tmp / "model";
-  const std::vector<std::string> args{"--quiet", "build", d.scan.string(), "-o", model.string(),
-                                      "--tracks", d.tracks.string(), "--resolution", "64"};
+  const std::vector<std::string> args{
+      "--quiet",  "build",           d.scan.string(), "-o", model.string(),
+      "--tracks", d.tracks.string(), "--resolution",  "64"};
 
   // The previous model, and how long one whole build takes.
   auto t0 = std::chrono::steady_clock::now();
   int status = wait_status(spawn_cli(args));
-  const double expected_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double expected_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 0);
   REQUIRE(pca::load_model(model).num_frames() == d.frames);
@@ -97,26 +99,28 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
   std::vector<std::string> cached_args = args;
   t0 = std::chrono::steady_clock::now();
   status = wait_status(spawn_cli(cached_args));
-  const double cached_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cached_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   REQUIRE(WIFEXITED(status));
   std::vector<std::string> full_args = args;
   full_args.push_back("--no-cache");
 
   int iterations = 5;
-  if (const char* env = std::getenv("HEIGHTFACE_SIGKILL_ITERATIONS")) iterations = std::max(1, std::atoi(env));
+  if (const char* env = std::getenv("HEIGHTFACE_SIGKILL_ITERATIONS"))
+    iterations = std::max(1, std::atoi(env));
   std::mt19937 rng(std::random_device{}());
   int killed = 0, killed_mid_write = 0;
   for (int i = 0; i < iterations; ++i) {
     const bool from_cache = i % 2 == 1;
-    const double wait_s = std::uniform_real_distribution<double>(0.0, from_cache ? cached_s : expected_s)(rng);
+    const double wait_s =
+        std::uniform_real_distribution<double>(0.0, from_cache ? cached_s : expected_s)(rng);
     pid_t pid = spawn_cli(from_cache ? cached_args : full_args);
     std::this_thread::sleep_for(std::chrono::duration<double>(wait_s));
     ::kill(pid, SIGKILL);
     status = wait_status(pid);
     if (WIFSIGNALED(status)) {
       ++killed;
-      if (has_sibling_of(model, pid))
-        ++killed_mid_write;  // it was writing the new model folder
+      if (has_sibling_of(model, pid)) ++killed_mid_write;  // it was writing the new model folder
     } else {
       CHECK(WEXITSTATUS(status) == 0);
     }
@@ -127,8 +131,8 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
     CHECK(m.num_modes() >= 1);
   }
   WARN(killed << " of " << iterations << " builds killed (" << killed_mid_write
-              << " while writing the model folder), the model loaded after each; one build takes " << expected_s
-              << " s, " << cached_s << " s from the cache");
+              << " while writing the model folder), the model loaded after each; one build takes "
+              << expected_s << " s, " << cached_s << " s from the cache");
 
   // A build that completes clears what the killed ones left beside the folder.
   status = wait_status(spawn_cli(args));
@@ -138,7 +142,8 @@ TEST_CASE("nothing lost: SIGKILL during heightface-cli build leaves the previous
   CHECK(pca::load_model(model).num_frames() == d.frames);
 }
 
-TEST_CASE("nothing lost: a model folder orphaned between two renames is put back", "[reliability]") {
+TEST_CASE("nothing lost: a model folder orphaned between two renames is put back",
+          "[reliability]") {
   // A writer on a file system without RENAME_EXCHANGE, killed between moving
   // the old folder aside and moving the new one in, leaves only "model.old<pid>_<n>".
   hf::test::TempDir tmp("orphan");
@@ -154,8 +159,8 @@ TEST_CASE("nothing lost: a model folder orphaned between two renames is put back
   const fs::path orphan = tmp / ("model.old" + std::to_string(dead) + "_7");
   const fs::path stale = tmp / ("model.tmp" + std::to_string(dead) + "_8");
   // A valid model in the orphan's place: the first save writes it, then it is moved aside.
-  int status = wait_status(spawn_cli({"--quiet", "build", d.scan.string(), "-o", model.string(), "--tracks",
-                                      d.tracks.string(), "--resolution", "32"}));
+  int status = wait_status(spawn_cli({"--quiet", "build", d.scan.string(), "-o", model.string(),
+                                      "--tracks", d.tracks.string(), "--resolution", "32"}));
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 0);
   fs::rename(model, orphan);

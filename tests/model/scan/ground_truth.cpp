@@ -1,8 +1,9 @@
 // ground_truth/points.json: round trip with hidden points, malformed cases.
+#include "model/scan/ground_truth.h"
+
 #include <catch2/catch.hpp>
 
 #include "model/core/error.h"
-#include "model/scan/ground_truth.h"
 #include "tests/helpers.h"
 
 using Catch::Matchers::Contains;

@@ -1,8 +1,9 @@
 // landmarks.json and iBUG .pts: golden, round-trip and malformed cases.
+#include "model/scan/landmarks.h"
+
 #include <catch2/catch.hpp>
 
 #include "model/core/error.h"
-#include "model/scan/landmarks.h"
 #include "tests/helpers.h"
 
 using Catch::Matchers::Contains;
@@ -41,8 +42,8 @@ TEST_CASE("landmarks: reads landmarks.json in pixels", "[landmarks]") {
 }
 
 TEST_CASE("landmarks: reads iBUG .pts with names p1..pN", "[landmarks]") {
-  hf::LandmarkSet s = hf::parse_pts("version: 1\r\nn_points:  3\r\n{\r\n10.5 20\r\n  30 40.25\n\n1e2 7\n}\n",
-                                    "face.pts");
+  hf::LandmarkSet s = hf::parse_pts(
+      "version: 1\r\nn_points:  3\r\n{\r\n10.5 20\r\n  30 40.25\n\n1e2 7\n}\n", "face.pts");
   REQUIRE(s.landmarks.size() == 3);
   CHECK(s.landmarks[0].name == "p1");
   CHECK(s.landmarks[2].name == "p3");
@@ -56,7 +57,8 @@ TEST_CASE("landmarks: json and pts writers round-trip exactly", "[landmarks]") {
   hf::LandmarkSet s;
   s.image_width = 640;
   s.image_height = 480;
-  s.landmarks = {{"brow_left", {100.123f, 50.5f}}, {"chin", {320.f, 479.99f}}, {"x", {0.1f, 1e-3f}}};
+  s.landmarks = {
+      {"brow_left", {100.123f, 50.5f}}, {"chin", {320.f, 479.99f}}, {"x", {0.1f, 1e-3f}}};
   hf::write_landmarks_json(dir / "landmarks.json", s);
   hf::LandmarkSet j = hf::read_landmarks(dir / "landmarks.json");
   CHECK(j.image_width == 640);
@@ -88,21 +90,29 @@ TEST_CASE("landmarks: malformed files name the file, the line or landmark, and t
   CHECK_THAT(json_err(R"({"landmarks": [{"name": "a", "x": "1", "y": 2}]})"),
              Contains("landmarks[0] ('a').x") && Contains("number"));
   CHECK_THAT(json_err(R"({"landmarks": [{"name": "a", "x": 1}]})"), Contains("('a') has no \"y\""));
-  CHECK_THAT(json_err(R"({"landmarks": [{"x": 1, "y": 1}]})"), Contains("landmarks[0]") && Contains("name"));
-  CHECK_THAT(json_err(R"({"landmarks": [{"name": "a", "x": 1, "y": 1}, {"name": "a", "x": 2, "y": 2}]})"),
-             Contains("landmarks[1] ('a')") && Contains("twice"));
-  CHECK_THAT(json_err(R"({"image_size": [100, 100], "landmarks": [{"name": "nose", "x": 50, "y": 150}]})"),
-             Contains("landmarks.json") && Contains("'nose'") && Contains("off the 100 x 100 texture"));
+  CHECK_THAT(json_err(R"({"landmarks": [{"x": 1, "y": 1}]})"),
+             Contains("landmarks[0]") && Contains("name"));
+  CHECK_THAT(
+      json_err(R"({"landmarks": [{"name": "a", "x": 1, "y": 1}, {"name": "a", "x": 2, "y": 2}]})"),
+      Contains("landmarks[1] ('a')") && Contains("twice"));
+  CHECK_THAT(
+      json_err(R"({"image_size": [100, 100], "landmarks": [{"name": "nose", "x": 50, "y": 150}]})"),
+      Contains("landmarks.json") && Contains("'nose'") && Contains("off the 100 x 100 texture"));
   CHECK_THAT(json_err(R"({"image_size": [100], "landmarks": []})"), Contains("image_size"));
   CHECK_THAT(json_err(R"({"image_size": [100, 0.5], "landmarks": []})"), Contains("image_size"));
 
-  CHECK_THAT(pts_err("version: 1\nn_points: 2\n{\n1 2\n3\n}\n"), Contains("f.pts:5:") && Contains("point 2"));
-  CHECK_THAT(pts_err("version: 1\nn_points: 3\n{\n1 2\n3 4\n}\n"), Contains("f.pts:6:") && Contains("n_points"));
-  CHECK_THAT(pts_err("version: 1\nn_points: 1\n{\n1 2\n"), Contains("f.pts") && Contains("truncated"));
-  CHECK_THAT(pts_err("version: 1\nn_points: 1\n{\nnan 2\n}\n"), Contains("f.pts:4:") && Contains("finite"));
+  CHECK_THAT(pts_err("version: 1\nn_points: 2\n{\n1 2\n3\n}\n"),
+             Contains("f.pts:5:") && Contains("point 2"));
+  CHECK_THAT(pts_err("version: 1\nn_points: 3\n{\n1 2\n3 4\n}\n"),
+             Contains("f.pts:6:") && Contains("n_points"));
+  CHECK_THAT(pts_err("version: 1\nn_points: 1\n{\n1 2\n"),
+             Contains("f.pts") && Contains("truncated"));
+  CHECK_THAT(pts_err("version: 1\nn_points: 1\n{\nnan 2\n}\n"),
+             Contains("f.pts:4:") && Contains("finite"));
   CHECK_THAT(pts_err("hello\n"), Contains("f.pts:1:") && Contains("not an iBUG"));
   CHECK_THAT(pts_err("version: 1\nn_points: x\n"), Contains("f.pts:2:"));
-  CHECK_THAT(pts_err("n_points: 1\n{\n1 2 3\n}\n"), Contains("f.pts:3:") && Contains("more than two"));
+  CHECK_THAT(pts_err("n_points: 1\n{\n1 2 3\n}\n"),
+             Contains("f.pts:3:") && Contains("more than two"));
 
   hf::LandmarkSet s;
   s.landmarks = {{"a", {1, 1}}, {"chin", {20, -0.5f}}};

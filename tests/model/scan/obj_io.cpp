@@ -1,6 +1,5 @@
 // OBJ reader and writer: golden and malformed cases.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -28,16 +27,16 @@ std::string obj_error(const std::string& text) {
 }  // namespace
 
 TEST_CASE("obj: reads v/vt triangles exactly", "[obj]") {
-  hf::Mesh m = obj(
-      "# a comment\n"
-      "mtllib frame_0000.mtl\n"
-      "v 1.5 -2.25 3e2\n"
-      "v 0 0 0\n"
-      "v +4 5 6\n"
-      "vt 0.25 0.75\n"
-      "vt 1 0\n"
-      "vt 0 1\n"
-      "f 1/1 2/2 3/3\n");
+  hf::Mesh m =
+      obj("# a comment\n"
+          "mtllib frame_0000.mtl\n"
+          "v 1.5 -2.25 3e2\n"
+          "v 0 0 0\n"
+          "v +4 5 6\n"
+          "vt 0.25 0.75\n"
+          "vt 1 0\n"
+          "vt 0 1\n"
+          "f 1/1 2/2 3/3\n");
   REQUIRE(m.num_vertices() == 3);
   REQUIRE(m.num_faces() == 1);
   REQUIRE(m.has_uv());
@@ -53,11 +52,11 @@ TEST_CASE("obj: reads v/vt triangles exactly", "[obj]") {
 }
 
 TEST_CASE("obj: fan-triangulates quads and polygons", "[obj]") {
-  hf::Mesh m = obj(
-      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0.5 0\n"
-      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.1 0.5\n"
-      "f 1/1 2/2 3/3 4/4\n"
-      "f 1/1 4/4 5/5 2/2 3/3\n");
+  hf::Mesh m =
+      obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0.5 0\n"
+          "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.1 0.5\n"
+          "f 1/1 2/2 3/3 4/4\n"
+          "f 1/1 4/4 5/5 2/2 3/3\n");
   REQUIRE(m.num_faces() == 2 + 3);
   CHECK(m.F.row(0) == Eigen::RowVector3i(0, 1, 2));
   CHECK(m.F.row(1) == Eigen::RowVector3i(0, 2, 3));
@@ -68,11 +67,11 @@ TEST_CASE("obj: fan-triangulates quads and polygons", "[obj]") {
 }
 
 TEST_CASE("obj: resolves negative indices relative to the current line", "[obj]") {
-  hf::Mesh m = obj(
-      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
-      "f -3/-3 -2/-2 -1/-1\n"
-      "v 5 5 5\nvt 0.5 0.5\n"
-      "f -4/-1 -1/-2 -2/-3\n");
+  hf::Mesh m =
+      obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+          "f -3/-3 -2/-2 -1/-1\n"
+          "v 5 5 5\nvt 0.5 0.5\n"
+          "f -4/-1 -1/-2 -2/-3\n");
   REQUIRE(m.num_faces() == 2);
   CHECK(m.F.row(0) == Eigen::RowVector3i(0, 1, 2));
   CHECK(m.FUV.row(0) == Eigen::RowVector3i(0, 1, 2));
@@ -81,17 +80,17 @@ TEST_CASE("obj: resolves negative indices relative to the current line", "[obj]"
 }
 
 TEST_CASE("obj: accepts v//vn and v/vt/vn and ignores groups, smoothing, materials", "[obj]") {
-  hf::Mesh a = obj(
-      "o head\ng skin\ns 1\nusemtl m\n"
-      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n"
-      "f 1//1 2//1 3//1\n");
+  hf::Mesh a =
+      obj("o head\ng skin\ns 1\nusemtl m\n"
+          "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n"
+          "f 1//1 2//1 3//1\n");
   REQUIRE(a.num_faces() == 1);
   CHECK_FALSE(a.has_uv());
   CHECK(a.UV.rows() == 0);
 
-  hf::Mesh b = obj(
-      "v 0 0 0 1.0\nv 1 0 0\nv 0 1 0 0.5 0.5 0.5\nvt 0 0\nvt 1 0\nvt 0 1 0\nvn 0 0 1\n"
-      "f 1/3/1 2/2/1 3/1/1   # trailing comment\n");
+  hf::Mesh b =
+      obj("v 0 0 0 1.0\nv 1 0 0\nv 0 1 0 0.5 0.5 0.5\nvt 0 0\nvt 1 0\nvt 0 1 0\nvn 0 0 1\n"
+          "f 1/3/1 2/2/1 3/1/1   # trailing comment\n");
   REQUIRE(b.num_faces() == 1);
   REQUIRE(b.has_uv());
   CHECK(b.FUV.row(0) == Eigen::RowVector3i(2, 1, 0));
@@ -181,7 +180,8 @@ TEST_CASE("obj: write_obj then read_obj round-trips exactly", "[obj]") {
 TEST_CASE("obj: read_mtl_map_kd skips texture options and resolves against the .mtl folder",
           "[obj]") {
   hf::test::TempDir dir("mtl");
-  dir.write("a.mtl", "newmtl x\nKd 1 1 1\n  map_Kd -o 0 0 0 -s 1 1 1 -clamp on tex\\skin 1.png\r\n");
+  dir.write("a.mtl",
+            "newmtl x\nKd 1 1 1\n  map_Kd -o 0 0 0 -s 1 1 1 -clamp on tex\\skin 1.png\r\n");
   CHECK(hf::read_mtl_map_kd(dir / "a.mtl") == dir / "tex/skin 1.png");
   dir.write("b.mtl", "newmtl x\nKd 1 1 1\n");
   CHECK(hf::read_mtl_map_kd(dir / "b.mtl").empty());

@@ -1,7 +1,6 @@
 // PLY reader and writer: golden files in all three encodings and malformed cases.
-#include <catch2/catch.hpp>
-
 #include <bit>
+#include <catch2/catch.hpp>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -41,7 +40,8 @@ std::string ply_error(const std::string& bytes) {
 // per-vertex texture_u/texture_v as float, faces with uint counts and ushort
 // indices, then an extra element.
 std::string binary_golden(bool big) {
-  std::string h = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+  std::string h = std::string("ply\nformat ") +
+                  (big ? "binary_big_endian" : "binary_little_endian") +
                   " 1.0\ncomment golden\nelement vertex 4\nproperty double x\nproperty double y\n"
                   "property double z\nproperty uchar quality\nproperty list uchar short junk\n"
                   "property float texture_u\nproperty float texture_v\n"
@@ -55,7 +55,12 @@ std::string binary_golden(bool big) {
     b.put<uint8_t>(2).put<int16_t>(-3).put<int16_t>(4);
     b.put(uv[i][0]).put(uv[i][1]);
   }
-  b.put<uint32_t>(4).put<uint16_t>(0).put<uint16_t>(1).put<uint16_t>(2).put<uint16_t>(3).put<int32_t>(9);
+  b.put<uint32_t>(4)
+      .put<uint16_t>(0)
+      .put<uint16_t>(1)
+      .put<uint16_t>(2)
+      .put<uint16_t>(3)
+      .put<int32_t>(9);
   b.put<uint32_t>(3).put<uint16_t>(3).put<uint16_t>(2).put<uint16_t>(1).put<int32_t>(-9);
   b.put<int32_t>(2).put(1.f).put(2.f);
   return b.s;
@@ -107,10 +112,11 @@ TEST_CASE("ply: reads binary little and big endian with any types exactly", "[pl
 }
 
 TEST_CASE("ply: per-face texcoord lists give per-corner uv", "[ply]") {
-  Bytes b{false,
-          "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
-          "property float y\nproperty float z\nelement face 1\n"
-          "property list uchar double texcoord\nproperty list uchar int vertex_indices\nend_header\n"};
+  Bytes b{
+      false,
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar double texcoord\nproperty list uchar int vertex_indices\nend_header\n"};
   for (int i = 0; i < 3; ++i) b.put(float(i)).put(float(2 * i)).put(0.f);
   b.put<uint8_t>(6).put(0.1).put(0.2).put(0.3).put(0.4).put(0.5).put(0.6);
   b.put<uint8_t>(3).put<int32_t>(2).put<int32_t>(0).put<int32_t>(1);
@@ -137,8 +143,8 @@ TEST_CASE("ply: every encoding round-trips a mesh exactly", "[ply]") {
       m.FUV(i, c) = static_cast<int>(rng() % 40);
     }
   hf::test::TempDir dir("ply");
-  for (auto f : {hf::PlyFormat::Ascii, hf::PlyFormat::BinaryLittleEndian,
-                 hf::PlyFormat::BinaryBigEndian}) {
+  for (auto f :
+       {hf::PlyFormat::Ascii, hf::PlyFormat::BinaryLittleEndian, hf::PlyFormat::BinaryBigEndian}) {
     hf::write_ply(dir / "m.ply", m, f);
     hf::Mesh r = hf::read_mesh(dir / "m.ply");
     CHECK(r.V == m.V);
@@ -167,12 +173,16 @@ TEST_CASE("ply: malformed input names the file, the line or element, and the pro
   CHECK(hf::parse_ply(head + verts + "3 0 1 2\n", "ok.ply").num_faces() == 1);
   // Truncated ascii: a short line and a missing line.
   CHECK_THAT(ply_error(head + "0 0 0\n1 0\n"), Contains("bad.ply:11:") && Contains("vertex 1"));
-  CHECK_THAT(ply_error(head + verts), Contains("bad.ply:13:") && Contains("face 0") && Contains("ends early"));
-  CHECK_THAT(ply_error(head + verts + "3 0 1\n"), Contains("bad.ply:13:") && Contains("fewer values"));
-  CHECK_THAT(ply_error(head + verts + "3 0 1 2 7\n"), Contains("bad.ply:13:") && Contains("more values"));
+  CHECK_THAT(ply_error(head + verts),
+             Contains("bad.ply:13:") && Contains("face 0") && Contains("ends early"));
+  CHECK_THAT(ply_error(head + verts + "3 0 1\n"),
+             Contains("bad.ply:13:") && Contains("fewer values"));
+  CHECK_THAT(ply_error(head + verts + "3 0 1 2 7\n"),
+             Contains("bad.ply:13:") && Contains("more values"));
   CHECK_THAT(ply_error(head + verts + "3 0 1 3\n"),
              Contains("bad.ply:13:") && Contains("vertex 3") && Contains("3 vertices"));
-  CHECK_THAT(ply_error(head + verts + "2 0 1\n"), Contains("bad.ply:13:") && Contains("at least 3"));
+  CHECK_THAT(ply_error(head + verts + "2 0 1\n"),
+             Contains("bad.ply:13:") && Contains("at least 3"));
   CHECK_THAT(ply_error(head + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
              Contains("bad.ply:11:") && Contains("vertex 1") && Contains("NaN"));
   CHECK_THAT(ply_error(head + "0 0 0\n1 x 0\n"), Contains("bad.ply:11:") && Contains("'x'"));
@@ -180,29 +190,34 @@ TEST_CASE("ply: malformed input names the file, the line or element, and the pro
   CHECK_THAT(ply_error("plx\n"), Contains("bad.ply:1:") && Contains("not a PLY"));
   CHECK_THAT(ply_error("ply\nformat ascii 1.0\nelement vertex 3\n"),
              Contains("bad.ply:4:") && Contains("end_header"));
-  CHECK_THAT(ply_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n0\n"),
-             Contains("bad.ply") && Contains("'y'"));
-  CHECK_THAT(ply_error("ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\n"),
-             Contains("bad.ply:4:") && Contains("integers"));
+  CHECK_THAT(
+      ply_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n0\n"),
+      Contains("bad.ply") && Contains("'y'"));
+  CHECK_THAT(
+      ply_error("ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\n"),
+      Contains("bad.ply:4:") && Contains("integers"));
   CHECK_THAT(ply_error("ply\nformat ascii 1.0\nelement vertex -1\n"), Contains("bad.ply:3:"));
   CHECK_THAT(ply_error("ply\nformat binary 1.0\n"), Contains("bad.ply:2:") && Contains("binary"));
 
   // Truncated binary: the message names the element that is cut.
   const std::string full = binary_golden(false);
   const size_t body = full.find("end_header\n") + 11;
-  CHECK_THAT(ply_error(full.substr(0, body + 40)), Contains("bad.ply") && Contains("vertex 1") &&
-                                                       Contains("ends early"));
-  CHECK_THAT(ply_error(full.substr(0, full.size() - 2)), Contains("extra 0") && Contains("ends early"));
+  CHECK_THAT(ply_error(full.substr(0, body + 40)),
+             Contains("bad.ply") && Contains("vertex 1") && Contains("ends early"));
+  CHECK_THAT(ply_error(full.substr(0, full.size() - 2)),
+             Contains("extra 0") && Contains("ends early"));
   std::string big_index = full;
   // First face's second index (ushort) set to 4: out of range.
   const size_t face0 = body + 4 * (3 * 8 + 1 + 1 + 4 + 8);
   big_index[face0 + 4 + 2] = 4;
-  CHECK_THAT(ply_error(big_index), Contains("face 0") && Contains("vertex 4") && Contains("4 vertices"));
+  CHECK_THAT(ply_error(big_index),
+             Contains("face 0") && Contains("vertex 4") && Contains("4 vertices"));
   // texcoord with the wrong number of values.
-  Bytes b{false,
-          "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
-          "property float y\nproperty float z\nelement face 1\n"
-          "property list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"};
+  Bytes b{
+      false,
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"};
   for (int i = 0; i < 9; ++i) b.put(0.f);
   b.put<uint8_t>(3).put<int32_t>(0).put<int32_t>(1).put<int32_t>(2).put<uint8_t>(4);
   for (int i = 0; i < 4; ++i) b.put(0.5f);

@@ -1,16 +1,15 @@
 // ScanFolder: a small folder written by hand, and every way it can be wrong.
-#include <catch2/catch.hpp>
+#include "model/scan/scan_folder.h"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <functional>
 #include <numbers>
-
 #include <opencv2/core.hpp>
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/scan/mesh_io.h"
-#include "model/scan/scan_folder.h"
 #include "tests/helpers.h"
 
 using Catch::Matchers::Contains;
@@ -44,7 +43,9 @@ hf::Mesh patch(const hf::Cylinder& cyl, float y0, float y1, float shift = 0.f) {
   return m;
 }
 
-cv::Mat image(int w, int h, int value = 128) { return cv::Mat(h, w, CV_8UC3, cv::Scalar(value, 60, 200)); }
+cv::Mat image(int w, int h, int value = 128) {
+  return cv::Mat(h, w, CV_8UC3, cv::Scalar(value, 60, 200));
+}
 
 std::string error_of(const std::function<void()>& fn) {
   try {
@@ -156,7 +157,8 @@ TEST_CASE("scan folder: reads sequence.json, landmarks and the mask", "[scan_fol
   CHECK(p.landmarks()->landmarks.size() == 2);
 }
 
-TEST_CASE("scan folder: a frame without vt gets cylindrical uv from its positions", "[scan_folder]") {
+TEST_CASE("scan folder: a frame without vt gets cylindrical uv from its positions",
+          "[scan_folder]") {
   Folder f;
   hf::Mesh plain = f.meshes[1];
   plain.UV.resize(0, 2);
@@ -178,7 +180,8 @@ TEST_CASE("scan folder: malformed folders give errors naming the file and the pr
           "[scan_folder]") {
   SECTION("not a folder, no frames, a number used twice") {
     hf::test::TempDir empty("empty");
-    CHECK_THAT(error_of([&] { hf::ScanFolder s(empty / "nope"); }), Contains("nope") && Contains("not a folder"));
+    CHECK_THAT(error_of([&] { hf::ScanFolder s(empty / "nope"); }),
+               Contains("nope") && Contains("not a folder"));
     CHECK_THAT(error_of([&] { hf::ScanFolder s(empty.path()); }), Contains("no frames"));
     Folder f;
     hf::write_obj(f.dir / "frame_0010.obj", f.meshes[0]);
@@ -197,41 +200,48 @@ TEST_CASE("scan folder: malformed folders give errors naming the file and the pr
     Folder f;
     f.dir.write("frame_0001.jpg", "not a jpeg");
     hf::ScanFolder s(f.dir.path());
-    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.jpg") && Contains("cannot read"));
+    CHECK_THAT(error_of([&] { s.read_frame(1); }),
+               Contains("frame_0001.jpg") && Contains("cannot read"));
   }
   SECTION("truncated file, NaN coordinates and empty mesh in a frame name the file and line") {
     Folder f;
     hf::ScanFolder s(f.dir.path());
     std::string text = hf::read_file(f.dir / "frame_0001.obj");
     hf::write_file_atomic(f.dir / "frame_0001.obj", text.substr(0, text.size() - 4));
-    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj:") && Contains("corner"));
-    hf::write_file_atomic(f.dir / "frame_0001.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nvt 0 0\nf 1/1 2/1 3/1\n");
-    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj:3:") && Contains("NaN"));
+    CHECK_THAT(error_of([&] { s.read_frame(1); }),
+               Contains("frame_0001.obj:") && Contains("corner"));
+    hf::write_file_atomic(f.dir / "frame_0001.obj",
+                          "v 0 0 0\nv 1 0 0\nv nan 1 0\nvt 0 0\nf 1/1 2/1 3/1\n");
+    CHECK_THAT(error_of([&] { s.read_frame(1); }),
+               Contains("frame_0001.obj:3:") && Contains("NaN"));
     hf::write_file_atomic(f.dir / "frame_0001.obj", "# nothing\nv 0 0 0\n");
-    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj") && Contains("frame 1") &&
-                                                       Contains("empty mesh"));
+    CHECK_THAT(error_of([&] { s.read_frame(1); }),
+               Contains("frame_0001.obj") && Contains("frame 1") && Contains("empty mesh"));
     hf::write_file_atomic(f.dir / "frame_0001.obj", "v 0 0 0\nv 1 0 0\nv 0 1e7 0\nf 1 2 3\n");
-    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj") && Contains("frame 1") &&
-                                                       Contains("millimetres"));
+    CHECK_THAT(error_of([&] { s.read_frame(1); }),
+               Contains("frame_0001.obj") && Contains("frame 1") && Contains("millimetres"));
     std::string ply = hf::read_file(f.dir / "scan_2.ply");
     hf::write_file_atomic(f.dir / "scan_2.ply", ply.substr(0, ply.size() - 10));
-    CHECK_THAT(error_of([&] { s.read_frame(2); }), Contains("scan_2.ply") && Contains("face 31") &&
-                                                       Contains("ends early"));
+    CHECK_THAT(error_of([&] { s.read_frame(2); }),
+               Contains("scan_2.ply") && Contains("face 31") && Contains("ends early"));
   }
   SECTION("a frame removed after the folder was opened names the file") {
     Folder f;
     hf::ScanFolder s(f.dir.path());
     fs::remove(f.dir / "frame_0001.obj");
-    CHECK_THAT(error_of([&] { s.read_frame(1); }), Contains("frame_0001.obj") && Contains("exists"));
+    CHECK_THAT(error_of([&] { s.read_frame(1); }),
+               Contains("frame_0001.obj") && Contains("exists"));
     fs::remove(f.dir / "frame_10.png");
-    CHECK_THAT(error_of([&] { s.read_texture(3); }), Contains("frame_10.png") && Contains("does not exist"));
+    CHECK_THAT(error_of([&] { s.read_texture(3); }),
+               Contains("frame_10.png") && Contains("does not exist"));
   }
   SECTION("a texture of another size than frame 0's names the frame") {
     Folder f;
     hf::write_image_atomic(f.dir / "frame_10.png", image(16, 16));
     hf::ScanFolder s(f.dir.path());
-    CHECK_THAT(error_of([&] { s.read_frame(3); }),
-               Contains("frame_10.png") && Contains("frame 3") && Contains("16 x 16") && Contains("32 x 16"));
+    CHECK_THAT(error_of([&] { s.read_frame(3); }), Contains("frame_10.png") &&
+                                                       Contains("frame 3") && Contains("16 x 16") &&
+                                                       Contains("32 x 16"));
   }
   SECTION("bad sequence.json fields name the file and the field") {
     Folder f;

@@ -1,26 +1,25 @@
 // The synthetic 4D scanner's truth holds: ground-truth points lie on the clean
 // surface and project to their pixels, the skin moves with the texture, every
 // frame is triangulated afresh with holes and noise, and a seed fixes the files.
-#include <catch2/catch.hpp>
+#include "model/synth/synth.h"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <numeric>
-#include <optional>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <vector>
 
 #include "model/core/atomic_file.h"
 #include "model/core/cylinder.h"
 #include "model/scan/ground_truth.h"
-#include "model/scan/scan_folder.h"
 #include "model/scan/mesh_io.h"
-#include "model/synth/synth.h"
+#include "model/scan/scan_folder.h"
 #include "tests/helpers.h"
 
 namespace fs = std::filesystem;
@@ -58,7 +57,8 @@ hf::Cylinder read_cylinder(const fs::path& dir) {
 }
 
 // Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
-Vector3f closest_on_triangle(const Vector3f& p, const Vector3f& a, const Vector3f& b, const Vector3f& c) {
+Vector3f closest_on_triangle(const Vector3f& p, const Vector3f& a, const Vector3f& b,
+                             const Vector3f& c) {
   Vector3f ab = b - a, ac = c - a, ap = p - a;
   float d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -73,7 +73,8 @@ Vector3f closest_on_triangle(const Vector3f& p, const Vector3f& a, const Vector3
   float vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
   float va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
   float denom = 1.f / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -186,7 +187,8 @@ TEST_CASE("synth: writes a complete scan folder with ground truth", "[synth]") {
   }
 }
 
-TEST_CASE("synth: ground-truth points lie on the clean surface and project to their pixels", "[synth]") {
+TEST_CASE("synth: ground-truth points lie on the clean surface and project to their pixels",
+          "[synth]") {
   const fs::path& dir = hf::test::small_synth_sequence();
   Truth t = read_truth(dir);
   hf::Cylinder cyl = read_cylinder(dir);
@@ -205,8 +207,10 @@ TEST_CASE("synth: ground-truth points lie on the clean surface and project to th
       // corner points: between the lips, not on either (in the opening when
       // the jaw is open).
       const bool commissure = t.names[p].rfind("mouth_", 0) == 0;
-      if (commissure) CHECK(dist(x) < 10.0f);
-      else CHECK(dist(x) < 0.01f);
+      if (commissure)
+        CHECK(dist(x) < 10.0f);
+      else
+        CHECK(dist(x) < 0.01f);
       Vector2f px = cyl.pixel(x, 256, 256);
       CHECK((px - *t.uv[f][p]).norm() < 0.5f);
       ++checked;
@@ -226,14 +230,17 @@ TEST_CASE("synth: the skin moves with the texture", "[synth]") {
   // the teeth show once the lips part) change by more than the skin's motion.
   cv::Mat mouth = cv::imread((dir / "mask.png").string(), cv::IMREAD_GRAYSCALE), near_mouth;
   REQUIRE(!mouth.empty());
-  cv::dilate(mouth, near_mouth, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(patch + 4, patch + 4)));
+  cv::dilate(mouth, near_mouth,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(patch + 4, patch + 4)));
   for (int f = 1; f < 6; ++f) {
     cv::Mat fk = gray(dir / frame_file(f, ".png"));
     std::vector<double> scores, shifted;
     for (size_t p = 0; p < t.names.size(); ++p) {
       if (!t.uv[0][p] || !t.uv[f][p]) continue;
       const cv::Point q0(static_cast<int>(t.uv[0][p]->x()), static_cast<int>(t.uv[0][p]->y()));
-      if (cv::Rect(0, 0, near_mouth.cols, near_mouth.rows).contains(q0) && near_mouth.at<uchar>(q0) > 0) continue;
+      if (cv::Rect(0, 0, near_mouth.cols, near_mouth.rows).contains(q0) &&
+          near_mouth.at<uchar>(q0) > 0)
+        continue;
       scores.push_back(ncc(f0, *t.uv[0][p], fk, *t.uv[f][p], patch));
       // Control: the same patch 5 px off its truth must match clearly worse.
       shifted.push_back(ncc(f0, *t.uv[0][p], fk, *t.uv[f][p] + Vector2f(5.f, 0.f), patch));
@@ -245,7 +252,8 @@ TEST_CASE("synth: the skin moves with the texture", "[synth]") {
     double low = sorted[sorted.size() / 10];  // 10th percentile
     double above = std::count_if(scores.begin(), scores.end(), [](double s) { return s >= 0.8; }) /
                    static_cast<double>(scores.size());
-    INFO("frame " << f << ": median NCC " << median << ", 10th percentile " << low << ", >= 0.8: " << above);
+    INFO("frame " << f << ": median NCC " << median << ", 10th percentile " << low
+                  << ", >= 0.8: " << above);
     CHECK(median > 0.95);
     CHECK(above > 0.95);
     std::sort(shifted.begin(), shifted.end());
@@ -301,7 +309,8 @@ TEST_CASE("synth: scans have the scanner's noise and holes", "[synth]") {
   auto nearest_scan_vertex = [&](int f, const Vector3f& p) {
     hf::Mesh scan = hf::read_obj(dir / frame_file(f, ".obj")).mesh;
     float best = 1e30f;
-    for (int i = 0; i < scan.num_vertices(); ++i) best = std::min(best, (scan.V.row(i).transpose() - p).norm());
+    for (int i = 0; i < scan.num_vertices(); ++i)
+      best = std::min(best, (scan.V.row(i).transpose() - p).norm());
     return best;
   };
   for (const char* eye : {"right", "left"}) {
@@ -330,8 +339,9 @@ TEST_CASE("synth: the same seed writes the same files, another seed others", "[s
   hf::synth::generate(b.path(), o);
   o.seed = 8;
   hf::synth::generate(c.path(), o);
-  for (const char* name : {"frame_0000.obj", "frame_0001.obj", "frame_0001.png", "landmarks.json",
-                           "mask.png", "ground_truth/points.json", "ground_truth/frame_0001_clean.obj"})
+  for (const char* name :
+       {"frame_0000.obj", "frame_0001.obj", "frame_0001.png", "landmarks.json", "mask.png",
+        "ground_truth/points.json", "ground_truth/frame_0001_clean.obj"})
     CHECK(hf::read_file(a / name) == hf::read_file(b / name));
   CHECK(hf::read_file(a / "frame_0001.obj") != hf::read_file(c / "frame_0001.obj"));
   CHECK(hf::read_file(a / "frame_0001.png") != hf::read_file(c / "frame_0001.png"));

@@ -3,12 +3,11 @@
 // test on a generated sequence and bench_track. Tracks and truth points are
 // matched by index (track i was seeded at truth point i), never by nearest
 // neighbour.
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "model/scan/ground_truth.h"
 #include "model/track/tracks.h"
@@ -17,7 +16,7 @@ namespace hf::track::testing {
 
 // Per-track true errors, px, over the frames where the truth point is visible.
 struct TrackTruth {
-  std::vector<float> err;   // one per visible frame
+  std::vector<float> err;  // one per visible frame
   bool always_visible = true;
   float max_err() const { return err.empty() ? 0.0f : *std::max_element(err.begin(), err.end()); }
 };

@@ -1,7 +1,6 @@
 #include "model/track/hand.h"
 
 #include <algorithm>
-
 #include <catch2/catch.hpp>
 
 #include "tests/model/track/synthetic_warp.h"
@@ -43,7 +42,8 @@ TEST_CASE("hand tracker: every warp model follows a rotating, zooming texture", 
     auto pass = track_hand_pass(s, pts, 0, 7, o);
     float worst = 0;
     for (size_t i = 0; i < pts.size(); ++i)
-      for (int f = 0; f < 8; ++f) worst = std::max(worst, (pass[i].px[f] - seq.apply(f, pts[i])).norm());
+      for (int f = 0; f < 8; ++f)
+        worst = std::max(worst, (pass[i].px[f] - seq.apply(f, pts[i])).norm());
     INFO("warp " << static_cast<int>(w));
     CHECK(worst < (w == HandWarp::Translation ? 1.0f : 0.5f));
   }
@@ -81,8 +81,10 @@ TEST_CASE("hand tracker: a corner of a dark seam that opens stays midway between
           im.at<uchar>(y, x) = 25;  // the seam / the opening
           continue;
         }
-        if (mouth) src = static_cast<int>(std::lround(dy > 0 ? y - f : y + f));
-        else src = static_cast<int>(std::lround(80.0f + dy * 40.0f / (40.0f + f)));
+        if (mouth)
+          src = static_cast<int>(std::lround(dy > 0 ? y - f : y + f));
+        else
+          src = static_cast<int>(std::lround(80.0f + dy * 40.0f / (40.0f + f)));
         im.at<uchar>(y, x) = tex.at<uchar>(std::clamp(src, 0, 199) + 20, x + 20);
       }
     frames.push_back(im);

@@ -1,9 +1,8 @@
 #include "model/track/ncc.h"
 
 #include <algorithm>
-#include <optional>
-
 #include <catch2/catch.hpp>
+#include <optional>
 
 #include "tests/model/track/synthetic_warp.h"
 
@@ -52,11 +51,13 @@ TEST_CASE("ncc tracker: follows a translating, rotating, scaling texture", "[tra
     RoundTrip rt = track_round_trip(s, pts, p);
     std::vector<double> err;
     for (size_t i = 0; i < pts.size(); ++i)
-      for (int f = 0; f < 12; ++f) err.push_back((rt.forward[i].px[f] - seq.apply(f, pts[i])).norm());
+      for (int f = 0; f < 12; ++f)
+        err.push_back((rt.forward[i].px[f] - seq.apply(f, pts[i])).norm());
     INFO("policy " << to_string(pol));
     CHECK(median(err) < 0.25);
     CHECK(*std::max_element(err.begin(), err.end()) < 1.5);
-    CHECK(median(std::vector<double>(rt.round_trip_error.begin(), rt.round_trip_error.end())) < 0.3);
+    CHECK(median(std::vector<double>(rt.round_trip_error.begin(), rt.round_trip_error.end())) <
+          0.3);
   }
 }
 
@@ -95,7 +96,8 @@ TEST_CASE("affine refinement: registers a sheared, stretched patch that NCC matc
     cv::getRectSubPix(base, cv::Size(15, 15), cv::Point2f(p.x(), p.y()), templ, CV_32F);
     const Eigen::Vector2f truth = apply(p);
     float s = 0;
-    const Eigen::Vector2f q = register_template(f1, templ, truth + Eigen::Vector2f(0.6f, -0.5f), 3, &s);
+    const Eigen::Vector2f q =
+        register_template(f1, templ, truth + Eigen::Vector2f(0.6f, -0.5f), 3, &s);
     err_ncc.push_back((q - truth).norm());
     std::optional<Eigen::Vector2f> r = register_affine(base, p, f1, q);
     REQUIRE(r);
@@ -113,14 +115,17 @@ TEST_CASE("affine refinement: registers a sheared, stretched patch that NCC matc
   CHECK_FALSE(register_affine(flat, {32.0f, 32.0f}, flat, {32.0f, 32.0f}));
   cv::Mat stripes(64, 64, CV_8UC1);
   for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 64; ++x) stripes.at<uchar>(y, x) = static_cast<uchar>(128 + 100 * std::sin(0.5 * x));
+    for (int x = 0; x < 64; ++x)
+      stripes.at<uchar>(y, x) = static_cast<uchar>(128 + 100 * std::sin(0.5 * x));
   CHECK_FALSE(register_affine(stripes, {32.0f, 32.0f}, stripes, {32.0f, 32.0f}));
-  CHECK_FALSE(register_affine(base, {80.0f, 80.0f}, f1, apply({80.0f, 80.0f}) + Eigen::Vector2f(1.5f, 0.0f), 15, 0.5f));
+  CHECK_FALSE(register_affine(base, {80.0f, 80.0f}, f1,
+                              apply({80.0f, 80.0f}) + Eigen::Vector2f(1.5f, 0.0f), 15, 0.5f));
 }
 
-TEST_CASE("round trip: the affine refinement removes the bias a stretching texture gives both passes, "
-          "and the warp error flags it",
-          "[track][ncc]") {
+TEST_CASE(
+    "round trip: the affine refinement removes the bias a stretching texture gives both passes, "
+    "and the warp error flags it",
+    "[track][ncc]") {
   cv::Mat base = random_texture(160, 21);
   auto seq = testing::stretch_sequence(base, 12, {80.0f, 80.0f}, 1.0f);
   Sequence s(seq.frames, 3);
@@ -138,7 +143,8 @@ TEST_CASE("round trip: the affine refinement removes the bias a stretching textu
   RoundTrip refined = track_round_trip(s, pts, p);
   auto true_err = [&](const RoundTrip& rt, size_t i) {
     double m = 0;
-    for (int f = 0; f < 12; ++f) m = std::max(m, double((rt.forward[i].px[f] - seq.truth(f, pts[i])).norm()));
+    for (int f = 0; f < 12; ++f)
+      m = std::max(m, double((rt.forward[i].px[f] - seq.truth(f, pts[i])).norm()));
     return m;
   };
   std::vector<double> e_plain, e_refined, fb_plain, warp_band, warp_calm;
@@ -157,15 +163,17 @@ TEST_CASE("round trip: the affine refinement removes the bias a stretching textu
                                    << median(fb_plain) << ", warp error band " << median(warp_band)
                                    << " calm " << median(warp_calm));
   CHECK(median(e_refined) < 0.6 * median(e_plain));
-  CHECK(median(fb_plain) < 0.5 * median(e_plain));         // the round trip misses the shared bias
-  CHECK(median(warp_band) > 0.5 * median(e_plain));        // the warp error sees it
+  CHECK(median(fb_plain) < 0.5 * median(e_plain));   // the round trip misses the shared bias
+  CHECK(median(warp_band) > 0.5 * median(e_plain));  // the warp error sees it
   CHECK(median(warp_band) > 3.0 * median(warp_calm));
   CHECK(refined.warp_error.size() == pts.size());
   CHECK(plain.warp_error == std::vector<float>(pts.size(), 0.0f));
 }
 
-TEST_CASE("motion prior: the dense flow carries points that move farther between frames than the search reaches",
-          "[track][ncc][motion]") {
+TEST_CASE(
+    "motion prior: the dense flow carries points that move farther between frames than the search "
+    "reaches",
+    "[track][ncc][motion]") {
   cv::Mat base = random_texture(320, 11);
   // 17 px a frame: beyond what 2 levels with radius 2 reach (4 px a search,
   // three re-centred searches: 12 px) from the previous position.
@@ -179,7 +187,8 @@ TEST_CASE("motion prior: the dense flow carries points that move farther between
     RoundTrip rt = track_round_trip(s, pts, p);
     std::vector<double> err;
     for (size_t i = 0; i < pts.size(); ++i)
-      for (int f = 0; f < 6; ++f) err.push_back((rt.forward[i].px[f] - seq.apply(f, pts[i])).norm());
+      for (int f = 0; f < 6; ++f)
+        err.push_back((rt.forward[i].px[f] - seq.apply(f, pts[i])).norm());
     return err;
   };
   const Eigen::Vector2f q(100.f, 150.f);

@@ -39,7 +39,8 @@ TEST_CASE("thinning: keeps the must-keep points and spreads the rest", "[track][
   // A dense cluster at the corner and a sparse grid elsewhere.
   for (int i = 0; i < 200; ++i) pts.emplace_back(5.0f + (i % 20) * 0.5f, 5.0f + (i / 20) * 0.5f);
   cv::RNG rng(3);
-  for (int i = 0; i < 300; ++i) pts.emplace_back(rng.uniform(20.0f, 220.0f), rng.uniform(20.0f, 220.0f));
+  for (int i = 0; i < 300; ++i)
+    pts.emplace_back(rng.uniform(20.0f, 220.0f), rng.uniform(20.0f, 220.0f));
   for (size_t i = 0; i < pts.size(); ++i) prio.push_back(static_cast<float>(i % 7));
   std::vector<int> keep{3, 250};
   float min_d = 1e9f;

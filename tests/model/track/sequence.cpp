@@ -3,13 +3,12 @@
 // every track is seeded at a truth point's frame-0 position and compared
 // with that same point in every frame where it is visible. The full-size
 // figures (60 frames at 512^2) are in bench_track.
-#include <regex>
+#include <sys/wait.h>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-
-#include <sys/wait.h>
+#include <regex>
 
 #include "model/core/atomic_file.h"
 #include "model/scan/ground_truth.h"
@@ -56,8 +55,9 @@ Generated& generated() {
 
 }  // namespace
 
-TEST_CASE("tracking a generated sequence: survivors follow the truth, the round trip predicts errors",
-          "[track][sequence]") {
+TEST_CASE(
+    "tracking a generated sequence: survivors follow the truth, the round trip predicts errors",
+    "[track][sequence]") {
   Generated& g = generated();
   hf::ScanFolder folder(g.dir.path());
   ScanTrackingInput in = read_for_tracking(folder);
@@ -80,14 +80,16 @@ TEST_CASE("tracking a generated sequence: survivors follow the truth, the round 
   std::vector<Track> autos(r.candidates.tracks.begin() + g.named.size(), r.candidates.tracks.end());
   testing::AutoScore s =
       testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.error; });
-  const double auc_fb =
-      testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.fb_error; }).auc;
-  const double auc_warp =
-      testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) { return t.warp_error; }).auc;
+  const double auc_fb = testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) {
+                          return t.fb_error;
+                        }).auc;
+  const double auc_warp = testing::score_auto(autos, g.gt, g.material_index, [](const Track& t) {
+                            return t.warp_error;
+                          }).auc;
   INFO("kept " << s.kept << "/" << s.candidates << ", survival " << s.survival() << ", median "
                << s.median << ", p95 " << s.p95 << ", AUC " << s.auc << " (" << s.positives
-               << " bad), AUC of the forward-backward error alone " << auc_fb << ", of the warp error alone "
-               << auc_warp);
+               << " bad), AUC of the forward-backward error alone " << auc_fb
+               << ", of the warp error alone " << auc_warp);
   // Measured (seed 31, 256^2, affine refinement): median 0.077, p95 0.37,
   // survival 0.86, AUC 0.977 of the error (max of forward-backward and warp
   // error), 0.955 of the forward-backward error alone, 0.975 of the warp

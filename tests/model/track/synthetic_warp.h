@@ -1,13 +1,12 @@
 #pragma once
 // Synthetic image sequences with known motion, for testing the trackers on
 // images alone: a smooth random texture warped by a known affine map per frame.
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
-#include <vector>
-
-#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace hf::track::testing {
 

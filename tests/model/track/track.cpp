@@ -1,7 +1,6 @@
 #include "model/track/track.h"
 
 #include <algorithm>
-
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -73,7 +72,8 @@ TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, 
   CHECK(r.tracks.tracks[0].kind == LandmarkKind::Hand);
   for (int f = 0; f < 8; ++f)
     CHECK((r.tracks.tracks[0].px[f] - seq.apply(f, {70.0f, 60.0f})).norm() < 0.5f);
-  for (size_t i = 2; i < r.tracks.tracks.size(); ++i) CHECK(r.tracks.tracks[i].status == TrackStatus::Kept);
+  for (size_t i = 2; i < r.tracks.tracks.size(); ++i)
+    CHECK(r.tracks.tracks[i].status == TrackStatus::Kept);
 
   // The file round-trips.
   Tracks back = parse_tracks_json(tracks_to_json(r.tracks), "t.json");
@@ -110,7 +110,8 @@ TEST_CASE("tracking stage: given candidates are tracked as given, bad input is r
   CHECK(r.report.chosen == o.params);
 
   in.candidates->push_back({"off", {200.0f, 10.0f}});
-  CHECK_THROWS_WITH(track_sequence(s, in, o), Catch::Contains("\"off\"") && Catch::Contains("outside"));
+  CHECK_THROWS_WITH(track_sequence(s, in, o),
+                    Catch::Contains("\"off\"") && Catch::Contains("outside"));
   TrackInput empty;
   empty.region = cv::Mat(128, 128, CV_8UC1, cv::Scalar(0));
   CHECK_THROWS_AS(track_sequence(s, empty, o), hf::Error);
@@ -134,14 +135,17 @@ TEST_CASE("face region: the texels not of the background colour, without specks"
   CHECK(cv::countNonZero(face_region(full)) == 64 * 64);
 }
 
-TEST_CASE("tracking stage: coverage re-seeds where every track was lost, and those move with their neighbours",
-          "[track][pipeline][coverage]") {
+TEST_CASE(
+    "tracking stage: coverage re-seeds where every track was lost, and those move with their "
+    "neighbours",
+    "[track][pipeline][coverage]") {
   cv::Mat base = testing::random_texture(192, 23);
   auto seq = testing::warp_sequence(base, 12, {1.0, 0.6}, 0.4, 1.0);
   // From frame 2 on, a band across the middle shows new texture every
   // frame: nothing seeded there can be tracked.
   cv::Rect band(30, 76, 130, 40);
-  for (int f = 2; f < 12; ++f) testing::random_texture(192, 90 + f)(band).copyTo(seq.frames[f](band));
+  for (int f = 2; f < 12; ++f)
+    testing::random_texture(192, 90 + f)(band).copyTo(seq.frames[f](band));
   Sequence s(seq.frames, 5);
   TrackInput in;
   in.region = cv::Mat(192, 192, CV_8UC1, cv::Scalar(0));
@@ -155,7 +159,8 @@ TEST_CASE("tracking stage: coverage re-seeds where every track was lost, and tho
   // Every texel of the region (eroded as the seeding erodes it) is within
   // reach of a final landmark on frame 0.
   cv::Mat seeds(192, 192, CV_8UC1, cv::Scalar(255)), dist;
-  for (const Track& t : r.tracks.tracks) cv::circle(seeds, cv::Point(cvRound(t.px[0].x()), cvRound(t.px[0].y())), 0, 0, -1);
+  for (const Track& t : r.tracks.tracks)
+    cv::circle(seeds, cv::Point(cvRound(t.px[0].x()), cvRound(t.px[0].y())), 0, 0, -1);
   cv::distanceTransform(seeds, dist, cv::DIST_L2, 3);
   cv::Mat inner;
   cv::erode(in.region, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(25, 25)));
@@ -170,14 +175,16 @@ TEST_CASE("tracking stage: coverage re-seeds where every track was lost, and tho
   for (const Track& t : r.tracks.tracks) {
     if (!inside.contains(cv::Point(cvRound(t.px[0].x()), cvRound(t.px[0].y())))) continue;
     ++in_band;
-    INFO(t.name << " at (" << t.px[0].x() << ", " << t.px[0].y() << "), error " << t.error << ", weak frames "
-                << t.weak_frames.size());
+    INFO(t.name << " at (" << t.px[0].x() << ", " << t.px[0].y() << "), error " << t.error
+                << ", weak frames " << t.weak_frames.size());
     CHECK(t.weak_frames.size() >= 8);  // its own match failed there; filled from the neighbours
     // As good as the neighbours it follows (those at the band's edges are
     // themselves up to 2 px off: half their patch sees the new texture).
     for (int f = 0; f < 12; ++f) {
       const float e = (t.px[f] - seq.apply(f, t.px[0])).norm();
-      INFO("frame " << f << (std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), f) ? " weak" : ""));
+      INFO("frame " << f
+                    << (std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), f) ? " weak"
+                                                                                          : ""));
       CHECK(e < 2.0f);
       filled_err.push_back(e);
     }

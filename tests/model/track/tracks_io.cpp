@@ -1,9 +1,8 @@
-#include "model/track/tracks.h"
-
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "model/core/error.h"
+#include "model/track/tracks.h"
 
 using namespace hf::track;
 
@@ -83,7 +82,8 @@ TEST_CASE("tracks file: writes and reads back every field", "[track][tracks_io]"
   CHECK(r.candidate_errors == std::vector<float>{0.25f, 3.5f, 0.125f});
   nlohmann::json j = nlohmann::json::parse(text);
   j["tracker"]["candidate_errors"][1] = -1;
-  CHECK_THROWS_WITH(parse_tracks_json(j.dump(), "t.json"), Catch::Contains("tracker.candidate_errors[1]"));
+  CHECK_THROWS_WITH(parse_tracks_json(j.dump(), "t.json"),
+                    Catch::Contains("tracker.candidate_errors[1]"));
 }
 
 TEST_CASE("tracks file: rejects malformed files with the key path", "[track][tracks_io]") {
@@ -171,8 +171,9 @@ TEST_CASE("tracks file: rejects malformed files with the key path", "[track][tra
   CHECK(r.tracks[0].locks.empty());
 }
 
-TEST_CASE("tracks file: reads files from before the warp check (scale_error, no warp_error or error)",
-          "[track][tracks_io]") {
+TEST_CASE(
+    "tracks file: reads files from before the warp check (scale_error, no warp_error or error)",
+    "[track][tracks_io]") {
   nlohmann::json j = nlohmann::json::parse(tracks_to_json(sample_tracks()));
   for (auto& l : j["landmarks"]) {
     l.erase("warp_error");
