@@ -1,12 +1,16 @@
 // heightface-cli eval: the model's evaluation curves, as a table and PNG plots.
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "app/cli/cli.h"
+#include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/export/truth_coverage.h"
 #include "model/pca/evaluate.h"
 #include "model/pca/model_io.h"
 #include "model/pca/oracle.h"
+#include "model/pca/plot.h"
 #include "model/pca/report.h"
 #include "model/pca/surface_eval.h"
 #include "model/scan/ground_truth.h"
@@ -37,10 +41,38 @@ const char* kHelp =
     "  --samples S     specificity samples per mode count (default 200)\n"
     "  --seed S        specificity's random seed (default 1)\n"
     "  --lod L         LOD level of the regenerated surfaces (default 8)\n"
-    "  --stride N      measure every N-th training frame against its surface (default 1)\n";
+    "  --stride N      measure every N-th training frame against its surface (default 1)\n"
+    "  --coverage-lod L  with ground_truth/points.json: every visible truth point of\n"
+    "                  each training frame measured to that frame's exported surface\n"
+    "                  (export --meshes at LOD L, default 16); prints the fraction\n"
+    "                  within 1 mm per frame (worst, mean) and plots it\n"
+    "                  (truth_coverage.png)\n";
+
+// The fraction of visible truth points each frame's surface covers, against the frame.
+std::filesystem::path write_coverage_plot(const exports::TruthCoverage& c,
+                                          const exports::TruthCoverageOptions& o,
+                                          const std::filesystem::path& dir) {
+  pca::PlotPanel p{
+      "truth points within 1 mm of the model's surface (LOD " + std::to_string(o.lod) + ")",
+      "scan frame",
+      "covered (%)",
+      {},
+      true};
+  pca::PlotSeries s{"covered", {}, {}, cv::Scalar(200, 80, 30)};
+  pca::PlotSeries goal{"95 %", {}, {}, cv::Scalar(60, 60, 220)};
+  for (const auto& f : c.frames) {
+    s.x.push_back(f.frame), s.y.push_back(100.0 * f.fraction());
+    goal.x.push_back(f.frame), goal.y.push_back(95.0);
+  }
+  p.series = {s, goal};
+  const std::filesystem::path out = dir / "truth_coverage.png";
+  write_image_atomic(out, pca::draw_plot({p}));
+  return out;
+}
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
-  Args a(argv, {"-o", "--max-modes", "--samples", "--seed", "--lod", "--stride"}, {});
+  Args a(argv, {"-o", "--max-modes", "--samples", "--seed", "--lod", "--stride", "--coverage-lod"},
+         {});
   if (a.positional().size() > 2) throw UsageError("eval takes MODEL_DIR and an optional SCAN_DIR");
   std::string dir = a.positional_at(0, "MODEL_DIR");
   pca::EvalOptions o;
@@ -58,6 +90,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
 
   std::vector<pca::SurfaceError> surf;
   std::vector<pca::OracleError> oracle;
+  std::optional<exports::TruthCoverage> coverage;
   if (a.positional().size() == 2) {
     std::filesystem::path scan = a.positional()[1];
     std::vector<std::filesystem::path> clean = pca::clean_surface_files(scan);
@@ -80,7 +113,15 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     if (std::filesystem::exists(pts)) {
       std::vector<int> ks;
       for (const auto& e : surf) ks.push_back(e.modes);
-      oracle = pca::oracle_point_errors(read_ground_truth_points(pts), ks, model.scaling);
+      const GroundTruthPoints truth = read_ground_truth_points(pts);
+      oracle = pca::oracle_point_errors(truth, ks, model.scaling);
+      exports::TruthCoverageOptions co;
+      co.lod = a.get_int("--coverage-lod", co.lod);
+      if (co.lod < 1 || co.lod > 64) throw UsageError("--coverage-lod must be between 1 and 64");
+      co.frame_stride = so.frame_stride;
+      coverage = exports::truth_coverage(model, truth, co, make_progress(g));
+      finish_progress(g);
+      files.push_back(write_coverage_plot(*coverage, co, plots));
     }
   }
   if (g.json) {
@@ -93,6 +134,23 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     for (size_t i = 0; i < oracle.size(); ++i) {
       j["surface_error"][i]["oracle_rms_mm"] = oracle[i].rms_mm;
       j["surface_error"][i]["ratio_to_oracle"] = surf[i].rms_mm / oracle[i].rms_mm;
+    }
+    if (coverage) {
+      nlohmann::json frames = nlohmann::json::array();
+      for (const auto& c : coverage->frames)
+        frames.push_back({{"frame", c.frame},
+                          {"visible", c.visible},
+                          {"covered", c.covered},
+                          {"median_mm", c.median_mm},
+                          {"p95_mm", c.p95_mm}});
+      j["truth_coverage"] = {{"lod", a.get_int("--coverage-lod", 16)},
+                             {"threshold_mm", 1.0},
+                             {"worst_fraction", coverage->worst_fraction},
+                             {"worst_frame", coverage->worst_frame},
+                             {"mean_fraction", coverage->mean_fraction},
+                             {"median_mm", coverage->median_mm},
+                             {"p95_mm", coverage->p95_mm},
+                             {"frames", frames}};
     }
     print_json(j.dump(2));
   } else if (!g.quiet) {
@@ -107,6 +165,13 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                     surf[i].rms_mm / oracle[i].rms_mm);
       std::printf("\n");
     }
+    if (coverage)
+      std::printf(
+          "truth points within 1 mm of the model's surface (LOD %d, as export --meshes), per "
+          "frame:\n  worst %.1f %% (frame %d), mean %.1f %%; distances median %.3f mm, p95 "
+          "%.3f mm\n\n",
+          a.get_int("--coverage-lod", 16), 100.0 * coverage->worst_fraction, coverage->worst_frame,
+          100.0 * coverage->mean_fraction, coverage->median_mm, coverage->p95_mm);
     std::printf("plots in %s\n", plots.string().c_str());
   }
   return kOk;

@@ -3,9 +3,11 @@
 // regenerated at a level of detail (no linearisation), as OBJ (with the mean
 // texture, v/vt faces, an .mtl per frame) or binary PLY (per-face texcoords).
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "model/core/mesh.h"
 #include "model/core/progress.h"
 #include "model/gltf/face_export.h"
 #include "model/pca/appearance_model.h"
@@ -25,6 +27,27 @@ struct FrameMeshOptions {
 struct FrameMeshReport {
   int frames = 0, vertices = 0, faces = 0;
   std::vector<std::filesystem::path> files;
+};
+
+// The meshes export_frame_meshes writes, in memory: what every frame shares
+// (the filled images, the LOD grid, UVs and faces) built once, then each
+// frame's positions regenerated exactly on request.
+class FrameMeshBuilder {
+ public:
+  FrameMeshBuilder(const pca::AppearanceModel& model, int modes, const FrameMeshOptions& options);
+  ~FrameMeshBuilder();
+  FrameMeshBuilder(const FrameMeshBuilder&) = delete;
+  FrameMeshBuilder& operator=(const FrameMeshBuilder&) = delete;
+  // Frame i of `seq` (posed when the options say so and `seq` has poses).
+  // The reference stays valid until the next call.
+  const Mesh& frame(const gltf::ParamSequence& seq, int i);
+  const gltf::FilledImages& images() const;
+  int num_vertices() const;
+  int num_faces() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Writes every frame of `seq` into `dir` (created; files atomic), plus
