@@ -53,6 +53,7 @@ struct ViewSettings {
   bool light_off = false, wireframe = false, coarse = false;
   int image = -1;  // ImagePanel, -1: unchanged
   bool landmarks = false;
+  bool coverage = false;                         // the landmark editor's bare-area overlay
   bool timeline = false;                         // open the (collapsed) timeline
   std::vector<std::array<float, 3>> mask_discs;  // X, Y, R in mean-shape texels
 };
@@ -148,6 +149,13 @@ struct LandmarkEditor {
   int edits = 0;
   std::string status;
   bool expand = false;  // open the (collapsed) window on the next frame (--view landmarks)
+  // The overlay of where the frame's landmarks leave the face bare
+  // (track::coverage_map), recomputed when the frame or the tracks change.
+  bool show_coverage = false;
+  std::unique_ptr<engine::Texture> coverage_texture;  // RGBA, the texture's size
+  int coverage_frame = -1, coverage_edits = -1;
+  std::string coverage_text;
+  cv::Mat mask;  // the scan's mask.png (frame 0's texture), empty when none
 };
 
 // Opens the landmark editor on the loaded model's scan folder and tracks.

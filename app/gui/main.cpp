@@ -55,8 +55,9 @@ const char* kUsage =
     "  --view ITEMS       set up the views once the model is shown, comma-separated:\n"
     "                     shading=textured|clay|height|normals, light=off,\n"
     "                     wireframe, coarse, image=texture|height|mask,\n"
-    "                     landmarks (open the landmark editor), timeline (open\n"
-    "                     the timeline), mask-disc=X:Y:R\n"
+    "                     landmarks (open the landmark editor), coverage (and\n"
+    "                     show its bare areas), timeline (open the timeline),\n"
+    "                     mask-disc=X:Y:R\n"
     "                     (paint the mask editor and preview the substitutes)\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"
@@ -283,6 +284,7 @@ int main(int argc, char** argv) {
   app.renderer.reset();
   app.image_view.reset();
   app.landmarks.texture.reset();
+  app.landmarks.coverage_texture.reset();
   ImGui_ImplOpenGL3_Shutdown();
   if (window) ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();

@@ -11,6 +11,9 @@
 #include "app/gui/app.h"
 #include "app/gui/layout.h"
 #include "model/core/error.h"
+#include "model/track/coverage.h"
+#include "model/track/seed.h"
+#include "model/track/track.h"
 
 namespace hf::gui {
 
@@ -34,6 +37,7 @@ void open_landmark_editor(App& app) {
   e.input = std::make_unique<track::ScanTrackingInput>(track::read_for_tracking(*e.folder));
   e.editor = std::make_unique<track::TrackEditor>(track::read_tracks(tracks), e.input->sequence);
   e.tracks_file = tracks;
+  e.mask = e.folder->has_mask() ? e.folder->read_mask() : cv::Mat();
   e.frame = std::max(app.frame, 0);
   e.texture_frame = -1;
   e.status = "loaded " + tracks.filename().string();
@@ -61,6 +65,33 @@ void save(App& app) {
   app.set_round_trip(e.editor->tracks(), e.tracks_file.string());
   ++e.edits;
   e.status = "saved (" + std::to_string(e.edits) + " edits); rebuild to use them";
+}
+
+// The bare-area overlay of the shown frame: red where no landmark kept in
+// this frame lies within the coverage reach, orange where only weak ones do.
+void update_coverage(LandmarkEditor& e, const cv::Mat& texture_bgr) {
+  if (e.coverage_frame == e.frame && e.coverage_edits == e.edits && e.coverage_texture) return;
+  const track::Tracks& tracks = e.editor->tracks();
+  const cv::Mat region = track::patch_region(track::face_region(texture_bgr), e.mask,
+                                             track::patch_margin(tracks.params));
+  const float reach = track::coverage_reach(track::TrackOptions{}.coverage_px, tracks.image_width);
+  const track::CoverageMap m = track::coverage_map(tracks, e.frame, region, reach);
+  cv::Mat rgba(m.cover.size(), CV_8UC4, cv::Scalar(0, 0, 0, 0));
+  rgba.setTo(cv::Scalar(255, 40, 40, 120), m.cover == static_cast<int>(track::Cover::Bare));
+  rgba.setTo(cv::Scalar(255, 170, 0, 100), m.cover == static_cast<int>(track::Cover::WeakOnly));
+  if (!e.coverage_texture || e.coverage_texture->width() != rgba.cols ||
+      e.coverage_texture->height() != rgba.rows)
+    e.coverage_texture =
+        std::make_unique<engine::Texture>(engine::Texture::make_2d(rgba.cols, rgba.rows, GL_RGBA8));
+  e.coverage_texture->upload(rgba);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "bare (red): %.1f %% of the face region farther than %.0f px from a sure "
+                "landmark; weak only (orange): %.1f %%; farthest %.0f px",
+                100.0 * m.bare_share, reach, 100.0 * m.weak_share, m.farthest_px);
+  e.coverage_text = buf;
+  e.coverage_frame = e.frame;
+  e.coverage_edits = e.edits;
 }
 
 ImU32 confidence_colour(float c) {
@@ -115,8 +146,19 @@ void panel_landmarks(App& app) {
   if (ImGui::Button("Redo") && e.editor->redo()) save(app);
   ImGui::EndDisabled();
 
-  if (e.texture_frame != e.frame) {
+  ImGui::SameLine();
+  ImGui::Checkbox("bare areas", &e.show_coverage);
+  if (e.texture_frame != e.frame || (e.show_coverage && e.coverage_frame != e.frame) ||
+      (e.show_coverage && e.coverage_edits != e.edits)) {
     cv::Mat bgr = e.folder->read_texture(e.frame), rgb;
+    if (e.show_coverage) {
+      try {
+        update_coverage(e, bgr);
+      } catch (const std::exception& ex) {
+        e.show_coverage = false;
+        app.report(ex.what());
+      }
+    }
     cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
     if (!e.texture || e.texture->width() != rgb.cols || e.texture->height() != rgb.rows)
       e.texture =
@@ -131,6 +173,9 @@ void panel_landmarks(App& app) {
                ImVec2(avail, e.texture->height() * scale));
   const bool hovered = ImGui::IsItemHovered();
   ImDrawList* dl = ImGui::GetWindowDrawList();
+  if (e.show_coverage && e.coverage_texture)
+    dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(e.coverage_texture->id())),
+                 origin, ImVec2(origin.x + avail, origin.y + e.texture->height() * scale));
   const ImVec2 mouse = ImGui::GetIO().MousePos;
   auto to_screen = [&](const Eigen::Vector2f& p) {
     return ImVec2(origin.x + p.x() * scale, origin.y + p.y() * scale);
@@ -191,6 +236,7 @@ void panel_landmarks(App& app) {
   ImGui::BeginDisabled(e.edits == 0 || app.job != nullptr);
   if (ImGui::Button("Rebuild the model")) app.rebuild();
   ImGui::EndDisabled();
+  if (e.show_coverage) ImGui::TextWrapped("%s", e.coverage_text.c_str());
   ImGui::TextDisabled("%s", e.status.c_str());
   ImGui::End();
 }

@@ -44,6 +44,8 @@ ViewSettings parse_view_settings(const std::string& text) {
       v.image = pick({"texture", "height", "mask"});
     } else if (key == "landmarks" && val.empty()) {
       v.landmarks = true;
+    } else if (key == "coverage" && val.empty()) {
+      v.landmarks = v.coverage = true;
     } else if (key == "timeline" && val.empty()) {
       v.timeline = true;
     } else if (key == "mask-disc") {
@@ -59,9 +61,10 @@ ViewSettings parse_view_settings(const std::string& text) {
       if (d[2] <= 0) throw Error("--view " + item + ": the radius must be positive");
       v.mask_discs.push_back(d);
     } else {
-      throw Error("--view: unknown item '" + item +
-                  "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, timeline, "
-                  "mask-disc=X:Y:R)");
+      throw Error(
+          "--view: unknown item '" + item +
+          "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, coverage, timeline, "
+          "mask-disc=X:Y:R)");
     }
   }
   return v;
@@ -107,6 +110,7 @@ void apply_view(App& app, const ViewSettings& v) {
   if (v.landmarks) {
     if (!app.landmarks.editor) open_landmark_editor(app);
     app.landmarks.expand = true;
+    app.landmarks.show_coverage |= v.coverage;
   }
   if (v.timeline) app.timeline.expand = true;
 }

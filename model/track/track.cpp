@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
+#include "model/track/coverage.h"
 #include "model/track/head_fixed.h"
 
 namespace hf::track {
@@ -316,7 +317,7 @@ void cover(Tracks& final_set, std::vector<Track>& cands,
   // spacing: coverage fills holes, it does not densify a sparse set.
   const float spacing =
       std::sqrt(static_cast<float>(cv::countNonZero(region)) / std::max(1, o.target_count));
-  const float reach = std::max(o.coverage_px * static_cast<float>(region.cols) / 512.0f, spacing);
+  const float reach = std::max(coverage_reach(o.coverage_px, region.cols), spacing);
   std::vector<char> used(cands.size(), 0);
   for (const Track& t : final_set.tracks)
     for (size_t i = 0; i < cands.size(); ++i)
@@ -402,18 +403,10 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
         in.region.empty() ? cv::Mat(size, CV_8UC1, cv::Scalar(255)) : in.region.clone();
     CV_Assert(region.size() == size && region.type() == CV_8UC1);
     // Keep templates inside the scanned area: erode by the largest half-template.
-    int margin = o.params.template_size / 2 + 2;
+    int margin = patch_margin(o.params);
     for (int t : o.search.template_sizes) margin = std::max(margin, t / 2 + 2);
-    cv::rectangle(region, cv::Rect(0, 0, size.width, size.height), cv::Scalar(0), 1);
-    cv::erode(
-        region, region,
-        cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * margin + 1, 2 * margin + 1)));
-    if (!in.mask.empty()) {
-      CV_Assert(in.mask.size() == size && in.mask.type() == CV_8UC1);
-      cv::Mat m;
-      cv::dilate(in.mask, m, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(9, 9)));
-      region.setTo(0, m);
-    }
+    if (!in.mask.empty()) CV_Assert(in.mask.size() == size && in.mask.type() == CV_8UC1);
+    region = patch_region(region, in.mask, margin);
     cover_region = region;
     start = seed_candidates(grey0, region, o.seeding);
     if (start.empty())
