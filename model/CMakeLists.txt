@@ -91,5 +91,8 @@ set(HEIGHTFACE_READER_SOURCES scan/mesh_io.cpp scan/landmarks.cpp scan/scan_fold
     ingest/cameras.cpp anim/keys.cpp)
 if(HEIGHTFACE_BUILD_FUZZERS)
   list(TRANSFORM HEIGHTFACE_READER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
-  set_source_files_properties(${HEIGHTFACE_READER_SOURCES} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  # Without the stage's precompiled header: clang refuses one built without
+  # the instrumentation.
+  set_source_files_properties(${HEIGHTFACE_READER_SOURCES} PROPERTIES
+    COMPILE_OPTIONS -fsanitize=fuzzer-no-link SKIP_PRECOMPILE_HEADERS ON)
 endif()
