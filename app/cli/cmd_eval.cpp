@@ -91,6 +91,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   std::vector<pca::SurfaceError> surf;
   std::vector<pca::OracleError> oracle;
   std::optional<exports::TruthCoverage> coverage;
+  std::vector<std::string> truth_names;
   if (a.positional().size() == 2) {
     std::filesystem::path scan = a.positional()[1];
     std::vector<std::filesystem::path> clean = pca::clean_surface_files(scan);
@@ -114,6 +115,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       std::vector<int> ks;
       for (const auto& e : surf) ks.push_back(e.modes);
       const GroundTruthPoints truth = read_ground_truth_points(pts);
+      truth_names = truth.names;
       oracle = pca::oracle_point_errors(truth, ks, model.scaling);
       exports::TruthCoverageOptions co;
       co.lod = a.get_int("--coverage-lod", co.lod);
@@ -137,12 +139,18 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     }
     if (coverage) {
       nlohmann::json frames = nlohmann::json::array();
-      for (const auto& c : coverage->frames)
+      for (const auto& c : coverage->frames) {
+        std::vector<std::string> names;
+        for (int i : c.uncovered)
+          names.push_back(i < static_cast<int>(truth_names.size()) ? truth_names[i]
+                                                                   : std::to_string(i));
         frames.push_back({{"frame", c.frame},
                           {"visible", c.visible},
                           {"covered", c.covered},
                           {"median_mm", c.median_mm},
-                          {"p95_mm", c.p95_mm}});
+                          {"p95_mm", c.p95_mm},
+                          {"uncovered", names}});
+      }
       j["truth_coverage"] = {{"lod", a.get_int("--coverage-lod", 16)},
                              {"threshold_mm", 1.0},
                              {"worst_fraction", coverage->worst_fraction},

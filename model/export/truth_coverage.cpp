@@ -40,12 +40,16 @@ TruthCoverage truth_coverage(const pca::AppearanceModel& model, const GroundTrut
     FrameCoverage c;
     c.frame = f;
     std::vector<float> d;
-    for (const auto& p : truth.xyz[f]) {
+    for (size_t i = 0; i < truth.xyz[f].size(); ++i) {
+      const auto& p = truth.xyz[f][i];
       if (!p) continue;
       const float x = surface.distance(*p, reach);
       d.push_back(std::isfinite(x) ? x : reach);
       ++c.visible;
-      if (d.back() <= o.threshold_mm) ++c.covered;
+      if (d.back() <= o.threshold_mm)
+        ++c.covered;
+      else
+        c.uncovered.push_back(static_cast<int>(i));
     }
     if (c.visible == 0) continue;
     c.median_mm = quantile(d, 0.5);

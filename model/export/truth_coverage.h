@@ -28,6 +28,7 @@ struct FrameCoverage {
   int covered = 0;  // ... within threshold_mm of the model's surface
   double fraction() const { return visible ? static_cast<double>(covered) / visible : 1.0; }
   double median_mm = 0.0, p95_mm = 0.0;
+  std::vector<int> uncovered;  // the visible points farther than threshold_mm (indices)
 };
 
 struct TruthCoverage {

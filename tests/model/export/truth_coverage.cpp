@@ -44,6 +44,7 @@ TEST_CASE("truth coverage: points on the exported surface count, points off it d
     INFO("frame " << j);
     CHECK(r.frames[j].visible == 4 + j + 2);
     CHECK(r.frames[j].covered == 4 + j + 1);
+    CHECK(r.frames[j].uncovered == std::vector<int>{4 + j + 1});  // the one 3 mm off
   }
   // The worst frame is the first (the fewest points on the surface).
   CHECK(r.worst_frame == model.frames[0].frame);
