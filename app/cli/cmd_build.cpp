@@ -16,7 +16,7 @@ const char* kHelp =
     "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch "
     "DIR]\n"
     "                            [--cache DIR | --no-cache] [--steiner N]\n"
-    "                            [--ray-smoothing N]\n\n"
+    "                            [--ray-smoothing N] [--border PX]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
@@ -48,13 +48,16 @@ const char* kHelp =
     "                      averaged with their neighbours, 0..16 (default 2; 0: the\n"
     "                      paper's vertex normals, whose rays cross and fold the mesh\n"
     "                      where the surface stands far off the coarse mesh)\n"
+    "  --border PX         landmarks along the scanned face's edge, PX in (try 3;\n"
+    "                      default 0, none), moving with their tracked neighbours, so\n"
+    "                      the coarse mesh reaches the edge (docs/tracking.md)\n"
     "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
     "  --no-cache          neither read nor write the build cache: redo everything\n";
 
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights",
-          "--memory-limit", "--scratch", "--cache", "--steiner", "--ray-smoothing"},
+          "--memory-limit", "--scratch", "--cache", "--steiner", "--ray-smoothing", "--border"},
          {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
@@ -100,6 +103,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000)
     throw UsageError("--steiner must be between 0 and 2000");
   o.topology.ray_smoothing = a.get_int("--ray-smoothing", o.topology.ray_smoothing);
+  o.track.border_px = static_cast<float>(a.get_double("--border", o.track.border_px));
+  if (!(o.track.border_px >= 0 && o.track.border_px <= 64))
+    throw UsageError("--border must be between 0 and 64 px");
   if (o.topology.ray_smoothing < 0 || o.topology.ray_smoothing > 16)
     throw UsageError("--ray-smoothing must be between 0 and 16");
   if (a.has("--cache") && a.has("--no-cache"))

@@ -124,6 +124,7 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   h.add(-1);
   for (auto p : o.search.policies) h.add(p);
   h.add(o.measure).add(o.max_error).add(o.thinning).add(o.target_count).add(o.weak_auto_score);
+  h.add(o.coverage_px).add(o.max_gap_fraction).add(o.border_px);
   const track::HandOptions& d = o.hand;
   h.add(d.patch_radius)
       .add(d.warp)

@@ -367,6 +367,46 @@ void cover(Tracks& final_set, std::vector<Track>& cands,
   fill_gaps(final_set.tracks, fill);
 }
 
+// Border landmarks: seeded candidates keep their patches a template away from
+// the face's edge, so the coarse mesh would stop that far inside it and the
+// skin along the edge (the forehead's top, the temples, under the jaw) would
+// not be modelled. Points along the edge of `edge_region` (the face, a few px
+// in), `reach` apart along it and farther than reach / 2 from every landmark
+// on frame 0, move with their kept neighbours (neighbour_motion, the gap
+// fill's affine field) and are weak in every frame but 0.
+void add_border(Tracks& final_set, const cv::Mat& edge_region, float reach, TrackReport& rep) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(edge_region.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const std::vector<Track> guides = final_set.tracks;
+  const int n = final_set.num_frames;
+  std::vector<int> weak;
+  for (int f = 1; f < n; ++f) weak.push_back(f);
+  for (const auto& contour : contours) {
+    float along = reach;  // the first point of a contour is a candidate
+    for (size_t k = 0; k < contour.size(); ++k) {
+      if (k > 0) along += static_cast<float>(cv::norm(contour[k] - contour[k - 1]));
+      if (along < reach) continue;
+      const Eigen::Vector2f p(static_cast<float>(contour[k].x), static_cast<float>(contour[k].y));
+      bool near = false;
+      for (const Track& t : final_set.tracks) near = near || (t.px[0] - p).norm() < 0.5f * reach;
+      if (near) continue;
+      Track t;
+      char name[32];
+      std::snprintf(name, sizeof name, "border_%03d", rep.border_added);
+      t.name = name;
+      t.kind = LandmarkKind::Auto;
+      t.px = neighbour_motion(guides, p);
+      if (static_cast<int>(t.px.size()) != n) continue;  // no kept neighbours
+      t.confidence.assign(n, 0.5f);
+      t.confidence[0] = 1.0f;
+      t.weak_frames = weak;
+      final_set.tracks.push_back(std::move(t));
+      ++rep.border_added;
+      along = 0.0f;
+    }
+  }
+}
+
 }  // namespace
 
 TrackResult track_sequence(const Sequence& original, const TrackInput& in, const TrackOptions& o,
@@ -531,6 +571,9 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   }
   if (!cover_region.empty() && o.coverage_px > 0)
     cover(res.tracks, cands, rejected_bad, cover_region, o, rep);
+  if (!cover_region.empty() && o.border_px > 0 && !in.region.empty() && seq.num_frames() > 1)
+    add_border(res.tracks, patch_region(in.region, in.mask, cvRound(o.border_px)),
+               coverage_reach(o.coverage_px > 0 ? o.coverage_px : 24.0f, size.width), rep);
   if (in.head_fixed) {
     progress.step("mapping tracks back to the textures", 0.97);
     for (Tracks* t : {&res.tracks, &res.candidates})

@@ -67,6 +67,12 @@ struct TrackOptions {
   // nearest candidate joins, a rejected one moving with its neighbours in its
   // bad frames (listed weak). 0: off.
   float coverage_px = 24.0f;
+  // Border landmarks (seeded candidates only): points along the face's edge,
+  // this many px in (of any texture size), the coverage reach apart, that move
+  // with their kept neighbours and are weak in every frame but 0, so that the
+  // coarse mesh reaches the edge of the scanned face. 0: off (the default
+  // until the texture at the edge is as good as inside: docs/tracking.md).
+  float border_px = 0.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;
@@ -96,6 +102,7 @@ struct TrackReport {
   int gapped = 0;  // survivors kept through a few bad frames (TrackOptions::max_gap_fraction)
   int coverage_added =
       0;  // candidates added to the final set for coverage (TrackOptions::coverage_px)
+  int border_added = 0;                               // border landmarks (TrackOptions::border_px)
   float error_p50 = 0, error_p80 = 0, error_p95 = 0;  // over all candidates, px, by `measure`
   TrackerParams chosen;
   std::vector<SearchRow> search;  // one row per setting tried (empty when disabled)

@@ -75,6 +75,32 @@ TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, 
   for (size_t i = 2; i < r.tracks.tracks.size(); ++i)
     CHECK(r.tracks.tracks[i].status == TrackStatus::Kept);
 
+  // Border landmarks: along the region's edge (3 px in), off the mask, weak
+  // after frame 0, carried by their neighbours' motion close to the truth.
+  TrackOptions ob = o;
+  ob.border_px = 3.0f;
+  const TrackResult rb = track_sequence(s, in, ob);
+  CHECK(rb.report.border_added >= 10);
+  CHECK(rb.tracks.tracks.size() == r.tracks.tracks.size() + rb.report.border_added);
+  cv::Mat inside, off_mask;
+  cv::distanceTransform(in.region, inside, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::distanceTransform(255 - in.mask, off_mask, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  std::vector<float> border_err;
+  for (const Track& t : rb.tracks.tracks) {
+    if (t.name.rfind("border_", 0) != 0) continue;
+    const Eigen::Vector2f p0 = t.px[0];
+    INFO(t.name << " at " << p0.transpose());
+    const float d = inside.at<float>(cvRound(p0.y()), cvRound(p0.x()));
+    const float m = off_mask.at<float>(cvRound(p0.y()), cvRound(p0.x()));
+    CHECK(d >= 3.0f);
+    CHECK((d <= 5.5f || m <= 7.0f));  // on the edge, or where the mask cuts into it
+    CHECK(m >= 4.0f);
+    CHECK(static_cast<int>(t.weak_frames.size()) == 7);
+    for (int f = 1; f < 8; ++f) border_err.push_back((t.px[f] - seq.apply(f, p0)).norm());
+  }
+  CHECK(quantile(border_err, 0.5) < 0.5f);
+  CHECK(quantile(border_err, 0.95) < 3.0f);  // carried outward from the tracks inside: 2.05 px
+
   // The file round-trips.
   Tracks back = parse_tracks_json(tracks_to_json(r.tracks), "t.json");
   CHECK(back.tracks.size() == r.tracks.tracks.size());
