@@ -59,7 +59,7 @@ heightface_stage(pca DEPS core scan geom hf::json PRIVATE_DEPS hf::tbb)
 heightface_stage(gltf DEPS core geom pca hf::json
                  PRIVATE_DEPS hf::tinygltf hf::meshoptimizer hf::tbb)
 # Keyframe animation: the keys file, curves, edits, recording; sampled to a ParamTrack.
-heightface_stage(anim DEPS core gltf PRIVATE_DEPS synth hf::json)
+heightface_stage(anim DEPS core gltf pca PRIVATE_DEPS synth hf::json)
 # What leaves Heightface: a model as glTF or per-frame meshes (the one export
 # path of the CLI and the app), landmarks as files.
 heightface_stage(export DEPS core gltf pca track PRIVATE_DEPS anim geom scan)

@@ -9,6 +9,7 @@
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/core/json_util.h"
+#include "model/pca/local_controls.h"
 #include "model/synth/performance.h"
 
 namespace hf::anim {
@@ -119,15 +120,24 @@ double evaluate(const Curve& c, double t) {
   return std::clamp(v, std::min(a.v, b.v), std::max(a.v, b.v));
 }
 
-Sample evaluate(const Animation& a, double t, int modes) {
+Sample evaluate(const Animation& a, double t, int modes, const pca::LocalControls* controls) {
   Sample s;
   s.modes = Eigen::VectorXf::Zero(modes);
+  s.controls = Eigen::VectorXf::Zero(controls ? controls->num_controls() : controls_used(a));
   for (const Curve& c : a.curves) {
     if (c.keys.empty()) continue;
-    if (c.target.kind == Target::Kind::Mode && c.target.index < modes)
-      s.modes[c.target.index] = static_cast<float>(evaluate(c, t));
+    const int i = c.target.index;
+    if (c.target.kind == Target::Kind::Mode && i < modes)
+      s.modes[i] = static_cast<float>(evaluate(c, t));
     else if (c.target.kind == Target::Kind::Pose)
-      s.pose[c.target.index] = static_cast<float>(evaluate(c, t));
+      s.pose[i] = static_cast<float>(evaluate(c, t));
+    else if (c.target.kind == Target::Kind::Control && i < s.controls.size())
+      s.controls[i] = static_cast<float>(evaluate(c, t));
+  }
+  if (controls && s.controls.size() > 0) {
+    const Eigen::VectorXf add = pca::mode_sd_from_controls(*controls, s.controls);
+    const int n = std::min(modes, static_cast<int>(add.size()));
+    s.modes.head(n) += add.head(n);
   }
   return s;
 }
@@ -137,11 +147,49 @@ bool has_pose(const Animation& a) {
                      [](const Curve& c) { return c.target.kind == Target::Kind::Pose; });
 }
 
+bool has_controls(const Animation& a) {
+  return std::any_of(a.curves.begin(), a.curves.end(),
+                     [](const Curve& c) { return c.target.kind == Target::Kind::Control; });
+}
+
 int modes_used(const Animation& a) {
   int n = 0;
   for (const Curve& c : a.curves)
     if (c.target.kind == Target::Kind::Mode) n = std::max(n, c.target.index + 1);
   return n;
+}
+
+int controls_used(const Animation& a) {
+  int n = 0;
+  for (const Curve& c : a.curves)
+    if (c.target.kind == Target::Kind::Control) n = std::max(n, c.target.index + 1);
+  return n;
+}
+
+void check_controls(const Animation& a, const pca::LocalControls& controls,
+                    const std::filesystem::path& name) {
+  const int k = controls.num_controls();
+  for (const Curve& c : a.curves) {
+    if (c.target.kind != Target::Kind::Control) continue;
+    const std::string curve =
+        name.string() + ": the curve on \"control\": " + std::to_string(c.target.index);
+    if (c.target.index >= k)
+      throw Error(curve + ": this model has " + std::to_string(k) + " local controls (0 to " +
+                  std::to_string(k - 1) + "); were the keys made for another model?");
+    const std::string& model_name = controls.controls[c.target.index].name;
+    if (!c.name.empty() && c.name != model_name)
+      throw Error(curve + " is named \"" + c.name + "\" but this model's control " +
+                  std::to_string(c.target.index) + " is \"" + model_name +
+                  "\" (keys made for another model: fix the curve's \"control\" index, or "
+                  "remove its \"name\" to take control " +
+                  std::to_string(c.target.index) + " as it is)");
+  }
+}
+
+void name_controls(Animation& a, const pca::LocalControls& controls) {
+  for (Curve& c : a.curves)
+    if (c.target.kind == Target::Kind::Control && c.target.index < controls.num_controls())
+      c.name = controls.controls[c.target.index].name;
 }
 
 Eigen::Quaternionf pose_rotation(const std::array<float, kPoseChannels>& p) {
@@ -154,7 +202,16 @@ int sample_count(const Animation& a) {
   return static_cast<int>(std::ceil(frames - 1e-6)) + 1;
 }
 
-gltf::ParamTrack sample_track(const Animation& a, int modes) {
+int track_modes(const Animation& a, const pca::LocalControls* controls) {
+  const int n = std::max(1, modes_used(a));
+  return controls && has_controls(a) ? std::max(n, controls->num_controls()) : n;
+}
+
+gltf::ParamTrack sample_track(const Animation& a, int modes, const pca::LocalControls* controls) {
+  if (has_controls(a) && !controls)
+    throw Error(
+        "the animation has curves on local controls: sampling it needs the model's controls "
+        "(export it with its model)");
   const int n = sample_count(a);
   const bool pose = has_pose(a);
   gltf::ParamTrack track;
@@ -164,7 +221,7 @@ gltf::ParamTrack sample_track(const Animation& a, int modes) {
   for (int i = 0; i < n; ++i) {
     const double t = i == n - 1 ? a.duration() : i / a.fps;
     track.times.push_back(static_cast<float>(t));
-    const Sample s = evaluate(a, t, modes);
+    const Sample s = evaluate(a, t, modes, controls);
     track.params.row(i) = s.modes.transpose();
     if (pose) {
       track.rotation.push_back(pose_rotation(s.pose));
@@ -189,6 +246,7 @@ std::string keys_to_json(const Animation& a) {
       o["pose"] = kPoseNames[c.target.index];
     else
       o["control"] = c.target.index;
+    if (!c.name.empty()) o["name"] = c.name;
     o["interpolation"] = interpolation_name(c.interpolation);
     json keys = json::array();
     for (const Key& k : c.keys) keys.push_back({k.t, k.v});
@@ -224,10 +282,10 @@ Animation parse_keys(std::string_view text, const std::filesystem::path& name) {
     const std::string where = "curves[" + std::to_string(ci) + "]";
     const json& o = curves[ci];
     if (!o.is_object()) in.fail(where, "expected an object");
-    in.only_keys(o, {"mode", "pose", "control", "interpolation", "keys"}, where);
+    in.only_keys(o, {"mode", "pose", "control", "name", "interpolation", "keys"}, where);
     Curve c;
     const int targets = o.contains("mode") + o.contains("pose") + o.contains("control");
-    if (targets != 1) in.fail(where, "expected exactly one of \"mode\", \"pose\"");
+    if (targets != 1) in.fail(where, "expected exactly one of \"mode\", \"pose\", \"control\"");
     if (o.contains("mode")) {
       c.target = {Target::Kind::Mode, in.index(o["mode"], where + ".mode")};
     } else if (o.contains("pose")) {
@@ -239,8 +297,14 @@ Animation parse_keys(std::string_view text, const std::filesystem::path& name) {
         in.fail(where + ".pose", "expected \"yaw\", \"pitch\", \"roll\", \"x\", \"y\" or \"z\"");
       c.target = {Target::Kind::Pose, static_cast<int>(it - std::begin(kPoseNames))};
     } else {
-      in.fail(where + ".control",
-              "control curves are reserved for the local controls and not read by this version");
+      c.target = {Target::Kind::Control, in.index(o["control"], where + ".control")};
+    }
+    if (o.contains("name")) {
+      if (c.target.kind != Target::Kind::Control)
+        in.fail(where + ".name", "only a control curve has a name (the control's, e.g. \"jaw\")");
+      if (!o["name"].is_string() || o["name"].get<std::string>().empty())
+        in.fail(where + ".name", "expected the control's name, a non-empty string");
+      c.name = o["name"].get<std::string>();
     }
     if (a.find(c.target))
       in.fail(where, "a second curve on " + target_name(c.target) + " (one curve a target)");
@@ -310,13 +374,36 @@ std::string file_format(std::string_view text) {
   return j["format"].get<std::string>();
 }
 
-gltf::ParamTrack read_track_or_keys(const std::filesystem::path& path) {
+namespace {
+
+gltf::ParamTrack track_or_keys(const std::filesystem::path& path, const pca::AppearanceModel* model,
+                               const pca::LocalControls* controls) {
   const std::string text = read_file(path);
-  if (file_format(text) == "heightface-keys") {
-    const Animation a = parse_keys(text, path);
-    return sample_track(a, std::max(1, modes_used(a)));
-  }
-  return gltf::parse_param_track(text, path);
+  if (file_format(text) != "heightface-keys") return gltf::parse_param_track(text, path);
+  const Animation a = parse_keys(text, path);
+  if (!has_controls(a)) return sample_track(a, track_modes(a, nullptr));
+  if (!model)
+    throw Error(path.string() +
+                ": the keys drive local controls (\"control\" curves), which need the model "
+                "they were made for: sample them with it (heightface-cli export MODEL "
+                "--animation " +
+                path.string() + ")");
+  std::optional<pca::LocalControls> computed;
+  if (!controls) controls = &computed.emplace(pca::compute_local_controls(*model));
+  check_controls(a, *controls, path);
+  return sample_track(a, track_modes(a, controls), controls);
+}
+
+}  // namespace
+
+gltf::ParamTrack read_track_or_keys(const std::filesystem::path& path) {
+  return track_or_keys(path, nullptr, nullptr);
+}
+
+gltf::ParamTrack read_track_or_keys(const std::filesystem::path& path,
+                                    const pca::AppearanceModel& model,
+                                    const pca::LocalControls* controls) {
+  return track_or_keys(path, &model, controls);
 }
 
 std::vector<float> blend_toward(const std::vector<float>& from, const Preset& preset, float w) {

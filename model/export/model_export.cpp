@@ -138,7 +138,9 @@ ModelExportReport export_model(const pca::AppearanceModel& model, const ModelExp
                                const Progress& progress) {
   check_export_options(o);
   const gltf::ParamTrack track =
-      o.animation == AnimationChoice::File ? anim::read_track_or_keys(o.animation_file) : o.track;
+      o.animation == AnimationChoice::File
+          ? anim::read_track_or_keys(o.animation_file, model, o.controls.get())
+          : o.track;
   return o.kind == ExportKind::Meshes ? export_meshes(model, o, track, progress)
                                       : export_gltf(model, o, track, progress);
 }

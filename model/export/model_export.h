@@ -6,6 +6,7 @@
 // dialog (or --export-options) by the app; the work, its checks, its summary
 // and its JSON report are here, once.
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -17,6 +18,7 @@
 #include "model/gltf/gltf_io.h"
 #include "model/gltf/param_track.h"
 #include "model/pca/appearance_model.h"
+#include "model/pca/local_controls.h"
 
 namespace hf::exports {
 
@@ -38,7 +40,10 @@ struct ModelExportOptions {
   gltf::FaceExportOptions face;
   AnimationChoice animation = AnimationChoice::Training;
   std::filesystem::path animation_file;  // File
-  gltf::ParamTrack track;                // Authored
+  // File with curves on local controls: the model's controls when the caller
+  // has them (the app); else they are computed from the model.
+  std::shared_ptr<const pca::LocalControls> controls;
+  gltf::ParamTrack track;  // Authored
   // glTF only.
   gltf::Encoding encoding = gltf::Encoding::Float;
   gltf::Compression compression = gltf::Compression::None;

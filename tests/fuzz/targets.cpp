@@ -18,6 +18,7 @@
 #include "model/gltf/param_track.h"
 #include "model/ingest/cameras.h"
 #include "model/pca/build.h"
+#include "model/pca/local_controls.h"
 #include "model/pca/masked_fill.h"
 #include "model/pca/model_io.h"
 #include "model/scan/landmarks.h"
@@ -117,9 +118,27 @@ void keys_json(std::string_view bytes) {
       promise(v >= lo && v <= hi, "keys: a curve left the range of its keys");
     }
   }
-  // Sampling is duration * fps: only where that stays small.
-  if (a.duration() * a.fps < 1e5)
-    promise(anim::sample_track(a, 2).num_frames() == anim::sample_count(a), "keys: sample count");
+  // Sampling is duration * fps: only where that stays small. Control curves
+  // through three controls (a fixed rotation) when they fit them.
+  static const pca::LocalControls controls = [] {
+    pca::LocalControls c;
+    c.rotation = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.6, 0.0, 0.8)).toRotationMatrix();
+    for (const char* n : {"jaw", "lips", "brows"}) c.controls.emplace_back().name = n;
+    return c;
+  }();
+  const bool fits = !anim::has_controls(a) || (anim::controls_used(a) <= 3 && [&] {
+    try {
+      anim::check_controls(a, controls, "keys.json");
+      return true;
+    } catch (const Error&) {
+      return false;
+    }
+  }());
+  if (a.duration() * a.fps < 1e5 && fits) {
+    const gltf::ParamTrack t = anim::sample_track(a, 3, &controls);
+    promise(t.num_frames() == anim::sample_count(a), "keys: sample count");
+    promise(t.params.allFinite(), "keys: a sample is not finite");
+  }
   promise(anim::parse_keys(anim::keys_to_json(a), "again.json") == a,
           "keys: round trip changed it");
 }

@@ -9,7 +9,9 @@
 
 #include "model/anim/edit.h"
 #include "model/core/error.h"
+#include "model/pca/local_controls.h"
 #include "tests/helpers.h"
+#include "tests/model/gltf/test_model.h"
 
 namespace {
 
@@ -22,6 +24,16 @@ const char* kIssueExample = R"({"format": "heightface-keys", "version": 1, "unit
  ]})";
 
 Target mode(int k) { return {Target::Kind::Mode, k}; }
+Target control(int i) { return {Target::Kind::Control, i}; }
+
+// Three controls the test knows: the modes turned by 30 degrees about the
+// axis (1, 2, 2) / 3 (orthogonal, every entry non-zero).
+hf::pca::LocalControls known_controls() {
+  hf::pca::LocalControls c;
+  c.rotation = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d(1, 2, 2) / 3.0).toRotationMatrix();
+  for (const char* n : {"jaw", "lips", "brows"}) c.controls.emplace_back().name = n;
+  return c;
+}
 
 std::string error_of(const std::string& text) {
   try {
@@ -51,7 +63,8 @@ TEST_CASE("keys: the issue's example reads, evaluates and round-trips", "[anim]"
   Animation b = a;
   b.curves.push_back({{Target::Kind::Pose, static_cast<int>(PoseChannel::Yaw)},
                       Interpolation::Step,
-                      {{0.25, 10.0}, {2.5, -5.0}}});
+                      {{0.25, 10.0}, {2.5, -5.0}},
+                      {}});
   b.presets.push_back({"smile", {1.5f, -0.25f}});
   hf::test::TempDir dir("keys");
   write_keys(dir / "k.json", b);
@@ -59,6 +72,101 @@ TEST_CASE("keys: the issue's example reads, evaluates and round-trips", "[anim]"
   CHECK(file_format(keys_to_json(b)) == "heightface-keys");
   CHECK(file_format("{\"format\": \"heightface-params\"}") == "heightface-params");
   CHECK(file_format("not json").empty());
+}
+
+TEST_CASE("keys: a control curve adds rotation x value to the modes and round-trips its name",
+          "[anim]") {
+  const Animation a = parse_keys(
+      R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 10, "curves": [
+    {"control": 1, "name": "lips", "interpolation": "linear", "keys": [[0.0, 0.0], [1.0, 2.0]]},
+    {"mode": 0, "interpolation": "linear", "keys": [[0.0, 1.0], [1.0, -1.0]]}]})",
+      "k.json");
+  REQUIRE(a.curves.size() == 2);
+  CHECK(a.curves[1].target == control(1));  // sorted: modes first
+  CHECK(a.curves[1].name == "lips");
+  CHECK(has_controls(a));
+  CHECK(controls_used(a) == 2);
+  const hf::pca::LocalControls lc = known_controls();
+  const Eigen::Vector3f r1 = lc.rotation.col(1).cast<float>();
+
+  // The control alone at a key: exactly rotation.col(1) x value, in mode sd.
+  Animation only = a;
+  only.curves.erase(only.curves.begin());
+  const Sample s = evaluate(only, 1.0, 3, &lc);
+  CHECK(s.controls[1] == 2.0f);
+  CHECK(s.controls[0] == 0.0f);
+  for (int k = 0; k < 3; ++k) CHECK(s.modes[k] == Approx(2.0f * r1[k]).margin(1e-6));
+  // With the mode curve, both add; without the controls the modes are the mode curves.
+  const Sample both = evaluate(a, 1.0, 3, &lc);
+  CHECK(both.modes[0] == Approx(-1.0f + 2.0f * r1[0]).margin(1e-6));
+  CHECK(both.modes[2] == Approx(2.0f * r1[2]).margin(1e-6));
+  const Sample plain = evaluate(a, 0.5, 3);
+  CHECK(plain.modes[0] == 0.0f);
+  CHECK(plain.modes[1] == 0.0f);
+  CHECK(plain.controls.size() == 2);
+  CHECK(plain.controls[1] == Approx(1.0f));
+  // Fewer modes than controls: the rows beyond are dropped.
+  CHECK(evaluate(only, 1.0, 1, &lc).modes.size() == 1);
+
+  // Sampling: every mode (K columns), the sum at every sample.
+  CHECK_THROWS_WITH(sample_track(a, 3), Catch::Contains("local controls"));
+  CHECK(track_modes(a, &lc) == 3);
+  CHECK(track_modes(a, nullptr) == 1);
+  const hf::gltf::ParamTrack t = sample_track(a, track_modes(a, &lc), &lc);
+  REQUIRE(t.num_frames() == 11);
+  for (int f = 0; f <= 10; ++f) {
+    const float v = 0.2f * f, m0 = 1.0f - 0.2f * f;
+    CHECK(t.params(f, 0) == Approx(m0 + v * r1[0]).margin(1e-5));
+    CHECK(t.params(f, 1) == Approx(v * r1[1]).margin(1e-5));
+    CHECK(t.params(f, 2) == Approx(v * r1[2]).margin(1e-5));
+  }
+
+  // The names: checked against the model's, written back, filled in.
+  CHECK_NOTHROW(check_controls(a, lc, "k.json"));
+  hf::pca::LocalControls other = lc;
+  other.controls[1].name = "jaw 2";
+  CHECK_THROWS_WITH(check_controls(a, other, "k.json"),
+                    Catch::Contains("k.json: the curve on \"control\": 1 is named \"lips\"") &&
+                        Catch::Contains("\"jaw 2\""));
+  Animation far = a;
+  far.curves[1].target = control(3);
+  CHECK_THROWS_WITH(check_controls(far, lc, "k.json"),
+                    Catch::Contains("\"control\": 3: this model has 3 local controls"));
+  CHECK(parse_keys(keys_to_json(a), "again.json") == a);
+  Animation unnamed = a;
+  unnamed.curves[1].name.clear();
+  CHECK_NOTHROW(check_controls(unnamed, other, "k.json"));  // no name: not checked
+  CHECK(keys_to_json(unnamed).find("\"name\"") == std::string::npos);
+  name_controls(unnamed, lc);
+  CHECK(unnamed == a);
+}
+
+TEST_CASE("keys: a file with control curves is sampled through its model's controls", "[anim]") {
+  hf::test::TempDir dir("keys_controls");
+  const hf::pca::AppearanceModel model = hf::test::make_model();
+  const hf::pca::LocalControls lc = hf::pca::compute_local_controls(model);
+  REQUIRE(lc.num_controls() == 3);
+  Animation a;
+  a.fps = 4;
+  a.curves.push_back({control(2), Interpolation::Cubic, {{0.0, 0.0}, {1.0, 1.5}}, ""});
+  name_controls(a, lc);
+  write_keys(dir / "k.json", a);
+  CHECK_THROWS_WITH(read_track_or_keys(dir / "k.json"),
+                    Catch::Contains("k.json") && Catch::Contains("need the model"));
+  const hf::gltf::ParamTrack t = read_track_or_keys(dir / "k.json", model);
+  REQUIRE(t.num_frames() == 5);
+  REQUIRE(t.params.cols() == 3);
+  for (int k = 0; k < 3; ++k) CHECK(t.params(4, k) == Approx(1.5 * lc.rotation(k, 2)).margin(1e-5));
+  a.curves[0].name = "forehead 9";
+  write_keys(dir / "k.json", a);
+  CHECK_THROWS_WITH(read_track_or_keys(dir / "k.json", model),
+                    Catch::Contains("is named \"forehead 9\"") &&
+                        Catch::Contains("\"" + lc.controls[2].name + "\""));
+  // Mode curves only: the model's controls are not needed.
+  a.curves[0].target = mode(1);
+  a.curves[0].name.clear();
+  write_keys(dir / "k.json", a);
+  CHECK(read_track_or_keys(dir / "k.json").params.cols() == 2);
 }
 
 TEST_CASE("keys: every interpolation passes through its keys exactly", "[anim]") {
@@ -74,7 +182,7 @@ TEST_CASE("keys: every interpolation passes through its keys exactly", "[anim]")
 }
 
 TEST_CASE("keys: step holds and linear interpolates between keys", "[anim]") {
-  Curve c{mode(0), Interpolation::Step, {{0.0, 1.0}, {1.0, 3.0}}};
+  Curve c{mode(0), Interpolation::Step, {{0.0, 1.0}, {1.0, 3.0}}, {}};
   CHECK(evaluate(c, 0.999) == 1.0);
   c.interpolation = Interpolation::Linear;
   CHECK(evaluate(c, 0.25) == Approx(1.5));
@@ -107,7 +215,7 @@ TEST_CASE("keys: the cubic never leaves the range of its neighbouring keys", "[a
   }
   CHECK(checked == 200 * 11 * 49);
   // Keys a denormal apart (slopes overflow to infinity) stay in range too.
-  const Curve tiny{mode(0), Interpolation::Cubic, {{0.0, -1e6}, {1e-310, 1e6}, {1.0, 0.0}}};
+  const Curve tiny{mode(0), Interpolation::Cubic, {{0.0, -1e6}, {1e-310, 1e6}, {1.0, 0.0}}, {}};
   for (double t : {0.3e-310, 0.5, 0.999}) {
     const double v = evaluate(tiny, t);
     CHECK(v >= -1e6);
@@ -136,7 +244,8 @@ TEST_CASE("keys: sampling for export gives duration x fps + 1 samples ending on 
   CHECK(sample_track(a, 1).times.back() == 1.01f);
   a.curves.push_back({{Target::Kind::Pose, static_cast<int>(PoseChannel::Yaw)},
                       Interpolation::Linear,
-                      {{0.0, 0.0}, {1.0, 90.0}}});
+                      {{0.0, 0.0}, {1.0, 90.0}},
+                      {}});
   const hf::gltf::ParamTrack p = sample_track(a, 1);
   REQUIRE(p.has_pose());
   // Yaw 90 degrees at 1 s: about +y, x -> -z.
@@ -187,8 +296,18 @@ TEST_CASE("keys: the reader names the key path of what is wrong", "[anim]") {
       Catch::Contains("curves[0]: expected exactly one"));
   CHECK_THAT(error_of(with(R"({"pose": "tilt", "interpolation": "step", "keys": [[0, 0]]})")),
              Catch::Contains("curves[0].pose"));
-  CHECK_THAT(error_of(with(R"({"control": 0, "interpolation": "step", "keys": [[0, 0]]})")),
-             Catch::Contains("reserved"));
+  CHECK_THAT(error_of(with(R"({"control": -1, "interpolation": "step", "keys": [[0, 0]]})")),
+             Catch::Contains("curves[0].control"));
+  CHECK_THAT(
+      error_of(with(R"({"mode": 0, "name": "jaw", "interpolation": "step", "keys": [[0, 0]]})")),
+      Catch::Contains("curves[0].name: only a control curve has a name"));
+  CHECK_THAT(
+      error_of(with(R"({"control": 0, "name": 3, "interpolation": "step", "keys": [[0, 0]]})")),
+      Catch::Contains("curves[0].name: expected the control's name"));
+  CHECK_THAT(
+      error_of(with(
+          R"({"control": 1, "interpolation": "step", "keys": [[0, 0]]}, {"control": 1, "interpolation": "step", "keys": [[0, 0]]})")),
+      Catch::Contains("curves[1]: a second curve on control 2"));
   CHECK_THAT(
       error_of(with(
           R"({"mode": 1, "interpolation": "step", "keys": [[0, 0]]}, {"mode": 1, "interpolation": "step", "keys": [[0, 0]]})")),
@@ -282,7 +401,7 @@ TEST_CASE("keys: recording a scripted slider drag yields keys within the toleran
   for (Interpolation i : {Interpolation::Linear, Interpolation::Step}) {
     const std::vector<Key> k = simplify(samples, 0.02, i);
     double w = 0.0;
-    Curve lc{mode(0), i, k};
+    Curve lc{mode(0), i, k, {}};
     for (const Key& s : samples) w = std::max(w, std::abs(evaluate(lc, s.t) - s.v));
     CHECK(w <= 0.02);
   }

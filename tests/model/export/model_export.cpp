@@ -6,8 +6,10 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
+#include "model/anim/keys.h"
 #include "model/core/error.h"
 #include "model/gltf/gltf_io.h"
+#include "model/pca/local_controls.h"
 #include "tests/helpers.h"
 #include "tests/model/gltf/test_model.h"
 
@@ -103,4 +105,32 @@ TEST_CASE("model export: glTF and per-frame meshes of the training performance",
   f.animation = exports::AnimationChoice::File;
   f.animation_file = dir / "missing.json";
   CHECK_THROWS_WITH(exports::export_model(model, f), Contains("missing.json"));
+}
+
+TEST_CASE("model export: a keys file with control curves is exported through the model's controls",
+          "[export][anim]") {
+  const pca::AppearanceModel model = test::make_model();
+  const pca::LocalControls lc = pca::compute_local_controls(model);
+  test::TempDir dir("model_export_controls");
+  anim::Animation a;
+  a.fps = 10;
+  a.curves.push_back({{anim::Target::Kind::Control, 1},
+                      anim::Interpolation::Linear,
+                      {{0.0, 0.0}, {0.5, 2.0}},
+                      lc.controls[1].name});
+  anim::write_keys(dir / "keys.json", a);
+  exports::ModelExportOptions o;
+  o.out = dir / "meshes";
+  o.kind = exports::ExportKind::Meshes;
+  o.face.lod = 2;
+  o.animation = exports::AnimationChoice::File;
+  o.animation_file = dir / "keys.json";
+  const exports::ModelExportReport r = exports::export_model(model, o);
+  CHECK(r.json["frames"] == 6);
+  // The caller's controls are taken as they are: a renamed control refuses the curve.
+  pca::LocalControls renamed = lc;
+  renamed.controls[1].name = "not " + lc.controls[1].name;
+  o.controls = std::make_shared<const pca::LocalControls>(renamed);
+  CHECK_THROWS_WITH(exports::export_model(model, o),
+                    Contains("keys.json: the curve on \"control\": 1 is named"));
 }
