@@ -25,6 +25,7 @@
 #include "model/anim/edit.h"
 #include "model/export/model_export.h"
 #include "model/pca/appearance_model.h"
+#include "model/pca/local_controls.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/edit.h"
 #include "model/track/scan_input.h"
@@ -54,6 +55,7 @@ struct ViewSettings {
   int image = -1;  // ImagePanel, -1: unchanged
   bool landmarks = false;
   bool timeline = false;                         // open the (collapsed) timeline
+  bool controls = false;                         // the Modes window's Controls tab
   std::vector<std::array<float, 3>> mask_discs;  // X, Y, R in mean-shape texels
 };
 // Throws hf::Error naming the bad item.
@@ -65,6 +67,9 @@ struct Options {
   std::filesystem::path screenshot;  // save the window after `frames` frames, then exit
   int frames = 30;
   std::vector<std::pair<int, float>> modes;  // --mode i=v (in standard deviations)
+  // --control i=v: local control i to v sd once the controls are computed, as
+  // dragging its slider does (the Controls tab).
+  std::vector<std::pair<int, float>> controls;
   int lod = 16;
   int frame = -1;  // --frame F: show training frame F
   bool auto_lod = false;
@@ -128,6 +133,32 @@ struct LoadStream {
 // A build and/or load of a model, and an export.
 using LoadJob = Job<LoadedModel, LoadStream>;
 using ExportJob = Job<exports::ModelExportReport>;
+using ControlsJob = Job<pca::LocalControls>;
+
+// The model's local controls (controls.cpp; the Modes window's Controls tab):
+// computed on a worker once per model, when first wanted (a windowed run at
+// once; a batch run when its script or keys use them).
+//
+// The rule between the two kinds of slider: the face (the mode sliders, sd)
+// is the modes' own part plus rotation * `values`, the control layer, as the
+// keyframe file adds a control curve to the mode curves. Dragging control i
+// by d moves the face by rotation.col(i) * d (the mode sliders follow; the
+// modes' own part stays); dragging a mode changes its own part (the controls
+// stay). A key on mode k holds its own part, a key on control i holds
+// values[i]: keying the sliders and evaluating the keys gives back the face.
+// A training frame, a random face or Reset zero the control layer (the face
+// is then all modes); "From the face" makes it all controls (values =
+// rotation^T face, own part 0; the face does not move).
+struct ControlsState {
+  std::unique_ptr<ControlsJob> job;
+  std::vector<std::unique_ptr<ControlsJob>> retired;   // jobs of models gone, left to finish
+  std::shared_ptr<const pca::LocalControls> controls;  // null until computed
+  std::vector<float> values;                           // the control layer (sd), K once computed
+  bool wanted = false;
+  bool select_tab = false;   // show the Controls tab on the next frame (--view controls)
+  bool script_done = false;  // --control applied
+  std::string status;        // what the tab shows (computing, the time taken, the error)
+};
 
 enum class ImagePanel { Texture, Height, Mask };
 
@@ -233,6 +264,23 @@ struct App {
   LandmarkEditor landmarks;
   ScanSide scan;
   Timeline timeline;
+  ControlsState controls;
+  // --- controls.cpp
+  // Starts computing the controls when wanted, collects them (GL thread, once a frame).
+  void tick_controls();
+  const pca::LocalControls* local_controls() const { return controls.controls.get(); }
+  // The modes' own part (sd): the face less rotation * the control layer.
+  std::vector<float> own_modes_sd() const;
+  // Control i to v sd, as its slider: the face moves by rotation.col(i) * (v - old).
+  void set_control(int i, float v);
+  // The control layer to v (K), the own part kept: the face moves accordingly.
+  void set_controls(const std::vector<float>& v);
+  // Zeroes the control layer, the face unchanged (its own part takes it).
+  void fold_controls();
+  // The control layer takes the whole face (values = rotation^T face), the face unchanged.
+  void controls_from_face();
+  // The keys to write: the animation under edit, its control curves named (anim::name_controls).
+  anim::Animation keys_to_write() const;
   // --- timeline.cpp
   std::vector<float> params_sd() const;  // the sliders (sd)
   void set_params_sd(const std::vector<float>& v);
@@ -390,7 +438,7 @@ struct App {
   // Work that a batch run (--screenshot) waits for before counting frames.
   bool settling() const {
     return scan.pending.valid() || export_job != nullptr || modes_loading() ||
-           (loaded && !loaded->complete);
+           (loaded && !loaded->complete) || (controls.wanted && !controls.controls && controls.job);
   }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
   void report(const std::string& error) { errors.push_back(error); }
@@ -399,7 +447,7 @@ struct App {
 // Panels (one file each).
 void panel_menu(App& app);      // panel_menu.cpp: the main menu bar
 void panel_model(App& app);     // panel_model.cpp: open, build progress, info
-void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random
+void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random; the Controls tab
 void panel_playback(App& app);  // panel_playback.cpp
 void panel_timeline(App& app);  // panel_timeline.cpp: keys, curves, transport, recording, presets
 // The authored animation's autosave: MODEL_DIR.keys.json beside the model folder.

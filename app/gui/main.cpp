@@ -30,7 +30,8 @@ namespace {
 
 const char* kUsage =
     "usage: heightface [SCAN_DIR | MODEL_DIR] [--screenshot FILE.png] [--frames N]\n"
-    "                  [--mode I=V]... [--lod L] [--auto-lod] [--frame F] [--size WxH]\n"
+    "                  [--mode I=V]... [--control I=V]... [--lod L] [--auto-lod]\n"
+    "                  [--frame F] [--size WxH]\n"
     "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
     "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
     "                  [--export OUT [--export-options OPTS]]\n"
@@ -43,6 +44,9 @@ const char* kUsage =
     "                     and N more frames have passed, then exit\n"
     "  --frames N         frames before the screenshot (default 30; alias --after-frames)\n"
     "  --mode I=V         set mode I (0-based) to V standard deviations\n"
+    "  --control I=V      set local control I (0-based, as heightface-cli controls\n"
+    "                     lists them) to V sd once they are computed, as its slider\n"
+    "                     in the Modes window's Controls tab does\n"
     "  --keys FILE        open the keyframe file FILE (heightface-keys,\n"
     "                     docs/animation.md) in the timeline\n"
     "  --time T           show the keys' animation at T seconds\n"
@@ -56,7 +60,7 @@ const char* kUsage =
     "                     shading=textured|clay|height|normals, light=off,\n"
     "                     wireframe, coarse, image=texture|height|mask,\n"
     "                     landmarks (open the landmark editor), timeline (open\n"
-    "                     the timeline), mask-disc=X:Y:R\n"
+    "                     the timeline), controls (the Controls tab), mask-disc=X:Y:R\n"
     "                     (paint the mask editor and preview the substitutes)\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"

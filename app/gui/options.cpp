@@ -50,15 +50,16 @@ Options parse_options(int argc, char** argv) {
       o.auto_lod = true;
     } else if (a == "--frame") {
       o.frame = to_int(value(i, a), a);
-    } else if (a == "--mode") {
+    } else if (a == "--mode" || a == "--control") {
       const std::string v = value(i, a);
+      const char* what = a == "--mode" ? "mode" : "control";
       const auto eq = v.find('=');
       if (eq == std::string::npos)
-        throw Error("--mode takes I=V (mode index = standard deviations)");
+        throw Error(a + " takes I=V (" + what + " index = standard deviations)");
       char* end = nullptr;
       const float sd = std::strtof(v.c_str() + eq + 1, &end);
-      if (!end || *end) throw Error("--mode " + v + ": the value is not a number");
-      o.modes.emplace_back(to_int(v.substr(0, eq), a), sd);
+      if (!end || *end) throw Error(a + " " + v + ": the value is not a number");
+      (a == "--mode" ? o.modes : o.controls).emplace_back(to_int(v.substr(0, eq), a), sd);
     } else if (a == "--size") {
       const std::string v = value(i, a);
       const auto x = v.find('x');

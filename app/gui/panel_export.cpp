@@ -28,9 +28,21 @@ void App::start_export(exports::ModelExportOptions s) {
   }
   if (s.animation == exports::AnimationChoice::Authored) {
     const anim::Animation& a = timeline.editor.animation();
-    s.track = a.curves.empty() ? gltf::ParamTrack{}
-                               : anim::sample_track(a, std::max(1, anim::modes_used(a)));
+    const pca::LocalControls* lc = local_controls();
+    if (anim::has_controls(a) && !lc) {
+      report("export: the local controls are still being computed; try again in a moment");
+      return;
+    }
+    try {
+      if (lc) anim::check_controls(a, *lc, "the timeline");
+      s.track = a.curves.empty() ? gltf::ParamTrack{}
+                                 : anim::sample_track(a, anim::track_modes(a, lc), lc);
+    } catch (const std::exception& e) {
+      report(std::string("export: ") + e.what());
+      return;
+    }
   }
+  s.controls = controls.controls;  // a keys file's control curves need no second computation
   export_job = std::make_unique<ExportJob>("exporting to " + s.out.string());
   export_status = export_job->title();
   std::shared_ptr<const pca::AppearanceModel> model = loaded->model;

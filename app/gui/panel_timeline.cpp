@@ -1,5 +1,6 @@
 // The timeline: the transport (play, loop, speed, record), a time ruler to
-// scrub, one lane per mode and head pose channel with its curve drawn
+// scrub, one lane per mode, per local control curve (keyed from the Controls
+// tab) and per head pose channel with its curve drawn
 // against time and its keys (click selects, drag moves, double click keys
 // the slider there), the selected key's edits, undo and redo (Ctrl+Z,
 // Ctrl+Y), the keys file, the head pose sliders and the expression presets.
@@ -21,8 +22,17 @@ using anim::Target;
 
 constexpr float kLabelWidth = 120.0f, kLaneHeight = 26.0f;
 
-// A lane's value range: modes +-3 sd, angles +-30 degrees, translations +-30 mm.
-float lane_range(const Target& t) { return t.kind == Target::Kind::Mode ? 3.0f : 30.0f; }
+// A lane's value range: modes and controls +-3 sd, angles +-30 degrees, translations +-30 mm.
+float lane_range(const Target& t) { return t.kind == Target::Kind::Pose ? 30.0f : 3.0f; }
+
+// A target's name on its lane: a control by its name ("jaw") once the
+// controls are in, the rest as target_name ("mode 1", "yaw").
+std::string lane_name(const App& app, const Target& t) {
+  const pca::LocalControls* lc = app.local_controls();
+  if (t.kind == Target::Kind::Control && lc && t.index < lc->num_controls())
+    return lc->controls[t.index].name;
+  return anim::target_name(t);
+}
 
 void transport_row(App& app, Timeline& tl, double duration) {
   anim::Transport& tr = tl.transport;
@@ -79,7 +89,8 @@ void key_row(App& app, Timeline& tl) {
   if (ImGui::Button("Key sliders")) app.key_sliders();
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(
-        "a key at the playhead on every mode that is not 0 or has a curve, and the head pose");
+        "a key at the playhead on every mode and control that is not 0 or has a curve,\n"
+        "and the head pose (a mode keys its own part: the face less the controls' share)");
   ImGui::SameLine();
   const anim::Curve* c = tl.selected_t >= 0 ? tl.editor.animation().find(tl.selected) : nullptr;
   if (c && anim::key_at(*c, tl.selected_t) < 0) c = nullptr, tl.selected_t = -1;
@@ -101,7 +112,7 @@ void key_row(App& app, Timeline& tl) {
   ImGui::EndDisabled();
   ImGui::SameLine();
   if (c)
-    ImGui::Text("%s: key at %.2f s = %+.2f", anim::target_name(tl.selected).c_str(), tl.selected_t,
+    ImGui::Text("%s: key at %.2f s = %+.2f", lane_name(app, tl.selected).c_str(), tl.selected_t,
                 c->keys[anim::key_at(*c, tl.selected_t)].v);
   else
     ImGui::TextDisabled("no key selected");
@@ -113,13 +124,16 @@ void lane(App& app, Timeline& tl, const Target& target, float x0, float width, d
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p = ImGui::GetCursorScreenPos();
   const bool selected_lane = tl.selected == target && tl.selected_t >= 0;
-  ImGui::PushID(target.kind == Target::Kind::Mode ? target.index : 1000 + target.index);
+  const std::string name = lane_name(app, target);
+  ImGui::PushID(static_cast<int>(target.kind) * 100000 + target.index);
   if (ImGui::SmallButton("+")) app.key_sliders(&target);
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("key %s at the playhead", anim::target_name(target).c_str());
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("key %s at the playhead", name.c_str());
   ImGui::SameLine();
-  ImGui::TextColored(c ? ImVec4(1, 1, 1, 1) : ImVec4(0.55f, 0.55f, 0.55f, 1), "%s",
-                     anim::target_name(target).c_str());
+  // Control lanes in the controls' colour (the Controls tab's sliders).
+  const ImVec4 colour = !c                                     ? ImVec4(0.55f, 0.55f, 0.55f, 1)
+                        : target.kind == Target::Kind::Control ? ImVec4(1.0f, 0.75f, 0.4f, 1)
+                                                               : ImVec4(1, 1, 1, 1);
+  ImGui::TextColored(colour, "%s", name.c_str());
   const ImVec2 a(x0, p.y), b(x0 + width, p.y + kLaneHeight - 2);
   ImGui::SetCursorScreenPos(a);
   ImGui::InvisibleButton("lane", ImVec2(width, kLaneHeight - 2));
@@ -137,7 +151,11 @@ void lane(App& app, Timeline& tl, const Target& target, float x0, float width, d
     for (int i = 0; i <= 160; ++i) {
       const double t = t_max * i / 160.0;
       const ImVec2 q(tx(t), vy(anim::evaluate(*c, t)));
-      if (i) dl->AddLine(prev, q, IM_COL32(110, 180, 255, 255), 1.5f);
+      if (i)
+        dl->AddLine(prev, q,
+                    target.kind == Target::Kind::Control ? IM_COL32(255, 180, 90, 255)
+                                                         : IM_COL32(110, 180, 255, 255),
+                    1.5f);
       prev = q;
     }
     const ImVec2 mouse = ImGui::GetIO().MousePos;
@@ -319,6 +337,12 @@ void panel_timeline(App& app) {
   ruler(tl, x0, width, t_max);
   const float lanes_h = std::max(80.0f, ImGui::GetContentRegionAvail().y - 150);
   ImGui::BeginChild("lanes", ImVec2(0, lanes_h));
+  // A lane per control curve first (the Controls tab's key buttons add
+  // them; a lane's edits may change the curves, hence the copy).
+  std::vector<Target> control_lanes;
+  for (const anim::Curve& c : tl.editor.animation().curves)
+    if (c.target.kind == Target::Kind::Control) control_lanes.push_back(c.target);
+  for (const Target& t : control_lanes) lane(app, tl, t, x0, width, t_max);
   for (int k = 0; k < app.num_modes(); ++k)
     lane(app, tl, {Target::Kind::Mode, k}, x0, width, t_max);
   for (int c = 0; c < anim::kPoseChannels; ++c)

@@ -46,6 +46,8 @@ ViewSettings parse_view_settings(const std::string& text) {
       v.landmarks = true;
     } else if (key == "timeline" && val.empty()) {
       v.timeline = true;
+    } else if (key == "controls" && val.empty()) {
+      v.controls = true;
     } else if (key == "mask-disc") {
       std::array<float, 3> d{};
       char* e = nullptr;
@@ -61,7 +63,7 @@ ViewSettings parse_view_settings(const std::string& text) {
     } else {
       throw Error("--view: unknown item '" + item +
                   "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, timeline, "
-                  "mask-disc=X:Y:R)");
+                  "controls, mask-disc=X:Y:R)");
     }
   }
   return v;
@@ -109,6 +111,7 @@ void apply_view(App& app, const ViewSettings& v) {
     app.landmarks.expand = true;
   }
   if (v.timeline) app.timeline.expand = true;
+  if (v.controls) app.controls.select_tab = true;
 }
 
 }  // namespace
@@ -178,6 +181,12 @@ void write_stats(const App& app, const std::filesystem::path& path, int width, i
     j["timeline"] = {{"time", app.timeline.transport.time}, {"duration", a.duration()},
                      {"curves", a.curves.size()},           {"keys", keys},
                      {"presets", a.presets.size()},         {"pose", app.timeline.pose}};
+    j["controls"] = app.controls.values;  // the control layer (sd), empty until computed
+    if (const pca::LocalControls* lc = app.local_controls()) {
+      std::vector<std::string> names;
+      for (const pca::LocalControl& c : lc->controls) names.push_back(c.name);
+      j["control_names"] = names;
+    }
     j["model_dir"] = app.loaded->model_dir.string();
   }
   j["split"] = app.scan.on;

@@ -208,6 +208,7 @@ void App::tick(double dt) {
     show_frame(
         std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
   }
+  tick_controls();
   tick_timeline(dt);
   if (auto_lod) apply_lod();
   update_scan_side();
@@ -288,6 +289,13 @@ void App::upload(LoadedModel m) {
   renderer = std::make_unique<engine::FaceRenderer>(m.face);
   ++view_objects;
   grids.clear();
+  // A new model: new controls (a computation still running for the old one
+  // is left to finish on its thread, not waited for).
+  if (controls.job) controls.retired.push_back(std::move(controls.job));
+  controls.controls.reset();
+  controls.values.clear();
+  controls.status.clear();
+  controls.script_done = false;
   loaded = std::move(m);
   const auto& model = *loaded->model;
   // Mean coarse edge (mm) of the mean shape, for the automatic LOD.
@@ -339,6 +347,7 @@ void App::reset_params() {
   frame = -1;
   playing = false;
   set_params(std::vector<float>(params.size(), 0.0f));
+  fold_controls();
 }
 
 void App::random_params(unsigned seed) {
@@ -351,6 +360,7 @@ void App::random_params(unsigned seed) {
   frame = -1;
   playing = false;
   set_params(p);
+  fold_controls();  // the face is all modes (ControlsState)
 }
 
 void App::show_frame(int f) {
@@ -360,6 +370,7 @@ void App::show_frame(int f) {
   frame = f;
   const Eigen::VectorXf& b = frames[f].params;
   set_params(std::vector<float>(b.data(), b.data() + b.size()));
+  fold_controls();  // the face is all modes (ControlsState)
 }
 
 const engine::GridData& App::grid(int level) {

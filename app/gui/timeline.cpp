@@ -2,6 +2,7 @@
 // drawing is model/anim): the sliders from the curves at the playhead, keys
 // from the sliders, recording, the keys file and its autosave.
 #include <algorithm>
+#include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "app/gui/app.h"
@@ -15,6 +16,7 @@ namespace {
 
 anim::Target mode_target(int k) { return {anim::Target::Kind::Mode, k}; }
 anim::Target pose_target(int c) { return {anim::Target::Kind::Pose, c}; }
+anim::Target control_target(int i) { return {anim::Target::Kind::Control, i}; }
 
 }  // namespace
 
@@ -40,15 +42,27 @@ void App::set_params_sd(const std::vector<float>& v) {
 void App::apply_timeline() {
   if (!loaded) return;
   Timeline& tl = timeline;
+  // The modes' own curves and the control curves, added as the file says
+  // (ControlsState): targets the recorder takes from the user keep theirs.
   const anim::Sample s = anim::evaluate(tl.editor.animation(), tl.transport.time, num_modes());
-  std::vector<float> v = params_sd();
+  std::vector<float> own = own_modes_sd();
   for (int k = 0; k < num_modes(); ++k)
-    if (!tl.recorder.touched(mode_target(k))) v[k] = s.modes[k];
+    if (!tl.recorder.touched(mode_target(k))) own[k] = s.modes[k];
   for (int c = 0; c < anim::kPoseChannels; ++c)
     if (!tl.recorder.touched(pose_target(c))) tl.pose[c] = s.pose[c];
+  std::vector<float> values = controls.values;
+  for (int i = 0; i < static_cast<int>(values.size()); ++i)
+    if (!tl.recorder.touched(control_target(i)))
+      values[i] = i < s.controls.size() ? s.controls[i] : 0.0f;
+  if (const pca::LocalControls* lc = local_controls()) {
+    controls.values = values;
+    const Eigen::VectorXf add = pca::mode_sd_from_controls(
+        *lc, Eigen::Map<const Eigen::VectorXf>(values.data(), lc->num_controls()));
+    for (int k = 0; k < num_modes() && k < add.size(); ++k) own[k] += add[k];
+  }
   frame = -1;
   playing = false;
-  set_params_sd(v);
+  set_params_sd(own);
 }
 
 void App::tick_timeline(double dt) {
@@ -62,10 +76,13 @@ void App::tick_timeline(double dt) {
     tl.apply = true;
   }
   if (tl.recorder.recording()) {
-    const std::vector<float> v = params_sd();
+    const std::vector<float> v = own_modes_sd();
     for (int k = 0; k < num_modes(); ++k)
       if (tl.recorder.touched(mode_target(k)))
         tl.recorder.sample(mode_target(k), tl.transport.time, v[k]);
+    for (int i = 0; i < static_cast<int>(controls.values.size()); ++i)
+      if (tl.recorder.touched(control_target(i)))
+        tl.recorder.sample(control_target(i), tl.transport.time, controls.values[i]);
     for (int c = 0; c < anim::kPoseChannels; ++c)
       if (tl.recorder.touched(pose_target(c)))
         tl.recorder.sample(pose_target(c), tl.transport.time, tl.pose[c]);
@@ -83,12 +100,18 @@ void App::tick_timeline(double dt) {
 
 void App::key_sliders(const anim::Target* only) {
   if (!loaded) return;
-  const std::vector<float> v = params_sd();
+  // Each mode's own part and each control's value (ControlsState): the keys
+  // evaluate back to the face.
+  const std::vector<float> v = own_modes_sd();
   std::vector<std::pair<anim::Target, double>> keys;
   const anim::Animation& a = timeline.editor.animation();
   for (int k = 0; k < num_modes(); ++k)
-    if (only ? *only == mode_target(k) : (v[k] != 0.0f || a.find(mode_target(k))))
+    if (only ? *only == mode_target(k) : (std::abs(v[k]) > 1e-6f || a.find(mode_target(k))))
       keys.emplace_back(mode_target(k), v[k]);
+  const std::vector<float>& cv = controls.values;
+  for (int i = 0; i < static_cast<int>(cv.size()); ++i)
+    if (only ? *only == control_target(i) : (cv[i] != 0.0f || a.find(control_target(i))))
+      keys.emplace_back(control_target(i), cv[i]);
   for (int c = 0; c < anim::kPoseChannels; ++c)
     if (only ? *only == pose_target(c) : (timeline.pose[c] != 0.0f || a.find(pose_target(c))))
       keys.emplace_back(pose_target(c), timeline.pose[c]);
@@ -99,6 +122,9 @@ void App::key_sliders(const anim::Target* only) {
 
 void App::load_keys(const fs::path& path) {
   anim::Animation a = anim::read_keys(path);
+  // Control curves are checked against this model's controls (when they are
+  // not in yet, when they come: tick_controls).
+  if (local_controls()) anim::check_controls(a, *local_controls(), path);
   if (const int m = anim::modes_used(a); m > num_modes())
     timeline.status = "the file keys " + std::to_string(m) + " modes, the model has " +
                       std::to_string(num_modes()) + ": the rest are not shown";
@@ -110,7 +136,7 @@ void App::load_keys(const fs::path& path) {
 }
 
 void App::save_keys(const fs::path& path) {
-  anim::write_keys(path, timeline.editor.animation());
+  anim::write_keys(path, keys_to_write());
   timeline.file = path;
   timeline.status = "saved " + path.string();
 }
@@ -143,7 +169,7 @@ void App::autosave_keys() {
   if (!loaded || !autosaves(*this) || timeline.editor.version() == timeline.autosaved_version)
     return;
   try {
-    anim::write_keys(keys_autosave_path(loaded->model_dir), timeline.editor.animation());
+    anim::write_keys(keys_autosave_path(loaded->model_dir), keys_to_write());
   } catch (const std::exception& e) {
     report(std::string("autosave of the keys failed: ") + e.what());
   }

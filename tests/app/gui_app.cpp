@@ -6,6 +6,7 @@
 #ifdef HEIGHTFACE_GUI_PATH
 #include <catch2/catch.hpp>
 
+#include "model/pca/local_controls.h"
 #include "model/pca/model_io.h"
 #include "model/track/tracks.h"
 
@@ -442,5 +443,43 @@ TEST_CASE("gui: --keys at a key's time shows the face of those values set with -
   CHECK(b.status == 1);
   CHECK(b.output.find("curves[0].interpolation") != std::string::npos);
   CHECK(run_gui(scan, "--time 1", work.path(), true, "t").status == 2);
+}
+#endif
+
+#ifdef HEIGHTFACE_GUI_PATH
+TEST_CASE("gui: a control slider moves the modes by its column, control keys play back",
+          "[gui][anim]") {
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_controls");
+  const hf::pca::AppearanceModel model = hf::pca::load_model(scan / ".heightface" / "model");
+  const hf::pca::LocalControls lc = hf::pca::compute_local_controls(model);
+  REQUIRE(lc.num_controls() >= 2);
+  const int K = lc.num_controls();
+
+  // --control 0=1.5, as the slider: the mode sliders at 1.5 x column 0.
+  const GuiRun slider = run_gui(scan, "--control 0=1.5 --view controls", work.path(), true, "c");
+  require_ok(slider);
+  REQUIRE(slider.stats["params_sd"].size() == static_cast<size_t>(K));
+  for (int k = 0; k < K; ++k)
+    CHECK(slider.stats["params_sd"][k].get<double>() ==
+          Approx(1.5 * lc.rotation(k, 0)).margin(1e-5));
+  CHECK(slider.stats["controls"][0].get<double>() == 1.5);
+  CHECK(slider.stats["control_names"][1] == lc.controls[1].name);
+
+  // A control curve and a mode curve: at a key, mode 0's key plus 2 x column 1.
+  const auto keys = work.write(
+      "keys.json",
+      R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
+    "curves": [{"mode": 0, "interpolation": "linear", "keys": [[0.0, 0.0], [0.5, 0.5]]},
+               {"control": 1, "name": ")" +
+          lc.controls[1].name +
+          R"(", "interpolation": "cubic", "keys": [[0.0, 0.0], [0.5, 2.0], [1.0, 0.0]]}]})");
+  const GuiRun at =
+      run_gui(scan, "--keys " + quote(keys.string()) + " --time 0.5", work.path(), true, "k");
+  require_ok(at);
+  for (int k = 0; k < K; ++k)
+    CHECK(at.stats["params_sd"][k].get<double>() ==
+          Approx((k == 0 ? 0.5 : 0.0) + 2.0 * lc.rotation(k, 1)).margin(1e-5));
+  CHECK(at.stats["controls"][1].get<double>() == Approx(2.0));
 }
 #endif
