@@ -407,7 +407,7 @@ TEST_CASE("gui: after a crash the autosaved session is offered and recovered", "
 #endif
 
 #ifdef HEIGHTFACE_GUI_PATH
-TEST_CASE("gui: --keys at a key's time shows the face of those values set with --mode",
+TEST_CASE("gui: --keys at a key's time shows the face of those values set with --mode, --control",
           "[gui][anim]") {
   const auto& scan = small_scan();
   hf::test::TempDir work("gui_keys");
@@ -443,14 +443,8 @@ TEST_CASE("gui: --keys at a key's time shows the face of those values set with -
   CHECK(b.status == 1);
   CHECK(b.output.find("curves[0].interpolation") != std::string::npos);
   CHECK(run_gui(scan, "--time 1", work.path(), true, "t").status == 2);
-}
-#endif
 
-#ifdef HEIGHTFACE_GUI_PATH
-TEST_CASE("gui: a control slider moves the modes by its column, control keys play back",
-          "[gui][anim]") {
-  const auto& scan = small_scan();
-  hf::test::TempDir work("gui_controls");
+  // Local controls (in this test: the scan's model is built once a process).
   const hf::pca::AppearanceModel model = hf::pca::load_model(scan / ".heightface" / "model");
   const hf::pca::LocalControls lc = hf::pca::compute_local_controls(model);
   REQUIRE(lc.num_controls() >= 2);
@@ -467,19 +461,19 @@ TEST_CASE("gui: a control slider moves the modes by its column, control keys pla
   CHECK(slider.stats["control_names"][1] == lc.controls[1].name);
 
   // A control curve and a mode curve: at a key, mode 0's key plus 2 x column 1.
-  const auto keys = work.write(
-      "keys.json",
+  const auto ckeys = work.write(
+      "control_keys.json",
       R"({"format": "heightface-keys", "version": 1, "units": "sd", "fps": 30,
     "curves": [{"mode": 0, "interpolation": "linear", "keys": [[0.0, 0.0], [0.5, 0.5]]},
                {"control": 1, "name": ")" +
           lc.controls[1].name +
           R"(", "interpolation": "cubic", "keys": [[0.0, 0.0], [0.5, 2.0], [1.0, 0.0]]}]})");
-  const GuiRun at =
-      run_gui(scan, "--keys " + quote(keys.string()) + " --time 0.5", work.path(), true, "k");
-  require_ok(at);
+  const GuiRun played =
+      run_gui(scan, "--keys " + quote(ckeys.string()) + " --time 0.5", work.path(), true, "k");
+  require_ok(played);
   for (int k = 0; k < K; ++k)
-    CHECK(at.stats["params_sd"][k].get<double>() ==
+    CHECK(played.stats["params_sd"][k].get<double>() ==
           Approx((k == 0 ? 0.5 : 0.0) + 2.0 * lc.rotation(k, 1)).margin(1e-5));
-  CHECK(at.stats["controls"][1].get<double>() == Approx(2.0));
+  CHECK(played.stats["controls"][1].get<double>() == Approx(2.0));
 }
 #endif
