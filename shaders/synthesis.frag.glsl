@@ -6,7 +6,9 @@
 // per texel (FaceData::substitute): texture' = a * texture + c, height' = height + offset.
 // The full pass also writes o_base, the sum without mode u_skip (-1: none),
 // before the substitute; with ONE_MODE the pass adds b_k mode_k for
-// k = u_mode to that base instead (a slider drag moving mode k alone).
+// k = u_mode to that base instead (a slider drag moving mode k alone). With
+// NO_BASE the full pass writes o_synth alone (several modes changed, as in
+// playback: no base is needed, and an R x R RGBA32F write is saved).
 #include "weights.glsl"
 uniform sampler2DArray u_layers;  // R x R x (K+1) RGBA32F: layer 0 mean, k+1 mode k
 uniform sampler2D u_sub_color;    // R x R RGBA32F: (c.bgr, a)
@@ -14,7 +16,7 @@ uniform sampler2D u_sub_height;   // R x R R32F: offset mm
 #ifdef ONE_MODE
 uniform sampler2D u_base;         // R x R RGBA32F: the sum without mode u_mode
 uniform int u_mode;
-#else
+#elif !defined(NO_BASE)
 uniform int u_skip;
 layout(location = 1) out vec4 o_base;
 #endif
@@ -23,6 +25,9 @@ void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
 #ifdef ONE_MODE
   vec4 s = texelFetch(u_base, p, 0) + weight(u_mode) * texelFetch(u_layers, ivec3(p, u_mode + 1), 0);
+#elif defined(NO_BASE)
+  vec4 s = texelFetch(u_layers, ivec3(p, 0), 0);
+  for (int k = 0; k < u_modes; ++k) s += weight(k) * texelFetch(u_layers, ivec3(p, k + 1), 0);
 #else
   vec4 s = texelFetch(u_layers, ivec3(p, 0), 0);
   for (int k = 0; k < u_modes; ++k)

@@ -224,6 +224,8 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
   prog_synth_one_ =
       Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"}, {"ONE_MODE 1"});
+  prog_synth_all_ =
+      Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"}, {"NO_BASE 1"});
   prog_displace_ = Program::from_files({"face_displace.vert.glsl"}, {},
                                        {"v_model", "v_normal", "v_uv", "v_height"});
   prog_face_ = Program::from_files({"face.vert.glsl", "face.frag.glsl"});
@@ -235,6 +237,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
   prog_synth_one_.bind_block("Weights", kWeightsBinding);
+  prog_synth_all_.bind_block("Weights", kWeightsBinding);
   check_gl("FaceRenderer upload");
 }
 
@@ -402,8 +405,9 @@ void FaceRenderer::synthesize() {
     prog_synth_one_.set("u_layers", 3);
     prog_synth_one_.set("u_mode", changed);
     bind_substitute(prog_synth_one_);
-  } else {
-    base_skip_ = n_changed == 1 ? changed : -1;
+  } else if (n_changed == 1 && changed >= 0) {
+    // The first frame of a drag: the sum, and the base without that mode.
+    base_skip_ = changed;
     fb_synth_base_.bind();
     prog_synth_.use();
     layers_->bind(0);
@@ -411,6 +415,15 @@ void FaceRenderer::synthesize() {
     prog_synth_.set("u_modes", modes_ready_);
     prog_synth_.set("u_skip", base_skip_);
     bind_substitute(prog_synth_);
+  } else {
+    // Several modes changed (playback): the sum alone; no base to keep.
+    base_skip_ = -1;
+    fb_synth_.bind();
+    prog_synth_all_.use();
+    layers_->bind(0);
+    prog_synth_all_.set("u_layers", 0);
+    prog_synth_all_.set("u_modes", modes_ready_);
+    bind_substitute(prog_synth_all_);
   }
   glEnable(GL_DEPTH_TEST);  // the support only (depth 0 there, 1 elsewhere)
   glDepthFunc(GL_GREATER);

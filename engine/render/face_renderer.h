@@ -149,8 +149,8 @@ class FaceRenderer {
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;
-  Program prog_shape_, prog_normals_, prog_synth_, prog_synth_one_, prog_displace_, prog_face_,
-      prog_coarse_;
+  Program prog_shape_, prog_normals_, prog_synth_, prog_synth_one_, prog_synth_all_, prog_displace_,
+      prog_face_, prog_coarse_;
   void displace();
   void synthesize();
 

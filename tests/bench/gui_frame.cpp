@@ -17,6 +17,7 @@
 //     posix_fadvise DONTNEED). Take them at low load: they are wall times.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -38,6 +39,15 @@ using namespace hf;
 namespace fs = std::filesystem;
 
 namespace {
+
+// CPU seconds of the whole process, every thread (llvmpipe rasterises on its
+// own threads): a frame's cost that, unlike its wall time, does not double
+// when the shared machine's other work takes a core.
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 engine::HeadlessContext& gl() {
   static engine::HeadlessContext ctx;
@@ -75,7 +85,10 @@ void BM_Face_100k_20modes(benchmark::State& st) {
   s.draw.shading = static_cast<engine::Shading>(st.range(0));
   s.draw.lighting = st.range(1) != 0;
   s.frame();
+  const double cpu0 = process_cpu_s();
   for (auto _ : st) s.frame();
+  st.counters["cpu_ms_all_threads"] =
+      1e3 * (process_cpu_s() - cpu0) / std::max<int64_t>(st.iterations(), 1);
   st.counters["triangles"] = s.renderer.num_grid_triangles();
   st.counters["modes"] = s.renderer.num_modes();
   st.SetLabel(std::string(st.range(0) == 0   ? "textured"
@@ -112,10 +125,13 @@ void BM_Face_Moving_100k_20modes(benchmark::State& st) {
     s.renderer.set_params(p);
   };
   const int before = s.renderer.synthesis_generation();
+  const double cpu0 = process_cpu_s();
   for (auto _ : st) {
     next();
     s.frame();
   }
+  st.counters["cpu_ms_all_threads"] =
+      1e3 * (process_cpu_s() - cpu0) / std::max<int64_t>(st.iterations(), 1);
   st.counters["syntheses_per_frame"] =
       double(s.renderer.synthesis_generation() - before) / std::max<int64_t>(st.iterations(), 1);
   st.counters["triangles"] = s.renderer.num_grid_triangles();
@@ -151,12 +167,15 @@ void BM_Face_Authored_100k_20modes(benchmark::State& st) {
   s.draw = {};
   const anim::Animation a = authored_20_modes();
   double t = 0.0;
+  const double cpu0 = process_cpu_s();
   for (auto _ : st) {
     const anim::Sample smp = anim::evaluate(a, t, 20);
     s.renderer.set_params(std::vector<float>(smp.modes.data(), smp.modes.data() + 20));
     s.frame();
     t = std::fmod(t + 1.0 / 30.0, a.duration());
   }
+  st.counters["cpu_ms_all_threads"] =
+      1e3 * (process_cpu_s() - cpu0) / std::max<int64_t>(st.iterations(), 1);
   st.counters["triangles"] = s.renderer.num_grid_triangles();
   st.SetLabel("authored animation (20 modes moving), textured, lit");
 }
