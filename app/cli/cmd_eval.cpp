@@ -57,7 +57,7 @@ std::filesystem::path write_coverage_plot(const exports::TruthCoverage& c,
       "scan frame",
       "covered (%)",
       {},
-      true};
+      false};  // the axis spans the data: the differences near 95 % are what matter
   pca::PlotSeries s{"covered", {}, {}, cv::Scalar(200, 80, 30)};
   pca::PlotSeries goal{"95 %", {}, {}, cv::Scalar(60, 60, 220)};
   for (const auto& f : c.frames) {
@@ -91,6 +91,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   std::vector<pca::SurfaceError> surf;
   std::vector<pca::OracleError> oracle;
   std::optional<exports::TruthCoverage> coverage;
+  exports::TruthCoverageOptions co;
   std::vector<std::string> truth_names;
   if (a.positional().size() == 2) {
     std::filesystem::path scan = a.positional()[1];
@@ -117,7 +118,6 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       const GroundTruthPoints truth = read_ground_truth_points(pts);
       truth_names = truth.names;
       oracle = pca::oracle_point_errors(truth, ks, model.scaling);
-      exports::TruthCoverageOptions co;
       co.lod = a.get_int("--coverage-lod", co.lod);
       if (co.lod < 1 || co.lod > 64) throw UsageError("--coverage-lod must be between 1 and 64");
       co.frame_stride = so.frame_stride;
@@ -151,8 +151,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                           {"p95_mm", c.p95_mm},
                           {"uncovered", names}});
       }
-      j["truth_coverage"] = {{"lod", a.get_int("--coverage-lod", 16)},
-                             {"threshold_mm", 1.0},
+      j["truth_coverage"] = {{"lod", co.lod},
+                             {"threshold_mm", co.threshold_mm},
                              {"worst_fraction", coverage->worst_fraction},
                              {"worst_frame", coverage->worst_frame},
                              {"mean_fraction", coverage->mean_fraction},
@@ -178,7 +178,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
           "truth points within 1 mm of the model's surface (LOD %d, as export --meshes), per "
           "frame:\n  worst %.1f %% (frame %d), mean %.1f %%; distances median %.3f mm, p95 "
           "%.3f mm\n\n",
-          a.get_int("--coverage-lod", 16), 100.0 * coverage->worst_fraction, coverage->worst_frame,
+          co.lod, 100.0 * coverage->worst_fraction, coverage->worst_frame,
           100.0 * coverage->mean_fraction, coverage->median_mm, coverage->p95_mm);
     std::printf("plots in %s\n", plots.string().c_str());
   }

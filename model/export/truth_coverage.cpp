@@ -6,18 +6,9 @@
 #include "model/core/error.h"
 #include "model/export/frame_meshes.h"
 #include "model/geom/height.h"
+#include "model/track/track.h"
 
 namespace hf::exports {
-namespace {
-
-double quantile(std::vector<float> v, double q) {
-  if (v.empty()) return 0.0;
-  const size_t k = static_cast<size_t>(q * (v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
-
-}  // namespace
 
 TruthCoverage truth_coverage(const pca::AppearanceModel& model, const GroundTruthPoints& truth,
                              const TruthCoverageOptions& o, const Progress& progress) {
@@ -52,8 +43,8 @@ TruthCoverage truth_coverage(const pca::AppearanceModel& model, const GroundTrut
         c.uncovered.push_back(static_cast<int>(i));
     }
     if (c.visible == 0) continue;
-    c.median_mm = quantile(d, 0.5);
-    c.p95_mm = quantile(d, 0.95);
+    c.median_mm = track::quantile(d, 0.5);
+    c.p95_mm = track::quantile(d, 0.95);
     all.insert(all.end(), d.begin(), d.end());
     out.frames.push_back(c);
   }
@@ -71,8 +62,8 @@ TruthCoverage truth_coverage(const pca::AppearanceModel& model, const GroundTrut
     }
   }
   out.mean_fraction = sum / out.frames.size();
-  out.median_mm = quantile(all, 0.5);
-  out.p95_mm = quantile(all, 0.95);
+  out.median_mm = track::quantile(all, 0.5);
+  out.p95_mm = track::quantile(all, 0.95);
   progress.step("measuring the truth points", 1.0);
   return out;
 }
