@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <initializer_list>
@@ -94,10 +95,41 @@ inline double finite_number(const nlohmann::json& j, const std::filesystem::path
 // and no nlohmann exception escapes: a value of the wrong type is an Error.
 class StrictJson {
  public:
-  explicit StrictJson(std::filesystem::path file) : file_(std::move(file)) {}
+  // `hint` (optional) ends every message: what the user can do about it.
+  explicit StrictJson(std::filesystem::path file, std::string hint = {})
+      : file_(std::move(file)), hint_(std::move(hint)) {}
 
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw Error(file_.string() + ": " + (where.empty() ? "" : where + ": ") + what);
+    throw Error(file_.string() + ": " + (where.empty() ? "" : where + ": ") + what +
+                (hint_.empty() ? "" : "; " + hint_));
+  }
+
+  // o[key], which must be there.
+  const nlohmann::json& member(const nlohmann::json& o, const char* key,
+                               const std::string& where) const {
+    const auto it = o.find(key);
+    if (it == o.end()) fail(where, std::string("missing key \"") + key + "\"");
+    return *it;
+  }
+  const nlohmann::json& object(const nlohmann::json& v, const std::string& where) const {
+    if (!v.is_object()) fail(where, "expected an object");
+    return v;
+  }
+  const nlohmann::json& array(const nlohmann::json& v, const std::string& where) const {
+    if (!v.is_array()) fail(where, "expected an array");
+    return v;
+  }
+  // An integer in [lo, hi].
+  int integer(const nlohmann::json& v, const std::string& where, long lo, long hi) const {
+    if (!v.is_number_integer()) fail(where, "expected an integer");
+    const long long x =
+        v.is_number_unsigned()
+            ? static_cast<long long>(std::min<std::uint64_t>(v.get<std::uint64_t>(), INT64_MAX))
+            : v.get<long long>();
+    if (x < lo || x > hi)
+      fail(where, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]");
+    return static_cast<int>(x);
   }
 
   // The document, which must be a JSON object.
@@ -163,6 +195,7 @@ class StrictJson {
 
  private:
   std::filesystem::path file_;
+  std::string hint_;
 };
 
 }  // namespace hf::detail

@@ -7,6 +7,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/core/json_util.h"
 
 namespace hf::track {
 
@@ -84,60 +85,14 @@ std::string tracks_to_json(const Tracks& t) {
 
 namespace {
 
-class Reader {
+// The strict reader, plus the tracks file's sorted frame lists.
+class Reader : public detail::StrictJson {
  public:
-  explicit Reader(const std::filesystem::path& name) : name_(name) {}
+  explicit Reader(const std::filesystem::path& name)
+      : StrictJson(name,
+                   "write the file with heightface-cli track, or fix it by hand as "
+                   "docs/tracks-format.md describes") {}
 
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw Error(name_.string() + ": " + (where.empty() ? "" : where + ": ") + what +
-                "; write the file with heightface-cli track, or fix it by hand as "
-                "docs/tracks-format.md describes");
-  }
-
-  const json& member(const json& obj, const char* key, const std::string& where) const {
-    auto it = obj.find(key);
-    if (it == obj.end()) fail(where, std::string("missing key \"") + key + "\"");
-    return *it;
-  }
-
-  void only_keys(const json& obj, std::initializer_list<const char*> keys,
-                 const std::string& where) const {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      bool ok = false;
-      for (const char* k : keys) ok = ok || it.key() == k;
-      if (!ok) fail(where, "unknown key \"" + it.key() + "\"");
-    }
-  }
-
-  const json& object(const json& v, const std::string& where) const {
-    if (!v.is_object()) fail(where, "expected an object");
-    return v;
-  }
-  const json& array(const json& v, const std::string& where) const {
-    if (!v.is_array()) fail(where, "expected an array");
-    return v;
-  }
-  double number(const json& v, const std::string& where) const {
-    if (!v.is_number()) fail(where, "expected a number");
-    double d = v.get<double>();
-    if (!std::isfinite(d)) fail(where, "expected a finite number");
-    return d;
-  }
-  int integer(const json& v, const std::string& where, long lo, long hi) const {
-    if (!v.is_number_integer()) fail(where, "expected an integer");
-    long long x =
-        v.is_number_unsigned()
-            ? static_cast<long long>(std::min<std::uint64_t>(v.get<std::uint64_t>(), INT64_MAX))
-            : v.get<long long>();
-    if (x < lo || x > hi)
-      fail(where, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
-                      std::to_string(hi) + "]");
-    return static_cast<int>(x);
-  }
-  std::string string(const json& v, const std::string& where) const {
-    if (!v.is_string()) fail(where, "expected a string");
-    return v.get<std::string>();
-  }
   std::vector<int> frame_list(const json& v, const std::string& where, int frames) const {
     array(v, where);
     std::vector<int> out;
@@ -149,9 +104,6 @@ class Reader {
     }
     return out;
   }
-
- private:
-  std::filesystem::path name_;
 };
 
 }  // namespace
