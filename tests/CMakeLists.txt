@@ -43,6 +43,20 @@ if(TARGET heightface_engine)
   endif()
 endif()
 
+# The GUI's session (app/session/) called directly, on a headless context.
+if(TARGET heightface_session)
+  file(GLOB HEIGHTFACE_SESSION_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
+  add_executable(heightface_session_tests $<TARGET_OBJECTS:heightface_catch_main>
+                 ${HEIGHTFACE_SESSION_TEST_SOURCES})
+  target_include_directories(heightface_session_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(heightface_session_tests PRIVATE heightface_session hf::catch2
+                        heightface_warnings)
+  target_compile_definitions(heightface_session_tests PRIVATE
+    HEIGHTFACE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  catch_discover_tests(heightface_session_tests TEST_PREFIX "session: "
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "MESA_SHADER_CACHE_DIR=${CMAKE_BINARY_DIR}/mesa-cache")
+endif()
+
 if(HEIGHTFACE_BUILD_BENCHMARKS)
   if(TARGET hf::benchmark)
     file(GLOB HEIGHTFACE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)

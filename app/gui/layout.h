@@ -3,7 +3,9 @@
 // and the one widget every background job shows (progress and cancel).
 #include <imgui.h>
 
-#include "app/gui/job.h"
+#include <algorithm>
+
+#include "app/session/session.h"
 
 namespace hf::gui {
 
@@ -21,6 +23,18 @@ inline void place(bool left, float y0, float y1) {
   const float top = menu_height(), h = d.y - top;
   ImGui::SetNextWindowPos(ImVec2(left ? 0.0f : d.x - w, top + h * y0), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(w, h * (y1 - y0)), ImGuiCond_FirstUseEver);
+}
+
+// The 3D view between the columns, in framebuffer pixels (fb_width x
+// fb_height; ImGui's display may be scaled), into app.viewport for the draw.
+inline void layout_viewport(Session& app, int fb_width, int fb_height) {
+  const float sx = fb_width / std::max(ImGui::GetIO().DisplaySize.x, 1.0f);
+  const int x0 = static_cast<int>(kLeftWidth * sx),
+            x1 = fb_width - static_cast<int>(kRightWidth * sx);
+  app.viewport[0] = x0;
+  app.viewport[1] = 0;
+  app.viewport[2] = std::max(x1 - x0, 1);
+  app.viewport[3] = std::max(fb_height, 1);
 }
 
 // A running job's stage and fraction as a progress bar, and its Cancel button.

@@ -19,7 +19,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/gui/allocator.h"
-#include "app/gui/app.h"
+#include "app/gui/layout.h"
+#include "app/gui/panels.h"
 #include "engine/gl/context.h"
 #include "engine/gl/objects.h"
 #include "engine/render/offscreen.h"
@@ -31,12 +32,12 @@ namespace {
 const char* kUsage =
     "usage: heightface [SCAN_DIR | MODEL_DIR] [--screenshot FILE.png] [--frames N]\n"
     "                  [--mode I=V]... [--control I=V]... [--lod L] [--auto-lod]\n"
-    "                  [--frame F] [--size WxH]\n"
-    "                  [--split] [--headless] [--msaa S] [--stats FILE.json]\n"
-    "                  [--drag-landmark NAME:FRAME:X,Y]...\n"
-    "                  [--export OUT [--export-options OPTS]]\n"
-    "                  [--recover yes|no|ask] [--autosave] [--sweep-mode I] [--orbit]\n"
-    "                  [--keys KEYS.json [--time T] [--play]]\n\n"
+    "                  [--frame F] [--size WxH] [--split] [--headless] [--msaa S]\n"
+    "                  [--view ITEMS] [--export OUT [--export-options OPTS]]\n"
+    "                  [--keys KEYS.json [--time T] [--play]]\n"
+    "       test and benchmark hooks: [--stats FILE.json]\n"
+    "                  [--drag-landmark NAME:FRAME:X,Y]... [--recover yes|no|ask]\n"
+    "                  [--autosave] [--sweep-mode I] [--orbit]\n\n"
     "With no folder, opens the built-in demo (generated and built once, then\n"
     "loaded from ~/.cache/heightface/demo). A SCAN_DIR is built into\n"
     "SCAN_DIR/.heightface/model (once) and opened; a MODEL_DIR is opened.\n\n"
@@ -67,11 +68,6 @@ const char* kUsage =
     "                     --screenshot or --stats; exits after N frames)\n"
     "  --msaa S           multisample S samples a pixel (default auto: 4 on a GPU,\n"
     "                     0 on a software rasteriser such as llvmpipe)\n"
-    "  --stats FILE       write what was shown as JSON on exit (triangles, LOD,\n"
-    "                     parameters, frame times, start to first frame)\n"
-    "  --drag-landmark NAME:FRAME:X,Y\n"
-    "                     once the model is shown, drag landmark NAME on FRAME to\n"
-    "                     texture pixel (X, Y) in the landmark editor (autosaved)\n"
     "  --export OUT       once the model is shown, export it as the File > Export\n"
     "                     dialog and heightface-cli export do (.glb or .gltf; a\n"
     "                     folder with meshes=obj|ply), in the background\n"
@@ -80,6 +76,12 @@ const char* kUsage =
     "                     (authored: the timeline's animation), meshes=obj|ply,\n"
     "                     model-space, split-signed, color-morphs,\n"
     "                     central-differences, quantize, compress\n"
+    "\nTest and benchmark hooks (what the UI tests and benchmarks drive):\n"
+    "  --stats FILE       write what was shown as JSON on exit (triangles, LOD,\n"
+    "                     parameters, frame times, start to first frame)\n"
+    "  --drag-landmark NAME:FRAME:X,Y\n"
+    "                     once the model is shown, drag landmark NAME on FRAME to\n"
+    "                     texture pixel (X, Y) in the landmark editor (autosaved)\n"
     "  --recover yes|no   answer \"Recover unsaved edits?\" (the autosave of a\n"
     "                     session that did not end cleanly) without asking; ask:\n"
     "                     ask even in a batch run (which otherwise leaves it)\n"
@@ -133,26 +135,28 @@ int main(int argc, char** argv) {
   // --- set up
   hf::gui::reexec_with_huge_pages(argv);  // llvmpipe's texture storage (allocator.h)
   hf::gui::keep_freed_memory_for_gl();    // llvmpipe's per-frame page faults (allocator.h)
-  // The GL context is declared before the App, so the App (and every GL
+  // The GL context is declared before the Session, so the Session (and every GL
   // object it holds: the renderer, the scan view, the view cache's target, the
   // textures) is destroyed first, while its context is still current.
   std::unique_ptr<hf::engine::Window> window;
   std::unique_ptr<hf::engine::HeadlessContext> context;
   std::unique_ptr<hf::engine::OffscreenTarget> target;
-  hf::gui::App app;
+  hf::gui::Session app;
   app.process_age_s = process_age_s();
   try {
-    app.options = hf::gui::parse_options(argc, argv);
+    hf::gui::CommandLine cl = hf::gui::parse_options(argc, argv);
+    if (cl.help) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    app.options = std::move(cl.options);
+    app.hooks = std::move(cl.hooks);
   } catch (const hf::Error& e) {
     std::fprintf(stderr, "heightface: %s\n\n%s", e.what(), kUsage);
     return 2;
   }
-  if (app.options.input == "--help") {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
   const bool headless = app.options.headless;
-  const bool batch = headless || !app.options.screenshot.empty();
+  const bool batch = app.options.batch();
   try {
     if (headless) {
       context = std::make_unique<hf::engine::HeadlessContext>();
@@ -230,10 +234,11 @@ int main(int argc, char** argv) {
     hf::gui::viewport_overlay(app);
     ImGui::Render();
 
+    hf::gui::layout_viewport(app, w, h);
     hf::gui::viewport_draw(app, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (headless || (app.renderer && !app.options.stats.empty())) {
+    if (headless || (app.renderer && !app.hooks.stats.empty())) {
       // llvmpipe renders on submission: the whole frame's time. (A headless
       // run has no swap to wait for the frame: without this its frames queue.)
       glFinish();
@@ -275,9 +280,9 @@ int main(int argc, char** argv) {
 
   // --- clean up
   app.clean_exit();
-  if (!app.options.stats.empty()) {
+  if (!app.hooks.stats.empty()) {
     try {
-      hf::gui::write_stats(app, app.options.stats, w, h);
+      hf::gui::write_stats(app, app.hooks.stats, w, h);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "heightface: %s\n", e.what());
     }

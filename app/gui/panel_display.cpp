@@ -4,12 +4,12 @@
 
 #include <algorithm>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
-void panel_display(App& app) {
+void panel_display(Session& app) {
   place(true, 0.78f, 1.0f);
   ImGui::Begin("Display");
   ImGui::SetNextItemWidth(-90);

@@ -1,11 +1,11 @@
 // Errors are shown in a modal; the app keeps working.
 #include <imgui.h>
 
-#include "app/gui/app.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
-void panel_errors(App& app) {
+void panel_errors(Session& app) {
   if (app.errors.empty()) return;
   if (!ImGui::IsPopupOpen("Heightface")) ImGui::OpenPopup("Heightface");
   const ImVec2 d = ImGui::GetIO().DisplaySize;

@@ -7,69 +7,13 @@
 #include <cstring>
 #include <filesystem>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 #include "model/anim/keys.h"
 
 namespace hf::gui {
 
-void App::start_export(exports::ModelExportOptions s) {
-  if (!loaded) {
-    report("export: no model is open");
-    return;
-  }
-  if (!loaded->complete) {
-    report("export: the model's modes are still loading; try again in a moment");
-    return;
-  }
-  if (export_job) {
-    report("export: an export is already running");
-    return;
-  }
-  if (s.animation == exports::AnimationChoice::Authored) {
-    const anim::Animation& a = timeline.editor.animation();
-    const pca::LocalControls* lc = local_controls();
-    if (anim::has_controls(a) && !lc) {
-      report("export: the local controls are still being computed; try again in a moment");
-      return;
-    }
-    try {
-      if (lc) anim::check_controls(a, *lc, "the timeline");
-      s.track = a.curves.empty() ? gltf::ParamTrack{}
-                                 : anim::sample_track(a, anim::track_modes(a, lc), lc);
-    } catch (const std::exception& e) {
-      report(std::string("export: ") + e.what());
-      return;
-    }
-  }
-  s.controls = controls.controls;  // a keys file's control curves need no second computation
-  export_job = std::make_unique<ExportJob>("exporting to " + s.out.string());
-  export_status = export_job->title();
-  std::shared_ptr<const pca::AppearanceModel> model = loaded->model;
-  export_job->start([model, s](const Progress& progress, ExportJob&) {
-    return exports::export_model(*model, s, progress);
-  });
-}
-
-void App::poll_export() {
-  if (!export_job || !export_job->done()) return;
-  std::string error;
-  const std::optional<exports::ModelExportReport> r = export_job->take(&error);
-  export_job.reset();
-  if (error == "cancelled") {
-    export_status = "export cancelled";
-  } else if (!r) {
-    export_status = "export failed";
-    report("export failed: " + error);
-  } else {
-    export_status = r->summary;
-    for (const auto& w : r->warnings) export_status += "\nwarning: " + w;
-    export_report = r->json;
-    std::printf("%s\n", export_status.c_str());
-  }
-}
-
-void panel_export(App& app) {
+void panel_export(Session& app) {
   if (app.export_dialog) {
     ImGui::OpenPopup("Export");
     app.export_dialog = false;

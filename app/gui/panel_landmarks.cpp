@@ -8,8 +8,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 #include "model/core/error.h"
 #include "model/track/coverage.h"
 #include "model/track/seed.h"
@@ -19,81 +19,6 @@ namespace hf::gui {
 
 namespace {
 
-namespace fs = std::filesystem;
-
-void save(App& app);
-
-}  // namespace
-
-void open_landmark_editor(App& app) {
-  LandmarkEditor& e = app.landmarks;
-  const fs::path tracks = app.loaded->tracks;
-  if (app.loaded->scan_dir.empty() || tracks.empty() || !fs::exists(tracks))
-    throw Error(
-        "no tracks for this model (" + app.loaded->model_dir.string() +
-        " records none and has no tracks.json beside it): the landmark editor works on models "
-        "built from a scan folder; rebuild it with heightface-cli build");
-  e.folder = std::make_unique<ScanFolder>(app.loaded->scan_dir);
-  e.input = std::make_unique<track::ScanTrackingInput>(track::read_for_tracking(*e.folder));
-  e.editor = std::make_unique<track::TrackEditor>(track::read_tracks(tracks), e.input->sequence);
-  e.tracks_file = tracks;
-  e.mask = e.folder->has_mask() ? e.folder->read_mask() : cv::Mat();
-  e.frame = std::max(app.frame, 0);
-  e.texture_frame = -1;
-  e.status = "loaded " + tracks.filename().string();
-}
-
-bool landmark_drop(App& app, int i, const Eigen::Vector2f& pos) {
-  LandmarkEditor& e = app.landmarks;
-  if (!e.editor) throw Error("the landmark editor is not open");
-  const auto& tracks = e.editor->tracks();
-  if (i < 0 || i >= static_cast<int>(tracks.tracks.size()))
-    throw Error("no landmark " + std::to_string(i));
-  if (e.frame < 0 || e.frame >= tracks.num_frames)
-    throw Error("no frame " + std::to_string(e.frame) + " in the tracks");
-  if ((pos - tracks.tracks[i].px[e.frame]).norm() <= 0.25f) return false;
-  e.editor->set_landmark(i, e.frame, pos);  // locks and re-tracks
-  save(app);
-  return true;
-}
-
-namespace {
-
-void save(App& app) {
-  LandmarkEditor& e = app.landmarks;
-  track::write_tracks(e.tracks_file, e.editor->tracks());
-  app.set_round_trip(e.editor->tracks(), e.tracks_file.string());
-  ++e.edits;
-  e.status = "saved (" + std::to_string(e.edits) + " edits); rebuild to use them";
-}
-
-// The bare-area overlay of the shown frame: red where no landmark kept in
-// this frame lies within the coverage reach, orange where only weak ones do.
-void update_coverage(LandmarkEditor& e, const cv::Mat& texture_bgr) {
-  if (e.coverage_frame == e.frame && e.coverage_edits == e.edits && e.coverage_texture) return;
-  const track::Tracks& tracks = e.editor->tracks();
-  const cv::Mat region = track::patch_region(track::face_region(texture_bgr), e.mask,
-                                             track::patch_margin(tracks.params));
-  const float reach = track::coverage_reach(track::TrackOptions{}.coverage_px, tracks.image_width);
-  const track::CoverageMap m = track::coverage_map(tracks, e.frame, region, reach);
-  cv::Mat rgba(m.cover.size(), CV_8UC4, cv::Scalar(0, 0, 0, 0));
-  rgba.setTo(cv::Scalar(255, 40, 40, 120), m.cover == static_cast<int>(track::Cover::Bare));
-  rgba.setTo(cv::Scalar(255, 170, 0, 100), m.cover == static_cast<int>(track::Cover::WeakOnly));
-  if (!e.coverage_texture || e.coverage_texture->width() != rgba.cols ||
-      e.coverage_texture->height() != rgba.rows)
-    e.coverage_texture =
-        std::make_unique<engine::Texture>(engine::Texture::make_2d(rgba.cols, rgba.rows, GL_RGBA8));
-  e.coverage_texture->upload(rgba);
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "bare (red): %.1f %% of the face region farther than %.0f px from a sure "
-                "landmark; weak only (orange): %.1f %%; farthest %.0f px",
-                100.0 * m.bare_share, reach, 100.0 * m.weak_share, m.farthest_px);
-  e.coverage_text = buf;
-  e.coverage_frame = e.frame;
-  e.coverage_edits = e.edits;
-}
-
 ImU32 confidence_colour(float c) {
   const float t = std::clamp((c - 0.5f) / 0.5f, 0.0f, 1.0f);  // NCC 0.5 red .. 1 green
   return IM_COL32(static_cast<int>(255 * (1 - t)), static_cast<int>(220 * t + 35), 40, 255);
@@ -101,7 +26,7 @@ ImU32 confidence_colour(float c) {
 
 }  // namespace
 
-void panel_landmarks(App& app) {
+void panel_landmarks(Session& app) {
   LandmarkEditor& e = app.landmarks;
   const ImVec2 d = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(370, menu_height() + 10), ImGuiCond_FirstUseEver);
@@ -139,11 +64,11 @@ void panel_landmarks(App& app) {
   ImGui::SliderInt("frame##lm", &e.frame, 0, tracks.num_frames - 1);
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.editor->can_undo());
-  if (ImGui::Button("Undo") && e.editor->undo()) save(app);
+  if (ImGui::Button("Undo") && e.editor->undo()) save_landmarks(app);
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!e.editor->can_redo());
-  if (ImGui::Button("Redo") && e.editor->redo()) save(app);
+  if (ImGui::Button("Redo") && e.editor->redo()) save_landmarks(app);
   ImGui::EndDisabled();
 
   ImGui::SameLine();
@@ -225,7 +150,7 @@ void panel_landmarks(App& app) {
     if (ImGui::Button("Unlock and re-track")) {
       try {
         e.editor->unlock(e.selected, e.frame);
-        save(app);
+        save_landmarks(app);
       } catch (const std::exception& ex) {
         app.report(ex.what());
       }

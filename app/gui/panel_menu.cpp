@@ -2,11 +2,11 @@
 // original scan beside the model, the camera).
 #include <imgui.h>
 
-#include "app/gui/app.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
-void panel_menu(App& app) {
+void panel_menu(Session& app) {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open the demo", nullptr, false, !app.job)) app.open({});

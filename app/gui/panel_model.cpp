@@ -3,12 +3,12 @@
 
 #include <cstring>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
-void panel_model(App& app) {
+void panel_model(Session& app) {
   place(true, 0.0f, 0.2f);
   ImGui::Begin("Model");
   if (app.job) {

@@ -6,14 +6,14 @@
 
 #include <algorithm>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
 namespace {
 
-void mode_sliders(App& app) {
+void mode_sliders(Session& app) {
   if (ImGui::Button("Reset")) app.reset_params();
   ImGui::SameLine();
   static unsigned seed = 1;
@@ -54,7 +54,7 @@ void mode_sliders(App& app) {
   }
 }
 
-void control_sliders(App& app) {
+void control_sliders(Session& app) {
   ControlsState& cs = app.controls;
   cs.wanted = true;
   const pca::LocalControls* lc = app.local_controls();
@@ -112,7 +112,7 @@ void control_sliders(App& app) {
 
 }  // namespace
 
-void panel_modes(App& app) {
+void panel_modes(Session& app) {
   place(true, 0.2f, 0.62f);
   ImGui::Begin("Modes");
   if (!app.loaded) {

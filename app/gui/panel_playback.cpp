@@ -2,12 +2,12 @@
 // speed, rigid head pose.
 #include <imgui.h>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
-void panel_playback(App& app) {
+void panel_playback(Session& app) {
   place(true, 0.62f, 0.78f);
   ImGui::Begin("Playback");
   if (!app.loaded || app.loaded->model->frames.empty()) {

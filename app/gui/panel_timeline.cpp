@@ -10,8 +10,8 @@
 #include <cmath>
 #include <cstring>
 
-#include "app/gui/app.h"
 #include "app/gui/layout.h"
+#include "app/gui/panels.h"
 
 namespace hf::gui {
 
@@ -27,14 +27,14 @@ float lane_range(const Target& t) { return t.kind == Target::Kind::Pose ? 30.0f 
 
 // A target's name on its lane: a control by its name ("jaw") once the
 // controls are in, the rest as target_name ("mode 1", "yaw").
-std::string lane_name(const App& app, const Target& t) {
+std::string lane_name(const Session& app, const Target& t) {
   const pca::LocalControls* lc = app.local_controls();
   if (t.kind == Target::Kind::Control && lc && t.index < lc->num_controls())
     return lc->controls[t.index].name;
   return anim::target_name(t);
 }
 
-void transport_row(App& app, Timeline& tl, double duration) {
+void transport_row(Session& app, Timeline& tl, double duration) {
   anim::Transport& tr = tl.transport;
   if (ImGui::Button(tr.playing ? "Pause##tl" : "Play##tl")) {
     tr.playing = !tr.playing;
@@ -85,7 +85,7 @@ void transport_row(App& app, Timeline& tl, double duration) {
   ImGui::EndDisabled();
 }
 
-void key_row(App& app, Timeline& tl) {
+void key_row(Session& app, Timeline& tl) {
   if (ImGui::Button("Key sliders")) app.key_sliders();
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip(
@@ -119,7 +119,7 @@ void key_row(App& app, Timeline& tl) {
 }
 
 // One lane: its label, curve, keys; returns true when the mouse used it.
-void lane(App& app, Timeline& tl, const Target& target, float x0, float width, double t_max) {
+void lane(Session& app, Timeline& tl, const Target& target, float x0, float width, double t_max) {
   const anim::Curve* c = tl.editor.animation().find(target);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p = ImGui::GetCursorScreenPos();
@@ -222,7 +222,7 @@ void ruler(Timeline& tl, float x0, float width, double t_max) {
                         IM_COL32(255, 80, 80, 255));
 }
 
-void pose_and_presets(App& app, Timeline& tl) {
+void pose_and_presets(Session& app, Timeline& tl) {
   if (ImGui::CollapsingHeader("Head pose")) {
     for (int c = 0; c < anim::kPoseChannels; ++c) {
       const Target t{Target::Kind::Pose, c};
@@ -292,7 +292,7 @@ void pose_and_presets(App& app, Timeline& tl) {
 
 }  // namespace
 
-void panel_timeline(App& app) {
+void panel_timeline(Session& app) {
   Timeline& tl = app.timeline;
   const ImVec2 d = ImGui::GetIO().DisplaySize;
   // Collapsed under the landmark editor's title bar until opened: the 3D view stays clear.

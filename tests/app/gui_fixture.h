@@ -14,8 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "model/pipeline/build.h"
-#include "model/synth/synth.h"
+#include "tests/app/small_scan.h"
 #include "tests/helpers.h"
 
 namespace hf::test::gui {
@@ -33,35 +32,6 @@ inline std::string quote(const std::string& s) {
 inline constexpr int kWidth = 1024, kHeight = 640;
 // The 3D view's pixels below the collapsed landmark editor's title bar.
 inline cv::Rect view_rect() { return cv::Rect(362, 60, kWidth - 330 - 362, kHeight - 60); }
-
-// scan/ (6 frames) with scan/.heightface/model and scan/.heightface/tracks.json,
-// where the GUI looks for them when given the scan folder. Shared: read only.
-inline const fs::path& small_scan() {
-  static const TempDir dir("gui_scan");
-  static const fs::path scan = [] {
-    const fs::path s = dir / "scan";
-    synth::Options so;
-    so.frames = 6;
-    so.texture_size = 256;
-    so.vertices = 8000;
-    so.seed = 1;
-    synth::generate(s, so);
-    pipeline::BuildOptions bo;
-    bo.save_tracks = s / ".heightface" / "tracks.json";
-    bo.topology.image_size = 64;
-    pipeline::build_model(s, s / ".heightface" / "model", bo);
-    return s;
-  }();
-  return scan;
-}
-
-// A copy of small_scan() in `work`/scan that a test may edit (its tracks
-// file is SCAN/.heightface/tracks.json).
-inline fs::path copy_small_scan(const fs::path& work) {
-  const fs::path scan = work / "scan";
-  fs::copy(small_scan(), scan, fs::copy_options::recursive);
-  return scan;
-}
 
 // Whether windowed runs can get an X display (a real one or xvfb-run).
 inline bool have_display() {

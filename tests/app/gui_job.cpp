@@ -5,7 +5,7 @@
 #include <thread>
 #include <vector>
 
-#include "app/gui/job.h"
+#include "app/session/job.h"
 #include "model/core/error.h"
 
 using hf::gui::Job;

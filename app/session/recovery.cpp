@@ -5,12 +5,10 @@
 // clean exit removes it. A recovery file found at start that is newer than
 // the model (a rebuild makes it stale) means the last session did not end
 // cleanly: the modal offers to recover it.
-#include <imgui.h>
-
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/gui/app.h"
+#include "app/session/session.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/pipeline/project_paths.h"
@@ -19,14 +17,12 @@ namespace hf::gui {
 
 namespace fs = std::filesystem;
 
-bool autosaves(const App& app) {
-  const bool batch = app.options.headless || !app.options.screenshot.empty();
-  return !batch || app.options.autosave_batch;
+bool autosaves(const Session& app) {
+  if (app.autosave_failed) return false;
+  return !app.options.batch() || app.hooks.autosave_batch;
 }
 
-namespace {}  // namespace
-
-nlohmann::json App::session_state() const {
+nlohmann::json Session::session_state() const {
   nlohmann::json j;
   j["version"] = 1;
   j["model_dir"] = loaded->model_dir.string();
@@ -45,7 +41,7 @@ nlohmann::json App::session_state() const {
   return j;
 }
 
-void App::autosave(bool force) {
+void Session::autosave(bool force) {
   if (!loaded || !renderer || recovery.offered || !autosaves(*this)) return;
   const auto now = std::chrono::steady_clock::now();
   if (!force && now - last_autosave < std::chrono::seconds(1)) return;
@@ -59,11 +55,11 @@ void App::autosave(bool force) {
     autosaved = std::move(state);
   } catch (const std::exception& e) {
     report(std::string("autosave failed: ") + e.what());
-    options.autosave_batch = false;  // do not repeat the modal every second
+    autosave_failed = true;  // do not repeat the modal every second
   }
 }
 
-void App::check_recovery() {
+void Session::check_recovery() {
   if (!loaded) return;
   const fs::path file = pipeline::recovery_file(loaded->model_dir);
   std::error_code ec;
@@ -73,8 +69,8 @@ void App::check_recovery() {
     discard_recovery();  // the model was rebuilt since: stale
     return;
   }
-  const bool batch = options.headless || !options.screenshot.empty();
-  if (batch && options.recover == Options::Recover::Default) return;  // leave it for a person
+  const bool batch = options.batch();
+  if (batch && hooks.recover == TestHooks::Recover::Default) return;  // leave it for a person
   try {
     recovery.state = nlohmann::json::parse(read_file(file));
   } catch (const std::exception& e) {
@@ -94,15 +90,15 @@ void App::check_recovery() {
       fs::last_write_time(tracks, ec) > model_time)
     what += "; and the tracks file holds landmark edits newer than the model (rebuild to use them)";
   recovery.what = what;
-  if (options.recover == Options::Recover::Yes)
+  if (hooks.recover == TestHooks::Recover::Yes)
     apply_recovery();
-  else if (options.recover == Options::Recover::No)
+  else if (hooks.recover == TestHooks::Recover::No)
     discard_recovery();
   else
     recovery.offered = true;
 }
 
-void App::apply_recovery() {
+void Session::apply_recovery() {
   recovery.offered = false;
   const nlohmann::json& j = recovery.state;
   try {
@@ -142,7 +138,7 @@ void App::apply_recovery() {
   autosaved = nullptr;
 }
 
-void App::discard_recovery() {
+void Session::discard_recovery() {
   recovery.offered = false;
   if (!loaded) return;
   std::error_code ec;
@@ -150,35 +146,11 @@ void App::discard_recovery() {
   fs::remove(pipeline::recovery_mask_file(loaded->model_dir), ec);
 }
 
-void App::clean_exit() {
+void Session::clean_exit() {
   if (!loaded || recovery.offered || !autosaves(*this)) return;
   std::error_code ec;
   fs::remove(pipeline::recovery_file(loaded->model_dir), ec);
   fs::remove(pipeline::recovery_mask_file(loaded->model_dir), ec);
-}
-
-void panel_recovery(App& app) {
-  if (!app.recovery.offered) return;
-  if (!ImGui::IsPopupOpen("Recover unsaved edits?")) ImGui::OpenPopup("Recover unsaved edits?");
-  const ImVec2 d = ImGui::GetIO().DisplaySize;
-  ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.4f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-  ImGui::SetNextWindowSize(ImVec2(std::min(560.0f, d.x - 40), 0), ImGuiCond_Always);
-  if (ImGui::BeginPopupModal("Recover unsaved edits?", nullptr, ImGuiWindowFlags_NoResize)) {
-    ImGui::TextWrapped(
-        "The last session with this model did not end cleanly. Its autosave holds: %s.",
-        app.recovery.what.c_str());
-    ImGui::Separator();
-    if (ImGui::Button("Recover", ImVec2(120, 0))) {
-      app.apply_recovery();
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::SameLine();
-    if (ImGui::Button("Discard", ImVec2(120, 0))) {
-      app.discard_recovery();
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::EndPopup();
-  }
 }
 
 }  // namespace hf::gui

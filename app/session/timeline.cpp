@@ -5,7 +5,7 @@
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "app/gui/app.h"
+#include "app/session/session.h"
 #include "model/core/error.h"
 
 namespace hf::gui {
@@ -24,7 +24,7 @@ fs::path keys_autosave_path(const fs::path& model_dir) {
   return model_dir.parent_path() / (model_dir.filename().string() + ".keys.json");
 }
 
-std::vector<float> App::params_sd() const {
+std::vector<float> Session::params_sd() const {
   std::vector<float> v(params.size(), 0.0f);
   for (size_t k = 0; k < v.size(); ++k) {
     const float s = loaded->face.sd[k];
@@ -33,13 +33,13 @@ std::vector<float> App::params_sd() const {
   return v;
 }
 
-void App::set_params_sd(const std::vector<float>& v) {
+void Session::set_params_sd(const std::vector<float>& v) {
   std::vector<float> p(params.size(), 0.0f);
   for (size_t k = 0; k < p.size() && k < v.size(); ++k) p[k] = v[k] * loaded->face.sd[k];
   set_params(p);
 }
 
-void App::apply_timeline() {
+void Session::apply_timeline() {
   if (!loaded) return;
   Timeline& tl = timeline;
   // The modes' own curves and the control curves, added as the file says
@@ -65,7 +65,7 @@ void App::apply_timeline() {
   set_params_sd(own);
 }
 
-void App::tick_timeline(double dt) {
+void Session::tick_timeline(double dt) {
   Timeline& tl = timeline;
   const double duration = tl.editor.animation().duration();
   if (tl.transport.playing) {
@@ -98,7 +98,7 @@ void App::tick_timeline(double dt) {
   autosave_keys();
 }
 
-void App::key_sliders(const anim::Target* only) {
+void Session::key_sliders(const anim::Target* only) {
   if (!loaded) return;
   // Each mode's own part and each control's value (ControlsState): the keys
   // evaluate back to the face.
@@ -120,7 +120,7 @@ void App::key_sliders(const anim::Target* only) {
                     std::to_string(timeline.transport.time).substr(0, 5) + " s";
 }
 
-void App::load_keys(const fs::path& path) {
+void Session::load_keys(const fs::path& path) {
   anim::Animation a = anim::read_keys(path);
   // Control curves are checked against this model's controls (when they are
   // not in yet, when they come: tick_controls).
@@ -135,13 +135,13 @@ void App::load_keys(const fs::path& path) {
   timeline.apply = true;
 }
 
-void App::save_keys(const fs::path& path) {
+void Session::save_keys(const fs::path& path) {
   anim::write_keys(path, keys_to_write());
   timeline.file = path;
   timeline.status = "saved " + path.string();
 }
 
-void App::open_timeline() {
+void Session::open_timeline() {
   Timeline& tl = timeline;
   tl.editor = anim::KeyEditor();
   tl.transport = {};
@@ -165,7 +165,7 @@ void App::open_timeline() {
   tl.autosaved_version = tl.editor.version();
 }
 
-void App::autosave_keys() {
+void Session::autosave_keys() {
   if (!loaded || !autosaves(*this) || timeline.editor.version() == timeline.autosaved_version)
     return;
   try {

@@ -1,7 +1,11 @@
 #pragma once
-// The Heightface GUI's state and its panels. main.cpp sets up the window and
-// ImGui, then every frame calls App::tick() and the panels; each panel is its
-// own file (panel_*.cpp) and only reads and writes the App it is given.
+// The GUI's state and work, without ImGui: the loaded model and its GPU
+// copy, playback, the camera, the editors (mask, landmarks, timeline) with
+// their undo, the background jobs, export, crash recovery. The GUI
+// (app/gui/) sets up the window, calls Session::tick() every frame and draws
+// the session with its panels, which only read it and call it; the tests
+// (tests/session/) drive it directly on a headless GL context. Library
+// heightface_session: it links model/ and engine/, not ImGui.
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -16,7 +20,7 @@
 #include <thread>
 #include <vector>
 
-#include "app/gui/job.h"
+#include "app/session/job.h"
 #include "engine/render/camera.h"
 #include "engine/render/face_renderer.h"
 #include "engine/render/image_view.h"
@@ -62,7 +66,7 @@ struct ViewSettings {
 // Throws hf::Error naming the bad item.
 ViewSettings parse_view_settings(const std::string& text);
 
-// Command-line options (also the UI tests' handles).
+// The user's command-line options.
 struct Options {
   std::filesystem::path input;       // SCAN_DIR or MODEL_DIR; empty: the demo
   std::filesystem::path screenshot;  // save the window after `frames` frames, then exit
@@ -79,29 +83,42 @@ struct Options {
   bool headless = false;              // EGL, no window: render into an offscreen target
   int msaa = -1;                      // samples of the window (or offscreen target); -1: auto
                                       // (4 on a GPU, 0 on a software rasteriser like llvmpipe)
-  std::filesystem::path stats;        // write a JSON of what was shown (tests, benches)
-  std::vector<LandmarkDrag> drags;    // --drag-landmark, done once the model is shown
   ViewSettings view;                  // --view, applied once the model is shown
   std::filesystem::path export_path;  // --export FILE: export (as the dialog does) once shown
   std::string export_options;         // --export-options lod=L,modes=K,animation=A,...
-  bool autosave_batch = false;  // --autosave: batch runs (--screenshot, --headless) autosave too
-  // Animation for benchmarks, once the model is shown: --sweep-mode I moves
-  // mode I every frame as a slider drag does (-2..+2 sd and back, 0.1 sd a
-  // frame); --orbit turns the camera every frame.
-  int sweep_mode = -1;
-  bool orbit = false;
   // --keys FILE: the timeline's animation (heightface-keys); --time T shows
   // it at T seconds; --play plays it (looping) from there.
   std::filesystem::path keys;
   double time = -1.0;
   bool play = false;
+  // A batch run: a screenshot or headless (no person to answer a modal).
+  bool batch() const { return headless || !screenshot.empty(); }
+};
+
+// The handles of the UI tests and benchmarks: what a person never needs, kept
+// out of the user's options (the usage lists them apart).
+struct TestHooks {
+  std::filesystem::path stats;      // write a JSON of what was shown (tests, benches)
+  std::vector<LandmarkDrag> drags;  // --drag-landmark, done once the model is shown
+  bool autosave_batch = false;      // --autosave: batch runs autosave too
+  // Animation for benchmarks, once the model is shown: --sweep-mode I moves
+  // mode I every frame as a slider drag does (-2..+2 sd and back, 0.1 sd a
+  // frame); --orbit turns the camera every frame.
+  int sweep_mode = -1;
+  bool orbit = false;
   // --recover yes|no answers the modal; ask shows it even in a batch run
   // (which otherwise leaves a recovery file alone).
   enum class Recover { Default, Ask, Yes, No } recover = Recover::Default;
 };
 
-// Parses argv; throws hf::Error with the usage text on bad arguments.
-Options parse_options(int argc, char** argv);
+struct CommandLine {
+  Options options;
+  TestHooks hooks;
+  bool help = false;  // --help
+};
+
+// Parses argv; throws hf::Error naming the bad argument.
+CommandLine parse_options(int argc, char** argv);
 
 // A model loaded on a worker thread, ready to upload on the GL thread.
 struct LoadedModel {
@@ -165,7 +182,7 @@ enum class ImagePanel { Texture, Height, Mask };
 
 // The landmark editor's state: the scan's textures (as the tracker sees
 // them), the tracks under edit with undo/redo, the file they autosave to.
-struct App;
+struct Session;
 
 struct LandmarkEditor {
   std::unique_ptr<ScanFolder> folder;
@@ -191,15 +208,22 @@ struct LandmarkEditor {
 
 // Opens the landmark editor on the loaded model's scan folder and tracks.
 // Throws hf::Error when the model has none.
-void open_landmark_editor(App& app);
+void open_landmark_editor(Session& app);
+// Writes the tracks under edit to the tracks file (atomically) after an edit,
+// undo or redo; the plots follow.
+void save_landmarks(Session& app);
+// The bare-area overlay of the editor's frame (texture_bgr: its texture):
+// red where no landmark kept in the frame lies within the coverage reach,
+// orange where only weak ones do; recomputed when the frame or the tracks change.
+void update_coverage(LandmarkEditor& e, const cv::Mat& texture_bgr);
 // Drops landmark `index` at `pos` (texture pixels) on the editor's current
 // frame, as releasing a mouse drag does: sets it (locked; the frames around
 // re-tracked) and autosaves the tracks file atomically. Returns false (no
 // edit) for a move under a quarter pixel; throws hf::Error from the editor.
-bool landmark_drop(App& app, int index, const Eigen::Vector2f& pos);
+bool landmark_drop(Session& app, int index, const Eigen::Vector2f& pos);
 // Shows the model with `mask` (R x R CV_8UC1, 255 masked) as the mask
 // editor's preview does: the same modes, the masked texels substituted.
-void apply_mask(App& app, const cv::Mat& mask);
+void apply_mask(Session& app, const cv::Mat& mask);
 
 // The original scan frame beside the model (View menu): the training
 // frame's raw mesh and texture, read on a worker thread when the frame changes.
@@ -234,8 +258,9 @@ struct Timeline {
   std::string status;
 };
 
-struct App {
+struct Session {
   Options options;
+  TestHooks hooks;
 
   // The model and its GPU copy.
   std::optional<LoadedModel> loaded;
@@ -326,7 +351,7 @@ struct App {
     struct Key {
       glm::mat4 view_proj{0.0f}, pose{0.0f}, view{0.0f};
       engine::DrawOptions draw;
-      int objects = -1;  // App::view_objects
+      int objects = -1;  // Session::view_objects
       int generation = -1, width = 0, height = 0;
       bool split = false;
       int scan_shown = -1;
@@ -365,6 +390,7 @@ struct App {
     nlohmann::json state;
   } recovery;
   bool recovered = false;
+  bool autosave_failed = false;  // the autosave is off for the session (reported once)
   // Marks the mask edited (autosave soon).
   void touch() { ++mask_version; }
   // The session state the recovery file holds.
@@ -452,38 +478,27 @@ struct App {
   void report(const std::string& error) { errors.push_back(error); }
 };
 
-// Panels (one file each).
-void panel_menu(App& app);      // panel_menu.cpp: the main menu bar
-void panel_model(App& app);     // panel_model.cpp: open, build progress, info
-void panel_modes(App& app);     // panel_modes.cpp: sliders, reset, random; the Controls tab
-void panel_playback(App& app);  // panel_playback.cpp
-void panel_timeline(App& app);  // panel_timeline.cpp: keys, curves, transport, recording, presets
-// The authored animation's autosave: MODEL_DIR.keys.json beside the model folder.
+// The session's work that is not a member (one file each, in app/session/).
+// timeline.cpp: the authored animation's autosave, MODEL_DIR.keys.json beside the model folder.
 std::filesystem::path keys_autosave_path(const std::filesystem::path& model_dir);
-void panel_display(App& app);  // panel_display.cpp: LOD, shading, overlays
-void panel_images(App& app);   // panel_images.cpp: texture/height/mask views, mask editor
-void panel_plots(App& app);    // panel_plots.cpp
-// panel_plots.cpp: the round-trip error histogram's range (px: twice the
+// plots.cpp: the round-trip error histogram's range (px: twice the
 // threshold, widened to the largest error up to four times it) and counts
 // in `bins` equal bins over it (errors beyond it in the last).
 inline constexpr int kRoundTripBins = 24;
 float round_trip_range(const std::vector<float>& errors, float threshold);
 std::vector<int> round_trip_histogram(const std::vector<float>& errors, float threshold, int bins);
-void panel_landmarks(App& app);  // panel_landmarks.cpp: the landmark editor
-void panel_errors(App& app);     // panel_errors.cpp: the error modal
-void panel_export(App& app);     // panel_export.cpp: the export dialog
-void panel_recovery(App& app);   // recovery.cpp: "Recover unsaved edits?"
 // recovery.cpp: whether this run autosaves edits (windowed runs; batch runs only
 // with the autosave test hook): one rule for the mask, tracks and keys autosaves.
-bool autosaves(const App& app);
-void viewport_input(App& app);  // viewport.cpp: orbit/pan/zoom
-// script.cpp: the options' scripted actions, once the model is shown (drags),
-// and each frame's --sweep-mode / --orbit step.
-void run_script(App& app);
+bool autosaves(const Session& app);
+// script.cpp: the scripted actions (the test hooks), once the model is shown
+// (drags, views, exports), and each frame's --sweep-mode / --orbit step.
+void run_script(Session& app);
 // script.cpp: what is on screen as JSON (--stats): triangles, LOD, frame,
 // parameters, frame times, start-to-first-frame.
-void write_stats(const App& app, const std::filesystem::path& path, int width, int height);
-void viewport_draw(App& app, int fb_width, int fb_height);
-void viewport_overlay(App& app);  // viewport.cpp: labels over the 3D view (ImGui)
+void write_stats(const Session& app, const std::filesystem::path& path, int width, int height);
+// draw.cpp: clears the target framebuffer (fb_width x fb_height) and draws the
+// 3D view (the face, the scan beside it) into app.viewport, which the GUI's
+// layout sets.
+void viewport_draw(Session& app, int fb_width, int fb_height);
 
 }  // namespace hf::gui

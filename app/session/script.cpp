@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/gui/app.h"
+#include "app/session/session.h"
 #include "engine/gl/context.h"
 #include "engine/gl/gl.h"
 #include "model/core/atomic_file.h"
@@ -73,10 +73,10 @@ ViewSettings parse_view_settings(const std::string& text) {
 
 namespace {
 
-void animate(App& app) {
+void animate(Session& app) {
   if (!app.renderer || app.job || app.settling()) return;
   const int step = app.animation_step++;
-  const int k = app.options.sweep_mode;
+  const int k = app.hooks.sweep_mode;
   if (k >= 0 && k < app.num_modes()) {
     // A triangle wave over -2..+2 sd in 0.1 sd steps, starting at 0.
     const int phase = (step + 20) % 80;
@@ -87,10 +87,10 @@ void animate(App& app) {
     app.playing = false;
     app.set_params(p);
   }
-  if (app.options.orbit) app.camera.orbit(4.0f, 0.0f);  // a mouse drag of 4 px a frame
+  if (app.hooks.orbit) app.camera.orbit(4.0f, 0.0f);  // a mouse drag of 4 px a frame
 }
 
-void apply_view(App& app, const ViewSettings& v) {
+void apply_view(Session& app, const ViewSettings& v) {
   if (v.shading >= 0) app.draw.shading = static_cast<engine::Shading>(v.shading);
   if (v.light_off) app.draw.lighting = false;
   app.draw.wireframe |= v.wireframe;
@@ -119,7 +119,7 @@ void apply_view(App& app, const ViewSettings& v) {
 
 }  // namespace
 
-void run_script(App& app) {
+void run_script(Session& app) {
   animate(app);
   if (app.script_done || !app.renderer || app.job) return;
   app.script_done = true;
@@ -128,7 +128,7 @@ void run_script(App& app) {
   } catch (const std::exception& e) {
     app.report(e.what());
   }
-  for (const LandmarkDrag& d : app.options.drags) {
+  for (const LandmarkDrag& d : app.hooks.drags) {
     try {
       if (!app.landmarks.editor) open_landmark_editor(app);
       const int i = app.landmarks.editor->tracks().find(d.name);
@@ -156,7 +156,7 @@ void run_script(App& app) {
   }
 }
 
-void write_stats(const App& app, const std::filesystem::path& path, int width, int height) {
+void write_stats(const Session& app, const std::filesystem::path& path, int width, int height) {
   nlohmann::json j;
   j["width"] = width;
   j["height"] = height;

@@ -1,12 +1,13 @@
 // Opening, building and loading models in the background; playback; the
 // parameters. Everything here runs on the GL thread except Job workers.
+#include "app/session/session.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <glm/gtc/matrix_transform.hpp>
 #include <random>
 
-#include "app/gui/app.h"
 #include "engine/render/model_interop.h"
 #include "model/core/error.h"
 #include "model/geom/lod.h"
@@ -137,7 +138,7 @@ void build(const fs::path& scan_dir, const fs::path& model_dir, const fs::path& 
 
 }  // namespace
 
-void App::open(const fs::path& input) {
+void Session::open(const fs::path& input) {
   if (job && !job->done()) {
     report("a job is already running: cancel it first");
     return;
@@ -169,7 +170,7 @@ void App::open(const fs::path& input) {
   start(title, model_dir, scan_dir, tracks, prepare);
 }
 
-void App::rebuild() {
+void Session::rebuild() {
   if (!loaded || loaded->scan_dir.empty()) return;
   if (job && !job->done()) {
     report("a job is already running: cancel it first");
@@ -179,8 +180,8 @@ void App::rebuild() {
         loaded->scan_dir, loaded->tracks, Prepare::Build);
 }
 
-void App::start(const std::string& title, const fs::path& model_dir, const fs::path& scan_dir,
-                const fs::path& tracks, Prepare prepare) {
+void Session::start(const std::string& title, const fs::path& model_dir, const fs::path& scan_dir,
+                    const fs::path& tracks, Prepare prepare) {
   job = std::make_unique<LoadJob>(title);
   job->start([model_dir, scan_dir, tracks, prepare](const Progress& progress, LoadJob& j) {
     double at = 0.0;
@@ -194,7 +195,7 @@ void App::start(const std::string& title, const fs::path& model_dir, const fs::p
   });
 }
 
-void App::tick(double dt) {
+void Session::tick(double dt) {
   poll_export();
   if (job) poll_job();
   if (!loaded) return;
@@ -215,7 +216,7 @@ void App::tick(double dt) {
   autosave();
 }
 
-void App::poll_job() {
+void Session::poll_job() {
   std::optional<LoadedModel> preview =
       job->with_stream([](LoadStream& st) { return std::exchange(st.preview, std::nullopt); });
   if (preview) {
@@ -285,7 +286,7 @@ void App::poll_job() {
   }
 }
 
-void App::upload(LoadedModel m) {
+void Session::upload(LoadedModel m) {
   renderer = std::make_unique<engine::FaceRenderer>(m.face);
   ++view_objects;
   grids.clear();
@@ -338,19 +339,19 @@ void App::upload(LoadedModel m) {
   open_timeline();
 }
 
-void App::set_params(const std::vector<float>& p) {
+void Session::set_params(const std::vector<float>& p) {
   params = p;
   if (renderer) renderer->set_params(params);
 }
 
-void App::reset_params() {
+void Session::reset_params() {
   frame = -1;
   playing = false;
   set_params(std::vector<float>(params.size(), 0.0f));
   fold_controls();
 }
 
-void App::random_params(unsigned seed) {
+void Session::random_params(unsigned seed) {
   if (!loaded) return;
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 1.0f);
@@ -363,7 +364,7 @@ void App::random_params(unsigned seed) {
   fold_controls();  // the face is all modes (ControlsState)
 }
 
-void App::show_frame(int f) {
+void Session::show_frame(int f) {
   if (!loaded) return;
   const auto& frames = loaded->model->frames;
   if (f < 0 || f >= static_cast<int>(frames.size())) return;
@@ -373,7 +374,7 @@ void App::show_frame(int f) {
   fold_controls();  // the face is all modes (ControlsState)
 }
 
-const engine::GridData& App::grid(int level) {
+const engine::GridData& Session::grid(int level) {
   auto it = grids.find(level);
   if (it == grids.end())
     it = grids
@@ -383,7 +384,7 @@ const engine::GridData& App::grid(int level) {
   return it->second;
 }
 
-void App::apply_lod() {
+void Session::apply_lod() {
   if (!renderer) return;
   int level = lod;
   if (auto_lod)
@@ -393,14 +394,14 @@ void App::apply_lod() {
   if (renderer->grid_level() != level) renderer->set_grid(grid(level));
 }
 
-void App::frame_camera() {
+void Session::frame_camera() {
   if (!renderer) return;
   const float w = scan.on ? viewport[2] * 0.5f : static_cast<float>(viewport[2]);
   camera.frame(renderer->bounds_min(), renderer->bounds_max(),
                viewport[3] > 1 ? w / static_cast<float>(viewport[3]) : 1.0f);
 }
 
-void App::set_round_trip(const track::Tracks& tracks, const std::string& source) {
+void Session::set_round_trip(const track::Tracks& tracks, const std::string& source) {
   round_trip = {};
   round_trip.source = source;
   round_trip.threshold = tracks.max_round_trip_error;
@@ -419,13 +420,13 @@ void App::set_round_trip(const track::Tracks& tracks, const std::string& source)
   }
 }
 
-int App::scan_frame() const {
+int Session::scan_frame() const {
   if (!loaded || loaded->model->frames.empty()) return -1;
   if (frame >= 0) return frame;
   return std::max(scan.shown, 0);
 }
 
-void App::update_scan_side() {
+void Session::update_scan_side() {
   if (!scan.on || !loaded) return;
   if (scan.pending.valid() &&
       scan.pending.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
@@ -464,7 +465,7 @@ void App::update_scan_side() {
   });
 }
 
-glm::mat4 App::scan_matrix(int f) const {
+glm::mat4 Session::scan_matrix(int f) const {
   // model = pose^-1(frame): x_model = R^T (x_frame - t) / scale.
   const pca::Pose& p = loaded->model->frames[f].pose;
   glm::mat4 inv(1.0f);
@@ -479,7 +480,7 @@ glm::mat4 App::scan_matrix(int f) const {
   return pose * inv;
 }
 
-glm::mat4 App::pose_matrix() const {
+glm::mat4 Session::pose_matrix() const {
   if (loaded && frame < 0) {
     // The timeline's head pose (about the model's origin, as the export's node).
     const auto& p = timeline.pose;

@@ -2,13 +2,15 @@
 #include <cstdlib>
 #include <string>
 
-#include "app/gui/app.h"
+#include "app/session/session.h"
 #include "model/core/error.h"
 
 namespace hf::gui {
 
-Options parse_options(int argc, char** argv) {
-  Options o;
+CommandLine parse_options(int argc, char** argv) {
+  CommandLine cl;
+  Options& o = cl.options;
+  TestHooks& t = cl.hooks;
   auto value = [&](int& i, const std::string& flag) -> std::string {
     if (i + 1 >= argc) throw Error(flag + " needs a value");
     return argv[++i];
@@ -22,8 +24,8 @@ Options parse_options(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      o.input = "--help";
-      return o;
+      cl.help = true;
+      return cl;
     } else if (a == "--screenshot") {
       o.screenshot = value(i, a);
     } else if (a == "--frames" || a == "--after-frames") {
@@ -33,10 +35,10 @@ Options parse_options(int argc, char** argv) {
       o.lod = to_int(value(i, a), a);
       if (o.lod < 1 || o.lod > 64) throw Error("--lod must be between 1 and 64");
     } else if (a == "--sweep-mode") {
-      o.sweep_mode = to_int(value(i, a), a);
-      if (o.sweep_mode < 0) throw Error("--sweep-mode must be a mode index (0-based)");
+      t.sweep_mode = to_int(value(i, a), a);
+      if (t.sweep_mode < 0) throw Error("--sweep-mode must be a mode index (0-based)");
     } else if (a == "--orbit") {
-      o.orbit = true;
+      t.orbit = true;
     } else if (a == "--keys") {
       o.keys = value(i, a);
     } else if (a == "--time") {
@@ -73,15 +75,15 @@ Options parse_options(int argc, char** argv) {
       o.export_options = value(i, a);
       exports::parse_export_options(o.export_options);  // reject bad options now
     } else if (a == "--autosave") {
-      o.autosave_batch = true;
+      t.autosave_batch = true;
     } else if (a == "--recover") {
       const std::string v = value(i, a);
       if (v == "yes")
-        o.recover = Options::Recover::Yes;
+        t.recover = TestHooks::Recover::Yes;
       else if (v == "no")
-        o.recover = Options::Recover::No;
+        t.recover = TestHooks::Recover::No;
       else if (v == "ask")
-        o.recover = Options::Recover::Ask;
+        t.recover = TestHooks::Recover::Ask;
       else
         throw Error("--recover takes yes, no or ask");
     } else if (a == "--view") {
@@ -95,7 +97,7 @@ Options parse_options(int argc, char** argv) {
       o.msaa = v == "auto" ? -1 : to_int(v, a);
       if (o.msaa < -1 || o.msaa > 16) throw Error("--msaa must be auto or between 0 and 16");
     } else if (a == "--stats") {
-      o.stats = value(i, a);
+      t.stats = value(i, a);
     } else if (a == "--drag-landmark") {
       // NAME:FRAME:X,Y (the name may not hold ':')
       const std::string v = value(i, a);
@@ -112,7 +114,7 @@ Options parse_options(int argc, char** argv) {
       if (xs.empty() || *end) throw Error("--drag-landmark " + v + ": X is not a number");
       d.y = std::strtof(ys.c_str(), &end);
       if (ys.empty() || *end) throw Error("--drag-landmark " + v + ": Y is not a number");
-      o.drags.push_back(d);
+      t.drags.push_back(d);
     } else if (!a.empty() && a[0] == '-') {
       throw Error("unknown option " + a);
     } else if (o.input.empty()) {
@@ -122,10 +124,10 @@ Options parse_options(int argc, char** argv) {
     }
   }
   if ((o.time >= 0 || o.play) && o.keys.empty()) throw Error("--time and --play need --keys FILE");
-  if (o.headless && o.screenshot.empty() && o.stats.empty())
+  if (o.headless && o.screenshot.empty() && t.stats.empty())
     throw Error(
         "--headless needs --screenshot FILE or --stats FILE (there is no window to look at)");
-  return o;
+  return cl;
 }
 
 }  // namespace hf::gui

@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <cstdio>
 
-#include "app/gui/app.h"
+#include "app/session/session.h"
 #include "model/core/error.h"
 
 namespace hf::gui {
@@ -17,11 +17,11 @@ Eigen::VectorXf to_eigen(const std::vector<float>& v) {
 
 }  // namespace
 
-void App::tick_controls() {
+void Session::tick_controls() {
   ControlsState& c = controls;
   std::erase_if(c.retired, [](const std::unique_ptr<ControlsJob>& j) { return j->done(); });
   if (!loaded || !loaded->complete) return;
-  const bool batch = options.headless || !options.screenshot.empty();
+  const bool batch = options.batch();
   // A windowed run computes them at once (they are ready when the tab is
   // opened); a batch run only for what its script or keys need.
   if (!batch || !options.controls.empty() || options.view.controls ||
@@ -73,7 +73,7 @@ void App::tick_controls() {
   }
 }
 
-std::vector<float> App::own_modes_sd() const {
+std::vector<float> Session::own_modes_sd() const {
   std::vector<float> v = params_sd();
   if (!controls.controls) return v;
   const Eigen::VectorXf add =
@@ -82,7 +82,7 @@ std::vector<float> App::own_modes_sd() const {
   return v;
 }
 
-void App::set_controls(const std::vector<float>& v) {
+void Session::set_controls(const std::vector<float>& v) {
   if (!controls.controls || v.size() != controls.values.size()) return;
   std::vector<float> face = params_sd();
   const Eigen::VectorXf d =
@@ -94,22 +94,22 @@ void App::set_controls(const std::vector<float>& v) {
   set_params_sd(face);
 }
 
-void App::set_control(int i, float v) {
+void Session::set_control(int i, float v) {
   if (i < 0 || i >= static_cast<int>(controls.values.size())) return;
   std::vector<float> c = controls.values;
   c[i] = v;
   set_controls(c);
 }
 
-void App::fold_controls() { std::fill(controls.values.begin(), controls.values.end(), 0.0f); }
+void Session::fold_controls() { std::fill(controls.values.begin(), controls.values.end(), 0.0f); }
 
-void App::controls_from_face() {
+void Session::controls_from_face() {
   if (!controls.controls) return;
   const Eigen::VectorXf c = pca::controls_from_mode_sd(*controls.controls, to_eigen(params_sd()));
   controls.values.assign(c.data(), c.data() + c.size());
 }
 
-anim::Animation App::keys_to_write() const {
+anim::Animation Session::keys_to_write() const {
   anim::Animation a = timeline.editor.animation();
   if (controls.controls) anim::name_controls(a, *controls.controls);
   return a;
