@@ -203,6 +203,12 @@ Renderbuffer::Renderbuffer(int width, int height, GLenum internal_format, int sa
 
 Framebuffer::Framebuffer() : name_(gen(glGenFramebuffers)) {}
 
+Framebuffer::Framebuffer(const Texture& color) : Framebuffer() {
+  attach_color(0, color);
+  check_complete();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
 void Framebuffer::attach_color(int index, const Texture& texture, int layer) {
   bind();
   if (layer >= 0)

@@ -134,6 +134,9 @@ class Renderbuffer {
 class Framebuffer {
  public:
   Framebuffer();
+  // A framebuffer that draws into `color` (attachment 0), checked complete;
+  // the default framebuffer is bound again after.
+  explicit Framebuffer(const Texture& color);
   GLuint id() const { return name_.id(); }
   void bind() const { glBindFramebuffer(GL_FRAMEBUFFER, name_.id()); }
   void attach_color(int index, const Texture& texture, int layer = -1);

@@ -5,6 +5,7 @@
 #include <glm/glm.hpp>
 
 #include "engine/gl/context.h"
+#include "engine/interop.h"
 #include "model/core/error.h"
 
 namespace hf::engine {
@@ -111,8 +112,8 @@ GpuHeightImage HeightBaker::bake(const geom::CoarseTopology& topology,
     if (x1 <= x0 || y1 <= y0) continue;
     glScissor(x0, y0, x1 - x0, y1 - y0);
     prog_.set("u_camera", cam);
-    prog_.set("u_p0", glm::vec3(P0.x(), P0.y(), P0.z()));
-    prog_.set("u_n", glm::vec3(n.x(), n.y(), n.z()));
+    prog_.set("u_p0", to_glm(P0));
+    prog_.set("u_n", to_glm(n));
     prog_.set("u_triangle", t);
     glDrawElements(GL_TRIANGLES, scan_indices_, GL_UNSIGNED_INT, nullptr);
   }

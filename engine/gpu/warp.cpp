@@ -10,11 +10,8 @@ namespace hf::engine {
 TextureWarper::TextureWarper(int size)
     : size_(size),
       target_(Texture::make_2d(size, size, GL_RGBA32F)),
-      prog_(Program::from_files({"warp.vert.glsl", "warp.frag.glsl"})) {
-  fb_.attach_color(0, target_);
-  fb_.check_complete();
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-}
+      fb_(target_),
+      prog_(Program::from_files({"warp.vert.glsl", "warp.frag.glsl"})) {}
 
 cv::Mat TextureWarper::warp(const cv::Mat& texture, const geom::CoarseTopology& topology,
                             const MatX2f& px) {

@@ -5,11 +5,8 @@ namespace hf::engine {
 ImageView::ImageView(int size)
     : size_(size),
       out_(Texture::make_2d(size, size, GL_RGBA8)),
-      prog_(Program::from_files({"fullscreen.vert.glsl", "image_view.frag.glsl"})) {
-  fb_.attach_color(0, out_);
-  fb_.check_complete();
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-}
+      fb_(out_),
+      prog_(Program::from_files({"fullscreen.vert.glsl", "image_view.frag.glsl"})) {}
 
 void ImageView::render(const Texture& synth, const Texture* mask, ImageKind kind, float range) {
   GLint prev_fb = 0, vp[4];

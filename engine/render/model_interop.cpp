@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/interop.h"
 #include "model/geom/coarse.h"
 #include "model/pca/masked_fill.h"
 
@@ -16,12 +17,10 @@ FaceData face_data_topology(const pca::AppearanceModel& m) {
   d.image_size = R;
   d.ray_smoothing = m.topology.ray_smoothing;
   const auto& T = m.topology.triangles;
-  for (Eigen::Index t = 0; t < T.rows(); ++t) d.triangles.push_back({T(t, 0), T(t, 1), T(t, 2)});
+  d.triangles = rows_ivec3(T);
   d.owner = geom::build_texel_map(m.topology).triangle;
-  for (int i = 0; i < L; ++i) {
-    d.mean_img.push_back({m.topology.mean_img(i, 0), m.topology.mean_img(i, 1)});
-    d.mean_shape.push_back({m.mean_shape(i, 0), m.mean_shape(i, 1), m.mean_shape(i, 2)});
-  }
+  d.mean_img = rows_vec2(m.topology.mean_img);
+  d.mean_shape = rows_vec3(m.mean_shape);
   for (int k = 0; k < K; ++k) {
     std::vector<glm::vec3> s(static_cast<size_t>(L));
     for (int i = 0; i < L; ++i)
@@ -123,7 +122,7 @@ ScanMeshData scan_mesh_from_frame(const Mesh& mesh, const cv::Mat& texture) {
   d.texture = texture;
   const int nf = mesh.num_faces();
   const MatX3f vn = vertex_normals(mesh);  // zero rows: no normal, shaded as +z
-  auto vertex = [&](int i) { return glm::vec3(mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)); };
+  const std::vector<glm::vec3> V = rows_vec3(mesh.V), N = rows_vec3(vn);
   const bool uv = mesh.has_uv();
   d.positions.reserve(3 * static_cast<size_t>(nf));
   d.normals.reserve(d.positions.capacity());
@@ -131,9 +130,8 @@ ScanMeshData scan_mesh_from_frame(const Mesh& mesh, const cv::Mat& texture) {
   for (int f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) {
       const int i = mesh.F(f, c);
-      d.positions.push_back(vertex(i));
-      d.normals.push_back(vn.row(i).isZero(0) ? glm::vec3(0, 0, 1)
-                                              : glm::vec3(vn(i, 0), vn(i, 1), vn(i, 2)));
+      d.positions.push_back(V[i]);
+      d.normals.push_back(vn.row(i).isZero(0) ? glm::vec3(0, 0, 1) : N[i]);
       if (uv) {
         const int t = mesh.FUV(f, c);
         d.uv.push_back({mesh.UV(t, 0), 1.0f - mesh.UV(t, 1)});

@@ -14,17 +14,11 @@
 #include <string>
 
 #include "model/core/error.h"
+#include "model/core/units.h"
 
 namespace hf::pca {
 namespace fs = std::filesystem;
 namespace {
-
-std::string gib(std::size_t bytes) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f GiB",
-                static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
-  return buf;
-}
 
 // The per-frame rows [h (M), t (3M)] of the training set, float32.
 class TexelStore {

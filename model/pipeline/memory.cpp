@@ -7,18 +7,9 @@
 #include <thread>
 
 #include "model/core/error.h"
+#include "model/core/units.h"
 
 namespace hf::pipeline {
-namespace {
-
-std::string gib(std::size_t bytes) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f GiB",
-                static_cast<double>(bytes) / (1024.0 * 1024.0 * 1024.0));
-  return buf;
-}
-
-}  // namespace
 
 std::string MemoryEstimate::describe() const {
   std::string s = gib(total()) + " (";
