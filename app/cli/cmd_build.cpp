@@ -48,8 +48,8 @@ const char* kHelp =
     "                      averaged with their neighbours, 0..16 (default 2; 0: the\n"
     "                      paper's vertex normals, whose rays cross and fold the mesh\n"
     "                      where the surface stands far off the coarse mesh)\n"
-    "  --border PX         landmarks along the scanned face's edge, PX in (try 3;\n"
-    "                      default 0, none), moving with their tracked neighbours, so\n"
+    "  --border PX         landmarks along the scanned face's edge, PX in (default 3;\n"
+    "                      0: none), moving with their tracked neighbours, so\n"
     "                      the coarse mesh reaches the edge (docs/tracking.md)\n"
     "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
     "  --no-cache          neither read nor write the build cache: redo everything\n";

@@ -17,7 +17,7 @@ const char* kHelp =
     "usage: heightface-cli track SCAN_DIR [--landmarks F] [--candidates F] [-o tracks.json]\n"
     "                            [--preview out.png] [--count N] [--target N] [--max-error PX]\n"
     "                            [--all] [--no-search] [--template-size PX] [--search-radius PX]\n"
-    "                            [--levels L] [--update fixed|previous|anchored]\n\n"
+    "                            [--levels L] [--update fixed|previous|anchored] [--border PX]\n\n"
     "Tracks landmarks through every frame's texture (the paper's first stage):\n"
     "about 1000 candidates seeded on frame 0 where the scan covers it (minus mask.png)\n"
     "are tracked forward and back by coarse-to-fine NCC, each match refined by an affine\n"
@@ -35,6 +35,8 @@ const char* kHelp =
     "  --target N         landmarks after thinning (default 100)\n"
     "  --max-error PX     tracking error (forward-backward and warp check) above which\n"
     "                     a candidate is rejected (1.5)\n"
+    "  --border PX        landmarks along the scanned face's edge, PX in (default 3;\n"
+    "                     0: none), moving with their tracked neighbours\n"
     "  --all              write every candidate (kept and rejected), unthinned\n"
     "  --no-search        skip the parameter search; use the parameters given below\n"
     "  --template-size PX, --search-radius PX, --levels L, --update POLICY\n"
@@ -50,7 +52,7 @@ track::UpdatePolicy parse_policy(const std::string& s) {
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"--landmarks", "--candidates", "-o", "--preview", "--count", "--target", "--max-error",
-          "--template-size", "--search-radius", "--levels", "--update"},
+          "--template-size", "--search-radius", "--levels", "--update", "--border"},
          {"--all", "--no-search"});
   if (a.positional().size() > 1) throw UsageError("track takes one SCAN_DIR");
   const std::string dir = a.positional_at(0, "SCAN_DIR");
@@ -65,6 +67,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (a.has("--no-search") || a.has("--template-size") || a.has("--search-radius") ||
       a.has("--levels") || a.has("--update"))
     o.search.enabled = false;
+  o.border_px = static_cast<float>(a.get_double("--border", o.border_px));
+  if (!(o.border_px >= 0 && o.border_px <= 64))
+    throw UsageError("--border must be between 0 and 64 px");
   if (o.seeding.count < 1 || o.seeding.count > 100000)
     throw UsageError("--count must be between 1 and 100000");
   if (o.target_count < 1) throw UsageError("--target must be at least 1");

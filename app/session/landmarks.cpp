@@ -6,6 +6,7 @@
 #include "app/session/session.h"
 #include "engine/gl/gl.h"
 #include "model/core/error.h"
+#include "model/geom/mask.h"
 #include "model/track/coverage.h"
 #include "model/track/seed.h"
 #include "model/track/track.h"
@@ -59,7 +60,7 @@ void save_landmarks(Session& app) {
 void update_coverage(LandmarkEditor& e, const cv::Mat& texture_bgr) {
   if (e.coverage_frame == e.frame && e.coverage_edits == e.edits && e.coverage_texture) return;
   const track::Tracks& tracks = e.editor->tracks();
-  const cv::Mat region = track::patch_region(track::face_region(texture_bgr), e.mask,
+  const cv::Mat region = track::patch_region(geom::face_region(texture_bgr), e.mask,
                                              track::patch_margin(tracks.params));
   const float reach = track::coverage_reach(track::TrackOptions{}.coverage_px, tracks.image_width);
   const track::CoverageMap m = track::coverage_map(tracks, e.frame, region, reach);

@@ -4,14 +4,40 @@
 #include <string>
 
 #include "model/core/error.h"
+#include "model/geom/height_process.h"
+#include "model/geom/mask.h"
 #include "model/geom/warp.h"
 
 namespace hf::geom {
 
 namespace {
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// The shape-free texture where its source is the frame texture's background
+// (no surface projects there: past the scan's edge, in its holes) is no
+// colour of the face; those texels, and any that a bilinear tap mixed with the
+// background, are filled from the face around them (a membrane per channel),
+// as the heights are, so the model's edge is skin, not a dark smear that
+// depends on how the scan's edge fell in each frame.
+void fill_background(cv::Mat& shape_free, const cv::Mat& texture, const TexelMap& texel_map,
+                     const CoarseTopology& topology, const MatX2f& px, int iterations) {
+  const cv::Mat bg = ~face_region(texture);
+  if (cv::countNonZero(bg) == 0) return;
+  const cv::Mat touched = warp_to_mean(bg, texel_map, topology, px) > 1e-3f;
+  const cv::Mat inside = texel_map.triangle >= 0;
+  if (cv::countNonZero(touched & inside) == 0) return;
+  std::vector<cv::Mat> ch;
+  cv::split(shape_free, ch);
+  for (cv::Mat& c : ch) {
+    harmonic_fill(c, touched | ~inside, iterations);
+    c.setTo(0, ~inside);
+  }
+  cv::merge(ch, shape_free);
+}
+
 }  // namespace
 
 EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f& px,
@@ -60,6 +86,8 @@ EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f
   t.bake_ms = ms_since(t0);
 
   t0 = clock::now();
+  fill_background(enc.texture, texture, texel_map, topology, enc.px,
+                  options.process.fill_iterations);
   enc.missing = raw.missing;
   enc.height = process_height(raw.height, raw.missing, texel_map, options.process, enc.texture);
   t.process_ms = ms_since(t0);

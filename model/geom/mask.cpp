@@ -137,4 +137,53 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
   }
 }
 
+cv::Mat background_texels(const cv::Mat& texture) {
+  cv::Mat tex;
+  if (texture.channels() == 1)
+    cv::cvtColor(texture, tex, cv::COLOR_GRAY2BGR);
+  else if (texture.channels() == 4)
+    cv::cvtColor(texture, tex, cv::COLOR_BGRA2BGR);
+  else
+    tex = texture;
+  CV_Assert(tex.type() == CV_8UC3);
+  // The background colour: the median of the border pixels (generators and
+  // scanners fill texels no surface projects to with one flat colour, black
+  // or near black). When the border is not mostly that one colour, the
+  // texture has no background and all of it is face.
+  std::vector<cv::Vec3b> border;
+  for (int x = 0; x < tex.cols; ++x)
+    border.push_back(tex.at<cv::Vec3b>(0, x)), border.push_back(tex.at<cv::Vec3b>(tex.rows - 1, x));
+  for (int y = 0; y < tex.rows; ++y)
+    border.push_back(tex.at<cv::Vec3b>(y, 0)), border.push_back(tex.at<cv::Vec3b>(y, tex.cols - 1));
+  cv::Vec3b bg;
+  for (int c = 0; c < 3; ++c) {
+    std::vector<uchar> v;
+    for (const auto& p : border) v.push_back(p[c]);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    bg[c] = v[v.size() / 2];
+  }
+  auto is_bg = [&](const cv::Vec3b& p) {
+    return std::abs(p[0] - bg[0]) <= 2 && std::abs(p[1] - bg[1]) <= 2 &&
+           std::abs(p[2] - bg[2]) <= 2;
+  };
+  size_t on_bg = std::count_if(border.begin(), border.end(), is_bg);
+  if (on_bg * 2 < border.size()) return cv::Mat();
+  cv::Mat m(tex.size(), CV_8UC1);
+  for (int y = 0; y < tex.rows; ++y)
+    for (int x = 0; x < tex.cols; ++x) m.at<uchar>(y, x) = is_bg(tex.at<cv::Vec3b>(y, x)) ? 255 : 0;
+  return m;
+}
+
+cv::Mat face_region(const cv::Mat& texture) {
+  cv::Mat m = background_texels(texture);
+  if (m.empty()) return cv::Mat(texture.size(), CV_8UC1, cv::Scalar(255));
+  m = ~m;
+  auto k = [](int r) {
+    return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  };
+  cv::morphologyEx(m, m, cv::MORPH_CLOSE, k(2));
+  cv::morphologyEx(m, m, cv::MORPH_OPEN, k(2));
+  return m;
+}
+
 }  // namespace hf::geom

@@ -18,6 +18,20 @@ namespace hf::geom {
 cv::Mat carry_mask(const cv::Mat& mask_frame0, const TexelMap& texel_map,
                    const CoarseTopology& topology, const MatX2f& px0);
 
+// The texels of a frame's texture (CV_8UC1/3/4) where no surface projects:
+// scanners and generators fill them with one flat colour, black or near
+// black, found as the median of the image's border pixels (within 2 levels a
+// channel). Returns CV_8UC1, 255 = background; empty when the border is not
+// mostly one colour (the texture has no background).
+cv::Mat background_texels(const cv::Mat& texture);
+
+// Where a frame's texture is covered by the scan: the texels that are not
+// background (background_texels), closed over small gaps and with specks
+// removed. CV_8UC1, 255 = face; all of it when the texture has no background.
+// The tracker seeds in frame 0's; the encoder fills the shape-free texture
+// outside a frame's own.
+cv::Mat face_region(const cv::Mat& texture);
+
 enum class MaskRegionKind { Mouth, Eye };
 
 // One connected masked region of the mean-shape image.

@@ -213,24 +213,30 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   {
     // Hand landmarks are kept whatever their matches; a frame where nearly
     // all kept landmarks match weakly has lost the face (a black or noisy
-    // texture, a cut): a model of it would be silently wrong.
+    // texture, a cut): a model of it would be silently wrong. Border
+    // landmarks are weak by construction (never matched): they do not count.
     std::vector<int> weak(static_cast<std::size_t>(N), 0);
-    for (const track::Track* t : kept)
+    int matched = 0;
+    for (const track::Track* t : kept) {
+      if (t->border()) continue;
+      ++matched;
       for (int f : t->weak_frames)
         if (f >= 0 && f < N) ++weak[static_cast<std::size_t>(f)];
+    }
     std::vector<int> lost;
     for (int f = 0; f < N; ++f)
-      if (4 * weak[static_cast<std::size_t>(f)] >= 3 * L) lost.push_back(f);
+      if (matched > 0 && 4 * weak[static_cast<std::size_t>(f)] >= 3 * matched) lost.push_back(f);
     if (!lost.empty()) {
       std::string list;
       for (std::size_t i = 0; i < lost.size() && i < 8; ++i)
         list += (i ? ", " : "") + std::to_string(lost[i]);
       if (lost.size() > 8) list += ", ... (" + std::to_string(lost.size()) + " frames)";
-      throw Error(scan_dir.string() + ": the landmarks are lost in frame(s) " + list +
-                  " (at least 3/4 of the " + std::to_string(L) +
-                  " kept landmarks match weakly there); check those frames' textures, correct the "
-                  "landmarks "
-                  "and pass --tracks, or leave those frames out of the folder");
+      throw Error(
+          scan_dir.string() + ": the landmarks are lost in frame(s) " + list +
+          " (at least 3/4 of the " + std::to_string(matched) +
+          " kept matched landmarks match weakly there); check those frames' textures, correct the "
+          "landmarks "
+          "and pass --tracks, or leave those frames out of the folder");
     }
   }
   std::vector<MatX2f> px = std::move(landmarks.px);

@@ -140,7 +140,8 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
 
 std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
   Hasher h;
-  h.add(std::string_view("encode options 1"));
+  // 2: the shape-free texture filled where its source is the background.
+  h.add(std::string_view("encode options 2"));
   h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.height.bound_mm);
   const geom::HeightProcessOptions& p = o.process;
   h.add(p.fill_outside).add(p.fill_iterations).add(p.denoise).add(p.gaussian_sigma_px);

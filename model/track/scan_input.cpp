@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
+#include "model/geom/mask.h"
 #include "model/track/head_fixed.h"
 #include "model/track/head_pose.h"
 
@@ -22,13 +23,13 @@ ScanTrackingInput read_for_tracking(const ScanFolder& folder, int levels, const 
                   static_cast<double>(i) / n);
     if (!fixed) {
       cv::Mat tex = folder.read_texture(i);
-      if (i == 0) out.input.region = face_region(tex);
+      if (i == 0) out.input.region = geom::face_region(tex);
       out.sequence.add_frame(tex);
       continue;
     }
     Frame fr = folder.read_frame(i);
     if (i == 0) {
-      out.input.region = face_region(fr.texture);
+      out.input.region = geom::face_region(fr.texture);
       reference.emplace(fr.mesh);
       frames =
           std::make_shared<HeadFixedFrames>(fr.texture, fr.mesh, folder.info().cylinder, levels);

@@ -31,9 +31,4 @@ std::vector<int> thin_by_spacing(const std::vector<Eigen::Vector2f>& points,
                                  const std::vector<float>& priority, const std::vector<int>& keep,
                                  int target);
 
-// Where frame 0's texture is covered by the scan: the texels that are not
-// background (the texture is black, 0 in every channel, where no surface
-// projects), closed over small gaps and with specks removed. CV_8UC1, 255 = face.
-cv::Mat face_region(const cv::Mat& texture_bgr);
-
 }  // namespace hf::track

@@ -70,9 +70,8 @@ struct TrackOptions {
   // Border landmarks (seeded candidates only): points along the face's edge,
   // this many px in (of any texture size), the coverage reach apart, that move
   // with their kept neighbours and are weak in every frame but 0, so that the
-  // coarse mesh reaches the edge of the scanned face. 0: off (the default
-  // until the texture at the edge is as good as inside: docs/tracking.md).
-  float border_px = 0.0f;
+  // coarse mesh reaches the edge of the scanned face (docs/tracking.md). 0: off.
+  float border_px = 3.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;

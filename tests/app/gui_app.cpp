@@ -243,10 +243,11 @@ TEST_CASE("gui: the split view shows the training frame's raw scan beside the mo
       face += p[2] > 120 && p[2] > p[0] + 25;  // reddish skin, not the grey-blue background
     }
   INFO(face << " skin pixels of " << right.area());
-  // About a fifth either way (16143 with the NCC tracks, 15755 with the
-  // affine-refined ones: the model, hence the framing, follows the tracks);
-  // the background alone gives next to none.
-  CHECK(face > right.area() / 6);
+  // A sixth to a fifth (16143 with the NCC tracks, 15755 with the
+  // affine-refined ones, 12415 with border landmarks, whose model reaches the
+  // scan's edge and is framed wider: the framing follows the model); the
+  // background alone gives next to none.
+  CHECK(face > right.area() / 8);
   CHECK(diff(one.shot, split.shot, right, 8).fraction > 0.2);
 }
 

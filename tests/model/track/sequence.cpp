@@ -5,6 +5,7 @@
 // figures (60 frames at 512^2) are in bench_track.
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -155,8 +156,12 @@ TEST_CASE("heightface-cli track: writes a tracks file, a preview and a JSON summ
   CHECK(j["frames"] == 24);
   Tracks t = read_tracks(out / "tracks.json");
   CHECK(t.num_frames == 24);
-  CHECK(t.tracks.size() >= 40);
-  CHECK(t.tracks.size() <= 40 + 17);
+  // About the target, plus the border landmarks (default 3 px in) along the face's edge.
+  const auto border =
+      std::count_if(t.tracks.begin(), t.tracks.end(), [](const Track& k) { return k.border(); });
+  CHECK(border >= 5);
+  CHECK(t.tracks.size() - border >= 40);
+  CHECK(t.tracks.size() - border <= 40 + 17);
   // The folder's landmarks.json (the named features, as clicked) come first, as hand landmarks.
   CHECK(t.tracks[0].kind == LandmarkKind::Hand);
   cv::Mat prev = cv::imread((out / "preview.png").string());

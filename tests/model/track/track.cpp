@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
+#include "model/geom/mask.h"
 #include "model/track/preview.h"
 #include "model/track/scan_input.h"
 #include "tests/model/track/synthetic_warp.h"
@@ -31,6 +32,7 @@ TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, 
   o.search.template_sizes = {11, 15};
   o.search.policies = {UpdatePolicy::Fixed, UpdatePolicy::Previous};
   o.search.subset = 40;
+  o.border_px = 0.0f;  // the thinned set alone first; border landmarks below
   TrackResult r = track_sequence(s, in, o);
 
   CHECK(r.report.candidates >= 180);
@@ -150,7 +152,7 @@ TEST_CASE("face region: the texels not of the background colour, without specks"
   cv::circle(tex, {50, 50}, 30, cv::Scalar(10, 80, 200), cv::FILLED);
   tex.at<cv::Vec3b>(5, 5) = cv::Vec3b(200, 200, 200);  // a speck
   tex.at<cv::Vec3b>(50, 50) = cv::Vec3b(10, 10, 10);   // a background-coloured pixel inside
-  cv::Mat m = face_region(tex);
+  cv::Mat m = hf::geom::face_region(tex);
   CHECK(m.at<uchar>(50, 50) == 255);
   CHECK(m.at<uchar>(5, 5) == 0);
   CHECK(m.at<uchar>(50, 25) == 255);
@@ -158,7 +160,7 @@ TEST_CASE("face region: the texels not of the background colour, without specks"
   CHECK(std::abs(cv::countNonZero(m) - 3.14159 * 900) < 150);
   // A texture without background is face everywhere.
   cv::Mat full = testing::random_texture(64, 1);
-  CHECK(cv::countNonZero(face_region(full)) == 64 * 64);
+  CHECK(cv::countNonZero(hf::geom::face_region(full)) == 64 * 64);
 }
 
 TEST_CASE(
