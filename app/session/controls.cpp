@@ -49,6 +49,10 @@ void Session::tick_controls() {
   c.status = s;
   c.values.assign(static_cast<size_t>(r->num_controls()), 0.0f);
   c.controls = std::make_shared<const pca::LocalControls>(std::move(*r));
+  if (!c.recovered.empty()) {  // the recovered session's layer (the face is already back)
+    if (c.recovered.size() == c.values.size()) c.values = c.recovered;
+    c.recovered.clear();
+  }
   if (!c.script_done) {  // --control I=V, as its slider
     c.script_done = true;
     for (const auto& [i, v] : options.controls)

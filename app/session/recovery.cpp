@@ -6,6 +6,7 @@
 // the model (a rebuild makes it stale) means the last session did not end
 // cleanly: the modal offers to recover it.
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/session/session.h"
@@ -36,6 +37,11 @@ nlohmann::json Session::session_state() const {
                  {"yaw", camera.yaw},
                  {"pitch", camera.pitch}};
   j["shading"] = static_cast<int>(draw.shading);
+  // The control layer (ControlsState; empty until computed), the head pose
+  // sliders and the playhead.
+  j["controls"] = controls.values;
+  j["pose"] = timeline.pose;
+  j["time"] = timeline.transport.time;
   j["mask_edited"] = mask_dirty;
   j["mask_version"] = mask_version;
   return j;
@@ -82,6 +88,9 @@ void Session::check_recovery() {
   if (recovery.state.value("frame", -1) >= 0)
     what = "training frame " + std::to_string(recovery.state.value("frame", -1));
   what += ", LOD " + std::to_string(recovery.state.value("lod", lod)) + ", the view";
+  if (const auto c = recovery.state.find("controls");
+      c != recovery.state.end() && c->is_array() && !c->empty())
+    what += ", the local controls";
   if (recovery.state.value("mask_edited", false) &&
       fs::exists(pipeline::recovery_mask_file(loaded->model_dir)))
     what += ", an unsaved mask edit";
@@ -117,6 +126,24 @@ void Session::apply_recovery() {
     camera.yaw = c.at("yaw").get<float>();
     camera.pitch = c.at("pitch").get<float>();
     draw.shading = static_cast<engine::Shading>(std::clamp(j.value("shading", 0), 0, 3));
+    if (j.contains("pose")) {
+      const std::vector<float> pose = j.at("pose").get<std::vector<float>>();
+      for (size_t c = 0; c < pose.size() && c < timeline.pose.size(); ++c)
+        if (std::isfinite(pose[c])) timeline.pose[c] = pose[c];
+    }
+    timeline.transport.time = std::max(0.0, j.value("time", 0.0));
+    // The control layer: the face (params) is already back; the layer says how
+    // much of it the control sliders hold. Set when the controls are in.
+    std::vector<float> layer =
+        j.contains("controls") ? j.at("controls").get<std::vector<float>>() : std::vector<float>{};
+    if (!layer.empty()) {
+      if (controls.controls && layer.size() == controls.values.size()) {
+        controls.values = std::move(layer);
+      } else {
+        controls.recovered = std::move(layer);
+        controls.wanted = true;
+      }
+    }
     apply_lod();
     const fs::path mp = pipeline::recovery_mask_file(loaded->model_dir);
     if (j.value("mask_edited", false) && fs::exists(mp)) {

@@ -172,6 +172,7 @@ struct ControlsState {
   std::vector<std::unique_ptr<ControlsJob>> retired;   // jobs of models gone, left to finish
   std::shared_ptr<const pca::LocalControls> controls;  // null until computed
   std::vector<float> values;                           // the control layer (sd), K once computed
+  std::vector<float> recovered;  // a recovered session's control layer, set once they are computed
   bool wanted = false;
   bool select_tab = false;   // show the Controls tab on the next frame (--view controls)
   bool script_done = false;  // --control applied

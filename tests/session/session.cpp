@@ -221,6 +221,12 @@ TEST_CASE("the autosaved state is recovered by the next session, a clean exit re
     sd[0] = -1.25f;
     s.set_params_sd(sd);
     s.lod = 7;
+    s.timeline.pose[0] = 5.0f;  // yaw, degrees
+    s.timeline.transport.time = 0.75;
+    s.controls.wanted = true;  // and a control dragged on top of the modes
+    REQUIRE(settle(s));
+    REQUIRE(s.local_controls());
+    s.set_control(1, 0.5f);
     s.autosave(true);
     REQUIRE(fs::exists(file));
     const nlohmann::json j = nlohmann::json::parse(hf::read_file(file));
@@ -234,8 +240,15 @@ TEST_CASE("the autosaved state is recovered by the next session, a clean exit re
     s.open(scan);
     REQUIRE(settle(s));
     CHECK(s.recovered);
-    CHECK(s.params_sd()[0] == Approx(-1.25f).margin(1e-5));
+    REQUIRE(s.local_controls());
+    CHECK(s.params_sd()[0] ==
+          Approx(-1.25f + 0.5f * s.local_controls()->rotation(0, 1)).margin(1e-5));
     CHECK(s.lod == 7);
+    CHECK(s.timeline.pose[0] == 5.0f);
+    CHECK(s.timeline.transport.time == 0.75);
+    // The control layer comes back once the controls are computed; the face does not move.
+    CHECK(s.controls.values[1] == Approx(0.5f));
+    CHECK(s.own_modes_sd()[0] == Approx(-1.25f).margin(1e-5));
     CHECK(!fs::exists(file));  // consumed
     s.hooks.autosave_batch = true;
     s.set_params_sd(std::vector<float>(s.num_modes(), 0.5f));
