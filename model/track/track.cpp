@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
+#include "model/geom/mask.h"
 #include "model/track/coverage.h"
 #include "model/track/head_fixed.h"
 
@@ -373,8 +374,26 @@ void cover(Tracks& final_set, std::vector<Track>& cands,
 // not be modelled. Points along the edge of `edge_region` (the face, a few px
 // in), `reach` apart along it and farther than reach / 2 from every landmark
 // on frame 0, move with their kept neighbours (neighbour_motion, the gap
-// fill's affine field) and are weak in every frame but 0.
-void add_border(Tracks& final_set, const cv::Mat& edge_region, float reach, TrackReport& rep) {
+// fill's affine field) and are weak in every frame but 0. A point is taken
+// only where the scan covers it in every frame (it stays `inset` px inside
+// each frame's face region, geom::face_region): where the head turns away,
+// the coarse mesh would reach past the scan's edge, and the surface there
+// would be guessed from the inside in those frames.
+void add_border(Tracks& final_set, const cv::Mat& edge_region, float reach, const Sequence& seq,
+                int inset, TrackReport& rep) {
+  std::vector<cv::Mat> covered(static_cast<size_t>(seq.num_frames()));
+  auto inside_in = [&](int f, const Eigen::Vector2f& q) {
+    cv::Mat& c = covered[static_cast<size_t>(f)];
+    if (c.empty()) {
+      c = geom::face_region(seq.level(f, 0));
+      if (inset > 0)
+        cv::erode(
+            c, c,
+            cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * inset + 1, 2 * inset + 1)));
+    }
+    const int x = cvRound(q.x()), y = cvRound(q.y());
+    return x >= 0 && y >= 0 && x < c.cols && y < c.rows && c.at<uchar>(y, x) != 0;
+  };
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(edge_region.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   const std::vector<Track> guides = final_set.tracks;
@@ -397,6 +416,12 @@ void add_border(Tracks& final_set, const cv::Mat& edge_region, float reach, Trac
       t.kind = LandmarkKind::Auto;
       t.px = neighbour_motion(guides, p);
       if (static_cast<int>(t.px.size()) != n) continue;  // no kept neighbours
+      bool covered_always = true;
+      for (int f = 1; f < n && covered_always; ++f) covered_always = inside_in(f, t.px[f]);
+      if (!covered_always) {
+        ++rep.border_uncovered;
+        continue;
+      }
       t.confidence.assign(n, 0.5f);
       t.confidence[0] = 1.0f;
       t.weak_frames = weak;
@@ -573,7 +598,8 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     cover(res.tracks, cands, rejected_bad, cover_region, o, rep);
   if (!cover_region.empty() && o.border_px > 0 && !in.region.empty() && seq.num_frames() > 1)
     add_border(res.tracks, patch_region(in.region, in.mask, cvRound(o.border_px)),
-               coverage_reach(o.coverage_px > 0 ? o.coverage_px : 24.0f, size.width), rep);
+               coverage_reach(o.coverage_px > 0 ? o.coverage_px : 24.0f, size.width), seq,
+               cvRound(o.border_px), rep);
   if (in.head_fixed) {
     progress.step("mapping tracks back to the textures", 0.97);
     for (Tracks* t : {&res.tracks, &res.candidates})

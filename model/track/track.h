@@ -101,7 +101,8 @@ struct TrackReport {
   int gapped = 0;  // survivors kept through a few bad frames (TrackOptions::max_gap_fraction)
   int coverage_added =
       0;  // candidates added to the final set for coverage (TrackOptions::coverage_px)
-  int border_added = 0;                               // border landmarks (TrackOptions::border_px)
+  int border_added = 0;      // border landmarks (TrackOptions::border_px)
+  int border_uncovered = 0;  // border points left out: off the scan in some frame
   float error_p50 = 0, error_p80 = 0, error_p95 = 0;  // over all candidates, px, by `measure`
   TrackerParams chosen;
   std::vector<SearchRow> search;  // one row per setting tried (empty when disabled)
