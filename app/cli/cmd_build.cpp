@@ -45,7 +45,7 @@ const char* kHelp =
     "  --steiner N         at most N coarse vertices added where the surface stands far\n"
     "                      off the coarse mesh (nose, eye corners; try 48; default 0, none)\n"
     "  --ray-smoothing N   how often the ray directions heights are measured along are\n"
-    "                      averaged with their neighbours, 0..16 (default 2; 0: the\n"
+    "                      averaged with their neighbours, 0..16 (default 8; 0: the\n"
     "                      paper's vertex normals, whose rays cross and fold the mesh\n"
     "                      where the surface stands far off the coarse mesh)\n"
     "  --border PX         landmarks along the scanned face's edge, PX in (try 3;\n"

@@ -29,7 +29,7 @@
 namespace hf::engine {
 
 struct GpuHeightOptions {
-  float bound_mm = 15.f;  // farthest hit accepted on either side (as geom::HeightOptions)
+  float bound_mm = 25.f;  // farthest hit accepted on either side (as geom::HeightOptions)
 };
 
 // Heights as geom::HeightImage: height R x R CV_32FC1 mm (0 where missing or

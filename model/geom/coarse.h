@@ -33,7 +33,7 @@ Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
 
 // The smoothing of the ray directions a new topology gets (see
 // ray_normal_stencil in surface.h).
-inline constexpr int kDefaultRaySmoothing = 2;
+inline constexpr int kDefaultRaySmoothing = 8;
 
 struct TopologyOptions {
   int image_size = 512;           // R of the mean-shape image

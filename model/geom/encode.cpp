@@ -62,6 +62,7 @@ EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f
   t0 = clock::now();
   enc.missing = raw.missing;
   enc.height = process_height(raw.height, raw.missing, texel_map, options.process, enc.texture);
+  relax_folds(enc.height, topology, texel_map, enc.shape3d, options.untangle);
   t.process_ms = ms_since(t0);
   enc.mask = options.mask;
   t.total_ms = ms_since(t_start);

@@ -9,6 +9,7 @@
 #include "model/geom/height.h"
 #include "model/geom/height_process.h"
 #include "model/geom/lift.h"
+#include "model/geom/untangle.h"
 
 namespace hf::geom {
 
@@ -16,6 +17,9 @@ struct EncodeOptions {
   LiftOptions lift;
   HeightOptions height;
   HeightProcessOptions process;
+  // Heights relaxed where the rebuilt surface folds (untangle.h), after the
+  // processing.
+  UntangleOptions untangle;
   // The mean-shape mask (carry_mask of frame 0's mask.png), copied into every
   // encoded frame; empty: none.
   cv::Mat mask;

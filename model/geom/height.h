@@ -46,7 +46,10 @@ class ScanRayCaster {
 };
 
 struct HeightOptions {
-  float bound_mm = 15.f;  // farthest hit accepted on either side of the coarse surface
+  // Farthest hit accepted on either side of the coarse surface. The nose of a
+  // face stands up to about 18 mm off coarse triangles spanning it; at 15 mm
+  // its bridge went missing and was filled flat (docs/geometry.md).
+  float bound_mm = 25.f;
 };
 
 // The raw height image of one frame: for every texel inside the coarse mesh

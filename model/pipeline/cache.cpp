@@ -140,7 +140,7 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
 
 std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
   Hasher h;
-  h.add(std::string_view("encode options 1"));
+  h.add(std::string_view("encode options 2"));
   h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.height.bound_mm);
   const geom::HeightProcessOptions& p = o.process;
   h.add(p.fill_outside).add(p.fill_iterations).add(p.denoise).add(p.gaussian_sigma_px);
@@ -149,6 +149,7 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
       .add(p.detail)
       .add(p.detail_gain_mm)
       .add(p.detail_sigma_px);
+  h.add(o.untangle.rounds).add(o.untangle.max_bend_deg);
   return h.value();
 }
 

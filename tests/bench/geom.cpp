@@ -164,7 +164,10 @@ BENCHMARK(BM_LodRegenerate)->Unit(benchmark::kMillisecond);
 // default smoothing. Prints a table; counters: frames with more folds than
 // the truth under the default. Environment: HEIGHTFACE_BENCH_FOLDS_SEEDS
 // (default "5101 5102"), HEIGHTFACE_BENCH_FOLDS_FRAMES (default 12),
-// HEIGHTFACE_BENCH_FOLDS_SMOOTHING (default "0 2"), HEIGHTFACE_BENCH_FOLDS_DEBUG
+// HEIGHTFACE_BENCH_FOLDS_SMOOTHING (default "0 8"), HEIGHTFACE_BENCH_FOLDS_RELAX
+// and HEIGHTFACE_BENCH_FOLDS_BEND (geom::UntangleOptions rounds, max_bend_deg),
+// HEIGHTFACE_BENCH_FOLDS_BOUND (the bake's bound_mm; main before issue 17:
+// SMOOTHING=2 BOUND=15 RELAX=0), HEIGHTFACE_BENCH_FOLDS_DEBUG
 // (a folder: frame 0's folds drawn on its height image, red on grey, mask blue),
 // HEIGHTFACE_BENCH_FOLDS_DIR (an existing generated folder instead, with
 // HEIGHTFACE_BENCH_FOLDS_STEP: every n-th frame of it).
@@ -182,7 +185,7 @@ void BM_Folds(benchmark::State& st) {
   {
     std::istringstream in(env("HEIGHTFACE_BENCH_FOLDS_SEEDS", "5101 5102"));
     for (std::uint64_t v; in >> v;) seeds.push_back(v);
-    std::istringstream sm(env("HEIGHTFACE_BENCH_FOLDS_SMOOTHING", "0 2"));
+    std::istringstream sm(env("HEIGHTFACE_BENCH_FOLDS_SMOOTHING", "0 8"));
     for (int v; sm >> v;) smoothings.push_back(v);
   }
   const int frames = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_FRAMES", "12"));
@@ -207,6 +210,13 @@ void BM_Folds(benchmark::State& st) {
         fs.image_size = 512;
         fs.ray_smoothing = smoothing;
         fs.surface_error = true;
+        // The encoding's fold relaxation and bake bound (defaults unless set).
+        if (const char* v = std::getenv("HEIGHTFACE_BENCH_FOLDS_RELAX"); v && *v)
+          fs.untangle.rounds = std::stoi(v);
+        if (const char* v = std::getenv("HEIGHTFACE_BENCH_FOLDS_BEND"); v && *v)
+          fs.untangle.max_bend_deg = std::stof(v);
+        if (const char* v = std::getenv("HEIGHTFACE_BENCH_FOLDS_BOUND"); v && *v)
+          fs.bound_mm = std::stof(v);
         if (const char* d = std::getenv("HEIGHTFACE_BENCH_FOLDS_DEBUG")) fs.debug_dir = d;
         fs.frame_step = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_STEP", "1"));
         const auto counts = test::count_folds(dir, fs);

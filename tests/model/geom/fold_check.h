@@ -39,8 +39,10 @@ struct FoldSetup {
   int image_size = 256;
   int ray_smoothing = kDefaultRaySmoothing;
   std::vector<int> levels{8, 16, 32};
-  bool surface_error = false;  // also the rms distance to the clean surface (slower)
-  int frame_step = 1;          // every n-th frame only
+  bool surface_error = false;                 // also the rms distance to the clean surface (slower)
+  int frame_step = 1;                         // every n-th frame only
+  UntangleOptions untangle;                   // of the encoding (the default: EncodeOptions')
+  float bound_mm = HeightOptions{}.bound_mm;  // of the height baking
   // Non-empty: frame 0's folds drawn on its height image, per level.
   std::filesystem::path debug_dir;
 };
@@ -69,6 +71,8 @@ inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, cons
   const CoarseTopology topo = build_coarse_topology(px, {}, topt);
   const TexelMap tm = build_texel_map(topo);
   EncodeOptions eo;
+  eo.untangle = s.untangle;
+  eo.height.bound_mm = s.bound_mm;
   eo.mask = carry_mask(folder.read_mask(), tm, topo, px[0]);
   std::vector<LodGrid> grids;
   for (int level : s.levels) grids.push_back(build_lod_grid(topo, level));

@@ -4,7 +4,8 @@
 // ray directions (CoarseTopology::ray_smoothing, the default) must fold
 // clearly less than the paper's vertex normals, and no frame may fold more
 // than the bound measured when this was written (with a margin). The counts
-// are deterministic (ray_normal_stencil sums in a fixed order; folded_edges
+// are deterministic (ray_normal_stencil sums in a fixed order; relax_folds
+// is a fixed number of Jacobi rounds, each texel on its own; folded_edges
 // sorts), so the same figures come from every build, the sanitizer build
 // included, where this test runs too.
 #include <catch2/catch.hpp>
@@ -61,24 +62,27 @@ Totals measure(synth::PerformanceKind kind, std::uint64_t seed, int frames) {
 
 TEST_CASE("regeneration folds: smoothed rays fold less, gentle performance",
           "[geom][folds][synth]") {
-  // Measured (gcc release): paper's normals 244 / 434 / 962 at L = 8 / 16 / 32,
-  // smoothed 146 / 360 / 939; the truth 8 a frame. Still far above the truth
-  // here (256^2 images, so L = 32 samples finer than the texels).
+  // Measured (gcc release, ray smoothing 8, bake bound 25 mm, folds relaxed in
+  // the heights): paper's normals 243 / 482 / 896 at L = 8 / 16 / 32, smoothed
+  // 134 / 267 / 691 (worst frame 54 / 110 / 268); before issue 17's changes
+  // (smoothing 2, bound 15 mm) 146 / 360 / 939. The truth 8 a frame: still
+  // far above it here (256^2 images, so L = 32 samples finer than the texels).
   const Totals t = measure(synth::PerformanceKind::Gentle, 1701, 3);
   CHECK(t.smoothed[0] <= 0.7 * t.paper[0]);
   for (size_t l = 0; l < t.paper.size(); ++l) CHECK(t.smoothed[l] <= t.paper[l]);
-  CHECK(t.smoothed[0] <= 160);
-  CHECK(t.smoothed[1] <= 400);
-  CHECK(t.smoothed[2] <= 1030);
+  CHECK(t.smoothed[0] <= 150);
+  CHECK(t.smoothed[1] <= 300);
+  CHECK(t.smoothed[2] <= 760);
 }
 
-TEST_CASE("regeneration folds: smoothed rays fold less, realistic performance",
+TEST_CASE("regeneration folds: no frame folds more than the truth, realistic performance",
           "[geom][folds][synth]") {
-  // Measured (gcc release): paper's normals 72 / 163 / 390, smoothed 8 / 10 /
-  // 26 (worst frame 5 / 4 / 10); the truth at most 8 a frame.
+  // Measured (gcc release): paper's normals 45 / 62 / 107, smoothed 1 / 3 / 0
+  // (worst frame 1 / 2 / 0); the truth at most 8 a frame. Before issue 17's
+  // changes: smoothed 8 / 10 / 26, worst 5 / 4 / 10.
   const Totals t = measure(synth::PerformanceKind::Real, 1702, 3);
-  for (size_t l = 0; l < t.paper.size(); ++l) CHECK(t.smoothed[l] <= 0.2 * t.paper[l]);
-  CHECK(t.worst[0] <= t.truth);  // L = 8
-  CHECK(t.worst[1] <= t.truth);  // L = 16
-  CHECK(t.worst[2] <= 2 * t.truth);
+  for (size_t l = 0; l < t.paper.size(); ++l) {
+    CHECK(t.smoothed[l] <= 0.2 * t.paper[l]);
+    CHECK(t.worst[l] <= t.truth);  // every frame, at L = 8, 16 and 32
+  }
 }

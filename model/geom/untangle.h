@@ -1,0 +1,40 @@
+#pragma once
+// Heights that keep the regenerated surface from folding over itself.
+//
+// A rebuilt point is base + h * N on the coarse mesh (surface.h). Where the
+// scan stands far off the coarse triangles and turns sharply (the nose
+// bridge, the alar creases, the lips), the surface sampled along the rays
+// bends by more than 90 degrees between neighbouring samples: two adjacent
+// triangles of the regenerated mesh face away from each other, a thin dark
+// crack in any renderer. The smoothed ray directions (ray_normal_stencil)
+// keep the rays from crossing; what is left is relaxed here, in the heights,
+// so that every renderer (the CPU regeneration, the GPU renderer) draws the
+// same untangled surface.
+#include <opencv2/core.hpp>
+
+#include "model/geom/encoded_frame.h"
+
+namespace hf::geom {
+
+struct UntangleOptions {
+  // Up to this many rounds of relaxation (0: none).
+  int rounds = 10;
+  // A texel is folded where the rebuilt surface, sampled every s texels
+  // (s = 1, 2, 4, 8), bends by more than this between two neighbouring
+  // triangles of the fan around it.
+  float max_bend_deg = 80.f;
+};
+
+// Relaxes the heights where the rebuilt surface folds: each round, every
+// folded texel inside the face (texel_map.triangle >= 0) takes the mean of
+// its four neighbours' heights (a Jacobi step from the previous round's
+// heights, every texel on its own: deterministic, the same in every build
+// within rounding). Stops when no texel is folded. The texels just outside
+// the face next to a folded texel (read by the bilinear samples at the face's
+// border) take the same step; the rest of the outside is left. `height`
+// R x R CV_32FC1 mm, measured along ray_normals(topology, shape3d). Returns
+// the number of folded texels summed over the rounds.
+int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap& texel_map,
+                const MatX3f& shape3d, const UntangleOptions& options = {});
+
+}  // namespace hf::geom
