@@ -37,7 +37,8 @@ int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap&
     const double h = height.at<float>(i, j);
     return Eigen::Vector3d(b[0] + h * n[0], b[1] + h * n[1], b[2] + h * n[2]);
   };
-  const double cos_max = std::cos(static_cast<double>(options.max_bend_deg) * M_PI / 180.0);
+  const double cos_max =
+      std::cos(static_cast<double>(options.max_bend_deg) * 3.14159265358979323846 / 180.0);
   // Whether the surface folds around texel (i, j) at some sampling step.
   auto folds_at = [&](int i, int j) {
     const Eigen::Vector3d p = point(i, j);
@@ -53,7 +54,11 @@ int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap&
       }
       for (int k = 0; k < 4; ++k) {
         has[k] = ok[k] && ok[(k + 1) % 4];
-        if (has[k]) n[k] = q[k].cross(q[(k + 1) % 4]).normalized();
+        if (!has[k]) continue;
+        n[k] = q[k].cross(q[(k + 1) % 4]);
+        const double len = n[k].norm();
+        has[k] = len > 0;  // a degenerate triangle bends nowhere
+        if (has[k]) n[k] /= len;
       }
       for (int k = 0; k < 4; ++k) {
         const int m = (k + 1) % 4;
