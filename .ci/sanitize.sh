@@ -27,11 +27,6 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # dozens of the other tests together. What they reach is also reached by
 # smaller tests that do run here (tracking, encoding, ingest, degenerate input).
 SLOW='heightface-cli track: writes a tracks file|tracking a generated sequence|atlas and camera variants build the same model|cli encode \+ regen: with the landmarks tracked|every track lost halfway'
-# Also left out: the test of the opt-in Steiner vertices (build --steiner N, off
-# by default). Which vertices they choose is chaotic: tiny numerical changes move
-# the fold count of its test case from 29 to 395 (clang's build gives 73 -> 395,
-# gcc's 60 -> 29), so it holds for the release build only. docs/geometry.md.
-SLOW="$SLOW|steiner vertices: cut the largest heights"
 args=("$@")
 if [ "${HEIGHTFACE_SANITIZE_ALL:-0}" != 1 ] && [ $# -eq 0 ]; then args=(-E "$SLOW"); fi
 t0=$SECONDS

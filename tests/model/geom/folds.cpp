@@ -3,11 +3,13 @@
 // L = 8, 16 and 32, against the true surface of the same frames: the smoothed
 // ray directions (CoarseTopology::ray_smoothing, the default) must fold
 // clearly less than the paper's vertex normals, and no frame may fold more
-// than the bound measured when this was written (with a margin). The counts
-// are deterministic (ray_normal_stencil sums in a fixed order; relax_folds
-// is a fixed number of Jacobi rounds, each texel on its own; folded_edges
-// sorts), so the same figures come from every build, the sanitizer build
-// included, where this test runs too.
+// than the bound measured when this was written (with a margin). Each build
+// computes the same counts every run (ray_normal_stencil sums in a fixed
+// order; relax_folds is a fixed number of Jacobi rounds, each texel on its
+// own; folded_edges sorts), but the builds differ: folds are threshold events
+// and every step from the generated scan on rounds differently, so the clang
+// sanitizer build, where this test runs too, counts within about 20 % of
+// gcc's (below); the bounds hold for both.
 #include <catch2/catch.hpp>
 
 #include "model/synth/synth.h"
@@ -65,7 +67,8 @@ TEST_CASE("regeneration folds: smoothed rays fold less, gentle performance",
   // Measured (gcc release, ray smoothing 8, bake bound 25 mm, folds relaxed in
   // the heights): paper's normals 243 / 482 / 896 at L = 8 / 16 / 32, smoothed
   // 134 / 267 / 691 (worst frame 54 / 110 / 268); before issue 17's changes
-  // (smoothing 2, bound 15 mm) 146 / 360 / 939. The truth 8 a frame: still
+  // (smoothing 2, bound 15 mm) 146 / 360 / 939. Clang sanitizer build: paper's
+  // 250 / 487 / 982, smoothed 129 / 226 / 629. The truth 8 a frame: still
   // far above it here (256^2 images, so L = 32 samples finer than the texels).
   const Totals t = measure(synth::PerformanceKind::Gentle, 1701, 3);
   CHECK(t.smoothed[0] <= 0.7 * t.paper[0]);
@@ -79,7 +82,8 @@ TEST_CASE("regeneration folds: no frame folds more than the truth, realistic per
           "[geom][folds][synth]") {
   // Measured (gcc release): paper's normals 45 / 62 / 107, smoothed 1 / 3 / 0
   // (worst frame 1 / 2 / 0); the truth at most 8 a frame. Before issue 17's
-  // changes: smoothed 8 / 10 / 26, worst 5 / 4 / 10.
+  // changes: smoothed 8 / 10 / 26, worst 5 / 4 / 10. Clang sanitizer build:
+  // paper's 44 / 80 / 147, smoothed 2 / 1 / 1.
   const Totals t = measure(synth::PerformanceKind::Real, 1702, 3);
   for (size_t l = 0; l < t.paper.size(); ++l) {
     CHECK(t.smoothed[l] <= 0.2 * t.paper[l]);

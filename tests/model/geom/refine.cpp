@@ -125,7 +125,9 @@ TEST_CASE("steiner vertices: cut the largest heights, the surface error no worse
                 << ref.max_height_before_mm << " -> " << ref.max_height_after_mm << " mm");
   REQUIRE(ref.added > 0);
   CHECK(ref.added <= ro.max_vertices);
-  CHECK(ref.max_height_after_mm < 0.6 * ref.max_height_before_mm);
+  // gcc release: 10.9 -> 5.6 mm (0.51); clang sanitizer build: 10.6 -> 6.1 mm
+  // (0.58), other vertices picked.
+  CHECK(ref.max_height_after_mm < 0.7 * ref.max_height_before_mm);
   // The landmarks are untouched; the added vertices are the weights applied
   // to them (how a rebuild reuses them), each a convex combination.
   REQUIRE(ref.weights.rows() == ref.added);
