@@ -140,8 +140,9 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
 
 std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
   Hasher h;
-  // 2: the shape-free texture filled where its source is the background.
-  h.add(std::string_view("encode options 2"));
+  // 2: the heights relaxed where the rebuilt surface folds (untangle); 3: and
+  // the shape-free texture filled where its source is the background.
+  h.add(std::string_view("encode options 3"));
   h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.height.bound_mm);
   const geom::HeightProcessOptions& p = o.process;
   h.add(p.fill_outside).add(p.fill_iterations).add(p.denoise).add(p.gaussian_sigma_px);
@@ -150,6 +151,7 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
       .add(p.detail)
       .add(p.detail_gain_mm)
       .add(p.detail_sigma_px);
+  h.add(o.untangle.rounds).add(o.untangle.max_bend_deg);
   return h.value();
 }
 
