@@ -195,5 +195,9 @@ TEST_CASE("cli encode: an atlas folder is converted to cylindrical textures firs
   INFO("atlas: regen RMS " << hf::geom::test::rms(e.measured) << " mm over " << e.measured.size()
                            << " faces, p95 " << hf::geom::test::percentile(e.all(), 0.95));
   REQUIRE(e.measured.size() > 3000);
-  CHECK(hf::geom::test::rms(e.measured) < 0.35);
+  // 0.337 mm over 11.9k faces without border landmarks (track --border 0); the
+  // border's 2.9k faces along the scan's edge, where the atlas resamples the
+  // grazing sides, bring it to 0.412 mm (p95 0.44 -> 0.78 mm).
+  CHECK(hf::geom::test::rms(e.measured) < 0.45);
+  CHECK(hf::geom::test::percentile(e.all(), 0.95) <= 0.9);
 }

@@ -6,6 +6,7 @@
 #ifdef HEIGHTFACE_GUI_PATH
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <thread>
 
 #include "tests/app/small_scan.h"
 #include "tests/helpers.h"
@@ -74,6 +76,9 @@ inline GuiRun run_gui(const fs::path& input, const std::string& args, const fs::
     const bool no_display = r.output.find("cannot initialise GLFW") != std::string::npos ||
                             r.output.find("xvfb-run: error") != std::string::npos;
     if (r.status == 0 || headless || !no_display) break;
+    // The X server refused the connection (seen once with ctest -j2 under one
+    // xvfb-run): give it a moment before the next try.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500 * (attempt + 1)));
   }
   if (fs::exists(stats)) r.stats = nlohmann::json::parse(hf::read_file(stats));
   if (fs::exists(shot)) r.shot = cv::imread(shot.string(), cv::IMREAD_COLOR);
