@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<hf::engine::HeadlessContext> context;
   std::unique_ptr<hf::engine::OffscreenTarget> target;
   hf::gui::Session app;
-  app.process_age_s = process_age_s();
+  app.timing.process_age_s = process_age_s();
   try {
     hf::gui::CommandLine cl = hf::gui::parse_options(argc, argv);
     if (cl.help) {
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "heightface: %s\n", e.what());
     return 1;
   }
-  app.mark("GL context");
+  app.timing.mark("GL context");
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
   ImGui_ImplOpenGL3_Init("#version 330 core");
   app.lod = app.options.lod;
   app.auto_lod = app.options.auto_lod;
-  app.mark("ImGui");
+  app.timing.mark("ImGui");
   app.open(app.options.input);
 
   // --- loop
@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
       // run has no swap to wait for the frame: without this its frames queue.)
       glFinish();
       if (app.renderer && !app.settling())
-        app.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
+        app.timing.loop_ms.push_back(static_cast<float>(ms_since(frame_start)));
     }
 
     if (app.renderer && !app.settling()) ++frames_with_model;

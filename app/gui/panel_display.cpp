@@ -31,8 +31,8 @@ void panel_display(Session& app) {
   ImGui::Checkbox("Wireframe", &app.draw.wireframe);
   ImGui::SameLine();
   ImGui::Checkbox("Coarse mesh", &app.draw.coarse_overlay);
-  if (!app.frame_ms.empty()) {
-    std::vector<float> sorted = app.frame_ms;
+  if (!app.timing.frame_ms.empty()) {
+    std::vector<float> sorted = app.timing.frame_ms;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     ImGui::Text("frame %.1f ms (median of %zu)", sorted[sorted.size() / 2], sorted.size());
   }

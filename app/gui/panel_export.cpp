@@ -14,16 +14,16 @@
 namespace hf::gui {
 
 void panel_export(Session& app) {
-  if (app.export_dialog) {
+  if (app.exporting.dialog) {
     ImGui::OpenPopup("Export");
-    app.export_dialog = false;
+    app.exporting.dialog = false;
   }
   const ImVec2 d = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(d.x * 0.5f, d.y * 0.45f), ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   ImGui::SetNextWindowSize(ImVec2(std::min(520.0f, d.x - 40), 0), ImGuiCond_Appearing);
   if (!ImGui::BeginPopupModal("Export", nullptr, ImGuiWindowFlags_NoResize)) return;
-  exports::ModelExportOptions& s = app.export_settings;
-  const bool running = app.export_job != nullptr;
+  exports::ModelExportOptions& s = app.exporting.settings;
+  const bool running = app.exporting.job != nullptr;
   ImGui::BeginDisabled(running);
   int kind = static_cast<int>(s.kind);
   ImGui::RadioButton("glTF", &kind, 0);
@@ -87,9 +87,9 @@ void panel_export(Session& app) {
   ImGui::EndDisabled();
   ImGui::Separator();
   if (running) {
-    job_progress(*app.export_job);
+    job_progress(*app.exporting.job);
   } else {
-    if (!app.export_status.empty()) ImGui::TextWrapped("%s", app.export_status.c_str());
+    if (!app.exporting.status.empty()) ImGui::TextWrapped("%s", app.exporting.status.c_str());
     if (ImGui::Button("Export", ImVec2(120, 0))) app.start_export(s);
     ImGui::SameLine();
     if (ImGui::Button("Close", ImVec2(120, 0))) ImGui::CloseCurrentPopup();

@@ -49,36 +49,36 @@ void panel_images(Session& app) {
     ImGui::SliderFloat("colour range", &app.draw.height_range_mm, 0.2f, 15.0f, "+-%.1f mm");
   }
   if (app.image_panel == ImagePanel::Mask) {
-    cv::Mat& edit = app.mask_edit;
+    cv::Mat& edit = app.mask.edit;
     if (edit.empty() || edit.rows != R) {
       edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
                                            : app.loaded->face.mask.clone();
     }
     ImGui::SetNextItemWidth(-110);
-    ImGui::SliderFloat("brush", &app.brush_px, 1.0f, 40.0f, "%.0f texels");
+    ImGui::SliderFloat("brush", &app.mask.brush_px, 1.0f, 40.0f, "%.0f texels");
     if (ImGui::IsItemHovered() || ImGui::IsWindowHovered()) {
       const ImVec2 mouse = ImGui::GetIO().MousePos;
       const float u = (mouse.x - origin.x) / side, v = (mouse.y - origin.y) / side;
       if (u >= 0 && u < 1 && v >= 0 && v < 1) {
-        ImGui::GetWindowDrawList()->AddCircle(mouse, app.brush_px * side / R,
+        ImGui::GetWindowDrawList()->AddCircle(mouse, app.mask.brush_px * side / R,
                                               IM_COL32(255, 255, 0, 200));
         const bool paint = ImGui::IsMouseDown(ImGuiMouseButton_Left);
         const bool erase = ImGui::IsMouseDown(ImGuiMouseButton_Right);
         if (paint || erase) {
           cv::circle(edit, cv::Point(static_cast<int>(u * R), static_cast<int>(v * R)),
-                     static_cast<int>(app.brush_px), cv::Scalar(paint ? 255 : 0), cv::FILLED);
-          app.mask_dirty = true;
+                     static_cast<int>(app.mask.brush_px), cv::Scalar(paint ? 255 : 0), cv::FILLED);
+          app.mask.dirty = true;
           app.touch();
         }
       }
     }
     const int painted = cv::countNonZero(edit);
-    ImGui::Text("%d masked texels%s", painted, app.mask_dirty ? " (edited)" : "");
-    ImGui::BeginDisabled(!app.mask_dirty || !app.model_complete());  // needs every mode
+    ImGui::Text("%d masked texels%s", painted, app.mask.dirty ? " (edited)" : "");
+    ImGui::BeginDisabled(!app.mask.dirty || !app.model_complete());  // needs every mode
     if (ImGui::Button("Preview substitutes")) {
       try {
         apply_mask(app, edit);
-        app.mask_dirty = false;
+        app.mask.dirty = false;
       } catch (const std::exception& e) {
         app.report(std::string("cannot apply the mask: ") + e.what());
       }
@@ -99,7 +99,7 @@ void panel_images(Session& app) {
     if (ImGui::Button("Revert")) {
       edit = app.loaded->face.mask.empty() ? cv::Mat::zeros(R, R, CV_8UC1)
                                            : app.loaded->face.mask.clone();
-      app.mask_dirty = false;
+      app.mask.dirty = false;
     }
     ImGui::TextDisabled("left: paint, right: erase");
   }

@@ -11,7 +11,7 @@ void panel_menu(Session& app) {
   if (ImGui::BeginMenu("File")) {
     if (ImGui::MenuItem("Open the demo", nullptr, false, !app.job)) app.open({});
     if (ImGui::MenuItem("Export...", nullptr, false, app.loaded.has_value()))
-      app.export_dialog = true;
+      app.exporting.dialog = true;
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {

@@ -49,7 +49,7 @@ void mode_sliders(Session& app) {
   ImGui::EndChild();
   if (changed) {
     app.frame = -1;
-    app.playing = false;
+    app.playback.playing = false;
     app.set_params(p);
   }
 }

@@ -17,21 +17,22 @@ void panel_playback(Session& app) {
   }
   const int n = static_cast<int>(app.loaded->model->frames.size());
   const double fps = app.loaded->model->fps > 0 ? app.loaded->model->fps : 30.0;
-  if (ImGui::Button(app.playing ? "Pause" : "Play")) {
-    app.playing = !app.playing;
-    if (app.playing && app.frame < 0) app.play_time = 0.0;
+  if (ImGui::Button(app.playback.playing ? "Pause" : "Play")) {
+    app.playback.playing = !app.playback.playing;
+    if (app.playback.playing && app.frame < 0) app.playback.time = 0.0;
   }
   ImGui::SameLine();
-  ImGui::Checkbox("Loop", &app.loop);
+  ImGui::Checkbox("Loop", &app.playback.loop);
   ImGui::SameLine();
-  ImGui::Checkbox("Head pose", &app.rigid_pose);
+  ImGui::Checkbox("Head pose", &app.playback.rigid_pose);
   ImGui::SetNextItemWidth(-60);
-  ImGui::SliderFloat("speed", &app.speed, 0.1f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic);
+  ImGui::SliderFloat("speed", &app.playback.speed, 0.1f, 4.0f, "%.2fx",
+                     ImGuiSliderFlags_Logarithmic);
   int f = std::max(app.frame, 0);
   ImGui::SetNextItemWidth(-60);
   if (ImGui::SliderInt("frame", &f, 0, n - 1)) {
-    app.playing = false;
-    app.play_time = f / fps;
+    app.playback.playing = false;
+    app.playback.time = f / fps;
     app.show_frame(f);
   }
   if (app.frame < 0) ImGui::TextDisabled("free parameters (not a training frame)");

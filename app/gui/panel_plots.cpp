@@ -77,9 +77,10 @@ void panel_plots(Session& app) {
     ImGui::TextDisabled(
         "tracking error (forward-backward and warp checks), 0 .. %.2f px (red: threshold)", hi_px);
   }
-  if (!app.frame_ms.empty()) {
-    ImGui::PlotLines("##frametime", app.frame_ms.data(), static_cast<int>(app.frame_ms.size()),
-                     static_cast<int>(app.frame_ms_next), "frame time (ms)", 0.0f, 50.0f,
+  if (!app.timing.frame_ms.empty()) {
+    ImGui::PlotLines("##frametime", app.timing.frame_ms.data(),
+                     static_cast<int>(app.timing.frame_ms.size()),
+                     static_cast<int>(app.timing.frame_ms_next), "frame time (ms)", 0.0f, 50.0f,
                      ImVec2(ImGui::GetContentRegionAvail().x, 30));
   }
   ImGui::End();

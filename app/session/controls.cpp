@@ -94,7 +94,7 @@ void Session::set_controls(const std::vector<float>& v) {
   for (size_t k = 0; k < face.size() && k < static_cast<size_t>(d.size()); ++k) face[k] += d[k];
   controls.values = v;
   frame = -1;
-  playing = false;
+  playback.playing = false;
   set_params_sd(face);
 }
 

@@ -16,9 +16,9 @@ void viewport_draw(Session& app, int fb_width, int fb_height) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   if (!app.renderer) return;
   app.renderer->update();
-  if (app.first_frame_s < 0) {
+  if (app.timing.first_frame_s < 0) {
     glFinish();  // the first frame's synthesis, apart from its draw (--stats startup)
-    app.mark("first synthesis");
+    app.timing.mark("first synthesis");
   }
   // Split view: the model on the left half, the scan frame on the right,
   // both seen by the same camera.
@@ -84,15 +84,15 @@ void viewport_draw(Session& app, int fb_width, int fb_height) {
   glFinish();
   const float ms =
       std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (app.frame_ms.size() < 120)
-    app.frame_ms.push_back(ms);
+  if (app.timing.frame_ms.size() < 120)
+    app.timing.frame_ms.push_back(ms);
   else
-    app.frame_ms[app.frame_ms_next] = ms;
-  app.frame_ms_next = (app.frame_ms_next + 1) % 120;
-  if (app.first_frame_s < 0) app.mark("first face drawn");
-  if (app.first_frame_s < 0)
-    app.first_frame_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - app.start_time).count();
+    app.timing.frame_ms[app.timing.frame_ms_next] = ms;
+  app.timing.frame_ms_next = (app.timing.frame_ms_next + 1) % 120;
+  if (app.timing.first_frame_s < 0) app.timing.mark("first face drawn");
+  if (app.timing.first_frame_s < 0)
+    app.timing.first_frame_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - app.timing.start).count();
 }
 
 }  // namespace hf::gui

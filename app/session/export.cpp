@@ -17,7 +17,7 @@ void Session::start_export(exports::ModelExportOptions s) {
     report("export: the model's modes are still loading; try again in a moment");
     return;
   }
-  if (export_job) {
+  if (exporting.job) {
     report("export: an export is already running");
     return;
   }
@@ -38,29 +38,29 @@ void Session::start_export(exports::ModelExportOptions s) {
     }
   }
   s.controls = controls.controls;  // a keys file's control curves need no second computation
-  export_job = std::make_unique<ExportJob>("exporting to " + s.out.string());
-  export_status = export_job->title();
+  exporting.job = std::make_unique<ExportJob>("exporting to " + s.out.string());
+  exporting.status = exporting.job->title();
   std::shared_ptr<const pca::AppearanceModel> model = loaded->model;
-  export_job->start([model, s](const Progress& progress, ExportJob&) {
+  exporting.job->start([model, s](const Progress& progress, ExportJob&) {
     return exports::export_model(*model, s, progress);
   });
 }
 
 void Session::poll_export() {
-  if (!export_job || !export_job->done()) return;
+  if (!exporting.job || !exporting.job->done()) return;
   std::string error;
-  const std::optional<exports::ModelExportReport> r = export_job->take(&error);
-  export_job.reset();
+  const std::optional<exports::ModelExportReport> r = exporting.job->take(&error);
+  exporting.job.reset();
   if (error == "cancelled") {
-    export_status = "export cancelled";
+    exporting.status = "export cancelled";
   } else if (!r) {
-    export_status = "export failed";
+    exporting.status = "export failed";
     report("export failed: " + error);
   } else {
-    export_status = r->summary;
-    for (const auto& w : r->warnings) export_status += "\nwarning: " + w;
-    export_report = r->json;
-    std::printf("%s\n", export_status.c_str());
+    exporting.status = r->summary;
+    for (const auto& w : r->warnings) exporting.status += "\nwarning: " + w;
+    exporting.report = r->json;
+    std::printf("%s\n", exporting.status.c_str());
   }
 }
 

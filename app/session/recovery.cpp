@@ -42,8 +42,8 @@ nlohmann::json Session::session_state() const {
   j["controls"] = controls.values;
   j["pose"] = timeline.pose;
   j["time"] = timeline.transport.time;
-  j["mask_edited"] = mask_dirty;
-  j["mask_version"] = mask_version;
+  j["mask_edited"] = mask.dirty;
+  j["mask_version"] = mask.version;
   return j;
 }
 
@@ -55,8 +55,8 @@ void Session::autosave(bool force) {
   nlohmann::json state = session_state();
   if (state == autosaved) return;
   try {
-    if (mask_dirty && !mask_edit.empty())
-      write_image_atomic(pipeline::recovery_mask_file(loaded->model_dir), mask_edit);
+    if (mask.dirty && !mask.edit.empty())
+      write_image_atomic(pipeline::recovery_mask_file(loaded->model_dir), mask.edit);
     write_file_atomic(pipeline::recovery_file(loaded->model_dir), state.dump(1) + "\n");
     autosaved = std::move(state);
   } catch (const std::exception& e) {
@@ -149,8 +149,8 @@ void Session::apply_recovery() {
     if (j.value("mask_edited", false) && fs::exists(mp)) {
       cv::Mat m = cv::imread(mp.string(), cv::IMREAD_GRAYSCALE);
       if (m.rows == loaded->model->image_size() && m.cols == m.rows) {
-        mask_edit = m;
-        mask_dirty = true;
+        mask.edit = m;
+        mask.dirty = true;
         image_panel = ImagePanel::Mask;
       }
     }

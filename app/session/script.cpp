@@ -75,7 +75,7 @@ namespace {
 
 void animate(Session& app) {
   if (!app.renderer || app.job || app.settling()) return;
-  const int step = app.animation_step++;
+  const int step = app.timing.animation_step++;
   const int k = app.hooks.sweep_mode;
   if (k >= 0 && k < app.num_modes()) {
     // A triangle wave over -2..+2 sd in 0.1 sd steps, starting at 0.
@@ -84,7 +84,7 @@ void animate(Session& app) {
     std::vector<float> p = app.params;
     p[k] = sd * app.loaded->face.sd[k];
     app.frame = -1;
-    app.playing = false;
+    app.playback.playing = false;
     app.set_params(p);
   }
   if (app.hooks.orbit) app.camera.orbit(4.0f, 0.0f);  // a mouse drag of 4 px a frame
@@ -105,8 +105,8 @@ void apply_view(Session& app, const ViewSettings& v) {
       cv::circle(edit, cv::Point(static_cast<int>(d[0]), static_cast<int>(d[1])),
                  static_cast<int>(d[2]), cv::Scalar(255), cv::FILLED);
     apply_mask(app, edit);
-    app.mask_edit = edit;
-    app.mask_dirty = true;  // previewed, not saved
+    app.mask.edit = edit;
+    app.mask.dirty = true;  // previewed, not saved
   }
   if (v.landmarks) {
     if (!app.landmarks.editor) open_landmark_editor(app);
@@ -145,10 +145,10 @@ void run_script(Session& app) {
   if (!app.options.export_path.empty()) {
     try {
       exports::ModelExportOptions s =
-          exports::parse_export_options(app.options.export_options, app.export_settings);
+          exports::parse_export_options(app.options.export_options, app.exporting.settings);
       s.out = app.options.export_path;
-      app.export_settings = s;
-      app.export_dialog = true;  // shows the dialog with its progress, as from the menu
+      app.exporting.settings = s;
+      app.exporting.dialog = true;  // shows the dialog with its progress, as from the menu
       app.start_export(s);
     } catch (const std::exception& e) {
       app.report(e.what());
@@ -200,7 +200,7 @@ void write_stats(const Session& app, const std::filesystem::path& path, int widt
                {"image", static_cast<int>(app.image_panel)},
                {"height_range_mm", app.draw.height_range_mm},
                {"landmark_editor", app.landmarks.editor != nullptr},
-               {"mask_texels", app.mask_edit.empty() ? -1 : cv::countNonZero(app.mask_edit)}};
+               {"mask_texels", app.mask.edit.empty() ? -1 : cv::countNonZero(app.mask.edit)}};
   if (app.scan.on) {
     nlohmann::json sv;
     sv["training_frame"] = app.scan.shown;
@@ -218,28 +218,28 @@ void write_stats(const Session& app, const std::filesystem::path& path, int widt
                        {"range_px", round_trip_range(rt.errors, rt.threshold)},
                        {"bins", round_trip_histogram(rt.errors, rt.threshold, kRoundTripBins)}};
   }
-  j["first_frame_s"] = app.first_frame_s;
-  j["process_age_s"] = app.process_age_s;  // add to the *_s times for time since exec
-  j["load_s"] = app.load_s;
-  j["all_modes_s"] = app.all_modes_s;
+  j["first_frame_s"] = app.timing.first_frame_s;
+  j["process_age_s"] = app.timing.process_age_s;  // add to the *_s times for time since exec
+  j["load_s"] = app.timing.load_s;
+  j["all_modes_s"] = app.timing.all_modes_s;
   {
     nlohmann::json ph = nlohmann::json::array();
-    for (const auto& [what, t] : app.startup) ph.push_back({{"what", what}, {"s", t}});
+    for (const auto& [what, t] : app.timing.startup) ph.push_back({{"what", what}, {"s", t}});
     j["startup"] = ph;
   }
-  std::vector<float> ms = app.frame_ms;
+  std::vector<float> ms = app.timing.frame_ms;
   j["frame_ms"] = ms;
   if (!ms.empty()) {
     std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
     j["frame_ms_median"] = ms[ms.size() / 2];
   }
-  j["loop_ms"] = app.loop_ms;
+  j["loop_ms"] = app.timing.loop_ms;
   j["view_drawn"] = app.view_cache.drawn;  // frames whose 3D view was drawn
   j["view_reused"] =
       app.view_cache
           .reused;  // frames that copied the unchanged view  // whole frames, in order (batch runs)
   j["landmark_edits"] = app.landmarks.edits;
-  if (!app.export_report.is_null()) j["export"] = app.export_report;
+  if (!app.exporting.report.is_null()) j["export"] = app.exporting.report;
   j["errors"] = app.errors;
   write_file_atomic(path, j.dump(2) + "\n");
 }

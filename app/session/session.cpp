@@ -200,14 +200,15 @@ void Session::tick(double dt) {
   if (job) poll_job();
   if (!loaded) return;
   const auto& frames = loaded->model->frames;
-  if (playing && !frames.empty()) {
+  if (playback.playing && !frames.empty()) {
     const double fps = loaded->model->fps > 0 ? loaded->model->fps : 30.0;
-    play_time += dt * speed;
+    playback.time += dt * playback.speed;
     const double length = frames.size() / fps;
-    if (play_time >= length) play_time = loop ? std::fmod(play_time, length) : length - 1e-6;
-    if (!loop && play_time >= length - 1e-6) playing = false;
+    if (playback.time >= length)
+      playback.time = playback.loop ? std::fmod(playback.time, length) : length - 1e-6;
+    if (!playback.loop && playback.time >= length - 1e-6) playback.playing = false;
     show_frame(
-        std::clamp(static_cast<int>(play_time * fps), 0, static_cast<int>(frames.size()) - 1));
+        std::clamp(static_cast<int>(playback.time * fps), 0, static_cast<int>(frames.size()) - 1));
   }
   tick_controls();
   tick_timeline(dt);
@@ -221,13 +222,13 @@ void Session::poll_job() {
       job->with_stream([](LoadStream& st) { return std::exchange(st.preview, std::nullopt); });
   if (preview) {
     try {
-      mark("mean read (worker " + std::to_string(preview->read_s) + " s)");
+      timing.mark("mean read (worker " + std::to_string(preview->read_s) + " s)");
       upload(std::move(*preview));
       check_recovery();
-      mark("mean uploaded");
-      if (load_s < 0)
-        load_s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+      timing.mark("mean uploaded");
+      if (timing.load_s < 0)
+        timing.load_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - timing.start).count();
     } catch (const std::exception& e) {
       report(std::string("cannot show the model: ") + e.what());
       job->cancel();
@@ -245,10 +246,10 @@ void Session::poll_job() {
     });
     if (!l) break;
     renderer->upload_mode(l->mode, l->layer);
-    if (!modes_loading() && all_modes_s < 0) {
-      all_modes_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-      mark("all modes uploaded");
+    if (!modes_loading() && timing.all_modes_s < 0) {
+      timing.all_modes_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - timing.start).count();
+      timing.mark("all modes uploaded");
     }
     if (std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(8)) break;
   }
@@ -270,17 +271,18 @@ void Session::poll_job() {
     if (loaded && !loaded->complete && result->face.image_size == 0) {
       loaded->model = std::move(result->model);  // the complete model; the renderer has its modes
       loaded->complete = true;
-      mark("model complete (worker " + std::to_string(result->read_s) + " s)");
+      timing.mark("model complete (worker " + std::to_string(result->read_s) + " s)");
       return;
     }
-    mark("model read (worker " + std::to_string(result->read_s) + " s, prepare " +
-         std::to_string(result->prepare_s) + " s)");
+    timing.mark("model read (worker " + std::to_string(result->read_s) + " s, prepare " +
+                std::to_string(result->prepare_s) + " s)");
     upload(std::move(*result));
     check_recovery();
-    mark("uploaded");
-    if (load_s < 0)
-      load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-    if (all_modes_s < 0) all_modes_s = load_s;
+    timing.mark("uploaded");
+    if (timing.load_s < 0)
+      timing.load_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - timing.start).count();
+    if (timing.all_modes_s < 0) timing.all_modes_s = timing.load_s;
   } catch (const std::exception& e) {
     report(std::string("cannot show the model: ") + e.what());
   }
@@ -346,7 +348,7 @@ void Session::set_params(const std::vector<float>& p) {
 
 void Session::reset_params() {
   frame = -1;
-  playing = false;
+  playback.playing = false;
   set_params(std::vector<float>(params.size(), 0.0f));
   fold_controls();
 }
@@ -359,7 +361,7 @@ void Session::random_params(unsigned seed) {
   // A plausible sample: each parameter ~ N(0, eigenvalue), clipped at 3 sd.
   for (size_t k = 0; k < p.size(); ++k) p[k] = std::clamp(g(rng), -3.0f, 3.0f) * loaded->face.sd[k];
   frame = -1;
-  playing = false;
+  playback.playing = false;
   set_params(p);
   fold_controls();  // the face is all modes (ControlsState)
 }
@@ -476,7 +478,7 @@ glm::mat4 Session::scan_matrix(int f) const {
   // The face is drawn at pose_matrix() (identity, or the frame's pose when
   // the head pose is on, for the shown frame): the scan goes the same way.
   glm::mat4 pose = glm::mat4(1.0f);
-  if (rigid_pose && frame == f) pose = pose_matrix();
+  if (playback.rigid_pose && frame == f) pose = pose_matrix();
   return pose * inv;
 }
 
@@ -492,7 +494,7 @@ glm::mat4 Session::pose_matrix() const {
     m[3] = glm::vec4(p[3], p[4], p[5], 1.0f);
     return m;
   }
-  if (!rigid_pose || !loaded || frame < 0) return glm::mat4(1.0f);
+  if (!playback.rigid_pose || !loaded || frame < 0) return glm::mat4(1.0f);
   const pca::Pose& p = loaded->model->frames[frame].pose;
   glm::mat4 m(1.0f);
   for (int c = 0; c < 3; ++c)

@@ -270,11 +270,14 @@ struct Session {
   std::vector<float> params;              // K parameters (model units)
   float mean_edge_mm = 10.0f;
 
-  // Playback of the training trajectory.
-  bool playing = false, loop = true, rigid_pose = false;
-  float speed = 1.0f;
-  double play_time = 0.0;  // seconds into the sequence
-  int frame = -1;          // shown training frame, -1: free sliders
+  // Playback of the training trajectory (the Playback window).
+  struct Playback {
+    bool playing = false, loop = true;
+    bool rigid_pose = false;  // the frames' head pose too
+    float speed = 1.0f;
+    double time = 0.0;  // seconds into the sequence
+  } playback;
+  int frame = -1;  // shown training frame, -1: free sliders
 
   // View.
   engine::OrbitCamera camera;
@@ -290,10 +293,13 @@ struct Session {
   } image_view_shown;  // what image_view holds (reset with each new renderer)
 
   // Mask editing (mean-shape image space; applied to the preview renderer).
-  bool mask_paint = true;
-  float brush_px = 8.0f;
-  bool mask_dirty = false;
-  cv::Mat mask_edit;  // the mask under edit (R x R CV_8UC1), empty until the mask view opens
+  struct MaskEdit {
+    bool paint = true;  // left button paints (false: erases)
+    float brush_px = 8.0f;
+    bool dirty = false;  // edited since the model's mask
+    cv::Mat edit;        // the mask under edit (R x R CV_8UC1), empty until the mask view opens
+    int version = 0;     // bumped by every stroke (the autosave's cue)
+  } mask;
 
   LandmarkEditor landmarks;
   ScanSide scan;
@@ -368,11 +374,13 @@ struct Session {
   // Export (File > Export glTF): the dialog's settings, the running job, the last outcome.
   // The settings are heightface-cli export's (model/export/model_export.h);
   // animation Authored takes the timeline's keys at the start.
-  exports::ModelExportOptions export_settings;
-  bool export_dialog = false;
-  std::unique_ptr<ExportJob> export_job;
-  std::string export_status;
-  nlohmann::json export_report;  // the last successful export (for --stats)
+  struct Export {
+    exports::ModelExportOptions settings;
+    bool dialog = false;
+    std::unique_ptr<ExportJob> job;
+    std::string status;
+    nlohmann::json report;  // the last successful export (for --stats)
+  } exporting;
   // Starts exporting the loaded model with `s` on a worker thread.
   void start_export(exports::ModelExportOptions s);
   // Collects a finished export (GL thread, once a frame).
@@ -382,7 +390,6 @@ struct Session {
   // LOD, view, the mask under edit) is autosaved, at most once a second
   // after a change, to pipeline::recovery_file(); a clean exit removes it. Landmark
   // edits need none: they go straight to the tracks file.
-  int mask_version = 0;      // bumped by every mask stroke
   nlohmann::json autosaved;  // the state last written
   std::chrono::steady_clock::time_point last_autosave{};
   struct Recovery {
@@ -393,7 +400,7 @@ struct Session {
   bool recovered = false;
   bool autosave_failed = false;  // the autosave is off for the session (reported once)
   // Marks the mask edited (autosave soon).
-  void touch() { ++mask_version; }
+  void touch() { ++mask.version; }
   // The session state the recovery file holds.
   nlohmann::json session_state() const;
   // Writes the recovery file when the session changed (rate-limited), on the GL thread.
@@ -410,24 +417,26 @@ struct Session {
   std::unique_ptr<LoadJob> job;
   std::vector<std::string> errors;
 
-  // Timing.
-  std::vector<float> frame_ms;  // ring of recent frame times
-  size_t frame_ms_next = 0;
-  std::chrono::steady_clock::time_point start_time = std::chrono::steady_clock::now();
-  double first_frame_s = -1.0;  // start_time to the first face on screen
-  double process_age_s =
-      0.0;               // the process's age at start_time (exec, re-exec, loading the libraries)
-  double load_s = -1.0;  // start to the model uploaded (the mean, when read in steps)
-  double all_modes_s = -1.0;  // start to every mode layer uploaded
-  // Start-up phases (seconds since start_time, in order), for --stats.
-  std::vector<std::pair<std::string, double>> startup;
-  void mark(const std::string& what) {
-    startup.emplace_back(
-        what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count());
-  }
-  std::vector<float> loop_ms;  // whole frames (UI, 3D view, ImGui drawing, finished), in order,
-                               // once the model is shown and settled (as --frames counts)
-  int animation_step = 0;      // --sweep-mode / --orbit frames so far
+  // Timing (the Plots window's frame time, --stats).
+  struct Timing {
+    std::vector<float> frame_ms;  // ring of recent frame times
+    size_t frame_ms_next = 0;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    double first_frame_s = -1.0;  // start to the first face on screen
+    // The process's age at start (exec, re-exec, loading the libraries).
+    double process_age_s = 0.0;
+    double load_s = -1.0;       // start to the model uploaded (the mean, when read in steps)
+    double all_modes_s = -1.0;  // start to every mode layer uploaded
+    // Start-up phases (seconds since start, in order), for --stats.
+    std::vector<std::pair<std::string, double>> startup;
+    void mark(const std::string& what) {
+      startup.emplace_back(
+          what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    std::vector<float> loop_ms;  // whole frames (UI, 3D view, ImGui drawing, finished), in order,
+                                 // once the model is shown and settled (as --frames counts)
+    int animation_step = 0;      // --sweep-mode / --orbit frames so far
+  } timing;
 
   // --- session.cpp
   // Starts loading or building `input` (empty: the demo) in the background.

@@ -61,7 +61,7 @@ void Session::apply_timeline() {
     for (int k = 0; k < num_modes() && k < add.size(); ++k) own[k] += add[k];
   }
   frame = -1;
-  playing = false;
+  playback.playing = false;
   set_params_sd(own);
 }
 
@@ -86,7 +86,7 @@ void Session::tick_timeline(double dt) {
     for (int c = 0; c < anim::kPoseChannels; ++c)
       if (tl.recorder.touched(pose_target(c)))
         tl.recorder.sample(pose_target(c), tl.transport.time, tl.pose[c]);
-    if (!tl.transport.playing) {  // stopped (or the end without loop): the take ends
+    if (!tl.transport.playing) {  // stopped (or the end without playback.loop): the take ends
       const int n = tl.recorder.stop(tl.editor);
       tl.status = "recorded " + std::to_string(n) + " keys";
     }
