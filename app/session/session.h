@@ -481,7 +481,7 @@ struct Session {
   glm::mat4 scan_matrix(int f) const;
   // Work that a batch run (--screenshot) waits for before counting frames.
   bool settling() const {
-    return scan.pending.valid() || export_job != nullptr || modes_loading() ||
+    return scan.pending.valid() || exporting.job != nullptr || modes_loading() ||
            (loaded && !loaded->complete) || (controls.wanted && !controls.controls && controls.job);
   }
   int num_modes() const { return loaded ? static_cast<int>(loaded->face.sd.size()) : 0; }
