@@ -90,9 +90,7 @@ void viewport_draw(Session& app, int fb_width, int fb_height) {
     app.timing.frame_ms[app.timing.frame_ms_next] = ms;
   app.timing.frame_ms_next = (app.timing.frame_ms_next + 1) % 120;
   if (app.timing.first_frame_s < 0) app.timing.mark("first face drawn");
-  if (app.timing.first_frame_s < 0)
-    app.timing.first_frame_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - app.timing.start).count();
+  if (app.timing.first_frame_s < 0) app.timing.first_frame_s = app.timing.since_start();
 }
 
 }  // namespace hf::gui

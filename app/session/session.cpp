@@ -226,9 +226,7 @@ void Session::poll_job() {
       upload(std::move(*preview));
       check_recovery();
       timing.mark("mean uploaded");
-      if (timing.load_s < 0)
-        timing.load_s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - timing.start).count();
+      if (timing.load_s < 0) timing.load_s = timing.since_start();
     } catch (const std::exception& e) {
       report(std::string("cannot show the model: ") + e.what());
       job->cancel();
@@ -247,8 +245,7 @@ void Session::poll_job() {
     if (!l) break;
     renderer->upload_mode(l->mode, l->layer);
     if (!modes_loading() && timing.all_modes_s < 0) {
-      timing.all_modes_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - timing.start).count();
+      timing.all_modes_s = timing.since_start();
       timing.mark("all modes uploaded");
     }
     if (std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(8)) break;
@@ -279,9 +276,7 @@ void Session::poll_job() {
     upload(std::move(*result));
     check_recovery();
     timing.mark("uploaded");
-    if (timing.load_s < 0)
-      timing.load_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - timing.start).count();
+    if (timing.load_s < 0) timing.load_s = timing.since_start();
     if (timing.all_modes_s < 0) timing.all_modes_s = timing.load_s;
   } catch (const std::exception& e) {
     report(std::string("cannot show the model: ") + e.what());

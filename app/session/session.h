@@ -429,10 +429,10 @@ struct Session {
     double all_modes_s = -1.0;  // start to every mode layer uploaded
     // Start-up phases (seconds since start, in order), for --stats.
     std::vector<std::pair<std::string, double>> startup;
-    void mark(const std::string& what) {
-      startup.emplace_back(
-          what, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    double since_start() const {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
+    void mark(const std::string& what) { startup.emplace_back(what, since_start()); }
     std::vector<float> loop_ms;  // whole frames (UI, 3D view, ImGui drawing, finished), in order,
                                  // once the model is shown and settled (as --frames counts)
     int animation_step = 0;      // --sweep-mode / --orbit frames so far
