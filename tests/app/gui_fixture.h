@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "tests/app/pixel_diff.h"
 #include "tests/app/small_scan.h"
 #include "tests/helpers.h"
 
@@ -83,31 +84,6 @@ inline GuiRun run_gui(const fs::path& input, const std::string& args, const fs::
   if (fs::exists(stats)) r.stats = nlohmann::json::parse(hf::read_file(stats));
   if (fs::exists(shot)) r.shot = cv::imread(shot.string(), cv::IMREAD_COLOR);
   return r;
-}
-
-// Per-pixel largest channel difference of two images' regions.
-struct PixelDiff {
-  double mean = 0;      // mean of the per-pixel largest channel difference
-  double fraction = 0;  // share of pixels differing by more than `threshold`
-  int max = 0;
-};
-inline PixelDiff diff(const cv::Mat& a, const cv::Mat& b, cv::Rect r, int threshold) {
-  PixelDiff d;
-  long over = 0;
-  double sum = 0;
-  for (int y = r.y; y < r.y + r.height; ++y)
-    for (int x = r.x; x < r.x + r.width; ++x) {
-      const cv::Vec3b p = a.at<cv::Vec3b>(y, x), q = b.at<cv::Vec3b>(y, x);
-      int m = 0;
-      for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(p[c]) - int(q[c])));
-      sum += m;
-      over += m > threshold;
-      d.max = std::max(d.max, m);
-    }
-  const double n = static_cast<double>(r.area());
-  d.mean = sum / n;
-  d.fraction = over / n;
-  return d;
 }
 
 }  // namespace hf::test::gui

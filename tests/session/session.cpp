@@ -9,12 +9,14 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "engine/render/offscreen.h"
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/pipeline/project_paths.h"
 #include "model/track/tracks.h"
+#include "tests/app/pixel_diff.h"
 #include "tests/app/small_scan.h"
 #include "tests/engine/gl_fixture.h"
 
@@ -48,13 +50,12 @@ cv::Mat draw(Session& s, hf::engine::OffscreenTarget& target) {
   return target.read_rgba();
 }
 
-// Share of pixels whose largest channel differs by more than 8.
-double changed(const cv::Mat& a, const cv::Mat& b) {
-  cv::Mat d;
-  cv::absdiff(a, b, d);
-  cv::Mat m;
-  cv::transform(d, m, cv::Matx<float, 1, 4>(1, 1, 1, 0));  // a cheap "any channel" proxy
-  return cv::countNonZero(m > 8) / static_cast<double>(a.total());
+// Share of pixels whose largest channel differs by more than 8 (the GUI tests' measure).
+double changed(const cv::Mat& rgba_a, const cv::Mat& rgba_b) {
+  cv::Mat a, b;
+  cv::cvtColor(rgba_a, a, cv::COLOR_RGBA2BGR);
+  cv::cvtColor(rgba_b, b, cv::COLOR_RGBA2BGR);
+  return hf::test::gui::diff(a, b, cv::Rect(0, 0, a.cols, a.rows), 8).fraction;
 }
 
 // A batch session (headless: no person to answer, nothing autosaved unless asked).
