@@ -241,8 +241,11 @@ void report_accuracy() {
       testing::score_auto(autos, fx.gt, fx.material_index, fb).auc,
       testing::score_auto(autos, fx.gt, fx.material_index, warp).auc,
       testing::score_auto(autos, fx.gt, fx.material_index, rt).auc);
+  // HEIGHTFACE_BENCH_TRACK_QUICK=1 (tuning): ours and the hand landmarks only,
+  // no NCC-alone or LK comparison and no speed figures.
+  const bool quick = std::getenv("HEIGHTFACE_BENCH_TRACK_QUICK") != nullptr;
   // The NCC tracker alone (no affine refinement), same parameters and threshold.
-  {
+  if (!quick) {
     TrackOptions plain = o;
     plain.round_trip.refinement = Refinement::None;
     std::vector<Eigen::Vector2f> start;
@@ -251,11 +254,13 @@ void report_accuracy() {
                                                fx.gt, fx.material_index, err);
     print_auto("NCC", s);
   }
-  std::vector<Eigen::Vector2f> start;
-  for (const auto& l : fx.material) start.push_back(l.px);
-  testing::AutoScore lk =
-      testing::score_auto(track_lk(fx.seq, start, o), fx.gt, fx.material_index, fb);
-  print_auto("LK", lk);
+  testing::AutoScore lk;
+  if (!quick) {
+    std::vector<Eigen::Vector2f> start;
+    for (const auto& l : fx.material) start.push_back(l.px);
+    lk = testing::score_auto(track_lk(fx.seq, start, o), fx.gt, fx.material_index, fb);
+    print_auto("LK", lk);
+  }
 
   std::vector<float> all;
   float worst = 0;
@@ -293,6 +298,14 @@ void report_accuracy() {
     }
   }
 
+  if (quick) {
+    std::printf(
+        "summary (quick): AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  hand median "
+        "%.3f max %.3f px\n\n",
+        ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst);
+    std::fflush(stdout);
+    return;
+  }
   const Speed ours_s =
       frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
   const Speed ncc_s = frames_per_s(
@@ -333,7 +346,11 @@ void BM_TrackOursRoundTrip(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(
       2.0 * (fx.seq.num_frames() - 1) * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TrackOursRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_TrackOursRoundTrip)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_TrackLKRoundTrip(benchmark::State& state) {
   Fixture& fx = fixture();
@@ -346,7 +363,11 @@ void BM_TrackLKRoundTrip(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(
       2.0 * (fx.seq.num_frames() - 1) * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TrackLKRoundTrip)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_TrackLKRoundTrip)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 // The whole stage (parameter search included) on 1000 seeded candidates.
 void BM_TrackStage(benchmark::State& state) {
@@ -364,7 +385,13 @@ BENCHMARK(BM_TrackStage)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealT
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  report_accuracy();
+  // HEIGHTFACE_BENCH_TRACK_SPEED_ONLY=1 (profiling): no accuracy report; the
+  // speed benchmarks use template 11, radius 6, 2 levels, anchored (what the
+  // search picks on the realistic seeds).
+  if (std::getenv("HEIGHTFACE_BENCH_TRACK_SPEED_ONLY"))
+    fixture().chosen = {11, 6, 2, UpdatePolicy::Anchored};
+  else
+    report_accuracy();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
