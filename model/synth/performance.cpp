@@ -76,11 +76,18 @@ Rig make_rig(const Head& head) {
     float theta = std::abs(std::atan2(p.x(), p.z())) * 180.f / kPi;
 
     // Jaw: hard split between the lips, a soft stretch of the cheeks beyond
-    // the mouth corners, fading into the neck and toward the ears.
+    // the mouth corners, fading into the neck and toward the ears. The split
+    // fades toward the corners as 1 - u^2 (u: the distance from the mouth's
+    // middle over its half width), so the opening is lens-shaped and the
+    // lips stay joined at the commissures, as a real mouth opens: a split
+    // that kept most of its strength up to the corners tore the commissure
+    // apart, and the opening's lateral end became a straight vertical edge
+    // up to 30 mm tall with no corner on it.
     float yl = polyline_y_at(an.lip_line, p.x());
     float hard = head.jaw_side[i];
     float soft = smoothstep(-4.f, 14.f, yl - p.y());
-    float lateral = smoothstep(hw - 3.f, hw + 6.f, std::abs(p.x() - mc.x()));
+    const float u = std::min(std::abs(p.x() - mc.x()) / hw, 1.f);
+    float lateral = u * u;
     float side = hard + (soft - hard) * lateral;
     // The mandible ends in front of the ear: nothing behind z ~ 0 follows it.
     float fade = smoothstep(-108.f, -68.f, p.y()) * smoothstep(-5.f, 35.f, p.z()) *

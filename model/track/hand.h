@@ -33,7 +33,14 @@ enum class HandSeam {
 struct HandOptions {
   int patch_radius = 10;  // patch is (2r+1)^2 pixels of the start frame
   HandWarp warp = HandWarp::Affine;
-  HandSeam seam = HandSeam::Auto;
+  // Off by default: a real mouth's lips stay joined at the commissure and the
+  // opening grows from the middle (lens-shaped), so the patch around a corner
+  // deforms but does not crack. The crack follows only a commissure torn
+  // apart (the opening's end a straight vertical edge), which the generator
+  // produced before its jaw split faded toward the corners; on the lens-shaped
+  // openings (realistic performance, seeds 201-203 and 301) the crack put the
+  // corners 11-24 px off in the widest frames, one patch 3-5 px (one 22 px).
+  HandSeam seam = HandSeam::Off;
   // A seam: some ray from the landmark (seam_length px) darker than the
   // parallel rays seam_offset px to either side by at least this, in grey levels.
   float seam_contrast = 40.0f;

@@ -202,13 +202,14 @@ void report_accuracy() {
   // HEIGHTFACE_BENCH_TRACK_GAP: another TrackOptions::max_gap_fraction (tuning).
   if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP"))
     o.max_gap_fraction = static_cast<float>(std::atof(g));
-  // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR.
+  // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR, _HAND_NO_SEAM.
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_SMOOTH"))
     o.hand.smoothness = static_cast<float>(std::atof(v));
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_RADIUS"))
     o.hand.patch_radius = std::atoi(v);
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_ANCHOR"))
     o.hand.anchor_weight = static_cast<float>(std::atof(v));
+  if (std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_NO_SEAM")) o.hand.seam = HandSeam::Off;
   TrackInput in;
   in.candidates = fx.material;
   in.hand = fx.named;

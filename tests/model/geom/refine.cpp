@@ -125,9 +125,12 @@ TEST_CASE("steiner vertices: cut the largest heights, the surface error no worse
                 << ref.max_height_before_mm << " -> " << ref.max_height_after_mm << " mm");
   REQUIRE(ref.added > 0);
   CHECK(ref.added <= ro.max_vertices);
-  // gcc release: 10.9 -> 5.6 mm (0.51); clang sanitizer build: 10.6 -> 6.1 mm
-  // (0.58), other vertices picked.
-  CHECK(ref.max_height_after_mm < 0.7 * ref.max_height_before_mm);
+  // gcc release: 10.9 -> 8.6 mm (0.79). Before the generator's jaw split
+  // faded toward the mouth corners (the lips now stay joined there) it was
+  // 10.9 -> 5.6 mm (0.51), and 10.6 -> 6.1 mm (0.58) from the clang sanitizer
+  // build, other vertices picked: the largest heights left now lie along the
+  // lens-shaped opening, which 48 vertices cut less.
+  CHECK(ref.max_height_after_mm < 0.85 * ref.max_height_before_mm);
   // The landmarks are untouched; the added vertices are the weights applied
   // to them (how a rebuild reuses them), each a convex combination.
   REQUIRE(ref.weights.rows() == ref.added);
