@@ -146,6 +146,37 @@ BENCHMARK(BM_Face_Moving_100k_20modes)
     ->Repetitions(3)
     ->ReportAggregatesOnly(true);
 
+// Playback's frame in parts (every mode changing each frame, as
+// BM_Face_Moving_100k_20modes/-1): range(0) = 0, the synthesis alone (a
+// renderer with no grid: coarse shape, ray normals, texture and height);
+// 1, that and the displacement (update(), no draw). The draw alone, of a
+// still face, is BM_Face_100k_20modes/0/1.
+void BM_Face_Playback_Parts(benchmark::State& st) {
+  Scene& s = scene();
+  static engine::FaceRenderer no_grid{s.data};
+  engine::FaceRenderer& r = st.range(0) == 0 ? no_grid : s.renderer;
+  std::vector<float> p(20, 0.0f);
+  int step = 0;
+  const double cpu0 = process_cpu_s();
+  for (auto _ : st) {
+    ++step;
+    for (int k = 0; k < 20; ++k) p[k] = std::sin(0.05f * step + 0.7f * k) / (1 + k % 4);
+    r.set_params(p);
+    r.update();
+    glFinish();
+  }
+  st.counters["cpu_ms_all_threads"] =
+      1e3 * (process_cpu_s() - cpu0) / std::max<int64_t>(st.iterations(), 1);
+  st.SetLabel(st.range(0) == 0 ? "synthesis" : "synthesis + displacement");
+}
+BENCHMARK(BM_Face_Playback_Parts)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
+
 // An authored animation (issue 15 item 6): 20 cubic curves, every mode
 // moving, keys every 0.4 s over 4 s, played at 30 frames a second.
 anim::Animation authored_20_modes() {
