@@ -16,7 +16,7 @@ layout(location = 4) in vec4 a_nb_x;     // +x: xy, -x: zw
 layout(location = 5) in vec4 a_nb_y;     // +y: xy, -y: zw
 
 uniform sampler2D u_pos;     // #L x 1 coarse positions, mm
-uniform sampler2D u_nrm;     // #L x 1 summed area-weighted normals
+uniform sampler2D u_nrm;     // #L x 1 unit ray directions (geom::ray_normals)
 uniform isampler2D u_tris;   // #T x 1 landmark indices
 uniform sampler2D u_synth;   // R x R: rgb texture (BGR), a height mm (linear filter)
 uniform float u_size;        // R
@@ -49,9 +49,9 @@ vec3 surface_at(int t, vec2 l, vec2 q) {
   vec3 b = vec3(1.0 - l.x - l.y, l.x, l.y);
   vec3 p = b.x * texelFetch(u_pos, ivec2(tri.x, 0), 0).xyz + b.y * texelFetch(u_pos, ivec2(tri.y, 0), 0).xyz +
            b.z * texelFetch(u_pos, ivec2(tri.z, 0), 0).xyz;
-  vec3 n = normalize(b.x * normalize(texelFetch(u_nrm, ivec2(tri.x, 0), 0).xyz) +
-                     b.y * normalize(texelFetch(u_nrm, ivec2(tri.y, 0), 0).xyz) +
-                     b.z * normalize(texelFetch(u_nrm, ivec2(tri.z, 0), 0).xyz));
+  vec3 n = normalize(b.x * texelFetch(u_nrm, ivec2(tri.x, 0), 0).xyz +
+                     b.y * texelFetch(u_nrm, ivec2(tri.y, 0), 0).xyz +
+                     b.z * texelFetch(u_nrm, ivec2(tri.z, 0), 0).xyz);
   return p + textureLod(u_synth, q / u_size, 0.0).a * n;
 }
 
@@ -60,9 +60,9 @@ void main() {
   vec3 p0 = texelFetch(u_pos, ivec2(tri.x, 0), 0).xyz;
   vec3 p1 = texelFetch(u_pos, ivec2(tri.y, 0), 0).xyz;
   vec3 p2 = texelFetch(u_pos, ivec2(tri.z, 0), 0).xyz;
-  vec3 n = a_bary.x * normalize(texelFetch(u_nrm, ivec2(tri.x, 0), 0).xyz) +
-           a_bary.y * normalize(texelFetch(u_nrm, ivec2(tri.y, 0), 0).xyz) +
-           a_bary.z * normalize(texelFetch(u_nrm, ivec2(tri.z, 0), 0).xyz);
+  vec3 n = a_bary.x * texelFetch(u_nrm, ivec2(tri.x, 0), 0).xyz +
+           a_bary.y * texelFetch(u_nrm, ivec2(tri.y, 0), 0).xyz +
+           a_bary.z * texelFetch(u_nrm, ivec2(tri.z, 0), 0).xyz;
   n = normalize(n);
   vec3 base = a_bary.x * p0 + a_bary.y * p1 + a_bary.z * p2;
   float h = height_at(a_uv);

@@ -33,6 +33,15 @@ void check_image(const cv::Mat& m, int size, int type, const std::string& what) 
 
 }  // namespace
 
+// The coarse mesh's CPU side: mean and mode shapes (#L x 3 mm), the
+// triangles and the ray directions' stencil (geom::ray_normal_stencil).
+struct FaceRenderer::CoarseCpu {
+  MatX3f mean;
+  std::vector<MatX3f> modes;
+  MatX3i triangles;
+  geom::NormalStencil stencil;
+};
+
 int auto_lod(float mean_coarse_edge_mm, float pixels_per_mm, float target_px) {
   const float edge_px = mean_coarse_edge_mm * pixels_per_mm;
   const int l = static_cast<int>(std::lround(edge_px / std::max(target_px, 0.5f)));
@@ -111,22 +120,22 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     modes_ready_ = modes_;
   }
 
-  // Coarse shape: row 0 mean, row k+1 mode k.
+  // Coarse shape and ray directions: summed on the CPU (synthesize()).
   {
-    cv::Mat s(modes_ + 1, landmarks_, CV_32FC4, cv::Scalar(0, 0, 0, 0));
+    coarse_ = std::make_unique<CoarseCpu>();
+    CoarseCpu& c = *coarse_;
+    c.mean.resize(landmarks_, 3);
+    c.modes.assign(static_cast<size_t>(modes_), MatX3f(landmarks_, 3));
     for (int i = 0; i < landmarks_; ++i) {
       const glm::vec3 p = d.mean_shape[i];
-      s.at<cv::Vec4f>(0, i) = {p.x, p.y, p.z, 1.0f};
+      c.mean.row(i) << p.x, p.y, p.z;
       bmin_ = i ? glm::min(bmin_, p) : p;
       bmax_ = i ? glm::max(bmax_, p) : p;
       for (int k = 0; k < modes_; ++k) {
         const glm::vec3 m = d.shape_modes[k][i];
-        s.at<cv::Vec4f>(k + 1, i) = {m.x, m.y, m.z, 0.0f};
+        c.modes[k].row(i) << m.x, m.y, m.z;
       }
     }
-    shape_ = std::make_unique<Texture>(Texture::make_2d(landmarks_, modes_ + 1, GL_RGBA32F));
-    shape_->set_filter(GL_NEAREST, GL_NEAREST);
-    shape_->upload(s);
     cv::Mat img(1, landmarks_, CV_32FC2);
     for (int i = 0; i < landmarks_; ++i)
       img.at<cv::Vec2f>(0, i) = {d.mean_img[i].x, d.mean_img[i].y};
@@ -145,22 +154,10 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
     tris_ = std::make_unique<Texture>(Texture::make_2d(triangles_, 1, GL_RGBA32I));
     tris_->set_filter(GL_NEAREST, GL_NEAREST);
     tris_->upload(tri);
-    // The ray directions' sums (geom::ray_normal_stencil), one entry a point;
-    // integers below 2^24 are exact in float.
-    MatX3i T(triangles_, 3);
+    c.triangles.resize(triangles_, 3);
     for (int t = 0; t < triangles_; ++t)
-      T.row(t) << d.triangles[t].x, d.triangles[t].y, d.triangles[t].z;
-    const geom::NormalStencil st = geom::ray_normal_stencil(T, landmarks_, d.ray_smoothing);
-    stencil_entries_ = static_cast<int>(st.vertex.size());
-    stencil_width_ = std::clamp(stencil_entries_, 1, 4096);
-    const int rows = std::max(1, (stencil_entries_ + stencil_width_ - 1) / stencil_width_);
-    cv::Mat sm(rows, stencil_width_, CV_32FC4, cv::Scalar(0, 0, 0, 0));
-    for (int k = 0; k < stencil_entries_; ++k)
-      sm.at<cv::Vec4f>(k / stencil_width_, k % stencil_width_) = {
-          static_cast<float>(st.vertex[k]), static_cast<float>(st.triangle[k]), st.weight[k], 0.f};
-    stencil_ = std::make_unique<Texture>(Texture::make_2d(stencil_width_, rows, GL_RGBA32F));
-    stencil_->set_filter(GL_NEAREST, GL_NEAREST);
-    stencil_->upload(sm);
+      c.triangles.row(t) << d.triangles[t].x, d.triangles[t].y, d.triangles[t].z;
+    c.stencil = geom::ray_normal_stencil(c.triangles, landmarks_, d.ray_smoothing);
     coarse_index_.allocate(GL_ELEMENT_ARRAY_BUFFER, idx.size() * sizeof(GLuint), idx.data());
     coarse_vao_.elements(coarse_index_);
     glBindVertexArray(0);
@@ -219,8 +216,6 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   std::vector<float> zeros(kMaxModes, 0.0f);
   weights_.update(GL_UNIFORM_BUFFER, 0, zeros.size() * sizeof(float), zeros.data());
 
-  prog_shape_ = Program::from_files({"fullscreen.vert.glsl", "coarse_shape.frag.glsl"});
-  prog_normals_ = Program::from_files({"coarse_normals.vert.glsl", "coarse_normals.frag.glsl"});
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
   prog_synth_one_ =
       Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"}, {"ONE_MODE 1"});
@@ -234,7 +229,6 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   owner_cpu_ = d.owner;
   img_cpu_ = d.mean_img;
   tris_cpu_ = d.triangles;
-  prog_shape_.bind_block("Weights", kWeightsBinding);
   prog_synth_.bind_block("Weights", kWeightsBinding);
   prog_synth_one_.bind_block("Weights", kWeightsBinding);
   prog_synth_all_.bind_block("Weights", kWeightsBinding);
@@ -354,33 +348,25 @@ void FaceRenderer::synthesize() {
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   empty_vao_.bind();
 
-  // 1. coarse shape
-  fb_pos_.bind();
-  glViewport(0, 0, landmarks_, 1);
-  prog_shape_.use();
-  shape_->bind(0);
-  prog_shape_.set("u_shape", 0);
-  prog_shape_.set("u_modes", modes_ready_);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-
-  // 2. area-weighted normals: additive blending of face normals at corners
-  fb_nrm_.bind();
-  glClearColor(0, 0, 0, 0);
-  glClear(GL_COLOR_BUFFER_BIT);
-  glEnable(GL_BLEND);
-  glBlendEquation(GL_FUNC_ADD);
-  glBlendFunc(GL_ONE, GL_ONE);
-  prog_normals_.use();
-  coarse_pos_->bind(0);
-  tris_->bind(1);
-  stencil_->bind(2);
-  prog_normals_.set("u_pos", 0);
-  prog_normals_.set("u_tris", 1);
-  prog_normals_.set("u_stencil", 2);
-  prog_normals_.set("u_stencil_width", stencil_width_);
-  prog_normals_.set("u_landmarks", landmarks_);
-  glDrawArrays(GL_POINTS, 0, stencil_entries_);
-  glDisable(GL_BLEND);
+  // 1, 2. Coarse shape and ray directions on the CPU (geom::ray_normals, the
+  // CPU regeneration's kernel), uploaded as #L texels each: ~150 landmarks
+  // are microseconds here. The GPU's former pass 2 drew one point per
+  // stencil entry (26.5k at ray smoothing 8 on the benchmark's 144-landmark
+  // face) through llvmpipe's single-threaded vertex stage: ~1 ms a frame.
+  {
+    const CoarseCpu& c = *coarse_;
+    MatX3f V = c.mean;
+    for (int k = 0; k < modes_ready_; ++k)
+      if (params_[k] != 0.0f) V += params_[k] * c.modes[k];
+    const MatX3f N = geom::ray_normals(c.stencil, c.triangles, V);
+    cv::Mat pos(1, landmarks_, CV_32FC4), nrm(1, landmarks_, CV_32FC4);
+    for (int i = 0; i < landmarks_; ++i) {
+      pos.at<cv::Vec4f>(0, i) = {V(i, 0), V(i, 1), V(i, 2), 1.0f};
+      nrm.at<cv::Vec4f>(0, i) = {N(i, 0), N(i, 1), N(i, 2), 0.0f};
+    }
+    coarse_pos_->upload(pos);
+    coarse_nrm_->upload(nrm);
+  }
 
   // 3. texture + height synthesis. A slider drag changes one mode a frame:
   // the full sum is then written once with that mode left out (base_), and

@@ -2,10 +2,10 @@
 // The live face on the GPU (Sidorov et al. 2007, section 5): the model's mean
 // and modes are uploaded once as texture arrays; a parameter change uploads
 // K floats (a uniform buffer) and re-runs three small passes:
-//   1. coarse shape: mean shape + sum_k b_k shape mode_k per landmark
-//      (an #L x 1 float render target),
-//   2. coarse normals: area-weighted vertex normals, by additive blending of
-//      each triangle's (b-a) x (c-a) into its three corners' texels,
+//   1. coarse shape: mean shape + sum_k b_k shape mode_k per landmark,
+//   2. coarse normals: the ray directions (geom::ray_normals, the CPU
+//      regeneration's own kernel), both on the CPU (~150 landmarks) and
+//      uploaded as #L x 1 float textures,
 //   3. synthesis: R x R RGBA32F, rgb = texture (BGR order, as the model),
 //      a = height (mm), mean + sum_k b_k mode_k from one texture array,
 //      masked texels substituted (FaceData::substitute). When one parameter
@@ -134,14 +134,12 @@ class FaceRenderer {
   std::unique_ptr<Texture> sub_color_;   // R x R RGBA32F: (c.bgr, a)
   std::unique_ptr<Texture> sub_height_;  // R x R R32F: offset mm
   std::unique_ptr<Texture> mask_;        // R x R R8 (255 masked) or null
-  std::unique_ptr<Texture> shape_;       // #L x (K+1) RGBA32F: row 0 mean, row k+1 mode k
   std::unique_ptr<Texture> tris_;        // #T x 1 RGBA32I landmark indices
-  std::unique_ptr<Texture>
-      stencil_;  // W x H RGBA32F (vertex, triangle, weight): the ray normals' sums
-  int stencil_entries_ = 0, stencil_width_ = 1;
+  struct CoarseCpu;
+  std::unique_ptr<CoarseCpu> coarse_;    // shapes, triangles, ray stencil (the CPU sums)
   std::unique_ptr<Texture> img_;         // #L x 1 RG32F mean_img (texels)
-  std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F
-  std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F (unnormalised sums)
+  std::unique_ptr<Texture> coarse_pos_;  // #L x 1 RGBA32F, uploaded per synthesis
+  std::unique_ptr<Texture> coarse_nrm_;  // #L x 1 RGBA32F unit ray directions, likewise
   std::unique_ptr<Texture> synth_;       // R x R RGBA32F
   std::unique_ptr<Texture> base_;  // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
   std::unique_ptr<Renderbuffer> synth_depth_;  // R x R: 0 on the support, 1 elsewhere
@@ -149,8 +147,7 @@ class FaceRenderer {
   Buffer weights_;       // uniform block Weights
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;
-  Program prog_shape_, prog_normals_, prog_synth_, prog_synth_one_, prog_synth_all_, prog_displace_,
-      prog_face_, prog_coarse_;
+  Program prog_synth_, prog_synth_one_, prog_synth_all_, prog_displace_, prog_face_, prog_coarse_;
   void displace();
   void synthesize();
 
