@@ -351,7 +351,7 @@ void FaceRenderer::synthesize() {
   // 1, 2. Coarse shape and ray directions on the CPU (geom::ray_normals, the
   // CPU regeneration's kernel), uploaded as #L texels each: ~150 landmarks
   // are microseconds here. The GPU's former pass 2 drew one point per
-  // stencil entry (26.5k at ray smoothing 8 on the benchmark's 144-landmark
+  // stencil entry (20.1k at ray smoothing 8 on the benchmark's 144-landmark
   // face) through llvmpipe's single-threaded vertex stage: ~1 ms a frame.
   {
     const CoarseCpu& c = *coarse_;
