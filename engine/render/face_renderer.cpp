@@ -13,7 +13,7 @@ namespace hf::engine {
 
 namespace {
 
-constexpr GLuint kWeightsBinding = 0;
+constexpr GLuint kTermsBinding = 0;
 
 std::unique_ptr<Texture> make_target(int w, int h, GLenum format, Framebuffer& fb) {
   auto t = std::make_unique<Texture>(Texture::make_2d(w, h, format));
@@ -212,9 +212,7 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 
   params_.assign(static_cast<size_t>(modes_), 0.0f);
-  weights_.allocate(GL_UNIFORM_BUFFER, kMaxModes * sizeof(float), nullptr, GL_DYNAMIC_DRAW);
-  std::vector<float> zeros(kMaxModes, 0.0f);
-  weights_.update(GL_UNIFORM_BUFFER, 0, zeros.size() * sizeof(float), zeros.data());
+  terms_.allocate(GL_UNIFORM_BUFFER, sizeof(Terms), nullptr, GL_DYNAMIC_DRAW);
 
   prog_synth_ = Program::from_files({"fullscreen.vert.glsl", "synthesis.frag.glsl"});
   prog_synth_one_ =
@@ -229,9 +227,9 @@ FaceRenderer::FaceRenderer(const FaceData& d) {
   owner_cpu_ = d.owner;
   img_cpu_ = d.mean_img;
   tris_cpu_ = d.triangles;
-  prog_synth_.bind_block("Weights", kWeightsBinding);
-  prog_synth_one_.bind_block("Weights", kWeightsBinding);
-  prog_synth_all_.bind_block("Weights", kWeightsBinding);
+  prog_synth_.bind_block("Terms", kTermsBinding);
+  prog_synth_one_.bind_block("Terms", kTermsBinding);
+  prog_synth_all_.bind_block("Terms", kTermsBinding);
   check_gl("FaceRenderer upload");
 }
 
@@ -242,8 +240,6 @@ void FaceRenderer::set_params(const std::vector<float>& params) {
   std::copy_n(params.begin(), std::min(params.size(), p.size()), p.begin());
   if (p == params_ && !dirty_) return;
   params_ = std::move(p);
-  if (modes_ > 0)
-    weights_.update(GL_UNIFORM_BUFFER, 0, params_.size() * sizeof(float), params_.data());
   dirty_ = true;
 }
 
@@ -341,7 +337,6 @@ void FaceRenderer::synthesize() {
   GLint prev_fb = 0, vp[4];
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   glGetIntegerv(GL_VIEWPORT, vp);
-  glBindBufferBase(GL_UNIFORM_BUFFER, kWeightsBinding, weights_.id());
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_SCISSOR_TEST);
@@ -381,36 +376,43 @@ void FaceRenderer::synthesize() {
   } else {
     n_changed = -1;  // other modes summed now: all of it again
   }
+  // The terms of the sum: the modes in with a non-zero parameter, but the
+  // one a drag's base leaves out. An authored animation moves some of the
+  // modes (the demo's: 20 of 52), so playback sums those alone.
+  const bool one = n_changed == 1 && changed >= 0 && base_skip_ == changed;
+  const bool first_of_drag = n_changed == 1 && changed >= 0 && !one;
+  const int skip = one || first_of_drag ? changed : -1;
+  Terms terms{};
+  int n_terms = 0;
+  for (int k = 0; k < modes_ready_; ++k)
+    if (k != skip && params_[k] != 0.0f) {
+      terms.weight[n_terms] = params_[k];
+      terms.layer[n_terms] = k + 1;
+      ++n_terms;
+    }
+  const Program& prog = one ? prog_synth_one_ : first_of_drag ? prog_synth_ : prog_synth_all_;
   glViewport(0, 0, size_, size_);
-  if (n_changed == 1 && changed >= 0 && base_skip_ == changed) {
+  prog.use();
+  if (one) {
     fb_synth_.bind();
-    prog_synth_one_.use();
     base_->bind(0);
-    layers_->bind(3);
-    prog_synth_one_.set("u_base", 0);
-    prog_synth_one_.set("u_layers", 3);
-    prog_synth_one_.set("u_mode", changed);
-    bind_substitute(prog_synth_one_);
-  } else if (n_changed == 1 && changed >= 0) {
-    // The first frame of a drag: the sum, and the base without that mode.
-    base_skip_ = changed;
-    fb_synth_base_.bind();
-    prog_synth_.use();
-    layers_->bind(0);
-    prog_synth_.set("u_layers", 0);
-    prog_synth_.set("u_modes", modes_ready_);
-    prog_synth_.set("u_skip", base_skip_);
-    bind_substitute(prog_synth_);
+    prog.set("u_base", 0);
   } else {
-    // Several modes changed (playback): the sum alone; no base to keep.
-    base_skip_ = -1;
-    fb_synth_.bind();
-    prog_synth_all_.use();
-    layers_->bind(0);
-    prog_synth_all_.set("u_layers", 0);
-    prog_synth_all_.set("u_modes", modes_ready_);
-    bind_substitute(prog_synth_all_);
+    // The first frame of a drag writes the sum and the base without that
+    // mode; several modes changed (playback): the sum alone, no base to keep.
+    base_skip_ = skip;
+    (first_of_drag ? fb_synth_base_ : fb_synth_).bind();
+    terms_.update(GL_UNIFORM_BUFFER, 0, sizeof(Terms), &terms);
+    glBindBufferBase(GL_UNIFORM_BUFFER, kTermsBinding, terms_.id());
+    prog.set("u_terms", n_terms);
   }
+  if (skip >= 0) {
+    prog.set("u_mode", skip);
+    prog.set("u_weight", params_[skip]);
+  }
+  layers_->bind(3);
+  prog.set("u_layers", 3);
+  bind_substitute(prog);
   glEnable(GL_DEPTH_TEST);  // the support only (depth 0 there, 1 elsewhere)
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_FALSE);

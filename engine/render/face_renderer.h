@@ -1,13 +1,15 @@
 #pragma once
 // The live face on the GPU (Sidorov et al. 2007, section 5): the model's mean
 // and modes are uploaded once as texture arrays; a parameter change uploads
-// K floats (a uniform buffer) and re-runs three small passes:
+// the non-zero parameters and their modes (a uniform buffer) and re-runs
+// three small steps:
 //   1. coarse shape: mean shape + sum_k b_k shape mode_k per landmark,
 //   2. coarse normals: the ray directions (geom::ray_normals, the CPU
 //      regeneration's own kernel), both on the CPU (~150 landmarks) and
 //      uploaded as #L x 1 float textures,
 //   3. synthesis: R x R RGBA32F, rgb = texture (BGR order, as the model),
-//      a = height (mm), mean + sum_k b_k mode_k from one texture array,
+//      a = height (mm), mean + sum_k b_k mode_k from one texture array
+//      (over the modes with b_k != 0: the others add exactly 0),
 //      masked texels substituted (FaceData::substitute). When one parameter
 //      changes (a slider drag) the sum is written once without that mode,
 //      and the next changes of it add b_k mode_k to that (two fetches).
@@ -144,7 +146,12 @@ class FaceRenderer {
   std::unique_ptr<Texture> base_;  // R x R RGBA32F: the sum without mode base_skip_, unsubstituted
   std::unique_ptr<Renderbuffer> synth_depth_;  // R x R: 0 on the support, 1 elsewhere
   Framebuffer fb_pos_, fb_nrm_, fb_synth_, fb_synth_base_;
-  Buffer weights_;       // uniform block Weights
+  // Uniform block Terms of synthesis.frag.glsl (std140: vec4 and ivec4 arrays).
+  struct Terms {
+    float weight[kMaxModes];
+    int layer[kMaxModes];
+  };
+  Buffer terms_;
   Buffer coarse_index_;  // coarse triangles as lines source (element buffer)
   VertexArray empty_vao_, coarse_vao_;
   Program prog_synth_, prog_synth_one_, prog_synth_all_, prog_displace_, prog_face_, prog_coarse_;

@@ -111,6 +111,26 @@ TEST_CASE("face renderer: a slider drag (one mode a frame) still gives the CPU s
   }
 }
 
+TEST_CASE("face renderer: modes at 0 are left out of the sum, which stays the CPU's", "[render]") {
+  hf::test::gl();
+  const FaceData d = hf::test::make_test_face(32, 4, 5);
+  FaceRenderer r(d);
+  // Zeros between non-zero modes (the layers of those left must be the
+  // right ones), a drag of a mode from 0 (its first frame sums the base
+  // without it), a drag back to 0, then every mode but one at 0.
+  std::vector<std::vector<float>> steps{{0, 1.5f, 0, -2.0f, 0}};
+  for (float v : {0.4f, 0.8f, 1.2f}) steps.push_back(steps.back()), steps.back()[2] = v;
+  for (float v : {0.6f, 0.0f}) steps.push_back(steps.back()), steps.back()[1] = v;
+  steps.push_back({0, 0, 0, 0, 2.5f});
+  for (const auto& p : steps) {
+    r.set_params(p);
+    const CpuSynth c = cpu_synth(d, p);
+    INFO("params " << p[0] << " " << p[1] << " " << p[2] << " " << p[3] << " " << p[4]);
+    CHECK(cv::norm(r.read_height(), c.height, cv::NORM_INF) < 2e-5);
+    CHECK(cv::norm(r.read_texture(), c.texture, cv::NORM_INF) < 2e-5);
+  }
+}
+
 TEST_CASE("face renderer: the synthesis runs on the support only, with the same result",
           "[render]") {
   hf::test::gl();
