@@ -124,35 +124,27 @@ Templ extract_templ(const cv::Mat& img, const Eigen::Vector2f& p, int t, std::ve
 }
 
 // acc[ox] += sum_{y,x} T(y, x) win(oy + y, ox + x) for ox < side (SIDE: side
-// known at compile time, or 0). With SIDE known the sums live in a local
-// array the compiler keeps in vector registers: through `acc` (which might
-// alias the window, as far as it knows) every step was a scalar load and
-// store. Each sum adds the same terms in the same order either way.
+// known at compile time, or 0). The sums live in a local array (chunks of 32
+// offsets when SIDE is 0) that the compiler keeps in vector registers:
+// through `acc` (which might alias the window, as far as it knows) every step
+// was a scalar load and store. Each sum adds the same terms in the same order.
 template <int SIDE>
 inline void correlate_row(const Templ& T, const float* win, int ws, int oy, int side, float* acc) {
-  const int t = T.t;
-  if constexpr (SIDE > 0) {
-    float sum[SIDE] = {};
+  constexpr int kChunk = SIDE > 0 ? SIDE : 32;
+  const int t = T.t, n_ox = SIDE > 0 ? SIDE : side;
+  for (int o0 = 0; o0 < n_ox; o0 += kChunk) {
+    const int m = SIDE > 0 ? SIDE : std::min(kChunk, n_ox - o0);
+    float sum[kChunk] = {};
     for (int y = 0; y < t; ++y) {
-      const float* wrow = win + static_cast<size_t>(oy + y) * ws;
+      const float* wrow = win + static_cast<size_t>(oy + y) * ws + o0;
       const float* z = T.z.data() + static_cast<size_t>(y) * t;
       for (int x = 0; x < t; ++x) {
         const float zx = z[x];
         const float* w = wrow + x;
-        for (int ox = 0; ox < SIDE; ++ox) sum[ox] += zx * w[ox];
+        for (int ox = 0; ox < m; ++ox) sum[ox] += zx * w[ox];
       }
     }
-    for (int ox = 0; ox < SIDE; ++ox) acc[ox] += sum[ox];
-  } else {
-    for (int y = 0; y < t; ++y) {
-      const float* wrow = win + static_cast<size_t>(oy + y) * ws;
-      const float* z = T.z.data() + static_cast<size_t>(y) * t;
-      for (int x = 0; x < t; ++x) {
-        const float zx = z[x];
-        const float* w = wrow + x;
-        for (int ox = 0; ox < side; ++ox) acc[ox] += zx * w[ox];
-      }
-    }
+    for (int ox = 0; ox < m; ++ox) acc[o0 + ox] += sum[ox];
   }
 }
 
