@@ -81,8 +81,8 @@ Rig make_rig(const Head& head) {
     // middle over its half width), so the opening is lens-shaped and the
     // lips stay joined at the commissures, as a real mouth opens: a split
     // that kept most of its strength up to the corners tore the commissure
-    // apart, and the opening's lateral end became a straight vertical edge
-    // up to 30 mm tall with no corner on it.
+    // apart, and the opening's lateral end became a straight vertical edge,
+    // as tall as the opening there, with no corner on it.
     float yl = polyline_y_at(an.lip_line, p.x());
     float hard = head.jaw_side[i];
     float soft = smoothstep(-4.f, 14.f, yl - p.y());
