@@ -267,6 +267,31 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       }
     }
     Warp w = to_warp(best.x, cur, o.warp, out.seam);
+    if (o.relock.search_radius > 0) {
+      // Re-locking: frame `from`'s patch searched for over a wide range. The
+      // previous frame's patch holds a track that has slipped where it is
+      // (it matches itself); when frame `from`'s patch alone fits a place
+      // clearly better than where the track went, the track moves there.
+      float s_wide = -1.0f;
+      TrackerParams relock = o.relock;
+      relock.levels = std::min(relock.levels, seq.max_levels());
+      const Eigen::Vector2f c3 = track_step(seq, from, start, f, pred, relock, &s_wide);
+      if ((c3 - w.c).norm() > 2.0f) {
+        auto anchor_fit = [&](const Warp& x) {
+          const std::vector<float> v = sample_patch(img, g, x, side);
+          return has_no_data(v) ? -1.0f : similarity(anchor, make_patch(v, g, wfine));
+        };
+        Eigen::VectorXd q3 = Eigen::VectorXd::Zero(np);
+        q3[0] = c3.x() - cur.c.x();
+        q3[1] = c3.y() - cur.c.y();
+        const NelderMeadResult r = nelder_mead(cost, q3, step, o.simplex);
+        const Warp w3 = to_warp(r.x, cur, o.warp, out.seam);
+        if (anchor_fit(w3) > anchor_fit(w) + o.relock_margin) {
+          best = r;
+          w = w3;
+        }
+      }
+    }
     const float score = score_of(prev_px, prev, sample_patch(img, g, w, side));
     cur = w;
     out.px.push_back(cur.c);

@@ -109,3 +109,37 @@ TEST_CASE("hand tracker: a corner of a dark seam that opens stays midway between
     }
   }
 }
+
+TEST_CASE(
+    "hand tracker: a landmark that jumps farther than its searches re-locks onto its start "
+    "patch",
+    "[track][hand]") {
+  // A textured image seen through a 160 px window: frames 0-3 still, from
+  // frame 4 the content is 40 px to the right (one jump, then still), with no
+  // dense-motion prior. The frame-to-frame searches reach 16 px, so the
+  // landmark is lost in frame 4; the re-locking search (+-64 px with frame
+  // 0's patch) finds it again.
+  const cv::Mat tex = testing::random_texture(260, 33);
+  const int n = 8, jump = 40;
+  std::vector<cv::Mat> frames;
+  for (int f = 0; f < n; ++f) {
+    const int shift = f >= 4 ? jump : 0;
+    frames.push_back(tex(cv::Rect(60 - shift, 50, 160, 160)).clone());
+  }
+  Sequence s(frames, 4);
+  s.set_motion_prior(false);
+  const Eigen::Vector2f p0(70.0f, 80.0f);
+  auto worst_after_jump = [&](const HandOptions& o) {
+    auto pass = track_hand_pass(s, {p0}, 0, n - 1, o);
+    float worst = 0;
+    for (int f = 4; f < n; ++f)
+      worst = std::max(worst, (pass[0].px[f] - (p0 + Eigen::Vector2f(jump, 0))).norm());
+    return worst;
+  };
+  HandOptions off;
+  off.relock.search_radius = 0;
+  const float lost = worst_after_jump(off), relocked = worst_after_jump(HandOptions{});
+  INFO("worst after the jump: without re-locking " << lost << " px, with " << relocked << " px");
+  CHECK(lost > 10.0f);
+  CHECK(relocked < 0.5f);
+}
