@@ -230,11 +230,16 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
     Eigen::VectorXd q0 = Eigen::VectorXd::Zero(np);
     NelderMeadResult best = nelder_mead(cost, q0, step, o.simplex);
     const Eigen::Vector2f pred = seq.predict(fp, f, cur.c);
-    auto try_start = [&](const Eigen::Vector2f& c) {
+    // The simplex started with the centre at c (the rest of the warp as in
+    // the previous frame).
+    auto simplex_from = [&](const Eigen::Vector2f& c) {
       Eigen::VectorXd q1 = q0;
       q1[0] = c.x() - cur.c.x();
       q1[1] = c.y() - cur.c.y();
-      NelderMeadResult r = nelder_mead(cost, q1, step, o.simplex);
+      return nelder_mead(cost, q1, step, o.simplex);
+    };
+    auto try_start = [&](const Eigen::Vector2f& c) {
+      NelderMeadResult r = simplex_from(c);
       if (r.f < best.f) best = r;
     };
     if ((pred - cur.c).norm() > 0.5f) try_start(pred);
@@ -272,19 +277,15 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
       // previous frame's patch holds a track that has slipped where it is
       // (it matches itself); when frame `from`'s patch alone fits a place
       // clearly better than where the track went, the track moves there.
-      float s_wide = -1.0f;
       TrackerParams relock = o.relock;
       relock.levels = std::min(relock.levels, seq.max_levels());
-      const Eigen::Vector2f c3 = track_step(seq, from, start, f, pred, relock, &s_wide);
+      const Eigen::Vector2f c3 = track_step(seq, from, start, f, pred, relock, nullptr);
       if ((c3 - w.c).norm() > 2.0f) {
         auto anchor_fit = [&](const Warp& x) {
           const std::vector<float> v = sample_patch(img, g, x, side);
           return has_no_data(v) ? -1.0f : similarity(anchor, make_patch(v, g, wfine));
         };
-        Eigen::VectorXd q3 = Eigen::VectorXd::Zero(np);
-        q3[0] = c3.x() - cur.c.x();
-        q3[1] = c3.y() - cur.c.y();
-        const NelderMeadResult r = nelder_mead(cost, q3, step, o.simplex);
+        const NelderMeadResult r = simplex_from(c3);
         const Warp w3 = to_warp(r.x, cur, o.warp, out.seam);
         if (anchor_fit(w3) > anchor_fit(w) + o.relock_margin) {
           best = r;

@@ -39,7 +39,8 @@ struct HandOptions {
   // apart (the opening's end a straight vertical edge), which the generator
   // produced before its jaw split faded toward the corners; on the lens-shaped
   // openings (realistic performance, seeds 201-203 and 301) the crack put the
-  // corners 11-24 px off in the widest frames, one patch 3-5 px (one 22 px).
+  // corners 11-24 px off in the widest frames, one patch 2-6 px (one 22 px,
+  // 3.5 px once re-locking came in).
   HandSeam seam = HandSeam::Off;
   // A seam: some ray from the landmark (seam_length px) darker than the
   // parallel rays seam_offset px to either side by at least this, in grey levels.
