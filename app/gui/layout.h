@@ -25,12 +25,13 @@ inline void place(bool left, float y0, float y1) {
   ImGui::SetNextWindowSize(ImVec2(w, h * (y1 - y0)), ImGuiCond_FirstUseEver);
 }
 
-// The 3D view between the columns, in framebuffer pixels (fb_width x
-// fb_height; ImGui's display may be scaled), into app.viewport for the draw.
-inline void layout_viewport(Session& app, int fb_width, int fb_height) {
+// The 3D view between the columns (the whole window without panels), in
+// framebuffer pixels (fb_width x fb_height; ImGui's display may be scaled),
+// into app.viewport for the draw.
+inline void layout_viewport(Session& app, int fb_width, int fb_height, bool panels = true) {
   const float sx = fb_width / std::max(ImGui::GetIO().DisplaySize.x, 1.0f);
-  const int x0 = static_cast<int>(kLeftWidth * sx),
-            x1 = fb_width - static_cast<int>(kRightWidth * sx);
+  const int x0 = panels ? static_cast<int>(kLeftWidth * sx) : 0,
+            x1 = fb_width - (panels ? static_cast<int>(kRightWidth * sx) : 0);
   app.viewport[0] = x0;
   app.viewport[1] = 0;
   app.viewport[2] = std::max(x1 - x0, 1);

@@ -63,7 +63,8 @@ const char* kUsage =
     "                     landmarks (open the landmark editor), coverage (and\n"
     "                     show its bare areas), timeline (open the timeline),\n"
     "                     controls (the Controls tab), mask-disc=X:Y:R\n"
-    "                     (paint the mask editor and preview the substitutes)\n"
+    "                     (paint the mask editor and preview the substitutes),\n"
+    "                     panels=off (the 3D view alone, over the whole window)\n"
     "  --headless         no window: render on a surfaceless EGL context (needs\n"
     "                     --screenshot or --stats; exits after N frames)\n"
     "  --msaa S           multisample S samples a pixel (default auto: 4 on a GPU,\n"
@@ -218,23 +219,26 @@ int main(int argc, char** argv) {
       io.DeltaTime = dt > 0 ? static_cast<float>(dt) : 1.0f / 60.0f;
     }
     ImGui::NewFrame();
-    hf::gui::panel_menu(app);
-    hf::gui::panel_model(app);
-    hf::gui::panel_modes(app);
-    hf::gui::panel_playback(app);
-    hf::gui::panel_timeline(app);
-    hf::gui::panel_display(app);
-    hf::gui::panel_images(app);
-    hf::gui::panel_plots(app);
-    hf::gui::panel_landmarks(app);
-    hf::gui::panel_recovery(app);
-    hf::gui::panel_export(app);
-    hf::gui::panel_errors(app);
+    const bool panels = app.options.view.panels;
+    if (panels) {
+      hf::gui::panel_menu(app);
+      hf::gui::panel_model(app);
+      hf::gui::panel_modes(app);
+      hf::gui::panel_playback(app);
+      hf::gui::panel_timeline(app);
+      hf::gui::panel_display(app);
+      hf::gui::panel_images(app);
+      hf::gui::panel_plots(app);
+      hf::gui::panel_landmarks(app);
+      hf::gui::panel_recovery(app);
+      hf::gui::panel_export(app);
+      hf::gui::panel_errors(app);
+      hf::gui::viewport_overlay(app);
+    }
     hf::gui::viewport_input(app);
-    hf::gui::viewport_overlay(app);
     ImGui::Render();
 
-    hf::gui::layout_viewport(app, w, h);
+    hf::gui::layout_viewport(app, w, h, panels);
     hf::gui::viewport_draw(app, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, app.target_framebuffer);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());

@@ -50,6 +50,8 @@ ViewSettings parse_view_settings(const std::string& text) {
       v.timeline = true;
     } else if (key == "controls" && val.empty()) {
       v.controls = true;
+    } else if (key == "panels" && val == "off") {
+      v.panels = false;
     } else if (key == "mask-disc") {
       std::array<float, 3> d{};
       char* e = nullptr;
@@ -65,7 +67,7 @@ ViewSettings parse_view_settings(const std::string& text) {
     } else {
       throw Error("--view: unknown item '" + item +
                   "' (shading=..., light=off, wireframe, coarse, image=..., landmarks, coverage, "
-                  "timeline, controls, mask-disc=X:Y:R)");
+                  "timeline, controls, panels=off, mask-disc=X:Y:R)");
     }
   }
   return v;
@@ -193,6 +195,26 @@ void write_stats(const Session& app, const std::filesystem::path& path, int widt
     j["model_dir"] = app.loaded->model_dir.string();
   }
   j["split"] = app.scan.on;
+  {
+    // How the 3D view was seen, so that another renderer can draw the same
+    // picture (tools/render-threejs/compare.sh): the face's half of the view
+    // (GL pixels, origin bottom left), and its matrices, column-major: the
+    // camera's view and projection (millimetres) and the pose the face was
+    // drawn at (model millimetres to the view's world).
+    const int w = app.scan.on ? app.viewport[2] / 2 : app.viewport[2];
+    auto flat = [](const glm::mat4& m) {
+      std::vector<float> v;
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) v.push_back(m[c][r]);
+      return v;
+    };
+    const float aspect = static_cast<float>(w) / static_cast<float>(std::max(app.viewport[3], 1));
+    j["camera"] = {{"viewport", {app.viewport[0], app.viewport[1], w, app.viewport[3]}},
+                   {"view", flat(app.camera.view())},
+                   {"projection", flat(app.camera.proj(aspect))},
+                   {"pose", flat(app.pose_matrix())},
+                   {"fov_y_deg", glm::degrees(app.camera.fov_y)}};
+  }
   j["view"] = {{"shading", static_cast<int>(app.draw.shading)},
                {"lighting", app.draw.lighting},
                {"wireframe", app.draw.wireframe},

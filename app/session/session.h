@@ -52,7 +52,9 @@ struct LandmarkDrag {
 //   landmarks (open the landmark editor on the shown frame),
 //   mask-disc=X:Y:R (paint a disc of radius R texels at texel (X, Y) into the
 //   mask editor and preview the substitutes, as the brush and the
-//   "Preview substitutes" button do).
+//   "Preview substitutes" button do),
+//   panels=off (the 3D view alone, over the whole window: no menu, no panels;
+//   a clean picture of the face, and what tools/render-threejs compares with).
 struct ViewSettings {
   int shading = -1;  // engine::Shading, -1: unchanged
   bool light_off = false, wireframe = false, coarse = false;
@@ -61,6 +63,7 @@ struct ViewSettings {
   bool coverage = false;                         // the landmark editor's bare-area overlay
   bool timeline = false;                         // open the (collapsed) timeline
   bool controls = false;                         // the Modes window's Controls tab
+  bool panels = true;                            // false: the 3D view alone
   std::vector<std::array<float, 3>> mask_discs;  // X, Y, R in mean-shape texels
 };
 // Throws hf::Error naming the bad item.

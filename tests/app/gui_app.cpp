@@ -164,6 +164,38 @@ TEST_CASE("gui: --view sets up each view, and each changes what is shown", "[gui
   CHECK(bad.output.find("unknown value 'glass'") != std::string::npos);
 }
 
+TEST_CASE("gui: --view panels=off draws the 3D view alone over the window, and --stats says how",
+          "[gui]") {
+  REQUIRE_DISPLAY();
+  const auto& scan = small_scan();
+  hf::test::TempDir work("gui_panels");
+  const GuiRun plain = run_gui(scan, "", work.path(), true, "plain");
+  const GuiRun bare = run_gui(scan, "--view panels=off", work.path(), true, "bare");
+  require_ok(plain);
+  require_ok(bare);
+  auto viewport = [](const GuiRun& r) {
+    return r.stats["camera"]["viewport"].get<std::vector<int>>();
+  };
+  CHECK(viewport(plain) == std::vector<int>{360, 0, kWidth - 360 - 330, kHeight});
+  CHECK(viewport(bare) == std::vector<int>{0, 0, kWidth, kHeight});
+  CHECK(bare.stats["camera"]["view"].size() == 16);
+  CHECK(bare.stats["camera"]["projection"].size() == 16);
+  CHECK(bare.stats["camera"]["pose"].size() == 16);
+  // The left column: panels with them, the view's background colour without.
+  const cv::Rect left(10, 30, 300, 200);
+  auto background_share = [&](const cv::Mat& shot) {
+    int n = 0;
+    for (int y = left.y; y < left.br().y; ++y)
+      for (int x = left.x; x < left.br().x; ++x) {
+        const cv::Vec3b p = shot.at<cv::Vec3b>(y, x);  // BGR; clear colour 0.16, 0.17, 0.19
+        n += std::abs(p[2] - 41) <= 2 && std::abs(p[1] - 43) <= 2 && std::abs(p[0] - 48) <= 2;
+      }
+    return static_cast<double>(n) / left.area();
+  };
+  CHECK(background_share(bare.shot) > 0.99);
+  CHECK(background_share(plain.shot) < 0.5);
+}
+
 TEST_CASE("gui: --frame shows a training frame's parameters", "[gui]") {
   REQUIRE_DISPLAY();
   const auto& scan = small_scan();
