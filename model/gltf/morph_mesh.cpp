@@ -1,5 +1,7 @@
 #include "model/gltf/morph_mesh.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -55,14 +57,34 @@ std::string mode_name(const LinearFace& f, int k) {
   return f.names.empty() ? "mode_" + std::to_string(k + 1) : f.names[k];
 }
 
-MorphTarget make_target(const LinearFace& f, const MatX3f& base, const MatX3f& base_normals, int k,
-                        float scale, std::string name) {
+// dn[k]: the change of the vertex normals per unit of mode k.
+MorphTarget make_target(const LinearFace& f, const std::vector<MatX3f>& dn, int k, float scale,
+                        std::string name) {
   MorphTarget t;
   t.name = std::move(name);
   t.d_position = f.modes[k] * scale;
-  t.d_normal = vertex_normals(base + t.d_position, f.triangles) - base_normals;
+  t.d_normal = dn[k] * scale;
   if (!f.color_modes.empty()) t.d_color = f.color_modes[k] * scale;
   return t;
+}
+
+// The normals are linearised at the mean face, where the shape is tame:
+// normals(mean + p) ~ n0 + sum_k p_k dn[k], dn[k] the central difference over
+// a sixth of the mode's range (one sd at the default +-3 sd). Taken at the
+// base of ShiftToLower instead (every mode at its lower limit, a face that
+// folds over itself), the differences were noise: flaps of random normals at
+// the lips and nostrils in every engine's shading.
+void linearise_normals(const LinearFace& f, MatX3f* n0, std::vector<MatX3f>* dn) {
+  *n0 = vertex_normals(f.mean, f.triangles);
+  const int K = f.num_modes();
+  dn->assign(K, MatX3f());
+  tbb::parallel_for(0, K, [&](int k) {
+    float h = (f.upper[k] - f.lower[k]) / 6.0f;
+    if (!(h > 0)) h = 1.0f;
+    (*dn)[k] = (vertex_normals(f.mean + h * f.modes[k], f.triangles) -
+                vertex_normals(f.mean - h * f.modes[k], f.triangles)) /
+               (2.0f * h);
+  });
 }
 
 // glTF clamps a base COLOR_0 to [0, 1], and the factors at the lower limits
@@ -144,17 +166,30 @@ MorphMesh to_morph_mesh(const LinearFace& face, WeightMapping mapping) {
     m.positions = face.mean;
     m.colors = face.mean_color;
   }
-  m.normals = vertex_normals(m.positions, m.triangles);
+  std::vector<MatX3f> dn;
+  linearise_normals(face, &m.normals, &dn);
+  if (mapping == WeightMapping::ShiftToLower) {
+    // The linearised normals at the lower limits, n; glTF wants a unit base
+    // normal, so each vertex's base and deltas are divided by |n| (the same
+    // directions at every weight: engines renormalise), at most by 10.
+    for (int k = 0; k < K; ++k) m.normals += face.lower[k] * dn[k];
+    Eigen::VectorXf inv(m.normals.rows());
+    for (Eigen::Index v = 0; v < m.normals.rows(); ++v) {
+      const float len = m.normals.row(v).norm();
+      inv[v] = 1.0f / std::max(len, 0.1f);
+      m.normals.row(v) = len > 0 ? Eigen::RowVector3f(m.normals.row(v) / len)
+                                 : Eigen::RowVector3f(0.0f, 0.0f, 1.0f);
+    }
+    for (MatX3f& d : dn) d = d.array().colwise() * inv.array();
+  }
   const float color_scale = fit_colors(m);
   for (int k = 0; k < K; ++k) {
     if (mapping == WeightMapping::ShiftToLower) {
-      m.targets.push_back(make_target(face, m.positions, m.normals, k,
-                                      face.upper[k] - face.lower[k], mode_name(face, k)));
+      m.targets.push_back(
+          make_target(face, dn, k, face.upper[k] - face.lower[k], mode_name(face, k)));
     } else {
-      m.targets.push_back(
-          make_target(face, m.positions, m.normals, k, face.upper[k], mode_name(face, k) + "+"));
-      m.targets.push_back(
-          make_target(face, m.positions, m.normals, k, face.lower[k], mode_name(face, k) + "-"));
+      m.targets.push_back(make_target(face, dn, k, face.upper[k], mode_name(face, k) + "+"));
+      m.targets.push_back(make_target(face, dn, k, face.lower[k], mode_name(face, k) + "-"));
     }
   }
   if (color_scale != 1.0f)

@@ -130,8 +130,10 @@ enum class WeightMapping { ShiftToLower, SplitSigned };
 
 // Builds the MorphMesh of `face`: base positions and normals, one or two
 // targets per mode with POSITION and NORMAL deltas (and COLOR_0 deltas when
-// the face has colours). Normal deltas are finite: normals(base + target) -
-// normals(base), with area-weighted vertex normals; engines renormalise.
+// the face has colours). Normals are linearised at the mean face (area-
+// weighted vertex normals; central differences of each mode, over a sixth of
+// its range), so base + sum w_k dn_k is the mean's normals plus their first-
+// order change; engines renormalise.
 // default_weights are the mean face's weights. Colour factors: glTF clamps a
 // base COLOR_0 to [0, 1], so when the base factors exceed 1 they (and the
 // colour deltas) are divided by their maximum s and the texture is brightened

@@ -4,11 +4,13 @@
 //
 // usage: node render.mjs FILE OUT.png [--time SECONDS] [--width PX] [--height PX]
 //                        [--chromium PATH] [--yaw DEGREES]
-//                        [--camera STATS.json] [--unlit] [--compare APP.png]
+//                        [--camera STATS.json] [--unlit | --normals] [--compare APP.png]
 // --camera: the view of a Heightface GUI run (its `--stats` file: the 3D
 // view's size, the camera's view and projection and the face's pose), so the
 // picture is the one the app drew; --unlit: the base colour texture alone (no
-// lights, no tone mapping), as the app's `--view light=off`; --compare: the
+// lights, no tone mapping), as the app's `--view light=off`; --normals: the
+// view-space normals as colours (n / 2 + 1/2), as the app's
+// `--view shading=normals`, which shows every fold and flap; --compare: the
 // app's screenshot of that run, compared with this render over the face
 // (SSIM of the luminance, the silhouettes' overlap), printed with the rest.
 // Needs Debian's chromium (apt-get install chromium) and `npm ci` here.
@@ -38,7 +40,8 @@ if (appView && !appView.camera) {
   console.error(`${statsFile}: no "camera" (written by heightface --stats with a model loaded)`);
   process.exit(2);
 }
-const unlit = args.includes('--unlit');
+const normals = args.includes('--normals');
+const unlit = args.includes('--unlit') || normals;
 const compareFile = opt('--compare', null);
 if (compareFile && !appView) {
   console.error('--compare needs --camera (the stats of the same run)');
@@ -61,7 +64,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 const W = ${width}, H = ${height};
-const UNLIT = ${unlit}, CAMERA = ${JSON.stringify(appView ? appView.camera : null)};
+const UNLIT = ${unlit}, NORMALS = ${normals}, CAMERA = ${JSON.stringify(appView ? appView.camera : null)};
 const COMPARE = ${compareFile ? "'/compare/" + encodeURIComponent(path.basename(compareFile)) + "'" : 'null'};
 
 // The app's screenshot against this render: the view's rectangle cut out of
@@ -123,8 +126,19 @@ async function compare() {
   const ma = blur(ya), mb = blur(yb), saa = blur(mul(ya, ya)), sbb = blur(mul(yb, yb)), sab = blur(mul(ya, yb));
   const C1 = (0.01 * 255) ** 2, C2 = (0.03 * 255) ** 2;
   let ssim = 0, count = 0, diff = 0;
+  const angles = [];
   for (let i = 0; i < n; ++i) {
     if (!mask[i]) continue;
+    if (NORMALS) {
+      // The angle between the two pictures' normals where both show the face.
+      if (ours[4 * i + 3] > 127 && Math.abs(app[4 * i] - bg[0]) + Math.abs(app[4 * i + 1] - bg[1]) +
+          Math.abs(app[4 * i + 2] - bg[2]) > 6) {
+        const u = [0, 1, 2].map((k) => app[4 * i + k] / 127.5 - 1);
+        const v = [0, 1, 2].map((k) => ours[4 * i + k] / 127.5 - 1);
+        const d = (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / Math.hypot(...u) / Math.hypot(...v);
+        angles.push(Math.acos(Math.min(1, Math.max(-1, d))) * 180 / Math.PI);
+      }
+    }
     const va = saa[i] - ma[i] * ma[i], vb = sbb[i] - mb[i] * mb[i], cab = sab[i] - ma[i] * mb[i];
     ssim += ((2 * ma[i] * mb[i] + C1) * (2 * cab + C2)) / ((ma[i] ** 2 + mb[i] ** 2 + C1) * (va + vb + C2));
     diff += Math.abs(ya[i] - yb[i]);
@@ -135,6 +149,14 @@ async function compare() {
     mean_abs_luma_diff: count ? diff / count : 0,
     silhouette_iou: both / Math.max(1, inApp + inOurs - both),
   };
+  if (NORMALS) {
+    angles.sort((p, q) => p - q);
+    const at = (q) => angles.length ? angles[Math.min(angles.length - 1, Math.round(q * (angles.length - 1)))] : 0;
+    Object.assign(window.__info.compare, {
+      normal_angle_deg_median: at(0.5), normal_angle_deg_p99: at(0.99),
+      share_above_30_deg: angles.filter((a) => a > 30).length / Math.max(1, angles.length),
+    });
+  }
   const c = document.createElement('canvas');
   c.width = 3 * W; c.height = H;
   const g = c.getContext('2d');
@@ -178,7 +200,8 @@ new GLTFLoader().setMeshoptDecoder(MeshoptDecoder).load('/asset/${encodeURICompo
     if (!o.isMesh) return;
     face = o;
     info.morphTargets = o.morphTargetInfluences?.length ?? 0;
-    if (UNLIT) o.material = new THREE.MeshBasicMaterial({ map: o.material.map, side: THREE.DoubleSide });
+    if (NORMALS) o.material = new THREE.MeshNormalMaterial({ side: THREE.DoubleSide });
+    else if (UNLIT) o.material = new THREE.MeshBasicMaterial({ map: o.material.map, side: THREE.DoubleSide });
   });
   let cam;
   if (CAMERA) {

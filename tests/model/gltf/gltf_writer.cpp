@@ -109,15 +109,38 @@ TEST_CASE("morph mesh: [0,1] weights reproduce the signed linear model", "[gltf]
   CHECK(max_abs_diff(s.positions, f.mean) == 0.0f);
 }
 
-TEST_CASE("morph mesh: normal deltas turn the base normals into the target's normals", "[gltf]") {
+TEST_CASE("morph mesh: the normals are the mean face's, linearised there, in both mappings",
+          "[gltf]") {
   const gltf::LinearFace f = test::synthetic_face(9, 3);
-  const gltf::MorphMesh m = gltf::to_morph_mesh(f, gltf::WeightMapping::ShiftToLower);
-  // On the flat-ish top of the dome the normal is close to +z.
-  const int centre = 4 * 9 + 4;
-  CHECK(m.normals(centre, 2) > 0.99f);
-  for (int k = 0; k < 3; ++k) {
-    const MatX3f full = gltf::vertex_normals(m.positions + m.targets[k].d_position, m.triangles);
-    CHECK(max_abs_diff(m.normals + m.targets[k].d_normal, full) < 1e-6f);
+  // The largest angle (degrees) between the morphed normals at parameters p,
+  // renormalised as engines do, and the normals of the linear positions there.
+  auto worst_angle = [&](const gltf::MorphMesh& m, gltf::WeightMapping map,
+                         const Eigen::VectorXf& p) {
+    const Eigen::VectorXf w = gltf::to_weights(f, map, p);
+    MatX3f n = m.normals;
+    for (int k = 0; k < m.num_targets(); ++k) n += w[k] * m.targets[k].d_normal;
+    const MatX3f truth = gltf::vertex_normals(gltf::linear_positions(f, p), f.triangles);
+    double worst = 0;
+    for (Eigen::Index v = 0; v < n.rows(); ++v) {
+      const double c = n.row(v).normalized().dot(truth.row(v).normalized());
+      worst = std::max(worst, std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979);
+    }
+    return worst;
+  };
+  for (gltf::WeightMapping map :
+       {gltf::WeightMapping::ShiftToLower, gltf::WeightMapping::SplitSigned}) {
+    const gltf::MorphMesh m = gltf::to_morph_mesh(f, map);
+    // glTF's base normals are unit vectors.
+    for (Eigen::Index v = 0; v < m.normals.rows(); ++v)
+      CHECK(m.normals.row(v).norm() == Approx(1.0f).margin(1e-5));
+    // Exact at the mean face; first order around it: a tenth of the range
+    // off by a small fraction of the half range's error.
+    CHECK(worst_angle(m, map, Eigen::VectorXf::Zero(3)) < 0.05);
+    const Eigen::VectorXf half = 0.5f * f.upper, tenth = 0.1f * f.upper;
+    const double a_half = worst_angle(m, map, half), a_tenth = worst_angle(m, map, tenth);
+    INFO("worst angle at 0.1 / 0.5 of the upper limits: " << a_tenth << " / " << a_half);
+    CHECK(a_half < 5.0);
+    CHECK(a_tenth < 0.1 * a_half + 0.05);
   }
 }
 
