@@ -205,14 +205,15 @@ new GLTFLoader().setMeshoptDecoder(MeshoptDecoder).load('/asset/${encodeURICompo
   });
   let cam;
   if (CAMERA) {
-    // The app's camera: eye = view * pose * x for a vertex x of the mesh in
-    // its own (millimetre) coordinates; here x = face.matrixWorld^-1 * world.
+    // The app's camera: eye = view * pose * x for a point x in the model's
+    // millimetres, the space of the face node's parent (the face node itself
+    // may hold KHR_mesh_quantization's dequantization): x = parent^-1 * world.
     const m = (a) => new THREE.Matrix4().fromArray(a);
     cam = new THREE.PerspectiveCamera();
     cam.matrixAutoUpdate = false;
     cam.matrixWorldAutoUpdate = false;
     cam.matrixWorldInverse.copy(m(CAMERA.view).multiply(m(CAMERA.pose))
-        .multiply(face.matrixWorld.clone().invert()));
+        .multiply(face.parent.matrixWorld.clone().invert()));
     cam.matrixWorld.copy(cam.matrixWorldInverse).invert();
     cam.projectionMatrix.fromArray(CAMERA.projection);
     cam.projectionMatrixInverse.copy(cam.projectionMatrix).invert();
