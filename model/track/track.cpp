@@ -180,11 +180,13 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
                                     const TrackerParams& params, const TrackOptions& o) {
   std::vector<std::vector<int>> gaps;
   std::vector<Track> out = candidates_of(seq, start, params, o, &gaps);
-  fill_gaps(out, gaps);
+  fill_gaps(out, gaps, &seq);
   return out;
 }
 
-void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps) {
+void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps,
+               const Sequence* seq) {
+  const bool flow = seq && seq->motion_prior();
   const size_t m = tracks.size();
   std::vector<std::vector<char>> usable(m);  // frame f of track j may guide others
   for (size_t j = 0; j < m; ++j) {
@@ -196,6 +198,7 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
       for (int f : gaps[j]) usable[j][f] = 0;
   }
   std::vector<std::vector<Eigen::Vector2f>> filled(m);
+  std::vector<float> unsure(m, 0.0f);
   for (size_t i = 0; i < m && i < gaps.size(); ++i) {
     if (gaps[i].empty()) continue;
     const Track& t = tracks[i];
@@ -238,11 +241,47 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
         const float s = r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
         filled[i][f] = predict(f) + (1 - s) * rl + s * rr;
       }
+      if (flow) {
+        // The dense motion carries the point through the run too, forward
+        // from the good frame before it and backward from the good frame
+        // after it. Each fill has a forward and a backward estimate (the
+        // neighbours': their prediction corrected to meet the track before
+        // the run, or after it), and the one whose two estimates agree
+        // better is used, the chains blended by nearness in frames: the
+        // neighbours lag far behind where a whole region is in gaps at once
+        // (the jaw's points as it drops fast, 30-40 px on seed 202), the
+        // dense motion is lost where the texture is new every frame (an
+        // occluder). Their disagreement raises the track's error. After the
+        // last good frame (no estimate from behind) the neighbours fill it,
+        // and the chain's distance from them is the disagreement.
+        std::vector<Eigen::Vector2f> fw(b - a + 1), bw(b - a + 1);
+        Eigen::Vector2f p = t.px[l];
+        for (int f = a; f <= b; ++f) fw[f - a] = p = seq->predict(f - 1, f, p);
+        float d_flow = 0.0f;
+        if (r >= 0) {
+          p = t.px[r];
+          for (int f = b; f >= a; --f) bw[f - a] = p = seq->predict(f + 1, f, p);
+          for (int k = 0; k <= b - a; ++k) d_flow = std::max(d_flow, (fw[k] - bw[k]).norm());
+          const float d_nb = (rr - rl).norm();
+          if (d_flow < d_nb)
+            for (int f = a; f <= b; ++f) {
+              const float s = static_cast<float>(f - l) / static_cast<float>(r - l);
+              filled[i][f] = (1 - s) * fw[f - a] + s * bw[f - a];
+            }
+          unsure[i] = std::max(unsure[i], std::min(d_flow, d_nb));
+        } else {
+          for (int f = a; f <= b; ++f)
+            unsure[i] = std::max(unsure[i], (fw[f - a] - filled[i][f]).norm());
+        }
+      }
       a = b + 1;
     }
   }
   for (size_t i = 0; i < m; ++i)
-    if (!filled[i].empty()) tracks[i].px = std::move(filled[i]);
+    if (!filled[i].empty()) {
+      tracks[i].px = std::move(filled[i]);
+      tracks[i].error = std::max(tracks[i].error, unsure[i]);
+    }
 }
 
 std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks,
@@ -313,7 +352,7 @@ namespace {
 // its own match failed, and those frames are listed weak.
 void cover(Tracks& final_set, std::vector<Track>& cands,
            const std::vector<std::vector<int>>& rejected_bad, const cv::Mat& region,
-           const TrackOptions& o, TrackReport& rep) {
+           const Sequence& seq, const TrackOptions& o, TrackReport& rep) {
   // The larger of coverage_px (at 512 px) and the final set's own mean
   // spacing: coverage fills holes, it does not densify a sparse set.
   const float spacing =
@@ -365,7 +404,7 @@ void cover(Tracks& final_set, std::vector<Track>& cands,
     fill.push_back(std::move(bad));
     ++rep.coverage_added;
   }
-  fill_gaps(final_set.tracks, fill);
+  fill_gaps(final_set.tracks, fill, &seq);
 }
 
 // Border landmarks: seeded candidates keep their patches a template away from
@@ -539,8 +578,11 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     all.insert(all.end(), cands.begin(), cands.end());
     std::vector<std::vector<int>> all_gaps(hand.size());
     all_gaps.insert(all_gaps.end(), gaps.begin(), gaps.end());
-    fill_gaps(all, all_gaps);
-    for (size_t i = 0; i < cands.size(); ++i) cands[i].px = std::move(all[hand.size() + i].px);
+    fill_gaps(all, all_gaps, &seq);
+    for (size_t i = 0; i < cands.size(); ++i) {
+      cands[i].px = std::move(all[hand.size() + i].px);
+      cands[i].error = all[hand.size() + i].error;  // raised where the fill is unsure
+    }
     for (const auto& g : gaps) rep.gapped += g.empty() ? 0 : 1;
   }
   // An auto name that collides with a hand name gets a suffix (names are unique in the file).
@@ -595,7 +637,7 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
         res.tracks.tracks.push_back(cands[kept[k - hand.size()]]);
   }
   if (!cover_region.empty() && o.coverage_px > 0)
-    cover(res.tracks, cands, rejected_bad, cover_region, o, rep);
+    cover(res.tracks, cands, rejected_bad, cover_region, seq, o, rep);
   if (!cover_region.empty() && o.border_px > 0 && !in.region.empty() && seq.num_frames() > 1)
     add_border(res.tracks, patch_region(in.region, in.mask, cvRound(o.border_px)),
                coverage_reach(o.coverage_px > 0 ? o.coverage_px : 24.0f, size.width), seq,

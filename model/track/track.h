@@ -132,8 +132,15 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
 // empty: none) from the motion of the other tracks near it on frame 0 that
 // are good in that frame (not a gap, not weak; an affine field fitted to
 // the 8 nearest, as neighbour_motion), corrected to meet the track
-// where it is good before and after each gap. Exposed for tests.
-void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps);
+// where it is good before and after each gap. With `seq` (its motion prior
+// on), the sequence's dense motion chained forward from the good frame
+// before each gap and backward from the one after it is the other fill; of
+// the two, the one whose forward and backward estimates agree better is
+// used (the neighbours lag where the whole region is in gaps at once, the
+// jaw dropping fast; the dense motion is lost on new texture), and each
+// filled track's error becomes at least that disagreement. Exposed for tests.
+void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps,
+               const Sequence* seq = nullptr);
 
 // Tracks hand landmarks forward and back (Nelder-Mead); kind Hand, always kept.
 // prior (optional): per landmark, a guess in every frame (track_hand_pass).
