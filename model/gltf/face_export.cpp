@@ -261,6 +261,90 @@ MatX3f regenerate_positions(const pca::AppearanceModel& m, const geom::LodGrid& 
 
 namespace {
 
+using MatX3d = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// The design row of frame i: 1, b_ik / sd_k.
+Eigen::RowVectorXd design_row(const Eigen::MatrixXf& params, int i, const Eigen::VectorXd& sdv) {
+  const int K = static_cast<int>(sdv.size());
+  Eigen::RowVectorXd a(K + 1);
+  a[0] = 1.0;
+  for (int k = 0; k < K; ++k) a[k + 1] = params(i, k) / sdv[k];
+  return a;
+}
+
+// Least squares spreads the error over the frames; the export promises a
+// maximum. The vertices whose worst frame is off by more than half of the
+// worst of all are refitted for their maximum: Lawson's iteratively
+// reweighted least squares for the Chebyshev fit (each frame's weight times
+// its residual's length, renormalised to sum N; the same ridge toward the
+// central difference), 40 rounds, the round with the smallest maximum kept
+// (the first round is the least-squares fit, so no vertex gets worse). The
+// vertices are independent, so the result does not depend on the threads.
+// S: rows M, sd_k D_k (as fit_to_frames solves them), refitted in place;
+// f.modes still holds the central differences.
+void refit_worst_vertices(const pca::AppearanceModel& m, const geom::LodGrid& grid,
+                          const NodeHeights& h, const Eigen::MatrixXf& params,
+                          const Eigen::VectorXd& sdv, double lambda, const LinearFace& f,
+                          Eigen::MatrixXd& S) {
+  const int K = static_cast<int>(sdv.size()), N = static_cast<int>(params.rows());
+  const int V = static_cast<int>(f.mean.rows());
+  Eigen::MatrixXd A(N, K + 1);
+  for (int i = 0; i < N; ++i) A.row(i) = design_row(params, i, sdv);
+  auto exact = [&](int i) {
+    return regenerate(m, grid, h, params.row(i).transpose().head(K)).cast<double>().eval();
+  };
+  // Each vertex's worst frame under the least-squares fit (blocks of frames
+  // in parallel; a maximum does not depend on the order).
+  std::vector<double> worst(V, 0.0);
+  const int block = 16;
+  for (int i0 = 0; i0 < N; i0 += block) {
+    const int n = std::min(block, N - i0);
+    std::vector<Eigen::VectorXd> err(n);
+    tbb::parallel_for(0, n, [&](int r) {
+      const MatX3d x = exact(i0 + r);
+      const Eigen::RowVectorXd lin = A.row(i0 + r) * S;
+      err[r] = (x - Eigen::Map<const MatX3d>(lin.data(), V, 3)).rowwise().norm();
+    });
+    for (int r = 0; r < n; ++r)
+      for (int v = 0; v < V; ++v) worst[v] = std::max(worst[v], err[r][v]);
+  }
+  const double cut = 0.5 * *std::max_element(worst.begin(), worst.end());
+  std::vector<int> sel;
+  for (int v = 0; v < V; ++v)
+    if (worst[v] > cut && cut > 0) sel.push_back(v);
+  if (sel.empty()) return;
+  // Their positions in every frame.
+  std::vector<Eigen::MatrixXd> Y(sel.size(), Eigen::MatrixXd(N, 3));
+  tbb::parallel_for(0, N, [&](int i) {
+    const MatX3d x = exact(i);
+    for (size_t j = 0; j < sel.size(); ++j) Y[j].row(i) = x.row(sel[j]);
+  });
+  tbb::parallel_for(0, static_cast<int>(sel.size()), [&](int j) {
+    const int v = sel[j];
+    Eigen::MatrixXd prior = Eigen::MatrixXd::Zero(K + 1, 3);  // the ridge's pull
+    for (int k = 0; k < K; ++k)
+      prior.row(k + 1) = lambda * sdv[k] * f.modes[k].row(v).cast<double>();
+    Eigen::VectorXd w = Eigen::VectorXd::Ones(N);
+    Eigen::MatrixXd best = S.middleCols(3 * v, 3);
+    double best_max = worst[v];
+    for (int round = 0; round < 40; ++round) {
+      Eigen::MatrixXd G = A.transpose() * w.asDiagonal() * A;
+      G.diagonal().tail(K).array() += lambda;
+      const Eigen::MatrixXd C = G.ldlt().solve(A.transpose() * w.asDiagonal() * Y[j] + prior);
+      const Eigen::VectorXd r = (Y[j] - A * C).rowwise().norm();
+      if (r.maxCoeff() < best_max) {
+        best_max = r.maxCoeff();
+        best = C;
+      }
+      w = w.cwiseProduct(r);
+      const double sum = w.sum();
+      if (!(sum > 0)) break;
+      w *= N / sum;
+    }
+    S.middleCols(3 * v, 3) = best;
+  });
+}
+
 // Replaces the central differences of `f` (mean and modes) by the least-squares
 // fit to the exact regenerations at the rows of `params` (N x K, model units):
 // min over M, D of sum_i |X(b_i) - M - sum_k b_ik D_k|^2
@@ -281,11 +365,9 @@ void fit_to_frames(const pca::AppearanceModel& m, const geom::LodGrid& grid, con
     const int n = std::min(block, N - i0);
     Eigen::MatrixXd A(n, K + 1), X(n, P);
     tbb::parallel_for(0, n, [&](int r) {
-      const Eigen::VectorXf b = params.row(i0 + r).transpose().head(K);
-      const MatX3f x = regenerate(m, grid, h, b);
+      const MatX3f x = regenerate(m, grid, h, params.row(i0 + r).transpose().head(K));
       X.row(r) = Eigen::Map<const Eigen::RowVectorXf>(x.data(), P).cast<double>();
-      A(r, 0) = 1.0;
-      for (int k = 0; k < K; ++k) A(r, k + 1) = b[k] / sdv[k];
+      A.row(r) = design_row(params, i0 + r, sdv);
     });
     G.noalias() += A.transpose() * A;
     RHS.noalias() += A.transpose() * X;
@@ -296,7 +378,8 @@ void fit_to_frames(const pca::AppearanceModel& m, const geom::LodGrid& grid, con
     RHS.row(k + 1) +=
         lambda * sdv[k] * Eigen::Map<const Eigen::RowVectorXf>(f.modes[k].data(), P).cast<double>();
   }
-  const Eigen::MatrixXd S = G.ldlt().solve(RHS);
+  Eigen::MatrixXd S = G.ldlt().solve(RHS);
+  refit_worst_vertices(m, grid, h, params, sdv, lambda, f, S);
   Eigen::Map<Eigen::RowVectorXf>(f.mean.data(), P) = S.row(0).cast<float>();
   for (int k = 0; k < K; ++k)
     Eigen::Map<Eigen::RowVectorXf>(f.modes[k].data(), P) = (S.row(k + 1) / sdv[k]).cast<float>();

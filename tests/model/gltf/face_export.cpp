@@ -119,7 +119,9 @@ TEST_CASE(
     CHECK(gltf::linearisation_error(m, grid, img, f, train).max_mm < 1e-3);
   }
   // With heights, regeneration bends: the fit cuts the error over the frames
-  // (measured: max 0.0141 -> 0.0055 mm, rms 0.00183 -> 0.00106 mm).
+  // (measured: max 0.0141 -> 0.00495 mm, rms 0.00183 -> 0.00110 mm; least
+  // squares alone, without the worst vertices refitted for their maximum:
+  // max 0.0055, rms 0.00106 mm).
   const pca::AppearanceModel m = make_model();
   const gltf::FilledImages img = gltf::fill_model_images(m, -1, false);
   const gltf::LinearFace cd = gltf::linearise(m, grid, img, gltf::FaceExportOptions{});
@@ -132,7 +134,7 @@ TEST_CASE(
        << " mm");
   CHECK(a.rms_mm > 1e-3);
   CHECK(b.rms_mm < 0.7 * a.rms_mm);
-  CHECK(b.max_mm < 0.5 * a.max_mm);
+  CHECK(b.max_mm < 0.37 * a.max_mm);  // least squares alone: 0.39
   // The export fits by default and reports over every training frame.
   gltf::FaceExportOptions o;
   o.lod = 6;
