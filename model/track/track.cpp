@@ -235,12 +235,26 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
       while (b + 1 < n && gap[b + 1]) ++b;
       // The run a..b: the prediction's residual where the track is good on either side.
       const int l = a - 1, r = b + 1 < n ? b + 1 : -1;
-      const Eigen::Vector2f rl = t.px[l] - predict(l);
-      const Eigen::Vector2f rr = r >= 0 ? Eigen::Vector2f(t.px[r] - predict(r)) : rl;
+      // A frame with no good neighbour at all (the whole region in the gap)
+      // leaves the neighbours blind: the run is then interpolated between
+      // its good ends (held after the last one), or carried by the dense motion.
+      bool blind = false;
+      auto seen = [&](int f) {
+        const Eigen::Vector2f q = predict(f);
+        blind = blind || g.empty();
+        return q;
+      };
+      const Eigen::Vector2f rl = t.px[l] - seen(l);
+      const Eigen::Vector2f rr = r >= 0 ? Eigen::Vector2f(t.px[r] - seen(r)) : rl;
       for (int f = a; f <= b; ++f) {
         const float s = r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
-        filled[i][f] = predict(f) + (1 - s) * rl + s * rr;
+        filled[i][f] = seen(f) + (1 - s) * rl + s * rr;
       }
+      if (blind)
+        for (int f = a; f <= b; ++f) {
+          const float s = r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
+          filled[i][f] = (1 - s) * t.px[l] + s * (r >= 0 ? t.px[r] : t.px[l]);
+        }
       if (flow) {
         // The dense motion carries the point through the run too, forward
         // from the good frame before it and backward from the good frame
@@ -252,8 +266,9 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
         // (the jaw's points as it drops fast, 30-40 px on seed 202), the
         // dense motion is lost where the texture is new every frame (an
         // occluder). Their disagreement raises the track's error. After the
-        // last good frame (no estimate from behind) the neighbours fill it,
-        // and the chain's distance from them is the disagreement.
+        // last good frame (no estimate from behind) the neighbours fill it
+        // (the chain, where they are blind), and the chain's distance from
+        // their fill (or from the last good position) is the disagreement.
         std::vector<Eigen::Vector2f> fw(b - a + 1), bw(b - a + 1);
         Eigen::Vector2f p = t.px[l];
         for (int f = a; f <= b; ++f) fw[f - a] = p = seq->predict(f - 1, f, p);
@@ -262,7 +277,7 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
           p = t.px[r];
           for (int f = b; f >= a; --f) bw[f - a] = p = seq->predict(f + 1, f, p);
           for (int k = 0; k <= b - a; ++k) d_flow = std::max(d_flow, (fw[k] - bw[k]).norm());
-          const float d_nb = (rr - rl).norm();
+          const float d_nb = blind ? std::numeric_limits<float>::infinity() : (rr - rl).norm();
           if (d_flow < d_nb)
             for (int f = a; f <= b; ++f) {
               const float s = static_cast<float>(f - l) / static_cast<float>(r - l);
@@ -270,8 +285,10 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
             }
           unsure[i] = std::max(unsure[i], std::min(d_flow, d_nb));
         } else {
-          for (int f = a; f <= b; ++f)
+          for (int f = a; f <= b; ++f) {
             unsure[i] = std::max(unsure[i], (fw[f - a] - filled[i][f]).norm());
+            if (blind) filled[i][f] = fw[f - a];  // nothing better than the chain
+          }
         }
       }
       a = b + 1;

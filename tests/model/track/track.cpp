@@ -220,3 +220,60 @@ TEST_CASE(
   CHECK(in_band >= 3);
   CHECK(quantile(filled_err, 0.5) < 1.0f);
 }
+
+TEST_CASE(
+    "gap fill: where every neighbour is in the gap, the dense motion carries the tracks through "
+    "it; their error says how sure the fill is",
+    "[track]") {
+  // The texture accelerates (x = 0.25 f^2, y = 0.15 f^2 px): a fill that
+  // interpolates between the gap's ends misses the middle by about 6 px.
+  const cv::Mat base = testing::random_texture(256, 17);
+  const int n = 16;
+  std::vector<cv::Mat> frames;
+  auto shift = [](int f) { return Eigen::Vector2f(0.25f * f * f, 0.15f * f * f); };
+  for (int f = 0; f < n; ++f) {
+    const cv::Matx23d m(1, 0, shift(f).x(), 0, 1, shift(f).y());
+    cv::Mat out;
+    cv::warpAffine(base, out, cv::Mat(m), base.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+    frames.push_back(out);
+  }
+  const Sequence seq(frames, 3);
+  std::vector<Track> truth;
+  for (int y = 80; y <= 150; y += 35)
+    for (int x = 50; x <= 120; x += 35) {
+      Track t;
+      for (int f = 0; f < n; ++f)
+        t.px.push_back(Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y)) + shift(f));
+      truth.push_back(t);
+    }
+  // Every track loses frames 4-11 (the whole region at once).
+  std::vector<std::vector<int>> gaps(truth.size());
+  for (auto& g : gaps)
+    for (int f = 4; f <= 11; ++f) g.push_back(f);
+  auto worst = [&](const std::vector<Track>& tracks) {
+    float w = 0;
+    for (size_t i = 0; i < tracks.size(); ++i)
+      for (int f = 0; f < n; ++f) w = std::max(w, (tracks[i].px[f] - truth[i].px[f]).norm());
+    return w;
+  };
+  std::vector<Track> by_neighbours = truth, by_motion = truth;
+  fill_gaps(by_neighbours, gaps);
+  fill_gaps(by_motion, gaps, &seq);
+  WARN("worst filled frame: neighbours " << worst(by_neighbours) << " px, dense motion "
+                                         << worst(by_motion) << " px");
+  CHECK(worst(by_neighbours) > 3.0f);
+  CHECK(worst(by_motion) < 1.0f);
+  // The chains forward and backward agree, so the errors stay small.
+  for (const Track& t : by_motion) CHECK(t.error < 1.0f);
+  // After the last good frame (no chain backward) the neighbours are blind
+  // too: the forward chain carries the tracks, and their error is how far
+  // it took them from the last good position.
+  std::vector<std::vector<int>> open_end(truth.size());
+  for (auto& g : open_end)
+    for (int f = 8; f < n; ++f) g.push_back(f);
+  std::vector<Track> open = truth;
+  fill_gaps(open, open_end, &seq);
+  CHECK(worst(open) < 1.5f);
+  for (size_t i = 0; i < open.size(); ++i)
+    CHECK(open[i].error == Approx((open[i].px[n - 1] - open[i].px[7]).norm()).margin(0.5));
+}
