@@ -274,12 +274,13 @@ Eigen::RowVectorXd design_row(const Eigen::MatrixXf& params, int i, const Eigen:
 
 // Least squares spreads the error over the frames; the export promises a
 // maximum. The vertices whose worst frame is off by more than half of the
-// worst of all are refitted for their maximum: Lawson's iteratively
-// reweighted least squares for the Chebyshev fit (each frame's weight times
-// its residual's length, renormalised to sum N; the same ridge toward the
-// central difference), 40 rounds, the round with the smallest maximum kept
-// (the first round is the least-squares fit, so no vertex gets worse). The
-// vertices are independent, so the result does not depend on the threads.
+// worst of all (the 4096 worst at most) are refitted for their maximum:
+// Lawson's iteratively reweighted least squares for the Chebyshev fit (each
+// frame's weight times its residual's length, renormalised to sum N; the
+// same ridge toward the central difference), 40 rounds, the round with the
+// smallest maximum kept (the first round is the least-squares fit, so no
+// vertex gets worse). The vertices are independent, so the result does not
+// depend on the threads.
 // S: rows M, sd_k D_k (as fit_to_frames solves them), refitted in place;
 // f.modes still holds the central differences.
 void refit_worst_vertices(const pca::AppearanceModel& m, const geom::LodGrid& grid,
@@ -313,6 +314,14 @@ void refit_worst_vertices(const pca::AppearanceModel& m, const geom::LodGrid& gr
   for (int v = 0; v < V; ++v)
     if (worst[v] > cut && cut > 0) sel.push_back(v);
   if (sel.empty()) return;
+  // The worst 4096 at most (an error spread evenly would otherwise refit
+  // every vertex: 40 solves each); ties by index, deterministic.
+  const size_t kMaxRefit = 4096;
+  if (sel.size() > kMaxRefit) {
+    std::stable_sort(sel.begin(), sel.end(), [&](int a, int b) { return worst[a] > worst[b]; });
+    sel.resize(kMaxRefit);
+    std::sort(sel.begin(), sel.end());
+  }
   // Their positions in every frame.
   std::vector<Eigen::MatrixXd> Y(sel.size(), Eigen::MatrixXd(N, 3));
   tbb::parallel_for(0, N, [&](int i) {
