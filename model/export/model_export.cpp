@@ -1,5 +1,6 @@
 #include "model/export/model_export.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -79,7 +80,11 @@ ModelExportReport export_gltf(const pca::AppearanceModel& model, const ModelExpo
   progress.step("done", 1.0);
   ModelExportReport rep;
   rep.warnings = e.warnings;
-  rep.warnings.insert(rep.warnings.end(), r.warnings.begin(), r.warnings.end());
+  // The writer checks the targets again (for callers that write an asset of
+  // their own): each warning once.
+  for (const std::string& w : r.warnings)
+    if (std::find(rep.warnings.begin(), rep.warnings.end(), w) == rep.warnings.end())
+      rep.warnings.push_back(w);
   const double duration = e.asset.animations.empty() ? 0.0 : e.asset.animations[0].duration();
   rep.summary =
       format("wrote %s: %d vertices, %d triangles, %d morph targets, %.1f s of animation, %.2f MiB",

@@ -90,6 +90,17 @@ TEST_CASE("model export: glTF and per-frame meshes of the training performance",
   CHECK(r.json["animation_frames"] == model.num_frames());
   CHECK(a.animations[0].duration() == Approx((model.num_frames() - 1) / model.fps));
   CHECK_THAT(r.summary, Contains("face.glb") && Contains("4 morph targets"));
+  CHECK(r.warnings.empty());  // 4 targets x 2 attributes: what glTF guarantees
+  // More morphed attributes than glTF guarantees: warned, once.
+  {
+    REQUIRE(model.num_modes() >= 3);
+    exports::ModelExportOptions many = o;
+    many.out = dir / "many.glb";
+    many.face.modes = 3;
+    const exports::ModelExportReport w = exports::export_model(model, many);
+    REQUIRE(w.warnings.size() == 1);
+    CHECK_THAT(w.warnings[0], Contains("12 morphed attributes"));
+  }
 
   exports::ModelExportOptions mo = o;
   mo.kind = exports::ExportKind::Meshes;
