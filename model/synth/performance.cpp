@@ -259,8 +259,14 @@ std::vector<FrameState> make_real(int frames, std::uint64_t seed, double fps) {
   float t = U(0.15, 0.3);
   jaw.add(t, 0.f);
   press.add(t, 0.f);
+  // A wide opening is also due once speech has gone on for 3 s without one:
+  // long sequences keep their fast moments (inter-frame skin motion at 1024
+  // px, 99th percentile: 14.0-14.8 px on some 300-335 frame seeds without
+  // it, at least 15 px in a real capture).
+  float last_wide = 0.f;
   for (int event = 0; t < duration + 0.5f; ++event) {
-    const bool wide = event == 1 || (event > 1 && rng.uniform() < 0.3);
+    const bool chance = event > 1 && rng.uniform() < 0.3;  // drawn whenever event > 1
+    const bool wide = event == 1 || chance || (event > 1 && t - last_wide > 3.f);
     if (wide) {
       const float open = U(0.18, 0.32), hold = U(0.15, 0.6), close = U(0.22, 0.4);
       const float amp = U(2.35, 2.7);
@@ -268,6 +274,7 @@ std::vector<FrameState> make_real(int frames, std::uint64_t seed, double fps) {
       jaw.add(t + open + hold, amp * U(0.9, 1.0));
       t += open + hold + close;
       jaw.add(t, U(0.0, 0.15));
+      last_wide = t;
     } else {
       const float rate = U(3.5, 5.5), phrase = U(0.8, 2.0);
       const float end = t + phrase;

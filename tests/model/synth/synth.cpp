@@ -357,3 +357,26 @@ TEST_CASE("synth: refuses to write over a scan folder it did not write", "[synth
   CHECK_THROWS_AS(hf::synth::generate(d.path(), o), hf::Error);
   CHECK(hf::read_file(d / "frame_0000.obj") == "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
 }
+
+TEST_CASE(
+    "realistic performance: a long sequence keeps a real capture's fast moments (skin motion per "
+    "frame at 1024 px: median about 1.5 px, 99th percentile at least 15 px)",
+    "[synth][performance]") {
+  // 335 frames, as the real capture; seeds whose 99th percentile was 14.0
+  // and 14.7 px before a wide opening was made due after 3 s of speech.
+  for (std::uint64_t seed : {9101u, 9105u}) {
+    hf::test::TempDir dir("synth_long");
+    hf::synth::Options o;
+    o.frames = 335;
+    o.texture_size = 128;  // the statistics are scaled to 1024 px
+    o.vertices = 3000;
+    o.seed = seed;
+    o.performance = hf::synth::PerformanceKind::Real;
+    const hf::synth::PerformanceStats st = hf::synth::generate(dir.path(), o).stats;
+    INFO("seed " << seed << ": median " << st.step_median_px1024 << " px, p99 "
+                 << st.step_p99_px1024 << " px");
+    CHECK(st.step_median_px1024 > 1.2f);
+    CHECK(st.step_median_px1024 < 2.5f);
+    CHECK(st.step_p99_px1024 >= 15.0f);
+  }
+}
