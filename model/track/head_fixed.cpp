@@ -130,4 +130,14 @@ Eigen::Vector2f HeadFixedFrames::to_texture(int frame, const Eigen::Vector2f& q)
   return cylinder_.pixel(p, seq_.size().width, seq_.size().height) - Eigen::Vector2f(0.5f, 0.5f);
 }
 
+Eigen::Vector2f HeadFixedFrames::to_head_fixed(int frame, const Eigen::Vector2f& p) const {
+  Eigen::Vector2f q = p;
+  for (int it = 0; it < 12 && frame > 0; ++it) {
+    const Eigen::Vector2f d = p - to_texture(frame, q);
+    q += d;
+    if (d.norm() < 0.01f) break;
+  }
+  return q;
+}
+
 }  // namespace hf::track

@@ -41,6 +41,9 @@ class HeadFixedFrames {
   // (both in the trackers' convention: pixel centres at integers). q itself
   // in frame 0, and where frame 0's scan has no surface near q.
   Eigen::Vector2f to_texture(int frame, const Eigen::Vector2f& q) const;
+  // Its inverse: the head-fixed pixel that shows pixel p of frame `frame`'s
+  // texture (fixed-point iteration on to_texture, to 0.01 px).
+  Eigen::Vector2f to_head_fixed(int frame, const Eigen::Vector2f& p) const;
 
  private:
   bool surface_at(const Eigen::Vector2f& q, Eigen::Vector3f* p) const;

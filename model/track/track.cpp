@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -583,8 +584,27 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     if (!guides.empty())
       for (const Eigen::Vector2f& p : hand_start) hand_prior.push_back(neighbour_motion(guides, p));
   }
-  std::vector<Track> hand =
-      track_hand_landmarks(seq, hand_start, o.hand, hand_prior.empty() ? nullptr : &hand_prior);
+  // In the frames' own textures (TrackOptions::hand_in_texture), then
+  // carried into the head-fixed frames with everything else, to be mapped
+  // back with it at the end.
+  const bool in_texture = in.head_fixed && o.hand_in_texture;
+  if (in_texture)
+    for (auto& pr : hand_prior)
+      for (int f = 1; f < static_cast<int>(pr.size()); ++f)
+        pr[f] = in.head_fixed->to_texture(f, pr[f]);
+  std::vector<Track> hand = track_hand_landmarks(in_texture ? original : seq, hand_start, o.hand,
+                                                 hand_prior.empty() ? nullptr : &hand_prior);
+  // Their positions in the textures are the result; inside, where the
+  // other tracks are head-fixed, they are carried there (the inverse map is
+  // not exact where the head-fixed map tears: at an eye's or the capture's
+  // edge).
+  std::map<std::string, std::vector<Eigen::Vector2f>> hand_px;
+  if (in_texture)
+    for (size_t i = 0; i < hand.size(); ++i) {
+      hand_px[in.hand[i].name] = hand[i].px;
+      for (int f = 1; f < static_cast<int>(hand[i].px.size()); ++f)
+        hand[i].px[f] = in.head_fixed->to_head_fixed(f, hand[i].px[f]);
+    }
   for (size_t i = 0; i < hand.size(); ++i) {
     hand[i].name = in.hand[i].name;
     rep.weak_hand_frames += static_cast<int>(hand[i].weak_frames.size());
@@ -663,8 +683,11 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
     progress.step("mapping tracks back to the textures", 0.97);
     for (Tracks* t : {&res.tracks, &res.candidates})
       for (Track& tr : t->tracks)
-        for (int f = 1; f < static_cast<int>(tr.px.size()); ++f)
-          tr.px[f] = in.head_fixed->to_texture(f, tr.px[f]);
+        if (auto h = hand_px.find(tr.name); tr.kind == LandmarkKind::Hand && h != hand_px.end())
+          tr.px = h->second;
+        else
+          for (int f = 1; f < static_cast<int>(tr.px.size()); ++f)
+            tr.px[f] = in.head_fixed->to_texture(f, tr.px[f]);
   }
   // A point carried past the texture's edge (the chin, when the head moves
   // down past the cylinder's range) stays on the edge, its frames weak.

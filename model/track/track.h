@@ -75,6 +75,15 @@ struct TrackOptions {
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;
+  // With head-fixed frames: the hand landmarks are tracked in the frames'
+  // own textures (their prior, the automatic tracks, mapped there), not in
+  // the head-fixed ones. The head-fixed map is frame 0's surface moved
+  // rigidly: where the face is not rigid (the jaw, the chin at the capture's
+  // edge) or frame 0's surface is not the face (an eye's filled hole) it
+  // tears and smears a patch that the hand tracker, following one landmark
+  // with nothing to reject it, cannot survive (seed 402 at 1024²: chin 67 px,
+  // an eye corner 4 px off from frame 1 on; in the textures 0.6 and 0.7 px).
+  bool hand_in_texture = true;
 };
 
 class HeadFixedFrames;
@@ -86,7 +95,8 @@ struct TrackInput {
   std::vector<Landmark> hand;                       // hand-placed on frame 0 (landmarks.json)
   std::optional<std::vector<Landmark>> candidates;  // given candidates instead of seeding
   // The same frames with the head's rigid motion removed (head_fixed.h):
-  // when given, every tracker runs there and the tracks are mapped back to
+  // when given, the automatic trackers run there (the hand tracker too
+  // unless TrackOptions::hand_in_texture) and the tracks are mapped back to
   // the frames' own textures. Its frame count and size are the sequence's.
   std::shared_ptr<const HeadFixedFrames> head_fixed;
 };

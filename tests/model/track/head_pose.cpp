@@ -67,4 +67,44 @@ TEST_CASE(
   INFO("median " << err[err.size() / 2] << " px, worst " << err.back() << " px");
   CHECK(err[err.size() / 2] < 0.6f);
   CHECK(err.back() < 2.0f);
+  // The inverse map: a texture pixel back to the head-fixed pixel that shows
+  // it (at the same points).
+  float inverse = 0;
+  for (size_t i = 0; i < gt.names.size(); ++i) {
+    if (gt.names[i] != "nose_bridge" && gt.names[i] != "brow_left_outer" &&
+        gt.names[i] != "nose_tip")
+      continue;
+    const Eigen::Vector2f q = *gt.uv_px[0][i];
+    for (int f = 1; f < 24; ++f)
+      inverse = std::max(inverse, (hf.to_head_fixed(f, hf.to_texture(f, q)) - q).norm());
+  }
+  CHECK(inverse < 0.05f);
+
+  // The tracking stage on these frames: the hand landmarks tracked in the
+  // textures (the default) or head-fixed end up in the textures either way,
+  // on their true pixels (measured: median 0.76 / 0.73 px, p95 2.0 / 1.6 px;
+  // the head moves many pixels here: a track left in the other frame, or
+  // mapped twice, would be that far off).
+  REQUIRE(!in.input.hand.empty());
+  track::TrackOptions o;
+  o.target_count = 40;
+  for (bool in_texture : {true, false}) {
+    o.hand_in_texture = in_texture;
+    const track::TrackResult r = track::track_sequence(in.sequence, in.input, o);
+    std::vector<float> e;
+    for (const track::Track& t : r.tracks.tracks) {
+      if (t.kind != track::LandmarkKind::Hand) continue;
+      const auto it = std::find(gt.names.begin(), gt.names.end(), t.name);
+      REQUIRE(it != gt.names.end());
+      const size_t i = static_cast<size_t>(it - gt.names.begin());
+      for (int f = 1; f < 24; ++f)
+        if (gt.uv_px[f][i]) e.push_back((t.px[f] - *gt.uv_px[f][i]).norm());
+    }
+    REQUIRE(e.size() > 100);
+    std::sort(e.begin(), e.end());
+    INFO((in_texture ? "in the textures" : "head-fixed")
+         << ": hand landmarks median " << e[e.size() / 2] << " px, p95 " << e[e.size() * 95 / 100]);
+    CHECK(e[e.size() / 2] < 1.0f);
+    CHECK(e[e.size() * 95 / 100] < 2.5f);
+  }
 }
