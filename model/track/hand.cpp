@@ -134,11 +134,10 @@ Patch make_patch(const std::vector<float>& v, const Grid& g, const std::vector<f
   return {normalise(v, g.w), normalise(v, wf)};
 }
 
-// Texels at or below this grey level hold no surface (a scan's texture is
-// near-black outside the captured region): they take no part in a patch's
-// score, so a chin point near the bottom edge of the capture follows the
-// skin instead of the edge.
-constexpr float kNoData = 12.0f;
+// Texels at or below kNoDataGrey (hand.h) take no part in a patch's score,
+// so a chin point near the bottom edge of the capture follows the skin
+// instead of the edge.
+constexpr float kNoData = kNoDataGrey;
 
 bool has_no_data(const std::vector<float>& v) {
   return std::any_of(v.begin(), v.end(), [](float x) { return x <= kNoData; });

@@ -14,6 +14,10 @@
 
 namespace hf::track {
 
+// Texels at or below this grey level hold no surface: a scan's texture is
+// near-black outside the captured region.
+inline constexpr float kNoDataGrey = 12.0f;
+
 enum class HandWarp {
   Translation,  // centre only (2 parameters)
   Similarity,   // centre, log-scale, rotation (4)

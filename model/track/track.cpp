@@ -329,6 +329,35 @@ std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks,
   return out;
 }
 
+void hold_on_capture(Track& t, const Sequence& seq) {
+  const int kReach = 48;  // px searched for the capture
+  for (int f = 1; f < static_cast<int>(t.px.size()) && f < seq.num_frames(); ++f) {
+    const cv::Mat& img = seq.level(f, 0);
+    const Eigen::Vector2f p = t.px[f];
+    const int x0 = cvRound(p.x()), y0 = cvRound(p.y());
+    auto on = [&](int x, int y) {
+      return x >= 0 && y >= 0 && x < img.cols && y < img.rows &&
+             img.at<uint8_t>(y, x) > kNoDataGrey;
+    };
+    if (on(x0, y0)) continue;
+    // The nearest texel of the capture (ties by scan order: deterministic),
+    // then 2 px further in along the way there.
+    float best = std::numeric_limits<float>::infinity();
+    Eigen::Vector2f q = p;
+    for (int y = y0 - kReach; y <= y0 + kReach; ++y)
+      for (int x = x0 - kReach; x <= x0 + kReach; ++x) {
+        if (!on(x, y)) continue;
+        const float d = (Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y)) - p).norm();
+        if (d < best) best = d, q = Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y));
+      }
+    if (!std::isfinite(best)) continue;  // nothing captured near: left where it is
+    if (best > 0) q += 2.0f * (q - p) / best;
+    t.px[f] = q;
+    if (!std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), f))
+      t.weak_frames.insert(std::upper_bound(t.weak_frames.begin(), t.weak_frames.end(), f), f);
+  }
+}
+
 std::vector<Track> track_hand_landmarks(const Sequence& seq,
                                         const std::vector<Eigen::Vector2f>& start,
                                         const HandOptions& o,
@@ -703,6 +732,10 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
           tr.weak_frames.insert(std::upper_bound(tr.weak_frames.begin(), tr.weak_frames.end(), f),
                                 f);
       }
+  // A landmark carried off the capture in a frame (filled from its
+  // neighbours or by the dense motion while the jaw drops past the
+  // capture's lower edge) goes back onto it.
+  for (Track& tr : res.tracks.tracks) hold_on_capture(tr, original);
   rep.final_count = static_cast<int>(res.tracks.tracks.size());
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.step("tracking done", 1.0);

@@ -152,6 +152,15 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
 void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps,
                const Sequence* seq = nullptr);
 
+// A landmark carried off the capture in a frame (onto a texel at or below
+// kNoDataGrey of that frame's texture: an automatic track filled through a
+// gap while the jaw drops past the capture's lower edge) is put back on the
+// nearest captured texel within 48 px, 2 px in, and the frame listed weak:
+// lifted to 3D there, not extrapolated past the scan's edge (a flap under
+// the chin). Frames 1 on; track_sequence applies it to the final set, in
+// the textures. Exposed for tests.
+void hold_on_capture(Track& t, const Sequence& seq);
+
 // Tracks hand landmarks forward and back (Nelder-Mead); kind Hand, always kept.
 // prior (optional): per landmark, a guess in every frame (track_hand_pass).
 std::vector<Track> track_hand_landmarks(

@@ -277,3 +277,20 @@ TEST_CASE(
   for (size_t i = 0; i < open.size(); ++i)
     CHECK(open[i].error == Approx((open[i].px[n - 1] - open[i].px[7]).norm()).margin(0.5));
 }
+
+TEST_CASE("hold on capture: a landmark carried off the capture goes back onto it, weak there",
+          "[track]") {
+  // Captured texture above row 100, nothing (black) below.
+  cv::Mat frame = testing::random_texture(160, 3);
+  frame.rowRange(100, 160).setTo(0);
+  cv::max(frame.rowRange(0, 100), 40, frame.rowRange(0, 100));
+  const Sequence seq({frame, frame, frame}, 2);
+  Track t;
+  t.px = {{80, 90}, {80, 90}, {70, 120}};  // frame 2: 20 px below the capture
+  t.weak_frames = {1};
+  hold_on_capture(t, seq);
+  CHECK(t.px[1] == Eigen::Vector2f(80, 90));  // on the capture: as it was
+  CHECK(t.px[2].x() == Approx(70.0f));
+  CHECK(t.px[2].y() == Approx(99.0f - 2.0f));  // the nearest captured row, 2 px in
+  CHECK(t.weak_frames == std::vector<int>{1, 2});
+}
