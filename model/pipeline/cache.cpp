@@ -111,7 +111,10 @@ void add_params(Hasher& h, const track::TrackerParams& p) {
 
 std::uint64_t track_options_key(const track::TrackOptions& o) {
   Hasher h;
-  h.add(std::string_view("track options 1"));
+  // 2: the tracker changed its results (gap fill by the dense motion, hand
+  // landmarks in the textures, landmarks held on the capture): tracks cached
+  // by an older build are not reused.
+  h.add(std::string_view("track options 2"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)
@@ -124,7 +127,7 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   h.add(-1);
   for (auto p : o.search.policies) h.add(p);
   h.add(o.measure).add(o.max_error).add(o.thinning).add(o.target_count).add(o.weak_auto_score);
-  h.add(o.coverage_px).add(o.max_gap_fraction).add(o.border_px);
+  h.add(o.coverage_px).add(o.max_gap_fraction).add(o.border_px).add(o.hand_in_texture);
   const track::HandOptions& d = o.hand;
   h.add(d.patch_radius)
       .add(d.warp)
@@ -133,6 +136,8 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
       .add(d.weak_disagreement);
   h.add(d.smoothness).add(d.fine_sigma).add(d.fine_weight).add(d.fine_grey_sigma);
   add_params(h, d.coarse);
+  add_params(h, d.relock);
+  h.add(d.relock_margin).add(d.seam).add(d.seam_contrast).add(d.seam_length).add(d.seam_offset);
   h.add(d.simplex.max_evaluations).add(d.simplex.f_tolerance).add(d.simplex.x_tolerance);
   h.add(d.simplex.reflection).add(d.simplex.expansion).add(d.simplex.contraction);
   return h.value();

@@ -301,6 +301,9 @@ TEST_CASE("pipeline: a second build without a tracks file reuses the tracking",
   o.track.max_error = 0.9f;
   pipeline::BuildSummary c = pipeline::build_model(s.scan, model, o);
   CHECK(c.tracked);
+  // Where the hand landmarks are tracked is a track option too.
+  o.track.hand_in_texture = !o.track.hand_in_texture;
+  CHECK(pipeline::build_model(s.scan, model, o).tracked);
 }
 
 TEST_CASE(
