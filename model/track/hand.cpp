@@ -137,10 +137,8 @@ Patch make_patch(const std::vector<float>& v, const Grid& g, const std::vector<f
 // Texels at or below kNoDataGrey (hand.h) take no part in a patch's score,
 // so a chin point near the bottom edge of the capture follows the skin
 // instead of the edge.
-constexpr float kNoData = kNoDataGrey;
-
 bool has_no_data(const std::vector<float>& v) {
-  return std::any_of(v.begin(), v.end(), [](float x) { return x <= kNoData; });
+  return std::any_of(v.begin(), v.end(), [](float x) { return x <= kNoDataGrey; });
 }
 
 HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
@@ -198,7 +196,7 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
     }
     std::vector<float> w = g.w, w_fine = wfine;
     for (size_t i = 0; i < w.size(); ++i)
-      if (anchor_px[i] <= kNoData || prev_px[i] <= kNoData || s_px[i] <= kNoData)
+      if (anchor_px[i] <= kNoDataGrey || prev_px[i] <= kNoDataGrey || s_px[i] <= kNoDataGrey)
         w[i] = w_fine[i] = 0.0f;
     auto sim = [&](const std::vector<float>& a, const std::vector<float>& b) {
       float r = (1.0f - wf) * ncc(normalise(a, w), normalise(b, w), w);

@@ -245,17 +245,16 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
         blind = blind || g.empty();
         return q;
       };
+      // Frame f's weight of the good frame after the run (0 without one).
+      auto after = [&](int f) {
+        return r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
+      };
       const Eigen::Vector2f rl = t.px[l] - seen(l);
       const Eigen::Vector2f rr = r >= 0 ? Eigen::Vector2f(t.px[r] - seen(r)) : rl;
-      for (int f = a; f <= b; ++f) {
-        const float s = r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
-        filled[i][f] = seen(f) + (1 - s) * rl + s * rr;
-      }
+      for (int f = a; f <= b; ++f) filled[i][f] = seen(f) + (1 - after(f)) * rl + after(f) * rr;
       if (blind)
-        for (int f = a; f <= b; ++f) {
-          const float s = r >= 0 ? static_cast<float>(f - l) / static_cast<float>(r - l) : 0.0f;
-          filled[i][f] = (1 - s) * t.px[l] + s * (r >= 0 ? t.px[r] : t.px[l]);
-        }
+        for (int f = a; f <= b; ++f)
+          filled[i][f] = (1 - after(f)) * t.px[l] + after(f) * (r >= 0 ? t.px[r] : t.px[l]);
       if (flow) {
         // The dense motion carries the point through the run too, forward
         // from the good frame before it and backward from the good frame
@@ -280,10 +279,8 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
           for (int k = 0; k <= b - a; ++k) d_flow = std::max(d_flow, (fw[k] - bw[k]).norm());
           const float d_nb = blind ? std::numeric_limits<float>::infinity() : (rr - rl).norm();
           if (d_flow < d_nb)
-            for (int f = a; f <= b; ++f) {
-              const float s = static_cast<float>(f - l) / static_cast<float>(r - l);
-              filled[i][f] = (1 - s) * fw[f - a] + s * bw[f - a];
-            }
+            for (int f = a; f <= b; ++f)
+              filled[i][f] = (1 - after(f)) * fw[f - a] + after(f) * bw[f - a];
           unsure[i] = std::max(unsure[i], std::min(d_flow, d_nb));
         } else {
           for (int f = a; f <= b; ++f) {
@@ -353,8 +350,7 @@ void hold_on_capture(Track& t, const Sequence& seq) {
     if (!std::isfinite(best)) continue;  // nothing captured near: left where it is
     if (best > 0) q += 2.0f * (q - p) / best;
     t.px[f] = q;
-    if (!std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), f))
-      t.weak_frames.insert(std::upper_bound(t.weak_frames.begin(), t.weak_frames.end(), f), f);
+    t.mark_weak(f);
   }
 }
 
@@ -728,9 +724,7 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
                                 std::clamp(p.y(), 0.0f, static_cast<float>(size.height - 1)));
         if (c == p) continue;
         p = c;
-        if (!std::binary_search(tr.weak_frames.begin(), tr.weak_frames.end(), f))
-          tr.weak_frames.insert(std::upper_bound(tr.weak_frames.begin(), tr.weak_frames.end(), f),
-                                f);
+        tr.mark_weak(f);
       }
   // A landmark carried off the capture in a frame (filled from its
   // neighbours or by the dense motion while the jaw drops past the

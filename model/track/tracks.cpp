@@ -17,6 +17,11 @@ bool Track::locked(int frame) const {
   return std::binary_search(locks.begin(), locks.end(), frame);
 }
 
+void Track::mark_weak(int frame) {
+  const auto at = std::lower_bound(weak_frames.begin(), weak_frames.end(), frame);
+  if (at == weak_frames.end() || *at != frame) weak_frames.insert(at, frame);
+}
+
 int Tracks::find(std::string_view name) const {
   for (size_t i = 0; i < tracks.size(); ++i)
     if (tracks[i].name == name) return static_cast<int>(i);

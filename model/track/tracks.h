@@ -86,6 +86,8 @@ struct Track {
   float error = 0.0f;  // px, max(fb_error, warp_error): the tracking error that rejects
 
   bool locked(int frame) const;
+  // Lists `frame` among the weak frames (kept sorted; no duplicate).
+  void mark_weak(int frame);
   // A border landmark (TrackOptions::border_px; named "border_NNN"): never
   // matched, it moves with its neighbours and is weak in every frame but 0.
   bool border() const { return kind == LandmarkKind::Auto && name.rfind("border_", 0) == 0; }
