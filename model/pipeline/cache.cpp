@@ -111,10 +111,11 @@ void add_params(Hasher& h, const track::TrackerParams& p) {
 
 std::uint64_t track_options_key(const track::TrackOptions& o) {
   Hasher h;
-  // 2: the tracker changed its results (gap fill by the dense motion, hand
-  // landmarks in the textures, landmarks held on the capture): tracks cached
-  // by an older build are not reused.
-  h.add(std::string_view("track options 2"));
+  // The version of the tracker's results (2: gap fill by the dense motion,
+  // hand landmarks in the textures, landmarks held on the capture; 3: the
+  // finest level tried first, the affine warp started from the previous
+  // frame's, vector sums): tracks cached by an older build are not reused.
+  h.add(std::string_view("track options 3"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/bilinear.h"
@@ -215,6 +216,16 @@ Eigen::Vector2f clamp_to(const cv::Mat& image, Eigen::Vector2f p) {
   return p;
 }
 
+// Four floats in one vector register (GCC and Clang vector extensions: SSE on
+// x86-64, NEON on ARM), for the sums of the sub-pixel refinements.
+typedef float F4 __attribute__((vector_size(16)));
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline float hsum4(F4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
   std::vector<double> sat;
@@ -236,24 +247,42 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
     // Float sums over at most a few thousand pixels of 0..255 values are exact
     // enough for a 2-parameter step; T is zero-mean with unit norm, so its own
     // sums (sum T^2 = 1, sum T = 0) need no accumulating.
-    float a00 = 0, a01 = 0, a02 = 0, a03 = 0, a11 = 0, a12 = 0, a13 = 0;
-    float r0 = 0, r1 = 0, r2 = 0, r3 = 0, spp = 0;
+    // Sums in four lanes (pixel x of a row's whole groups of four goes to lane
+    // x % 4, the rest to lane 0), added up at the end: vector registers.
+    enum { A00, A01, A02, A03, A11, A12, A13, R0, R1, R2, R3, SPP, kSums };
+    F4 lane[kSums] = {};
     for (int y = 0; y < t; ++y) {
       const float* wm = sc.win.data() + static_cast<size_t>(y) * w;
       const float* w0 = wm + w;
       const float* wp = w0 + w;
       const float* tr = T.z.data() + static_cast<size_t>(y) * t;
-      for (int x = 0; x < t; ++x) {
+      int x = 0;
+      for (; x + 4 <= t; x += 4) {
+        const F4 p = load4(w0 + x + 1);
+        const F4 gx = 0.5f * (load4(w0 + x + 2) - load4(w0 + x));
+        const F4 gy = 0.5f * (load4(wp + x + 1) - load4(wm + x + 1));
+        const F4 tv = load4(tr + x);
+        lane[A00] += gx * gx, lane[A01] += gx * gy, lane[A02] -= gx * tv, lane[A03] -= gx;
+        lane[A11] += gy * gy, lane[A12] -= gy * tv, lane[A13] -= gy;
+        lane[R0] -= gx * p, lane[R1] -= gy * p, lane[R2] += tv * p, lane[R3] += p;
+        lane[SPP] += p * p;
+      }
+      for (; x < t; ++x) {
         const float p = w0[x + 1];
         const float gx = 0.5f * (w0[x + 2] - w0[x]);
         const float gy = 0.5f * (wp[x + 1] - wm[x + 1]);
         const float tv = tr[x];
-        a00 += gx * gx, a01 += gx * gy, a02 -= gx * tv, a03 -= gx;
-        a11 += gy * gy, a12 -= gy * tv, a13 -= gy;
-        r0 -= gx * p, r1 -= gy * p, r2 += tv * p, r3 += p;
-        spp += p * p;
+        lane[A00][0] += gx * gx, lane[A01][0] += gx * gy, lane[A02][0] -= gx * tv;
+        lane[A03][0] -= gx, lane[A11][0] += gy * gy, lane[A12][0] -= gy * tv, lane[A13][0] -= gy;
+        lane[R0][0] -= gx * p, lane[R1][0] -= gy * p, lane[R2][0] += tv * p, lane[R3][0] += p;
+        lane[SPP][0] += p * p;
       }
     }
+    float sum[kSums];
+    for (int k = 0; k < kSums; ++k) sum[k] = hsum4(lane[k]);
+    const float a00 = sum[A00], a01 = sum[A01], a02 = sum[A02], a03 = sum[A03];
+    const float a11 = sum[A11], a12 = sum[A12], a13 = sum[A13];
+    const float r0 = sum[R0], r1 = sum[R1], r2 = sum[R2], r3 = sum[R3], spp = sum[SPP];
     Eigen::Matrix4d A;
     A << a00, a01, a02, a03, a01, a11, a12, a13, a02, a12, 1.0, 0.0, a03, a13, 0.0, n;
     Eigen::Vector4d rhs(r0, r1, r2, r3);
@@ -272,10 +301,12 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
 }
 
 // Integer NCC search over +-radius around round(centre) (searching again
-// around a peak that lands on the window's edge, a bounded number of times),
+// around a peak that lands on the window's edge, `attempts` times at most;
+// with on_border, a peak still on the edge is returned at once and flagged),
 // then, when `subpixel`, a parabola through the 3x3 scores and LK.
 Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen::Vector2f& centre,
-                               int radius, float* score, bool subpixel, Scratch& sc) {
+                               int radius, float* score, bool subpixel, Scratch& sc,
+                               int attempts = 3, bool* on_border = nullptr) {
   const int t = T.t;
   const int r = std::max(radius, 1);
   const int side = 2 * r + 1, ws = t + 2 * r;
@@ -285,16 +316,22 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
   sc.scores.resize(static_cast<size_t>(side) * side);
   int bx = r, by = r;
   float best = -2.0f;
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  bool border = false;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
     int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win.data());
     ncc_scores(T, sc.win.data(), r, sc.scores.data(), sc.sat, sc.row);
     best = -2.0f;
     for (int k = 0; k < side * side; ++k)
       if (sc.scores[k] > best) best = sc.scores[k], bx = k % side, by = k / side;
-    bool border = bx == 0 || by == 0 || bx == 2 * r || by == 2 * r;
+    border = bx == 0 || by == 0 || bx == 2 * r || by == 2 * r;
     cx = std::clamp(cx + bx - r, 0, image.cols - 1);
     cy = std::clamp(cy + by - r, 0, image.rows - 1);
     if (!border) break;
+  }
+  if (on_border) *on_border = border;
+  if (border && on_border) {  // the caller searches wider
+    if (score) *score = best;
+    return Eigen::Vector2f(static_cast<float>(cx), static_cast<float>(cy));
   }
   pos = Eigen::Vector2f(static_cast<float>(cx), static_cast<float>(cy));
   float s = best;
@@ -303,7 +340,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
       int x = std::clamp(bx + dx, 0, side - 1), y = std::clamp(by + dy, 0, side - 1);
       return sc.scores[y * side + x];
     };
-    Eigen::Vector2f integer_peak = pos;
+    const Eigen::Vector2f integer_peak = pos;
     pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(at(-1, 0), at(0, 0), at(1, 0)),
                                                 parabola_peak(at(0, -1), at(0, 0), at(0, 1))));
     float s_lk = -1.0f;
@@ -330,6 +367,11 @@ Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
 }
 
 namespace {
+
+// A match of the finest level alone around the dense motion's prediction is
+// taken (match_predicted) when it scores at least this (tuned on six realistic
+// seeds: survival +2 to +7 points, the AUCs within 0.003, 1.5 times faster).
+constexpr float kQuickNcc = 0.95f;
 
 struct Templates {
   std::vector<Templ> level;  // one per pyramid level
@@ -359,6 +401,25 @@ Eigen::Vector2f match(const Sequence& seq, int frame, const Templates& t,
   return pos;
 }
 
+// match, first trying the finest level alone: the dense motion's prediction
+// is most often within a pixel, so a search +-2 around it is taken when its
+// peak lies inside that window and matches well; the full search otherwise.
+Eigen::Vector2f match_predicted(const Sequence& seq, int frame, const Templates& t,
+                                const Eigen::Vector2f& pred, const TrackerParams& p, float* score,
+                                Scratch& sc) {
+  if (p.levels > 1) {
+    bool border = true;
+    float s = -1.0f;
+    const Eigen::Vector2f q =
+        register_templ(seq.level(frame, 0), t.level[0], pred, 2, &s, true, sc, 1, &border);
+    if (!border && s >= kQuickNcc) {
+      if (score) *score = s;
+      return q;
+    }
+  }
+  return match(seq, frame, t, pred, p, score, sc);
+}
+
 PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
                     const TrackerParams& p) {
   const int dir = to >= from ? 1 : -1;
@@ -378,14 +439,14 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
     pos = seq.predict(f - dir, f, pos);
     switch (p.update) {
       case UpdatePolicy::Fixed:
-        pos = match(seq, f, anchor, pos, p, &s, sc);
+        pos = match_predicted(seq, f, anchor, pos, p, &s, sc);
         break;
       case UpdatePolicy::Previous:
-        pos = match(seq, f, current, pos, p, &s, sc);
+        pos = match_predicted(seq, f, current, pos, p, &s, sc);
         current = extract(seq, f, pos, p.template_size, p.levels, sc);
         break;
       case UpdatePolicy::Anchored: {
-        Eigen::Vector2f q = match(seq, f, current, pos, p, &s, sc);
+        Eigen::Vector2f q = match_predicted(seq, f, current, pos, p, &s, sc);
         float s0 = -1.0f;
         Eigen::Vector2f r = register_templ(seq.level(f, 0), anchor.level[0], q, 2, &s0, true, sc);
         // Correct the drift back to the anchor's template when both agree.
@@ -432,9 +493,11 @@ namespace {
 // once per track and reused in every frame of both passes.
 struct AffinePatch {
   int t = 0;
-  std::vector<float> tz;                       // t*t zero-mean pixels
-  float tt = 0;                                // sum tz^2
-  std::vector<Eigen::Matrix<float, 6, 1>> sd;  // per pixel, orthogonal to the patch and to 1
+  std::vector<float> tz;       // t*t zero-mean pixels
+  std::vector<float> tz_pad;   // the same, zero-padded to a multiple of 4
+  float tt = 0;                // sum tz^2
+  std::vector<float> sd_rows;  // 6 rows of t*t (zero-padded to a multiple of 4): the
+                               // steepest-descent images, orthogonal to the patch and to 1
   Eigen::Matrix<float, 6, 6> h_inv;
   bool ok = false;
 };
@@ -455,15 +518,17 @@ AffinePatch make_affine_patch(const cv::Mat& img, const Eigen::Vector2f& p, int 
   double tt = 0;
   for (float& v : P.tz) v = static_cast<float>(v - mean), tt += static_cast<double>(v) * v;
   P.tt = static_cast<float>(tt);
+  P.tz_pad.assign(static_cast<size_t>((n + 3) / 4 * 4), 0.0f);
+  std::copy(P.tz.begin(), P.tz.end(), P.tz_pad.begin());
   if (tt < 1e-6 * n) return P;
-  P.sd.resize(n);
+  std::vector<Eigen::Matrix<float, 6, 1>> sd(n);
   Eigen::Matrix<double, 6, 1> sd_sum = Eigen::Matrix<double, 6, 1>::Zero(), sd_t = sd_sum;
   for (int y = 0; y < t; ++y)
     for (int x = 0; x < t; ++x) {
       const float* r = sc.buf.data() + static_cast<size_t>(y + 1) * w + x + 1;
       const float gx = 0.5f * (r[1] - r[-1]), gy = 0.5f * (r[w] - r[-w]);
       const float u = (x - h) * inv_h, v = (y - h) * inv_h;
-      Eigen::Matrix<float, 6, 1>& s = P.sd[y * t + x];
+      Eigen::Matrix<float, 6, 1>& s = sd[y * t + x];
       s << gx, gy, gx * u, gx * v, gy * u, gy * v;
       sd_sum += s.cast<double>();
       sd_t += s.cast<double>() * P.tz[y * t + x];
@@ -472,39 +537,49 @@ AffinePatch make_affine_patch(const cv::Mat& img, const Eigen::Vector2f& p, int 
   const Eigen::Matrix<float, 6, 1> m1 = (sd_sum / n).cast<float>(), mt = (sd_t / tt).cast<float>();
   Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
   for (int k = 0; k < n; ++k) {
-    P.sd[k] -= m1 + mt * P.tz[k];
-    H += (P.sd[k] * P.sd[k].transpose()).cast<double>();
+    sd[k] -= m1 + mt * P.tz[k];
+    H += (sd[k] * sd[k].transpose()).cast<double>();
   }
   Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(H);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-6 * H.trace())) return P;
   P.h_inv = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity()).cast<float>();
+  const int n4 = (n + 3) / 4 * 4;
+  P.sd_rows.assign(static_cast<size_t>(6) * n4, 0.0f);
+  for (int j = 0; j < 6; ++j)
+    for (int k = 0; k < n; ++k) P.sd_rows[static_cast<size_t>(j) * n4 + k] = sd[k][j];
   P.ok = P.h_inv.allFinite();
   return P;
 }
 
-// Inverse-compositional Gauss-Newton of I(A x + c) = g T(x) + b from c = start,
-// A = identity; gain and bias are fitted in closed form each step.
+// Inverse-compositional Gauss-Newton of I(A x + c) = g T(x) + b from c = start
+// and the linear part *shape (identity when null; on success *shape is the
+// converged one: the next frame of a pass starts from it); gain and bias are
+// fitted in closed form each step.
 std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffinePatch& P,
                                              Eigen::Vector2f start, float max_shift, int iterations,
-                                             Scratch& sc, float* ncc_out = nullptr) {
+                                             Scratch& sc, float* ncc_out = nullptr,
+                                             Eigen::Matrix2f* shape = nullptr) {
   if (!P.ok || image.cols < 2 || image.rows < 2) return std::nullopt;
   const int t = P.t, h = t / 2, n = t * t;
   const float inv_h = 1.0f / static_cast<float>(std::max(h, 1));
-  Eigen::Matrix2f A = Eigen::Matrix2f::Identity();
+  Eigen::Matrix2f A = shape ? *shape : Eigen::Matrix2f::Identity();
   Eigen::Vector2f c = start;
-  sc.win.resize(static_cast<size_t>(n));
+  const int n4 = (n + 3) / 4 * 4;
+  sc.win.assign(static_cast<size_t>(n4), 0.0f);
+  sc.buf.assign(static_cast<size_t>(n4), 0.0f);
   for (int it = 0; it < iterations; ++it) {
-    double sp = 0, spt = 0, spp = 0;
     for (int y = -h, k = 0; y <= h; ++y) {
       const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
-      for (int x = -h; x <= h; ++x, ++k) {
-        const float v = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
-        sc.win[k] = v;
-        sp += v;
-        spp += static_cast<double>(v) * v;
-        spt += static_cast<double>(v) * P.tz[k];
-      }
+      for (int x = -h; x <= h; ++x, ++k)
+        sc.win[k] = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
     }
+    // Sums over the patch in four float lanes (the padding is zero).
+    F4 l_p = {}, l_pp = {}, l_pt = {};
+    for (int k = 0; k < n4; k += 4) {
+      const F4 v = load4(sc.win.data() + k);
+      l_p += v, l_pp += v * v, l_pt += v * load4(P.tz_pad.data() + k);
+    }
+    const double sp = hsum4(l_p), spp = hsum4(l_pp), spt = hsum4(l_pt);
     if (ncc_out) {
       // NCC of the warped patch with frame 0's (tz is zero-mean): how well it matches.
       const double var = spp - sp * sp / n;
@@ -513,8 +588,16 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
     const double gain = spt / P.tt, bias = sp / n;
     if (!(gain > 1e-3)) return std::nullopt;  // flat or inverted: no match here
     const float ig = static_cast<float>(1.0 / gain), b = static_cast<float>(bias);
-    Eigen::Matrix<float, 6, 1> g = Eigen::Matrix<float, 6, 1>::Zero();
-    for (int k = 0; k < n; ++k) g += P.sd[k] * ((sc.win[k] - b) * ig - P.tz[k]);
+    // The residual, then its projections on the six steepest-descent images.
+    float* e = sc.buf.data();
+    for (int k = 0; k < n; ++k) e[k] = (sc.win[k] - b) * ig - P.tz[k];
+    Eigen::Matrix<float, 6, 1> g;
+    for (int j = 0; j < 6; ++j) {
+      const float* sdj = P.sd_rows.data() + static_cast<size_t>(j) * n4;
+      F4 acc = {};
+      for (int k = 0; k < n4; k += 4) acc += load4(sdj + k) * load4(e + k);
+      g[j] = hsum4(acc);
+    }
     const Eigen::Matrix<float, 6, 1> dp = P.h_inv * g;
     if (!dp.allFinite()) return std::nullopt;
     // W <- W o W(dp)^-1, W(dp)(x) = (I + D) x + d.
@@ -535,6 +618,7 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
   }
   if (!(c.x() >= 0 && c.y() >= 0 && c.x() <= image.cols - 1 && c.y() <= image.rows - 1))
     return std::nullopt;
+  if (shape) *shape = A;
   return c;
 }
 
@@ -578,6 +662,9 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
       const AffinePatch AP = make_affine_patch(seq.level(0, 0), start[i], ts, sc);
       float moved = 0.0f;
       for (PassTrack* pass : {&rt.forward[i], &rt.backward[i]}) {
+        // Each frame's warp starts from the previous frame's (the patch deforms
+        // a little from frame to frame, so it converges in a step or two).
+        Eigen::Matrix2f shape = Eigen::Matrix2f::Identity();
         // The backward pass's frame 0 too: where it came back to is refined like the rest.
         for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
           Eigen::Vector2f& p = pass->px[f];
@@ -585,7 +672,7 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
           float& m = (fwd ? rt.forward_move : rt.backward_move)[i][f];
           float ncc0 = 0.0f, raw = kMaxShift;
           if (std::optional<Eigen::Vector2f> q =
-                  refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc, &ncc0)) {
+                  refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc, &ncc0, &shape)) {
             raw = (*q - p).norm();
             p = *q;
           }

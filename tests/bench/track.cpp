@@ -386,12 +386,15 @@ BENCHMARK(BM_TrackStage)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealT
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  // HEIGHTFACE_BENCH_TRACK_SPEED_ONLY=1 (profiling): no accuracy report; the
-  // speed benchmarks use template 11, radius 6, 2 levels, anchored (what the
-  // search picks on the realistic seeds).
-  if (std::getenv("HEIGHTFACE_BENCH_TRACK_SPEED_ONLY"))
-    fixture().chosen = {11, 6, 2, UpdatePolicy::Anchored};
-  else
+  // HEIGHTFACE_BENCH_TRACK_SPEED_ONLY=T,R,L (profiling): no accuracy report;
+  // the speed benchmarks use template T, radius R, L levels, anchored (21,6,2
+  // if not given: what the search picks on the realistic seeds).
+  if (const char* s = std::getenv("HEIGHTFACE_BENCH_TRACK_SPEED_ONLY")) {
+    TrackerParams p{21, 6, 2, UpdatePolicy::Anchored};
+    std::sscanf(s, "%d,%d,%d", &p.template_size, &p.search_radius, &p.levels);
+    fixture().chosen = p;
+    fixture().seq.predict(0, 1, {0, 0});  // computes the dense motion prior, as the report would
+  } else
     report_accuracy();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
