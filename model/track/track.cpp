@@ -601,11 +601,15 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   for (const Landmark& l : in.hand) hand_start.push_back(l.px);
   // The kept automatic tracks guide the hand landmarks (one more start in
   // every frame): where the skin around a mouth corner or the chin went.
+  // Those kept through gaps too, in their good frames (their gaps are weak
+  // frames, which neighbour_motion skips): in a wide opening nearly every
+  // track near the lips and the chin has a gap, and without them the guides
+  // were the upper face's, 25-70 px off at the lower lip (seed 202).
   std::vector<std::vector<Eigen::Vector2f>> hand_prior;
   {
     std::vector<Track> guides;
-    for (size_t i = 0; i < cands.size(); ++i)
-      if (cands[i].status == TrackStatus::Kept && gaps[i].empty()) guides.push_back(cands[i]);
+    for (const Track& t : cands)
+      if (t.status == TrackStatus::Kept) guides.push_back(t);
     if (!guides.empty())
       for (const Eigen::Vector2f& p : hand_start) hand_prior.push_back(neighbour_motion(guides, p));
   }

@@ -235,6 +235,27 @@ void report_accuracy() {
   auto warp = [](const Track& t) { return t.warp_error; };
   auto rt = [](const Track& t) { return t.round_trip_error; };
   testing::AutoScore ours = testing::score_auto(autos, fx.gt, fx.material_index, err);
+  // HEIGHTFACE_BENCH_TRACK_AUTO_CSV: every automatic track (status, errors,
+  // weak frames, true worst frame) for a look at what the AUC misranks.
+  if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_AUTO_CSV")) {
+    if (FILE* csv = std::fopen(path, "w")) {
+      std::fprintf(csv, "k,kept,error,fb,warp,weak,true_max,true_max_frame\n");
+      for (size_t k = 0; k < autos.size(); ++k) {
+        const Track& t = autos[k];
+        const testing::TrackTruth tt = testing::truth_of(t, fx.gt, fx.material_index[k]);
+        size_t wf = 0;  // the frame of the worst true error
+        float worst_f = -1.0f;
+        for (size_t f = 0; f < t.px.size() && f < fx.gt.uv_px.size(); ++f)
+          if (const auto& g = fx.gt.uv_px[f][fx.material_index[k]];
+              g && (t.px[f] - *g).norm() > worst_f)
+            worst_f = (t.px[f] - *g).norm(), wf = f;
+        std::fprintf(csv, "%zu,%d,%.3f,%.3f,%.3f,%zu,%.3f,%zu\n", k,
+                     t.status == TrackStatus::Kept ? 1 : 0, t.error, t.fb_error, t.warp_error,
+                     t.weak_frames.size(), tt.max_err(), wf);
+      }
+      std::fclose(csv);
+    }
+  }
   print_auto("ours", ours);
   std::printf(
       "      ROC AUC of the forward-backward error alone: %.3f, of the warp error alone: %.3f, "
@@ -279,9 +300,9 @@ void report_accuracy() {
   if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_CSV")) {
     if (FILE* csv = std::fopen(path, "w")) {
       std::fprintf(csv, "name,frame,x,y,true_x,true_y,weak,prior_x,prior_y\n");
-      std::vector<Track> guides;
+      std::vector<Track> guides;  // as track_sequence's prior: every kept track
       for (const Track& t : autos)
-        if (t.status == TrackStatus::Kept && t.weak_frames.empty()) guides.push_back(t);
+        if (t.status == TrackStatus::Kept) guides.push_back(t);
       for (size_t h = 0; h < fx.named.size(); ++h) {
         const Track& t = r.candidates.tracks[h];
         const std::vector<Eigen::Vector2f> prior = neighbour_motion(guides, t.px[0]);
