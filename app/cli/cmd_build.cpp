@@ -16,7 +16,7 @@ const char* kHelp =
     "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch "
     "DIR]\n"
     "                            [--cache DIR | --no-cache] [--steiner N]\n"
-    "                            [--ray-smoothing N] [--border PX]\n\n"
+    "                            [--ray-smoothing N] [--ray-base pn|linear] [--border PX]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
@@ -48,6 +48,9 @@ const char* kHelp =
     "                      averaged with their neighbours, 0..16 (default 8; 0: the\n"
     "                      paper's vertex normals, whose rays cross and fold the mesh\n"
     "                      where the surface stands far off the coarse mesh)\n"
+    "  --ray-base B        where the rays start: pn (default), the coarse triangles'\n"
+    "                      PN patches, nearer the face, so fewer rays cross; linear,\n"
+    "                      the flat triangles (the paper's)\n"
     "  --border PX         landmarks along the scanned face's edge, PX in (default 3;\n"
     "                      0: none), moving with their tracked neighbours, so\n"
     "                      the coarse mesh reaches the edge (docs/tracking.md)\n"
@@ -57,7 +60,8 @@ const char* kHelp =
 int run(const std::vector<std::string>& argv, const Globals& g) {
   Args a(argv,
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights",
-          "--memory-limit", "--scratch", "--cache", "--steiner", "--ray-smoothing", "--border"},
+          "--memory-limit", "--scratch", "--cache", "--steiner", "--ray-smoothing", "--ray-base",
+          "--border"},
          {"--similarity", "--no-cache"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
@@ -103,6 +107,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000)
     throw UsageError("--steiner must be between 0 and 2000");
   o.topology.ray_smoothing = a.get_int("--ray-smoothing", o.topology.ray_smoothing);
+  if (a.has("--ray-base") &&
+      !geom::ray_base_from_string(a.get_or("--ray-base", ""), &o.topology.ray_base))
+    throw UsageError("--ray-base must be pn or linear");
   o.track.border_px = static_cast<float>(a.get_double("--border", o.track.border_px));
   if (!(o.track.border_px >= 0 && o.track.border_px <= 64))
     throw UsageError("--border must be between 0 and 64 px");

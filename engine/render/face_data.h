@@ -20,6 +20,9 @@ namespace hf::engine {
 //   mean_shape     #L coarse 3D shape, mm (model coordinates)
 //   ray_smoothing  the topology's smoothing of the ray directions
 //                  (geom::CoarseTopology::ray_smoothing, geom::ray_normal_stencil)
+//   pn_base        the rays start on the coarse triangles' PN patches
+//                  (geom::CoarseTopology::ray_base PnTriangles,
+//                  geom::pn_triangle_point), not on the flat triangles
 //   shape_modes    K x #L, mm per unit parameter
 //   mean_height    R x R CV_32FC1 mm (0 outside the face and at masked texels)
 //   height_modes   K x (R x R CV_32FC1), mm per unit parameter
@@ -49,6 +52,7 @@ struct FaceData {
   cv::Mat owner;
   std::vector<glm::vec3> mean_shape;
   int ray_smoothing = 0;
+  bool pn_base = false;
   std::vector<std::vector<glm::vec3>> shape_modes;
   cv::Mat mean_height;
   std::vector<cv::Mat> height_modes;

@@ -50,6 +50,7 @@ int auto_lod(float mean_coarse_edge_mm, float pixels_per_mm, float target_px) {
 
 FaceRenderer::FaceRenderer(const FaceData& d) {
   size_ = d.image_size;
+  pn_base_ = d.pn_base;
   modes_ = d.num_modes();
   landmarks_ = d.num_landmarks();
   triangles_ = static_cast<int>(d.triangles.size());
@@ -445,6 +446,7 @@ void FaceRenderer::bind_face_inputs(const Program& p) {
   p.set("u_tris", 3);
   p.set("u_synth", 4);
   p.set("u_size", static_cast<float>(size_));
+  p.set("u_pn_base", pn_base_ ? 1 : 0);
 }
 
 void FaceRenderer::draw(const glm::mat4& view_proj, const glm::mat4& model, const glm::mat4& view,

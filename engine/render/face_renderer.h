@@ -120,6 +120,7 @@ class FaceRenderer {
   void bind_substitute(const Program& prog);
 
   int size_ = 0, modes_ = 0, landmarks_ = 0, triangles_ = 0;
+  bool pn_base_ = false;  // FaceData::pn_base
   std::vector<float> params_;
   bool dirty_ = true;
   int modes_ready_ = 0;        // modes 0..modes_ready_-1 are uploaded

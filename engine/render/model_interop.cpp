@@ -16,6 +16,7 @@ FaceData face_data_topology(const pca::AppearanceModel& m) {
   const int R = m.image_size(), L = m.num_landmarks(), K = m.num_modes();
   d.image_size = R;
   d.ray_smoothing = m.topology.ray_smoothing;
+  d.pn_base = m.topology.ray_base == geom::RayBase::PnTriangles;
   const auto& T = m.topology.triangles;
   d.triangles = rows_ivec3(T);
   d.owner = geom::build_texel_map(m.topology).triangle;

@@ -295,6 +295,7 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   topo.mean_px = mean_px;
   topo.image_size = options.image_size;
   topo.ray_smoothing = options.ray_smoothing;
+  topo.ray_base = options.ray_base;
   int n = static_cast<int>(std::count(keep.begin(), keep.end(), 1));
   topo.triangles.resize(n, 3);
   topo.used = ValidMask::Constant(L, false);

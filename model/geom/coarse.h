@@ -34,6 +34,10 @@ Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
 // The smoothing of the ray directions a new topology gets (see
 // ray_normal_stencil in surface.h).
 inline constexpr int kDefaultRaySmoothing = 8;
+// Where a new topology's rays start (CoarseTopology::ray_base): on the PN
+// triangles, nearer the face, so neighbouring rays cross less before they
+// reach it (docs/geometry.md, "Ray directions").
+inline constexpr RayBase kDefaultRayBase = RayBase::PnTriangles;
 
 struct TopologyOptions {
   int image_size = 512;           // R of the mean-shape image
@@ -55,6 +59,7 @@ struct TopologyOptions {
   // CoarseTopology::ray_smoothing of the topology built (docs/geometry.md,
   // "Ray directions").
   int ray_smoothing = kDefaultRaySmoothing;
+  RayBase ray_base = kDefaultRayBase;
 };
 
 // Builds the topology from per-frame landmark pixels: Procrustes mean,

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "model/core/mesh.h"
@@ -42,6 +43,21 @@ using ValidMask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 //              heights are measured along) are averaged with their
 //              neighbours' (geom::ray_normal_stencil); 0, the paper's
 //              area-weighted vertex normals, for topologies written before
+//   ray_base   where the rays start (geom::base_and_normal): on the flat
+//              coarse triangles (Linear, the paper's; topologies written
+//              before) or on their PN-triangle patches (PnTriangles: the cubic
+//              patch of each triangle's corners and ray directions, continuous
+//              across edges), which stand nearer the face
+enum class RayBase { Linear, PnTriangles };
+// "linear" / "pn", as topology.json and the model's topology write them.
+inline const char* to_string(RayBase b) { return b == RayBase::Linear ? "linear" : "pn"; }
+// Parses those names; false for anything else.
+inline bool ray_base_from_string(const std::string& s, RayBase* out) {
+  if (s != "linear" && s != "pn") return false;
+  *out = s == "linear" ? RayBase::Linear : RayBase::PnTriangles;
+  return true;
+}
+
 struct CoarseTopology {
   MatX3i triangles;
   MatX2f mean_px;
@@ -51,6 +67,7 @@ struct CoarseTopology {
   Eigen::Vector2f img_offset = Eigen::Vector2f::Zero();
   ValidMask used;
   int ray_smoothing = 0;
+  RayBase ray_base = RayBase::Linear;
 
   int num_landmarks() const { return static_cast<int>(mean_px.rows()); }
   int num_triangles() const { return static_cast<int>(triangles.rows()); }

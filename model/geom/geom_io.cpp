@@ -79,6 +79,7 @@ void write_topology(const fs::path& path, const CoarseTopology& t) {
   for (Eigen::Index i = 0; i < t.used.size(); ++i) used.push_back(static_cast<bool>(t.used(i)));
   j["used"] = used;
   j["ray_smoothing"] = t.ray_smoothing;
+  j["ray_base"] = to_string(t.ray_base);
   write_file_atomic(path, j.dump(1));
 }
 
@@ -100,6 +101,10 @@ CoarseTopology read_topology(const fs::path& path) {
     for (size_t i = 0; i < used.size(); ++i)
       t.used(static_cast<Eigen::Index>(i)) = used[i].get<bool>();
     t.ray_smoothing = j.value("ray_smoothing", 0);  // 0: written before the rays were smoothed
+    // "linear": written before the rays started on the PN triangles.
+    const std::string base = j.value("ray_base", std::string("linear"));
+    if (!ray_base_from_string(base, &t.ray_base))
+      throw parse_error(path, 0, "\"ray_base\" \"" + base + "\" is neither \"linear\" nor \"pn\"");
   } catch (const json::exception& e) {
     throw parse_error(path, 0, std::string("malformed topology (") + e.what() + ")");
   }

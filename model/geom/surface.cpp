@@ -81,6 +81,7 @@ CoarseSurface make_coarse_surface(const CoarseTopology& topology, const MatX3f& 
   s.triangles = &topology.triangles;
   s.V = shape3d;
   s.N = ray_normals(topology, shape3d);
+  s.base = topology.ray_base;
   return s;
 }
 

@@ -224,6 +224,11 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     for (std::size_t l = 0; l < a.size(); ++l)
       m.landmark_names.push_back(rd.string(a[l], "landmark_names[" + std::to_string(l) + "]"));
   }
+  if (auto rb = topo.find("ray_base"); rb != topo.end()) {  // absent: linear (written before)
+    const std::string base = rd.string(*rb, "topology.ray_base");
+    if (!geom::ray_base_from_string(base, &m.topology.ray_base))
+      rd.fail("\"topology.ray_base\" \"" + base + "\" is neither \"linear\" nor \"pn\"");
+  }
   if (auto rs = topo.find("ray_smoothing");
       rs != topo.end()) {  // absent: written before the rays were smoothed
     m.topology.ray_smoothing = rd.integer(*rs, "topology.ray_smoothing");
@@ -594,7 +599,8 @@ void save_model(const fs::path& dir_in, const AppearanceModel& m,
     j["topology"] = {{"triangles", rows_json(m.topology.triangles)},
                      {"mean_px", rows_json(m.topology.mean_px)},
                      {"mean_img", rows_json(m.topology.mean_img)},
-                     {"ray_smoothing", m.topology.ray_smoothing}};
+                     {"ray_smoothing", m.topology.ray_smoothing},
+                     {"ray_base", geom::to_string(m.topology.ray_base)}};
     if (!m.landmark_names.empty()) {
       if (static_cast<int>(m.landmark_names.size()) != L)
         throw Error(dir.string() + ": the model has " + std::to_string(m.landmark_names.size()) +

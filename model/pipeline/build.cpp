@@ -339,7 +339,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, topt);
   if (auto cached = cache.load_topology(names);
       cached && cached->image_size == topo.image_size &&
-      cached->ray_smoothing == topo.ray_smoothing &&
+      cached->ray_smoothing == topo.ray_smoothing && cached->ray_base == topo.ray_base &&
       cached->num_landmarks() == topo.num_landmarks() &&
       (cached->mean_img - topo.mean_img).cwiseAbs().maxCoeff() <= o.topology_tolerance_px) {
     topo = std::move(*cached);

@@ -163,7 +163,7 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
 
 std::uint64_t topology_key(const geom::CoarseTopology& t) {
   Hasher h;
-  h.add(std::string_view("topology 2")).add(t.image_size).add(t.ray_smoothing);
+  h.add(std::string_view("topology 3")).add(t.image_size).add(t.ray_smoothing).add(t.ray_base);
   h.add_matrix(t.triangles).add_matrix(t.mean_px).add_matrix(t.mean_img);
   h.add_matrix(t.img_scale).add_matrix(t.img_offset);
   h.add(static_cast<std::int64_t>(t.used.size()));
@@ -249,6 +249,10 @@ std::optional<geom::CoarseTopology> BuildCache::load_topology(
   t.used.resize(L);
   for (int i = 0; i < L; ++i) t.used[i] = r.get<std::uint8_t>() != 0;
   t.ray_smoothing = r.get<std::int32_t>();
+  // A file written before the ray base was kept ends here: not read (rebuilt).
+  const std::int32_t base = r.get<std::int32_t>();
+  t.ray_base = base == 1 ? geom::RayBase::PnTriangles : geom::RayBase::Linear;
+  if (!r.ok || (base != 0 && base != 1)) return std::nullopt;
   if (!r.ok || r.at != bytes->size()) return std::nullopt;
   return t;
 }
@@ -277,6 +281,7 @@ void BuildCache::save_topology(const geom::CoarseTopology& t,
   for (int i = 0; i < L; ++i)
     w.put(static_cast<std::uint8_t>(i < t.used.size() ? t.used[i] : true));
   w.put(static_cast<std::int32_t>(t.ray_smoothing));
+  w.put(static_cast<std::int32_t>(t.ray_base == geom::RayBase::PnTriangles ? 1 : 0));
   std::error_code ec;
   fs::create_directories(dir_, ec);
   write_file_atomic(dir_ / "topology.bin", w.bytes);

@@ -204,27 +204,43 @@ TEST_CASE("face renderer: mode layers streamed in after the mean sum what is in"
 
 TEST_CASE("face renderer: displaced grid vertices equal base + h * normal on the CPU", "[render]") {
   hf::test::gl();
-  const FaceData d = hf::test::make_test_face(32, 4, 3);
-  FaceRenderer r(d);
-  const GridData g = hf::test::make_test_grid(d, 4);
-  r.set_grid(g);
-  CHECK(r.num_grid_triangles() == 18 * 16);
-  const std::vector<float> w{0.8f, -1.2f, 2.0f};
-  r.set_params(w);
-  const CpuSynth c = cpu_synth(d, w);
-  const auto v = r.capture_vertices();
-  REQUIRE(v.size() == g.triangle.size());
-  float worst = 0;
-  for (size_t i = 0; i < v.size(); ++i) {
-    const glm::ivec3 t = d.triangles[g.triangle[i]];
-    const glm::vec3 b = g.bary[i];
-    const glm::vec3 base = b.x * c.shape[t.x] + b.y * c.shape[t.y] + b.z * c.shape[t.z];
-    const glm::vec3 n =
-        glm::normalize(b.x * c.normals[t.x] + b.y * c.normals[t.y] + b.z * c.normals[t.z]);
-    const float h = bilinear(c.height, g.uv[i].x * d.image_size, g.uv[i].y * d.image_size);
-    worst = std::max(worst, glm::length(v[i] - (base + h * n)));
+  for (const bool pn : {false, true}) {
+    CAPTURE(pn);
+    FaceData d = hf::test::make_test_face(32, 4, 3);
+    d.pn_base = pn;
+    FaceRenderer r(d);
+    const GridData g = hf::test::make_test_grid(d, 4);
+    r.set_grid(g);
+    CHECK(r.num_grid_triangles() == 18 * 16);
+    const std::vector<float> w{0.8f, -1.2f, 2.0f};
+    r.set_params(w);
+    const CpuSynth c = cpu_synth(d, w);
+    const auto v = r.capture_vertices();
+    REQUIRE(v.size() == g.triangle.size());
+    auto eig = [](const glm::vec3& x) { return Eigen::Vector3f(x.x, x.y, x.z); };
+    float worst = 0, worst_off_flat = 0;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const glm::ivec3 t = d.triangles[g.triangle[i]];
+      const glm::vec3 b = g.bary[i];
+      const glm::vec3 flat = b.x * c.shape[t.x] + b.y * c.shape[t.y] + b.z * c.shape[t.z];
+      glm::vec3 base = flat;
+      if (pn) {  // the CPU's PN triangle (geom::base_and_normal's)
+        const Eigen::Vector3f P[3] = {eig(c.shape[t.x]), eig(c.shape[t.y]), eig(c.shape[t.z])};
+        const Eigen::Vector3f N[3] = {eig(c.normals[t.x]), eig(c.normals[t.y]),
+                                      eig(c.normals[t.z])};
+        const Eigen::Vector3f q = hf::geom::pn_triangle_point(P, N, eig(b));
+        base = glm::vec3(q.x(), q.y(), q.z());
+      }
+      worst_off_flat = std::max(worst_off_flat, glm::length(base - flat));
+      const glm::vec3 n =
+          glm::normalize(b.x * c.normals[t.x] + b.y * c.normals[t.y] + b.z * c.normals[t.z]);
+      const float h = bilinear(c.height, g.uv[i].x * d.image_size, g.uv[i].y * d.image_size);
+      worst = std::max(worst, glm::length(v[i] - (base + h * n)));
+    }
+    CHECK(worst < 1e-3f);  // mm, on a face of ~70 mm
+    // The PN patches of this sphere cap stand off its flat triangles.
+    if (pn) CHECK(worst_off_flat > 0.5f);
   }
-  CHECK(worst < 1e-3f);  // mm, on a face of ~70 mm
 }
 
 TEST_CASE("face renderer: masked texels get the per-texel affine substitute", "[render]") {

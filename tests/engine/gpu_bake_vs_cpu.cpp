@@ -61,6 +61,7 @@ TEST_CASE("gpu baking vs CPU: agree where normals are parallel, differ by the no
     // per-triangle rays (the smoothed ray directions differ more: 0.152 mm
     // rms, 0.67 mm max here).
     topo.ray_smoothing = 0;
+    topo.ray_base = geom::RayBase::Linear;  // and rays from the flat triangles
     const geom::TexelMap tm = geom::build_texel_map(topo);
     MatX3f shape(d.num_landmarks(), 3);
     for (int i = 0; i < d.num_landmarks(); ++i) {

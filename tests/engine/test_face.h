@@ -39,6 +39,7 @@ inline geom::CoarseTopology topology_of(const engine::FaceData& d) {
   }
   t.mean_px = t.mean_img;
   t.ray_smoothing = d.ray_smoothing;
+  t.ray_base = d.pn_base ? geom::RayBase::PnTriangles : geom::RayBase::Linear;
   return t;
 }
 
@@ -48,6 +49,7 @@ inline engine::FaceData make_test_face(int R = 32, int n = 4, int K = 3, unsigne
   engine::FaceData d;
   d.image_size = R;
   d.ray_smoothing = geom::kDefaultRaySmoothing;  // the GPU's stencil sums, as new models have
+  d.pn_base = geom::kDefaultRayBase == geom::RayBase::PnTriangles;  // likewise
   const float lo = R * 0.125f, hi = R * 0.875f;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {

@@ -1,6 +1,8 @@
 #include "model/geom/geom_io.h"
 
 #include <catch2/catch.hpp>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "model/core/error.h"
 #include "model/geom/coarse.h"
@@ -23,6 +25,24 @@ TEST_CASE("geom io: topology and encoded frames survive a round trip", "[geom][i
   CHECK((back.mean_img - topo.mean_img).cwiseAbs().maxCoeff() < 1e-4f);
   CHECK(back.image_size == 64);
   CHECK((back.used == topo.used).all());
+  CHECK(back.ray_smoothing == topo.ray_smoothing);
+  CHECK(topo.ray_base == RayBase::PnTriangles);  // new topologies
+  CHECK(back.ray_base == RayBase::PnTriangles);
+  topo.ray_base = RayBase::Linear;
+  write_topology(dir / "linear.json", topo);
+  CHECK(read_topology(dir / "linear.json").ray_base == RayBase::Linear);
+  {
+    // Written before the ray base was kept: no "ray_base", the flat triangles.
+    std::ifstream in(dir / "linear.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    j.erase("ray_base");
+    dir.write("old.json", j.dump());
+    CHECK(read_topology(dir / "old.json").ray_base == RayBase::Linear);
+    j["ray_base"] = "loop";
+    dir.write("unknown.json", j.dump());
+    CHECK_THROWS_WITH(read_topology(dir / "unknown.json"),
+                      Catch::Contains("ray_base") && Catch::Contains("loop"));
+  }
 
   EncodedFrame enc;
   enc.frame = 7;

@@ -37,32 +37,41 @@ TEST_CASE("height image: a sphere scanned as a mesh gives the analytic elevation
   auto f = [](float x, float y) { return test::sphere_z(x, y); };
   Scene s = make_scene(f);
   Mesh scan = test::height_field_mesh(f, 50, 1.f, s.ortho);
-  HeightImage h = bake_heights(scan, s.topo, s.map, s.shape3d);
-  CoarseSurface surf = make_coarse_surface(s.topo, s.shape3d);
-  int inside = 0, missing = 0;
-  double max_err = 0;
-  for (int i = 0; i < s.map.size; ++i)
-    for (int j = 0; j < s.map.size; ++j) {
-      int t = s.map.triangle.at<int>(i, j);
-      if (t < 0) continue;
-      ++inside;
-      if (h.missing.at<uint8_t>(i, j)) {
-        ++missing;
-        continue;
+  double mean_abs[2] = {0, 0};
+  for (const RayBase base : {RayBase::Linear, RayBase::PnTriangles}) {
+    CAPTURE(to_string(base));
+    s.topo.ray_base = base;
+    HeightImage h = bake_heights(scan, s.topo, s.map, s.shape3d);
+    CoarseSurface surf = make_coarse_surface(s.topo, s.shape3d);
+    int inside = 0, missing = 0;
+    double max_err = 0;
+    for (int i = 0; i < s.map.size; ++i)
+      for (int j = 0; j < s.map.size; ++j) {
+        int t = s.map.triangle.at<int>(i, j);
+        if (t < 0) continue;
+        ++inside;
+        if (h.missing.at<uint8_t>(i, j)) {
+          ++missing;
+          continue;
+        }
+        cv::Vec3f b = s.map.barycentric.at<cv::Vec3f>(i, j);
+        Eigen::Vector3f p, n;
+        base_and_normal(surf, t, {b[0], b[1], b[2]}, p, n);
+        // |p + t n| = 80: the root nearest zero.
+        double pn = p.dot(n), disc = pn * pn - p.squaredNorm() + 80.0 * 80.0;
+        double t1 = -pn + std::sqrt(disc), t2 = -pn - std::sqrt(disc);
+        double expect = std::abs(t1) < std::abs(t2) ? t1 : t2;
+        max_err = std::max(max_err, std::abs(h.height.at<float>(i, j) - expect));
+        mean_abs[base == RayBase::PnTriangles] += std::abs(h.height.at<float>(i, j));
+        // The flat triangles' chords lie inside the sphere.
+        if (base == RayBase::Linear) CHECK(h.height.at<float>(i, j) >= -0.01f);
       }
-      cv::Vec3f b = s.map.barycentric.at<cv::Vec3f>(i, j);
-      Eigen::Vector3f p, n;
-      base_and_normal(surf, t, {b[0], b[1], b[2]}, p, n);
-      // |p + t n| = 80: the root nearest zero.
-      double pn = p.dot(n), disc = pn * pn - p.squaredNorm() + 80.0 * 80.0;
-      double t1 = -pn + std::sqrt(disc), t2 = -pn - std::sqrt(disc);
-      double expect = std::abs(t1) < std::abs(t2) ? t1 : t2;
-      max_err = std::max(max_err, std::abs(h.height.at<float>(i, j) - expect));
-      CHECK(h.height.at<float>(i, j) >= -0.01f);  // the chords lie inside the sphere
-    }
-  CHECK(inside > 5000);
-  CHECK(missing == 0);
-  CHECK(max_err < 0.05);
+    CHECK(inside > 5000);
+    CHECK(missing == 0);
+    CHECK(max_err < 0.05);
+  }
+  // The PN patches stand nearer the sphere than the flat triangles.
+  CHECK(mean_abs[1] < 0.8 * mean_abs[0]);  // 0.69 (ray directions smoothed 8 times)
 }
 
 TEST_CASE("height image: rebuilt points of a plane with a bump lie on the analytic surface",

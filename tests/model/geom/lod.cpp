@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "model/core/error.h"
 #include "model/geom/height.h"
@@ -80,6 +81,8 @@ TEST_CASE("lod regeneration: a zero height image gives the subdivided coarse mes
                                     [](float x, float y) { return test::sphere_z(x, y); });
   LodGrid g = build_lod_grid(topo, 4);
   cv::Mat zero(128, 128, CV_32FC1, cv::Scalar(0));
+  // Flat triangles: the subdivided coarse mesh itself.
+  topo.ray_base = RayBase::Linear;
   Mesh m = regenerate_mesh(g, topo, shape3d, zero);
   REQUIRE(m.num_vertices() == g.num_points());
   REQUIRE(m.has_uv());
@@ -90,6 +93,41 @@ TEST_CASE("lod regeneration: a zero height image gives the subdivided coarse mes
     CHECK((m.V.row(p).transpose() - x).norm() < 1e-4f);
     CHECK(m.UV(p, 1) == Approx(1.f - g.uv(p, 1)));
   }
+  // PN triangles: their points, through the corners; the grid's points on a
+  // coarse edge, which two triangles share, are one point (no crack), and on
+  // this sphere they stand nearer it than the flat triangles.
+  topo.ray_base = RayBase::PnTriangles;
+  const Mesh pn = regenerate_mesh(g, topo, shape3d, zero);
+  const MatX3f N = ray_normals(topo, shape3d);
+  double off_flat = 0, off_sphere_flat = 0, off_sphere_pn = 0;
+  for (int p = 0; p < g.num_points(); ++p) {
+    Eigen::Vector3f P[3], Nk[3], b = g.bary.row(p).transpose();
+    for (int k = 0; k < 3; ++k) {
+      P[k] = shape3d.row(topo.triangles(g.triangle(p), k)).transpose();
+      Nk[k] = N.row(topo.triangles(g.triangle(p), k)).transpose();
+    }
+    const Eigen::Vector3f x = pn_triangle_point(P, Nk, b);
+    CHECK((pn.V.row(p).transpose() - x).norm() < 1e-4f);
+    for (int k = 0; k < 3; ++k)
+      if (b[k] > 1.f - 1e-6f) CHECK((pn.V.row(p).transpose() - P[k]).norm() < 1e-4f);
+    off_flat = std::max(off_flat, static_cast<double>((pn.V.row(p) - m.V.row(p)).norm()));
+    const Eigen::Vector3f q = pn.V.row(p).transpose(), l = m.V.row(p).transpose();
+    off_sphere_pn += std::abs(q.norm() - 80.0);
+    off_sphere_flat += std::abs(l.norm() - 80.0);
+  }
+  CHECK(off_flat > 0.1);
+  CHECK(off_sphere_pn < 0.8 * off_sphere_flat);  // 0.69 (ray directions smoothed 8 times)
+  // Shared edges: regenerate_mesh welds the grid's shared points, so any two
+  // vertices at one place would be a crack.
+  std::map<std::tuple<int, int, int>, int> at;
+  int cracks = 0;
+  for (int p = 0; p < pn.num_vertices(); ++p) {
+    const auto key = std::make_tuple(static_cast<int>(std::lround(g.uv(p, 0) * 1e5)),
+                                     static_cast<int>(std::lround(g.uv(p, 1) * 1e5)), 0);
+    auto [it, fresh] = at.emplace(key, p);
+    if (!fresh && (pn.V.row(p) - pn.V.row(it->second)).norm() > 1e-4f) ++cracks;
+  }
+  CHECK(cracks == 0);
 }
 
 TEST_CASE("lod regeneration: a baked sphere comes back on the sphere at high levels",
