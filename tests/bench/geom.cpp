@@ -169,6 +169,7 @@ BENCHMARK(BM_LodRegenerate)->Unit(benchmark::kMillisecond);
 // HEIGHTFACE_BENCH_FOLDS_BOUND (the bake's bound_mm; main before issue 17:
 // SMOOTHING=2 BOUND=15 RELAX=0), HEIGHTFACE_BENCH_FOLDS_DEBUG
 // (a folder: frame 0's folds drawn on its height image, red on grey, mask blue),
+// HEIGHTFACE_BENCH_FOLDS_BASE (linear or pn, the topology's ray base; default pn),
 // HEIGHTFACE_BENCH_FOLDS_DIR (an existing generated folder instead, with
 // HEIGHTFACE_BENCH_FOLDS_STEP: every n-th frame of it).
 // Seeds 1701 and 1702 belong to the fast test.
@@ -218,6 +219,9 @@ void BM_Folds(benchmark::State& st) {
         if (const char* v = std::getenv("HEIGHTFACE_BENCH_FOLDS_BOUND"); v && *v)
           fs.bound_mm = std::stof(v);
         if (const char* d = std::getenv("HEIGHTFACE_BENCH_FOLDS_DEBUG")) fs.debug_dir = d;
+        if (const char* b = std::getenv("HEIGHTFACE_BENCH_FOLDS_BASE"); b && *b)
+          if (!geom::ray_base_from_string(b, &fs.ray_base))
+            throw std::runtime_error("HEIGHTFACE_BENCH_FOLDS_BASE must be pn or linear");
         fs.frame_step = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_STEP", "1"));
         const auto counts = test::count_folds(dir, fs);
         std::printf(

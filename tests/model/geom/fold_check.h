@@ -38,6 +38,7 @@ struct FoldSetup {
   int landmarks = 100;
   int image_size = 256;
   int ray_smoothing = kDefaultRaySmoothing;
+  RayBase ray_base = kDefaultRayBase;
   std::vector<int> levels{8, 16, 32};
   bool surface_error = false;                 // also the rms distance to the clean surface (slower)
   int frame_step = 1;                         // every n-th frame only
@@ -68,6 +69,7 @@ inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, cons
   TopologyOptions topt;
   topt.image_size = s.image_size;
   topt.ray_smoothing = s.ray_smoothing;
+  topt.ray_base = s.ray_base;
   const CoarseTopology topo = build_coarse_topology(px, {}, topt);
   const TexelMap tm = build_texel_map(topo);
   EncodeOptions eo;
