@@ -72,8 +72,8 @@ TEST_CASE("regeneration folds: smoothed rays fold less, gentle performance",
   // 25 mm, folds relaxed in the heights): the paper's rays 243 / 482 / 896 at
   // L = 8 / 16 / 32, ours 119 / 209 / 474; from the flat triangles 134 / 267 /
   // 691; before issue 17's changes (smoothing 2, bound 15 mm) 146 / 360 / 939.
-  // Clang sanitizer build (flat triangles): paper's 250 / 487 / 982, smoothed
-  // 129 / 226 / 629. The truth 8 a frame: still far above it here (256^2
+  // Clang sanitizer build: paper's 250 / 487 / 982, ours 109 / 177 / 398
+  // (flat triangles 129 / 226 / 629). The truth 8 a frame: still far above it here (256^2
   // images, so L = 32 samples finer than the texels).
   const Totals t = measure(synth::PerformanceKind::Gentle, 1701, 3);
   CHECK(t.smoothed[0] <= 0.7 * t.paper[0]);
@@ -88,8 +88,8 @@ TEST_CASE("regeneration folds: no frame folds more than the truth, realistic per
   // Measured (gcc release): the paper's rays 45 / 62 / 107, ours 0 / 3 / 0
   // (from the flat triangles 1 / 3 / 0, worst frame 1 / 2 / 0); the truth at
   // most 8 a frame. Before issue 17's changes: smoothed 8 / 10 / 26, worst 5 /
-  // 4 / 10. Clang sanitizer build (flat triangles): paper's 44 / 80 / 147,
-  // smoothed 2 / 1 / 1.
+  // 4 / 10. Clang sanitizer build: paper's 44 / 80 / 147, ours 1 / 1 / 1
+  // (flat triangles 2 / 1 / 1).
   const Totals t = measure(synth::PerformanceKind::Real, 1702, 3);
   for (size_t l = 0; l < t.paper.size(); ++l) {
     CHECK(t.smoothed[l] <= 0.2 * t.paper[l]);
