@@ -168,7 +168,8 @@ BENCHMARK(BM_LodRegenerate)->Unit(benchmark::kMillisecond);
 // and HEIGHTFACE_BENCH_FOLDS_BEND (geom::UntangleOptions rounds, max_bend_deg),
 // HEIGHTFACE_BENCH_FOLDS_BOUND (the bake's bound_mm; main before issue 17:
 // SMOOTHING=2 BOUND=15 RELAX=0), HEIGHTFACE_BENCH_FOLDS_DEBUG
-// (a folder: frame 0's folds drawn on its height image, red on grey, mask blue),
+// (a folder: frame 0's folds drawn on its height image, red on grey, mask blue, texels
+// with no hit green),
 // HEIGHTFACE_BENCH_FOLDS_BASE (linear or pn, the topology's ray base; default pn),
 // HEIGHTFACE_BENCH_FOLDS_DIR (an existing generated folder instead, with
 // HEIGHTFACE_BENCH_FOLDS_STEP: every n-th frame of it).

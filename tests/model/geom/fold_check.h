@@ -98,6 +98,12 @@ inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, cons
         cv::normalize(e.height, img, 0, 255, cv::NORM_MINMAX, CV_8U);
         cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
         if (!eo.mask.empty()) img.setTo(cv::Scalar(120, 60, 60), eo.mask);
+        // Texels whose ray missed the scan (their heights filled): green.
+        if (!e.missing.empty()) {
+          cv::Mat green(img.size(), img.type(), cv::Scalar(40, 160, 40)), tinted;
+          cv::addWeighted(img, 0.6, green, 0.4, 0.0, tinted);
+          tinted.copyTo(img, e.missing);
+        }
         // The folded edges: faces whose neighbour across an edge points away.
         const int R = topo.image_size;
         std::vector<Eigen::Vector3f> n(static_cast<size_t>(m.num_faces()));
