@@ -114,8 +114,10 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // The version of the tracker's results (2: gap fill by the dense motion,
   // hand landmarks in the textures, landmarks held on the capture; 3: the
   // finest level tried first, the affine warp started from the previous
-  // frame's, vector sums): tracks cached by an older build are not reused.
-  h.add(std::string_view("track options 3"));
+  // frame's, vector sums; 4: the hand prior from tracks with gaps too, the
+  // affine patch 15 px whatever the template): tracks cached by an older
+  // build are not reused.
+  h.add(std::string_view("track options 4"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)

@@ -656,7 +656,7 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
     // A refinement that fails (runs more than 2 px, degenerates) keeps the NCC
     // position and counts as a 2 px move: above any sensible threshold.
     constexpr float kMaxShift = 2.0f, kMinWarpNcc = 0.8f;
-    const int ts = std::max(options.warp_template_size, params.template_size) | 1;
+    const int ts = options.warp_template_size | 1;
     tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
       Scratch sc;
       const AffinePatch AP = make_affine_patch(seq.level(0, 0), start[i], ts, sc);

@@ -91,11 +91,14 @@ enum class Refinement {
 
 struct RoundTripOptions {
   Refinement refinement = Refinement::Affine;
-  // Side of the frame-0 patch the affine refinement registers (odd; at least
-  // the tracker's template size is used). 15 px chosen on seeds 7 and 8: of
-  // 11..27, the lowest median true error (0.097 / 0.088 px over all tracks)
-  // with p95 and AUC near the best; 21 and 27 have longer tails (p95 0.74 /
-  // 0.64 and 0.88 / 0.80 px), 11 and 13 a higher median (0.10-0.11 px).
+  // Side of the frame-0 patch the affine refinement registers (odd), whatever
+  // the tracker's template. 15 px chosen on seeds 7 and 8: of 11..27, the
+  // lowest median true error (0.097 / 0.088 px over all tracks) with p95 and
+  // AUC near the best; 21 and 27 have longer tails (p95 0.74 / 0.64 and 0.88
+  // / 0.80 px), 11 and 13 a higher median (0.10-0.11 px). It used to grow to
+  // the tracker's template: where the search picks 21 px (realistic seeds
+  // 202, 203, 301), 15 px instead gave AUC 0.860 / 0.898 / 0.950 -> 0.850 /
+  // 0.914 / 0.969, survival +0.4 to +2.2 points, and 18 % more frames/s.
   int warp_template_size = 15;
 };
 
