@@ -327,9 +327,12 @@ std::vector<Eigen::Vector2f> neighbour_motion(const std::vector<Track>& tracks,
 }
 
 void hold_on_capture(Track& t, const Sequence& seq) {
-  const int kReach = 48;  // px searched for the capture
   for (int f = 1; f < static_cast<int>(t.px.size()) && f < seq.num_frames(); ++f) {
     const cv::Mat& img = seq.level(f, 0);
+    // How far the capture is searched for: 48 px at 512 px wide, in proportion
+    // above (a 335-frame 1024² capture left a landmark 76 px under the chin,
+    // out of a fixed 48 px's reach, and its triangle hung there as a flap).
+    const int kReach = std::max(48, (48 * img.cols + 511) / 512);
     const Eigen::Vector2f p = t.px[f];
     const int x0 = cvRound(p.x()), y0 = cvRound(p.y());
     auto on = [&](int x, int y) {

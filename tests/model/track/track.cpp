@@ -293,4 +293,16 @@ TEST_CASE("hold on capture: a landmark carried off the capture goes back onto it
   CHECK(t.px[2].x() == Approx(70.0f));
   CHECK(t.px[2].y() == Approx(99.0f - 2.0f));  // the nearest captured row, 2 px in
   CHECK(t.weak_frames == std::vector<int>{1, 2});
+  // The reach grows with the texture: 76 px below the capture of a 1024 px
+  // wide one (48 px at 512, 96 here) still goes back onto it.
+  cv::Mat wide = testing::random_texture(1024, 5);
+  wide.rowRange(500, 1024).setTo(0);
+  cv::max(wide.rowRange(0, 500), 40, wide.rowRange(0, 500));
+  const Sequence big({wide, wide}, 1);
+  Track u;
+  u.px = {{300, 450}, {300, 575}};
+  hold_on_capture(u, big);
+  CHECK(u.px[1].x() == Approx(300.0f));
+  CHECK(u.px[1].y() == Approx(499.0f - 2.0f));
+  CHECK(u.weak_frames == std::vector<int>{1});
 }
