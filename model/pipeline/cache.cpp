@@ -255,8 +255,7 @@ std::optional<geom::CoarseTopology> BuildCache::load_topology(
   // A file written before the ray base was kept ends here: not read (rebuilt).
   const std::int32_t base = r.get<std::int32_t>();
   t.ray_base = base == 1 ? geom::RayBase::PnTriangles : geom::RayBase::Linear;
-  if (!r.ok || (base != 0 && base != 1)) return std::nullopt;
-  if (!r.ok || r.at != bytes->size()) return std::nullopt;
+  if (!r.ok || (base != 0 && base != 1) || r.at != bytes->size()) return std::nullopt;
   return t;
 }
 

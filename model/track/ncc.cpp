@@ -225,6 +225,12 @@ inline F4 load4(const float* p) {
   return v;
 }
 inline float hsum4(F4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+// sum a[k] b[k] over k < n4, n4 a multiple of 4 (the arrays zero-padded to it).
+inline float dot_padded(const float* a, const float* b, int n4) {
+  F4 acc = {};
+  for (int k = 0; k < n4; k += 4) acc += load4(a + k) * load4(b + k);
+  return hsum4(acc);
+}
 
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
@@ -574,12 +580,13 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
         sc.win[k] = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
     }
     // Sums over the patch in four float lanes (the padding is zero).
-    F4 l_p = {}, l_pp = {}, l_pt = {};
+    F4 l_p = {}, l_pp = {};
     for (int k = 0; k < n4; k += 4) {
       const F4 v = load4(sc.win.data() + k);
-      l_p += v, l_pp += v * v, l_pt += v * load4(P.tz_pad.data() + k);
+      l_p += v, l_pp += v * v;
     }
-    const double sp = hsum4(l_p), spp = hsum4(l_pp), spt = hsum4(l_pt);
+    const double sp = hsum4(l_p), spp = hsum4(l_pp);
+    const double spt = dot_padded(sc.win.data(), P.tz_pad.data(), n4);
     if (ncc_out) {
       // NCC of the warped patch with frame 0's (tz is zero-mean): how well it matches.
       const double var = spp - sp * sp / n;
@@ -592,12 +599,8 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
     float* e = sc.buf.data();
     for (int k = 0; k < n; ++k) e[k] = (sc.win[k] - b) * ig - P.tz[k];
     Eigen::Matrix<float, 6, 1> g;
-    for (int j = 0; j < 6; ++j) {
-      const float* sdj = P.sd_rows.data() + static_cast<size_t>(j) * n4;
-      F4 acc = {};
-      for (int k = 0; k < n4; k += 4) acc += load4(sdj + k) * load4(e + k);
-      g[j] = hsum4(acc);
-    }
+    for (int j = 0; j < 6; ++j)
+      g[j] = dot_padded(P.sd_rows.data() + static_cast<size_t>(j) * n4, e, n4);
     const Eigen::Matrix<float, 6, 1> dp = P.h_inv * g;
     if (!dp.allFinite()) return std::nullopt;
     // W <- W o W(dp)^-1, W(dp)(x) = (I + D) x + d.
