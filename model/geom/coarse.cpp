@@ -114,6 +114,17 @@ float min_angle_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Ei
   return std::min({ang(a, b, c), ang(b, c, a), ang(c, a, b)});
 }
 
+float max_angle_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c) {
+  auto ang = [](const Eigen::Vector2f& p, const Eigen::Vector2f& q, const Eigen::Vector2f& r) {
+    Eigen::Vector2f u = q - p, v = r - p;
+    float nu = u.norm(), nv = v.norm();
+    if (nu <= 0 || nv <= 0) return 180.f;
+    float c = std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f);
+    return std::acos(c) * 180.f / std::numbers::pi_v<float>;
+  };
+  return std::max({ang(a, b, c), ang(b, c, a), ang(c, a, b)});
+}
+
 }  // namespace
 
 MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<ValidMask>& valid,
@@ -187,6 +198,21 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
       hi = hi.cwiseMax(mean_px.row(i).transpose());
     }
   if (lo.x() > hi.x()) throw Error("coarse topology: no landmark was ever tracked.");
+  // Triangulated in the R x R image's space, not the source texture's: with
+  // Fill placement a face, narrow in a cylindrical texture, is stretched
+  // across it, and triangles well shaped in the texture become obtuse slivers
+  // in the image. Their level-of-detail grids are slivers too (the grid
+  // subdivides each triangle into copies of itself), and slivers fold over
+  // the least bump of the heights (docs/geometry.md, "Topology"). The stretch
+  // is the placement's, from the included landmarks' bounding box (before any
+  // triangle is peeled off).
+  Eigen::Vector2f stretch = Eigen::Vector2f::Ones();
+  if (options.placement == TopologyOptions::Placement::Fill) {
+    const Eigen::Vector2f span = (hi - lo).cwiseMax(1e-6f);
+    stretch = Eigen::Vector2f(span.maxCoeff() / span.x(), span.maxCoeff() / span.y());
+  }
+  lo = lo.cwiseProduct(stretch);
+  hi = hi.cwiseProduct(stretch);
   const float pad = 10.f + 0.1f * (hi - lo).maxCoeff();
   cv::Rect rect(static_cast<int>(std::floor(lo.x() - pad)),
                 static_cast<int>(std::floor(lo.y() - pad)),
@@ -196,7 +222,7 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   std::map<std::pair<float, float>, int> index_of;
   for (int i = 0; i < L; ++i) {
     if (!included(i)) continue;
-    std::pair<float, float> key{mean_px(i, 0), mean_px(i, 1)};
+    std::pair<float, float> key{mean_px(i, 0) * stretch.x(), mean_px(i, 1) * stretch.y()};
     if (index_of.count(key)) continue;  // a duplicate position: the first landmark keeps it
     index_of[key] = i;
     subdiv.insert(cv::Point2f(key.first, key.second));
@@ -207,6 +233,8 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   std::vector<cv::Vec6f> list;
   subdiv.getTriangleList(list);
   auto P = [&](int i) { return Eigen::Vector2f(mean_px(i, 0), mean_px(i, 1)); };
+  // The same in the triangulation's space (shapes, angles and lengths).
+  auto Q = [&](int i) { return Eigen::Vector2f(P(i).cwiseProduct(stretch)); };
   std::vector<Eigen::Vector3i> tris;
   for (const cv::Vec6f& t : list) {
     int id[3];
@@ -251,7 +279,7 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   // Median edge length of the Delaunay triangulation, the scale of "too long".
   std::vector<float> lengths;
   for (size_t k = 0; k < tris.size(); ++k)
-    for (int e = 0; e < 3; ++e) lengths.push_back((P(tris[k][e]) - P(tris[k][(e + 1) % 3])).norm());
+    for (int e = 0; e < 3; ++e) lengths.push_back((Q(tris[k][e]) - Q(tris[k][(e + 1) % 3])).norm());
   float median = 0;
   if (!lengths.empty()) {
     std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
@@ -272,18 +300,21 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
       float len[3];
       int longest = 0;
       for (int e = 0; e < 3; ++e) {
-        len[e] = (P(t[e]) - P(t[(e + 1) % 3])).norm();
+        len[e] = (Q(t[e]) - Q(t[(e + 1) % 3])).norm();
         if (len[e] > len[longest]) longest = e;
       }
-      float ang = min_angle_deg(P(t[0]), P(t[1]), P(t[2]));
+      const float ang = min_angle_deg(Q(t[0]), Q(t[1]), Q(t[2]));
+      const float wide = max_angle_deg(Q(t[0]), Q(t[1]), Q(t[2]));
       bool drop = false;
       int boundary_edges = 0;
       for (int e = 0; e < 3; ++e) {
         if (count[edge_key(t[e], t[(e + 1) % 3])] != 1) continue;  // interior edge
         ++boundary_edges;
         if (median > 0 && len[e] > options.max_edge_factor * median) drop = true;
-        // A hull sliver: flat against its boundary edge (which is its longest).
-        if (e == longest && ang < options.min_angle_deg) drop = true;
+        // A hull sliver: flat against its boundary edge (which is its longest),
+        // thin at a corner or obtuse over the edge's middle.
+        if (e == longest && (ang < options.min_angle_deg || wide > options.max_angle_deg))
+          drop = true;
       }
       // An ear (two boundary edges) that is a sliver: its apex sticks out.
       if (boundary_edges >= 2 && ang < options.min_angle_deg) drop = true;

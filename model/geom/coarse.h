@@ -34,18 +34,22 @@ Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
 // The smoothing of the ray directions a new topology gets (see
 // ray_normal_stencil in surface.h).
 inline constexpr int kDefaultRaySmoothing = 8;
-// Where a new topology's rays start (CoarseTopology::ray_base): on the PN
-// triangles, nearer the face, so neighbouring rays cross less before they
-// reach it (docs/geometry.md, "Ray directions").
-inline constexpr RayBase kDefaultRayBase = RayBase::PnTriangles;
+// Where a new topology's rays start (CoarseTopology::ray_base): on the flat
+// coarse triangles, the paper's. The PN triangles are an option; with the
+// triangulation in the image's own space neither base folds, and the flat one
+// is a little more exact (docs/geometry.md, "Ray directions").
+inline constexpr RayBase kDefaultRayBase = RayBase::Linear;
 
 struct TopologyOptions {
   int image_size = 512;           // R of the mean-shape image
   float margin_fraction = 0.04f;  // free border of the mean shape in the image, fraction of R
   // Boundary triangles are peeled off (repeatedly, from the outside in, so no
   // hole is ever opened inside the mesh) while one of these holds:
-  float min_angle_deg = 12.f;   // a sliver: smallest angle below this
+  float min_angle_deg = 12.f;  // a sliver: smallest angle below this
+  float max_angle_deg =
+      135.f;  // ... or, flat against its longest edge on the boundary: largest above this
   float max_edge_factor = 3.f;  // an edge on the boundary longer than this times the median edge
+  // (Angles and lengths are those in the R x R image, see triangulate_mean_shape.)
   // Optional coverage in the mean_px frame (source texture pixels, CV_8UC1,
   // non-zero = face): a triangle whose centroid is outside it is removed
   // wherever it lies (also inside the mesh).
@@ -63,8 +67,10 @@ struct TopologyOptions {
 };
 
 // Builds the topology from per-frame landmark pixels: Procrustes mean,
-// Delaunay triangulation (cv::Subdiv2D), removal of triangles outside the face
-// and of boundary slivers, placement of the mean shape in the R x R image.
+// Delaunay triangulation (cv::Subdiv2D) in the R x R image's space (with Fill
+// placement the mean shape stretched per axis like the image, so the height
+// image's texels see well-shaped triangles), removal of triangles outside the
+// face and of boundary slivers, placement of the mean shape in the image.
 // Triangles are local: adding or removing one landmark changes only the
 // triangles around it. Landmarks not used by any triangle are marked in `used`.
 // Throws hf::Error with fewer than 3 distinct landmarks.

@@ -331,8 +331,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   {
     // The options that shape the topology, as one more "name".
     Hasher h;
-    h.add(std::string_view("topology options 1")).add(topt.image_size).add(topt.margin_fraction);
-    h.add(topt.min_angle_deg).add(topt.max_edge_factor).add(topt.placement);
+    // ("2": triangulated in the image's space, obtuse hull slivers peeled.)
+    h.add(std::string_view("topology options 2")).add(topt.image_size).add(topt.margin_fraction);
+    h.add(topt.min_angle_deg).add(topt.max_angle_deg).add(topt.max_edge_factor).add(topt.placement);
     h.add(topt.coverage);
     names.push_back("options " + hex(h.value()));
   }

@@ -168,8 +168,8 @@ BENCHMARK(BM_LodRegenerate)->Unit(benchmark::kMillisecond);
 // and HEIGHTFACE_BENCH_FOLDS_BEND (geom::UntangleOptions rounds, max_bend_deg),
 // HEIGHTFACE_BENCH_FOLDS_BOUND (the bake's bound_mm; main before issue 17:
 // SMOOTHING=2 BOUND=15 RELAX=0), HEIGHTFACE_BENCH_FOLDS_DEBUG
-// (a folder: frame 0's folds drawn on its height image, red on grey, mask blue, texels
-// with no hit green),
+// (a folder: frame HEIGHTFACE_BENCH_FOLDS_DEBUG_FRAME's (default 0) folds drawn on its
+// height image, red on grey, mask blue, texels with no hit green),
 // HEIGHTFACE_BENCH_FOLDS_BASE (linear or pn, the topology's ray base; default pn),
 // HEIGHTFACE_BENCH_FOLDS_DIR (an existing generated folder instead, with
 // HEIGHTFACE_BENCH_FOLDS_STEP: every n-th frame of it).
@@ -220,6 +220,7 @@ void BM_Folds(benchmark::State& st) {
         if (const char* v = std::getenv("HEIGHTFACE_BENCH_FOLDS_BOUND"); v && *v)
           fs.bound_mm = std::stof(v);
         if (const char* d = std::getenv("HEIGHTFACE_BENCH_FOLDS_DEBUG")) fs.debug_dir = d;
+        fs.debug_frame = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_DEBUG_FRAME", "0"));
         if (const char* b = std::getenv("HEIGHTFACE_BENCH_FOLDS_BASE"); b && *b)
           if (!geom::ray_base_from_string(b, &fs.ray_base))
             throw std::runtime_error("HEIGHTFACE_BENCH_FOLDS_BASE must be pn or linear");
@@ -244,10 +245,16 @@ void BM_Folds(benchmark::State& st) {
             over += c.regenerated[l] > c.truth;
           }
           if (smoothing == kDefaultRaySmoothing) worse += over;
+          std::string above;
+          for (const auto& c : counts)
+            if (c.regenerated[l] > c.truth)
+              above += " " + std::to_string(c.frame) + " (" + std::to_string(c.regenerated[l]) +
+                       " > " + std::to_string(c.truth) + ")";
           std::printf(
               "  L = %2d: regenerated mean %.1f max %d, frames above the truth %d/%zu, surface rms "
-              "%.4f mm\n",
-              fs.levels[l], sum / counts.size(), mx, over, counts.size(), rms);
+              "%.4f mm%s%s\n",
+              fs.levels[l], sum / counts.size(), mx, over, counts.size(), rms,
+              above.empty() ? "" : "; above:", above.c_str());
         }
         std::fflush(stdout);
       }

@@ -78,20 +78,15 @@ TEST_CASE("procrustes: frames of different landmark counts are an error", "[geom
   CHECK_THROWS_AS(procrustes_mean({}), hf::Error);
 }
 
-TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image with a margin",
-          "[geom][coarse]") {
-  MatX2f px = test::jittered_disc(100, 20, 5, 4).array() + 300.f;
-  TopologyOptions opt;
-  opt.image_size = 256;
-  CoarseTopology topo = triangulate_mean_shape(px, opt);
-  REQUIRE(topo.num_triangles() > 30);
-  const MatX3i& T = topo.triangles;
-  std::map<std::pair<int, int>, int> edges;
+namespace {
+
+// Whether every triangle's circumcircle in the plane of P is empty of the other
+// points (Delaunay there); counts the violations.
+int delaunay_violations(const MatX2f& P, const MatX3i& T) {
+  int bad = 0;
   for (Eigen::Index t = 0; t < T.rows(); ++t) {
-    CHECK(cross_px(px, T(t, 0), T(t, 1), T(t, 2)) < 0);
-    // Empty circumcircle against every other landmark.
-    Eigen::Vector2d a = px.row(T(t, 0)).cast<double>(), b = px.row(T(t, 1)).cast<double>(),
-                    c = px.row(T(t, 2)).cast<double>();
+    Eigen::Vector2d a = P.row(T(t, 0)).cast<double>(), b = P.row(T(t, 1)).cast<double>(),
+                    c = P.row(T(t, 2)).cast<double>();
     double d = 2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
     Eigen::Vector2d o((a.squaredNorm() * (b.y() - c.y()) + b.squaredNorm() * (c.y() - a.y()) +
                        c.squaredNorm() * (a.y() - b.y())) /
@@ -100,15 +95,38 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
                        c.squaredNorm() * (b.x() - a.x())) /
                           d);
     double r = (a - o).norm();
-    for (Eigen::Index i = 0; i < px.rows(); ++i) {
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
       if (i == T(t, 0) || i == T(t, 1) || i == T(t, 2)) continue;
-      CHECK((px.row(i).cast<double>().transpose() - o).norm() > r - 1e-3);
+      bad += (P.row(i).cast<double>().transpose() - o).norm() <= r * (1 - 1e-5);
     }
+  }
+  return bad;
+}
+
+}  // namespace
+
+TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image with a margin",
+          "[geom][coarse]") {
+  // Narrow like a face in a cylindrical texture: half as wide as tall.
+  MatX2f px = test::jittered_disc(100, 20, 5, 4);
+  px.col(0) *= 0.5f;
+  px.array() += 300.f;
+  TopologyOptions opt;
+  opt.image_size = 256;
+  CoarseTopology topo = triangulate_mean_shape(px, opt);
+  REQUIRE(topo.num_triangles() > 30);
+  const MatX3i& T = topo.triangles;
+  std::map<std::pair<int, int>, int> edges;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    CHECK(cross_px(px, T(t, 0), T(t, 1), T(t, 2)) < 0);
     for (int e = 0; e < 3; ++e) {
       // Consistent orientation: each directed edge appears once.
       CHECK(++edges[{T(t, e), T(t, (e + 1) % 3)}] == 1);
     }
   }
+  // Delaunay in the image (Fill stretches x twice as much as y), not in the texture.
+  CHECK(delaunay_violations(topo.mean_img, T) == 0);
+  CHECK(delaunay_violations(px, T) > 0);
   for (Eigen::Index i = 0; i < px.rows(); ++i) CHECK(topo.used(i));
   const float m = opt.margin_fraction * opt.image_size;
   CHECK(topo.mean_img.minCoeff() >= m - 1e-3f);
@@ -117,13 +135,15 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
   Eigen::Vector2f span = topo.mean_img.colwise().maxCoeff() - topo.mean_img.colwise().minCoeff();
   CHECK(span.x() == Approx(opt.image_size - 2 * m).margin(1e-2));
   CHECK(span.y() == Approx(opt.image_size - 2 * m).margin(1e-2));
-  // Uniform keeps the aspect: one of them does, with a single scale.
+  // Uniform keeps the aspect: one of them does, with a single scale, and the
+  // image is the texture scaled, so Delaunay in both.
   opt.placement = TopologyOptions::Placement::Uniform;
   CoarseTopology uni = triangulate_mean_shape(px, opt);
   span = uni.mean_img.colwise().maxCoeff() - uni.mean_img.colwise().minCoeff();
   CHECK(span.maxCoeff() == Approx(opt.image_size - 2 * m).margin(1e-2));
   CHECK(uni.img_scale.x() == uni.img_scale.y());
-  CHECK(uni.triangles == topo.triangles);
+  CHECK(delaunay_violations(px, uni.triangles) == 0);
+  CHECK(delaunay_violations(uni.mean_img, uni.triangles) == 0);
 }
 
 TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", "[geom][coarse]") {
@@ -139,6 +159,7 @@ TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", 
   for (size_t i = 0; i < pts.size(); ++i) px.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
   TopologyOptions keep_all;
   keep_all.min_angle_deg = 0;
+  keep_all.max_angle_deg = 180;
   keep_all.max_edge_factor = 1e9f;
   auto all = triangle_set(triangulate_mean_shape(px, keep_all).triangles);
   CoarseTopology topo = triangulate_mean_shape(px);
@@ -147,19 +168,24 @@ TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", 
   for (const auto& t : all)
     if (!kept.count(t)) removed.push_back(t);
   for (const auto& t : kept) CHECK(all.count(t));
-  auto min_angle = [&](const std::array<int, 3>& t) {
-    float lo = 180;
+  // Angles in the image, where the triangulation is made and judged.
+  const MatX2f& img = topo.mean_img;
+  auto angles = [&](const std::array<int, 3>& t) {
+    float lo = 180, hi = 0;
     for (int e = 0; e < 3; ++e) {
-      Eigen::Vector2f u = px.row(t[(e + 1) % 3]) - px.row(t[e]),
-                      v = px.row(t[(e + 2) % 3]) - px.row(t[e]);
-      lo = std::min(lo, std::acos(u.dot(v) / (u.norm() * v.norm())) * 57.2958f);
+      Eigen::Vector2f u = img.row(t[(e + 1) % 3]) - img.row(t[e]),
+                      v = img.row(t[(e + 2) % 3]) - img.row(t[e]);
+      const float a = std::acos(u.dot(v) / (u.norm() * v.norm())) * 57.2958f;
+      lo = std::min(lo, a);
+      hi = std::max(hi, a);
     }
-    return lo;
+    return std::pair<float, float>(lo, hi);
   };
+  auto min_angle = [&](const std::array<int, 3>& t) { return angles(t).first; };
   // The flat (even, odd, even) triangles of the bottom row are among the removed.
   int bottom_slivers = 0;
   for (const auto& t : removed) {
-    CHECK(min_angle(t) < 12.f);
+    CHECK((min_angle(t) < 12.f || angles(t).second > 135.f));
     int odd = 0, even = 0;
     for (int v : t)
       if (v >= first) ((v - first) % 2 ? odd : even)++;

@@ -44,8 +44,9 @@ struct FoldSetup {
   int frame_step = 1;                         // every n-th frame only
   UntangleOptions untangle;                   // of the encoding (the default: EncodeOptions')
   float bound_mm = HeightOptions{}.bound_mm;  // of the height baking
-  // Non-empty: frame 0's folds drawn on its height image, per level.
+  // Non-empty: frame debug_frame's folds drawn on its height image, per level.
   std::filesystem::path debug_dir;
+  int debug_frame = 0;
 };
 
 inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, const FoldSetup& s) {
@@ -93,7 +94,7 @@ inline std::vector<FoldCount> count_folds(const std::filesystem::path& dir, cons
     for (const LodGrid& g : grids) {
       const Mesh m = regenerate_mesh(g, topo, e.shape3d, e.height);
       c.regenerated.push_back(folded_edges(m.V, m.F));
-      if (!s.debug_dir.empty() && f == 0) {
+      if (!s.debug_dir.empty() && f == s.debug_frame) {
         cv::Mat img;
         cv::normalize(e.height, img, 0, 255, cv::NORM_MINMAX, CV_8U);
         cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);

@@ -26,8 +26,11 @@ TEST_CASE("geom io: topology and encoded frames survive a round trip", "[geom][i
   CHECK(back.image_size == 64);
   CHECK((back.used == topo.used).all());
   CHECK(back.ray_smoothing == topo.ray_smoothing);
-  CHECK(topo.ray_base == RayBase::PnTriangles);  // new topologies
-  CHECK(back.ray_base == RayBase::PnTriangles);
+  CHECK(topo.ray_base == kDefaultRayBase);  // new topologies
+  CHECK(back.ray_base == kDefaultRayBase);
+  topo.ray_base = RayBase::PnTriangles;
+  write_topology(dir / "pn.json", topo);
+  CHECK(read_topology(dir / "pn.json").ray_base == RayBase::PnTriangles);
   topo.ray_base = RayBase::Linear;
   write_topology(dir / "linear.json", topo);
   CHECK(read_topology(dir / "linear.json").ray_base == RayBase::Linear);
