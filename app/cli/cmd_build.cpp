@@ -43,14 +43,14 @@ const char* kHelp =
     "                      beyond it the training data go to a scratch file\n"
     "  --scratch DIR       folder for that scratch file (default the system's temp folder)\n"
     "  --steiner N         at most N coarse vertices added where the surface stands far\n"
-    "                      off the coarse mesh (nose, eye corners; try 48; default 0, none)\n"
+    "                      off the coarse mesh (nose, eye corners; default 0, none: they\n"
+    "                      cut the largest heights but no longer lower the surface error)\n"
     "  --ray-smoothing N   how often the ray directions heights are measured along are\n"
     "                      averaged with their neighbours, 0..16 (default 8; 0: the\n"
-    "                      paper's vertex normals, whose rays cross and fold the mesh\n"
-    "                      where the surface stands far off the coarse mesh)\n"
-    "  --ray-base B        where the rays start: pn (default), the coarse triangles'\n"
-    "                      PN patches, nearer the face, so fewer rays cross; linear,\n"
-    "                      the flat triangles (the paper's)\n"
+    "                      paper's vertex normals)\n"
+    "  --ray-base B        where the rays start: linear (default), the flat coarse\n"
+    "                      triangles (the paper's); pn, their PN patches (curved, nearer\n"
+    "                      the face; a little less exact in the model)\n"
     "  --border PX         landmarks along the scanned face's edge, PX in (default 3;\n"
     "                      0: none), moving with their tracked neighbours, so\n"
     "                      the coarse mesh reaches the edge (docs/tracking.md)\n"
@@ -150,6 +150,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
         {"frames_encoded", s.frames_encoded},
         {"frames_from_cache", s.frames_from_cache},
         {"mask_edited", s.mask_edited},
+        {"frames_unfolded", s.frames_unfolded},
+        {"triangles_left_folded", s.triangles_left_folded},
         {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
@@ -168,6 +170,16 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 s.topology_from_cache ? "from the cache" : "built",
                 s.mask_edited ? "; mask from mask_edited.png" : "");
     if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
+    if (s.frames_unfolded > 0 || s.triangles_left_folded > 0)
+      std::printf(
+          "  %d frame(s) where landmarks filled from their neighbours had turned coarse "
+          "triangles over: moved back%s\n",
+          s.frames_unfolded,
+          s.triangles_left_folded > 0
+              ? (" (" + std::to_string(s.triangles_left_folded) +
+                 " triangle-frames left folded: correct the landmarks there)")
+                    .c_str()
+              : "");
     if (s.steiner > 0 && s.steiner_from_cache)
       std::printf(
           "  %d coarse vertices added where the surface stands off the coarse mesh (from the build "

@@ -46,7 +46,8 @@ const char* kHelp =
     "                  each training frame measured to that frame's exported surface\n"
     "                  (export --meshes at LOD L, default 16); prints the fraction\n"
     "                  within 1 mm per frame (worst, mean) and plots it\n"
-    "                  (truth_coverage.png)\n";
+    "                  (truth_coverage.png), and the folded edges of the same surfaces\n"
+    "                  against the clean surfaces'\n";
 
 // The fraction of visible truth points each frame's surface covers, against the frame.
 std::filesystem::path write_coverage_plot(const exports::TruthCoverage& c,
@@ -121,6 +122,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       co.lod = a.get_int("--coverage-lod", co.lod);
       if (co.lod < 1 || co.lod > 64) throw UsageError("--coverage-lod must be between 1 and 64");
       co.frame_stride = so.frame_stride;
+      co.clean = clean;
       coverage = exports::truth_coverage(model, truth, co, make_progress(g));
       finish_progress(g);
       files.push_back(write_coverage_plot(*coverage, co, plots));
@@ -149,7 +151,9 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                           {"covered", c.covered},
                           {"median_mm", c.median_mm},
                           {"p95_mm", c.p95_mm},
-                          {"uncovered", names}});
+                          {"uncovered", names},
+                          {"folded_edges", c.folded},
+                          {"truth_folded_edges", c.truth_folded}});
       }
       j["truth_coverage"] = {{"lod", co.lod},
                              {"threshold_mm", co.threshold_mm},
@@ -158,6 +162,11 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                              {"mean_fraction", coverage->mean_fraction},
                              {"median_mm", coverage->median_mm},
                              {"p95_mm", coverage->p95_mm},
+                             {"mean_folded_edges", coverage->mean_folded},
+                             {"worst_folded_edges", coverage->worst_folded},
+                             {"worst_folded_frame", coverage->worst_folded_frame},
+                             {"mean_truth_folded_edges", coverage->mean_truth_folded},
+                             {"frames_above_truth_folds", coverage->frames_above_truth},
                              {"frames", frames}};
     }
     print_json(j.dump(2));
@@ -180,6 +189,13 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
           "%.3f mm\n\n",
           co.lod, 100.0 * coverage->worst_fraction, coverage->worst_frame,
           100.0 * coverage->mean_fraction, coverage->median_mm, coverage->p95_mm);
+    if (coverage)
+      std::printf(
+          "folded edges (two faces more than 90 deg apart) of the same surfaces, per frame:\n"
+          "  mean %.1f, worst %d (frame %d); the clean surfaces' mean %.1f; frames folding "
+          "more than their clean surface: %d of %zu\n\n",
+          coverage->mean_folded, coverage->worst_folded, coverage->worst_folded_frame,
+          coverage->mean_truth_folded, coverage->frames_above_truth, coverage->frames.size());
     std::printf("plots in %s\n", plots.string().c_str());
   }
   return kOk;

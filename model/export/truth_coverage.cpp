@@ -6,6 +6,8 @@
 #include "model/core/error.h"
 #include "model/export/frame_meshes.h"
 #include "model/geom/height.h"
+#include "model/geom/lod.h"
+#include "model/scan/mesh_io.h"
 #include "model/track/track.h"
 
 namespace hf::exports {
@@ -27,9 +29,15 @@ TruthCoverage truth_coverage(const pca::AppearanceModel& model, const GroundTrut
     progress.step("measuring the truth points", static_cast<double>(j) / N);
     const int f = model.frames[j].frame;
     if (f < 0 || f >= static_cast<int>(truth.xyz.size())) continue;
-    const geom::ScanRayCaster surface(builder.frame(seq, j));
+    const Mesh mesh = builder.frame(seq, j);
+    const geom::ScanRayCaster surface(mesh);
     FrameCoverage c;
     c.frame = f;
+    c.folded = geom::folded_edges(mesh.V, mesh.F);
+    if (j < static_cast<int>(o.clean.size())) {
+      const Mesh clean = read_obj(o.clean[static_cast<size_t>(j)]).mesh;
+      c.truth_folded = geom::folded_edges(clean.V, clean.F);
+    }
     std::vector<float> d;
     for (size_t i = 0; i < truth.xyz[f].size(); ++i) {
       const auto& p = truth.xyz[f][i];
@@ -54,14 +62,27 @@ TruthCoverage truth_coverage(const pca::AppearanceModel& model, const GroundTrut
         "another sequence, or none)");
   out.worst_fraction = 2.0;
   double sum = 0.0;
+  int with_truth = 0;
   for (const FrameCoverage& c : out.frames) {
     sum += c.fraction();
+    out.mean_folded += c.folded;
+    if (c.folded > out.worst_folded || out.worst_folded_frame < 0) {
+      out.worst_folded = c.folded;
+      out.worst_folded_frame = c.frame;
+    }
+    if (c.truth_folded >= 0) {
+      ++with_truth;
+      out.mean_truth_folded += c.truth_folded;
+      out.frames_above_truth += c.folded > c.truth_folded;
+    }
     if (c.fraction() < out.worst_fraction) {
       out.worst_fraction = c.fraction();
       out.worst_frame = c.frame;
     }
   }
   out.mean_fraction = sum / out.frames.size();
+  out.mean_folded /= static_cast<double>(out.frames.size());
+  if (with_truth) out.mean_truth_folded /= with_truth;
   out.median_mm = track::quantile(all, 0.5);
   out.p95_mm = track::quantile(all, 0.95);
   progress.step("measuring the truth points", 1.0);

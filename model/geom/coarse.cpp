@@ -1,5 +1,6 @@
 #include "model/geom/coarse.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -359,6 +360,92 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   for (int i = 0; i < L; ++i)
     topo.mean_img.row(i) = (P(i).cwiseProduct(topo.img_scale) + topo.img_offset).transpose();
   return topo;
+}
+
+int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
+                        const std::vector<char>& movable, float min_area_fraction, int rounds) {
+  const MatX3i& T = topology.triangles;
+  const MatX2f& M = topology.mean_px;
+  const Eigen::Index L = M.rows();
+  if (px.rows() != L || static_cast<Eigen::Index>(movable.size()) != L)
+    throw Error("unfold coarse frame: " + std::to_string(px.rows()) + " positions and " +
+                std::to_string(movable.size()) + " flags for " + std::to_string(L) + " landmarks");
+  auto area = [](const MatX2f& P, int a, int b, int c) {
+    return cross2(P.row(b).transpose() - P.row(a).transpose(),
+                  P.row(c).transpose() - P.row(a).transpose());
+  };
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(L));
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      auto& r = ring[static_cast<std::size_t>(T(t, k))];
+      for (int j = 1; j < 3; ++j) {
+        const int u = T(t, (k + j) % 3);
+        if (std::find(r.begin(), r.end(), u) == r.end()) r.push_back(u);
+      }
+    }
+  for (auto& r : ring) std::sort(r.begin(), r.end());
+  // How folded a configuration is: the folded triangles, and how far below
+  // the bound they are (fractions of their mean area), to break ties.
+  auto badness = [&](const MatX2f& P, std::vector<char>* folded) {
+    std::pair<int, double> b{0, 0.0};
+    for (Eigen::Index t = 0; t < T.rows(); ++t) {
+      const float a0 = area(M, T(t, 0), T(t, 1), T(t, 2));
+      const float f = a0 == 0.f ? 1.f : area(P, T(t, 0), T(t, 1), T(t, 2)) / a0;
+      const bool bad = f < min_area_fraction;
+      if (folded) (*folded)[static_cast<std::size_t>(t)] = bad;
+      if (bad) ++b.first, b.second += min_area_fraction - f;
+    }
+    return b;
+  };
+  std::vector<char> folded(static_cast<std::size_t>(T.rows()));
+  auto best = badness(px, &folded);
+  for (int round = 0; round < rounds && best.first > 0; ++round) {
+    // The movable corners of the folded triangles.
+    std::vector<char> move(static_cast<std::size_t>(L), 0);
+    bool any = false;
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      if (folded[static_cast<std::size_t>(t)])
+        for (int k = 0; k < 3; ++k)
+          if (movable[static_cast<std::size_t>(T(t, k))])
+            move[static_cast<std::size_t>(T(t, k))] = 1, any = true;
+    if (!any) break;
+    // Each moved corner where the least-squares affine map of its ring (mean
+    // shape -> frame) puts it, from the positions before this round. (The
+    // ring's matched members alone, tried: more folds left on seeds 7501 and
+    // 7601.)
+    MatX2f next = px;
+    bool moved = false;
+    for (Eigen::Index i = 0; i < L; ++i) {
+      if (!move[static_cast<std::size_t>(i)]) continue;
+      const std::vector<int>& r = ring[static_cast<std::size_t>(i)];
+      if (r.size() < 3) continue;
+      Eigen::MatrixXd A(static_cast<Eigen::Index>(r.size()), 3);
+      Eigen::MatrixXd B(static_cast<Eigen::Index>(r.size()), 2);
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        const Eigen::Index row = static_cast<Eigen::Index>(k);
+        A(row, 0) = M(r[k], 0) - M(i, 0);
+        A(row, 1) = M(r[k], 1) - M(i, 1);
+        A(row, 2) = 1.0;
+        B(row, 0) = px(r[k], 0);
+        B(row, 1) = px(r[k], 1);
+      }
+      const Eigen::Matrix3d AtA = A.transpose() * A;
+      if (std::abs(AtA.determinant()) < 1e-9 * std::pow(AtA.trace(), 3)) continue;  // a line
+      const Eigen::MatrixXd X = AtA.ldlt().solve(A.transpose() * B);                // 3 x 2
+      next(i, 0) = static_cast<float>(X(2, 0));  // the map at the vertex's own mean position
+      next(i, 1) = static_cast<float>(X(2, 1));
+      moved = true;
+    }
+    if (!moved) break;
+    // Only a round that leaves the frame less folded is taken.
+    std::vector<char> next_folded(folded.size());
+    const auto b = badness(next, &next_folded);
+    if (b >= best) break;
+    px = std::move(next);
+    folded = std::move(next_folded);
+    best = b;
+  }
+  return best.first;
 }
 
 CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,

@@ -84,6 +84,23 @@ CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
 CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {},
                                       const ValidMask& include = {});
 
+// Turns back the coarse triangles a frame's landmarks fold over in the
+// texture. Where the tracker lost a landmark for a while (a lip parting, the
+// jaw dropping) it fills the landmark from its neighbours, and in the widest
+// openings such fills can cross: a coarse triangle turns over, and the
+// surface regenerated on it folds along all its edges. A triangle whose
+// signed area in the frame is below `min_area_fraction` of its area in the
+// mean shape (turned over or nearly flat) has its movable corners
+// (movable[i]: landmark i was filled in this frame, not matched nor placed by
+// a person) moved to where their one-ring neighbours put them (the
+// least-squares affine map of the ring from the mean shape into the frame),
+// in Jacobi rounds, each taken
+// only when it leaves fewer (or less) folded triangles, until none is left
+// or `rounds` have passed. Deterministic. Returns the triangles still folded.
+int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
+                        const std::vector<char>& movable, float min_area_fraction = 0.25f,
+                        int rounds = 50);
+
 // The face region of a scan in its texture (for TopologyOptions::coverage):
 // its UV triangles (per-corner UVs to pixels) filled into a width x height
 // CV_8UC1 mask (255 = covered), with the holes inside it (eyes, mouth,

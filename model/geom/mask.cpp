@@ -104,13 +104,20 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
     const float r0_mm = r.radius * std::sqrt(mm_xy.x() * mm_xy.y());
     const float Rb = std::max(o.eyeball_radius_mm, r0_mm * 1.01f);
     const float cap0 = std::sqrt(Rb * Rb - r0_mm * r0_mm);
+    // Ramps from the border, in mm (texels to mm by the mean scale), no
+    // steeper than max_slope: smoothstep's steepest slope is 1.5 / width.
+    const float mm = std::sqrt(mm_xy.x() * mm_xy.y());
+    const float slope = std::max(o.max_slope, 1e-3f);
+    const float mouth_ramp_mm = std::max(o.mouth_ramp_px * mm, 1.5f * o.mouth_depth_mm / slope);
+    const float eye_ramp_mm = 1.5f * (Rb - cap0) / slope;
     for (int y = r.box.y; y < r.box.y + r.box.height; ++y)
       for (int x = r.box.x; x < r.box.x + r.box.width; ++x) {
         if (!r.pixels.at<uint8_t>(y, x)) continue;
         const float d = dist.at<float>(y, x);
         if (r.kind == MaskRegionKind::Mouth) {
           const float s = smoothstep(0.f, o.mouth_ramp_px, d);
-          if (!height.empty()) height.at<float>(y, x) -= o.mouth_depth_mm * s;
+          if (!height.empty())
+            height.at<float>(y, x) -= o.mouth_depth_mm * smoothstep(0.f, mouth_ramp_mm, d * mm);
           if (!texture.empty()) {
             cv::Vec3f& t = texture.at<cv::Vec3f>(y, x);
             t = (1 - s) * t * 0.5f + s * o.mouth_colour;
@@ -121,7 +128,8 @@ void substitute_masked(cv::Mat& height, cv::Mat& texture, const std::vector<Mask
           const float rr_mm = off.norm();
           const float r_mm = std::min(rr_mm, Rb);
           if (!height.empty())
-            height.at<float>(y, x) += std::max(0.f, std::sqrt(Rb * Rb - r_mm * r_mm) - cap0);
+            height.at<float>(y, x) += std::max(0.f, std::sqrt(Rb * Rb - r_mm * r_mm) - cap0) *
+                                      smoothstep(0.f, eye_ramp_mm, d * mm);
           if (!texture.empty()) {
             const float rn = rr_mm / std::max(r0_mm, 1e-3f);  // 0 at the centre, ~1 at the lids
             const float aa = 1.f / std::max(r.radius, 1.f);   // about one texel of antialiasing

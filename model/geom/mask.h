@@ -51,15 +51,27 @@ struct MaskRegion {
 std::vector<MaskRegion> mask_regions(const cv::Mat& mask, const TexelMap& texel_map,
                                      int min_texels = 10);
 
+// SubstituteOptions::max_slope of substitutes prepared before it existed.
+inline constexpr float kUnboundedSlope = 1e6f;
+
 struct SubstituteOptions {
   // Inner mouth: the lips' surface (harmonic fill from the region's border)
   // pushed back along the normal by `mouth_depth_mm`, reached `mouth_ramp_px`
-  // texels inside the border; texture fades to `mouth_colour`.
+  // texels inside the border or farther (max_slope); texture fades to
+  // `mouth_colour` over `mouth_ramp_px`.
   float mouth_depth_mm = 6.f;
   float mouth_ramp_px = 6.f;
+  // The substituted surfaces never slope more than this (mm per mm) against
+  // the fill they are added to: the inner mouth deepens and the eyeballs rise
+  // no faster, so a thin region (a closed mouth, a narrow eye) stays shallow.
+  // Two walls steeper than 45 degrees meeting in a thin mouth fold the surface
+  // over (issue 17); 0.8 keeps them under 40.
+  float max_slope = 0.8f;
   cv::Vec3f mouth_colour{0.05f, 0.04f, 0.12f};  // BGR, a dark red-brown cavity
   // Eyes: a sphere of radius `eyeball_radius_mm` capped at the region's
-  // border (bulge over the eyelids' fill), sclera / iris / pupil discs about
+  // equivalent circle (bulge over the eyelids' fill), faded in from the
+  // border (max_slope: an eye narrower than the circle has no step at its
+  // lids), sclera / iris / pupil discs about
   // the centroid (fractions of the region's radius), shaded near the lids.
   float eyeball_radius_mm = 12.f;
   float iris_fraction = 0.55f;

@@ -24,7 +24,8 @@ bool same_substitute_options(const geom::SubstituteOptions& a, const geom::Subst
          a.mouth_colour == b.mouth_colour && a.eyeball_radius_mm == b.eyeball_radius_mm &&
          a.iris_fraction == b.iris_fraction && a.pupil_fraction == b.pupil_fraction &&
          a.sclera_colour == b.sclera_colour && a.iris_colour == b.iris_colour &&
-         a.pupil_colour == b.pupil_colour && a.lid_shadow_px == b.lid_shadow_px;
+         a.pupil_colour == b.pupil_colour && a.lid_shadow_px == b.lid_shadow_px &&
+         a.max_slope == b.max_slope;
 }
 
 MaskedFill prepare_masked_fill(const AppearanceModel& m, const geom::SubstituteOptions& o,

@@ -84,7 +84,8 @@ json substitute_json(const geom::SubstituteOptions& o) {
           {"sclera_colour", colour_json(o.sclera_colour)},
           {"iris_colour", colour_json(o.iris_colour)},
           {"pupil_colour", colour_json(o.pupil_colour)},
-          {"lid_shadow_px", o.lid_shadow_px}};
+          {"lid_shadow_px", o.lid_shadow_px},
+          {"max_slope", o.max_slope}};
 }
 
 template <class T>
@@ -359,6 +360,8 @@ ModelHeader parse_checked(std::string_view text, const fs::path& name) {
     o.iris_colour = colour("iris_colour");
     o.pupil_colour = colour("pupil_colour");
     o.lid_shadow_px = num("lid_shadow_px");
+    // Prepared before the substitutes' slope was bounded: no bound.
+    o.max_slope = so.contains("max_slope") ? num("max_slope") : geom::kUnboundedSlope;
   }
 
   // Where the model was built from (optional: older folders lack it).

@@ -252,6 +252,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   // sequence. Their weights over the landmarks are cached by landmark names,
   // so a rebuild after hand corrections moves the same vertices with the
   // landmarks instead of choosing new ones (which would re-encode every frame).
+  Eigen::MatrixXf steiner_weights;  // #Steiner x L, when there are some
   if (o.refine.max_vertices > 0) {
     const fs::path steiner_file = cache.enabled() ? cache.dir() / "steiner.json" : fs::path();
     const std::string key = hex(Hasher()
@@ -321,6 +322,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       }
     }
     px = geom::apply_steiner(px, *weights);
+    steiner_weights = *weights;
     sum.steiner = static_cast<int>(weights->rows());
   }
   const int V =
@@ -350,6 +352,31 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       cache.save_topology(topo, names);
     } catch (const Error& e) {
       sum.cache_note = e.what();
+    }
+  }
+  {
+    // Landmarks filled from their neighbours (weak frames, border landmarks)
+    // can cross in the widest openings and turn coarse triangles over: the
+    // surface on them would fold along every edge. They are moved back;
+    // matched and hand-placed positions never move.
+    std::vector<std::vector<int>> weak(static_cast<std::size_t>(L)), locks(weak.size());
+    for (int l = 0; l < L; ++l) {
+      weak[static_cast<std::size_t>(l)] = kept[static_cast<std::size_t>(l)]->weak_frames;
+      locks[static_cast<std::size_t>(l)] = kept[static_cast<std::size_t>(l)]->locks;
+    }
+    std::vector<char> movable(static_cast<std::size_t>(V));
+    for (int f = 0; f < N; ++f) {
+      for (int v = 0; v < V; ++v) {
+        const auto l = static_cast<std::size_t>(v);
+        movable[l] = v < L && kept[l]->kind == track::LandmarkKind::Auto &&
+                     std::binary_search(weak[l].begin(), weak[l].end(), f) &&
+                     !std::binary_search(locks[l].begin(), locks[l].end(), f);
+      }
+      MatX2f& p = px[static_cast<std::size_t>(f)];
+      const MatX2f before = p;
+      sum.triangles_left_folded += geom::unfold_coarse_frame(p, topo, movable);
+      if (V > L) p.bottomRows(V - L) = steiner_weights * p.topRows(L);  // they follow
+      sum.frames_unfolded += (p - before).cwiseAbs().maxCoeff() > 0.f;
     }
   }
   geom::TexelMap tm = geom::build_texel_map(topo);

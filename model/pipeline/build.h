@@ -60,6 +60,9 @@ struct BuildSummary {
   int frames = 0, landmarks = 0, triangles = 0, image_size = 0, texels = 0;
   int steiner = 0;                  // coarse vertices added by the refinement
   bool steiner_from_cache = false;  // their weights came from the build cache
+  // Frames whose filled landmarks turned coarse triangles over, unfolded
+  // (geom::unfold_coarse_frame), and the triangles left folded in any frame.
+  int frames_unfolded = 0, triangles_left_folded = 0;
   float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;
   double variance_kept = 0.0;

@@ -170,7 +170,8 @@ BENCHMARK(BM_LodRegenerate)->Unit(benchmark::kMillisecond);
 // SMOOTHING=2 BOUND=15 RELAX=0), HEIGHTFACE_BENCH_FOLDS_DEBUG
 // (a folder: frame HEIGHTFACE_BENCH_FOLDS_DEBUG_FRAME's (default 0) folds drawn on its
 // height image, red on grey, mask blue, texels with no hit green),
-// HEIGHTFACE_BENCH_FOLDS_BASE (linear or pn, the topology's ray base; default pn),
+// HEIGHTFACE_BENCH_FOLDS_BASE (linear or pn, the topology's ray base; default linear),
+// HEIGHTFACE_BENCH_FOLDS_LANDMARKS (the coarse landmarks, default 100),
 // HEIGHTFACE_BENCH_FOLDS_DIR (an existing generated folder instead, with
 // HEIGHTFACE_BENCH_FOLDS_STEP: every n-th frame of it).
 // Seeds 1701 and 1702 belong to the fast test.
@@ -221,6 +222,7 @@ void BM_Folds(benchmark::State& st) {
           fs.bound_mm = std::stof(v);
         if (const char* d = std::getenv("HEIGHTFACE_BENCH_FOLDS_DEBUG")) fs.debug_dir = d;
         fs.debug_frame = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_DEBUG_FRAME", "0"));
+        fs.landmarks = std::stoi(env("HEIGHTFACE_BENCH_FOLDS_LANDMARKS", "100"));
         if (const char* b = std::getenv("HEIGHTFACE_BENCH_FOLDS_BASE"); b && *b)
           if (!geom::ray_base_from_string(b, &fs.ray_base))
             throw std::runtime_error("HEIGHTFACE_BENCH_FOLDS_BASE must be pn or linear");

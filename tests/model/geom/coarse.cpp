@@ -361,3 +361,42 @@ TEST_CASE("scan coverage: the scan's texture footprint with its inner holes fill
   CHECK(cov.at<uint8_t>(128, 128) == 255);  // the hole is inside
   CHECK(cov.at<uint8_t>(10, 10) == 0);
 }
+
+TEST_CASE("coarse topology: filled landmarks that turn triangles over are moved back",
+          "[geom][coarse]") {
+  MatX2f mean = test::jittered_disc(60, 20, 5, 9).array() + 200.f;
+  const CoarseTopology topo = triangulate_mean_shape(mean);
+  REQUIRE(topo.num_triangles() > 30);
+  // A frame: the mean under an affine map (the face turned and stretched).
+  Eigen::Matrix2f A;
+  A << 1.1f, 0.2f, -0.1f, 0.9f;
+  MatX2f truth(topo.mean_px.rows(), 2);
+  for (Eigen::Index i = 0; i < truth.rows(); ++i)
+    truth.row(i) = (A * topo.mean_px.row(i).transpose() + Eigen::Vector2f(5.f, -3.f)).transpose();
+  // An interior landmark (the one nearest the centre) thrown across its
+  // neighbours, as a fill from the wrong neighbours would.
+  Eigen::Index mid = 0;
+  const Eigen::RowVector2f centre = topo.mean_px.colwise().mean();
+  for (Eigen::Index i = 0; i < truth.rows(); ++i)
+    if ((topo.mean_px.row(i) - centre).norm() < (topo.mean_px.row(mid) - centre).norm()) mid = i;
+  MatX2f px = truth;
+  px.row(mid) += Eigen::RowVector2f(60.f, 40.f);
+  std::vector<char> movable(static_cast<std::size_t>(px.rows()), 0);
+  // Not movable (matched or placed by a person): left as it is, reported.
+  MatX2f fixed = px;
+  CHECK(unfold_coarse_frame(fixed, topo, movable) > 0);
+  CHECK(fixed == px);
+  // Filled in this frame: moved back to where its neighbours put it (here
+  // exactly its place, the frame being affine), nothing else moves.
+  movable[static_cast<std::size_t>(mid)] = 1;
+  CHECK(unfold_coarse_frame(px, topo, movable) == 0);
+  CHECK((px.row(mid) - truth.row(mid)).norm() < 0.05f);
+  for (Eigen::Index i = 0; i < px.rows(); ++i)
+    if (i != mid) CHECK(px.row(i) == truth.row(i));
+  // A frame with nothing folded is left exactly as it is.
+  MatX2f same = truth;
+  std::fill(movable.begin(), movable.end(), 1);
+  CHECK(unfold_coarse_frame(same, topo, movable) == 0);
+  CHECK(same == truth);
+  CHECK_THROWS_AS(unfold_coarse_frame(same, topo, std::vector<char>(3, 1)), hf::Error);
+}

@@ -83,7 +83,17 @@ TEST_CASE("mask: substitutes set the mouth back and dark, and draw bulging eyes 
   for (const auto& r : regions) {
     cv::Point c(static_cast<int>(r.centre.x()), static_cast<int>(r.centre.y()));
     if (r.kind == MaskRegionKind::Mouth) {
-      CHECK(height.at<float>(c) == Approx(2.0f - o.mouth_depth_mm).margin(0.05));
+      // Set back, at most by the depth, and never steeper than max_slope (the
+      // lips' fill is flat here: 0.5 mm a texel).
+      CHECK(height.at<float>(c) < 2.0f - 1.0f);
+      CHECK(height.at<float>(c) >= 2.0f - o.mouth_depth_mm - 1e-4f);
+      float steepest = 0;
+      for (int y = r.box.y; y < r.box.y + r.box.height; ++y)
+        for (int x = r.box.x; x + 1 < r.box.x + r.box.width; ++x)
+          steepest =
+              std::max({steepest, std::abs(height.at<float>(y, x + 1) - height.at<float>(y, x)),
+                        std::abs(height.at<float>(y + 1, x) - height.at<float>(y, x))});
+      CHECK(steepest / 0.5f <= o.max_slope * 1.05f);
       CHECK(cv::norm(tex.at<cv::Vec3f>(c) - o.mouth_colour) < 0.02);
     } else {
       // Spherical cap over the lids: highest in the middle, zero bulge at the border.

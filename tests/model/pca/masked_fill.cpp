@@ -186,6 +186,7 @@ TEST_CASE("masked fill: a stale fill (edited mask, other options) is not used",
   CHECK(masked_fill_matches(m.masked_fill, m, {}));
   geom::SubstituteOptions deeper;
   deeper.mouth_depth_mm = 9.f;
+  deeper.max_slope = 10.f;  // (the default bound keeps this small mouth shallow)
   CHECK_FALSE(masked_fill_matches(m.masked_fill, m, deeper));
   const MaskedFill d = masked_fill_for(m, deeper);
   CHECK(d.substitute.col(4).minCoeff() < m.masked_fill.substitute.col(4).minCoeff() - 2.f);
