@@ -34,11 +34,11 @@ Eigen::Matrix<float, 2, 3> fit_similarity(const MatX2f& from, const MatX2f& to,
 // The smoothing of the ray directions a new topology gets (see
 // ray_normal_stencil in surface.h).
 inline constexpr int kDefaultRaySmoothing = 8;
-// Where a new topology's rays start (CoarseTopology::ray_base): on the flat
-// coarse triangles, the paper's. The PN triangles are an option; with the
-// triangulation in the image's own space neither base folds, and the flat one
-// is a little more exact (docs/geometry.md, "Ray directions").
-inline constexpr RayBase kDefaultRayBase = RayBase::Linear;
+// Where a new topology's rays start (CoarseTopology::ray_base): on the PN
+// triangles. With the triangulation in the image's own space neither base
+// folds more than the truth, but the flat triangles' kinks along the coarse
+// edges show as thin seams (docs/geometry.md, "Ray directions").
+inline constexpr RayBase kDefaultRayBase = RayBase::PnTriangles;
 
 struct TopologyOptions {
   int image_size = 512;           // R of the mean-shape image
