@@ -104,26 +104,22 @@ float cross2(const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
-float min_angle_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c) {
-  auto ang = [](const Eigen::Vector2f& p, const Eigen::Vector2f& q, const Eigen::Vector2f& r) {
-    Eigen::Vector2f u = q - p, v = r - p;
-    float nu = u.norm(), nv = v.norm();
-    if (nu <= 0 || nv <= 0) return 0.f;
-    float c = std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f);
-    return std::acos(c) * 180.f / std::numbers::pi_v<float>;
-  };
-  return std::min({ang(a, b, c), ang(b, c, a), ang(c, a, b)});
-}
-
-float max_angle_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c) {
-  auto ang = [](const Eigen::Vector2f& p, const Eigen::Vector2f& q, const Eigen::Vector2f& r) {
-    Eigen::Vector2f u = q - p, v = r - p;
-    float nu = u.norm(), nv = v.norm();
-    if (nu <= 0 || nv <= 0) return 180.f;
-    float c = std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f);
-    return std::acos(c) * 180.f / std::numbers::pi_v<float>;
-  };
-  return std::max({ang(a, b, c), ang(b, c, a), ang(c, a, b)});
+// The smallest and the largest angle of triangle abc, degrees; a degenerate
+// triangle (a corner on another) is {0, 180}, a sliver by either measure.
+std::pair<float, float> angle_range_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b,
+                                        const Eigen::Vector2f& c) {
+  const Eigen::Vector2f P[3] = {a, b, c};
+  std::pair<float, float> range{180.f, 0.f};
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2f u = P[(k + 1) % 3] - P[k], v = P[(k + 2) % 3] - P[k];
+    const float nu = u.norm(), nv = v.norm();
+    if (nu <= 0 || nv <= 0) return {0.f, 180.f};
+    const float ang =
+        std::acos(std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f)) * 180.f / std::numbers::pi_v<float>;
+    range.first = std::min(range.first, ang);
+    range.second = std::max(range.second, ang);
+  }
+  return range;
 }
 
 }  // namespace
@@ -304,8 +300,7 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
         len[e] = (Q(t[e]) - Q(t[(e + 1) % 3])).norm();
         if (len[e] > len[longest]) longest = e;
       }
-      const float ang = min_angle_deg(Q(t[0]), Q(t[1]), Q(t[2]));
-      const float wide = max_angle_deg(Q(t[0]), Q(t[1]), Q(t[2]));
+      const auto [ang, wide] = angle_range_deg(Q(t[0]), Q(t[1]), Q(t[2]));
       bool drop = false;
       int boundary_edges = 0;
       for (int e = 0; e < 3; ++e) {
