@@ -153,6 +153,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
         {"mask_edited", s.mask_edited},
         {"frames_unfolded", s.frames_unfolded},
         {"triangles_left_folded", s.triangles_left_folded},
+        {"frames_unfolded_3d", s.frames_unfolded_3d},
+        {"triangles_left_turned", s.triangles_left_turned},
         {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
@@ -171,6 +173,11 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 s.topology_from_cache ? "from the cache" : "built",
                 s.mask_edited ? "; mask from mask_edited.png" : "");
     if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
+    if (s.frames_unfolded_3d > 0 || s.triangles_left_turned > 0)
+      std::printf(
+          "  %d frame(s) where filled landmarks turned coarse triangles over on the face: moved "
+          "back (%d triangle-frames left turned)\n",
+          s.frames_unfolded_3d, s.triangles_left_turned);
     if (s.frames_unfolded > 0 || s.triangles_left_folded > 0)
       std::printf(
           "  %d frame(s) where landmarks filled from their neighbours had turned coarse "

@@ -357,6 +357,41 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   return topo;
 }
 
+std::vector<std::vector<int>> vertex_rings(const MatX3i& triangles, int num_vertices) {
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(num_vertices));
+  for (Eigen::Index t = 0; t < triangles.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      auto& r = ring[static_cast<std::size_t>(triangles(t, k))];
+      for (int j = 1; j < 3; ++j) {
+        const int u = triangles(t, (k + j) % 3);
+        if (std::find(r.begin(), r.end(), u) == r.end()) r.push_back(u);
+      }
+    }
+  for (auto& r : ring) std::sort(r.begin(), r.end());
+  return ring;
+}
+
+bool predict_from_ring(const MatX2f& mean_px, const MatX2f& px, const std::vector<int>& ring, int i,
+                       Eigen::Vector2f& out) {
+  if (ring.size() < 3) return false;
+  const MatX2f& M = mean_px;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(ring.size()), 3);
+  Eigen::MatrixXd B(static_cast<Eigen::Index>(ring.size()), 2);
+  for (std::size_t k = 0; k < ring.size(); ++k) {
+    const Eigen::Index row = static_cast<Eigen::Index>(k);
+    A(row, 0) = M(ring[k], 0) - M(i, 0);
+    A(row, 1) = M(ring[k], 1) - M(i, 1);
+    A(row, 2) = 1.0;
+    B(row, 0) = px(ring[k], 0);
+    B(row, 1) = px(ring[k], 1);
+  }
+  const Eigen::Matrix3d AtA = A.transpose() * A;
+  if (std::abs(AtA.determinant()) < 1e-9 * std::pow(AtA.trace(), 3)) return false;  // a line
+  const Eigen::MatrixXd X = AtA.ldlt().solve(A.transpose() * B);                    // 3 x 2
+  out = Eigen::Vector2f(static_cast<float>(X(2, 0)), static_cast<float>(X(2, 1)));
+  return true;  // the map at the vertex's own mean position
+}
+
 int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
                         const std::vector<char>& movable, float min_area_fraction, int rounds) {
   const MatX3i& T = topology.triangles;
@@ -369,16 +404,7 @@ int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
     return cross2(P.row(b).transpose() - P.row(a).transpose(),
                   P.row(c).transpose() - P.row(a).transpose());
   };
-  std::vector<std::vector<int>> ring(static_cast<std::size_t>(L));
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      auto& r = ring[static_cast<std::size_t>(T(t, k))];
-      for (int j = 1; j < 3; ++j) {
-        const int u = T(t, (k + j) % 3);
-        if (std::find(r.begin(), r.end(), u) == r.end()) r.push_back(u);
-      }
-    }
-  for (auto& r : ring) std::sort(r.begin(), r.end());
+  const std::vector<std::vector<int>> ring = vertex_rings(T, static_cast<int>(L));
   // How folded a configuration is: the folded triangles, and how far below
   // the bound they are (fractions of their mean area), to break ties.
   auto badness = [&](const MatX2f& P, std::vector<char>* folded) {
@@ -412,23 +438,10 @@ int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
     bool moved = false;
     for (Eigen::Index i = 0; i < L; ++i) {
       if (!move[static_cast<std::size_t>(i)]) continue;
-      const std::vector<int>& r = ring[static_cast<std::size_t>(i)];
-      if (r.size() < 3) continue;
-      Eigen::MatrixXd A(static_cast<Eigen::Index>(r.size()), 3);
-      Eigen::MatrixXd B(static_cast<Eigen::Index>(r.size()), 2);
-      for (std::size_t k = 0; k < r.size(); ++k) {
-        const Eigen::Index row = static_cast<Eigen::Index>(k);
-        A(row, 0) = M(r[k], 0) - M(i, 0);
-        A(row, 1) = M(r[k], 1) - M(i, 1);
-        A(row, 2) = 1.0;
-        B(row, 0) = px(r[k], 0);
-        B(row, 1) = px(r[k], 1);
-      }
-      const Eigen::Matrix3d AtA = A.transpose() * A;
-      if (std::abs(AtA.determinant()) < 1e-9 * std::pow(AtA.trace(), 3)) continue;  // a line
-      const Eigen::MatrixXd X = AtA.ldlt().solve(A.transpose() * B);                // 3 x 2
-      next(i, 0) = static_cast<float>(X(2, 0));  // the map at the vertex's own mean position
-      next(i, 1) = static_cast<float>(X(2, 1));
+      Eigen::Vector2f p;
+      if (!predict_from_ring(M, px, ring[static_cast<std::size_t>(i)], static_cast<int>(i), p))
+        continue;
+      next.row(i) = p.transpose();
       moved = true;
     }
     if (!moved) break;

@@ -84,6 +84,15 @@ CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
 CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {},
                                       const ValidMask& include = {});
 
+// Each vertex's one-ring (its neighbours over the triangles, sorted).
+std::vector<std::vector<int>> vertex_rings(const MatX3i& triangles, int num_vertices);
+
+// Where vertex i's ring puts it in a frame: the least-squares affine map of
+// the ring's mean positions onto their frame positions px, at i's mean
+// position. False when the ring has fewer than 3 vertices or lies on a line.
+bool predict_from_ring(const MatX2f& mean_px, const MatX2f& px, const std::vector<int>& ring, int i,
+                       Eigen::Vector2f& out);
+
 // Turns back the coarse triangles a frame's landmarks fold over in the
 // texture. Where the tracker lost a landmark for a while (a lip parting, the
 // jaw dropping) it fills the landmark from its neighbours, and in the widest

@@ -9,6 +9,7 @@
 #include "model/core/cylinder.h"
 #include "model/core/error.h"
 #include "model/geom/coarse.h"
+#include "model/geom/surface.h"
 
 namespace hf::geom {
 
@@ -214,6 +215,61 @@ LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const 
 LiftResult lift_landmarks(const Mesh& scan, int W, int H, const MatX2f& px,
                           const LiftOptions& options) {
   return lift_landmarks(UvTriangleIndex(scan, W, H), scan, px, options);
+}
+
+int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
+                        const CoarseTopology& topology, const std::vector<char>& movable,
+                        float min_cos, int rounds) {
+  const MatX3i& T = topology.triangles;
+  const int L = static_cast<int>(topology.mean_px.rows());
+  if (px.rows() != L || static_cast<int>(movable.size()) != L)
+    throw Error("unfold lifted frame: " + std::to_string(px.rows()) + " positions and " +
+                std::to_string(movable.size()) + " flags for " + std::to_string(L) + " landmarks");
+  // The turned triangles of a configuration.
+  auto turned = [&](const MatX2f& P, std::vector<char>& out) {
+    const MatX3f xyz = lift_landmarks(index, scan, P).xyz;
+    const MatX3f N = ray_normals(topology, xyz);
+    int n = 0;
+    for (Eigen::Index t = 0; t < T.rows(); ++t) {
+      const Eigen::Vector3f a = xyz.row(T(t, 0)), b = xyz.row(T(t, 1)), c = xyz.row(T(t, 2));
+      const Eigen::Vector3f face = (b - a).cross(c - a);
+      const Eigen::Vector3f ray = (N.row(T(t, 0)) + N.row(T(t, 1)) + N.row(T(t, 2))).transpose();
+      const float len = face.norm() * ray.norm();
+      const bool bad = len > 0 && face.dot(ray) < min_cos * len;
+      out[static_cast<std::size_t>(t)] = bad;
+      n += bad;
+    }
+    return n;
+  };
+  const std::vector<std::vector<int>> ring = vertex_rings(T, L);
+  std::vector<char> bad(static_cast<std::size_t>(T.rows()));
+  int best = turned(px, bad);
+  for (int round = 0; round < rounds && best > 0; ++round) {
+    MatX2f next = px;
+    bool moved = false;
+    std::vector<char> done(static_cast<std::size_t>(L), 0);
+    for (Eigen::Index t = 0; t < T.rows(); ++t) {
+      if (!bad[static_cast<std::size_t>(t)]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int i = T(t, k);
+        if (!movable[static_cast<std::size_t>(i)] || done[static_cast<std::size_t>(i)]) continue;
+        done[static_cast<std::size_t>(i)] = 1;
+        Eigen::Vector2f p;
+        if (!predict_from_ring(topology.mean_px, px, ring[static_cast<std::size_t>(i)], i, p))
+          continue;
+        next.row(i) = p.transpose();
+        moved = true;
+      }
+    }
+    if (!moved) break;
+    std::vector<char> next_bad(bad.size());
+    const int n = turned(next, next_bad);
+    if (n >= best) break;
+    px = std::move(next);
+    bad = std::move(next_bad);
+    best = n;
+  }
+  return best;
 }
 
 MatX2f complete_landmarks(const MatX2f& px, const ValidMask& valid, const MatX2f& mean_px,

@@ -67,6 +67,18 @@ LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const 
 LiftResult lift_landmarks(const Mesh& scan, int texture_width, int texture_height, const MatX2f& px,
                           const LiftOptions& options = {});
 
+// The lifted counterpart of unfold_coarse_frame (coarse.h): a coarse triangle
+// whose lifted 3D normal turns from its corners' ray directions
+// (ray_normals; cosine below min_cos) is turned over on the face although its
+// pixels may not be (border landmarks squashed along the capture's edge,
+// fills under the jaw). Its movable corners are moved to their ring's
+// prediction (predict_from_ring) and lifted again, in rounds taken only when
+// fewer triangles are turned. Deterministic. Returns the triangles still
+// turned.
+int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
+                        const CoarseTopology& topology, const std::vector<char>& movable,
+                        float min_cos = 0.2f, int rounds = 10);
+
 // Pixel positions for landmarks lost by the tracker: each invalid landmark is
 // placed by the affine map, fitted from the mean shape to this frame, of its
 // nearest valid neighbours in the mean shape (at least 3; all valid ones when

@@ -12,6 +12,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/geom/lift.h"
 #include "model/geom/mask.h"
 #include "model/ingest/convert.h"
 #include "model/pca/masked_fill.h"
@@ -354,6 +355,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       sum.cache_note = e.what();
     }
   }
+  // Per frame, the coarse vertices filled from their neighbours there.
+  std::vector<std::vector<char>> movable_in;
   {
     // Landmarks filled from their neighbours (weak frames, border landmarks)
     // can cross in the widest openings and turn coarse triangles over: the
@@ -364,8 +367,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       weak[static_cast<std::size_t>(l)] = kept[static_cast<std::size_t>(l)]->weak_frames;
       locks[static_cast<std::size_t>(l)] = kept[static_cast<std::size_t>(l)]->locks;
     }
-    std::vector<char> movable(static_cast<std::size_t>(V));
+    movable_in.assign(static_cast<std::size_t>(N), std::vector<char>(static_cast<std::size_t>(V)));
     for (int f = 0; f < N; ++f) {
+      std::vector<char>& movable = movable_in[static_cast<std::size_t>(f)];
       for (int v = 0; v < V; ++v) {
         const auto l = static_cast<std::size_t>(v);
         movable[l] = v < L && kept[l]->kind == track::LandmarkKind::Auto &&
@@ -404,13 +408,14 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   pca::ModelBuilder builder(topo, mask, o.pca, N);
   const std::vector<int> face = face_texels(tm, o.border_band_px);
   const std::size_t F = face.size();
-  const std::uint64_t frames_key = Hasher()
-                                       .add(std::string_view("frame 1"))
-                                       .add(topology_key(topo))
-                                       .add(encode_options_key(eo))
-                                       .add(o.border_band_px)
-                                       .file_stamp(folder.dir() / "sequence.json")
-                                       .value();
+  const std::uint64_t frames_key =
+      Hasher()
+          .add(std::string_view("frame 2"))  // 2: unfolded on the lifted triangles
+          .add(topology_key(topo))
+          .add(encode_options_key(eo))
+          .add(o.border_band_px)
+          .file_stamp(folder.dir() / "sequence.json")
+          .value();
   bool save_frames = cache.enabled();
   if (save_frames) {
     // The cache's frames take 16 F bytes each: skip them (not an error) when
@@ -448,7 +453,18 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       ++sum.frames_from_cache;
     } else {
       Frame fr = folder.read_frame(f);
-      e = geom::encode_frame(fr.mesh, fr.texture, px[f], topo, tm, eo);
+      // Triangles turned over on the face though not in the texture: their
+      // filled corners moved back, judged on the lifted triangles.
+      MatX2f pf = px[f];
+      const std::vector<char>& movable = movable_in[static_cast<std::size_t>(f)];
+      if (std::find(movable.begin(), movable.end(), 1) != movable.end()) {
+        const geom::UvTriangleIndex index(fr.mesh, fr.texture.cols, fr.texture.rows);
+        const MatX2f before = pf;
+        sum.triangles_left_turned += geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
+        if (V > L) pf.bottomRows(V - L) = steiner_weights * pf.topRows(L);
+        sum.frames_unfolded_3d += (pf - before).cwiseAbs().maxCoeff() > 0.f;
+      }
+      e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
       ++sum.frames_encoded;
       if (save_frames) {
         row.resize(4 * F);

@@ -63,6 +63,9 @@ struct BuildSummary {
   // Frames whose filled landmarks turned coarse triangles over, unfolded
   // (geom::unfold_coarse_frame), and the triangles left folded in any frame.
   int frames_unfolded = 0, triangles_left_folded = 0;
+  // The same judged on the lifted 3D triangles (geom::unfold_lifted_frame;
+  // frames encoded in this build only).
+  int frames_unfolded_3d = 0, triangles_left_turned = 0;
   float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;
   double variance_kept = 0.0;

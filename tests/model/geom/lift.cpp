@@ -79,3 +79,33 @@ TEST_CASE("lift: lost landmarks are placed by their neighbours' affine motion", 
   MatX2f done = complete_landmarks(damaged, valid, mean);
   CHECK((done - px).cwiseAbs().maxCoeff() < 1e-2f);
 }
+
+TEST_CASE("lift: filled landmarks that turn lifted triangles over are moved back", "[geom][lift]") {
+  test::OrthoUV ortho;
+  const auto f = [](float x, float y) { return test::sphere_z(x, y); };
+  const Mesh scan = test::height_field_mesh(f, 58.f, 2.f, ortho);
+  const MatX2f truth = test::to_pixels(test::jittered_disc(40, 10, 2, 5), ortho);
+  const CoarseTopology topo = triangulate_mean_shape(truth);
+  REQUIRE(topo.num_triangles() > 20);
+  const UvTriangleIndex index(scan, ortho.size, ortho.size);
+  // The landmark nearest the centre thrown across its neighbours.
+  Eigen::Index mid = 0;
+  const Eigen::RowVector2f centre = truth.colwise().mean();
+  for (Eigen::Index i = 0; i < truth.rows(); ++i)
+    if ((truth.row(i) - centre).norm() < (truth.row(mid) - centre).norm()) mid = i;
+  MatX2f px = truth;
+  px.row(mid) += Eigen::RowVector2f(70.f, 50.f);
+  std::vector<char> movable(static_cast<std::size_t>(px.rows()), 0);
+  MatX2f fixed = px;
+  CHECK(unfold_lifted_frame(index, scan, fixed, topo, movable) > 0);  // matched: left, reported
+  CHECK(fixed == px);
+  movable[static_cast<std::size_t>(mid)] = 1;  // filled in this frame: moved back
+  CHECK(unfold_lifted_frame(index, scan, px, topo, movable) == 0);
+  CHECK((px.row(mid) - truth.row(mid)).norm() < 0.05f);  // the frame is the mean itself
+  for (Eigen::Index i = 0; i < px.rows(); ++i)
+    if (i != mid) CHECK(px.row(i) == truth.row(i));
+  MatX2f same = truth;  // nothing turned: nothing moves
+  std::fill(movable.begin(), movable.end(), 1);
+  CHECK(unfold_lifted_frame(index, scan, same, topo, movable) == 0);
+  CHECK(same == truth);
+}
