@@ -242,10 +242,18 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
     return n;
   };
   const std::vector<std::vector<int>> ring = vertex_rings(T, L);
+  // Where the nearest matched landmarks put each filled one (a whole cluster
+  // of fills, under the jaw, has no matched ring to follow).
+  ValidMask matched(L);
+  for (int i = 0; i < L; ++i) matched(i) = !movable[static_cast<std::size_t>(i)];
+  const MatX2f from_matched = complete_landmarks(px, matched, topology.mean_px);
   std::vector<char> bad(static_cast<std::size_t>(T.rows()));
   int best = turned(px, bad);
   for (int round = 0; round < rounds && best > 0; ++round) {
-    MatX2f next = px;
+    // Two proposals for the movable corners of the turned triangles: their
+    // ring's prediction, and the nearest matched landmarks'; the better one
+    // is taken when it leaves fewer triangles turned.
+    MatX2f by_ring = px, by_matched = px;
     bool moved = false;
     std::vector<char> done(static_cast<std::size_t>(L), 0);
     for (Eigen::Index t = 0; t < T.rows(); ++t) {
@@ -254,19 +262,21 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
         const int i = T(t, k);
         if (!movable[static_cast<std::size_t>(i)] || done[static_cast<std::size_t>(i)]) continue;
         done[static_cast<std::size_t>(i)] = 1;
+        by_matched.row(i) = from_matched.row(i);
         Eigen::Vector2f p;
-        if (!predict_from_ring(topology.mean_px, px, ring[static_cast<std::size_t>(i)], i, p))
-          continue;
-        next.row(i) = p.transpose();
+        if (predict_from_ring(topology.mean_px, px, ring[static_cast<std::size_t>(i)], i, p))
+          by_ring.row(i) = p.transpose();
         moved = true;
       }
     }
     if (!moved) break;
-    std::vector<char> next_bad(bad.size());
-    const int n = turned(next, next_bad);
+    std::vector<char> bad_ring(bad.size()), bad_matched(bad.size());
+    const int n_ring = turned(by_ring, bad_ring), n_matched = turned(by_matched, bad_matched);
+    const bool ring_wins = n_ring <= n_matched;
+    const int n = ring_wins ? n_ring : n_matched;
     if (n >= best) break;
-    px = std::move(next);
-    bad = std::move(next_bad);
+    px = ring_wins ? std::move(by_ring) : std::move(by_matched);
+    bad = ring_wins ? std::move(bad_ring) : std::move(bad_matched);
     best = n;
   }
   return best;

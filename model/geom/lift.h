@@ -72,9 +72,11 @@ LiftResult lift_landmarks(const Mesh& scan, int texture_width, int texture_heigh
 // (ray_normals; cosine below min_cos) is turned over on the face although its
 // pixels may not be (border landmarks squashed along the capture's edge,
 // fills under the jaw). Its movable corners are moved to their ring's
-// prediction (predict_from_ring) and lifted again, in rounds taken only when
-// fewer triangles are turned. Deterministic. Returns the triangles still
-// turned.
+// prediction (predict_from_ring) or to where the nearest matched landmarks
+// put them (complete_landmarks: a cluster of fills has no matched ring),
+// whichever leaves fewer triangles turned, and lifted again, in rounds taken
+// only when fewer triangles are turned. Deterministic. Returns the triangles
+// still turned.
 int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
                         const CoarseTopology& topology, const std::vector<char>& movable,
                         float min_cos = 0.2f, int rounds = 10);
