@@ -118,7 +118,7 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // affine patch 15 px whatever the template; 5: the capture searched for in
   // proportion to the texture): tracks cached by an older build are not
   // reused.
-  h.add(std::string_view("track options 5"));
+  h.add(std::string_view("track options 6"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)

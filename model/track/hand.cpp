@@ -284,7 +284,14 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
         };
         const NelderMeadResult r = simplex_from(c3);
         const Warp w3 = to_warp(r.x, cur, o.warp, out.seam);
-        if (anchor_fit(w3) > anchor_fit(w) + o.relock_margin) {
+        // ... but only toward where the neighbouring tracks' motion puts it:
+        // a nose ala's patch, its lighting changed by a fast nod, matched
+        // the start frame 46 px away better than its true place, where the
+        // dense motion, the coarse search and the neighbours all agreed
+        // (realistic seed 401, frame 83; it stayed there to the end).
+        const bool toward_prior = !prior || f >= static_cast<int>(prior->size()) ||
+                                  ((*prior)[f] - w3.c).norm() < ((*prior)[f] - w.c).norm();
+        if (toward_prior && anchor_fit(w3) > anchor_fit(w) + o.relock_margin) {
           best = r;
           w = w3;
         }

@@ -73,7 +73,8 @@ struct HandOptions {
   // Re-locking: each frame, the start frame's patch is also searched for over
   // +-radius * 2^(levels-1) px around the prediction; the track moves there
   // when the start frame's patch alone fits it better by relock_margin
-  // (NCC). search_radius 0: never.
+  // (NCC) and that place is nearer the neighbouring tracks' motion (the
+  // prior) than the track. search_radius 0: never.
   TrackerParams relock{21, 8, 4, UpdatePolicy::Fixed};
   float relock_margin = 0.1f;
   NelderMeadOptions simplex{300, 1e-6, 1e-3};

@@ -143,3 +143,54 @@ TEST_CASE(
   CHECK(lost > 10.0f);
   CHECK(relocked < 0.5f);
 }
+
+TEST_CASE(
+    "hand tracker: re-locking does not pull a landmark away from where its neighbours' motion "
+    "puts it",
+    "[track][hand]") {
+  // A still scene. From frame 4 the landmark's own surroundings change look
+  // (another texture mixed in: its start patch fits there less well), and an
+  // exact copy of its start patch appears 40 px to the right, inside the
+  // re-locking search. The neighbours' motion (the prior) says the landmark
+  // did not move: the track must stay. Without a prior, the look-alike wins
+  // (what the seed-401 nose ala did in a fast nod, lit differently).
+  const cv::Mat tex = testing::random_texture(200, 41), other = testing::random_texture(200, 42);
+  const int n = 8;
+  const cv::Point p0(70, 90), copy(110, 90);
+  const int r = 20;
+  std::vector<cv::Mat> frames;
+  for (int f = 0; f < n; ++f) {
+    cv::Mat img = tex.clone();
+    if (f >= 4) {
+      const cv::Rect own(p0.x - r, p0.y - r, 2 * r + 1, 2 * r + 1);
+      cv::addWeighted(tex(own), 0.55, other(own), 0.45, 0.0, img(own));
+      tex(own).copyTo(img(cv::Rect(copy.x - r, copy.y - r, 2 * r + 1, 2 * r + 1)));
+    }
+    frames.push_back(img);
+  }
+  Sequence s(frames, 4);
+  s.set_motion_prior(false);
+  const Eigen::Vector2f start(static_cast<float>(p0.x), static_cast<float>(p0.y));
+  const std::vector<std::vector<Eigen::Vector2f>> still{std::vector<Eigen::Vector2f>(n, start)};
+  // The re-locking search at full resolution only (its coarse levels would
+  // see mostly the unchanged scene around the small copy).
+  HandOptions o;
+  o.relock = {21, 56, 1, UpdatePolicy::Fixed};
+  auto worst = [&](const HandOptions& opt, const std::vector<std::vector<Eigen::Vector2f>>* prior) {
+    auto pass = track_hand_pass(s, {start}, 0, n - 1, opt, prior);
+    float w = 0;
+    for (int f = 0; f < n; ++f) w = std::max(w, (pass[0].px[f] - start).norm());
+    return w;
+  };
+  HandOptions never = o;
+  never.relock.search_radius = 0;
+  const float alone = worst(o, nullptr), guided = worst(o, &still), unlocked = worst(never, &still);
+  INFO("worst distance from the true place: no prior " << alone << " px, with the prior " << guided
+                                                       << " px, never re-locking " << unlocked
+                                                       << " px");
+  CHECK(alone > 30.0f);
+  // The mixed-in texture moves the best fit a little (2.3 px); re-locking
+  // adds nothing to that.
+  CHECK(guided < 3.0f);
+  CHECK(std::abs(guided - unlocked) < 0.05f);
+}
