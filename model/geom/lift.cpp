@@ -217,6 +217,13 @@ LiftResult lift_landmarks(const Mesh& scan, int W, int H, const MatX2f& px,
   return lift_landmarks(UvTriangleIndex(scan, W, H), scan, px, options);
 }
 
+namespace {
+
+// How far toward its ring's centre the third proposal moves a corner.
+constexpr float kInward = 0.5f;
+
+}  // namespace
+
 int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
                         const CoarseTopology& topology, const std::vector<char>& movable,
                         float min_cos, int rounds) {
@@ -250,10 +257,13 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
   std::vector<char> bad(static_cast<std::size_t>(T.rows()));
   int best = turned(px, bad);
   for (int round = 0; round < rounds && best > 0; ++round) {
-    // Two proposals for the movable corners of the turned triangles: their
-    // ring's prediction, and the nearest matched landmarks'; the better one
-    // is taken when it leaves fewer triangles turned.
-    MatX2f by_ring = px, by_matched = px;
+    // Three proposals for the movable corners of the turned triangles: their
+    // ring's prediction, the nearest matched landmarks', and halfway to
+    // their ring's centre (a border landmark lifted onto another part of the
+    // body that the texture holds beside the face, the neck below a dropped
+    // jaw: both predictions put it back where it is, the coarse mesh must
+    // give way).
+    MatX2f by_ring = px, by_matched = px, inward = px;
     bool moved = false;
     std::vector<char> done(static_cast<std::size_t>(L), 0);
     for (Eigen::Index t = 0; t < T.rows(); ++t) {
@@ -266,17 +276,30 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
         Eigen::Vector2f p;
         if (predict_from_ring(topology.mean_px, px, ring[static_cast<std::size_t>(i)], i, p))
           by_ring.row(i) = p.transpose();
+        const std::vector<int>& r = ring[static_cast<std::size_t>(i)];
+        if (!r.empty()) {
+          Eigen::RowVector2f c = Eigen::RowVector2f::Zero();
+          for (int j : r) c += px.row(j);
+          c /= static_cast<float>(r.size());
+          inward.row(i) = px.row(i) + kInward * (c - px.row(i));
+        }
         moved = true;
       }
     }
     if (!moved) break;
-    std::vector<char> bad_ring(bad.size()), bad_matched(bad.size());
-    const int n_ring = turned(by_ring, bad_ring), n_matched = turned(by_matched, bad_matched);
-    const bool ring_wins = n_ring <= n_matched;
-    const int n = ring_wins ? n_ring : n_matched;
-    if (n >= best) break;
-    px = ring_wins ? std::move(by_ring) : std::move(by_matched);
-    bad = ring_wins ? std::move(bad_ring) : std::move(bad_matched);
+    // The proposals in order of preference, the first with the fewest
+    // triangles turned taken, if fewer than now.
+    MatX2f* proposal[] = {&by_ring, &by_matched, &inward};
+    std::vector<char> bad_of[3];
+    int pick = -1, n = best;
+    for (int k = 0; k < 3; ++k) {
+      bad_of[k].resize(bad.size());
+      const int m = turned(*proposal[k], bad_of[k]);
+      if (m < n) n = m, pick = k;
+    }
+    if (pick < 0) break;
+    px = std::move(*proposal[pick]);
+    bad = std::move(bad_of[pick]);
     best = n;
   }
   return best;

@@ -70,12 +70,15 @@ LiftResult lift_landmarks(const Mesh& scan, int texture_width, int texture_heigh
 // The lifted counterpart of unfold_coarse_frame (coarse.h): a coarse triangle
 // whose lifted 3D normal turns from its corners' ray directions
 // (ray_normals; cosine below min_cos) is turned over on the face although its
-// pixels may not be (border landmarks squashed along the capture's edge,
-// fills under the jaw). Its movable corners are moved to their ring's
-// prediction (predict_from_ring) or to where the nearest matched landmarks
-// put them (complete_landmarks: a cluster of fills has no matched ring),
-// whichever leaves fewer triangles turned, and lifted again, in rounds taken
-// only when fewer triangles are turned. Deterministic. Returns the triangles
+// pixels may not be (border landmarks squashed along the capture's edge or
+// lifted onto the neck the texture holds below a dropped jaw, fills under
+// the jaw). Its movable corners are moved to their ring's prediction
+// (predict_from_ring), to where the nearest matched landmarks put them
+// (complete_landmarks: a cluster of fills has no matched ring), or halfway
+// to their ring's centre (the mesh gives way where both predictions stay
+// on the wrong part of the body), whichever leaves the fewest triangles
+// turned (in that order on a tie), and lifted again, in rounds taken only
+// when fewer triangles are turned. Deterministic. Returns the triangles
 // still turned.
 int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
                         const CoarseTopology& topology, const std::vector<char>& movable,

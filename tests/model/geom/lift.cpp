@@ -109,3 +109,56 @@ TEST_CASE("lift: filled landmarks that turn lifted triangles over are moved back
   CHECK(unfold_lifted_frame(index, scan, same, topo, movable) == 0);
   CHECK(same == truth);
 }
+
+TEST_CASE("lift: a filled corner on another sheet of the capture is pulled inward",
+          "[geom][lift]") {
+  // A capture whose texture holds, beside the face's edge, another part of
+  // the body (the neck below a dropped jaw): texels right of x_cut lift onto a
+  // sheet behind the face that runs back inward. The landmark farthest right,
+  // a fill, lies there: its lifted triangles turn over. The frame is the mean
+  // shape, so its ring's prediction and the matched landmarks' put it back
+  // where it is; only moving it toward its ring's centre takes it back onto
+  // the face.
+  test::OrthoUV ortho;
+  const MatX2f xy = test::jittered_disc(40, 10, 2, 5);
+  Eigen::Index h = 0;
+  for (Eigen::Index i = 0; i < xy.rows(); ++i)
+    if (xy(i, 0) > xy(h, 0)) h = i;
+  float second = -1e9f;  // the next landmark's x: the cut passes between them
+  for (Eigen::Index i = 0; i < xy.rows(); ++i)
+    if (i != h) second = std::max(second, xy(i, 0));
+  const float x_cut = 0.5f * (second + xy(h, 0));
+  const auto sphere = [](float x, float y) { return test::sphere_z(x, y); };
+  const Mesh face =
+      test::height_field_mesh(sphere, 58.f, 1.f, ortho, [&](float x, float) { return x > x_cut; });
+  Mesh neck =
+      test::height_field_mesh(sphere, 58.f, 1.f, ortho, [&](float x, float) { return x <= x_cut; });
+  for (Eigen::Index v = 0; v < neck.V.rows(); ++v) {
+    const float x = neck.V(v, 0), y = neck.V(v, 1);
+    const float back = x_cut - 15.f - 3.f * std::max(0.f, x - x_cut);
+    neck.V.row(v) << back, y, test::sphere_z(back, y) - 5.f;
+  }
+  Mesh scan;
+  scan.V.resize(face.V.rows() + neck.V.rows(), 3);
+  scan.V << face.V, neck.V;
+  scan.UV.resize(face.UV.rows() + neck.UV.rows(), 2);
+  scan.UV << face.UV, neck.UV;
+  scan.F.resize(face.F.rows() + neck.F.rows(), 3);
+  scan.F << face.F, (neck.F.array() + static_cast<int>(face.V.rows())).matrix();
+  scan.FUV = scan.F;
+  const MatX2f truth = test::to_pixels(xy, ortho);
+  const CoarseTopology topo = triangulate_mean_shape(truth);
+  const UvTriangleIndex index(scan, ortho.size, ortho.size);
+  std::vector<char> movable(static_cast<std::size_t>(truth.rows()), 0);
+  movable[static_cast<std::size_t>(h)] = 1;
+  MatX2f still = truth, px = truth;
+  const int before = unfold_lifted_frame(index, scan, still, topo, movable, 0.2f, 0);
+  const int left = unfold_lifted_frame(index, scan, px, topo, movable);
+  INFO("turned before " << before << ", after " << left << "; moved "
+                        << (px.row(h) - truth.row(h)).norm() << " px");
+  CHECK(before > 0);
+  CHECK(left == 0);
+  CHECK(px(h, 0) < ortho.pixel(x_cut, 0.f).x());  // back on the face
+  for (Eigen::Index i = 0; i < px.rows(); ++i)
+    if (i != h) CHECK(px.row(i) == truth.row(i));
+}
