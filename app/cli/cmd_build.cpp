@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "app/cli/cli.h"
 #include "model/pipeline/build.h"
@@ -9,6 +11,35 @@
 
 namespace hf::cli {
 namespace {
+
+// Ascending frame numbers as ranges ("71-73, 80, 88"), the first `most`
+// ranges and a count of the rest.
+std::string frame_ranges(const std::vector<int>& frames, std::size_t most = 12) {
+  std::string out;
+  std::size_t shown = 0, k = 0;
+  while (k < frames.size()) {
+    std::size_t e = k;
+    while (e + 1 < frames.size() && frames[e + 1] == frames[e] + 1) ++e;
+    if (shown == most) {
+      std::size_t rest = 0;
+      for (std::size_t j = k; j < frames.size(); ++j)
+        rest += j == k || frames[j] != frames[j - 1] + 1;
+      out += ", and ";
+      out += std::to_string(rest);
+      out += " more";
+      break;
+    }
+    if (!out.empty()) out += ", ";
+    out += std::to_string(frames[k]);
+    if (e > k) {
+      out += '-';
+      out += std::to_string(frames[e]);
+    }
+    ++shown;
+    k = e + 1;
+  }
+  return out;
+}
 
 const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
@@ -155,6 +186,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
         {"triangles_left_folded", s.triangles_left_folded},
         {"frames_unfolded_3d", s.frames_unfolded_3d},
         {"triangles_left_turned", s.triangles_left_turned},
+        {"frames_left_folded", s.frames_left_folded},
+        {"frames_left_turned", s.frames_left_turned},
         {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
@@ -176,8 +209,14 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
     if (s.frames_unfolded_3d > 0 || s.triangles_left_turned > 0)
       std::printf(
           "  %d frame(s) where filled landmarks turned coarse triangles over on the face: moved "
-          "back (%d triangle-frames left turned)\n",
-          s.frames_unfolded_3d, s.triangles_left_turned);
+          "back%s\n",
+          s.frames_unfolded_3d,
+          s.triangles_left_turned > 0
+              ? (" (" + std::to_string(s.triangles_left_turned) +
+                 " triangle-frames left turned, in frames " + frame_ranges(s.frames_left_turned) +
+                 ": correct the landmarks there)")
+                    .c_str()
+              : "");
     if (s.frames_unfolded > 0 || s.triangles_left_folded > 0)
       std::printf(
           "  %d frame(s) where landmarks filled from their neighbours had turned coarse "
@@ -185,7 +224,8 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
           s.frames_unfolded,
           s.triangles_left_folded > 0
               ? (" (" + std::to_string(s.triangles_left_folded) +
-                 " triangle-frames left folded: correct the landmarks there)")
+                 " triangle-frames left folded, in frames " + frame_ranges(s.frames_left_folded) +
+                 ": correct the landmarks there)")
                     .c_str()
               : "");
     if (s.steiner > 0 && s.steiner_from_cache)

@@ -378,7 +378,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       }
       MatX2f& p = px[static_cast<std::size_t>(f)];
       const MatX2f before = p;
-      sum.triangles_left_folded += geom::unfold_coarse_frame(p, topo, movable);
+      const int left = geom::unfold_coarse_frame(p, topo, movable);
+      sum.triangles_left_folded += left;
+      if (left > 0) sum.frames_left_folded.push_back(f);
       if (V > L) p.bottomRows(V - L) = steiner_weights * p.topRows(L);  // they follow
       sum.frames_unfolded += (p - before).cwiseAbs().maxCoeff() > 0.f;
     }
@@ -460,7 +462,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       if (std::find(movable.begin(), movable.end(), 1) != movable.end()) {
         const geom::UvTriangleIndex index(fr.mesh, fr.texture.cols, fr.texture.rows);
         const MatX2f before = pf;
-        sum.triangles_left_turned += geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
+        const int left = geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
+        sum.triangles_left_turned += left;
+        if (left > 0) sum.frames_left_turned.push_back(f);
         if (V > L) pf.bottomRows(V - L) = steiner_weights * pf.topRows(L);
         sum.frames_unfolded_3d += (pf - before).cwiseAbs().maxCoeff() > 0.f;
       }

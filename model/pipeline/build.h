@@ -66,6 +66,9 @@ struct BuildSummary {
   // The same judged on the lifted 3D triangles (geom::unfold_lifted_frame;
   // frames encoded in this build only).
   int frames_unfolded_3d = 0, triangles_left_turned = 0;
+  // The frames (ascending) where triangles were left folded, or left turned
+  // (frames encoded in this build only): where to correct the landmarks.
+  std::vector<int> frames_left_folded, frames_left_turned;
   float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;
   double variance_kept = 0.0;

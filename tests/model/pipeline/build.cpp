@@ -103,6 +103,11 @@ TEST_CASE("pipeline: builds a model from a scan folder and known tracks", "[pca]
   // Two bumps of known amplitudes: two modes carry the variance.
   CHECK(s.modes >= 2);
   CHECK(s.modes <= 4);
+  // Landmarks given for every frame: nothing filled, nothing unfolded or left folded.
+  CHECK(s.frames_unfolded + s.frames_unfolded_3d == 0);
+  CHECK(s.triangles_left_folded + s.triangles_left_turned == 0);
+  CHECK(s.frames_left_folded.empty());
+  CHECK(s.frames_left_turned.empty());
   CHECK(std::find(stages.begin(), stages.end(), "encoding") != stages.end());
   CHECK(std::find(stages.begin(), stages.end(), "Gram matrix") != stages.end());
   CHECK(std::find(stages.begin(), stages.end(), "renderer data") != stages.end());
