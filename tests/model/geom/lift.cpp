@@ -119,15 +119,24 @@ TEST_CASE("lift: a filled corner on another sheet of the capture is pulled inwar
   // shape, so its ring's prediction and the matched landmarks' put it back
   // where it is; only moving it toward its ring's centre takes it back onto
   // the face.
+  // Landmarks on a 10 mm grid inside 40 mm, nudged by a fixed formula (no
+  // random numbers: the same triangulation from every compiler), and one more,
+  // h, 8 mm right of the grid's rightmost; the other sheet starts halfway.
   test::OrthoUV ortho;
-  const MatX2f xy = test::jittered_disc(40, 10, 2, 5);
-  Eigen::Index h = 0;
-  for (Eigen::Index i = 0; i < xy.rows(); ++i)
-    if (xy(i, 0) > xy(h, 0)) h = i;
-  float second = -1e9f;  // the next landmark's x: the cut passes between them
-  for (Eigen::Index i = 0; i < xy.rows(); ++i)
-    if (i != h) second = std::max(second, xy(i, 0));
-  const float x_cut = 0.5f * (second + xy(h, 0));
+  std::vector<Eigen::Vector2f> pts;
+  for (int gy = -4; gy <= 4; ++gy)
+    for (int gx = -4; gx <= 4; ++gx) {
+      const Eigen::Vector2f p(10.f * gx, 10.f * gy);
+      if (p.norm() > 40.f) continue;
+      const float k = static_cast<float>(pts.size());
+      pts.push_back(p + Eigen::Vector2f(0.7f * std::sin(1.7f * k), 0.7f * std::cos(2.3f * k)));
+    }
+  const Eigen::Index h = static_cast<Eigen::Index>(pts.size());
+  pts.emplace_back(48.f, 1.f);
+  MatX2f xy(static_cast<Eigen::Index>(pts.size()), 2);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    xy.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+  const float x_cut = 44.f;
   const auto sphere = [](float x, float y) { return test::sphere_z(x, y); };
   const Mesh face =
       test::height_field_mesh(sphere, 58.f, 1.f, ortho, [&](float x, float) { return x > x_cut; });
