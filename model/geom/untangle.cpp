@@ -47,6 +47,7 @@ int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap&
       // neighbours at the step; consecutive ones share an edge.
       const int di[4] = {0, step, 0, -step}, dj[4] = {step, 0, -step, 0};
       Eigen::Vector3d q[4], n[4];
+      for (int k = 0; k < 4; ++k) q[k].setZero(), n[k].setZero();
       bool ok[4], has[4];
       for (int k = 0; k < 4; ++k) {
         ok[k] = inside(i + di[k], j + dj[k]);

@@ -17,8 +17,13 @@
 namespace hf::geom {
 
 struct UntangleOptions {
-  // Up to this many rounds of relaxation (0: none).
-  int rounds = 10;
+  // Up to this many rounds of relaxation (0: none). 30: built models of the
+  // realistic performance fold less than their clean surfaces on average
+  // (seed 7501: 12.4 -> 10.1 folded edges a frame with 10 rounds, the clean
+  // surfaces 10.6; 7601: 10.1 -> 9.2, clean 9.6); 60 or 200 gave no more.
+  // The relaxed heights cost the exact regenerations 0.0006-0.0009 mm of
+  // surface RMS (seeds 5201, 7401 at L = 16) and encoding about 1 % more time.
+  int rounds = 30;
   // A texel is folded where the rebuilt surface, sampled every s texels
   // (s = 1, 2, 4, 8), bends by more than this between two neighbouring
   // triangles of the fan around it.

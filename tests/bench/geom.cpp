@@ -250,8 +250,8 @@ void BM_Folds(benchmark::State& st) {
           std::string above;
           for (const auto& c : counts)
             if (c.regenerated[l] > c.truth)
-              above += " " + std::to_string(c.frame) + " (" + std::to_string(c.regenerated[l]) +
-                       " > " + std::to_string(c.truth) + ")";
+              above += ' ' + std::to_string(c.frame) + " (" + std::to_string(c.regenerated[l]) +
+                       " > " + std::to_string(c.truth) + ')';
           std::printf(
               "  L = %2d: regenerated mean %.1f max %d, frames above the truth %d/%zu, surface rms "
               "%.4f mm%s%s\n",
