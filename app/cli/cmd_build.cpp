@@ -41,6 +41,20 @@ std::string frame_ranges(const std::vector<int>& frames, std::size_t most = 12) 
   return out;
 }
 
+// " (N triangle-frames left HOW, in frames ...: correct the landmarks there)",
+// or nothing when none was left.
+std::string left_note(int triangles, const char* how, const std::vector<int>& frames) {
+  if (triangles <= 0) return {};
+  std::string out = " (";
+  out += std::to_string(triangles);
+  out += " triangle-frames left ";
+  out += how;
+  out += ", in frames ";
+  out += frame_ranges(frames);
+  out += ": correct the landmarks there)";
+  return out;
+}
+
 const char* kHelp =
     "usage: heightface-cli build SCAN_DIR [-o MODEL_DIR] [--tracks tracks.json] [--save-tracks F]\n"
     "                            [--resolution R] [--modes K | --variance F]\n"
@@ -211,23 +225,13 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
           "  %d frame(s) where filled landmarks turned coarse triangles over on the face: moved "
           "back%s\n",
           s.frames_unfolded_3d,
-          s.triangles_left_turned > 0
-              ? (" (" + std::to_string(s.triangles_left_turned) +
-                 " triangle-frames left turned, in frames " + frame_ranges(s.frames_left_turned) +
-                 ": correct the landmarks there)")
-                    .c_str()
-              : "");
+          left_note(s.triangles_left_turned, "turned", s.frames_left_turned).c_str());
     if (s.frames_unfolded > 0 || s.triangles_left_folded > 0)
       std::printf(
           "  %d frame(s) where landmarks filled from their neighbours had turned coarse "
           "triangles over: moved back%s\n",
           s.frames_unfolded,
-          s.triangles_left_folded > 0
-              ? (" (" + std::to_string(s.triangles_left_folded) +
-                 " triangle-frames left folded, in frames " + frame_ranges(s.frames_left_folded) +
-                 ": correct the landmarks there)")
-                    .c_str()
-              : "");
+          left_note(s.triangles_left_folded, "folded", s.frames_left_folded).c_str());
     if (s.steiner > 0 && s.steiner_from_cache)
       std::printf(
           "  %d coarse vertices added where the surface stands off the coarse mesh (from the build "
