@@ -63,7 +63,8 @@ inline Dome write_dome(const std::filesystem::path& root, const std::vector<doub
   for (Eigen::Index i = 0; i < px.rows(); ++i) {
     track::Track tr;
     tr.name = std::to_string(i);
-    tr.name.insert(tr.name.begin(), 'p');  // not "p" + ...: a GCC 12 -Wstringop-overflow false alarm
+    tr.name.insert(tr.name.begin(),
+                   'p');  // not "p" + ...: a GCC 12 -Wstringop-overflow false alarm
     tr.kind = track::LandmarkKind::Hand;
     tr.px.assign(static_cast<std::size_t>(d.frames), px.row(i).transpose());
     tr.confidence.assign(static_cast<std::size_t>(d.frames), 1.f);
