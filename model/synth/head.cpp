@@ -407,7 +407,7 @@ Head load_head(const fs::path& glb_in) {
 
   // Named features, snapped onto the skin along the frontal view.
   auto add = [&](const char* name, Eigen::Vector2f xy) {
-    head.features.push_back({name, snap_frontal(head, xy.x(), xy.y())});
+    head.features.push_back({name, snap_frontal(head, xy.x(), xy.y()), std::nullopt});
   };
   add("brow_right_outer", an.brow[0].back());
   add("brow_right_inner", an.brow[0].front());

@@ -127,7 +127,7 @@ TEST_CASE("height image: a hole in the scan and a surface beyond the bound are m
   HeightImage none = bake_heights(scan, s.topo, s.map, shifted, tight);
   CHECK(cv::countNonZero(none.missing) == cv::countNonZero(s.map.triangle >= 0));
   HeightImage found = bake_heights(scan, s.topo, s.map, shifted);
-  CHECK(cv::mean(found.height, found.missing == 0 & s.map.triangle >= 0)[0] ==
+  CHECK(cv::mean(found.height, (found.missing == 0) & (s.map.triangle >= 0))[0] ==
         Approx(-3.0).margin(0.5));
 }
 

@@ -69,7 +69,7 @@ TEST_CASE("height map: fills a hole by inpainting and fills the outside for samp
   HeightProcessOptions keep_outside;
   keep_outside.fill_outside = false;
   cv::Mat zero_out = process_height(raw, missing, map, keep_outside);
-  CHECK(cv::countNonZero(zero_out != 0 & ~inside) == 0);
+  CHECK(cv::countNonZero((zero_out != 0) & ~inside) == 0);
 }
 
 TEST_CASE("height processing: Gaussian and bilateral denoising reduce noise on a flat face",

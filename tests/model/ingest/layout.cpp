@@ -16,8 +16,8 @@ TEST_CASE("layout: a point of the cylindrical map is found in the atlas at the s
           "[ingest][layout]") {
   const auto head = test_ingest::make_test_head(128, 30, 60, 2 * std::numbers::pi_v<float>, false);
   const AtlasFrame atlas = make_atlas(head.mesh, head.texture, head.cylinder, {512, 4, 0.2f});
-  for (const Eigen::Vector2f uv : {Eigen::Vector2f(0.5f, 0.5f), Eigen::Vector2f(0.37f, 0.8f),
-                                   Eigen::Vector2f(0.999f, 0.3f), Eigen::Vector2f(0.001f, 0.6f)}) {
+  for (const Eigen::Vector2f& uv : {Eigen::Vector2f(0.5f, 0.5f), Eigen::Vector2f(0.37f, 0.8f),
+                                    Eigen::Vector2f(0.999f, 0.3f), Eigen::Vector2f(0.001f, 0.6f)}) {
     const auto where = locate_uv(head.mesh, uv);
     REQUIRE(where);
     Eigen::Vector2f back = uv_at(head.mesh, *where);

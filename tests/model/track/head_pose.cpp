@@ -39,7 +39,7 @@ TEST_CASE(
   for (int f = 1; f < 24; ++f) {
     // Truth, frame f -> frame 0: p0 = R^T (p - pivot - t) + pivot.
     const synth::Pose& P = perf[f].pose;
-    for (const Eigen::Vector3f probe :
+    for (const Eigen::Vector3f& probe :
          {Eigen::Vector3f(0, 20, 95), Eigen::Vector3f(40, 0, 70), Eigen::Vector3f(-40, 40, 75)}) {
       const Eigen::Vector3f truth = P.R.transpose() * (probe - P.pivot - P.t) + P.pivot;
       worst = std::max(worst, (hf.poses()[f].apply(probe) - truth).norm());
