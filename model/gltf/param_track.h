@@ -39,7 +39,8 @@ struct ParamTrack {
   ParamUnits units = ParamUnits::StdDev;
   std::vector<float> times;  // N seconds
   Eigen::MatrixXf params;    // N x P
-  // Pose (all empty, or N entries each).
+  // Pose: no rotation, or N rotations; then translation N x 3 or empty,
+  // scale N entries or empty (each optional, the same in every frame).
   std::vector<Eigen::Quaternionf> rotation;
   MatX3f translation;
   std::vector<float> scale;

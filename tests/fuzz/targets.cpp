@@ -98,9 +98,12 @@ void cameras_json(std::string_view bytes) {
 void param_track(std::string_view bytes) {
   const gltf::ParamTrack t = gltf::parse_param_track(bytes, "params.json");
   promise(t.params.rows() == t.num_frames(), "params: a row per frame");
-  promise(!t.has_pose() || (static_cast<int>(t.rotation.size()) == t.num_frames() &&
-                            t.translation.rows() == t.num_frames()),
-          "params: a pose per frame");
+  // A pose's translation and scale are optional (a rotation alone is a pose).
+  promise(
+      !t.has_pose() || (static_cast<int>(t.rotation.size()) == t.num_frames() &&
+                        (t.translation.rows() == 0 || t.translation.rows() == t.num_frames()) &&
+                        (t.scale.empty() || static_cast<int>(t.scale.size()) == t.num_frames())),
+      "params: a pose per frame");
   const gltf::ParamTrack back = gltf::parse_param_track(gltf::param_track_to_json(t), "again.json");
   promise(back.num_frames() == t.num_frames() && back.params.cols() == t.params.cols(),
           "params: round trip changed sizes");
