@@ -41,18 +41,22 @@ std::string frame_ranges(const std::vector<int>& frames, std::size_t most = 12) 
   return out;
 }
 
-// " (N triangle-frames left HOW, in frames ...: correct the landmarks there)",
-// or nothing when none was left.
-std::string left_note(int triangles, const char* how, const std::vector<int>& frames) {
-  if (triangles <= 0) return {};
-  std::string out = " (";
-  out += std::to_string(triangles);
-  out += " triangle-frames left ";
-  out += how;
-  out += ", in frames ";
-  out += frame_ranges(frames);
-  out += ": correct the landmarks there)";
-  return out;
+// One unfolding step's line: "N frame(s) where WHAT: moved back (M
+// triangle-frames left HOW, in frames ...: correct the landmarks there)".
+void print_unfolding(const pipeline::BuildSummary::Unfolding& u, const char* what,
+                     const char* how) {
+  if (u.frames_moved == 0 && u.triangles_left == 0) return;
+  std::string left;
+  if (u.triangles_left > 0) {
+    left = " (";
+    left += std::to_string(u.triangles_left);
+    left += " triangle-frames left ";
+    left += how;
+    left += ", in frames ";
+    left += frame_ranges(u.frames_left);
+    left += ": correct the landmarks there)";
+  }
+  std::printf("  %d frame(s) where %s: moved back%s\n", u.frames_moved, what, left.c_str());
 }
 
 const char* kHelp =
@@ -196,12 +200,12 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
         {"frames_encoded", s.frames_encoded},
         {"frames_from_cache", s.frames_from_cache},
         {"mask_edited", s.mask_edited},
-        {"frames_unfolded", s.frames_unfolded},
-        {"triangles_left_folded", s.triangles_left_folded},
-        {"frames_unfolded_3d", s.frames_unfolded_3d},
-        {"triangles_left_turned", s.triangles_left_turned},
-        {"frames_left_folded", s.frames_left_folded},
-        {"frames_left_turned", s.frames_left_turned},
+        {"frames_unfolded", s.unfolded_2d.frames_moved},
+        {"triangles_left_folded", s.unfolded_2d.triangles_left},
+        {"frames_unfolded_3d", s.unfolded_3d.frames_moved},
+        {"triangles_left_turned", s.unfolded_3d.triangles_left},
+        {"frames_left_folded", s.unfolded_2d.frames_left},
+        {"frames_left_turned", s.unfolded_3d.frames_left},
         {"cache_note", s.cache_note}};
     print_json(j.dump(2));
   } else if (!g.quiet) {
@@ -220,18 +224,11 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
                 s.topology_from_cache ? "from the cache" : "built",
                 s.mask_edited ? "; mask from mask_edited.png" : "");
     if (!s.cache_note.empty()) std::printf("  cache: %s\n", s.cache_note.c_str());
-    if (s.frames_unfolded_3d > 0 || s.triangles_left_turned > 0)
-      std::printf(
-          "  %d frame(s) where filled landmarks turned coarse triangles over on the face: moved "
-          "back%s\n",
-          s.frames_unfolded_3d,
-          left_note(s.triangles_left_turned, "turned", s.frames_left_turned).c_str());
-    if (s.frames_unfolded > 0 || s.triangles_left_folded > 0)
-      std::printf(
-          "  %d frame(s) where landmarks filled from their neighbours had turned coarse "
-          "triangles over: moved back%s\n",
-          s.frames_unfolded,
-          left_note(s.triangles_left_folded, "folded", s.frames_left_folded).c_str());
+    print_unfolding(s.unfolded_3d, "filled landmarks turned coarse triangles over on the face",
+                    "turned");
+    print_unfolding(s.unfolded_2d,
+                    "landmarks filled from their neighbours had turned coarse triangles over",
+                    "folded");
     if (s.steiner > 0 && s.steiner_from_cache)
       std::printf(
           "  %d coarse vertices added where the surface stands off the coarse mesh (from the build "

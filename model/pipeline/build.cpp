@@ -379,10 +379,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       MatX2f& p = px[static_cast<std::size_t>(f)];
       const MatX2f before = p;
       const int left = geom::unfold_coarse_frame(p, topo, movable);
-      sum.triangles_left_folded += left;
-      if (left > 0) sum.frames_left_folded.push_back(f);
       if (V > L) p.bottomRows(V - L) = steiner_weights * p.topRows(L);  // they follow
-      sum.frames_unfolded += (p - before).cwiseAbs().maxCoeff() > 0.f;
+      sum.unfolded_2d.add(f, (p - before).cwiseAbs().maxCoeff() > 0.f, left);
     }
   }
   geom::TexelMap tm = geom::build_texel_map(topo);
@@ -463,10 +461,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
         const geom::UvTriangleIndex index(fr.mesh, fr.texture.cols, fr.texture.rows);
         const MatX2f before = pf;
         const int left = geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
-        sum.triangles_left_turned += left;
-        if (left > 0) sum.frames_left_turned.push_back(f);
         if (V > L) pf.bottomRows(V - L) = steiner_weights * pf.topRows(L);
-        sum.frames_unfolded_3d += (pf - before).cwiseAbs().maxCoeff() > 0.f;
+        sum.unfolded_3d.add(f, (pf - before).cwiseAbs().maxCoeff() > 0.f, left);
       }
       e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
       ++sum.frames_encoded;

@@ -60,15 +60,22 @@ struct BuildSummary {
   int frames = 0, landmarks = 0, triangles = 0, image_size = 0, texels = 0;
   int steiner = 0;                  // coarse vertices added by the refinement
   bool steiner_from_cache = false;  // their weights came from the build cache
-  // Frames whose filled landmarks turned coarse triangles over, unfolded
-  // (geom::unfold_coarse_frame), and the triangles left folded in any frame.
-  int frames_unfolded = 0, triangles_left_folded = 0;
-  // The same judged on the lifted 3D triangles (geom::unfold_lifted_frame;
-  // frames encoded in this build only).
-  int frames_unfolded_3d = 0, triangles_left_turned = 0;
-  // The frames (ascending) where triangles were left folded, or left turned
-  // (frames encoded in this build only): where to correct the landmarks.
-  std::vector<int> frames_left_folded, frames_left_turned;
+  // What an unfolding step did: the frames where it moved filled landmarks,
+  // the triangle-frames it left folded, and those frames (ascending: where
+  // to correct the landmarks).
+  struct Unfolding {
+    int frames_moved = 0, triangles_left = 0;
+    std::vector<int> frames_left;
+    void add(int frame, bool moved, int left) {
+      frames_moved += moved;
+      triangles_left += left;
+      if (left > 0) frames_left.push_back(frame);
+    }
+  };
+  // In the texture (geom::unfold_coarse_frame, every frame), and on the
+  // lifted 3D triangles (geom::unfold_lifted_frame; frames encoded in this
+  // build only).
+  Unfolding unfolded_2d, unfolded_3d;
   float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;
   double variance_kept = 0.0;

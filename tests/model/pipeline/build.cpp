@@ -104,10 +104,11 @@ TEST_CASE("pipeline: builds a model from a scan folder and known tracks", "[pca]
   CHECK(s.modes >= 2);
   CHECK(s.modes <= 4);
   // Landmarks given for every frame: nothing filled, nothing unfolded or left folded.
-  CHECK(s.frames_unfolded + s.frames_unfolded_3d == 0);
-  CHECK(s.triangles_left_folded + s.triangles_left_turned == 0);
-  CHECK(s.frames_left_folded.empty());
-  CHECK(s.frames_left_turned.empty());
+  for (const auto* u : {&s.unfolded_2d, &s.unfolded_3d}) {
+    CHECK(u->frames_moved == 0);
+    CHECK(u->triangles_left == 0);
+    CHECK(u->frames_left.empty());
+  }
   CHECK(std::find(stages.begin(), stages.end(), "encoding") != stages.end());
   CHECK(std::find(stages.begin(), stages.end(), "Gram matrix") != stages.end());
   CHECK(std::find(stages.begin(), stages.end(), "renderer data") != stages.end());
