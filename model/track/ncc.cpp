@@ -6,8 +6,12 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "model/core/bilinear.h"
 #include "model/core/error.h"
@@ -53,13 +57,21 @@ void Sequence::add_frame(const cv::Mat& frame) {
 
 namespace {
 
-// A template ready for matching: its pixels made zero-mean with unit norm,
-// so NCC(T, W) = sum(T * W) / sqrt(sum W^2 - (sum W)^2 / n).
+// A template ready for matching. z: its pixels made zero-mean with unit
+// norm (the sub-pixel refinement's model). q: the pixels in fixed point
+// (1/8 of a grey level), each row zero-padded to a multiple of 8, for the
+// integer search: NCC(T, W) = (sum q W - sum q sum W / n) /
+// sqrt(var q * (sum W^2 - (sum W)^2 / n)), every sum exact.
 struct Templ {
   int t = 0;             // side
   std::vector<float> z;  // t*t normalised pixels, row-major
   bool flat = true;
+  int tp = 0;                   // padded row length of q
+  std::vector<int16_t> q;       // t rows of tp
+  double q_sum = 0, q_var = 0;  // sum q, sum q^2 - (sum q)^2 / n
 };
+
+constexpr float kFixedScale = 8.0f;  // the template's fixed point: 2040 * 255 * 2 fits int32 lanes
 
 Templ make_templ(const float* px, int t) {
   Templ T;
@@ -77,17 +89,31 @@ Templ make_templ(const float* px, int t) {
   T.flat = ss < 1e-6 * n;
   const float inv = T.flat ? 0.0f : static_cast<float>(1.0 / std::sqrt(ss));
   for (float& v : T.z) v *= inv;
+  T.tp = (t + 7) / 8 * 8;
+  T.q.assign(static_cast<size_t>(t) * T.tp, 0);
+  std::int64_t s1 = 0, s2 = 0;
+  for (int y = 0; y < t; ++y)
+    for (int x = 0; x < t; ++x) {
+      // Rounded to nearest (the value is non-negative; lround is a call).
+      const float v = std::clamp(px[y * t + x], 0.0f, 255.0f);
+      const auto q = static_cast<int16_t>(v * kFixedScale + 0.5f);
+      T.q[static_cast<size_t>(y) * T.tp + x] = q;
+      s1 += q, s2 += static_cast<std::int64_t>(q) * q;
+    }
+  T.q_sum = static_cast<double>(s1);
+  T.q_var = static_cast<double>(s2) - static_cast<double>(s1) * static_cast<double>(s1) / n;
   return T;
 }
 
 // Copies the w x h block of a CV_8UC1 image whose top-left pixel is (x0, y0)
-// into out (float), replicating the border outside the image.
-void int_block(const cv::Mat& img, int x0, int y0, int w, int h, float* out) {
+// into out (float or int16_t), replicating the border outside the image.
+template <class T>
+void int_block(const cv::Mat& img, int x0, int y0, int w, int h, T* out) {
   const bool inside = x0 >= 0 && y0 >= 0 && x0 + w <= img.cols && y0 + h <= img.rows;
   for (int y = 0; y < h; ++y) {
     const int yy = inside ? y0 + y : std::clamp(y0 + y, 0, img.rows - 1);
     const uchar* row = img.ptr<uchar>(yy);
-    float* o = out + static_cast<size_t>(y) * w;
+    T* o = out + static_cast<size_t>(y) * w;
     if (inside) {
       for (int x = 0; x < w; ++x) o[x] = row[x0 + x];
     } else {
@@ -124,81 +150,98 @@ Templ extract_templ(const cv::Mat& img, const Eigen::Vector2f& p, int t, std::ve
   return make_templ(buf.data(), t);
 }
 
-// acc[ox] += sum_{y,x} T(y, x) win(oy + y, ox + x) for ox < side (SIDE: side
-// known at compile time, or 0). The sums live in a local array (chunks of 32
-// offsets when SIDE is 0) that the compiler keeps in vector registers:
-// through `acc` (which might alias the window, as far as it knows) every step
-// was a scalar load and store. Each sum adds the same terms in the same order.
-template <int SIDE>
-inline void correlate_row(const Templ& T, const float* win, int ws, int oy, int side, float* acc) {
-  constexpr int kChunk = SIDE > 0 ? SIDE : 32;
-  const int t = T.t, n_ox = SIDE > 0 ? SIDE : side;
-  for (int o0 = 0; o0 < n_ox; o0 += kChunk) {
-    const int m = SIDE > 0 ? SIDE : std::min(kChunk, n_ox - o0);
-    float sum[kChunk] = {};
-    for (int y = 0; y < t; ++y) {
-      const float* wrow = win + static_cast<size_t>(oy + y) * ws + o0;
-      const float* z = T.z.data() + static_cast<size_t>(y) * t;
-      for (int x = 0; x < t; ++x) {
-        const float zx = z[x];
-        const float* w = wrow + x;
-        for (int ox = 0; ox < m; ++ox) sum[ox] += zx * w[ox];
+// acc[ox] = sum_{y,x} q(y, x) win(oy + y, ox + x) for ox < side, exactly:
+// int16 products summed in int32 lanes (SSE2's pmaddwd, eight at a time;
+// plain loops elsewhere), each lane moved to int64 before it could
+// overflow. The window rows are read tp wide (past their end by at most 7
+// samples, multiplied by the template's zero padding), so the window buffer
+// has 8 samples to spare.
+void correlate_row(const Templ& T, const int16_t* win, int ws, int oy, int side,
+                   std::int64_t* acc) {
+  const int t = T.t, tp = T.tp, chunks = tp / 8;
+  // Rows a lane may sum before it leaves int32: chunks * rows * 2 * 2040 * 255 < 2^31.
+  const int rows_per_flush = std::max(1, 2000 / chunks);
+#if defined(__SSE2__)
+  constexpr int kBlock = 4;  // offsets a pass: 4 accumulators beside the template's chunks
+  for (int o0 = 0; o0 < side; o0 += kBlock) {
+    const int m = std::min(kBlock, side - o0);
+    std::int64_t total[kBlock] = {};
+    for (int y0 = 0; y0 < t; y0 += rows_per_flush) {
+      __m128i a[kBlock] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(),
+                           _mm_setzero_si128()};
+      const int y1 = std::min(t, y0 + rows_per_flush);
+      for (int y = y0; y < y1; ++y) {
+        const int16_t* qrow = T.q.data() + static_cast<size_t>(y) * tp;
+        const int16_t* wrow = win + static_cast<size_t>(oy + y) * ws + o0;
+        for (int c = 0; c < chunks; ++c) {
+          const __m128i qv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(qrow + 8 * c));
+          for (int j = 0; j < m; ++j) {
+            const __m128i wv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(wrow + j + 8 * c));
+            a[j] = _mm_add_epi32(a[j], _mm_madd_epi16(qv, wv));
+          }
+        }
+      }
+      for (int j = 0; j < m; ++j) {
+        alignas(16) std::int32_t lane[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(lane), a[j]);
+        total[j] += static_cast<std::int64_t>(lane[0]) + lane[1] + lane[2] + lane[3];
       }
     }
-    for (int ox = 0; ox < m; ++ox) acc[o0 + ox] += sum[ox];
+    for (int j = 0; j < m; ++j) acc[o0 + j] = total[j];
   }
+#else
+  for (int ox = 0; ox < side; ++ox) {
+    std::int64_t total = 0;
+    for (int y = 0; y < t; ++y) {
+      const int16_t* qrow = T.q.data() + static_cast<size_t>(y) * tp;
+      const int16_t* wrow = win + static_cast<size_t>(oy + y) * ws + ox;
+      std::int32_t sum = 0;
+      for (int x = 0; x < t; ++x) sum += static_cast<std::int32_t>(qrow[x]) * wrow[x];
+      total += sum;
+    }
+    acc[ox] = total;
+  }
+  (void)rows_per_flush;
+#endif
 }
 
-// NCC of T against every offset of a (t + 2r)^2 window: scores (2r+1)^2,
-// row-major. The window's sums and sums of squares under each offset come
-// from summed-area tables (double: exact for pixel values), so only the
-// correlation itself costs t^2 per offset.
-void ncc_scores(const Templ& T, const float* win, int r, float* scores, std::vector<double>& sat,
-                std::vector<float>& row) {
+// NCC of T against every offset of a (t + 2r)^2 window (int16 grey values,
+// 8 samples to spare at the end): scores (2r+1)^2, row-major. The window's
+// sums and sums of squares under each offset come from summed-area tables,
+// so only the correlation itself costs t^2 per offset. Every sum is an exact
+// integer: the scores are the same whatever the compiler or vector width.
+void ncc_scores(const Templ& T, const int16_t* win, int r, float* scores,
+                std::vector<std::int64_t>& sat, std::vector<std::int64_t>& row) {
   const int t = T.t, ws = t + 2 * r, n = t * t, sw = ws + 1;
-  sat.assign(static_cast<size_t>(2) * sw * sw, 0.0);
-  double* s1t = sat.data();
-  double* s2t = s1t + static_cast<size_t>(sw) * sw;
+  sat.assign(static_cast<size_t>(2) * sw * sw, 0);
+  std::int64_t* s1t = sat.data();
+  std::int64_t* s2t = s1t + static_cast<size_t>(sw) * sw;
   for (int y = 0; y < ws; ++y) {
-    double r1 = 0, r2 = 0;
-    const float* w = win + static_cast<size_t>(y) * ws;
+    std::int64_t r1 = 0, r2 = 0;
+    const int16_t* w = win + static_cast<size_t>(y) * ws;
     for (int x = 0; x < ws; ++x) {
       r1 += w[x];
-      r2 += static_cast<double>(w[x]) * w[x];
+      r2 += static_cast<std::int32_t>(w[x]) * w[x];
       const size_t k = static_cast<size_t>(y + 1) * sw + x + 1;
       s1t[k] = s1t[k - sw] + r1;
       s2t[k] = s2t[k - sw] + r2;
     }
   }
-  auto box = [&](const double* tab, int ox, int oy) {
+  auto box = [&](const std::int64_t* tab, int ox, int oy) {
     const size_t a = static_cast<size_t>(oy) * sw + ox, b = a + static_cast<size_t>(t) * sw;
-    return tab[b + t] - tab[b] - tab[a + t] + tab[a];
+    return static_cast<double>(tab[b + t] - tab[b] - tab[a + t] + tab[a]);
   };
-  // The correlations of one row of offsets at once: the innermost loop runs
-  // along the offsets, contiguous in the window, so it vectorises.
   const int side = 2 * r + 1;
   row.resize(side);
-  float* acc = row.data();
   for (int oy = 0; oy < side; ++oy) {
-    std::fill(acc, acc + side, 0.0f);
-    switch (side) {  // the search radii in use get a fixed trip count (unrolled)
-      case 5:
-        correlate_row<5>(T, win, ws, oy, side, acc);
-        break;
-      case 9:
-        correlate_row<9>(T, win, ws, oy, side, acc);
-        break;
-      case 13:
-        correlate_row<13>(T, win, ws, oy, side, acc);
-        break;
-      default:
-        correlate_row<0>(T, win, ws, oy, side, acc);
-        break;
-    }
+    correlate_row(T, win, ws, oy, side, row.data());
     for (int ox = 0; ox < side; ++ox) {
       const double s1 = box(s1t, ox, oy), s2 = box(s2t, ox, oy);
-      const float var = static_cast<float>(s2 - s1 * s1 / n);
-      scores[oy * side + ox] = (T.flat || var < 1e-3f * n) ? 0.0f : acc[ox] / std::sqrt(var);
+      const double var = s2 - s1 * s1 / n;
+      const double num = static_cast<double>(row[ox]) - T.q_sum * s1 / n;
+      scores[oy * side + ox] = (T.flat || var < 1e-3 * n || !(T.q_var > 0))
+                                   ? 0.0f
+                                   : static_cast<float>(num / std::sqrt(T.q_var * var));
     }
   }
 }
@@ -234,8 +277,8 @@ inline float dot_padded(const float* a, const float* b, int n4) {
 
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
-  std::vector<double> sat;
-  std::vector<float> row;
+  std::vector<int16_t> win16;  // the integer search's window
+  std::vector<std::int64_t> sat, row;
 };
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
@@ -318,14 +361,14 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
   const int side = 2 * r + 1, ws = t + 2 * r;
   Eigen::Vector2f pos = clamp_to(image, centre);
   int cx = static_cast<int>(std::lround(pos.x())), cy = static_cast<int>(std::lround(pos.y()));
-  sc.win.resize(static_cast<size_t>(ws) * ws);
+  sc.win16.resize(static_cast<size_t>(ws) * ws + 8);  // 8 to spare: correlate_row
   sc.scores.resize(static_cast<size_t>(side) * side);
   int bx = r, by = r;
   float best = -2.0f;
   bool border = false;
   for (int attempt = 0; attempt < attempts; ++attempt) {
-    int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win.data());
-    ncc_scores(T, sc.win.data(), r, sc.scores.data(), sc.sat, sc.row);
+    int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win16.data());
+    ncc_scores(T, sc.win16.data(), r, sc.scores.data(), sc.sat, sc.row);
     best = -2.0f;
     for (int k = 0; k < side * side; ++k)
       if (sc.scores[k] > best) best = sc.scores[k], bx = k % side, by = k / side;
