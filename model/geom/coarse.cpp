@@ -393,7 +393,8 @@ bool predict_from_ring(const MatX2f& mean_px, const MatX2f& px, const std::vecto
 }
 
 int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
-                        const std::vector<char>& movable, float min_area_fraction, int rounds) {
+                        const std::vector<char>& movable, float min_area_fraction, int rounds,
+                        std::vector<int>* left) {
   const MatX3i& T = topology.triangles;
   const MatX2f& M = topology.mean_px;
   const Eigen::Index L = M.rows();
@@ -452,6 +453,11 @@ int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
     px = std::move(next);
     folded = std::move(next_folded);
     best = b;
+  }
+  if (left) {
+    left->clear();
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      if (folded[static_cast<std::size_t>(t)]) left->push_back(static_cast<int>(t));
   }
   return best.first;
 }

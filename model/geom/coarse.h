@@ -105,10 +105,11 @@ bool predict_from_ring(const MatX2f& mean_px, const MatX2f& px, const std::vecto
 // least-squares affine map of the ring from the mean shape into the frame),
 // in Jacobi rounds, each taken
 // only when it leaves fewer (or less) folded triangles, until none is left
-// or `rounds` have passed. Deterministic. Returns the triangles still folded.
+// or `rounds` have passed. Deterministic. Returns the triangles still folded
+// (their indices into topology.triangles, ascending, in *left when given).
 int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
                         const std::vector<char>& movable, float min_area_fraction = 0.25f,
-                        int rounds = 50);
+                        int rounds = 50, std::vector<int>* left = nullptr);
 
 // The face region of a scan in its texture (for TopologyOptions::coverage):
 // its UV triangles (per-corner UVs to pixels) filled into a width x height

@@ -20,6 +20,7 @@
 #include "model/pipeline/cache.h"
 #include "model/pipeline/memory.h"
 #include "model/pipeline/project_paths.h"
+#include "model/pipeline/texture_folds.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/kept.h"
 #include "model/track/scan_input.h"
@@ -361,21 +362,11 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     // Landmarks filled from their neighbours (weak frames, border landmarks)
     // can cross in the widest openings and turn coarse triangles over: the
     // surface on them would fold along every edge. They are moved back;
-    // matched and hand-placed positions never move.
-    std::vector<std::vector<int>> weak(static_cast<std::size_t>(L)), locks(weak.size());
-    for (int l = 0; l < L; ++l) {
-      weak[static_cast<std::size_t>(l)] = kept[static_cast<std::size_t>(l)]->weak_frames;
-      locks[static_cast<std::size_t>(l)] = kept[static_cast<std::size_t>(l)]->locks;
-    }
-    movable_in.assign(static_cast<std::size_t>(N), std::vector<char>(static_cast<std::size_t>(V)));
+    // matched and hand-placed positions never move (model/pipeline/texture_folds.h).
+    movable_in.resize(static_cast<std::size_t>(N));
     for (int f = 0; f < N; ++f) {
       std::vector<char>& movable = movable_in[static_cast<std::size_t>(f)];
-      for (int v = 0; v < V; ++v) {
-        const auto l = static_cast<std::size_t>(v);
-        movable[l] = v < L && kept[l]->kind == track::LandmarkKind::Auto &&
-                     std::binary_search(weak[l].begin(), weak[l].end(), f) &&
-                     !std::binary_search(locks[l].begin(), locks[l].end(), f);
-      }
+      movable = unfold_movable(kept, f, V);
       MatX2f& p = px[static_cast<std::size_t>(f)];
       const MatX2f before = p;
       const int left = geom::unfold_coarse_frame(p, topo, movable);
