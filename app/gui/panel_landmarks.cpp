@@ -5,6 +5,7 @@
 // edit is saved at once, atomically, to the tracks file the next build reads.
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -22,6 +23,59 @@ namespace {
 ImU32 confidence_colour(float c) {
   const float t = std::clamp((c - 0.5f) / 0.5f, 0.0f, 1.0f);  // NCC 0.5 red .. 1 green
   return IM_COL32(static_cast<int>(255 * (1 - t)), static_cast<int>(220 * t + 35), 40, 255);
+}
+
+// Under the frame slider: a strip with a red tick at every frame where the
+// build will leave coarse triangles turned over in the texture (click: go
+// there), the previous and next such frame, and how many there are.
+void fold_strip(Session& app, int num_frames) {
+  LandmarkEditor& e = app.landmarks;
+  update_texture_folds(app);
+  if (!e.folds_note.empty()) {
+    ImGui::TextDisabled("turned triangles not shown: %s", e.folds_note.c_str());
+    return;
+  }
+  const std::vector<int>& frames = e.folds.frames;
+  const float w = ImGui::GetContentRegionAvail().x - 120, h = 10;
+  const ImVec2 a = ImGui::GetCursorScreenPos(), b(a.x + w, a.y + h);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(a, b, IM_COL32(40, 40, 44, 255));
+  auto x_of = [&](int f) { return a.x + w * (f + 0.5f) / static_cast<float>(num_frames); };
+  for (int f : frames)
+    dl->AddRectFilled(ImVec2(x_of(f) - 1, a.y), ImVec2(x_of(f) + 1, b.y),
+                      IM_COL32(255, 60, 60, 255));
+  dl->AddRectFilled(ImVec2(x_of(e.frame) - 1, a.y - 2), ImVec2(x_of(e.frame) + 1, b.y + 2),
+                    IM_COL32(230, 230, 230, 255));
+  ImGui::InvisibleButton("##folds", ImVec2(w, h));
+  if (ImGui::IsItemActive() && num_frames > 0)
+    e.frame = std::clamp(static_cast<int>((ImGui::GetIO().MousePos.x - a.x) / w * num_frames), 0,
+                         num_frames - 1);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("red: frames where the build will leave coarse triangles turned over");
+  ImGui::SameLine();
+  const auto next = std::upper_bound(frames.begin(), frames.end(), e.frame);
+  const auto prev = std::lower_bound(frames.begin(), frames.end(), e.frame);
+  ImGui::BeginDisabled(prev == frames.begin());
+  if (ImGui::ArrowButton("##prevfold", ImGuiDir_Left)) e.frame = *(prev - 1);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(next == frames.end());
+  if (ImGui::ArrowButton("##nextfold", ImGuiDir_Right)) e.frame = *next;
+  ImGui::EndDisabled();
+  if (frames.empty()) {
+    ImGui::TextDisabled("no coarse triangle turns over in any frame");
+  } else {
+    const int here =
+        e.frame < static_cast<int>(e.folds.triangles.size())
+            ? static_cast<int>(e.folds.triangles[static_cast<std::size_t>(e.frame)].size())
+            : 0;
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.45f, 1.0f));
+    ImGui::TextWrapped(
+        "%zu frame(s) with coarse triangles turned over (red) that the build cannot unfold; "
+        "here %d: drag their landmarks until none is red",
+        frames.size(), here);
+    ImGui::PopStyleColor();
+  }
 }
 
 }  // namespace
@@ -73,6 +127,7 @@ void panel_landmarks(Session& app) {
 
   ImGui::SameLine();
   ImGui::Checkbox("bare areas", &e.show_coverage);
+  fold_strip(app, tracks.num_frames);
   if (e.texture_frame != e.frame || (e.show_coverage && e.coverage_frame != e.frame) ||
       (e.show_coverage && e.coverage_edits != e.edits)) {
     cv::Mat bgr = e.folder->read_texture(e.frame), rgb;
@@ -105,6 +160,22 @@ void panel_landmarks(Session& app) {
   auto to_screen = [&](const Eigen::Vector2f& p) {
     return ImVec2(origin.x + p.x() * scale, origin.y + p.y() * scale);
   };
+  // The coarse triangles the build will leave turned over here, red.
+  if (e.frame < static_cast<int>(e.folds.triangles.size())) {
+    const MatX3i& T = app.loaded->model->topology.triangles;
+    for (int t : e.folds.triangles[static_cast<std::size_t>(e.frame)]) {
+      ImVec2 c[3];
+      for (int k = 0; k < 3; ++k) {
+        const int i = e.folds.track_of_vertex[static_cast<std::size_t>(T(t, k))];
+        c[k] = to_screen(i == e.dragging ? e.drag_pos : tracks.tracks[i].px[e.frame]);
+      }
+      dl->AddTriangleFilled(c[0], c[1], c[2], IM_COL32(255, 40, 40, 90));
+      dl->AddTriangle(c[0], c[1], c[2], IM_COL32(255, 60, 60, 255), 1.5f);
+      // Most are slivers, thin as a line: a ring says where.
+      const ImVec2 m((c[0].x + c[1].x + c[2].x) / 3, (c[0].y + c[1].y + c[2].y) / 3);
+      dl->AddCircle(m, 10.0f, IM_COL32(255, 60, 60, 220), 16, 1.5f);
+    }
+  }
   int nearest = -1;
   float best = 8.0f;  // screen pixels
   for (int i = 0; i < static_cast<int>(tracks.tracks.size()); ++i) {

@@ -30,7 +30,22 @@ void open_landmark_editor(Session& app) {
   e.mask = e.folder->has_mask() ? e.folder->read_mask() : cv::Mat();
   e.frame = std::max(app.frame, 0);
   e.texture_frame = -1;
+  e.folds_edits = -1;
   e.status = "loaded " + tracks.filename().string();
+}
+
+void update_texture_folds(Session& app) {
+  LandmarkEditor& e = app.landmarks;
+  if (!e.editor || !app.loaded || e.folds_edits == e.edits) return;
+  e.folds_edits = e.edits;
+  e.folds = {};
+  e.folds_note.clear();
+  try {
+    e.folds = pipeline::texture_folds(e.editor->tracks(), app.loaded->model->topology,
+                                      app.loaded->model->landmark_names);
+  } catch (const Error& ex) {
+    e.folds_note = ex.what();
+  }
 }
 
 bool landmark_drop(Session& app, int i, const Eigen::Vector2f& pos) {

@@ -30,6 +30,7 @@
 #include "model/export/model_export.h"
 #include "model/pca/appearance_model.h"
 #include "model/pca/local_controls.h"
+#include "model/pipeline/texture_folds.h"
 #include "model/scan/scan_folder.h"
 #include "model/track/edit.h"
 #include "model/track/scan_input.h"
@@ -208,6 +209,13 @@ struct LandmarkEditor {
   int coverage_frame = -1, coverage_edits = -1;
   std::string coverage_text;
   cv::Mat mask;  // the scan's mask.png (frame 0's texture), empty when none
+  // The coarse triangles the build will leave turned over in the texture
+  // (pipeline::texture_folds): the frames to correct, marked under the frame
+  // slider, and the current frame's triangles drawn red; recomputed after
+  // every edit. folds_note: why they are not shown, when not.
+  pipeline::TextureFolds folds;
+  int folds_edits = -1;
+  std::string folds_note;
 };
 
 // Opens the landmark editor on the loaded model's scan folder and tracks.
@@ -220,6 +228,9 @@ void save_landmarks(Session& app);
 // red where no landmark kept in the frame lies within the coverage reach,
 // orange where only weak ones do; recomputed when the frame or the tracks change.
 void update_coverage(LandmarkEditor& e, const cv::Mat& texture_bgr);
+// The editor's texture folds for the tracks under edit and the loaded model's
+// coarse mesh, when the tracks changed since they were last found.
+void update_texture_folds(Session& app);
 // Drops landmark `index` at `pos` (texture pixels) on the editor's current
 // frame, as releasing a mouse drag does: sets it (locked; the frames around
 // re-tracked) and autosaves the tracks file atomically. Returns false (no

@@ -4,6 +4,7 @@
 // modal, checked against numbers the test sets.
 #include "app/session/session.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
@@ -203,6 +204,35 @@ TEST_CASE("sliders, keys, controls and a landmark drag through the session's cal
   CHECK((saved.tracks[0].px[2] - to).norm() < 1e-3f);
   CHECK(saved.tracks[0].locked(2));
   CHECK_THROWS_WITH(hf::gui::landmark_drop(s, 100000, to), Catch::Contains("no landmark"));
+
+  // The frames to correct: a landmark dropped across the opposite edge of
+  // one of its triangles turns that triangle over (a person placed it: the
+  // build may not move it), so its frame is marked, until undone.
+  hf::gui::LandmarkEditor& e = s.landmarks;
+  hf::gui::update_texture_folds(s);
+  REQUIRE(e.folds_note.empty());
+  REQUIRE(static_cast<int>(e.folds.triangles.size()) == e.editor->tracks().num_frames);
+  const bool marked_before = std::binary_search(e.folds.frames.begin(), e.folds.frames.end(), 2);
+  const hf::MatX3i& T = s.loaded->model->topology.triangles;
+  int tri = 0;
+  while (tri < T.rows() &&
+         (e.folds.track_of_vertex[T(tri, 0)] < 0 || e.folds.track_of_vertex[T(tri, 1)] < 0 ||
+          e.folds.track_of_vertex[T(tri, 2)] < 0))
+    ++tri;
+  REQUIRE(tri < T.rows());
+  const int a = e.folds.track_of_vertex[T(tri, 0)], b = e.folds.track_of_vertex[T(tri, 1)],
+            c = e.folds.track_of_vertex[T(tri, 2)];
+  const auto& px = e.editor->tracks().tracks;
+  const Eigen::Vector2f across = px[b].px[2] + px[c].px[2] - px[a].px[2];
+  REQUIRE(hf::gui::landmark_drop(s, a, across));
+  hf::gui::update_texture_folds(s);
+  REQUIRE(std::binary_search(e.folds.frames.begin(), e.folds.frames.end(), 2));
+  const std::vector<int>& here = e.folds.triangles[2];
+  CHECK(std::find(here.begin(), here.end(), tri) != here.end());
+  REQUIRE(e.editor->undo());
+  hf::gui::save_landmarks(s);
+  hf::gui::update_texture_folds(s);
+  CHECK(std::binary_search(e.folds.frames.begin(), e.folds.frames.end(), 2) == marked_before);
 }
 
 TEST_CASE("the autosaved state is recovered by the next session, a clean exit removes it",
