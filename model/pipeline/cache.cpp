@@ -116,9 +116,10 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // finest level tried first, the affine warp started from the previous
   // frame's, vector sums; 4: the hand prior from tracks with gaps too, the
   // affine patch 15 px whatever the template; 5: the capture searched for in
-  // proportion to the texture): tracks cached by an older build are not
-  // reused.
-  h.add(std::string_view("track options 6"));
+  // proportion to the texture; 6: a re-lock only toward the neighbours'
+  // prior; 7: the NCC search in exact integers): tracks cached by an older
+  // build are not reused.
+  h.add(std::string_view("track options 7"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)
