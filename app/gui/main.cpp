@@ -173,9 +173,13 @@ int main(int argc, char** argv) {
       wo.samples = app.options.msaa < 0 ? 4 : app.options.msaa;
       window = std::make_unique<hf::engine::Window>(wo);
       if (app.options.msaa < 0 && software_renderer()) {
-        window.reset();  // again without multisampling
+        // Again without multisampling, the second window opened before the
+        // first closes: GLFW stays initialised (terminated and initialised
+        // again, its X11 display failed to open now and then under load).
         wo.samples = 0;
-        window = std::make_unique<hf::engine::Window>(wo);
+        auto again = std::make_unique<hf::engine::Window>(wo);
+        window = std::move(again);
+        window->make_current();
       }
       if (app.options.msaa < 0) app.options.msaa = wo.samples;
     }
