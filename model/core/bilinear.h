@@ -63,22 +63,26 @@ float bilinear_at_clamped(const cv::Mat& image, float x, float y) {
   return t.blend(static_cast<float>(r0[t.x0]), static_cast<float>(r0[t.x1]),
                  static_cast<float>(r1[t.x0]), static_cast<float>(r1[t.x1]));
 }
+// Inside [0, cols - 1) x [0, rows - 1) the taps are (int(x), int(y)) and
+// the next ones, exactly what bilinear_taps gives there, without its
+// clamps: small enough to inline into the trackers' per-sample loops (the
+// affine refinement spent half its time in the call). Only for (x, y)
+// known to be inside (a caller that checked a whole patch at once).
+template <class T>
+inline float bilinear_at_inside(const cv::Mat& image, float x, float y) {
+  BilinearTaps t;
+  t.x0 = static_cast<int>(x), t.y0 = static_cast<int>(y);
+  t.fx = x - static_cast<float>(t.x0), t.fy = y - static_cast<float>(t.y0);
+  const T* r0 = image.ptr<T>(t.y0) + t.x0;
+  const T* r1 = reinterpret_cast<const T*>(reinterpret_cast<const uchar*>(r0) + image.step[0]);
+  return t.blend(static_cast<float>(r0[0]), static_cast<float>(r0[1]), static_cast<float>(r1[0]),
+                 static_cast<float>(r1[1]));
+}
 template <class T>
 inline float bilinear_at(const cv::Mat& image, float x, float y) {
-  // Inside [0, cols - 1) x [0, rows - 1) the taps are (int(x), int(y)) and
-  // the next ones, exactly what bilinear_taps gives there, without its
-  // clamps: small enough to inline into the trackers' per-sample loops
-  // (the affine refinement spent half its time in the call).
   if (x >= 0.0f && y >= 0.0f && x < static_cast<float>(image.cols - 1) &&
-      y < static_cast<float>(image.rows - 1)) {
-    BilinearTaps t;
-    t.x0 = static_cast<int>(x), t.y0 = static_cast<int>(y);
-    t.fx = x - static_cast<float>(t.x0), t.fy = y - static_cast<float>(t.y0);
-    const T* r0 = image.ptr<T>(t.y0) + t.x0;
-    const T* r1 = reinterpret_cast<const T*>(reinterpret_cast<const uchar*>(r0) + image.step[0]);
-    return t.blend(static_cast<float>(r0[0]), static_cast<float>(r0[1]), static_cast<float>(r1[0]),
-                   static_cast<float>(r1[1]));
-  }
+      y < static_cast<float>(image.rows - 1))
+    return bilinear_at_inside<T>(image, x, y);
   return bilinear_at_clamped<T>(image, x, y);
 }
 

@@ -73,22 +73,13 @@ struct Templ {
 
 constexpr float kFixedScale = 8.0f;  // the template's fixed point: 2040 * 255 * 2 fits int32 lanes
 
-Templ make_templ(const float* px, int t) {
-  Templ T;
+// Fills T from the t x t pixels px, in place (its buffers reused: a tracker
+// cuts one every frame).
+void fill_templ(Templ& T, const float* px, int t) {
   T.t = t;
   const int n = t * t;
   T.z.assign(px, px + n);
-  double m = 0;
-  for (float v : T.z) m += v;
-  m /= n;
-  double ss = 0;
-  for (float& v : T.z) {
-    v = static_cast<float>(v - m);
-    ss += static_cast<double>(v) * v;
-  }
-  T.flat = ss < 1e-6 * n;
-  const float inv = T.flat ? 0.0f : static_cast<float>(1.0 / std::sqrt(ss));
-  for (float& v : T.z) v *= inv;
+  // The fixed-point pixels, from the raw values.
   T.tp = (t + 7) / 8 * 8;
   T.q.assign(static_cast<size_t>(t) * T.tp, 0);
   std::int64_t s1 = 0, s2 = 0;
@@ -102,6 +93,22 @@ Templ make_templ(const float* px, int t) {
     }
   T.q_sum = static_cast<double>(s1);
   T.q_var = static_cast<double>(s2) - static_cast<double>(s1) * static_cast<double>(s1) / n;
+  double m = 0;
+  for (float v : T.z) m += v;
+  m /= n;
+  double ss = 0;
+  for (float& v : T.z) {
+    v = static_cast<float>(v - m);
+    ss += static_cast<double>(v) * v;
+  }
+  T.flat = ss < 1e-6 * n;
+  const float inv = T.flat ? 0.0f : static_cast<float>(1.0 / std::sqrt(ss));
+  for (float& v : T.z) v *= inv;
+}
+
+Templ make_templ(const float* px, int t) {
+  Templ T;
+  fill_templ(T, px, t);
   return T;
 }
 
@@ -143,11 +150,11 @@ void sub_block(const cv::Mat& img, float cx, float cy, int w, int h, float* out,
   }
 }
 
-Templ extract_templ(const cv::Mat& img, const Eigen::Vector2f& p, int t, std::vector<float>& buf,
-                    std::vector<float>& scratch) {
+void extract_templ(Templ& T, const cv::Mat& img, const Eigen::Vector2f& p, int t,
+                   std::vector<float>& buf, std::vector<float>& scratch) {
   buf.resize(static_cast<size_t>(t) * t);
   sub_block(img, p.x(), p.y(), t, t, buf.data(), scratch);
-  return make_templ(buf.data(), t);
+  fill_templ(T, buf.data(), t);
 }
 
 // acc[ox] = sum_{y,x} q(y, x) win(oy + y, ox + x) for ox < side, exactly:
@@ -207,36 +214,49 @@ void correlate_row(const Templ& T, const int16_t* win, int ws, int oy, int side,
 
 // NCC of T against every offset of a (t + 2r)^2 window (int16 grey values,
 // 8 samples to spare at the end): scores (2r+1)^2, row-major. The window's
-// sums and sums of squares under each offset come from summed-area tables,
-// so only the correlation itself costs t^2 per offset. Every sum is an exact
+// sums and sums of squares under each offset come from running sums, so only
+// the correlation itself costs t^2 per offset. Every sum is an exact
 // integer: the scores are the same whatever the compiler or vector width.
 void ncc_scores(const Templ& T, const int16_t* win, int r, float* scores,
-                std::vector<std::int64_t>& sat, std::vector<std::int64_t>& row) {
-  const int t = T.t, ws = t + 2 * r, n = t * t, sw = ws + 1;
-  sat.assign(static_cast<size_t>(2) * sw * sw, 0);
-  std::int64_t* s1t = sat.data();
-  std::int64_t* s2t = s1t + static_cast<size_t>(sw) * sw;
+                std::vector<std::int64_t>& sums, std::vector<std::int64_t>& row) {
+  const int t = T.t, ws = t + 2 * r, n = t * t, side = 2 * r + 1;
+  // The window's sums and sums of squares under every offset, by running
+  // sums: along each row over t columns (h1, h2: ws x side), then down the
+  // columns of those over t rows (b1, b2: side x side).
+  sums.assign(static_cast<size_t>(2) * (ws + side) * side, 0);
+  std::int64_t* h1 = sums.data();
+  std::int64_t* h2 = h1 + static_cast<size_t>(ws) * side;
+  std::int64_t* b1 = h2 + static_cast<size_t>(ws) * side;
+  std::int64_t* b2 = b1 + static_cast<size_t>(side) * side;
   for (int y = 0; y < ws; ++y) {
-    std::int64_t r1 = 0, r2 = 0;
     const int16_t* w = win + static_cast<size_t>(y) * ws;
-    for (int x = 0; x < ws; ++x) {
-      r1 += w[x];
-      r2 += static_cast<std::int32_t>(w[x]) * w[x];
-      const size_t k = static_cast<size_t>(y + 1) * sw + x + 1;
-      s1t[k] = s1t[k - sw] + r1;
-      s2t[k] = s2t[k - sw] + r2;
+    std::int64_t s1 = 0, s2 = 0;
+    for (int x = 0; x < t; ++x) s1 += w[x], s2 += static_cast<std::int32_t>(w[x]) * w[x];
+    std::int64_t* o1 = h1 + static_cast<size_t>(y) * side;
+    std::int64_t* o2 = h2 + static_cast<size_t>(y) * side;
+    o1[0] = s1, o2[0] = s2;
+    for (int ox = 1; ox < side; ++ox) {
+      const std::int32_t in = w[ox + t - 1], out = w[ox - 1];
+      o1[ox] = s1 += in - out;
+      o2[ox] = s2 += in * in - out * out;
     }
   }
-  auto box = [&](const std::int64_t* tab, int ox, int oy) {
-    const size_t a = static_cast<size_t>(oy) * sw + ox, b = a + static_cast<size_t>(t) * sw;
-    return static_cast<double>(tab[b + t] - tab[b] - tab[a + t] + tab[a]);
-  };
-  const int side = 2 * r + 1;
+  for (int ox = 0; ox < side; ++ox) {
+    std::int64_t s1 = 0, s2 = 0;
+    for (int y = 0; y < t; ++y) s1 += h1[y * side + ox], s2 += h2[y * side + ox];
+    b1[ox] = s1, b2[ox] = s2;
+    for (int oy = 1; oy < side; ++oy) {
+      s1 += h1[(oy + t - 1) * side + ox] - h1[(oy - 1) * side + ox];
+      s2 += h2[(oy + t - 1) * side + ox] - h2[(oy - 1) * side + ox];
+      b1[oy * side + ox] = s1, b2[oy * side + ox] = s2;
+    }
+  }
   row.resize(side);
   for (int oy = 0; oy < side; ++oy) {
     correlate_row(T, win, ws, oy, side, row.data());
     for (int ox = 0; ox < side; ++ox) {
-      const double s1 = box(s1t, ox, oy), s2 = box(s2t, ox, oy);
+      const double s1 = static_cast<double>(b1[oy * side + ox]);
+      const double s2 = static_cast<double>(b2[oy * side + ox]);
       const double var = s2 - s1 * s1 / n;
       const double num = static_cast<double>(row[ox]) - T.q_sum * s1 / n;
       scores[oy * side + ox] = (T.flat || var < 1e-3 * n || !(T.q_var > 0))
@@ -278,19 +298,28 @@ inline float dot_padded(const float* a, const float* b, int n4) {
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
   std::vector<int16_t> win16;  // the integer search's window
-  std::vector<std::int64_t> sat, row;
+  std::vector<std::int64_t> sums, row;  // the search's window sums and correlations
 };
+
+// The sub-pixel refinement's steps. Most matches converge (steps under
+// 0.005 px) in 2-4; along an edge (the aperture problem) a quarter of them
+// slid on for all 8 that were allowed, taking 40 % of the refinement's work
+// to a place the affine refinement (track_round_trip) registers afresh
+// anyway. 3 steps, measured on nine realistic seeds (120 frames at 512^2):
+// the tracker 1.2 times faster, survival -1.3 to +4.8 points, AUC -0.014
+// to +0.017 (4 steps: no better; docs/tracking.md).
+constexpr int kLkSteps = 3;
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
 // bias b, P the image patch at p: the local optimum of NCC, without the
-// parabola's pull toward whole pixels. Returns the refined position and the
-// NCC there in *score.
+// parabola's pull toward whole pixels, kLkSteps steps at most. Returns the
+// refined position and the NCC there in *score.
 Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, float* score,
                           Scratch& sc) {
   const int t = T.t, w = t + 2, n = t * t;
   float ncc = -1.0f;
   sc.win.resize(static_cast<size_t>(w) * w);
-  for (int it = 0; it < 8; ++it) {
+  for (int it = 0; it < kLkSteps; ++it) {
     sub_block(image, pos.x(), pos.y(), w, w, sc.win.data(), sc.sub);
     // Normal equations of [gx gy -T -1] [dx dy a b]^T = -P (symmetric 4x4).
     // Float sums over at most a few thousand pixels of 0..255 values are exact
@@ -368,7 +397,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
   bool border = false;
   for (int attempt = 0; attempt < attempts; ++attempt) {
     int_block(image, cx - t / 2 - r, cy - t / 2 - r, ws, ws, sc.win16.data());
-    ncc_scores(T, sc.win16.data(), r, sc.scores.data(), sc.sat, sc.row);
+    ncc_scores(T, sc.win16.data(), r, sc.scores.data(), sc.sums, sc.row);
     best = -2.0f;
     for (int k = 0; k < side * side; ++k)
       if (sc.scores[k] > best) best = sc.scores[k], bx = k % side, by = k / side;
@@ -422,29 +451,45 @@ namespace {
 // seeds: survival +2 to +7 points, the AUCs within 0.003, 1.5 times faster).
 constexpr float kQuickNcc = 0.95f;
 
+// A point's templates, one per pyramid level. The finest is cut at once;
+// the coarser ones only when a search needs them (most steps take the finest
+// level's match alone: match_predicted). move_to cuts them anew elsewhere,
+// in the same buffers.
 struct Templates {
-  std::vector<Templ> level;  // one per pyramid level
-};
+  const Sequence* seq = nullptr;
+  int frame = 0, size = 0;
+  Eigen::Vector2f p = Eigen::Vector2f::Zero();
+  std::vector<Templ> level;
+  std::vector<char> ready;
 
-Templates extract(const Sequence& seq, int frame, const Eigen::Vector2f& p, int size, int levels,
-                  Scratch& sc) {
-  Templates t;
-  for (int l = 0; l < levels; ++l)
-    t.level.push_back(
-        extract_templ(seq.level(frame, l), p / static_cast<float>(1 << l), size, sc.buf, sc.sub));
-  return t;
-}
+  Templates(const Sequence& s, int f, const Eigen::Vector2f& q, int side, int levels, Scratch& sc)
+      : seq(&s), size(side), level(static_cast<size_t>(levels)), ready(level.size(), 0) {
+    move_to(f, q, sc);
+  }
+  void move_to(int f, const Eigen::Vector2f& q, Scratch& sc) {
+    frame = f, p = q;
+    std::fill(ready.begin(), ready.end(), 0);
+    at(0, sc);
+  }
+  const Templ& at(int l, Scratch& sc) {
+    Templ& T = level[static_cast<size_t>(l)];
+    if (!ready[static_cast<size_t>(l)]) {
+      extract_templ(T, seq->level(frame, l), p / static_cast<float>(1 << l), size, sc.buf, sc.sub);
+      ready[static_cast<size_t>(l)] = 1;
+    }
+    return T;
+  }
+};
 
 // Coarse to fine: the full search radius at the coarsest level, +-2 below
 // (the coarser level's estimate is within a pixel or two), sub-pixel at level 0.
-Eigen::Vector2f match(const Sequence& seq, int frame, const Templates& t,
-                      const Eigen::Vector2f& pred, const TrackerParams& p, float* score,
-                      Scratch& sc) {
+Eigen::Vector2f match(const Sequence& seq, int frame, Templates& t, const Eigen::Vector2f& pred,
+                      const TrackerParams& p, float* score, Scratch& sc) {
   const int top = p.levels - 1;
   Eigen::Vector2f pos = pred / static_cast<float>(1 << top);
   for (int l = top; l >= 0; --l) {
     int r = l == top ? p.search_radius : 2;
-    pos = register_templ(seq.level(frame, l), t.level[l], pos, r, score, l == 0, sc);
+    pos = register_templ(seq.level(frame, l), t.at(l, sc), pos, r, score, l == 0, sc);
     if (l > 0) pos *= 2.0f;
   }
   return pos;
@@ -453,7 +498,7 @@ Eigen::Vector2f match(const Sequence& seq, int frame, const Templates& t,
 // match, first trying the finest level alone: the dense motion's prediction
 // is most often within a pixel, so a search +-2 around it is taken when its
 // peak lies inside that window and matches well; the full search otherwise.
-Eigen::Vector2f match_predicted(const Sequence& seq, int frame, const Templates& t,
+Eigen::Vector2f match_predicted(const Sequence& seq, int frame, Templates& t,
                                 const Eigen::Vector2f& pred, const TrackerParams& p, float* score,
                                 Scratch& sc) {
   if (p.levels > 1) {
@@ -479,7 +524,7 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
   out.score.reserve(steps + 1);
   out.px.push_back(start);
   out.score.push_back(1.0f);
-  const Templates anchor = extract(seq, from, start, p.template_size, p.levels, sc);
+  Templates anchor(seq, from, start, p.template_size, p.levels, sc);
   Templates current = anchor;
   Eigen::Vector2f pos = start;
   for (int k = 1; k <= steps; ++k) {
@@ -492,7 +537,7 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
         break;
       case UpdatePolicy::Previous:
         pos = match_predicted(seq, f, current, pos, p, &s, sc);
-        current = extract(seq, f, pos, p.template_size, p.levels, sc);
+        current.move_to(f, pos, sc);
         break;
       case UpdatePolicy::Anchored: {
         Eigen::Vector2f q = match_predicted(seq, f, current, pos, p, &s, sc);
@@ -504,7 +549,7 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
           s = s0;
         }
         pos = q;
-        current = extract(seq, f, pos, p.template_size, p.levels, sc);
+        current.move_to(f, pos, sc);
         break;
       }
     }
@@ -519,7 +564,7 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
 Eigen::Vector2f track_step(const Sequence& seq, int from, const Eigen::Vector2f& p_from, int to,
                            const Eigen::Vector2f& pred, const TrackerParams& params, float* score) {
   Scratch sc;
-  Templates t = extract(seq, from, p_from, params.template_size, params.levels, sc);
+  Templates t(seq, from, p_from, params.template_size, params.levels, sc);
   return match(seq, to, t, pred, params, score, sc);
 }
 
@@ -617,10 +662,27 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
   sc.win.assign(static_cast<size_t>(n4), 0.0f);
   sc.buf.assign(static_cast<size_t>(n4), 0.0f);
   for (int it = 0; it < iterations; ++it) {
+    // The map is affine: with the patch's corners well inside the image,
+    // every sample is, and needs no check of its own.
+    float lo_x = c.x(), hi_x = c.x(), lo_y = c.y(), hi_y = c.y();
+    for (int sy : {-h, h})
+      for (int sx : {-h, h}) {
+        const float u = A(0, 0) * sx + A(0, 1) * sy + c.x(), v = A(1, 0) * sx + A(1, 1) * sy + c.y();
+        lo_x = std::min(lo_x, u), hi_x = std::max(hi_x, u), lo_y = std::min(lo_y, v);
+        hi_y = std::max(hi_y, v);
+      }
+    const bool inside = lo_x >= 0.01f && lo_y >= 0.01f &&
+                        hi_x < static_cast<float>(image.cols - 1) - 0.01f &&
+                        hi_y < static_cast<float>(image.rows - 1) - 0.01f;
     for (int y = -h, k = 0; y <= h; ++y) {
       const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
-      for (int x = -h; x <= h; ++x, ++k)
-        sc.win[k] = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+      if (inside) {
+        for (int x = -h; x <= h; ++x, ++k)
+          sc.win[k] = bilinear_at_inside<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+      } else {
+        for (int x = -h; x <= h; ++x, ++k)
+          sc.win[k] = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+      }
     }
     // Sums over the patch in four float lanes (the padding is zero).
     F4 l_p = {}, l_pp = {};
