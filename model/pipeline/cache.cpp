@@ -117,7 +117,8 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // frame's, vector sums; 4: the hand prior from tracks with gaps too, the
   // affine patch 15 px whatever the template; 5: the capture searched for in
   // proportion to the texture; 6: a re-lock only toward the neighbours'
-  // prior; 7: the NCC search in exact integers): tracks cached by an older
+  // prior; 7: the NCC search in exact integers, the NCC match refined in 3
+  // steps at most): tracks cached by an older
   // build are not reused.
   h.add(std::string_view("track options 7"));
   h.add(o.seeding.count)

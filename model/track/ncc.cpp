@@ -297,7 +297,7 @@ inline float dot_padded(const float* a, const float* b, int n4) {
 
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
-  std::vector<int16_t> win16;  // the integer search's window
+  std::vector<int16_t> win16;           // the integer search's window
   std::vector<std::int64_t> sums, row;  // the search's window sums and correlations
 };
 
@@ -667,7 +667,8 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
     float lo_x = c.x(), hi_x = c.x(), lo_y = c.y(), hi_y = c.y();
     for (int sy : {-h, h})
       for (int sx : {-h, h}) {
-        const float u = A(0, 0) * sx + A(0, 1) * sy + c.x(), v = A(1, 0) * sx + A(1, 1) * sy + c.y();
+        const float u = A(0, 0) * sx + A(0, 1) * sy + c.x(),
+                    v = A(1, 0) * sx + A(1, 1) * sy + c.y();
         lo_x = std::min(lo_x, u), hi_x = std::max(hi_x, u), lo_y = std::min(lo_y, v);
         hi_y = std::max(hi_y, v);
       }
