@@ -295,31 +295,34 @@ inline float dot_padded(const float* a, const float* b, int n4) {
   return hsum4(acc);
 }
 
+// The sub-pixel refinement's steps in the automatic tracker's passes. Most
+// matches converge (steps under 0.005 px) in 2-4; along an edge (the
+// aperture problem) a quarter of them slid on for all 8 that were allowed,
+// taking 40 % of the refinement's work to a place the affine refinement
+// (track_round_trip) registers afresh anyway. 3 steps, measured on nine
+// realistic seeds (120 frames at 512^2): the tracker 1.2 times faster,
+// survival -1.3 to +4.8 points, AUC -0.014 to +0.017 (4 steps: no better;
+// docs/tracking.md). A single step (track_step: the hand tracker's starts,
+// which nothing registers afterwards) keeps all 8.
+constexpr int kLkSteps = 3, kLkStepsAlone = 8;
+
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
   std::vector<int16_t> win16;           // the integer search's window
   std::vector<std::int64_t> sums, row;  // the search's window sums and correlations
+  int lk_steps = kLkSteps;              // the sub-pixel refinement's steps at most
 };
-
-// The sub-pixel refinement's steps. Most matches converge (steps under
-// 0.005 px) in 2-4; along an edge (the aperture problem) a quarter of them
-// slid on for all 8 that were allowed, taking 40 % of the refinement's work
-// to a place the affine refinement (track_round_trip) registers afresh
-// anyway. 3 steps, measured on nine realistic seeds (120 frames at 512^2):
-// the tracker 1.2 times faster, survival -1.3 to +4.8 points, AUC -0.014
-// to +0.017 (4 steps: no better; docs/tracking.md).
-constexpr int kLkSteps = 3;
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
 // bias b, P the image patch at p: the local optimum of NCC, without the
-// parabola's pull toward whole pixels, kLkSteps steps at most. Returns the
+// parabola's pull toward whole pixels, sc.lk_steps steps at most. Returns the
 // refined position and the NCC there in *score.
 Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, float* score,
                           Scratch& sc) {
   const int t = T.t, w = t + 2, n = t * t;
   float ncc = -1.0f;
   sc.win.resize(static_cast<size_t>(w) * w);
-  for (int it = 0; it < kLkSteps; ++it) {
+  for (int it = 0; it < sc.lk_steps; ++it) {
     sub_block(image, pos.x(), pos.y(), w, w, sc.win.data(), sc.sub);
     // Normal equations of [gx gy -T -1] [dx dy a b]^T = -P (symmetric 4x4).
     // Float sums over at most a few thousand pixels of 0..255 values are exact
@@ -440,6 +443,7 @@ Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
   assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
   cv::Mat c = templ.isContinuous() ? templ : templ.clone();
   Scratch sc;
+  sc.lk_steps = kLkStepsAlone;
   return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score, subpixel,
                         sc);
 }
@@ -564,6 +568,7 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
 Eigen::Vector2f track_step(const Sequence& seq, int from, const Eigen::Vector2f& p_from, int to,
                            const Eigen::Vector2f& pred, const TrackerParams& params, float* score) {
   Scratch sc;
+  sc.lk_steps = kLkStepsAlone;
   Templates t(seq, from, p_from, params.template_size, params.levels, sc);
   return match(seq, to, t, pred, params, score, sc);
 }
