@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <optional>
 
 #include "tests/model/track/synthetic_warp.h"
@@ -37,6 +38,47 @@ TEST_CASE("ncc tracker: registers a sub-pixel shift to a tenth of a pixel", "[tr
   Eigen::Vector2f p = register_template(seq.frames[1], templ, {60.2f, 70.6f}, 4, &score);
   CHECK((p - Eigen::Vector2f(62.5f, 68.9f)).norm() < 0.08);  // warpAffine itself rounds to 1/32 px
   CHECK(score > 0.98);
+}
+
+TEST_CASE("ncc search: the integer scores are NCC, for small and very large templates",
+          "[track][ncc]") {
+  // The search sums int16 products in int32 lanes, moved to int64 every
+  // so many rows: a 151 px template of a bright image (grey 200-251, so its
+  // lanes would pass 2^31 without that) takes that path, a 9 px one not.
+  // Its integer peak's score, with no sub-pixel refinement, against NCC
+  // computed here in double: the template in fixed point (1/8 grey level)
+  // is all that differs.
+  cv::Mat img;
+  random_texture(400, 11).convertTo(img, CV_8U, 0.2, 200);
+  for (int t : {9, 151}) {
+    const cv::Point2f at(200.0f, 190.0f);
+    cv::Mat templ;
+    cv::getRectSubPix(img, cv::Size(t, t), at, templ, CV_32F);
+    // The image 3 px right, 2 px down, dimmed and biased.
+    cv::Mat shifted;
+    const cv::Mat M = (cv::Mat_<double>(2, 3) << 1, 0, 3, 0, 1, 2);
+    cv::warpAffine(img, shifted, M, img.size(), cv::INTER_NEAREST);
+    shifted.convertTo(shifted, CV_8U, 0.9, 20);
+    float score = 0;
+    const Eigen::Vector2f p =
+        register_template(shifted, templ, {at.x + 1, at.y + 1}, 4, &score, false);
+    INFO("template " << t);
+    CHECK(p.x() == Approx(at.x + 3));
+    CHECK(p.y() == Approx(at.y + 2));
+    // NCC in double of the template and the window at the found place.
+    cv::Mat win;
+    cv::getRectSubPix(shifted, cv::Size(t, t), cv::Point2f(p.x(), p.y()), win, CV_32F);
+    double st = 0, sw = 0, stt = 0, sww = 0, stw = 0;
+    const int n = t * t;
+    for (int y = 0; y < t; ++y)
+      for (int x = 0; x < t; ++x) {
+        const double a = templ.at<float>(y, x), b = win.at<float>(y, x);
+        st += a, sw += b, stt += a * a, sww += b * b, stw += a * b;
+      }
+    const double ncc = (stw - st * sw / n) / std::sqrt((stt - st * st / n) * (sww - sw * sw / n));
+    CHECK(ncc > 0.99);
+    CHECK(score == Approx(ncc).margin(2e-4));
+  }
 }
 
 TEST_CASE("ncc tracker: follows a translating, rotating, scaling texture", "[track][ncc]") {
