@@ -310,19 +310,18 @@ struct Scratch {
   std::vector<float> win, scores, sub, buf;
   std::vector<int16_t> win16;           // the integer search's window
   std::vector<std::int64_t> sums, row;  // the search's window sums and correlations
-  int lk_steps = kLkSteps;              // the sub-pixel refinement's steps at most
 };
 
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
 // bias b, P the image patch at p: the local optimum of NCC, without the
-// parabola's pull toward whole pixels, sc.lk_steps steps at most. Returns the
+// parabola's pull toward whole pixels, `steps` steps at most. Returns the
 // refined position and the NCC there in *score.
-Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, float* score,
-                          Scratch& sc) {
+Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, int steps,
+                          float* score, Scratch& sc) {
   const int t = T.t, w = t + 2, n = t * t;
   float ncc = -1.0f;
   sc.win.resize(static_cast<size_t>(w) * w);
-  for (int it = 0; it < sc.lk_steps; ++it) {
+  for (int it = 0; it < steps; ++it) {
     sub_block(image, pos.x(), pos.y(), w, w, sc.win.data(), sc.sub);
     // Normal equations of [gx gy -T -1] [dx dy a b]^T = -P (symmetric 4x4).
     // Float sums over at most a few thousand pixels of 0..255 values are exact
@@ -384,9 +383,10 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
 // Integer NCC search over +-radius around round(centre) (searching again
 // around a peak that lands on the window's edge, `attempts` times at most;
 // with on_border, a peak still on the edge is returned at once and flagged),
-// then, when `subpixel`, a parabola through the 3x3 scores and LK.
+// then, with lk_steps > 0 (sub-pixel), a parabola through the 3x3 scores and
+// LK in that many steps at most (kLkSteps, kLkStepsAlone).
 Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen::Vector2f& centre,
-                               int radius, float* score, bool subpixel, Scratch& sc,
+                               int radius, float* score, int lk_steps, Scratch& sc,
                                int attempts = 3, bool* on_border = nullptr) {
   const int t = T.t;
   const int r = std::max(radius, 1);
@@ -416,7 +416,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
   }
   pos = Eigen::Vector2f(static_cast<float>(cx), static_cast<float>(cy));
   float s = best;
-  if (subpixel) {
+  if (lk_steps > 0) {
     auto at = [&](int dx, int dy) {
       int x = std::clamp(bx + dx, 0, side - 1), y = std::clamp(by + dy, 0, side - 1);
       return sc.scores[y * side + x];
@@ -425,7 +425,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
     pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(at(-1, 0), at(0, 0), at(1, 0)),
                                                 parabola_peak(at(0, -1), at(0, 0), at(0, 1))));
     float s_lk = -1.0f;
-    Eigen::Vector2f q = refine_lk(image, T, pos, &s_lk, sc);
+    Eigen::Vector2f q = refine_lk(image, T, pos, lk_steps, &s_lk, sc);
     if ((q - integer_peak).lpNorm<Eigen::Infinity>() <= 1.0f && s_lk >= s - 0.02f) {
       pos = q;
       s = s_lk;
@@ -443,9 +443,8 @@ Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
   assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
   cv::Mat c = templ.isContinuous() ? templ : templ.clone();
   Scratch sc;
-  sc.lk_steps = kLkStepsAlone;
-  return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score, subpixel,
-                        sc);
+  return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score,
+                        subpixel ? kLkStepsAlone : 0, sc);
 }
 
 namespace {
@@ -486,14 +485,16 @@ struct Templates {
 };
 
 // Coarse to fine: the full search radius at the coarsest level, +-2 below
-// (the coarser level's estimate is within a pixel or two), sub-pixel at level 0.
+// (the coarser level's estimate is within a pixel or two), sub-pixel at level 0
+// in lk_steps at most.
 Eigen::Vector2f match(const Sequence& seq, int frame, Templates& t, const Eigen::Vector2f& pred,
-                      const TrackerParams& p, float* score, Scratch& sc) {
+                      const TrackerParams& p, int lk_steps, float* score, Scratch& sc) {
   const int top = p.levels - 1;
   Eigen::Vector2f pos = pred / static_cast<float>(1 << top);
   for (int l = top; l >= 0; --l) {
     int r = l == top ? p.search_radius : 2;
-    pos = register_templ(seq.level(frame, l), t.at(l, sc), pos, r, score, l == 0, sc);
+    pos =
+        register_templ(seq.level(frame, l), t.at(l, sc), pos, r, score, l == 0 ? lk_steps : 0, sc);
     if (l > 0) pos *= 2.0f;
   }
   return pos;
@@ -502,6 +503,7 @@ Eigen::Vector2f match(const Sequence& seq, int frame, Templates& t, const Eigen:
 // match, first trying the finest level alone: the dense motion's prediction
 // is most often within a pixel, so a search +-2 around it is taken when its
 // peak lies inside that window and matches well; the full search otherwise.
+// (The automatic tracker's step: kLkSteps.)
 Eigen::Vector2f match_predicted(const Sequence& seq, int frame, Templates& t,
                                 const Eigen::Vector2f& pred, const TrackerParams& p, float* score,
                                 Scratch& sc) {
@@ -509,13 +511,13 @@ Eigen::Vector2f match_predicted(const Sequence& seq, int frame, Templates& t,
     bool border = true;
     float s = -1.0f;
     const Eigen::Vector2f q =
-        register_templ(seq.level(frame, 0), t.level[0], pred, 2, &s, true, sc, 1, &border);
+        register_templ(seq.level(frame, 0), t.level[0], pred, 2, &s, kLkSteps, sc, 1, &border);
     if (!border && s >= kQuickNcc) {
       if (score) *score = s;
       return q;
     }
   }
-  return match(seq, frame, t, pred, p, score, sc);
+  return match(seq, frame, t, pred, p, kLkSteps, score, sc);
 }
 
 PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
@@ -546,7 +548,8 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
       case UpdatePolicy::Anchored: {
         Eigen::Vector2f q = match_predicted(seq, f, current, pos, p, &s, sc);
         float s0 = -1.0f;
-        Eigen::Vector2f r = register_templ(seq.level(f, 0), anchor.level[0], q, 2, &s0, true, sc);
+        Eigen::Vector2f r =
+            register_templ(seq.level(f, 0), anchor.level[0], q, 2, &s0, kLkSteps, sc);
         // Correct the drift back to the anchor's template when both agree.
         if ((r - q).norm() <= 1.0f && s0 >= 0.5f) {
           q = r;
@@ -568,9 +571,8 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
 Eigen::Vector2f track_step(const Sequence& seq, int from, const Eigen::Vector2f& p_from, int to,
                            const Eigen::Vector2f& pred, const TrackerParams& params, float* score) {
   Scratch sc;
-  sc.lk_steps = kLkStepsAlone;
   Templates t(seq, from, p_from, params.template_size, params.levels, sc);
-  return match(seq, to, t, pred, params, score, sc);
+  return match(seq, to, t, pred, params, kLkStepsAlone, score, sc);
 }
 
 std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
