@@ -305,6 +305,13 @@ inline float dot_padded(const float* a, const float* b, int n4) {
 // docs/tracking.md). A single step (track_step: the hand tracker's starts,
 // which nothing registers afterwards) keeps all 8.
 constexpr int kLkSteps = 3, kLkStepsAlone = 8;
+// A refinement whose last step still moved more than this (px) has not
+// settled: it slides along an edge, and the parabola's peak is kept. With 8
+// steps most such runs ended over a pixel from the integer peak and were
+// dropped for that; cut at 3 they stayed near and were taken, which cost the
+// gentle performance's seed 1001 its AUC (0.912 -> 0.888; with this test
+// 0.914; docs/tracking.md).
+constexpr float kLkSettledPx = 0.2f;
 
 struct Scratch {
   std::vector<float> win, scores, sub, buf;
@@ -315,11 +322,13 @@ struct Scratch {
 // Gauss-Newton on |P(p + d) - (a T + b)|^2 over the shift d and a gain a and
 // bias b, P the image patch at p: the local optimum of NCC, without the
 // parabola's pull toward whole pixels, `steps` steps at most. Returns the
-// refined position and the NCC there in *score.
+// refined position, the NCC there in *score and the last step's length
+// (largest coordinate, px) in *last_step.
 Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, int steps,
-                          float* score, Scratch& sc) {
+                          float* score, float* last_step, Scratch& sc) {
   const int t = T.t, w = t + 2, n = t * t;
   float ncc = -1.0f;
+  *last_step = 0.0f;
   sc.win.resize(static_cast<size_t>(w) * w);
   for (int it = 0; it < steps; ++it) {
     sub_block(image, pos.x(), pos.y(), w, w, sc.win.data(), sc.sub);
@@ -374,7 +383,8 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
     Eigen::Vector2f d(static_cast<float>(sol[0]), static_cast<float>(sol[1]));
     if (d.lpNorm<Eigen::Infinity>() > 1.0f) d *= 1.0f / d.lpNorm<Eigen::Infinity>();
     pos = clamp_to(image, pos + d);
-    if (d.lpNorm<Eigen::Infinity>() < 0.005f) break;
+    *last_step = d.lpNorm<Eigen::Infinity>();
+    if (*last_step < 0.005f) break;
   }
   if (score) *score = ncc;
   return pos;
@@ -384,7 +394,8 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
 // around a peak that lands on the window's edge, `attempts` times at most;
 // with on_border, a peak still on the edge is returned at once and flagged),
 // then, with lk_steps > 0 (sub-pixel), a parabola through the 3x3 scores and
-// LK in that many steps at most (kLkSteps, kLkStepsAlone).
+// LK in that many steps at most (kLkSteps, kLkStepsAlone), taken where it
+// settles (kLkSettledPx) within a pixel of the integer peak, scoring no worse.
 Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen::Vector2f& centre,
                                int radius, float* score, int lk_steps, Scratch& sc,
                                int attempts = 3, bool* on_border = nullptr) {
@@ -424,9 +435,10 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
     const Eigen::Vector2f integer_peak = pos;
     pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(at(-1, 0), at(0, 0), at(1, 0)),
                                                 parabola_peak(at(0, -1), at(0, 0), at(0, 1))));
-    float s_lk = -1.0f;
-    Eigen::Vector2f q = refine_lk(image, T, pos, lk_steps, &s_lk, sc);
-    if ((q - integer_peak).lpNorm<Eigen::Infinity>() <= 1.0f && s_lk >= s - 0.02f) {
+    float s_lk = -1.0f, last_step = 0.0f;
+    Eigen::Vector2f q = refine_lk(image, T, pos, lk_steps, &s_lk, &last_step, sc);
+    if (last_step <= kLkSettledPx && (q - integer_peak).lpNorm<Eigen::Infinity>() <= 1.0f &&
+        s_lk >= s - 0.02f) {
       pos = q;
       s = s_lk;
     }
