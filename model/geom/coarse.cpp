@@ -408,56 +408,67 @@ int unfold_coarse_frame(MatX2f& px, const CoarseTopology& topology,
   const std::vector<std::vector<int>> ring = vertex_rings(T, static_cast<int>(L));
   // How folded a configuration is: the folded triangles, and how far below
   // the bound they are (fractions of their mean area), to break ties.
-  auto badness = [&](const MatX2f& P, std::vector<char>* folded) {
+  auto badness = [&](const MatX2f& P, std::vector<char>& folded) {
     std::pair<int, double> b{0, 0.0};
     for (Eigen::Index t = 0; t < T.rows(); ++t) {
       const float a0 = area(M, T(t, 0), T(t, 1), T(t, 2));
       const float f = a0 == 0.f ? 1.f : area(P, T(t, 0), T(t, 1), T(t, 2)) / a0;
       const bool bad = f < min_area_fraction;
-      if (folded) (*folded)[static_cast<std::size_t>(t)] = bad;
+      folded[static_cast<std::size_t>(t)] = bad;
       if (bad) ++b.first, b.second += min_area_fraction - f;
     }
     return b;
   };
-  std::vector<char> folded(static_cast<std::size_t>(T.rows()));
-  auto best = badness(px, &folded);
-  for (int round = 0; round < rounds && best.first > 0; ++round) {
-    // The movable corners of the folded triangles.
-    std::vector<char> move(static_cast<std::size_t>(L), 0);
-    bool any = false;
-    for (Eigen::Index t = 0; t < T.rows(); ++t)
-      if (folded[static_cast<std::size_t>(t)])
-        for (int k = 0; k < 3; ++k)
-          if (movable[static_cast<std::size_t>(T(t, k))])
-            move[static_cast<std::size_t>(T(t, k))] = 1, any = true;
-    if (!any) break;
-    // Each moved corner where the least-squares affine map of its ring (mean
-    // shape -> frame) puts it, from the positions before this round. (The
-    // ring's matched members alone, tried: more folds left on seeds 7501 and
-    // 7601.)
-    MatX2f next = px;
-    bool moved = false;
-    for (Eigen::Index i = 0; i < L; ++i) {
-      if (!move[static_cast<std::size_t>(i)]) continue;
-      Eigen::Vector2f p;
-      if (!predict_from_ring(M, px, ring[static_cast<std::size_t>(i)], static_cast<int>(i), p))
-        continue;
-      next.row(i) = p.transpose();
-      moved = true;
-    }
-    if (!moved) break;
-    // Only a round that leaves the frame less folded is taken.
-    std::vector<char> next_folded(folded.size());
-    const auto b = badness(next, &next_folded);
-    if (b >= best) break;
-    px = std::move(next);
-    folded = std::move(next_folded);
-    best = b;
-  }
+  // Each moved corner where the least-squares affine map of its ring (mean
+  // shape -> frame) puts it. (The ring's matched members alone, tried: more
+  // folds left on seeds 7501 and 7601.)
+  auto by_ring = [&](const MatX2f& P, int i, Eigen::Vector2f& out) {
+    return predict_from_ring(M, P, ring[static_cast<std::size_t>(i)], i, out);
+  };
+  std::vector<char> folded;
+  const int n = unfold_rounds(px, T, movable, badness, {by_ring}, rounds, folded);
   if (left) {
     left->clear();
     for (Eigen::Index t = 0; t < T.rows(); ++t)
       if (folded[static_cast<std::size_t>(t)]) left->push_back(static_cast<int>(t));
+  }
+  return n;
+}
+
+int unfold_rounds(MatX2f& px, const MatX3i& T, const std::vector<char>& movable,
+                  const UnfoldBadness& badness, const std::vector<UnfoldProposal>& proposals,
+                  int rounds, std::vector<char>& bad) {
+  const Eigen::Index L = px.rows();
+  bad.assign(static_cast<std::size_t>(T.rows()), 0);
+  std::pair<int, double> best = badness(px, bad);
+  std::vector<char> next_bad(bad.size()), pick_bad(bad.size());
+  for (int round = 0; round < rounds && best.first > 0; ++round) {
+    // The movable corners of the bad triangles.
+    std::vector<char> move(static_cast<std::size_t>(L), 0);
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      if (bad[static_cast<std::size_t>(t)])
+        for (int k = 0; k < 3; ++k)
+          if (movable[static_cast<std::size_t>(T(t, k))])
+            move[static_cast<std::size_t>(T(t, k))] = 1;
+    MatX2f pick;
+    std::pair<int, double> pick_b = best;
+    for (const UnfoldProposal& propose : proposals) {
+      MatX2f next = px;
+      bool moved = false;
+      for (Eigen::Index i = 0; i < L; ++i) {
+        Eigen::Vector2f p;
+        if (!move[static_cast<std::size_t>(i)] || !propose(px, static_cast<int>(i), p)) continue;
+        next.row(i) = p.transpose();
+        moved = true;
+      }
+      if (!moved) continue;  // the frame as it is: no better
+      const std::pair<int, double> b = badness(next, next_bad);
+      if (b < pick_b) pick_b = b, pick = std::move(next), pick_bad.swap(next_bad);
+    }
+    if (pick.size() == 0) break;
+    px = std::move(pick);
+    bad.swap(pick_bad);
+    best = pick_b;
   }
   return best.first;
 }

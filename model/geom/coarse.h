@@ -2,7 +2,9 @@
 // The coarse topology (paper section 3): a Delaunay triangulation of the
 // landmarks on their mean 2D shape, and its rasterisation into the mean-shape
 // image space (TexelMap).
+#include <functional>
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "model/geom/encoded_frame.h"
@@ -92,6 +94,24 @@ std::vector<std::vector<int>> vertex_rings(const MatX3i& triangles, int num_vert
 // position. False when the ring has fewer than 3 vertices or lies on a line.
 bool predict_from_ring(const MatX2f& mean_px, const MatX2f& px, const std::vector<int>& ring, int i,
                        Eigen::Vector2f& out);
+
+// The unfolding's rounds, shared by unfold_coarse_frame and
+// unfold_lifted_frame (lift.h). Each round, every movable corner of a bad
+// triangle gets a position from each proposal (computed from the positions
+// before the round: Jacobi), one configuration per proposal, and the first
+// configuration that is least bad is taken when it is less bad than now;
+// until no triangle is bad, no configuration is better, or `rounds` have
+// passed. `badness` flags each triangle (bad[t]) and returns how bad a
+// configuration is: the bad triangles, then a depth that breaks ties
+// (compared in that order). A proposal returns false where it has no
+// position for corner i. Deterministic. Returns the bad triangles left;
+// `bad` holds their flags.
+using UnfoldBadness =
+    std::function<std::pair<int, double>(const MatX2f& px, std::vector<char>& bad)>;
+using UnfoldProposal = std::function<bool(const MatX2f& px, int i, Eigen::Vector2f& out)>;
+int unfold_rounds(MatX2f& px, const MatX3i& triangles, const std::vector<char>& movable,
+                  const UnfoldBadness& badness, const std::vector<UnfoldProposal>& proposals,
+                  int rounds, std::vector<char>& bad);
 
 // Turns back the coarse triangles a frame's landmarks fold over in the
 // texture. Where the tracker lost a landmark for a while (a lip parting, the

@@ -246,7 +246,7 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
       out[static_cast<std::size_t>(t)] = bad;
       n += bad;
     }
-    return n;
+    return std::pair<int, double>(n, 0.0);
   };
   const std::vector<std::vector<int>> ring = vertex_rings(T, L);
   // Where the nearest matched landmarks put each filled one (a whole cluster
@@ -254,55 +254,33 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
   ValidMask matched(L);
   for (int i = 0; i < L; ++i) matched(i) = !movable[static_cast<std::size_t>(i)];
   const MatX2f from_matched = complete_landmarks(px, matched, topology.mean_px);
-  std::vector<char> bad(static_cast<std::size_t>(T.rows()));
-  int best = turned(px, bad);
-  for (int round = 0; round < rounds && best > 0; ++round) {
-    // Three proposals for the movable corners of the turned triangles: their
-    // ring's prediction, the nearest matched landmarks', and halfway to
-    // their ring's centre (a border landmark lifted onto another part of the
-    // body that the texture holds beside the face, the neck below a dropped
-    // jaw: both predictions put it back where it is, the coarse mesh must
-    // give way).
-    MatX2f by_ring = px, by_matched = px, inward = px;
-    bool moved = false;
-    std::vector<char> done(static_cast<std::size_t>(L), 0);
-    for (Eigen::Index t = 0; t < T.rows(); ++t) {
-      if (!bad[static_cast<std::size_t>(t)]) continue;
-      for (int k = 0; k < 3; ++k) {
-        const int i = T(t, k);
-        if (!movable[static_cast<std::size_t>(i)] || done[static_cast<std::size_t>(i)]) continue;
-        done[static_cast<std::size_t>(i)] = 1;
-        by_matched.row(i) = from_matched.row(i);
-        Eigen::Vector2f p;
-        if (predict_from_ring(topology.mean_px, px, ring[static_cast<std::size_t>(i)], i, p))
-          by_ring.row(i) = p.transpose();
-        const std::vector<int>& r = ring[static_cast<std::size_t>(i)];
-        if (!r.empty()) {
-          Eigen::RowVector2f c = Eigen::RowVector2f::Zero();
-          for (int j : r) c += px.row(j);
-          c /= static_cast<float>(r.size());
-          inward.row(i) = px.row(i) + kInward * (c - px.row(i));
-        }
-        moved = true;
-      }
-    }
-    if (!moved) break;
-    // The proposals in order of preference, the first with the fewest
-    // triangles turned taken, if fewer than now.
-    MatX2f* proposal[] = {&by_ring, &by_matched, &inward};
-    std::vector<char> bad_of[3];
-    int pick = -1, n = best;
-    for (int k = 0; k < 3; ++k) {
-      bad_of[k].resize(bad.size());
-      const int m = turned(*proposal[k], bad_of[k]);
-      if (m < n) n = m, pick = k;
-    }
-    if (pick < 0) break;
-    px = std::move(*proposal[pick]);
-    bad = std::move(bad_of[pick]);
-    best = n;
-  }
-  return best;
+  // Three proposals for the movable corners of the turned triangles, in
+  // order of preference: their ring's prediction, the nearest matched
+  // landmarks', and halfway to their ring's centre (a border landmark lifted
+  // onto another part of the body that the texture holds beside the face,
+  // the neck below a dropped jaw: both predictions put it back where it is,
+  // the coarse mesh must give way).
+  auto by_ring = [&](const MatX2f& P, int i, Eigen::Vector2f& out) {
+    if (!predict_from_ring(topology.mean_px, P, ring[static_cast<std::size_t>(i)], i, out))
+      out = P.row(i).transpose();
+    return true;
+  };
+  auto by_matched = [&](const MatX2f&, int i, Eigen::Vector2f& out) {
+    out = from_matched.row(i).transpose();
+    return true;
+  };
+  auto inward = [&](const MatX2f& P, int i, Eigen::Vector2f& out) {
+    const std::vector<int>& r = ring[static_cast<std::size_t>(i)];
+    out = P.row(i).transpose();
+    if (r.empty()) return true;
+    Eigen::RowVector2f c = Eigen::RowVector2f::Zero();
+    for (int j : r) c += P.row(j);
+    c /= static_cast<float>(r.size());
+    out = (P.row(i) + kInward * (c - P.row(i))).transpose();
+    return true;
+  };
+  std::vector<char> bad;
+  return unfold_rounds(px, T, movable, turned, {by_ring, by_matched, inward}, rounds, bad);
 }
 
 MatX2f complete_landmarks(const MatX2f& px, const ValidMask& valid, const MatX2f& mean_px,
