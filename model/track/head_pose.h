@@ -6,7 +6,6 @@
 // and the fit follows the forehead, the nose and the upper cheeks.
 #include <Eigen/Core>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "model/core/mesh.h"
@@ -31,20 +30,29 @@ struct PoseOptions {
   float keep = 0.5f;          // fraction of the matches kept, the closest to the surface
 };
 
-// Frame 0's surface for matching: its vertices and normals in a uniform grid.
+// Frame 0's surface for matching: its vertices and normals in a uniform grid
+// of cells, each cell's vertices stored together (their positions copied in
+// cell order) and found through an open-addressing table of the occupied
+// cells: the ICP's nearest-vertex queries are most of reading a capture.
 class ReferenceSurface {
  public:
   explicit ReferenceSurface(const Mesh& frame0, float cell_mm = 4.0f);
-  // Index of the vertex nearest p within about a cell (-1 when none).
+  // Index of the vertex nearest p within 1.5 cells, searched for in the 27
+  // cells around p's (-1 when none; ties go to the lower index).
   int nearest(const Eigen::Vector3f& p) const;
   const MatX3f& vertices() const { return V_; }
   const MatX3f& normals() const { return N_; }
 
  private:
-  std::int64_t key(int x, int y, int z) const;
+  static std::int64_t key(int x, int y, int z);
+  // The slot of cell `k` in the table (where it is, or the empty slot where it would be).
+  std::size_t slot(std::int64_t k) const;
   MatX3f V_, N_;
   float cell_;
-  std::unordered_map<std::int64_t, std::vector<int>> grid_;
+  std::vector<std::int64_t> keys_;          // the table: a cell's key, or kEmpty
+  std::vector<std::uint32_t> begin_, end_;  // per slot: its cell's range in order_
+  std::vector<int> order_;                  // vertex indices, cell by cell
+  std::vector<float> xyz_;                  // their positions, 3 floats each, in that order
 };
 
 // The pose of `moving` (frame f's vertices, mm) relative to the reference,
