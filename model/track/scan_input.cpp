@@ -1,8 +1,13 @@
 #include "model/track/scan_input.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <exception>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <vector>
 
 #include "model/geom/mask.h"
 #include "model/track/head_fixed.h"
@@ -18,16 +23,39 @@ ScanTrackingInput read_for_tracking(const ScanFolder& folder, int levels, const 
   std::shared_ptr<HeadFixedFrames> frames;
   std::optional<ReferenceSurface> reference;
   HeadPose pose;
+  // Frames are read (parsed, decoded) kBatch at a time in parallel, then
+  // registered in order (each pose starts from the previous frame's); a
+  // frame that fails to read reports its error in its turn.
+  constexpr int kBatch = 8;
+  std::vector<Frame> batch(kBatch);
+  std::vector<std::exception_ptr> failed(kBatch);
   for (int i = 0; i < n; ++i) {
     progress.step(fixed ? "reading frames, removing the head's motion" : "reading textures",
                   static_cast<double>(i) / n);
+    const int b = i % kBatch;
+    if (b == 0)
+      tbb::parallel_for(i, std::min(n, i + kBatch), [&](int k) {
+        const std::size_t at = static_cast<std::size_t>(k - i);
+        failed[at] = nullptr;
+        try {
+          if (fixed) {
+            batch[at] = folder.read_frame(k);
+          } else {
+            batch[at] = Frame();
+            batch[at].texture = folder.read_texture(k);
+          }
+        } catch (...) {
+          failed[at] = std::current_exception();
+        }
+      });
+    if (failed[static_cast<std::size_t>(b)])
+      std::rethrow_exception(failed[static_cast<std::size_t>(b)]);
+    Frame fr = std::move(batch[static_cast<std::size_t>(b)]);
     if (!fixed) {
-      cv::Mat tex = folder.read_texture(i);
-      if (i == 0) out.input.region = geom::face_region(tex);
-      out.sequence.add_frame(tex);
+      if (i == 0) out.input.region = geom::face_region(fr.texture);
+      out.sequence.add_frame(fr.texture);
       continue;
     }
-    Frame fr = folder.read_frame(i);
     if (i == 0) {
       out.input.region = geom::face_region(fr.texture);
       reference.emplace(fr.mesh);
