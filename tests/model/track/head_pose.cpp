@@ -3,6 +3,9 @@
 #include "model/track/head_pose.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <vector>
 
 #include "model/scan/ground_truth.h"
 #include "model/scan/scan_folder.h"
@@ -107,4 +110,64 @@ TEST_CASE(
     CHECK(e[e.size() / 2] < 1.0f);
     CHECK(e[e.size() * 95 / 100] < 2.5f);
   }
+}
+
+TEST_CASE(
+    "head pose: the reference surface's nearest vertex is the brute-force nearest of the 27 cells "
+    "around the query, ties to the lower index",
+    "[track][head]") {
+  // A bumpy sheet of 60 x 60 vertices 1.3 mm apart (several to a 4 mm cell,
+  // negative coordinates too), duplicated vertices for ties, and one vertex
+  // on no face (never returned).
+  Mesh m;
+  const int side = 60;
+  m.V.resize(side * side + 2, 3);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x)
+      m.V.row(y * side + x) << 1.3f * x - 40.0f, 1.3f * y - 35.0f,
+          6.0f * std::sin(0.21f * x) * std::cos(0.17f * y);
+  m.V.row(side * side) = m.V.row(5 * side + 7);  // a duplicate of vertex 5 * side + 7
+  m.V.row(side * side + 1) << 0.5f, 0.5f, 0.5f;  // on no face
+  std::vector<Eigen::Vector3i> faces;
+  for (int y = 0; y + 1 < side; ++y)
+    for (int x = 0; x + 1 < side; ++x) {
+      const int a = y * side + x;
+      faces.emplace_back(a, a + 1, a + side + 1);
+      faces.emplace_back(a, a + side + 1, a + side);
+    }
+  faces.emplace_back(side * side, 5 * side + 8, 6 * side + 8);  // the duplicate has a face
+  m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t k = 0; k < faces.size(); ++k)
+    m.F.row(static_cast<Eigen::Index>(k)) = faces[k].transpose();
+  const float cell = 4.0f;
+  const track::ReferenceSurface ref(m, cell);
+  const MatX3f N = vertex_normals(m);
+  auto brute = [&](const Eigen::Vector3f& p) {
+    int best = -1;
+    float bd = cell * cell * 2.25f;
+    const Eigen::Vector3i c = (p / cell).array().floor().cast<int>();
+    for (int i = 0; i < m.V.rows(); ++i) {
+      if (N.row(i).squaredNorm() == 0.0f) continue;
+      const Eigen::Vector3f v = m.V.row(i).transpose();
+      const Eigen::Vector3i ci = (v / cell).array().floor().cast<int>();
+      if ((ci - c).cwiseAbs().maxCoeff() > 1) continue;
+      const float d = (v - p).squaredNorm();
+      if (d < bd || (d == bd && i < best)) bd = d, best = i;
+    }
+    return best;
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> ux(-45.f, 42.f), uy(-40.f, 44.f), uz(-12.f, 12.f);
+  int found = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::Vector3f p(ux(rng), uy(rng), uz(rng));
+    const int j = ref.nearest(p);
+    REQUIRE(j == brute(p));
+    found += j >= 0;
+  }
+  CHECK(found > 1000);  // most queries near the sheet find a vertex
+  CHECK(found < 3000);  // and those far from it none
+  // A query on the duplicated vertex: the lower index of the two.
+  CHECK(ref.nearest(m.V.row(5 * side + 7).transpose()) == 5 * side + 7);
+  CHECK(ref.nearest(Eigen::Vector3f(0.5f, 0.5f, 0.5f)) != side * side + 1);
 }
