@@ -8,6 +8,8 @@
 // centres at +0.5) subtracts 0.5 first.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/core.hpp>
 
 namespace hf {
@@ -78,6 +80,50 @@ inline float bilinear_at_inside(const cv::Mat& image, float x, float y) {
   return t.blend(static_cast<float>(r0[0]), static_cast<float>(r0[1]), static_cast<float>(r1[0]),
                  static_cast<float>(r1[1]));
 }
+
+// Samples of a CV_8UC1 image along a line: out[k] = bilinear_at_inside<uchar>
+// (image, ax * (k0 + k) + bx, ay * (k0 + k) + by) for k < n, to the last bit
+// (the same operations in the same order), four at a time in vector
+// registers (GCC and Clang vector extensions: SSE on x86-64, NEON on ARM).
+// The affine refinement's rows of warped pixels (its time was three
+// quarters in this sampling). Every point must be inside, as there.
+inline void bilinear_line_inside_u8(const cv::Mat& image, float ax, float bx, float ay, float by,
+                                    int k0, int n, float* out) {
+  typedef float F4 __attribute__((vector_size(16)));
+  typedef int I4 __attribute__((vector_size(16)));
+  const uchar* base = image.data;
+  const size_t step = image.step[0];
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const F4 kf = static_cast<float>(k0 + k) + F4{0.0f, 1.0f, 2.0f, 3.0f};
+    const F4 x = ax * kf + bx, y = ay * kf + by;
+    const I4 xi = __builtin_convertvector(x, I4), yi = __builtin_convertvector(y, I4);
+    const F4 fx = x - __builtin_convertvector(xi, F4), fy = y - __builtin_convertvector(yi, F4);
+    // Each sample's two pixels of a row in one 16-bit load (little-endian:
+    // the left one in the low byte).
+    const uchar* r[4];
+    for (int j = 0; j < 4; ++j) r[j] = base + static_cast<size_t>(yi[j]) * step + xi[j];
+    auto pair = [](const uchar* p) {
+      std::uint16_t v;
+      std::memcpy(&v, p, sizeof v);
+      return static_cast<int>(v);
+    };
+    const I4 top{pair(r[0]), pair(r[1]), pair(r[2]), pair(r[3])};
+    const I4 bottom{pair(r[0] + step), pair(r[1] + step), pair(r[2] + step), pair(r[3] + step)};
+    const F4 v00 = __builtin_convertvector(top & 255, F4),
+             v10 = __builtin_convertvector(top >> 8, F4);
+    const F4 v01 = __builtin_convertvector(bottom & 255, F4);
+    const F4 v11 = __builtin_convertvector(bottom >> 8, F4);
+    const F4 a = v00 + fx * (v10 - v00), b = v01 + fx * (v11 - v01);
+    const F4 v = a + fy * (b - a);
+    std::memcpy(out + k, &v, sizeof v);
+  }
+  for (; k < n; ++k) {
+    const float kf = static_cast<float>(k0 + k);
+    out[k] = bilinear_at_inside<uchar>(image, ax * kf + bx, ay * kf + by);
+  }
+}
+
 template <class T>
 inline float bilinear_at(const cv::Mat& image, float x, float y) {
   if (x >= 0.0f && y >= 0.0f && x < static_cast<float>(image.cols - 1) &&

@@ -163,40 +163,76 @@ void extract_templ(Templ& T, const cv::Mat& img, const Eigen::Vector2f& p, int t
 // overflow. The window rows are read tp wide (past their end by at most 7
 // samples, multiplied by the template's zero padding), so the window buffer
 // has 8 samples to spare.
-void correlate_row(const Templ& T, const int16_t* win, int ws, int oy, int side,
-                   std::int64_t* acc) {
+#if defined(__SSE2__)
+// M offsets from o0 in one pass, each in its own register (a fixed count,
+// so that the compiler keeps them there: an array indexed by a variable
+// count lived on the stack, a quarter of the search's time).
+template <int M>
+void correlate_block(const Templ& T, const int16_t* win, int ws, int oy, int o0,
+                     std::int64_t* acc) {
   const int t = T.t, tp = T.tp, chunks = tp / 8;
   // Rows a lane may sum before it leaves int32: chunks * rows * 2 * 2040 * 255 < 2^31.
   const int rows_per_flush = std::max(1, 2000 / chunks);
-#if defined(__SSE2__)
-  constexpr int kBlock = 4;  // offsets a pass: 4 accumulators beside the template's chunks
-  for (int o0 = 0; o0 < side; o0 += kBlock) {
-    const int m = std::min(kBlock, side - o0);
-    std::int64_t total[kBlock] = {};
-    for (int y0 = 0; y0 < t; y0 += rows_per_flush) {
-      __m128i a[kBlock] = {_mm_setzero_si128(), _mm_setzero_si128(), _mm_setzero_si128(),
-                           _mm_setzero_si128()};
-      const int y1 = std::min(t, y0 + rows_per_flush);
-      for (int y = y0; y < y1; ++y) {
-        const int16_t* qrow = T.q.data() + static_cast<size_t>(y) * tp;
-        const int16_t* wrow = win + static_cast<size_t>(oy + y) * ws + o0;
-        for (int c = 0; c < chunks; ++c) {
-          const __m128i qv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(qrow + 8 * c));
-          for (int j = 0; j < m; ++j) {
-            const __m128i wv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(wrow + j + 8 * c));
-            a[j] = _mm_add_epi32(a[j], _mm_madd_epi16(qv, wv));
-          }
+  std::int64_t total[M] = {};
+  for (int y0 = 0; y0 < t; y0 += rows_per_flush) {
+    __m128i a[M];
+    for (int j = 0; j < M; ++j) a[j] = _mm_setzero_si128();
+    const int y1 = std::min(t, y0 + rows_per_flush);
+    for (int y = y0; y < y1; ++y) {
+      const int16_t* qrow = T.q.data() + static_cast<size_t>(y) * tp;
+      const int16_t* wrow = win + static_cast<size_t>(oy + y) * ws + o0;
+      for (int c = 0; c < chunks; ++c) {
+        const __m128i qv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(qrow + 8 * c));
+        for (int j = 0; j < M; ++j) {
+          const __m128i wv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(wrow + j + 8 * c));
+          a[j] = _mm_add_epi32(a[j], _mm_madd_epi16(qv, wv));
         }
       }
-      for (int j = 0; j < m; ++j) {
-        alignas(16) std::int32_t lane[4];
-        _mm_store_si128(reinterpret_cast<__m128i*>(lane), a[j]);
-        total[j] += static_cast<std::int64_t>(lane[0]) + lane[1] + lane[2] + lane[3];
-      }
     }
-    for (int j = 0; j < m; ++j) acc[o0 + j] = total[j];
+    for (int j = 0; j < M; ++j) {
+      alignas(16) std::int32_t lane[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(lane), a[j]);
+      total[j] += static_cast<std::int64_t>(lane[0]) + lane[1] + lane[2] + lane[3];
+    }
+  }
+  for (int j = 0; j < M; ++j) acc[o0 + j] = total[j];
+}
+#endif
+
+void correlate_row(const Templ& T, const int16_t* win, int ws, int oy, int side,
+                   std::int64_t* acc) {
+#if defined(__SSE2__)
+  // Passes of 8 offsets (8 accumulators, the template's chunk and the
+  // window's: 10 of the 16 registers), the rest in one last pass.
+  int o0 = 0;
+  for (; o0 + 8 <= side; o0 += 8) correlate_block<8>(T, win, ws, oy, o0, acc);
+  switch (side - o0) {
+    case 7:
+      correlate_block<7>(T, win, ws, oy, o0, acc);
+      break;
+    case 6:
+      correlate_block<6>(T, win, ws, oy, o0, acc);
+      break;
+    case 5:
+      correlate_block<5>(T, win, ws, oy, o0, acc);
+      break;
+    case 4:
+      correlate_block<4>(T, win, ws, oy, o0, acc);
+      break;
+    case 3:
+      correlate_block<3>(T, win, ws, oy, o0, acc);
+      break;
+    case 2:
+      correlate_block<2>(T, win, ws, oy, o0, acc);
+      break;
+    case 1:
+      correlate_block<1>(T, win, ws, oy, o0, acc);
+      break;
+    default:
+      break;
   }
 #else
+  const int t = T.t, tp = T.tp;
   for (int ox = 0; ox < side; ++ox) {
     std::int64_t total = 0;
     for (int y = 0; y < t; ++y) {
@@ -208,7 +244,6 @@ void correlate_row(const Templ& T, const int16_t* win, int ws, int oy, int side,
     }
     acc[ox] = total;
   }
-  (void)rows_per_flush;
 #endif
 }
 
@@ -337,34 +372,51 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
     // enough for a 2-parameter step; T is zero-mean with unit norm, so its own
     // sums (sum T^2 = 1, sum T = 0) need no accumulating.
     // Sums in four lanes (pixel x of a row's whole groups of four goes to lane
-    // x % 4, the rest to lane 0), added up at the end: vector registers.
+    // x % 4, the rest to lane 0), added up at the end: vector registers. In
+    // two passes over the rows (the Hessian's sums, then the right-hand
+    // side's), each with few enough accumulators to stay in registers (in one
+    // pass they spilled to the stack, a fifth of the search's time); every
+    // sum is added in the same order either way.
     enum { A00, A01, A02, A03, A11, A12, A13, R0, R1, R2, R3, SPP, kSums };
     F4 lane[kSums] = {};
-    for (int y = 0; y < t; ++y) {
-      const float* wm = sc.win.data() + static_cast<size_t>(y) * w;
-      const float* w0 = wm + w;
-      const float* wp = w0 + w;
-      const float* tr = T.z.data() + static_cast<size_t>(y) * t;
-      int x = 0;
-      for (; x + 4 <= t; x += 4) {
-        const F4 p = load4(w0 + x + 1);
-        const F4 gx = 0.5f * (load4(w0 + x + 2) - load4(w0 + x));
-        const F4 gy = 0.5f * (load4(wp + x + 1) - load4(wm + x + 1));
-        const F4 tv = load4(tr + x);
-        lane[A00] += gx * gx, lane[A01] += gx * gy, lane[A02] -= gx * tv, lane[A03] -= gx;
-        lane[A11] += gy * gy, lane[A12] -= gy * tv, lane[A13] -= gy;
-        lane[R0] -= gx * p, lane[R1] -= gy * p, lane[R2] += tv * p, lane[R3] += p;
-        lane[SPP] += p * p;
+    for (int pass = 0; pass < 2; ++pass) {
+      F4 l0 = {}, l1 = {}, l2 = {}, l3 = {}, l4 = {}, l5 = {}, l6 = {};
+      for (int y = 0; y < t; ++y) {
+        const float* wm = sc.win.data() + static_cast<size_t>(y) * w;
+        const float* w0 = wm + w;
+        const float* wp = w0 + w;
+        const float* tr = T.z.data() + static_cast<size_t>(y) * t;
+        int x = 0;
+        for (; x + 4 <= t; x += 4) {
+          const F4 p = load4(w0 + x + 1);
+          const F4 gx = 0.5f * (load4(w0 + x + 2) - load4(w0 + x));
+          const F4 gy = 0.5f * (load4(wp + x + 1) - load4(wm + x + 1));
+          const F4 tv = load4(tr + x);
+          if (pass == 0) {
+            l0 += gx * gx, l1 += gx * gy, l2 -= gx * tv, l3 -= gx;
+            l4 += gy * gy, l5 -= gy * tv, l6 -= gy;
+          } else {
+            l0 -= gx * p, l1 -= gy * p, l2 += tv * p, l3 += p, l4 += p * p;
+          }
+        }
+        for (; x < t; ++x) {
+          const float p = w0[x + 1];
+          const float gx = 0.5f * (w0[x + 2] - w0[x]);
+          const float gy = 0.5f * (wp[x + 1] - wm[x + 1]);
+          const float tv = tr[x];
+          if (pass == 0) {
+            l0[0] += gx * gx, l1[0] += gx * gy, l2[0] -= gx * tv, l3[0] -= gx;
+            l4[0] += gy * gy, l5[0] -= gy * tv, l6[0] -= gy;
+          } else {
+            l0[0] -= gx * p, l1[0] -= gy * p, l2[0] += tv * p, l3[0] += p, l4[0] += p * p;
+          }
+        }
       }
-      for (; x < t; ++x) {
-        const float p = w0[x + 1];
-        const float gx = 0.5f * (w0[x + 2] - w0[x]);
-        const float gy = 0.5f * (wp[x + 1] - wm[x + 1]);
-        const float tv = tr[x];
-        lane[A00][0] += gx * gx, lane[A01][0] += gx * gy, lane[A02][0] -= gx * tv;
-        lane[A03][0] -= gx, lane[A11][0] += gy * gy, lane[A12][0] -= gy * tv, lane[A13][0] -= gy;
-        lane[R0][0] -= gx * p, lane[R1][0] -= gy * p, lane[R2][0] += tv * p, lane[R3][0] += p;
-        lane[SPP][0] += p * p;
+      if (pass == 0) {
+        lane[A00] = l0, lane[A01] = l1, lane[A02] = l2, lane[A03] = l3;
+        lane[A11] = l4, lane[A12] = l5, lane[A13] = l6;
+      } else {
+        lane[R0] = l0, lane[R1] = l1, lane[R2] = l2, lane[R3] = l3, lane[SPP] = l4;
       }
     }
     float sum[kSums];
@@ -697,8 +749,8 @@ std::optional<Eigen::Vector2f> refine_affine(const cv::Mat& image, const AffineP
     for (int y = -h, k = 0; y <= h; ++y) {
       const float bx = A(0, 1) * y + c.x(), by = A(1, 1) * y + c.y();
       if (inside) {
-        for (int x = -h; x <= h; ++x, ++k)
-          sc.win[k] = bilinear_at_inside<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);
+        bilinear_line_inside_u8(image, A(0, 0), bx, A(1, 0), by, -h, t, sc.win.data() + k);
+        k += t;
       } else {
         for (int x = -h; x <= h; ++x, ++k)
           sc.win[k] = bilinear_at<uchar>(image, A(0, 0) * x + bx, A(1, 0) * x + by);

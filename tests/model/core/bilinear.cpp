@@ -38,3 +38,39 @@ TEST_CASE("bilinear: reproduces a linear ramp, clamps at the border, wraps in x"
   CHECK(n.fx == Approx(0.5f));
   CHECK(t.blend(10.f, 20.f, 30.f, 40.f) == Approx(12.5f));  // fy = 0 at row 1
 }
+
+TEST_CASE("bilinear: the line sampler equals the pointwise one to the last bit",
+          "[core][bilinear]") {
+  // Random bytes, with a submatrix (row step larger than the width) and
+  // lines at odd angles and lengths that are not multiples of four.
+  cv::Mat big(70, 90, CV_8UC1);
+  cv::RNG rng(17);
+  rng.fill(big, cv::RNG::UNIFORM, 0, 256);
+  const cv::Mat img = big(cv::Rect(5, 3, 60, 50));
+  int lines = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + trial % 23, k0 = -(trial % 11);
+    const float ax = rng.uniform(0.8f, 1.2f), ay = rng.uniform(-0.2f, 0.2f);
+    const float bx = rng.uniform(12.0f, 30.0f), by = rng.uniform(8.0f, 40.0f);
+    std::vector<float> line(static_cast<size_t>(n));
+    bilinear_line_inside_u8(img, ax, bx, ay, by, k0, n, line.data());
+    bool same = true;
+    for (int k = 0; k < n; ++k) {
+      const float kf = static_cast<float>(k0 + k);
+      same = same && line[static_cast<size_t>(k)] ==
+                         bilinear_at_inside<uchar>(img, ax * kf + bx, ay * kf + by);
+    }
+    lines += same;
+  }
+  CHECK(lines == 200);
+  // And on a ramp it is the ramp (the submatrix's own rows, not the parent's).
+  cv::Mat ramp(6, 40, CV_8UC1);
+  for (int r = 0; r < ramp.rows; ++r)
+    for (int c = 0; c < ramp.cols; ++c) ramp.at<uchar>(r, c) = static_cast<uchar>(2 * c + 9 * r);
+  float v[9];
+  bilinear_line_inside_u8(ramp, 1.5f, 10.0f, 0.25f, 1.5f, -4, 9, v);
+  for (int k = 0; k < 9; ++k) {
+    const float x = 1.5f * (k - 4) + 10.0f, y = 0.25f * (k - 4) + 1.5f;
+    CHECK(v[k] == Approx(2 * x + 9 * y).margin(1e-3));
+  }
+}
