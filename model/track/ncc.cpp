@@ -58,14 +58,16 @@ void Sequence::add_frame(const cv::Mat& frame) {
 namespace {
 
 // A template ready for matching. z: its pixels made zero-mean with unit
-// norm (the sub-pixel refinement's model). q: the pixels in fixed point
-// (1/8 of a grey level), each row zero-padded to a multiple of 8, for the
-// integer search: NCC(T, W) = (sum q W - sum q sum W / n) /
-// sqrt(var q * (sum W^2 - (sum W)^2 / n)), every sum exact.
+// norm (the sub-pixel refinement's model), only when a refinement first
+// needs them (normalise: most templates are only searched with). q: the
+// pixels in fixed point (1/8 of a grey level), each row zero-padded to a
+// multiple of 8, for the integer search: NCC(T, W) = (sum q W - sum q sum W
+// / n) / sqrt(var q * (sum W^2 - (sum W)^2 / n)), every sum exact.
 struct Templ {
   int t = 0;             // side
-  std::vector<float> z;  // t*t normalised pixels, row-major
-  bool flat = true;
+  std::vector<float> z;  // t*t pixels, row-major: raw, then normalised
+  bool normalised = false;
+  bool flat = true;             // set when normalised
   int tp = 0;                   // padded row length of q
   std::vector<int16_t> q;       // t rows of tp
   double q_sum = 0, q_var = 0;  // sum q, sum q^2 - (sum q)^2 / n
@@ -93,6 +95,14 @@ void fill_templ(Templ& T, const float* px, int t) {
     }
   T.q_sum = static_cast<double>(s1);
   T.q_var = static_cast<double>(s2) - static_cast<double>(s1) * static_cast<double>(s1) / n;
+  T.normalised = false;
+}
+
+// Makes T's pixels zero-mean with unit norm, once.
+void normalise(Templ& T) {
+  if (T.normalised) return;
+  T.normalised = true;
+  const int n = T.t * T.t;
   double m = 0;
   for (float v : T.z) m += v;
   m /= n;
@@ -294,7 +304,7 @@ void ncc_scores(const Templ& T, const int16_t* win, int r, float* scores,
       const double s2 = static_cast<double>(b2[oy * side + ox]);
       const double var = s2 - s1 * s1 / n;
       const double num = static_cast<double>(row[ox]) - T.q_sum * s1 / n;
-      scores[oy * side + ox] = (T.flat || var < 1e-3 * n || !(T.q_var > 0))
+      scores[oy * side + ox] = (var < 1e-3 * n || !(T.q_var > 0))
                                    ? 0.0f
                                    : static_cast<float>(num / std::sqrt(T.q_var * var));
     }
@@ -448,7 +458,7 @@ Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f 
 // then, with lk_steps > 0 (sub-pixel), a parabola through the 3x3 scores and
 // LK in that many steps at most (kLkSteps, kLkStepsAlone), taken where it
 // settles (kLkSettledPx) within a pixel of the integer peak, scoring no worse.
-Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen::Vector2f& centre,
+Eigen::Vector2f register_templ(const cv::Mat& image, Templ& T, const Eigen::Vector2f& centre,
                                int radius, float* score, int lk_steps, Scratch& sc,
                                int attempts = 3, bool* on_border = nullptr) {
   const int t = T.t;
@@ -488,6 +498,7 @@ Eigen::Vector2f register_templ(const cv::Mat& image, const Templ& T, const Eigen
     pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(at(-1, 0), at(0, 0), at(1, 0)),
                                                 parabola_peak(at(0, -1), at(0, 0), at(0, 1))));
     float s_lk = -1.0f, last_step = 0.0f;
+    normalise(T);
     Eigen::Vector2f q = refine_lk(image, T, pos, lk_steps, &s_lk, &last_step, sc);
     if (last_step <= kLkSettledPx && (q - integer_peak).lpNorm<Eigen::Infinity>() <= 1.0f &&
         s_lk >= s - 0.02f) {
@@ -507,8 +518,8 @@ Eigen::Vector2f register_template(const cv::Mat& image, const cv::Mat& templ,
   assert(templ.cols == templ.rows && templ.cols % 2 == 1 && templ.type() == CV_32F);
   cv::Mat c = templ.isContinuous() ? templ : templ.clone();
   Scratch sc;
-  return register_templ(image, make_templ(c.ptr<float>(0), c.cols), centre, radius, score,
-                        subpixel ? kLkStepsAlone : 0, sc);
+  Templ T = make_templ(c.ptr<float>(0), c.cols);
+  return register_templ(image, T, centre, radius, score, subpixel ? kLkStepsAlone : 0, sc);
 }
 
 namespace {
@@ -538,7 +549,7 @@ struct Templates {
     std::fill(ready.begin(), ready.end(), 0);
     at(0, sc);
   }
-  const Templ& at(int l, Scratch& sc) {
+  Templ& at(int l, Scratch& sc) {
     Templ& T = level[static_cast<size_t>(l)];
     if (!ready[static_cast<size_t>(l)]) {
       extract_templ(T, seq->level(frame, l), p / static_cast<float>(1 << l), size, sc.buf, sc.sub);
