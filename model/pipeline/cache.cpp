@@ -118,9 +118,10 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // affine patch 15 px whatever the template; 5: the capture searched for in
   // proportion to the texture; 6: a re-lock only toward the neighbours'
   // prior; 7: the NCC search in exact integers, the NCC match refined in 3
-  // steps at most; 8: a refinement taken only where it settles): tracks
+  // steps at most; 8: a refinement taken only where it settles; 9: the
+  // anchor searched +-1 around the current match): tracks
   // cached by an older build are not reused.
-  h.add(std::string_view("track options 8"));
+  h.add(std::string_view("track options 9"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)

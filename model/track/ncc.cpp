@@ -624,8 +624,11 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
         Eigen::Vector2f q = match_predicted(seq, f, current, pos, p, &s, sc);
         float s0 = -1.0f;
         Eigen::Vector2f r =
-            register_templ(seq.level(f, 0), anchor.level[0], q, 2, &s0, kLkSteps, sc);
+            register_templ(seq.level(f, 0), anchor.level[0], q, 1, &s0, kLkSteps, sc);
         // Correct the drift back to the anchor's template when both agree.
+        // Only a peak within a pixel is taken, so +-1 is searched (re-centred
+        // where the peak lands on its edge): the tracker 4 % faster, the nine
+        // realistic seeds' figures within their chaos (docs/tracking.md).
         if ((r - q).norm() <= 1.0f && s0 >= 0.5f) {
           q = r;
           s = s0;
