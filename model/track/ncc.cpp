@@ -216,31 +216,16 @@ void correlate_row(const Templ& T, const int16_t* win, int ws, int oy, int side,
   // window's: 10 of the 16 registers), the rest in one last pass.
   int o0 = 0;
   for (; o0 + 8 <= side; o0 += 8) correlate_block<8>(T, win, ws, oy, o0, acc);
-  switch (side - o0) {
-    case 7:
-      correlate_block<7>(T, win, ws, oy, o0, acc);
-      break;
-    case 6:
-      correlate_block<6>(T, win, ws, oy, o0, acc);
-      break;
-    case 5:
-      correlate_block<5>(T, win, ws, oy, o0, acc);
-      break;
-    case 4:
-      correlate_block<4>(T, win, ws, oy, o0, acc);
-      break;
-    case 3:
-      correlate_block<3>(T, win, ws, oy, o0, acc);
-      break;
-    case 2:
-      correlate_block<2>(T, win, ws, oy, o0, acc);
-      break;
-    case 1:
-      correlate_block<1>(T, win, ws, oy, o0, acc);
-      break;
-    default:
-      break;
-  }
+  using Block = void (*)(const Templ&, const int16_t*, int, int, int, std::int64_t*);
+  static constexpr Block kLast[8] = {nullptr,
+                                     &correlate_block<1>,
+                                     &correlate_block<2>,
+                                     &correlate_block<3>,
+                                     &correlate_block<4>,
+                                     &correlate_block<5>,
+                                     &correlate_block<6>,
+                                     &correlate_block<7>};
+  if (o0 < side) kLast[side - o0](T, win, ws, oy, o0, acc);
 #else
   const int t = T.t, tp = T.tp;
   for (int ox = 0; ox < side; ++ox) {
