@@ -354,8 +354,9 @@ struct Scratch {
 // parabola's pull toward whole pixels, `steps` steps at most. Returns the
 // refined position, the NCC there in *score and the last step's length
 // (largest coordinate, px) in *last_step.
-Eigen::Vector2f refine_lk(const cv::Mat& image, const Templ& T, Eigen::Vector2f pos, int steps,
+Eigen::Vector2f refine_lk(const cv::Mat& image, Templ& T, Eigen::Vector2f pos, int steps,
                           float* score, float* last_step, Scratch& sc) {
+  normalise(T);  // its model, the template zero-mean with unit norm
   const int t = T.t, w = t + 2, n = t * t;
   float ncc = -1.0f;
   *last_step = 0.0f;
@@ -483,7 +484,6 @@ Eigen::Vector2f register_templ(const cv::Mat& image, Templ& T, const Eigen::Vect
     pos = clamp_to(image, pos + Eigen::Vector2f(parabola_peak(at(-1, 0), at(0, 0), at(1, 0)),
                                                 parabola_peak(at(0, -1), at(0, 0), at(0, 1))));
     float s_lk = -1.0f, last_step = 0.0f;
-    normalise(T);
     Eigen::Vector2f q = refine_lk(image, T, pos, lk_steps, &s_lk, &last_step, sc);
     if (last_step <= kLkSettledPx && (q - integer_peak).lpNorm<Eigen::Infinity>() <= 1.0f &&
         s_lk >= s - 0.02f) {
