@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -130,14 +131,78 @@ Eigen::Vector2f HeadFixedFrames::to_texture(int frame, const Eigen::Vector2f& q)
   return cylinder_.pixel(p, seq_.size().width, seq_.size().height) - Eigen::Vector2f(0.5f, 0.5f);
 }
 
-Eigen::Vector2f HeadFixedFrames::to_head_fixed(int frame, const Eigen::Vector2f& p) const {
-  Eigen::Vector2f q = p;
-  for (int it = 0; it < 12 && frame > 0; ++it) {
-    const Eigen::Vector2f d = p - to_texture(frame, q);
-    q += d;
-    if (d.norm() < 0.01f) break;
+Eigen::Matrix2f HeadFixedFrames::jacobian(int frame, const Eigen::Vector2f& q) const {
+  Eigen::Matrix2f J;
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Vector2f e = Eigen::Vector2f::Unit(c) * 0.5f;
+    J.col(c) = to_texture(frame, q + e) - to_texture(frame, q - e);
   }
-  return q;
+  return J;
+}
+
+Eigen::Vector2f HeadFixedFrames::to_head_fixed(int frame, const Eigen::Vector2f& p) const {
+  if (frame <= 0) return p;
+  // Newton's method on to_texture, its Jacobian by central differences, each
+  // step halved until it brings the residual down, from two starts: p
+  // itself, and where the rigid motion alone puts p (the point of p's
+  // cylinder ray at the radius frame 0's surface has there, moved by the
+  // pose into frame 0: within a pixel where the face moved rigidly). The
+  // nearer wins. The plain fixed-point iteration this replaces diverged where
+  // the head pitched far (the map's Jacobian far from the identity at the
+  // face's sides: 16-138 px off in frames 28-44 of a realistic sequence).
+  auto newton = [&](Eigen::Vector2f q, float* residual) {
+    Eigen::Vector2f d = p - to_texture(frame, q);
+    for (int it = 0; it < 20 && d.norm() >= 0.01f; ++it) {
+      const Eigen::Matrix2f J = jacobian(frame, q);
+      Eigen::Vector2f step = d;  // the fixed-point step where J is singular
+      if (std::abs(J.determinant()) > 1e-6f) step = J.inverse() * d;
+      bool better = false;
+      for (int halve = 0; halve < 8 && !better; ++halve, step *= 0.5f) {
+        const Eigen::Vector2f d_next = p - to_texture(frame, q + step);
+        if (d_next.norm() < d.norm()) q += step, d = d_next, better = true;
+      }
+      if (!better) break;
+    }
+    *residual = d.norm();
+    return q;
+  };
+  float best_residual = 0.0f;
+  Eigen::Vector2f best = newton(p, &best_residual);
+  if (Eigen::Vector3f s; best_residual >= 0.01f && surface_at(p, &s)) {
+    const HeadPose& pose = poses_.at(frame);
+    const cv::Size size = seq_.size();
+    const float radius = std::hypot(s.x() - cylinder_.cx, s.z() - cylinder_.cz);
+    const float u = (p.x() + 0.5f) / static_cast<float>(size.width);
+    const float v = 1.0f - (p.y() + 0.5f) / static_cast<float>(size.height);
+    const float a = (u - 0.5f) * 2.0f * std::numbers::pi_v<float>;
+    const Eigen::Vector3f on_ray(cylinder_.cx + radius * std::sin(a),
+                                 cylinder_.y0 + v * (cylinder_.y1 - cylinder_.y0),
+                                 cylinder_.cz + radius * std::cos(a));
+    float residual = 0.0f;
+    const Eigen::Vector2f q =
+        newton(cylinder_.pixel(pose.R * on_ray + pose.t, size.width, size.height) -
+                   Eigen::Vector2f(0.5f, 0.5f),
+               &residual);
+    if (residual < best_residual) best = q, best_residual = residual;
+  }
+  // Where the map kinks (under the chin, at the scan's sides) Newton can
+  // stall on the way: the nearest of a grid around the best start then.
+  if (best_residual >= 0.05f) {
+    constexpr int kReach = 24, kStep = 2;
+    Eigen::Vector2f start = best;
+    float nearest = best_residual;
+    for (int dy = -kReach; dy <= kReach; dy += kStep)
+      for (int dx = -kReach; dx <= kReach; dx += kStep) {
+        const Eigen::Vector2f q =
+            best + Eigen::Vector2f(static_cast<float>(dx), static_cast<float>(dy));
+        const float r = (p - to_texture(frame, q)).norm();
+        if (r < nearest) nearest = r, start = q;
+      }
+    float residual = 0.0f;
+    const Eigen::Vector2f q = newton(start, &residual);
+    if (residual < best_residual) best = q;
+  }
+  return best;
 }
 
 }  // namespace hf::track

@@ -41,8 +41,13 @@ class HeadFixedFrames {
   // (both in the trackers' convention: pixel centres at integers). q itself
   // in frame 0, and where frame 0's scan has no surface near q.
   Eigen::Vector2f to_texture(int frame, const Eigen::Vector2f& q) const;
+  // The linear part of to_texture near q (central differences, 0.5 px): how
+  // frame 0's texture is stretched and turned there in frame `frame`'s.
+  Eigen::Matrix2f jacobian(int frame, const Eigen::Vector2f& q) const;
   // Its inverse: the head-fixed pixel that shows pixel p of frame `frame`'s
-  // texture (fixed-point iteration on to_texture, to 0.01 px).
+  // texture (Newton's method on to_texture from the rigid motion's guess, to
+  // 0.01 px; the nearest it gets where the map tears, at an eye's or the
+  // capture's edge).
   Eigen::Vector2f to_head_fixed(int frame, const Eigen::Vector2f& p) const;
 
  private:

@@ -202,7 +202,8 @@ void report_accuracy() {
   // HEIGHTFACE_BENCH_TRACK_GAP: another TrackOptions::max_gap_fraction (tuning).
   if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP"))
     o.max_gap_fraction = static_cast<float>(std::atof(g));
-  // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR, _HAND_NO_SEAM.
+  // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR, _HAND_NO_SEAM,
+  // _HAND_FINE (fine_weight), _HAND_FINE_GREY (fine_grey_sigma).
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_SMOOTH"))
     o.hand.smoothness = static_cast<float>(std::atof(v));
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_RADIUS"))
@@ -210,6 +211,10 @@ void report_accuracy() {
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_ANCHOR"))
     o.hand.anchor_weight = static_cast<float>(std::atof(v));
   if (std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_NO_SEAM")) o.hand.seam = HandSeam::Off;
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_FINE"))
+    o.hand.fine_weight = static_cast<float>(std::atof(v));
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_FINE_GREY"))
+    o.hand.fine_grey_sigma = static_cast<float>(std::atof(v));
   TrackInput in;
   in.candidates = fx.material;
   in.hand = fx.named;
@@ -252,6 +257,35 @@ void report_accuracy() {
         std::fprintf(csv, "%zu,%d,%.3f,%.3f,%.3f,%zu,%.3f,%zu\n", k,
                      t.status == TrackStatus::Kept ? 1 : 0, t.error, t.fb_error, t.warp_error,
                      t.weak_frames.size(), tt.max_err(), wf);
+      }
+      std::fclose(csv);
+    }
+  }
+  // HEIGHTFACE_BENCH_TRACK_AUTO_FRAMES_CSV: every automatic track's frames
+  // (k, frame, tracked x y, true x y, NCC, weak, and both in the head-fixed
+  // frames where there are some) for a look at where it errs.
+  if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_AUTO_FRAMES_CSV")) {
+    if (FILE* csv = std::fopen(path, "w")) {
+      std::fprintf(csv,
+                   "k,frame,x,y,true_x,true_y,ncc,weak,hf_x,hf_y,hf_true_x,hf_true_y,hf_miss\n");
+      for (size_t k = 0; k < autos.size(); ++k) {
+        const Track& t = autos[k];
+        for (size_t f = 0; f < t.px.size() && f < fx.gt.uv_px.size(); ++f) {
+          const auto& g = fx.gt.uv_px[f][fx.material_index[k]];
+          if (!g) continue;
+          const bool weak =
+              std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f));
+          const int fi = static_cast<int>(f);
+          const Eigen::Vector2f h =
+              fx.head_fixed ? fx.head_fixed->to_head_fixed(fi, t.px[f]) : t.px[f];
+          const Eigen::Vector2f hg = fx.head_fixed ? fx.head_fixed->to_head_fixed(fi, *g) : *g;
+          // How far the head-fixed truth maps back from the truth (0 where the
+          // inverse map converged).
+          const float miss = fx.head_fixed ? (fx.head_fixed->to_texture(fi, hg) - *g).norm() : 0;
+          std::fprintf(csv, "%zu,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%.3f,%.3f,%.3f,%.3f,%.3f\n", k, f,
+                       t.px[f].x(), t.px[f].y(), g->x(), g->y(), t.confidence[f], weak ? 1 : 0,
+                       h.x(), h.y(), hg.x(), hg.y(), miss);
+        }
       }
       std::fclose(csv);
     }

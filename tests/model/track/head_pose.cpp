@@ -82,6 +82,39 @@ TEST_CASE(
       inverse = std::max(inverse, (hf.to_head_fixed(f, hf.to_texture(f, q)) - q).norm());
   }
   CHECK(inverse < 0.05f);
+  // ... and over the face, every 4th texel of every frame within 90 degrees
+  // of straight ahead, where the map is smooth (its Jacobian within 10 % of
+  // those half a pixel away) and stretches frame 0's texture by up to about
+  // 4 (the sides of the face as the head turns): mapped to a texture pixel
+  // and back, a texel lands where it shows that pixel. Measured: 2 of 28352
+  // probes off by more than 0.05 px, at the chin's lower edge, 0.51 px at
+  // worst (the fixed-point iteration this replaced: 479, 35.4 px).
+  int probes = 0, missed = 0;
+  float worst_miss = 0, most_stretch = 0;
+  for (int f = 1; f < 24; ++f)
+    for (int y = 0; y < 256; y += 4)
+      for (int x = 64; x < 192; x += 4) {  // 90 degrees either side of straight ahead
+        if (!in.input.region.empty() && in.input.region.at<uchar>(y, x) == 0) continue;
+        const Eigen::Vector2f q(static_cast<float>(x), static_cast<float>(y));
+        const Eigen::Matrix2f J = hf.jacobian(f, q);
+        const float stretch = J.norm();
+        if (!(J.determinant() > 0.25f) || stretch > 4.0f * std::sqrt(2.0f)) continue;
+        bool smooth = true;
+        for (const Eigen::Vector2f& e : {Eigen::Vector2f(0.5f, 0), Eigen::Vector2f(0, 0.5f)})
+          smooth = smooth && (hf.jacobian(f, q + e) - J).norm() < 0.1f * stretch;
+        if (!smooth) continue;
+        ++probes;
+        most_stretch = std::max(most_stretch, stretch);
+        const Eigen::Vector2f p = hf.to_texture(f, q);
+        const float miss = (hf.to_texture(f, hf.to_head_fixed(f, p)) - p).norm();
+        worst_miss = std::max(worst_miss, miss);
+        if (miss > 0.05f) ++missed;
+      }
+  INFO(probes << " probes, Frobenius stretch up to " << most_stretch << ", " << missed
+              << " missed by more than 0.05 px, worst " << worst_miss << " px");
+  CHECK(probes > 20000);
+  CHECK(missed <= 10);
+  CHECK(worst_miss < 1.0f);
 
   // The tracking stage on these frames: the hand landmarks tracked in the
   // textures (the default) or head-fixed end up in the textures either way,
