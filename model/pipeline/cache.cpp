@@ -121,7 +121,7 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // steps at most; 8: a refinement taken only where it settles; 9: the
   // anchor searched +-1 around the current match): tracks
   // cached by an older build are not reused.
-  h.add(std::string_view("track options 10"));
+  h.add(std::string_view("track options 11"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)

@@ -26,18 +26,24 @@ struct Pass {
   std::vector<float> score;
 };
 
+// One pass from `start` (the tracks' convention; the trackers' inside, ncc.h).
 Pass run(const Track& tr, const Tracks& t, const Sequence& seq, int from, int to,
          const Eigen::Vector2f& start, const EditOptions& o) {
+  const Eigen::Vector2f centred = to_centred(start, seq.size());
+  Pass out;
   if (tr.kind == LandmarkKind::Hand) {
     HandOptions h = o.hand;
     h.coarse.levels = std::min(h.coarse.levels, seq.max_levels());
-    HandPass p = track_hand_pass(seq, {start}, from, to, h)[0];
-    return {p.px, p.score};
+    HandPass p = track_hand_pass(seq, {centred}, from, to, h)[0];
+    out = {p.px, p.score};
+  } else {
+    TrackerParams p = t.params;
+    p.levels = std::min(p.levels, seq.max_levels());
+    PassTrack r = track_pass(seq, {centred}, from, to, p)[0];
+    out = {r.px, r.score};
   }
-  TrackerParams p = t.params;
-  p.levels = std::min(p.levels, seq.max_levels());
-  PassTrack r = track_pass(seq, {start}, from, to, p)[0];
-  return {r.px, r.score};
+  for (Eigen::Vector2f& q : out.px) q = from_centred(q);
+  return out;
 }
 
 // Re-tracks track `index` over [a, b] from the anchor a (and b, when b is an

@@ -291,7 +291,8 @@ HandPass track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, 
         // (realistic seed 401, frame 83; it stayed there to the end).
         const bool toward_prior = !prior || f >= static_cast<int>(prior->size()) ||
                                   ((*prior)[f] - w3.c).norm() < ((*prior)[f] - w.c).norm();
-        if (toward_prior && anchor_fit(w3) > anchor_fit(w) + o.relock_margin) {
+        const float fit3 = anchor_fit(w3);
+        if (toward_prior && fit3 >= o.relock_min_fit && fit3 > anchor_fit(w) + o.relock_margin) {
           best = r;
           w = w3;
         }

@@ -77,6 +77,12 @@ struct HandOptions {
   // prior) than the track. search_radius 0: never.
   TrackerParams relock{21, 8, 4, UpdatePolicy::Fixed};
   float relock_margin = 0.1f;
+  // ... and fits its new place at least this well: in the widest openings
+  // a mouth corner's start patch fits nowhere well, and a re-lock there
+  // went 14-45 px wrong (start patch fits 0.71 and 0.74; the re-locks that
+  // brought a slipped corner back fitted 0.78-0.85; realistic seeds 201,
+  // 203, 301, 303, 601).
+  float relock_min_fit = 0.76f;
   NelderMeadOptions simplex{300, 1e-6, 1e-3};
 };
 

@@ -5,6 +5,7 @@
 // images alone (no scan files), so it is tested on synthetic warps.
 #include <Eigen/Core>
 #include <memory>
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -12,6 +13,24 @@
 #include "model/track/tracks.h"
 
 namespace hf::track {
+
+// Two conventions for a position in an image. Landmarks, tracks and ground
+// truth (files, the GUI, TrackInput, Tracks) put pixel (c, r)'s centre at
+// (c + 0.5, r + 0.5) (docs/design.md); the trackers sample with pixel
+// centres on integers, as OpenCV does (Sequence, the NCC, affine and hand
+// trackers, HeadFixedFrames). track_sequence, track_candidates and the
+// edits (edit.h) convert at their boundary; everything they call is
+// centred. Tracking a file position unconverted follows the point half a
+// pixel right of and below it, and reports it as if it were the point: off
+// by (J - I) (0.5, 0.5) where the skin around it stretches by J (1.7 px
+// where a side of the face turned toward the cylinder, J = 4.4).
+inline Eigen::Vector2f to_centred(const Eigen::Vector2f& p, cv::Size size) {
+  return {std::clamp(p.x() - 0.5f, 0.0f, static_cast<float>(size.width - 1)),
+          std::clamp(p.y() - 0.5f, 0.0f, static_cast<float>(size.height - 1))};
+}
+inline Eigen::Vector2f from_centred(const Eigen::Vector2f& p) {
+  return p + Eigen::Vector2f(0.5f, 0.5f);
+}
 
 // Grey Gaussian pyramids of every frame of a sequence, CV_8UC1 (uint8 keeps
 // hundreds of 1024² frames in memory; interpolation is done in float).

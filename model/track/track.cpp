@@ -51,7 +51,7 @@ std::string auto_name(size_t i) {
 }
 
 void check_inside(const Eigen::Vector2f& p, cv::Size size, const std::string& what) {
-  if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= size.width - 1 && p.y() <= size.height - 1))
+  if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= size.width && p.y() <= size.height))
     throw Error(what + " at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
                 ") lies outside frame 0's " + std::to_string(size.width) + "x" +
                 std::to_string(size.height) +
@@ -179,9 +179,13 @@ std::vector<Track> candidates_of(const Sequence& seq, const std::vector<Eigen::V
 
 std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                                     const TrackerParams& params, const TrackOptions& o) {
+  std::vector<Eigen::Vector2f> centred;
+  for (const Eigen::Vector2f& p : start) centred.push_back(to_centred(p, seq.size()));
   std::vector<std::vector<int>> gaps;
-  std::vector<Track> out = candidates_of(seq, start, params, o, &gaps);
+  std::vector<Track> out = candidates_of(seq, centred, params, o, &gaps);
   fill_gaps(out, gaps, &seq);
+  for (Track& t : out)
+    for (Eigen::Vector2f& p : t.px) p = from_centred(p);
   return out;
 }
 
@@ -519,8 +523,11 @@ void add_border(Tracks& final_set, const cv::Mat& edge_region, float reach, cons
 
 }  // namespace
 
-TrackResult track_sequence(const Sequence& original, const TrackInput& in, const TrackOptions& o,
-                           const Progress& progress) {
+namespace {
+
+// track_sequence in the trackers' convention (pixel centres on integers).
+TrackResult track_centred(const Sequence& original, const TrackInput& in, const TrackOptions& o,
+                          const Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   if (original.num_frames() < 1) throw Error("the sequence has no frames; nothing to track");
   if (in.head_fixed && (in.head_fixed->num_frames() != original.num_frames() ||
@@ -543,7 +550,6 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   cv::Mat cover_region;  // where coverage is checked (seeded candidates only)
   if (in.candidates) {
     for (const Landmark& l : *in.candidates) {
-      check_inside(l.px, size, "candidate \"" + l.name + "\"");
       start.push_back(l.px);
       names.push_back(l.name);
     }
@@ -565,7 +571,6 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
           "mask.png) is empty or too small; check frame 0's texture and mask.png");
     for (size_t i = 0; i < start.size(); ++i) names.push_back(auto_name(i));
   }
-  for (const Landmark& l : in.hand) check_inside(l.px, size, "hand landmark \"" + l.name + "\"");
   rep.candidates = static_cast<int>(start.size());
   rep.hand = static_cast<int>(in.hand.size());
 
@@ -741,6 +746,26 @@ TrackResult track_sequence(const Sequence& original, const TrackInput& in, const
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.step("tracking done", 1.0);
   return res;
+}
+
+}  // namespace
+
+TrackResult track_sequence(const Sequence& original, const TrackInput& in, const TrackOptions& o,
+                           const Progress& progress) {
+  const cv::Size size = original.size();
+  if (in.candidates)
+    for (const Landmark& l : *in.candidates)
+      check_inside(l.px, size, "candidate \"" + l.name + "\"");
+  for (const Landmark& l : in.hand) check_inside(l.px, size, "hand landmark \"" + l.name + "\"");
+  TrackInput centred = in;
+  for (Landmark& l : centred.hand) l.px = to_centred(l.px, size);
+  if (centred.candidates)
+    for (Landmark& l : *centred.candidates) l.px = to_centred(l.px, size);
+  TrackResult r = track_centred(original, centred, o, progress);
+  for (Tracks* t : {&r.tracks, &r.candidates})
+    for (Track& tr : t->tracks)
+      for (Eigen::Vector2f& p : tr.px) p = from_centred(p);
+  return r;
 }
 
 }  // namespace hf::track

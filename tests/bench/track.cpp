@@ -120,7 +120,8 @@ Fixture& fixture() {
 }
 
 // Forward-backward pyramidal LK, frame to frame (21x21 window, 4 levels), the
-// same error and threshold as ours.
+// same error and threshold as ours; positions converted to OpenCV's pixel
+// centres and back, as ours are (to_centred).
 std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector2f>& start,
                             const TrackOptions& o) {
   const int n = seq.num_frames();
@@ -143,7 +144,10 @@ std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector
     }
   };
   std::vector<cv::Point2f> p0;
-  for (const auto& p : start) p0.emplace_back(p.x(), p.y());
+  for (const auto& p : start) {
+    const Eigen::Vector2f c = to_centred(p, seq.size());
+    p0.emplace_back(c.x(), c.y());
+  }
   std::vector<std::vector<cv::Point2f>> fwd, bwd;
   std::vector<char> lost(start.size(), 0);
   pass(p0, 0, n - 1, fwd, lost);
@@ -153,12 +157,13 @@ std::vector<Track> track_lk(const Sequence& seq, const std::vector<Eigen::Vector
     Track& t = tracks[i];
     float m = 0;
     for (int f = 0; f < n; ++f) {
-      t.px.emplace_back(fwd[f][i].x, fwd[f][i].y);
-      Eigen::Vector2f b(bwd[f][i].x, bwd[f][i].y);
+      t.px.push_back(from_centred(Eigen::Vector2f(fwd[f][i].x, fwd[f][i].y)));
+      const Eigen::Vector2f b = from_centred(Eigen::Vector2f(bwd[f][i].x, bwd[f][i].y));
       m = std::max(m, (t.px.back() - b).norm());
     }
     t.fb_error = m;
-    t.round_trip_error = (Eigen::Vector2f(bwd[0][i].x, bwd[0][i].y) - start[i]).norm();
+    t.round_trip_error =
+        (from_centred(Eigen::Vector2f(bwd[0][i].x, bwd[0][i].y)) - start[i]).norm();
     float e = o.measure == ErrorMeasure::RoundTrip ? t.round_trip_error : t.fb_error;
     t.error = e;
     t.status = !lost[i] && e <= o.max_error ? TrackStatus::Kept : TrackStatus::Rejected;
@@ -217,6 +222,10 @@ void report_accuracy() {
     o.hand.fine_grey_sigma = static_cast<float>(std::atof(v));
   TrackInput in;
   in.candidates = fx.material;
+  // HEIGHTFACE_BENCH_TRACK_NUDGE=d: every candidate moved d px right of its
+  // true point (how much the figures move when nothing but that changes).
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_NUDGE"))
+    for (hf::Landmark& l : *in.candidates) l.px.x() += static_cast<float>(std::atof(v));
   in.hand = fx.named;
   in.head_fixed = fx.head_fixed;
   auto t0 = std::chrono::steady_clock::now();

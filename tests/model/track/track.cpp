@@ -92,8 +92,10 @@ TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, 
     if (t.name.rfind("border_", 0) != 0) continue;
     const Eigen::Vector2f p0 = t.px[0];
     INFO(t.name << " at " << p0.transpose());
-    const float d = inside.at<float>(cvRound(p0.y()), cvRound(p0.x()));
-    const float m = off_mask.at<float>(cvRound(p0.y()), cvRound(p0.x()));
+    // The texel it lies on (pixel (c, r) covers [c, c+1) x [r, r+1)).
+    const int col = static_cast<int>(std::floor(p0.x())), row = static_cast<int>(std::floor(p0.y()));
+    const float d = inside.at<float>(row, col);
+    const float m = off_mask.at<float>(row, col);
     CHECK(d >= 3.0f);
     CHECK((d <= 5.5f || m <= 7.0f));  // on the edge, or where the mask cuts into it
     CHECK(m >= 4.0f);
