@@ -4,8 +4,8 @@
 // on a Gaussian pyramid, with sub-pixel refinement of the peak. Works on
 // images alone (no scan files), so it is tested on synthetic warps.
 #include <Eigen/Core>
-#include <memory>
 #include <algorithm>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>

@@ -93,7 +93,8 @@ TEST_CASE("tracking stage: seeds in the region, rejects occluded points, thins, 
     const Eigen::Vector2f p0 = t.px[0];
     INFO(t.name << " at " << p0.transpose());
     // The texel it lies on (pixel (c, r) covers [c, c+1) x [r, r+1)).
-    const int col = static_cast<int>(std::floor(p0.x())), row = static_cast<int>(std::floor(p0.y()));
+    const int col = static_cast<int>(std::floor(p0.x())),
+              row = static_cast<int>(std::floor(p0.y()));
     const float d = inside.at<float>(row, col);
     const float m = off_mask.at<float>(row, col);
     CHECK(d >= 3.0f);
