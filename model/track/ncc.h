@@ -22,8 +22,9 @@ namespace hf::track {
 // edits (edit.h) convert at their boundary; everything they call is
 // centred. Tracking a file position unconverted follows the point half a
 // pixel right of and below it, and reports it as if it were the point: off
-// by (J - I) (0.5, 0.5) where the skin around it stretches by J (1.7 px
-// where a side of the face turned toward the cylinder, J = 4.4).
+// by (J - I) (0.5, 0.5) where the skin around it stretches or turns by J
+// (2.5 px at a temple that the head's pitch turned toward the cylinder,
+// frame 0's texture stretched 4.4 times there).
 inline Eigen::Vector2f to_centred(const Eigen::Vector2f& p, cv::Size size) {
   return {std::clamp(p.x() - 0.5f, 0.0f, static_cast<float>(size.width - 1)),
           std::clamp(p.y() - 0.5f, 0.0f, static_cast<float>(size.height - 1))};
