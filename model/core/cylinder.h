@@ -24,6 +24,13 @@ struct Cylinder {
     Eigen::Vector2f t = uv(p);
     return {t.x() * width, (1.f - t.y()) * height};
   }
+  // The point `radius` mm from the axis that pixel() maps to px: its
+  // inverse on the cylinder of that radius.
+  Eigen::Vector3f point(const Eigen::Vector2f& px, int width, int height, float radius) const {
+    const float a = (px.x() / static_cast<float>(width) - 0.5f) * 2.f * std::numbers::pi_v<float>;
+    const float v = 1.f - px.y() / static_cast<float>(height);
+    return {cx + radius * std::sin(a), y0 + v * (y1 - y0), cz + radius * std::cos(a)};
+  }
 };
 
 // OBJ uv (v up) to pixel (y down) and back, for a width x height texture.

@@ -119,7 +119,9 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // proportion to the texture; 6: a re-lock only toward the neighbours'
   // prior; 7: the NCC search in exact integers, the NCC match refined in 3
   // steps at most; 8: a refinement taken only where it settles; 9: the
-  // anchor searched +-1 around the current match): tracks
+  // anchor searched +-1 around the current match; 10: the inverse head-fixed
+  // map by Newton's method; 11: positions converted to the trackers' pixel
+  // centres, re-locks at a fit of 0.76 at least): tracks
   // cached by an older build are not reused.
   h.add(std::string_view("track options 11"));
   h.add(o.seeding.count)

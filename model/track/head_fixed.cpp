@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "model/core/error.h"
@@ -172,12 +171,8 @@ Eigen::Vector2f HeadFixedFrames::to_head_fixed(int frame, const Eigen::Vector2f&
     const HeadPose& pose = poses_.at(frame);
     const cv::Size size = seq_.size();
     const float radius = std::hypot(s.x() - cylinder_.cx, s.z() - cylinder_.cz);
-    const float u = (p.x() + 0.5f) / static_cast<float>(size.width);
-    const float v = 1.0f - (p.y() + 0.5f) / static_cast<float>(size.height);
-    const float a = (u - 0.5f) * 2.0f * std::numbers::pi_v<float>;
-    const Eigen::Vector3f on_ray(cylinder_.cx + radius * std::sin(a),
-                                 cylinder_.y0 + v * (cylinder_.y1 - cylinder_.y0),
-                                 cylinder_.cz + radius * std::cos(a));
+    const Eigen::Vector3f on_ray =
+        cylinder_.point(p + Eigen::Vector2f(0.5f, 0.5f), size.width, size.height, radius);
     float residual = 0.0f;
     const Eigen::Vector2f q =
         newton(cylinder_.pixel(pose.R * on_ray + pose.t, size.width, size.height) -

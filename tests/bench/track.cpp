@@ -65,7 +65,8 @@ struct Fixture {
   std::vector<hf::Landmark> material, named;     // truth frame-0 positions
   std::vector<int> material_index, named_index;  // into gt
   TrackerParams chosen;
-  std::vector<Eigen::Vector2f> seeds1000;
+  std::vector<Eigen::Vector2f> seeds1000;        // the trackers' pixel centres (ncc.h)
+  std::vector<Eigen::Vector2f> seeds1000_files;  // the same in the files' (track_lk's input)
   std::shared_ptr<const HeadFixedFrames>
       head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
 };
@@ -114,6 +115,7 @@ Fixture& fixture() {
       (mat ? f.material_index : f.named_index).push_back(static_cast<int>(i));
     }
     f.seeds1000 = seed_candidates(f.seq.level(0, 0), in.input.region, {});
+    for (const Eigen::Vector2f& p : f.seeds1000) f.seeds1000_files.push_back(from_centred(p));
     return f;
   }();
   return fx;
@@ -272,7 +274,8 @@ void report_accuracy() {
   }
   // HEIGHTFACE_BENCH_TRACK_AUTO_FRAMES_CSV: every automatic track's frames
   // (k, frame, tracked x y, true x y, NCC, weak, and both in the head-fixed
-  // frames where there are some) for a look at where it errs.
+  // frames where there are some, in the trackers' pixel centres) for a look
+  // at where it errs.
   if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_AUTO_FRAMES_CSV")) {
     if (FILE* csv = std::fopen(path, "w")) {
       std::fprintf(csv,
@@ -284,13 +287,15 @@ void report_accuracy() {
           if (!g) continue;
           const bool weak =
               std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f));
+          // The head-fixed map works in the trackers' pixel centres (ncc.h).
           const int fi = static_cast<int>(f);
-          const Eigen::Vector2f h =
-              fx.head_fixed ? fx.head_fixed->to_head_fixed(fi, t.px[f]) : t.px[f];
-          const Eigen::Vector2f hg = fx.head_fixed ? fx.head_fixed->to_head_fixed(fi, *g) : *g;
+          const cv::Size size = fx.seq.size();
+          const Eigen::Vector2f pc = to_centred(t.px[f], size), gc = to_centred(*g, size);
+          const Eigen::Vector2f h = fx.head_fixed ? fx.head_fixed->to_head_fixed(fi, pc) : pc;
+          const Eigen::Vector2f hg = fx.head_fixed ? fx.head_fixed->to_head_fixed(fi, gc) : gc;
           // How far the head-fixed truth maps back from the truth (0 where the
           // inverse map converged).
-          const float miss = fx.head_fixed ? (fx.head_fixed->to_texture(fi, hg) - *g).norm() : 0;
+          const float miss = fx.head_fixed ? (fx.head_fixed->to_texture(fi, hg) - gc).norm() : 0;
           std::fprintf(csv, "%zu,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%.3f,%.3f,%.3f,%.3f,%.3f\n", k, f,
                        t.px[f].x(), t.px[f].y(), g->x(), g->y(), t.confidence[f], weak ? 1 : 0,
                        h.x(), h.y(), hg.x(), hg.y(), miss);
@@ -375,7 +380,7 @@ void report_accuracy() {
       frames_per_s(fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen); });
   const Speed ncc_s = frames_per_s(
       fx.seq, [&] { track_round_trip(fx.seq, fx.seeds1000, fx.chosen, {Refinement::None}); });
-  const Speed lk_s = frames_per_s(fx.seq, [&] { track_lk(fx.seq, fx.seeds1000, o); });
+  const Speed lk_s = frames_per_s(fx.seq, [&] { track_lk(fx.seq, fx.seeds1000_files, o); });
   const double fps_ours = ours_s.wall, fps_lk = lk_s.wall;
   std::printf(
       "speed, %zu seeded candidates, round trip, frames/s (per CPU second): ours %.1f (%.1f), NCC "
@@ -421,7 +426,7 @@ void BM_TrackLKRoundTrip(benchmark::State& state) {
   Fixture& fx = fixture();
   TrackOptions o;
   for (auto _ : state) {
-    auto t = track_lk(fx.seq, fx.seeds1000, o);
+    auto t = track_lk(fx.seq, fx.seeds1000_files, o);
     benchmark::DoNotOptimize(t.data());
   }
   state.counters["points"] = static_cast<double>(fx.seeds1000.size());

@@ -62,13 +62,18 @@ TEST_CASE(
       continue;
     for (int f = 1; f < 24; ++f) {
       if (!gt.uv_px[0][i] || !gt.uv_px[f][i]) continue;
-      err.push_back((hf.to_texture(f, *gt.uv_px[0][i]) - *gt.uv_px[f][i]).norm());
+      // The map works in the trackers' pixel centres (ncc.h); the truth in the files'.
+      err.push_back((hf.to_texture(f, track::to_centred(*gt.uv_px[0][i], {256, 256})) -
+                     track::to_centred(*gt.uv_px[f][i], {256, 256}))
+                        .norm());
     }
   }
   REQUIRE(err.size() > 30);
   std::sort(err.begin(), err.end());
   INFO("median " << err[err.size() / 2] << " px, worst " << err.back() << " px");
-  CHECK(err[err.size() / 2] < 0.6f);
+  // Measured: median 0.074 px, worst 0.54 (with the truth's pixel centres
+  // handed over unconverted: 0.128).
+  CHECK(err[err.size() / 2] < 0.1f);
   CHECK(err.back() < 2.0f);
   // The inverse map: a texture pixel back to the head-fixed pixel that shows
   // it (at the same points).
@@ -77,7 +82,7 @@ TEST_CASE(
     if (gt.names[i] != "nose_bridge" && gt.names[i] != "brow_left_outer" &&
         gt.names[i] != "nose_tip")
       continue;
-    const Eigen::Vector2f q = *gt.uv_px[0][i];
+    const Eigen::Vector2f q = track::to_centred(*gt.uv_px[0][i], {256, 256});
     for (int f = 1; f < 24; ++f)
       inverse = std::max(inverse, (hf.to_head_fixed(f, hf.to_texture(f, q)) - q).norm());
   }
