@@ -31,7 +31,14 @@ function(heightface_stage stage)
     set(arg_${scope} ${libs})
   endforeach()
   target_link_libraries(${target} PUBLIC ${arg_DEPS} PRIVATE ${arg_PRIVATE_DEPS} heightface_warnings)
-  heightface_pch(${target})
+  # One precompiled header for every stage: each links core, so each has
+  # core's flags and definitions, and 9 copies (170 MB each) would only fill
+  # the disk.
+  if(stage STREQUAL "core")
+    heightface_pch(${target})
+  elseif(HEIGHTFACE_PCH)
+    target_precompile_headers(${target} REUSE_FROM model_core)
+  endif()
   # Build type Sanitize (.ci/sanitize.sh): the numeric stages at -O1 so the
   # instrumented suite runs in minutes.
   target_compile_options(${target} PRIVATE $<$<CONFIG:Sanitize>:${HEIGHTFACE_SANITIZE_MODEL_OPT}>)
