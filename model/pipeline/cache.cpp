@@ -121,9 +121,9 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // steps at most; 8: a refinement taken only where it settles; 9: the
   // anchor searched +-1 around the current match; 10: the inverse head-fixed
   // map by Newton's method; 11: positions converted to the trackers' pixel
-  // centres, re-locks at a fit of 0.76 at least): tracks
+  // centres, re-locks at a fit of 0.76 at least; 12: slips rejected): tracks
   // cached by an older build are not reused.
-  h.add(std::string_view("track options 11"));
+  h.add(std::string_view("track options 12"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)
@@ -136,7 +136,11 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   h.add(-1);
   for (auto p : o.search.policies) h.add(p);
   h.add(o.measure).add(o.max_error).add(o.thinning).add(o.target_count).add(o.weak_auto_score);
-  h.add(o.coverage_px).add(o.max_gap_fraction).add(o.border_px).add(o.hand_in_texture);
+  h.add(o.coverage_px)
+      .add(o.slip_weight)
+      .add(o.max_gap_fraction)
+      .add(o.border_px)
+      .add(o.hand_in_texture);
   const track::HandOptions& d = o.hand;
   h.add(d.patch_radius)
       .add(d.warp)

@@ -60,6 +60,96 @@ void check_inside(const Eigen::Vector2f& p, cv::Size size, const std::string& wh
 
 }  // namespace
 
+// A slip: a track that leaves its skin for a frame or two, both passes
+// agreeing, and comes back (or stays). The round trip cannot see it; the
+// track's acceleration can: p(f+1) - 2 p(f) + p(f-1) departs from the
+// acceleration of the skin around it (the componentwise median of its 8
+// nearest guides on frame 0 good in those frames: kept candidates, those
+// kept through gaps outside their gaps) by twice the slip
+// in the slipped frame. Where the skin itself moves unevenly (the guides
+// across a parting lip) their accelerations spread, and a departure within
+// twice their median spread counts nothing. A track's slip_error is the
+// largest departure beyond it over the frames whose three positions are its
+// good ones (measured on 15 generated sequences, gentle and realistic: the
+// rejecting error's ROC AUC rises most with this margin for the survival it
+// costs, docs/tracking.md); the rejecting error
+// becomes at least slip_weight times it, and a track it rejects counts the
+// frames where it does as bad (rejected_bad: a coverage landmark moves with
+// its neighbours there).
+void reject_slips(std::vector<Track>& tracks, std::vector<std::vector<int>>* gaps,
+                  std::vector<std::vector<int>>* rejected_bad, const TrackOptions& o) {
+  constexpr size_t kGuides = 8, kNearest = 32;
+  constexpr float kSpread = 2.0f;
+  const size_t m = tracks.size();
+  const int n = m ? static_cast<int>(tracks[0].px.size()) : 0;
+  if (n < 3) return;
+  // good[i][f]: frame f of track i is its own (not in a gap).
+  std::vector<std::vector<char>> good(m, std::vector<char>(n, 1));
+  for (size_t i = 0; gaps && i < m && i < gaps->size(); ++i)
+    for (int f : (*gaps)[i]) good[i][f] = 0;
+  auto steady = [&](size_t i, int f) { return good[i][f - 1] && good[i][f] && good[i][f + 1]; };
+  std::vector<size_t> guides;  // every kept track, in the frames it is good
+  for (size_t i = 0; i < m; ++i)
+    if (tracks[i].status == TrackStatus::Kept) guides.push_back(i);
+  if (guides.size() < kGuides + 1) return;
+  if (rejected_bad && rejected_bad->size() < m) rejected_bad->resize(m);
+  auto accel = [&](size_t i, int f) -> Eigen::Vector2f {
+    const auto& p = tracks[i].px;
+    return p[f + 1] - 2.0f * p[f] + p[f - 1];
+  };
+  std::vector<float> slip(m, 0.0f);
+  std::vector<std::vector<float>> depart(m);
+  std::vector<std::pair<float, size_t>> near;
+  std::vector<float> ax, ay, spread;
+  for (size_t i = 0; i < m; ++i) {
+    near.clear();
+    for (size_t j : guides)
+      if (j != i) near.emplace_back((tracks[j].px[0] - tracks[i].px[0]).squaredNorm(), j);
+    const size_t nearest = std::min(kNearest, near.size());
+    std::partial_sort(near.begin(), near.begin() + nearest, near.end());
+    depart[i].assign(n, 0.0f);
+    for (int f = 1; f + 1 < n; ++f) {
+      if (!steady(i, f)) continue;
+      ax.clear(), ay.clear();
+      for (size_t k = 0; k < nearest && ax.size() < kGuides; ++k)
+        if (steady(near[k].second, f)) {
+          const Eigen::Vector2f a = accel(near[k].second, f);
+          ax.push_back(a.x()), ay.push_back(a.y());
+        }
+      if (ax.size() < 3) continue;
+      const Eigen::Vector2f skin(quantile(ax, 0.5), quantile(ay, 0.5));
+      spread.clear();
+      for (size_t k = 0; k < ax.size(); ++k)
+        spread.push_back((Eigen::Vector2f(ax[k], ay[k]) - skin).norm());
+      depart[i][f] = std::max(0.0f, (accel(i, f) - skin).norm() - kSpread * quantile(spread, 0.5));
+      slip[i] = std::max(slip[i], depart[i][f]);
+    }
+  }
+  const float weight = o.slip_weight;
+  for (size_t i = 0; i < m; ++i) {
+    Track& t = tracks[i];
+    t.slip_error = slip[i];
+    t.error = std::max(t.error, weight * slip[i]);
+    if (t.status == TrackStatus::Kept && t.error <= o.max_error) continue;
+    // Rejected (now or before): its bad frames, for a coverage landmark made
+    // of it, are its gaps, those it had and where it slips. A departure in
+    // frame f is a slip in f - 1, f or f + 1.
+    t.status = TrackStatus::Rejected;
+    std::vector<char> off(n, 0);
+    if (rejected_bad)
+      for (int f : (*rejected_bad)[i]) off[f] = 1;
+    for (int f = 1; f < n; ++f) {
+      off[f] = off[f] || !good[i][f];
+      if (f + 1 < n && weight * depart[i][f] > o.max_error) off[f - 1] = off[f] = off[f + 1] = 1;
+    }
+    std::vector<int> bad;
+    for (int f = 1; f < n; ++f)
+      if (off[f]) bad.push_back(f);
+    if (gaps && i < gaps->size()) (*gaps)[i].clear();
+    if (rejected_bad) (*rejected_bad)[i] = std::move(bad);
+  }
+}
+
 namespace {
 
 constexpr int kNeighbours = 8;
@@ -183,6 +273,7 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
   for (const Eigen::Vector2f& p : start) centred.push_back(to_centred(p, seq.size()));
   std::vector<std::vector<int>> gaps;
   std::vector<Track> out = candidates_of(seq, centred, params, o, &gaps);
+  if (o.slip_weight > 0) reject_slips(out, &gaps, nullptr, o);
   fill_gaps(out, gaps, &seq);
   for (Track& t : out)
     for (Eigen::Vector2f& p : t.px) p = from_centred(p);
@@ -604,6 +695,25 @@ TrackResult track_centred(const Sequence& original, const TrackInput& in, const 
   std::vector<std::vector<int>> gaps, rejected_bad;
   std::vector<Track> cands = candidates_of(seq, start, chosen, o, &gaps, &rejected_bad);
   for (size_t i = 0; i < cands.size(); ++i) cands[i].name = names[i];
+  if (o.slip_weight > 0) {
+    // Judged where the tracks end up, in the frames' own textures: a track
+    // steady in the head-fixed frames slips there where the map magnifies
+    // (skin that faced the cylinder's axis edge-on in frame 0 and square on
+    // later: the chin's underside as the jaw drops, a temple as the head
+    // pitches), by 1-3 px on gentle seed 1001 where its head-fixed track
+    // moved 0.1-0.5 px.
+    std::vector<Track> judged = cands;
+    if (in.head_fixed)
+      for (Track& t : judged)
+        for (int f = 1; f < static_cast<int>(t.px.size()); ++f)
+          t.px[f] = in.head_fixed->to_texture(f, t.px[f]);
+    reject_slips(judged, &gaps, &rejected_bad, o);
+    for (size_t i = 0; i < cands.size(); ++i) {
+      cands[i].status = judged[i].status;
+      cands[i].error = judged[i].error;
+      cands[i].slip_error = judged[i].slip_error;
+    }
+  }
   progress.step("tracking hand landmarks", 0.9);
   std::vector<Eigen::Vector2f> hand_start;
   for (const Landmark& l : in.hand) hand_start.push_back(l.px);

@@ -72,6 +72,13 @@ struct TrackOptions {
   // with their kept neighbours and are weak in every frame but 0, so that the
   // coarse mesh reaches the edge of the scanned face (docs/tracking.md). 0: off.
   float border_px = 3.0f;
+  // Slips (a track off its skin for a frame or two while both passes agree,
+  // which the round trip cannot see): the rejecting error is at least this
+  // times the track's slip_error, how far its acceleration departs from its
+  // neighbours' (tracks.h), in px at any texture size like the other errors
+  // (scaled with the texture, 512 / width, it kept 2.6-3.8 % more of the true
+  // points at 1024^2 but lost a mouth corner on seed 402: docs/tracking.md). 0: off.
+  float slip_weight = 1.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;
@@ -151,6 +158,15 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
 // filled track's error becomes at least that disagreement. Exposed for tests.
 void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& gaps,
                const Sequence* seq = nullptr);
+
+// Slips (TrackOptions::slip_weight): sets every track's slip_error, raises
+// its error to slip_weight times it, and rejects the kept tracks that are
+// then above max_error (their gaps, if any, cleared; the frames where they
+// slip, with their gaps, in rejected_bad). Tracks are the forward passes of
+// candidates, all of one length; gaps[i] (optional) are track i's frames not
+// to judge nor be guided by. Exposed for tests.
+void reject_slips(std::vector<Track>& tracks, std::vector<std::vector<int>>* gaps,
+                  std::vector<std::vector<int>>* rejected_bad, const TrackOptions& options);
 
 // A landmark carried off the capture in a frame (onto a texel at or below
 // kNoDataGrey of that frame's texture: an automatic track filled through a

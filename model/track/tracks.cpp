@@ -76,6 +76,7 @@ std::string tracks_to_json(const Tracks& t) {
                    {"round_trip_error", r3(tr.round_trip_error)},
                    {"fb_error", r3(tr.fb_error)},
                    {"warp_error", r3(tr.warp_error)},
+                   {"slip_error", r3(tr.slip_error)},
                    {"error", r3(tr.error)},
                    {"px", px},
                    {"confidence", conf},
@@ -183,7 +184,7 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
     if (!names.insert(k.name).second) r.fail(w, "duplicate name");
     r.only_keys(l,
                 {"name", "kind", "status", "round_trip_error", "fb_error", "warp_error",
-                 "scale_error", "error", "px", "confidence", "weak_frames", "locks"},
+                 "scale_error", "slip_error", "error", "px", "confidence", "weak_frames", "locks"},
                 w);
     std::string kind = r.string(r.member(l, "kind", w), w + ".kind");
     if (kind == "hand")
@@ -206,10 +207,12 @@ Tracks parse_tracks_json(std::string_view text, const std::filesystem::path& nam
       k.scale_error = static_cast<float>(r.number(l["scale_error"], w + ".scale_error"));
     if (l.contains("warp_error"))
       k.warp_error = static_cast<float>(r.number(l["warp_error"], w + ".warp_error"));
+    if (l.contains("slip_error"))
+      k.slip_error = static_cast<float>(r.number(l["slip_error"], w + ".slip_error"));
     k.error = l.contains("error") ? static_cast<float>(r.number(l["error"], w + ".error"))
                                   : std::max({k.fb_error, k.warp_error, k.scale_error});
     if (k.round_trip_error < 0 || k.fb_error < 0 || k.warp_error < 0 || k.scale_error < 0 ||
-        k.error < 0)
+        k.slip_error < 0 || k.error < 0)
       r.fail(w, "errors must not be negative");
 
     const json& px = r.array(r.member(l, "px", w), w + ".px");

@@ -27,10 +27,11 @@
 //         "round_trip_error": 0.21,           px: |start - end| after frames 0..N-1..0
 //         "fb_error": 0.35,                   px: max over frames |forward - backward|
 //         "warp_error": 0.4,                  px: max over frames |affine-refined - NCC match|
-//         (optional, 0) "scale_error": 0.4,                 px: older files' half-size template
-//         check (optional, 0) "error": 0.4,                       px: max(fb_error, warp_error),
-//         what rejects (optional:
-//                                             max of fb, warp and scale errors when absent)
+//         (optional, 0) "slip_error": 0.3,    px: max over frames |its acceleration - its skin's|
+//         (optional, 0) "scale_error": 0.4,   px: older files' half-size template check
+//         (optional) "error": 0.4,           px: what rejects: max(fb_error, warp_error,
+//                                             slip weight * slip_error); when absent, the
+//                                             max of the fb, warp and scale errors
 //         "px": [[x, y], ...],                N positions, pixels
 //         "confidence": [1.0, 0.93, ...],     N values in [-1, 1]: NCC of the match
 //         "weak_frames": [31, 32],            sorted frames whose match is weak (look at them)
@@ -83,7 +84,11 @@ struct Track {
       0.0f;  // px, max over frames of how far the affine refinement moved the NCC match
   float scale_error =
       0.0f;  // px, files written before the warp check: half-size template check (read, kept)
-  float error = 0.0f;  // px, max(fb_error, warp_error): the tracking error that rejects
+  // px, max over frames of how far p(f+1) - 2 p(f) + p(f-1) departs from the
+  // same of the skin around it (its neighbours' median) beyond twice their
+  // spread: about twice a one-frame slip (track.cpp, reject_slips)
+  float slip_error = 0.0f;
+  float error = 0.0f;  // px, max(fb_error, warp_error, slip weight * slip_error): what rejects
 
   bool locked(int frame) const;
   // Lists `frame` among the weak frames (kept sorted; no duplicate).

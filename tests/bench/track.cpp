@@ -255,7 +255,7 @@ void report_accuracy() {
   // weak frames, true worst frame) for a look at what the AUC misranks.
   if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_AUTO_CSV")) {
     if (FILE* csv = std::fopen(path, "w")) {
-      std::fprintf(csv, "k,kept,error,fb,warp,weak,true_max,true_max_frame\n");
+      std::fprintf(csv, "k,kept,error,fb,warp,slip,weak,true_max,true_max_frame\n");
       for (size_t k = 0; k < autos.size(); ++k) {
         const Track& t = autos[k];
         const testing::TrackTruth tt = testing::truth_of(t, fx.gt, fx.material_index[k]);
@@ -265,9 +265,9 @@ void report_accuracy() {
           if (const auto& g = fx.gt.uv_px[f][fx.material_index[k]];
               g && (t.px[f] - *g).norm() > worst_f)
             worst_f = (t.px[f] - *g).norm(), wf = f;
-        std::fprintf(csv, "%zu,%d,%.3f,%.3f,%.3f,%zu,%.3f,%zu\n", k,
+        std::fprintf(csv, "%zu,%d,%.3f,%.3f,%.3f,%.3f,%zu,%.3f,%zu\n", k,
                      t.status == TrackStatus::Kept ? 1 : 0, t.error, t.fb_error, t.warp_error,
-                     t.weak_frames.size(), tt.max_err(), wf);
+                     t.slip_error, t.weak_frames.size(), tt.max_err(), wf);
       }
       std::fclose(csv);
     }

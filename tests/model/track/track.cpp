@@ -281,6 +281,65 @@ TEST_CASE(
     CHECK(open[i].error == Approx((open[i].px[n - 1] - open[i].px[7]).norm()).margin(0.5));
 }
 
+TEST_CASE(
+    "slips: a track off its skin for one frame is rejected by its acceleration; uneven skin and "
+    "gaps are not",
+    "[track]") {
+  // A 10 x 10 grid of tracks, 10 px apart, on skin that accelerates and
+  // turns; its lower half (a jaw) starts to drop at frame 6, faster and
+  // faster. Track 23 (upper half) slips 1.2 px for frame 5 and comes back,
+  // track 45 0.3 px; track 67 (lower half) has frames 7-9 in a gap and is
+  // wild there.
+  const int n = 12;
+  std::vector<Track> tracks;
+  for (int r = 0; r < 10; ++r)
+    for (int c = 0; c < 10; ++c) {
+      Track t;
+      t.status = TrackStatus::Kept;
+      const Eigen::Vector2f p0(100.0f + 10.0f * c, 100.0f + 10.0f * r);
+      for (int f = 0; f < n; ++f) {
+        const float a = 0.01f * f;  // the turn, radians
+        const Eigen::Vector2f q = p0 - Eigen::Vector2f(150, 150);
+        Eigen::Vector2f p = Eigen::Vector2f(150, 150) +
+                            Eigen::Vector2f(std::cos(a) * q.x() - std::sin(a) * q.y(),
+                                            std::sin(a) * q.x() + std::cos(a) * q.y()) +
+                            Eigen::Vector2f(0.8f * f + 0.1f * f * f, 0.3f * f);
+        if (r >= 5 && f > 6) p.y() += 0.9f * (f - 6) * (f - 6);
+        t.px.push_back(p);
+      }
+      t.error = 0.2f;
+      tracks.push_back(t);
+    }
+  tracks[23].px[5].x() += 1.2f;
+  tracks[45].px[5] += Eigen::Vector2f(0.2f, 0.22f);
+  std::vector<std::vector<int>> gaps(tracks.size());
+  gaps[67] = {7, 8, 9};
+  for (int f : gaps[67]) tracks[67].px[f] += Eigen::Vector2f(6.0f * f, -4.0f);
+  std::vector<std::vector<int>> rejected_bad;
+  TrackOptions o;
+  reject_slips(tracks, &gaps, &rejected_bad, o);
+
+  CHECK(tracks[23].slip_error == Approx(2.4f).margin(0.05f));  // twice the slip, in frame 5
+  CHECK(tracks[23].status == TrackStatus::Rejected);
+  CHECK(rejected_bad[23] == std::vector<int>{4, 5, 6});  // where it may have slipped
+  CHECK(tracks[45].slip_error == Approx(0.6f).margin(0.05f));
+  CHECK(tracks[45].status == TrackStatus::Kept);
+  CHECK(tracks[45].error == Approx(0.6f).margin(0.05f));
+  // The gap's frames are neither judged nor followed.
+  CHECK(tracks[67].status == TrackStatus::Kept);
+  CHECK(gaps[67] == std::vector<int>{7, 8, 9});
+  // The rest, both sides of the jaw's edge included, move as their skin does.
+  float worst = 0.0f;
+  int rejected = 0;
+  for (size_t i = 0; i < tracks.size(); ++i) {
+    if (i == 23 || i == 45) continue;
+    worst = std::max(worst, tracks[i].slip_error);
+    rejected += tracks[i].status == TrackStatus::Rejected;
+  }
+  CHECK(rejected == 0);
+  CHECK(worst < 0.3f);
+}
+
 TEST_CASE("hold on capture: a landmark carried off the capture goes back onto it, weak there",
           "[track]") {
   // Captured texture above row 100, nothing (black) below.
