@@ -32,6 +32,8 @@ Tracks sample_tracks() {
   a.status = TrackStatus::Rejected;
   a.weak_frames = {};
   a.locks = {};
+  a.slip_error = 1.625f;
+  a.error = 1.625f;
   t.tracks = {h, a};
   return t;
 }
@@ -63,6 +65,7 @@ TEST_CASE("tracks file: writes and reads back every field", "[track][tracks_io]"
     CHECK(r.tracks[i].fb_error == Approx(t.tracks[i].fb_error));
     CHECK(r.tracks[i].warp_error == Approx(t.tracks[i].warp_error));
     CHECK(r.tracks[i].scale_error == 0.0f);
+    CHECK(r.tracks[i].slip_error == Approx(t.tracks[i].slip_error));
     CHECK(r.tracks[i].error == Approx(t.tracks[i].error));
     for (int f = 0; f < 3; ++f) {
       CHECK((r.tracks[i].px[f] - t.tracks[i].px[f]).norm() < 1e-3);
@@ -121,6 +124,11 @@ TEST_CASE("tracks file: rejects malformed files with the key path", "[track][tra
     auto k = j;
     k["extra"] = 1;
     fails_with(k.dump(), "unknown key \"extra\"");
+  }
+  {
+    auto k = j;
+    k["landmarks"][1]["slip_error"] = -0.5;
+    fails_with(k.dump(), "errors must not be negative");
   }
   {
     auto k = j;
