@@ -130,7 +130,9 @@ void reject_slips(std::vector<Track>& tracks, std::vector<std::vector<int>>* gap
     Track& t = tracks[i];
     t.slip_error = slip[i];
     t.error = std::max(t.error, weight * slip[i]);
-    if (t.status == TrackStatus::Kept && t.error <= o.max_error) continue;
+    // Kept unless the slip rejects it (a fill's uncertainty may have raised
+    // a kept track's error above the threshold: that ranks it, as before).
+    if (t.status == TrackStatus::Kept && weight * slip[i] <= o.max_error) continue;
     // Rejected (now or before): its bad frames, for a coverage landmark made
     // of it, are its gaps, those it had and where it slips. A departure in
     // frame f is a slip in f - 1, f or f + 1.
@@ -273,8 +275,8 @@ std::vector<Track> track_candidates(const Sequence& seq, const std::vector<Eigen
   for (const Eigen::Vector2f& p : start) centred.push_back(to_centred(p, seq.size()));
   std::vector<std::vector<int>> gaps;
   std::vector<Track> out = candidates_of(seq, centred, params, o, &gaps);
-  if (o.slip_weight > 0) reject_slips(out, &gaps, nullptr, o);
   fill_gaps(out, gaps, &seq);
+  if (o.slip_weight > 0) reject_slips(out, &gaps, nullptr, o);
   for (Track& t : out)
     for (Eigen::Vector2f& p : t.px) p = from_centred(p);
   return out;
@@ -695,25 +697,6 @@ TrackResult track_centred(const Sequence& original, const TrackInput& in, const 
   std::vector<std::vector<int>> gaps, rejected_bad;
   std::vector<Track> cands = candidates_of(seq, start, chosen, o, &gaps, &rejected_bad);
   for (size_t i = 0; i < cands.size(); ++i) cands[i].name = names[i];
-  if (o.slip_weight > 0) {
-    // Judged where the tracks end up, in the frames' own textures: a track
-    // steady in the head-fixed frames slips there where the map magnifies
-    // (skin that faced the cylinder's axis edge-on in frame 0 and square on
-    // later: the chin's underside as the jaw drops, a temple as the head
-    // pitches), by 1-3 px on gentle seed 1001 where its head-fixed track
-    // moved 0.1-0.5 px.
-    std::vector<Track> judged = cands;
-    if (in.head_fixed)
-      for (Track& t : judged)
-        for (int f = 1; f < static_cast<int>(t.px.size()); ++f)
-          t.px[f] = in.head_fixed->to_texture(f, t.px[f]);
-    reject_slips(judged, &gaps, &rejected_bad, o);
-    for (size_t i = 0; i < cands.size(); ++i) {
-      cands[i].status = judged[i].status;
-      cands[i].error = judged[i].error;
-      cands[i].slip_error = judged[i].slip_error;
-    }
-  }
   progress.step("tracking hand landmarks", 0.9);
   std::vector<Eigen::Vector2f> hand_start;
   for (const Landmark& l : in.hand) hand_start.push_back(l.px);
@@ -768,6 +751,30 @@ TrackResult track_centred(const Sequence& original, const TrackInput& in, const 
       cands[i].error = all[hand.size() + i].error;  // raised where the fill is unsure
     }
     for (const auto& g : gaps) rep.gapped += g.empty() ? 0 : 1;
+  }
+  if (o.slip_weight > 0) {
+    // After the fills and the hand tracks, which it leaves as they were: a
+    // track that slips in the textures is still a fair guide in the
+    // head-fixed frames (without it, fills at the chin's lower edge went
+    // 18-55 px off in the widest opening of seed 601, and its model's
+    // surface error rose from 0.56 to 0.93 mm RMS). Judged where the tracks
+    // end up, in the frames' own textures: a track
+    // steady in the head-fixed frames slips there where the map magnifies
+    // (skin that faced the cylinder's axis edge-on in frame 0 and square on
+    // later: the chin's underside as the jaw drops, a temple as the head
+    // pitches), by 1-3 px on gentle seed 1001 where its head-fixed track
+    // moved 0.1-0.5 px.
+    std::vector<Track> judged = cands;
+    if (in.head_fixed)
+      for (Track& t : judged)
+        for (int f = 1; f < static_cast<int>(t.px.size()); ++f)
+          t.px[f] = in.head_fixed->to_texture(f, t.px[f]);
+    reject_slips(judged, &gaps, &rejected_bad, o);
+    for (size_t i = 0; i < cands.size(); ++i) {
+      cands[i].status = judged[i].status;
+      cands[i].error = judged[i].error;
+      cands[i].slip_error = judged[i].slip_error;
+    }
   }
   // An auto name that collides with a hand name gets a suffix (names are unique in the file).
   for (Track& c : cands)

@@ -77,8 +77,15 @@ struct TrackOptions {
   // times the track's slip_error, how far its acceleration departs from its
   // neighbours' (tracks.h), in px at any texture size like the other errors
   // (scaled with the texture, 512 / width, it kept 2.6-3.8 % more of the true
-  // points at 1024^2 but lost a mouth corner on seed 402: docs/tracking.md). 0: off.
-  float slip_weight = 1.0f;
+  // points at 1024^2 but lost a mouth corner on seed 402: docs/tracking.md).
+  // Judged after the gap fills and the hand tracks, which it leaves as they
+  // were: it changes which candidates are kept, not the fills. 0: off, the
+  // default: at 1 it lifts the gentle seeds' ROC AUC over 0.9 (1001: 0.872 ->
+  // 0.934), but the models built from its tracks fold more (seed 601: 9.7 ->
+  // 13.1 folded edges a frame, 202: 16.9 -> 20.8) and 601's surface error
+  // rose (0.56 -> 0.85 mm RMS): the coarse mesh's set near the mouth changes
+  // (docs/tracking.md, section 3b).
+  float slip_weight = 0.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
   HandOptions hand;

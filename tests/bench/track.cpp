@@ -209,6 +209,9 @@ void report_accuracy() {
   // HEIGHTFACE_BENCH_TRACK_GAP: another TrackOptions::max_gap_fraction (tuning).
   if (const char* g = std::getenv("HEIGHTFACE_BENCH_TRACK_GAP"))
     o.max_gap_fraction = static_cast<float>(std::atof(g));
+  // HEIGHTFACE_BENCH_TRACK_SLIP: TrackOptions::slip_weight (off by default).
+  if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_SLIP"))
+    o.slip_weight = static_cast<float>(std::atof(v));
   // Hand tracker settings (tuning): _HAND_SMOOTH, _HAND_RADIUS, _HAND_ANCHOR, _HAND_NO_SEAM,
   // _HAND_FINE (fine_weight), _HAND_FINE_GREY (fine_grey_sigma).
   if (const char* v = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_SMOOTH"))

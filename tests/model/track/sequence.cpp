@@ -91,11 +91,10 @@ TEST_CASE(
                << s.median << ", p95 " << s.p95 << ", AUC " << s.auc << " (" << s.positives
                << " bad), AUC of the forward-backward error alone " << auc_fb
                << ", of the warp error alone " << auc_warp);
-  // Measured (seed 31, 256^2): median 0.065, p95 0.41, survival 0.905, AUC
-  // 0.931 of the error (max of forward-backward, warp and slip error, 30
-  // tracks above 1 px), 0.925 of the forward-backward error alone, 0.921 of
-  // the warp error alone; before the slip check median 0.066, p95 0.43,
-  // survival 0.917, AUC 0.936 (31 above 1 px). With the file's positions handed to the trackers
+  // Measured (seed 31, 256^2): median 0.066, p95 0.43, survival 0.917, AUC
+  // 0.936 of the error (max of forward-backward and warp error, 31 tracks
+  // above 1 px), 0.925 of the forward-backward error alone, 0.921 of the
+  // warp error alone. With the file's positions handed to the trackers
   // unconverted (their pixel centres are on integers, ncc.h): median 0.080,
   // survival 0.946, AUC 0.942 (26 above 1 px). With a few dozen bad tracks
   // the AUC moves by 0.02-0.03 when every start moves by 0.05 px

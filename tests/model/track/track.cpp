@@ -317,6 +317,7 @@ TEST_CASE(
   for (int f : gaps[67]) tracks[67].px[f] += Eigen::Vector2f(6.0f * f, -4.0f);
   std::vector<std::vector<int>> rejected_bad;
   TrackOptions o;
+  o.slip_weight = 1.0f;
   reject_slips(tracks, &gaps, &rejected_bad, o);
 
   CHECK(tracks[23].slip_error == Approx(2.4f).margin(0.05f));  // twice the slip, in frame 5
