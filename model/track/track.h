@@ -82,7 +82,7 @@ struct TrackOptions {
   // were: it changes which candidates are kept, not the fills. 0: off, the
   // default: at 1 it lifts the gentle seeds' ROC AUC over 0.9 (1001: 0.872 ->
   // 0.934), but the models built from its tracks fold more (seed 601: 9.7 ->
-  // 13.1 folded edges a frame, 202: 16.9 -> 20.8) and 601's surface error
+  // 13.1 folded edges a frame, 202, judged before the fills: 16.9 -> 20.8) and 601's surface error
   // rose (0.56 -> 0.85 mm RMS): the coarse mesh's set near the mouth changes
   // (docs/tracking.md, section 3b).
   float slip_weight = 0.0f;
