@@ -757,7 +757,8 @@ TrackResult track_centred(const Sequence& original, const TrackInput& in, const 
     // track that slips in the textures is still a fair guide in the
     // head-fixed frames (without it, fills at the chin's lower edge went
     // 18-55 px off in the widest opening of seed 601, and its model's
-    // surface error rose from 0.56 to 0.93 mm RMS). Judged where the tracks
+    // surface error rose from 0.56 to 0.93 mm RMS; judged after them, still
+    // to 0.85, which is why it is off by default, track.h). Judged where the tracks
     // end up, in the frames' own textures: a track
     // steady in the head-fixed frames slips there where the map magnifies
     // (skin that faced the cylinder's axis edge-on in frame 0 and square on
