@@ -121,7 +121,8 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // steps at most; 8: a refinement taken only where it settles; 9: the
   // anchor searched +-1 around the current match; 10: the inverse head-fixed
   // map by Newton's method; 11: positions converted to the trackers' pixel
-  // centres, re-locks at a fit of 0.76 at least; 12: slips rejected): tracks
+  // centres, re-locks at a fit of 0.76 at least; 12: the tracks file's slip_error, the
+  // slip check's weight (off by default) hashed below): tracks
   // cached by an older build are not reused.
   h.add(std::string_view("track options 12"));
   h.add(o.seeding.count)

@@ -77,14 +77,14 @@ struct TrackOptions {
   // times the track's slip_error, how far its acceleration departs from its
   // neighbours' (tracks.h), in px at any texture size like the other errors
   // (scaled with the texture, 512 / width, it kept 2.6-3.8 % more of the true
-  // points at 1024^2 but lost a mouth corner on seed 402: docs/tracking.md).
-  // Judged after the gap fills and the hand tracks, which it leaves as they
-  // were: it changes which candidates are kept, not the fills. 0: off, the
-  // default: at 1 it lifts the gentle seeds' ROC AUC over 0.9 (1001: 0.872 ->
-  // 0.934), but the models built from its tracks fold more (seed 601: 9.7 ->
-  // 13.1 folded edges a frame, 202, judged before the fills: 16.9 -> 20.8) and 601's surface error
-  // rose (0.56 -> 0.85 mm RMS): the coarse mesh's set near the mouth changes
-  // (docs/tracking.md, section 3b).
+  // points at 1024^2 but lost a mouth corner on seed 402). Judged after the
+  // gap fills and the hand tracks, which it leaves as they were: it changes
+  // which candidates are kept, not the fills. 0: off, the default: at 1 it
+  // lifts the gentle seeds' ROC AUC over 0.9 (1001: 0.872 -> 0.934), but the
+  // models built from its tracks fold more (seed 601: 9.7 -> 13.1 folded
+  // edges a frame; 202, judged before the fills: 16.9 -> 20.8) and 601's
+  // surface error rose (0.56 -> 0.85 mm RMS): the coarse mesh's landmarks
+  // near the mouth change (docs/tracking.md, section 3b).
   float slip_weight = 0.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
@@ -169,9 +169,10 @@ void fill_gaps(std::vector<Track>& tracks, const std::vector<std::vector<int>>& 
 // Slips (TrackOptions::slip_weight): sets every track's slip_error, raises
 // its error to slip_weight times it, and rejects the kept tracks that are
 // then above max_error (their gaps, if any, cleared; the frames where they
-// slip, with their gaps, in rejected_bad). Tracks are the forward passes of
-// candidates, all of one length; gaps[i] (optional) are track i's frames not
-// to judge nor be guided by. Exposed for tests.
+// slip, with their gaps, in rejected_bad). Tracks are candidates, all of one
+// length, in the frames where they are judged (track_sequence: the
+// textures); gaps[i] (optional) are track i's frames not to judge nor be
+// guided by. Exposed for tests.
 void reject_slips(std::vector<Track>& tracks, std::vector<std::vector<int>>* gaps,
                   std::vector<std::vector<int>>* rejected_bad, const TrackOptions& options);
 
