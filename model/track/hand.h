@@ -83,6 +83,14 @@ struct HandOptions {
   // brought a slipped corner back fitted 0.78-0.85; realistic seeds 201,
   // 203, 301, 303, 601).
   float relock_min_fit = 0.76f;
+  // A landmark on a dark feature (its darkest texel within 2 px in the start
+  // frame at least dark_contrast grey levels below its patch's median) keeps
+  // to it where its passes part (keep_on_dark, track.h): in the widest
+  // openings one pass carried a mouth corner down the lower lip's outer
+  // edge onto light skin while the other stayed at the opening's end
+  // (realistic seed 601, tracked as a build: 60.5 -> 7.9 px at worst).
+  bool keep_on_dark = true;
+  float dark_contrast = 30.0f;
   NelderMeadOptions simplex{300, 1e-6, 1e-3};
 };
 

@@ -454,6 +454,46 @@ void hold_on_capture(Track& t, const Sequence& seq) {
   }
 }
 
+namespace {
+
+// The darkest grey level within kDarkPx px of p in frame f (texels that hold
+// no surface left out; 255 when none is left).
+constexpr int kDarkPx = 2;
+float darkest_near(const Sequence& seq, int f, const Eigen::Vector2f& p) {
+  const cv::Mat& img = seq.level(f, 0);
+  const int cx = cvRound(p.x()), cy = cvRound(p.y());
+  float m = 255.0f;
+  for (int y = std::max(0, cy - kDarkPx); y <= std::min(img.rows - 1, cy + kDarkPx); ++y)
+    for (int x = std::max(0, cx - kDarkPx); x <= std::min(img.cols - 1, cx + kDarkPx); ++x)
+      if (const float v = img.at<uint8_t>(y, x); v > kNoDataGrey) m = std::min(m, v);
+  return m;
+}
+
+}  // namespace
+
+std::vector<int> keep_on_dark(const Sequence& seq, const Eigen::Vector2f& start,
+                              const std::vector<Eigen::Vector2f>& fwd,
+                              const std::vector<Eigen::Vector2f>& bwd, const HandOptions& o) {
+  std::vector<int> taken;
+  if (!o.keep_on_dark || seq.num_frames() < 2) return taken;
+  const float dark0 = darkest_near(seq, 0, start);
+  std::vector<float> around;  // the start frame's patch
+  const cv::Mat& img = seq.level(0, 0);
+  const int r = o.patch_radius, cx = cvRound(start.x()), cy = cvRound(start.y());
+  for (int y = std::max(0, cy - r); y <= std::min(img.rows - 1, cy + r); ++y)
+    for (int x = std::max(0, cx - r); x <= std::min(img.cols - 1, cx + r); ++x)
+      if (const float v = img.at<uint8_t>(y, x); v > kNoDataGrey) around.push_back(v);
+  const float contrast = quantile(around, 0.5) - dark0;
+  if (around.empty() || contrast < o.dark_contrast) return taken;
+  const float margin = 0.25f * contrast;
+  for (int f = 1; f < static_cast<int>(fwd.size()) && f < static_cast<int>(bwd.size()); ++f) {
+    if ((fwd[f] - bwd[f]).norm() <= o.weak_disagreement) continue;
+    const float b = darkest_near(seq, f, bwd[f]);
+    if (b <= dark0 + margin && darkest_near(seq, f, fwd[f]) > b + margin) taken.push_back(f);
+  }
+  return taken;
+}
+
 std::vector<Track> track_hand_landmarks(const Sequence& seq,
                                         const std::vector<Eigen::Vector2f>& start,
                                         const HandOptions& o,
@@ -470,6 +510,14 @@ std::vector<Track> track_hand_landmarks(const Sequence& seq,
     t.status = TrackStatus::Kept;
     t.px = fwd[i].px;
     t.confidence = fwd[i].score;
+    // Where the forward pass left the dark feature the landmark sits on and
+    // the backward one did not, the backward pass's position (weak, as every
+    // frame where they part).
+    std::vector<Eigen::Vector2f> back(bwd[i].px.rbegin(), bwd[i].px.rend());
+    for (int f : keep_on_dark(seq, start[i], t.px, back, o)) {
+      t.px[f] = back[f];
+      t.confidence[f] = bwd[i].score[n - 1 - f];
+    }
     for (float& c : t.confidence) c = std::clamp(c, -1.0f, 1.0f);
     t.round_trip_error = (bwd[i].px.back() - start[i]).norm();
     float m = 0;

@@ -191,6 +191,21 @@ std::vector<Track> track_hand_landmarks(
     const Sequence& seq, const std::vector<Eigen::Vector2f>& start, const HandOptions& options,
     const std::vector<std::vector<Eigen::Vector2f>>* prior = nullptr);
 
+// A hand landmark on a dark feature (HandOptions::keep_on_dark: a mouth
+// corner at the end of the lips' dark line or of the opening, an eye corner
+// at the slit, a brow) stays beside it: the frames where its forward pass
+// `fwd` has left the feature and its backward pass `bwd` (both in frame
+// order, centred, ncc.h) has not, which track_hand_landmarks takes from the
+// backward pass. In such a frame the passes part by more than
+// weak_disagreement, the backward position has a texel within 2 px nearly
+// as dark as the landmark's darkest in frame 0 (within a quarter of the
+// contrast: the median of its start patch less that darkest, at least
+// dark_contrast), and the forward position's darkest is lighter than the
+// backward one's by more than that quarter. Exposed for tests.
+std::vector<int> keep_on_dark(const Sequence& seq, const Eigen::Vector2f& start,
+                              const std::vector<Eigen::Vector2f>& fwd,
+                              const std::vector<Eigen::Vector2f>& bwd, const HandOptions& options);
+
 // Where the motion of the kept tracks near p0 (on frame 0) carries it in
 // every frame: their displacements from frame 0 (the 8 nearest that are good
 // in that frame, not weak; nearer ones weighted more) fitted by an affine

@@ -68,7 +68,12 @@ struct Fixture {
   std::vector<Eigen::Vector2f> seeds1000;        // the trackers' pixel centres (ncc.h)
   std::vector<Eigen::Vector2f> seeds1000_files;  // the same in the files' (track_lk's input)
   std::shared_ptr<const HeadFixedFrames>
-      head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
+      head_fixed;        // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
+  // As a build tracks: frame 0's scanned face and mask.png (what it seeds
+  // in), landmarks.json (the named features as a person placed them, up to
+  // 1.5 px from the truth).
+  cv::Mat region, mask;
+  std::vector<hf::Landmark> placed;
 };
 
 Fixture& fixture() {
@@ -101,6 +106,9 @@ Fixture& fixture() {
                 in.input.head_fixed ? " (with head poses and head-fixed textures)" : "",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_read).count());
     f.head_fixed = in.input.head_fixed;
+    f.region = in.input.region;
+    f.mask = in.input.mask;
+    f.placed = in.input.hand;
     f.seq = std::move(in.sequence);
     // HEIGHTFACE_BENCH_TRACK_NO_PRIOR=1: the trackers without the dense motion prior (as before
     // issue 14).
@@ -346,6 +354,27 @@ void report_accuracy() {
                 r.candidates.tracks[h].weak_frames.size());
   }
   std::printf("hand landmarks: median %.3f px, max %.3f px\n", testing::pct(all, 0.5), worst);
+  // The hand landmarks as a build tracks them: from landmarks.json, guided by
+  // the candidates it seeds itself (and their coverage and border), not by
+  // the true material points, which are denser near the lips than what
+  // survives of a seeding. Their error includes the placement's.
+  float worst_built = 0;
+  {
+    TrackInput built;
+    built.region = fx.region;
+    built.mask = fx.mask;
+    built.hand = fx.placed;
+    built.head_fixed = fx.head_fixed;
+    const TrackResult rb = track_sequence(fx.seq, built, o);
+    std::printf("hand landmarks guided by seeded candidates (as a build):");
+    for (size_t h = 0; h < fx.named.size(); ++h) {
+      const testing::TrackTruth tt =
+          testing::truth_of(rb.tracks.tracks[h], fx.gt, fx.named_index[h]);
+      worst_built = std::max(worst_built, tt.max_err());
+      if (tt.max_err() > 3.0f) std::printf(" %s %.1f", fx.named[h].name.c_str(), tt.max_err());
+    }
+    std::printf("%s max %.3f px\n", worst_built > 3.0f ? " over 3 px;" : "", worst_built);
+  }
   // HEIGHTFACE_BENCH_TRACK_HAND_CSV: every hand landmark's frames (name, frame,
   // tracked x y, true x y, weak) for a plot of where a landmark is lost.
   if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_HAND_CSV")) {
@@ -374,8 +403,9 @@ void report_accuracy() {
   if (quick) {
     std::printf(
         "summary (quick): AUC %.3f  median %.3f  p95 %.3f px  survival %.1f %%  hand median "
-        "%.3f max %.3f px\n\n",
-        ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst);
+        "%.3f max %.3f px (as a build %.3f px)\n\n",
+        ours.auc, ours.median, ours.p95, 100 * ours.survival(), testing::pct(all, 0.5), worst,
+        worst_built);
     std::fflush(stdout);
     return;
   }
@@ -399,12 +429,14 @@ void report_accuracy() {
       fps_ours, lk.auc, lk.median, lk.p95, 100 * lk.survival(), fps_lk);
   std::printf(
       "done-when: auto median <= 0.5 [%s], p95 <= 1.5 [%s], survival >= 70 %% [%s], "
-      "AUC >= 0.9 [%s], hand median <= 1 [%s], hand max <= 3 [%s], ours at least as accurate as LK "
-      "[%s]\n\n",
+      "AUC >= 0.9 [%s], hand median <= 1 [%s], hand max <= 3 (as a build too) [%s], ours at "
+      "least as accurate as LK [%s], as fast [%s]\n\n",
       ours.median <= 0.5 ? "ok" : "NO", ours.p95 <= 1.5 ? "ok" : "NO",
       ours.survival() >= 0.7 ? "ok" : "NO", ours.auc >= 0.9 ? "ok" : "NO",
-      testing::pct(all, 0.5) <= 1.0 ? "ok" : "NO", worst <= 3.0 ? "ok" : "NO",
-      ours.median <= lk.median && ours.p95 <= lk.p95 ? "ok" : "NO");
+      testing::pct(all, 0.5) <= 1.0 ? "ok" : "NO",
+      std::max(worst, worst_built) <= 3.0 ? "ok" : "NO",
+      ours.median <= lk.median && ours.p95 <= lk.p95 ? "ok" : "NO",
+      fps_ours >= fps_lk ? "ok" : "NO");
   std::fflush(stdout);
 }
 
