@@ -11,7 +11,8 @@
 // track is seeded at a ground_truth/points.json material point's frame-0
 // position and compared with the same point in every frame where it is
 // visible; the named features are tracked as hand landmarks from their true
-// frame-0 positions.
+// frame-0 positions, and again as a build tracks them (from landmarks.json,
+// guided by the candidates it seeds).
 #include "model/track/track.h"
 
 #include <benchmark/benchmark.h>
