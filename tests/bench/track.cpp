@@ -69,7 +69,7 @@ struct Fixture {
   std::vector<Eigen::Vector2f> seeds1000;        // the trackers' pixel centres (ncc.h)
   std::vector<Eigen::Vector2f> seeds1000_files;  // the same in the files' (track_lk's input)
   std::shared_ptr<const HeadFixedFrames>
-      head_fixed;        // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
+      head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
   // As a build tracks: frame 0's scanned face and mask.png (what it seeds
   // in), landmarks.json (the named features as a person placed them, up to
   // 1.5 px from the truth).
