@@ -456,17 +456,20 @@ void hold_on_capture(Track& t, const Sequence& seq) {
 
 namespace {
 
-// The darkest grey level within kDarkPx px of p in frame f (texels that hold
-// no surface left out; 255 when none is left).
-constexpr int kDarkPx = 2;
-float darkest_near(const Sequence& seq, int f, const Eigen::Vector2f& p) {
-  const cv::Mat& img = seq.level(f, 0);
+// The grey levels of img within r px of p that hold surface (above kNoDataGrey).
+std::vector<float> captured_near(const cv::Mat& img, const Eigen::Vector2f& p, int r) {
+  std::vector<float> v;
   const int cx = cvRound(p.x()), cy = cvRound(p.y());
-  float m = 255.0f;
-  for (int y = std::max(0, cy - kDarkPx); y <= std::min(img.rows - 1, cy + kDarkPx); ++y)
-    for (int x = std::max(0, cx - kDarkPx); x <= std::min(img.cols - 1, cx + kDarkPx); ++x)
-      if (const float v = img.at<uint8_t>(y, x); v > kNoDataGrey) m = std::min(m, v);
-  return m;
+  for (int y = std::max(0, cy - r); y <= std::min(img.rows - 1, cy + r); ++y)
+    for (int x = std::max(0, cx - r); x <= std::min(img.cols - 1, cx + r); ++x)
+      if (const float g = img.at<uint8_t>(y, x); g > kNoDataGrey) v.push_back(g);
+  return v;
+}
+
+// The darkest of them within 2 px in frame f (255 when none holds surface).
+float darkest_near(const Sequence& seq, int f, const Eigen::Vector2f& p) {
+  const std::vector<float> v = captured_near(seq.level(f, 0), p, 2);
+  return v.empty() ? 255.0f : *std::min_element(v.begin(), v.end());
 }
 
 }  // namespace
@@ -476,15 +479,11 @@ std::vector<int> keep_on_dark(const Sequence& seq, const Eigen::Vector2f& start,
                               const std::vector<Eigen::Vector2f>& bwd, const HandOptions& o) {
   std::vector<int> taken;
   if (!o.keep_on_dark || seq.num_frames() < 2) return taken;
+  const std::vector<float> around = captured_near(seq.level(0, 0), start, o.patch_radius);
+  if (around.empty()) return taken;
   const float dark0 = darkest_near(seq, 0, start);
-  std::vector<float> around;  // the start frame's patch
-  const cv::Mat& img = seq.level(0, 0);
-  const int r = o.patch_radius, cx = cvRound(start.x()), cy = cvRound(start.y());
-  for (int y = std::max(0, cy - r); y <= std::min(img.rows - 1, cy + r); ++y)
-    for (int x = std::max(0, cx - r); x <= std::min(img.cols - 1, cx + r); ++x)
-      if (const float v = img.at<uint8_t>(y, x); v > kNoDataGrey) around.push_back(v);
   const float contrast = quantile(around, 0.5) - dark0;
-  if (around.empty() || contrast < o.dark_contrast) return taken;
+  if (contrast < o.dark_contrast) return taken;
   const float margin = 0.25f * contrast;
   for (int f = 1; f < static_cast<int>(fwd.size()) && f < static_cast<int>(bwd.size()); ++f) {
     if ((fwd[f] - bwd[f]).norm() <= o.weak_disagreement) continue;

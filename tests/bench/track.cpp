@@ -70,11 +70,10 @@ struct Fixture {
   std::vector<Eigen::Vector2f> seeds1000_files;  // the same in the files' (track_lk's input)
   std::shared_ptr<const HeadFixedFrames>
       head_fixed;  // null with HEIGHTFACE_BENCH_TRACK_NO_HEAD_FIXED
-  // As a build tracks: frame 0's scanned face and mask.png (what it seeds
-  // in), landmarks.json (the named features as a person placed them, up to
-  // 1.5 px from the truth).
-  cv::Mat region, mask;
-  std::vector<hf::Landmark> placed;
+  // What a build tracks from: frame 0's scanned face and mask.png (where it
+  // seeds), landmarks.json (the named features as a person placed them, up
+  // to 1.5 px from the truth), the head-fixed frames.
+  TrackInput as_built;
 };
 
 Fixture& fixture() {
@@ -107,9 +106,7 @@ Fixture& fixture() {
                 in.input.head_fixed ? " (with head poses and head-fixed textures)" : "",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_read).count());
     f.head_fixed = in.input.head_fixed;
-    f.region = in.input.region;
-    f.mask = in.input.mask;
-    f.placed = in.input.hand;
+    f.as_built = in.input;
     f.seq = std::move(in.sequence);
     // HEIGHTFACE_BENCH_TRACK_NO_PRIOR=1: the trackers without the dense motion prior (as before
     // issue 14).
@@ -361,12 +358,7 @@ void report_accuracy() {
   // survives of a seeding. Their error includes the placement's.
   float worst_built = 0;
   {
-    TrackInput built;
-    built.region = fx.region;
-    built.mask = fx.mask;
-    built.hand = fx.placed;
-    built.head_fixed = fx.head_fixed;
-    const TrackResult rb = track_sequence(fx.seq, built, o);
+    const TrackResult rb = track_sequence(fx.seq, fx.as_built, o);
     std::printf("hand landmarks guided by seeded candidates (as a build):");
     for (size_t h = 0; h < fx.named.size(); ++h) {
       const testing::TrackTruth tt =
