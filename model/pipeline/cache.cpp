@@ -123,9 +123,9 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   // map by Newton's method; 11: positions converted to the trackers' pixel
   // centres, re-locks at a fit of 0.76 at least; 12: the tracks file's slip_error, the
   // slip check's weight (off by default) hashed below; 13: a hand landmark kept on
-  // its dark feature where its passes part): tracks
+  // its dark feature where its passes part; 14: and on its corner): tracks
   // cached by an older build are not reused.
-  h.add(std::string_view("track options 13"));
+  h.add(std::string_view("track options 14"));
   h.add(o.seeding.count)
       .add(o.seeding.corner_quality)
       .add(o.seeding.corner_share)
@@ -153,6 +153,7 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
   add_params(h, d.coarse);
   add_params(h, d.relock);
   h.add(d.relock_margin).add(d.relock_min_fit).add(d.keep_on_dark).add(d.dark_contrast);
+  h.add(d.corner_ratio).add(d.corner_sigma);
   h.add(d.seam).add(d.seam_contrast).add(d.seam_length).add(d.seam_offset);
   h.add(d.simplex.max_evaluations).add(d.simplex.f_tolerance).add(d.simplex.x_tolerance);
   h.add(d.simplex.reflection).add(d.simplex.expansion).add(d.simplex.contraction);

@@ -91,6 +91,15 @@ struct HandOptions {
   // (realistic seed 601, tracked as a build: 60.5 -> 7.9 px at worst).
   bool keep_on_dark = true;
   float dark_contrast = 30.0f;
+  // ... and to its corner: where the passes part and both are still beside
+  // the dark, the backward position is taken when its corner strength
+  // (Shi-Tomasi, a Gaussian window of corner_sigma px at 512 px wide, in
+  // proportion above) is corner_ratio times the forward one's. In the widest
+  // openings a mouth corner's forward pass slid down the opening's side, an
+  // edge (corner strength 65-300 against 1500-6000 at the true corner; seeds
+  // 201 and 303 as a build 19.6 -> 2.7 and 2.9 px). 0: no corner test.
+  float corner_ratio = 4.0f;
+  float corner_sigma = 1.5f;
   NelderMeadOptions simplex{300, 1e-6, 1e-3};
 };
 

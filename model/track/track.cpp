@@ -472,6 +472,28 @@ float darkest_near(const Sequence& seq, int f, const Eigen::Vector2f& p) {
   return v.empty() ? 255.0f : *std::min_element(v.begin(), v.end());
 }
 
+// The Shi-Tomasi corner strength at p: the smaller eigenvalue of the
+// structure tensor of grey-level gradients (central differences) under a
+// Gaussian window of `sigma` px, texels beside no surface left out. High at
+// a corner or the end of a line, low along an edge and on plain skin.
+float corner_strength(const cv::Mat& img, const Eigen::Vector2f& p, float sigma) {
+  const int r = static_cast<int>(std::ceil(2 * sigma));
+  const int cx = cvRound(p.x()), cy = cvRound(p.y());
+  auto at = [&](int x, int y) { return static_cast<float>(img.at<uint8_t>(y, x)); };
+  double xx = 0, xy = 0, yy = 0;
+  for (int y = std::max(1, cy - r); y <= std::min(img.rows - 2, cy + r); ++y)
+    for (int x = std::max(1, cx - r); x <= std::min(img.cols - 2, cx + r); ++x) {
+      const float l = at(x - 1, y), rr = at(x + 1, y), u = at(x, y - 1), d = at(x, y + 1);
+      if (std::min({l, rr, u, d}) <= kNoDataGrey) continue;
+      const float gx = 0.5f * (rr - l), gy = 0.5f * (d - u);
+      const float dx = static_cast<float>(x) - p.x(), dy = static_cast<float>(y) - p.y();
+      const double w = std::exp(-(dx * dx + dy * dy) / (2 * sigma * sigma));
+      xx += w * gx * gx, xy += w * gx * gy, yy += w * gy * gy;
+    }
+  const double tr = xx + yy, det = xx * yy - xy * xy;
+  return static_cast<float>(0.5 * (tr - std::sqrt(std::max(0.0, tr * tr - 4 * det))));
+}
+
 }  // namespace
 
 std::vector<int> keep_on_dark(const Sequence& seq, const Eigen::Vector2f& start,
@@ -485,10 +507,21 @@ std::vector<int> keep_on_dark(const Sequence& seq, const Eigen::Vector2f& start,
   const float contrast = quantile(around, 0.5) - dark0;
   if (contrast < o.dark_contrast) return taken;
   const float margin = 0.25f * contrast;
+  // The corner test's window grows with the texture: 1.5 px at 512 px wide.
+  const float sigma = o.corner_sigma * static_cast<float>(seq.level(0, 0).cols) / 512.0f;
   for (int f = 1; f < static_cast<int>(fwd.size()) && f < static_cast<int>(bwd.size()); ++f) {
     if ((fwd[f] - bwd[f]).norm() <= o.weak_disagreement) continue;
     const float b = darkest_near(seq, f, bwd[f]);
-    if (b <= dark0 + margin && darkest_near(seq, f, fwd[f]) > b + margin) taken.push_back(f);
+    if (b > dark0 + margin) continue;  // the backward pass has left it too
+    if (darkest_near(seq, f, fwd[f]) > b + margin) {
+      taken.push_back(f);
+      continue;
+    }
+    // Both still beside the dark: the one at its corner, not along its edge.
+    const cv::Mat& img = seq.level(f, 0);
+    if (o.corner_ratio > 0 &&
+        corner_strength(img, bwd[f], sigma) >= o.corner_ratio * corner_strength(img, fwd[f], sigma))
+      taken.push_back(f);
   }
   return taken;
 }

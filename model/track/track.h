@@ -201,7 +201,10 @@ std::vector<Track> track_hand_landmarks(
 // as dark as the landmark's darkest in frame 0 (within a quarter of the
 // contrast: the median of its start patch less that darkest, at least
 // dark_contrast), and the forward position's darkest is lighter than the
-// backward one's by more than that quarter. Exposed for tests.
+// backward one's by more than that quarter. Or both are still beside it,
+// and the backward position is at its corner while the forward one has slid
+// along its edge (HandOptions::corner_ratio: the Shi-Tomasi corner strength
+// there that many times the forward one's). Exposed for tests.
 std::vector<int> keep_on_dark(const Sequence& seq, const Eigen::Vector2f& start,
                               const std::vector<Eigen::Vector2f>& fwd,
                               const std::vector<Eigen::Vector2f>& bwd, const HandOptions& options);

@@ -373,28 +373,33 @@ TEST_CASE("hold on capture: a landmark carried off the capture goes back onto it
 TEST_CASE("hand landmarks: a landmark on a dark feature keeps to it where its passes part",
           "[track][hand]") {
   // A mouth opening: a dark ellipse on light skin (grey 160, texture +-10);
-  // the landmark sits at its left end. Frames 1-5 are the same picture.
+  // the landmark sits at its left end. Frames 1-6 are the same picture.
   cv::Mat skin = testing::random_texture(128, 5);
   cv::Mat frame;
   skin.convertTo(frame, CV_8UC1, 20.0 / 255.0, 150.0);
   cv::ellipse(frame, {64, 64}, {24, 6}, 0.0, 0.0, 360.0, cv::Scalar(40), cv::FILLED);
-  Sequence s(std::vector<cv::Mat>(6, frame), 3);
+  Sequence s(std::vector<cv::Mat>(7, frame), 3);
   const Eigen::Vector2f corner(40.0f, 64.0f);
-  std::vector<Eigen::Vector2f> fwd(6, corner), bwd(6, corner);
+  // On the opening's upper edge, 12 px along it from the corner.
+  const Eigen::Vector2f edge(52.0f, 64.0f - 6.0f * std::sqrt(1.0f - 0.25f));
+  std::vector<Eigen::Vector2f> fwd(7, corner), bwd(7, corner);
   fwd[2] = corner + Eigen::Vector2f(0.0f, 12.0f);  // carried onto the skin below: taken back
   fwd[3] = corner + Eigen::Vector2f(-1.0f, 0.0f);  // the passes agree within 1.5 px
-  fwd[4] = corner + Eigen::Vector2f(12.0f, 0.0f);  // along the opening: still beside dark
+  fwd[4] = edge;  // slid along the opening's edge, beside dark: taken back to the corner
   fwd[5] = corner + Eigen::Vector2f(0.0f, 12.0f);
   bwd[5] = corner + Eigen::Vector2f(0.0f, -12.0f);  // both on the skin: the forward pass kept
+  bwd[6] = edge;  // the backward pass slid, the forward one at the corner: kept
   HandOptions o;
+  CHECK(keep_on_dark(s, corner, fwd, bwd, o) == std::vector<int>{2, 4});
+  o.corner_ratio = 0.0f;  // no corner test: an edge beside dark is kept
   CHECK(keep_on_dark(s, corner, fwd, bwd, o) == std::vector<int>{2});
   o.keep_on_dark = false;
   CHECK(keep_on_dark(s, corner, fwd, bwd, o).empty());
   // A landmark on the skin, away from the opening, is on no dark feature.
-  o.keep_on_dark = true;
+  o = HandOptions();
   const Eigen::Vector2f cheek(64.0f, 100.0f);
-  std::vector<Eigen::Vector2f> f2(6, cheek), b2(6, cheek);
+  std::vector<Eigen::Vector2f> f2(7, cheek), b2(7, cheek);
   f2[2] = cheek + Eigen::Vector2f(0.0f, 12.0f);
-  b2[2] = Eigen::Vector2f(40.0f, 64.0f);
+  b2[2] = corner;
   CHECK(keep_on_dark(s, cheek, f2, b2, o).empty());
 }
