@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <tuple>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -580,21 +581,22 @@ Eigen::Vector2f match_predicted(const Sequence& seq, int frame, Templates& t,
   return match(seq, frame, t, pred, p, kLkSteps, score, sc);
 }
 
-PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from, int to,
-                    const TrackerParams& p) {
-  const int dir = to >= from ? 1 : -1;
-  const int steps = std::abs(to - from);
-  Scratch sc;
+// One point's pass, a frame at a time (track_pass steps a block of points
+// through each frame together).
+struct PointPass {
+  Templates anchor, current;
+  Eigen::Vector2f pos;
   PassTrack out;
-  out.px.reserve(steps + 1);
-  out.score.reserve(steps + 1);
-  out.px.push_back(start);
-  out.score.push_back(1.0f);
-  Templates anchor(seq, from, start, p.template_size, p.levels, sc);
-  Templates current = anchor;
-  Eigen::Vector2f pos = start;
-  for (int k = 1; k <= steps; ++k) {
-    const int f = from + k * dir;
+  PointPass(const Sequence& seq, const Eigen::Vector2f& start, int from, int steps,
+            const TrackerParams& p, Scratch& sc)
+      : anchor(seq, from, start, p.template_size, p.levels, sc), current(anchor), pos(start) {
+    out.px.reserve(steps + 1);
+    out.score.reserve(steps + 1);
+    out.px.push_back(start);
+    out.score.push_back(1.0f);
+  }
+  // Matches frame f, reached from f - dir.
+  void step(const Sequence& seq, int f, int dir, const TrackerParams& p, Scratch& sc) {
     float s = -1.0f;
     pos = seq.predict(f - dir, f, pos);
     switch (p.update) {
@@ -626,7 +628,21 @@ PassTrack track_one(const Sequence& seq, const Eigen::Vector2f& start, int from,
     out.px.push_back(pos);
     out.score.push_back(s);
   }
-  return out;
+};
+
+// The points of a pass in blocks of nearby ones (bands of kBandRows rows,
+// along each band by x), each block stepped through the frames together:
+// the frame's rows that one point's search reads are still in the cache for
+// its neighbours'. Every point's track is the same as alone.
+constexpr int kBlock = 16, kBandRows = 32;
+std::vector<size_t> nearby_order(const std::vector<Eigen::Vector2f>& pts) {
+  std::vector<size_t> order(pts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto band = [&](size_t i) { return static_cast<int>(std::floor(pts[i].y() / kBandRows)); };
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return std::make_tuple(band(a), pts[a].x(), a) < std::make_tuple(band(b), pts[b].x(), b);
+  });
+  return order;
 }
 
 }  // namespace
@@ -643,9 +659,21 @@ std::vector<PassTrack> track_pass(const Sequence& seq, const std::vector<Eigen::
   assert(params.levels >= 1 && params.levels <= seq.max_levels());
   assert(from >= 0 && from < seq.num_frames() && to >= 0 && to < seq.num_frames());
   assert(params.template_size % 2 == 1);
+  const std::vector<size_t> order = nearby_order(start);
+  const int dir = to >= from ? 1 : -1, steps = std::abs(to - from);
   std::vector<PassTrack> out(start.size());
-  tbb::parallel_for(size_t(0), start.size(),
-                    [&](size_t i) { out[i] = track_one(seq, start[i], from, to, params); });
+  const size_t blocks = (order.size() + kBlock - 1) / kBlock;
+  tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+    Scratch sc;
+    std::vector<PointPass> block;
+    const size_t lo = b * kBlock, hi = std::min(order.size(), lo + kBlock);
+    block.reserve(hi - lo);
+    for (size_t k = lo; k < hi; ++k)
+      block.emplace_back(seq, start[order[k]], from, steps, params, sc);
+    for (int k = 1; k <= steps; ++k)
+      for (PointPass& p : block) p.step(seq, from + k * dir, dir, params, sc);
+    for (size_t k = lo; k < hi; ++k) out[order[k]] = std::move(block[k - lo].out);
+  });
   return out;
 }
 
@@ -836,32 +864,37 @@ RoundTrip track_round_trip(const Sequence& seq, const std::vector<Eigen::Vector2
     // position and counts as a 2 px move: above any sensible threshold.
     constexpr float kMaxShift = 2.0f, kMinWarpNcc = 0.8f;
     const int ts = options.warp_template_size | 1;
-    tbb::parallel_for(size_t(0), start.size(), [&](size_t i) {
+    // In blocks of nearby points, a frame at a time, as the passes.
+    const std::vector<size_t> order = nearby_order(start);
+    const size_t blocks = (order.size() + kBlock - 1) / kBlock;
+    tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
       Scratch sc;
-      const AffinePatch AP = make_affine_patch(seq.level(0, 0), start[i], ts, sc);
-      float moved = 0.0f;
-      for (PassTrack* pass : {&rt.forward[i], &rt.backward[i]}) {
+      const size_t lo = b * kBlock, hi = std::min(order.size(), lo + kBlock);
+      std::vector<AffinePatch> patch;
+      for (size_t k = lo; k < hi; ++k)
+        patch.push_back(make_affine_patch(seq.level(0, 0), start[order[k]], ts, sc));
+      for (const bool fwd : {true, false}) {
         // Each frame's warp starts from the previous frame's (the patch deforms
         // a little from frame to frame, so it converges in a step or two).
-        Eigen::Matrix2f shape = Eigen::Matrix2f::Identity();
+        std::vector<Eigen::Matrix2f> shape(hi - lo, Eigen::Matrix2f::Identity());
         // The backward pass's frame 0 too: where it came back to is refined like the rest.
-        for (int f = pass == &rt.forward[i] ? 1 : 0; f < n; ++f) {
-          Eigen::Vector2f& p = pass->px[f];
-          const bool fwd = pass == &rt.forward[i];
-          float& m = (fwd ? rt.forward_move : rt.backward_move)[i][f];
-          float ncc0 = 0.0f, raw = kMaxShift;
-          if (std::optional<Eigen::Vector2f> q =
-                  refine_affine(seq.level(f, 0), AP, p, kMaxShift, 10, sc, &ncc0, &shape)) {
-            raw = (*q - p).norm();
-            p = *q;
+        for (int f = fwd ? 1 : 0; f < n; ++f)
+          for (size_t k = lo; k < hi; ++k) {
+            const size_t i = order[k];
+            Eigen::Vector2f& p = (fwd ? rt.forward : rt.backward)[i].px[f];
+            float& m = (fwd ? rt.forward_move : rt.backward_move)[i][f];
+            float ncc0 = 0.0f, raw = kMaxShift;
+            if (std::optional<Eigen::Vector2f> q = refine_affine(
+                    seq.level(f, 0), patch[k - lo], p, kMaxShift, 10, sc, &ncc0, &shape[k - lo])) {
+              raw = (*q - p).norm();
+              p = *q;
+            }
+            // A warp that converged but does not look like frame 0's patch (it
+            // converges on anything textured) counts as failed in the per-frame moves.
+            m = ncc0 < kMinWarpNcc ? kMaxShift : raw;
+            if (fwd) rt.warp_error[i] = std::max(rt.warp_error[i], raw);
           }
-          // A warp that converged but does not look like frame 0's patch (it
-          // converges on anything textured) counts as failed in the per-frame moves.
-          m = ncc0 < kMinWarpNcc ? kMaxShift : raw;
-          if (fwd) moved = std::max(moved, raw);
-        }
       }
-      rt.warp_error[i] = moved;
     });
   }
   rt.fb_error.resize(start.size());
