@@ -372,16 +372,18 @@ TEST_CASE("hold on capture: a landmark carried off the capture goes back onto it
 
 TEST_CASE("hand landmarks: a landmark on a dark feature keeps to it where its passes part",
           "[track][hand]") {
-  // A mouth opening: a dark ellipse on light skin (grey 160, texture +-10);
-  // the landmark sits at its left end. Frames 1-6 are the same picture.
-  cv::Mat skin = testing::random_texture(128, 5);
+  // A mouth opening: a dark ellipse on light skin (grey 160, texture +-10),
+  // its size as at 512 px wide (the corner test's window is in proportion to
+  // the texture); the landmark sits at its left end. Frames 1-6 are the same
+  // picture.
+  cv::Mat skin = testing::random_texture(512, 5);
   cv::Mat frame;
   skin.convertTo(frame, CV_8UC1, 20.0 / 255.0, 150.0);
-  cv::ellipse(frame, {64, 64}, {24, 6}, 0.0, 0.0, 360.0, cv::Scalar(40), cv::FILLED);
+  cv::ellipse(frame, {256, 256}, {24, 6}, 0.0, 0.0, 360.0, cv::Scalar(40), cv::FILLED);
   Sequence s(std::vector<cv::Mat>(7, frame), 3);
-  const Eigen::Vector2f corner(40.0f, 64.0f);
+  const Eigen::Vector2f corner(232.0f, 256.0f);
   // On the opening's upper edge, 12 px along it from the corner.
-  const Eigen::Vector2f edge(52.0f, 64.0f - 6.0f * std::sqrt(1.0f - 0.25f));
+  const Eigen::Vector2f edge(244.0f, 256.0f - 6.0f * std::sqrt(1.0f - 0.25f));
   std::vector<Eigen::Vector2f> fwd(7, corner), bwd(7, corner);
   fwd[2] = corner + Eigen::Vector2f(0.0f, 12.0f);  // carried onto the skin below: taken back
   fwd[3] = corner + Eigen::Vector2f(-1.0f, 0.0f);  // the passes agree within 1.5 px
@@ -397,7 +399,7 @@ TEST_CASE("hand landmarks: a landmark on a dark feature keeps to it where its pa
   CHECK(keep_on_dark(s, corner, fwd, bwd, o).empty());
   // A landmark on the skin, away from the opening, is on no dark feature.
   o = HandOptions();
-  const Eigen::Vector2f cheek(64.0f, 100.0f);
+  const Eigen::Vector2f cheek(256.0f, 292.0f);
   std::vector<Eigen::Vector2f> f2(7, cheek), b2(7, cheek);
   f2[2] = cheek + Eigen::Vector2f(0.0f, 12.0f);
   b2[2] = corner;
