@@ -1,8 +1,8 @@
 // The landmark editor (issue 6 item 6): the current frame's texture with its
 // landmarks coloured by the tracker's confidence (locked ones ringed white,
-// rejected ones grey); drag one to correct it (track::TrackEditor locks it
-// and re-tracks the frames around), unlock to re-track, undo and redo. Every
-// edit is saved at once, atomically, to the tracks file the next build reads.
+// hand landmarks weak in the frame ringed orange, rejected ones grey); drag one to correct it
+// (track::TrackEditor locks it and re-tracks the frames around), unlock to re-track, undo and redo.
+// Every edit is saved at once, atomically, to the tracks file the next build reads.
 #include <imgui.h>
 
 #include <algorithm>
@@ -78,6 +78,29 @@ void fold_strip(Session& app, int num_frames) {
   }
 }
 
+bool weak_in(const track::Track& t, int frame) {
+  return std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), frame);
+}
+
+// The selected landmark's weak frames (where the tracker is unsure of it:
+// its passes part, it scores low or it strays from the tracks around it):
+// how many, and buttons to the previous and next one.
+void weak_frames_row(LandmarkEditor& e, const track::Track& t) {
+  const std::vector<int>& w = t.weak_frames;
+  const auto next = std::upper_bound(w.begin(), w.end(), e.frame);
+  const auto prev = std::lower_bound(w.begin(), w.end(), e.frame);
+  ImGui::BeginDisabled(prev == w.begin());
+  if (ImGui::ArrowButton("##prevweak", ImGuiDir_Left)) e.frame = *(prev - 1);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(next == w.end());
+  if (ImGui::ArrowButton("##nextweak", ImGuiDir_Right)) e.frame = *next;
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::Text("weak (to check) in %zu of %zu frames%s", w.size(), t.px.size(),
+              weak_in(t, e.frame) ? ", this one too" : "");
+}
+
 }  // namespace
 
 void panel_landmarks(Session& app) {
@@ -146,8 +169,13 @@ void panel_landmarks(Session& app) {
     e.texture->upload(rgb);
     e.texture_frame = e.frame;
   }
-  const float avail = ImGui::GetContentRegionAvail().x;
-  const float scale = avail / static_cast<float>(e.texture->width());
+  // The texture as large as the window allows with the rows below it (the
+  // selected landmark, its weak frames, the buttons) still in view.
+  const float reserve = 4.5f * ImGui::GetFrameHeightWithSpacing();
+  const float scale =
+      std::max(0.1f, std::min(ImGui::GetContentRegionAvail().x / e.texture->width(),
+                              (ImGui::GetContentRegionAvail().y - reserve) / e.texture->height()));
+  const float avail = e.texture->width() * scale;
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(e.texture->id())),
                ImVec2(avail, e.texture->height() * scale));
@@ -186,7 +214,10 @@ void panel_landmarks(Session& app) {
     dl->AddCircleFilled(
         s, 3.5f,
         rejected ? IM_COL32(140, 140, 140, 200) : confidence_colour(t.confidence[e.frame]));
-    if (t.locked(e.frame)) dl->AddCircle(s, 6.0f, IM_COL32(255, 255, 255, 255), 12, 1.5f);
+    if (t.locked(e.frame))
+      dl->AddCircle(s, 6.0f, IM_COL32(255, 255, 255, 255), 12, 1.5f);
+    else if (t.kind == track::LandmarkKind::Hand && weak_in(t, e.frame))
+      dl->AddCircle(s, 6.0f, IM_COL32(255, 170, 0, 255), 12, 1.5f);  // to check here
     if (i == e.selected) dl->AddCircle(s, 8.0f, IM_COL32(80, 160, 255, 255), 12, 2.0f);
     const float dist = std::hypot(s.x - mouse.x, s.y - mouse.y);
     if (dist < best) {
@@ -217,6 +248,7 @@ void panel_landmarks(Session& app) {
                 track::to_string(t.kind), t.confidence[e.frame],
                 t.error > 0 ? t.error : t.round_trip_error,
                 t.locked(e.frame) ? ", locked here" : "");
+    weak_frames_row(e, t);
     ImGui::BeginDisabled(!t.locked(e.frame));
     if (ImGui::Button("Unlock and re-track")) {
       try {

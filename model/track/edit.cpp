@@ -47,9 +47,11 @@ Pass run(const Track& tr, const Tracks& t, const Sequence& seq, int from, int to
 }
 
 // Re-tracks track `index` over [a, b] from the anchor a (and b, when b is an
-// anchor too: both directions, blended linearly).
+// anchor too: both directions, blended linearly). The frames it moves are
+// marked in redone, and those where the two directions part by more than
+// the hand tracker's weak_disagreement in parted.
 void retrack(Tracks& t, int index, int a, int b, bool b_is_anchor, const Sequence& seq,
-             const EditOptions& o) {
+             const EditOptions& o, std::vector<char>& redone, std::vector<char>& parted) {
   Track& tr = t.tracks[index];
   if (b <= a) return;
   Pass fwd = run(tr, t, seq, a, b, tr.px[a], o);
@@ -57,6 +59,7 @@ void retrack(Tracks& t, int index, int a, int b, bool b_is_anchor, const Sequenc
     for (int f = a + 1; f <= b; ++f) {
       tr.px[f] = fwd.px[f - a];
       tr.confidence[f] = std::clamp(fwd.score[f - a], -1.0f, 1.0f);
+      redone[f] = 1;
     }
     return;
   }
@@ -66,6 +69,8 @@ void retrack(Tracks& t, int index, int a, int b, bool b_is_anchor, const Sequenc
     tr.px[f] = (1.0f - w) * fwd.px[f - a] + w * bwd.px[b - f];
     tr.confidence[f] =
         std::clamp((1.0f - w) * fwd.score[f - a] + w * bwd.score[b - f], -1.0f, 1.0f);
+    redone[f] = 1;
+    parted[f] = (fwd.px[f - a] - bwd.px[b - f]).norm() > o.hand.weak_disagreement;
   }
 }
 
@@ -81,23 +86,28 @@ void retrack_around(Tracks& t, int index, int frame, const Sequence& seq, const 
     if (x < frame) prev = x;
     if (x > frame && next < 0) next = x;
   }
+  std::vector<char> redone(t.num_frames, 0), parted(t.num_frames, 0);
   auto to_next = [&](int from) {
     if (next >= 0)
-      retrack(t, index, from, next, true, seq, o);
+      retrack(t, index, from, next, true, seq, o, redone, parted);
     else
-      retrack(t, index, from, last, false, seq, o);
+      retrack(t, index, from, last, false, seq, o, redone, parted);
   };
   if (frame == 0 || tr.locked(frame)) {  // `frame` is an anchor: both sides
-    if (prev >= 0) retrack(t, index, prev, frame, true, seq, o);
+    if (prev >= 0) retrack(t, index, prev, frame, true, seq, o, redone, parted);
     to_next(frame);
   } else {  // `frame` was unlocked: the whole segment across it
     to_next(prev);
   }
-  // Weak frames: recomputed from the new confidences on the re-tracked frames.
-  float thr = tr.kind == LandmarkKind::Hand ? o.hand.weak_threshold : 0.7f;
+  // Weak frames: on the re-tracked frames, a low confidence or the two
+  // directions parting; elsewhere as they were. A locked frame never is.
+  const float thr = tr.kind == LandmarkKind::Hand ? o.hand.weak_threshold : 0.7f;
   std::vector<int> weak;
-  for (int f = 0; f <= last; ++f)
-    if (!tr.locked(f) && tr.confidence[f] < thr) weak.push_back(f);
+  for (int f = 0; f <= last; ++f) {
+    if (tr.locked(f)) continue;
+    const bool was = std::binary_search(tr.weak_frames.begin(), tr.weak_frames.end(), f);
+    if (redone[f] ? tr.confidence[f] < thr || parted[f] : was) weak.push_back(f);
+  }
   tr.weak_frames = weak;
 }
 

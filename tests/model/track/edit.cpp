@@ -71,3 +71,30 @@ TEST_CASE("correction by hand: a set landmark is locked and its neighbours re-tr
   CHECK_THROWS_AS(ed.set_landmark(5, 3, {0, 0}), hf::Error);
   CHECK_THROWS_AS(ed.set_landmark(0, 12, {0, 0}), hf::Error);
 }
+
+TEST_CASE("correction by hand: weak frames where the re-tracked directions part, kept elsewhere",
+          "[track][edit]") {
+  cv::Mat base = testing::random_texture(160, 13);
+  auto seq = testing::warp_sequence(base, 12, {1.0, 0.6}, 0.5, 1.0);
+  Sequence s(seq.frames, 3);
+  const std::vector<Eigen::Vector2f> pts{{70.0f, 80.0f}};
+  Tracks t = tracks_of(seq, s, pts);
+  // Already corrected at frame 7, and weak in frames 2 and 9.
+  t.tracks[0].px[7] = seq.apply(7, pts[0]);
+  t.tracks[0].locks = {7};
+  t.tracks[0].weak_frames = {2, 9};
+  {
+    // A good correction at frame 10 re-tracks 8-11 only: frame 9 is sure
+    // now, frame 2 (not re-tracked) stays weak.
+    TrackEditor ed(t, s);
+    ed.set_landmark(0, 10, seq.apply(10, pts[0]));
+    CHECK(ed.tracks().tracks[0].weak_frames == std::vector<int>{2});
+  }
+  {
+    // One 5 px off: tracked from 7 and back from 10, the two directions part
+    // in frames 8 and 9.
+    TrackEditor ed(t, s);
+    ed.set_landmark(0, 10, seq.apply(10, pts[0]) + Eigen::Vector2f(5.0f, 0.0f));
+    CHECK(ed.tracks().tracks[0].weak_frames == std::vector<int>{2, 8, 9});
+  }
+}
