@@ -25,6 +25,21 @@ ImU32 confidence_colour(float c) {
   return IM_COL32(static_cast<int>(255 * (1 - t)), static_cast<int>(220 * t + 35), 40, 255);
 }
 
+// Buttons to the previous and the next of the sorted `frames` from `frame`.
+void step_buttons(const char* id, const std::vector<int>& frames, int& frame) {
+  const auto next = std::upper_bound(frames.begin(), frames.end(), frame);
+  const auto prev = std::lower_bound(frames.begin(), frames.end(), frame);
+  ImGui::PushID(id);
+  ImGui::BeginDisabled(prev == frames.begin());
+  if (ImGui::ArrowButton("##prev", ImGuiDir_Left)) frame = *(prev - 1);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(next == frames.end());
+  if (ImGui::ArrowButton("##next", ImGuiDir_Right)) frame = *next;
+  ImGui::EndDisabled();
+  ImGui::PopID();
+}
+
 // Under the frame slider: a strip with a red tick at every frame where the
 // build will leave coarse triangles turned over in the texture (click: go
 // there), the previous and next such frame, and how many there are.
@@ -53,15 +68,7 @@ void fold_strip(Session& app, int num_frames) {
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("red: frames where the build will leave coarse triangles turned over");
   ImGui::SameLine();
-  const auto next = std::upper_bound(frames.begin(), frames.end(), e.frame);
-  const auto prev = std::lower_bound(frames.begin(), frames.end(), e.frame);
-  ImGui::BeginDisabled(prev == frames.begin());
-  if (ImGui::ArrowButton("##prevfold", ImGuiDir_Left)) e.frame = *(prev - 1);
-  ImGui::EndDisabled();
-  ImGui::SameLine();
-  ImGui::BeginDisabled(next == frames.end());
-  if (ImGui::ArrowButton("##nextfold", ImGuiDir_Right)) e.frame = *next;
-  ImGui::EndDisabled();
+  step_buttons("fold", frames, e.frame);
   if (frames.empty()) {
     ImGui::TextDisabled("no coarse triangle turns over in any frame");
   } else {
@@ -83,19 +90,11 @@ bool weak_in(const track::Track& t, int frame) {
 }
 
 // The selected landmark's weak frames (where the tracker is unsure of it:
-// its passes part, it scores low or it strays from the tracks around it):
-// how many, and buttons to the previous and next one.
+// it scores low or its passes part): how many, and buttons to the previous
+// and next one.
 void weak_frames_row(LandmarkEditor& e, const track::Track& t) {
   const std::vector<int>& w = t.weak_frames;
-  const auto next = std::upper_bound(w.begin(), w.end(), e.frame);
-  const auto prev = std::lower_bound(w.begin(), w.end(), e.frame);
-  ImGui::BeginDisabled(prev == w.begin());
-  if (ImGui::ArrowButton("##prevweak", ImGuiDir_Left)) e.frame = *(prev - 1);
-  ImGui::EndDisabled();
-  ImGui::SameLine();
-  ImGui::BeginDisabled(next == w.end());
-  if (ImGui::ArrowButton("##nextweak", ImGuiDir_Right)) e.frame = *next;
-  ImGui::EndDisabled();
+  step_buttons("weak", w, e.frame);
   ImGui::SameLine();
   ImGui::Text("weak (to check) in %zu of %zu frames%s", w.size(), t.px.size(),
               weak_in(t, e.frame) ? ", this one too" : "");
