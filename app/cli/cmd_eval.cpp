@@ -47,7 +47,7 @@ const char* kHelp =
     "                  (export --meshes at LOD L, default 16); prints the fraction\n"
     "                  within 1 mm per frame (worst, mean) and plots it\n"
     "                  (truth_coverage.png), and the folded edges of the same surfaces\n"
-    "                  against the clean surfaces'\n";
+    "                  against the clean surfaces' (folds.png)\n";
 
 // The fraction of visible truth points each frame's surface covers, against the frame.
 std::filesystem::path write_coverage_plot(const exports::TruthCoverage& c,
@@ -67,6 +67,29 @@ std::filesystem::path write_coverage_plot(const exports::TruthCoverage& c,
   }
   p.series = {s, goal};
   const std::filesystem::path out = dir / "truth_coverage.png";
+  write_image_atomic(out, pca::draw_plot({p}));
+  return out;
+}
+
+// The folded edges of each frame's surface against its clean surface's: the
+// frames above the truth are where the landmarks need a look.
+std::filesystem::path write_folds_plot(const exports::TruthCoverage& c,
+                                       const exports::TruthCoverageOptions& o,
+                                       const std::filesystem::path& dir) {
+  pca::PlotPanel p{"folded edges of the model's surface (LOD " + std::to_string(o.lod) + ")",
+                   "scan frame",
+                   "folded edges",
+                   {},
+                   true};
+  pca::PlotSeries s{"model", {}, {}, cv::Scalar(200, 80, 30)};
+  pca::PlotSeries truth{"clean surface", {}, {}, cv::Scalar(60, 160, 60)};
+  for (const auto& f : c.frames) {
+    s.x.push_back(f.frame), s.y.push_back(f.folded);
+    if (f.truth_folded >= 0) truth.x.push_back(f.frame), truth.y.push_back(f.truth_folded);
+  }
+  p.series = {s};
+  if (!truth.x.empty()) p.series.push_back(truth);
+  const std::filesystem::path out = dir / "folds.png";
   write_image_atomic(out, pca::draw_plot({p}));
   return out;
 }
@@ -126,6 +149,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
       coverage = exports::truth_coverage(model, truth, co, make_progress(g));
       finish_progress(g);
       files.push_back(write_coverage_plot(*coverage, co, plots));
+      files.push_back(write_folds_plot(*coverage, co, plots));
     }
   }
   if (g.json) {

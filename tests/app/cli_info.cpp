@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "model/core/atomic_file.h"
 #include "model/scan/mesh_io.h"
 #include "tests/app/cli_run.h"
+#include "tests/app/small_scan.h"
 #include "tests/helpers.h"
 
 namespace {
@@ -136,4 +138,33 @@ TEST_CASE("cli demo: --dir names the demo folder ($HEIGHTFACE_DEMO_DIR) and make
   REQUIRE(r.status == 0);
   CHECK(r.out == where + "\n");
   CHECK_FALSE(std::filesystem::exists(where));
+}
+
+TEST_CASE(
+    "cli eval: against a generated folder, the truth coverage and folds per frame and their plots",
+    "[cli][eval]") {
+  const std::filesystem::path scan = hf::test::gui::small_scan();
+  hf::test::TempDir dir("cli_eval_scan");
+  const std::string q = hf::test::shell_quote(dir.path().string());
+  const Run r = run_cli("--json --quiet eval " +
+                            hf::test::shell_quote((scan / ".heightface" / "model").string()) + " " +
+                            hf::test::shell_quote(scan.string()) + " -o " + q +
+                            "/plots --max-modes 3 --samples 5 --lod 4 --coverage-lod 4",
+                        hf::test::Stderr::Drop);
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  const auto& frames = j["truth_coverage"]["frames"];
+  REQUIRE(frames.size() == 6);
+  int above = 0;
+  for (const auto& f : frames) {
+    CHECK(f["truth_folded_edges"].get<int>() >= 0);  // the clean surface was counted
+    above += f["folded_edges"].get<int>() > f["truth_folded_edges"].get<int>() ? 1 : 0;
+  }
+  CHECK(j["truth_coverage"]["frames_above_truth_folds"] == above);
+  for (const char* f : {"truth_coverage.png", "folds.png"}) {
+    const cv::Mat img = cv::imread((dir / "plots" / f).string());
+    CHECK(img.cols == 640);
+    CHECK(img.rows == 480);
+  }
 }

@@ -367,6 +367,43 @@ void report_accuracy() {
       if (tt.max_err() > 3.0f) std::printf(" %s %.1f", fx.named[h].name.c_str(), tt.max_err());
     }
     std::printf("%s max %.3f px\n", worst_built > 3.0f ? " over 3 px;" : "", worst_built);
+    // HEIGHTFACE_BENCH_TRACK_BUILT_CSV: every landmark of the build's final
+    // set (the coarse mesh's vertices) in every frame, with a truth
+    // interpolated from the material points around it on frame 0 (an affine
+    // fit of the 6 nearest visible in the frame): where its gap fills and
+    // border points go wrong.
+    if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_BUILT_CSV"))
+      if (FILE* csv = std::fopen(path, "w")) {
+        std::fprintf(csv, "name,frame,x,y,true_x,true_y,weak\n");
+        for (const Track& t : rb.tracks.tracks) {
+          std::vector<std::pair<float, size_t>> near;
+          for (size_t k = 0; k < fx.material.size(); ++k)
+            near.emplace_back((fx.material[k].px - t.px[0]).squaredNorm(), k);
+          std::sort(near.begin(), near.end());
+          for (size_t f = 0; f < t.px.size() && f < fx.gt.uv_px.size(); ++f) {
+            Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+            Eigen::Matrix<double, 3, 2> R = Eigen::Matrix<double, 3, 2>::Zero();
+            int used = 0;
+            for (const auto& [d2, k] : near) {
+              const auto& g = fx.gt.uv_px[f][fx.material_index[k]];
+              if (!g) continue;
+              const Eigen::Vector2f o = fx.material[k].px - t.px[0];
+              const Eigen::Vector3d x(o.x(), o.y(), 1.0);
+              const double w = 1.0 / (d2 + 4.0);
+              M += w * x * x.transpose();
+              R += w * x * (*g - fx.material[k].px).cast<double>().transpose();
+              if (++used == 6) break;
+            }
+            if (used < 3) continue;
+            const Eigen::Vector2d d = M.ldlt().solve(R).row(2).transpose();
+            const bool weak = std::binary_search(t.weak_frames.begin(), t.weak_frames.end(),
+                                                 static_cast<int>(f));
+            std::fprintf(csv, "%s,%zu,%.2f,%.2f,%.2f,%.2f,%d\n", t.name.c_str(), f, t.px[f].x(),
+                         t.px[f].y(), t.px[0].x() + d.x(), t.px[0].y() + d.y(), weak ? 1 : 0);
+          }
+        }
+        std::fclose(csv);
+      }
   }
   // HEIGHTFACE_BENCH_TRACK_HAND_CSV: every hand landmark's frames (name, frame,
   // tracked x y, true x y, weak) for a plot of where a landmark is lost.
