@@ -138,11 +138,12 @@ std::vector<fs::path> write_evaluation_plots(const Evaluation& ev, const fs::pat
 std::string surface_error_table(const std::vector<SurfaceError>& errors) {
   std::string out =
       "surface error against the clean surfaces (point to surface, mm)\n"
-      "modes      RMS     mean      p95      max   points\n";
+      "modes      RMS     mean      p95      max   points   worst frame, where (mm)\n";
   char buf[256];
   for (const SurfaceError& e : errors) {
-    std::snprintf(buf, sizeof buf, "%5d %8.3f %8.3f %8.3f %8.3f %8ld\n", e.modes, e.rms_mm,
-                  e.mean_mm, e.p95_mm, e.max_mm, e.points);
+    std::snprintf(buf, sizeof buf, "%5d %8.3f %8.3f %8.3f %8.3f %8ld   %5d (%.0f, %.0f, %.0f)\n",
+                  e.modes, e.rms_mm, e.mean_mm, e.p95_mm, e.max_mm, e.points, e.worst_frame,
+                  e.worst_at.x(), e.worst_at.y(), e.worst_at.z());
     out += buf;
   }
   return out;
@@ -156,7 +157,9 @@ json surface_errors_json(const std::vector<SurfaceError>& errors) {
                  {"mean_mm", e.mean_mm},
                  {"p95_mm", e.p95_mm},
                  {"max_mm", e.max_mm},
-                 {"points", e.points}});
+                 {"points", e.points},
+                 {"worst_frame", e.worst_frame},
+                 {"worst_at_mm", {e.worst_at.x(), e.worst_at.y(), e.worst_at.z()}}});
   return a;
 }
 

@@ -49,6 +49,7 @@ std::vector<SurfaceError> surface_errors(const AppearanceModel& m,
     use[p] = m.mask.at<uchar>(y, x) == 0;
   }
   std::vector<std::vector<float>> d(ks.size());
+  std::vector<SurfaceError> out(ks.size());
   const int stride = std::max(1, o.frame_stride);
   const int n = std::min<int>(m.num_frames(), static_cast<int>(clean.size()));
   for (int j = 0; j < n; j += stride) {
@@ -59,16 +60,20 @@ std::vector<SurfaceError> surface_errors(const AppearanceModel& m,
       Eigen::VectorXf b = m.frames[j].params.head(ks[q]);
       Synthesis syn = synthesize(m, b, &m.frames[j].pose);
       Mesh regen = geom::regenerate_mesh(grid, m.topology, syn.shape3d, syn.height);
-      for (int p = 0; p < regen.num_vertices(); ++p)
-        if (use[p]) d[q].push_back(surface.distance(regen.V.row(p).transpose(), kUnbounded));
+      for (int p = 0; p < regen.num_vertices(); ++p) {
+        if (!use[p]) continue;
+        const Eigen::Vector3f v = regen.V.row(p).transpose();
+        d[q].push_back(surface.distance(v, kUnbounded));
+        if (d[q].back() > out[q].max_mm)
+          out[q].max_mm = d[q].back(), out[q].worst_frame = m.frames[j].frame, out[q].worst_at = v;
+      }
     }
   }
   if (n == 0 || d[0].empty())
     throw Error("surface error: no training frame has a clean surface to measure against");
-  std::vector<SurfaceError> out;
   for (size_t q = 0; q < ks.size(); ++q) {
     std::vector<float>& v = d[q];
-    SurfaceError e;
+    SurfaceError& e = out[q];
     e.modes = ks[q];
     e.points = static_cast<long>(v.size());
     double s = 0, s2 = 0;
@@ -77,8 +82,6 @@ std::vector<SurfaceError> surface_errors(const AppearanceModel& m,
     e.rms_mm = std::sqrt(s2 / v.size());
     std::sort(v.begin(), v.end());
     e.p95_mm = v[static_cast<size_t>(0.95 * (v.size() - 1))];
-    e.max_mm = v.back();
-    out.push_back(e);
   }
   progress.step("surface error", 1.0);
   return out;

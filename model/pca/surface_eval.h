@@ -19,6 +19,10 @@ struct SurfaceError {
   int modes = 0;
   double rms_mm = 0.0, mean_mm = 0.0, p95_mm = 0.0, max_mm = 0.0;
   long points = 0;
+  // Where the largest error is: its training frame's scan frame
+  // (TrainingFrame::frame) and the regenerated vertex (mm, posed as the scan).
+  int worst_frame = -1;
+  Eigen::Vector3f worst_at = Eigen::Vector3f::Zero();
 };
 
 struct SurfaceEvalOptions {

@@ -84,7 +84,11 @@ struct TrackOptions {
   // models built from its tracks fold more (seed 601: 9.7 -> 13.1 folded
   // edges a frame; 202, judged before the fills: 16.9 -> 20.8) and 601's
   // surface error rose (0.56 -> 0.85 mm RMS): the coarse mesh's landmarks
-  // near the mouth change (docs/tracking.md, section 3b).
+  // near the mouth change (docs/tracking.md, section 3b). At 0.6 (rejected
+  // above a departure of 2.5 px, ranked below it) the gentle AUCs pass 0.9
+  // too (0.913, 0.907) and the realistic seeds lose 0-2 % of their true
+  // points, but the models still fold more (201: 6.7 -> 8.4 a frame, 9 -> 20
+  // frames above their clean surface; 601's surface error 0.55 -> 0.84 mm).
   float slip_weight = 0.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)

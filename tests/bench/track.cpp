@@ -26,7 +26,9 @@
 #include <opencv2/video/tracking.hpp>
 #include <regex>
 
+#include "model/geom/lift.h"
 #include "model/scan/ground_truth.h"
+#include "model/scan/mesh_io.h"
 #include "model/scan/scan_folder.h"
 #include "model/synth/synth.h"
 #include "model/track/head_fixed.h"
@@ -368,38 +370,60 @@ void report_accuracy() {
     }
     std::printf("%s max %.3f px\n", worst_built > 3.0f ? " over 3 px;" : "", worst_built);
     // HEIGHTFACE_BENCH_TRACK_BUILT_CSV: every landmark of the build's final
-    // set (the coarse mesh's vertices) in every frame, with a truth
-    // interpolated from the material points around it on frame 0 (an affine
-    // fit of the 6 nearest visible in the frame): where its gap fills and
-    // border points go wrong.
+    // set (the coarse mesh's vertices) in every frame, with its truth: the
+    // clean surfaces have the same faces in every frame, so its frame-0
+    // position's face and barycentric coordinates there give it in frame f
+    // (-1 where frame 0's clean surface has none). Where gap fills and border
+    // points go wrong.
     if (const char* path = std::getenv("HEIGHTFACE_BENCH_TRACK_BUILT_CSV"))
       if (FILE* csv = std::fopen(path, "w")) {
+        auto clean = [&](size_t f) {
+          char name[64];
+          std::snprintf(name, sizeof name, "frame_%04zu_clean.obj", f);
+          return hf::read_obj(fx.dir / "ground_truth" / name).mesh;
+        };
+        const cv::Size size = fx.seq.size();
+        const hf::Mesh mesh0 = clean(0);
+        // Frame 0's face under each landmark: where the cylinder meets the
+        // surface twice (under the chin, the ears), the outer one, which the
+        // texture shows.
+        const hf::geom::UvTriangleIndex index0(mesh0, size.width, size.height);
+        const hf::Cylinder cyl = hf::ScanFolder(fx.dir).info().cylinder;
+        std::vector<hf::geom::UvTriangleIndex::Hit> hit(rb.tracks.tracks.size());
+        for (size_t k = 0; k < hit.size(); ++k) {
+          const Eigen::Vector2f p = rb.tracks.tracks[k].px[0];
+          float outer = -1;
+          for (int face = 0; face < mesh0.num_faces(); ++face) {
+            const Eigen::Vector2f a = index0.corner_px(face, 0), b = index0.corner_px(face, 1),
+                                  c = index0.corner_px(face, 2);
+            const float det = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+            if (std::abs(det) < 1e-12f || (b - a).cwiseAbs().maxCoeff() > size.width / 2) continue;
+            const float l1 = ((p - a).x() * (c - a).y() - (p - a).y() * (c - a).x()) / det;
+            const float l2 = ((b - a).x() * (p - a).y() - (b - a).y() * (p - a).x()) / det;
+            if (l1 < -1e-4f || l2 < -1e-4f || l1 + l2 > 1 + 1e-4f) continue;
+            float r = 0;
+            for (int v = 0; v < 3; ++v)
+              r += Eigen::Vector2f(mesh0.V(mesh0.F(face, v), 0), mesh0.V(mesh0.F(face, v), 2))
+                       .norm();
+            if (r > outer) outer = r, hit[k] = {face, Eigen::Vector3f(1 - l1 - l2, l1, l2)};
+          }
+        }
         std::fprintf(csv, "name,frame,x,y,true_x,true_y,weak\n");
-        for (const Track& t : rb.tracks.tracks) {
-          std::vector<std::pair<float, size_t>> near;
-          for (size_t k = 0; k < fx.material.size(); ++k)
-            near.emplace_back((fx.material[k].px - t.px[0]).squaredNorm(), k);
-          std::sort(near.begin(), near.end());
-          for (size_t f = 0; f < t.px.size() && f < fx.gt.uv_px.size(); ++f) {
-            Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-            Eigen::Matrix<double, 3, 2> R = Eigen::Matrix<double, 3, 2>::Zero();
-            int used = 0;
-            for (const auto& [d2, k] : near) {
-              const auto& g = fx.gt.uv_px[f][fx.material_index[k]];
-              if (!g) continue;
-              const Eigen::Vector2f o = fx.material[k].px - t.px[0];
-              const Eigen::Vector3d x(o.x(), o.y(), 1.0);
-              const double w = 1.0 / (d2 + 4.0);
-              M += w * x * x.transpose();
-              R += w * x * (*g - fx.material[k].px).cast<double>().transpose();
-              if (++used == 6) break;
+        for (size_t f = 0; f < fx.gt.uv_px.size(); ++f) {
+          const hf::Mesh mesh = clean(f);
+          const hf::geom::UvTriangleIndex index(mesh, size.width, size.height);
+          for (size_t k = 0; k < rb.tracks.tracks.size(); ++k) {
+            const Track& t = rb.tracks.tracks[k];
+            if (f >= t.px.size()) continue;
+            Eigen::Vector2f truth(-1, -1);
+            if (hit[k].face >= 0) {
+              truth.setZero();
+              for (int c = 0; c < 3; ++c) truth += hit[k].bary[c] * index.corner_px(hit[k].face, c);
             }
-            if (used < 3) continue;
-            const Eigen::Vector2d d = M.ldlt().solve(R).row(2).transpose();
-            const bool weak = std::binary_search(t.weak_frames.begin(), t.weak_frames.end(),
-                                                 static_cast<int>(f));
+            const bool weak =
+                std::binary_search(t.weak_frames.begin(), t.weak_frames.end(), static_cast<int>(f));
             std::fprintf(csv, "%s,%zu,%.2f,%.2f,%.2f,%.2f,%d\n", t.name.c_str(), f, t.px[f].x(),
-                         t.px[f].y(), t.px[0].x() + d.x(), t.px[0].y() + d.y(), weak ? 1 : 0);
+                         t.px[f].y(), truth.x(), truth.y(), weak ? 1 : 0);
           }
         }
         std::fclose(csv);

@@ -8,6 +8,7 @@
 #include "model/geom/lod.h"
 #include "model/pca/build.h"
 #include "model/pca/oracle.h"
+#include "model/pca/synthesis.h"
 #include "model/scan/mesh_io.h"
 #include "tests/model/pca/fixtures.h"
 
@@ -104,6 +105,27 @@ TEST_CASE("surface error: a full-rank model regenerates its training surfaces", 
   CHECK(e[0].rms_mm > 0.1);
   CHECK(e[1].rms_mm < e[0].rms_mm);
   CHECK(e[2].points > 0);
+  CHECK(e[2].max_mm < 0.01);
+
+  // One clean surface moved 2 mm: its frame holds the largest error, at one
+  // of its regenerated vertices.
+  {
+    Mesh moved = read_obj(files[5]).mesh;
+    moved.V.col(2).array() += 2.0f;
+    write_obj(files[5], moved);
+  }
+  eo.modes = {so.frames - 1};
+  e = surface_errors(m, files, eo);
+  REQUIRE(e.size() == 1);
+  CHECK(e[0].worst_frame == m.frames[5].frame);
+  CHECK(e[0].max_mm > 0.5);
+  CHECK(e[0].max_mm < 2.01);
+  const Synthesis syn = synthesize(m, m.frames[5].params, &m.frames[5].pose);
+  const Mesh regen = geom::regenerate_mesh(grid, m.topology, syn.shape3d, syn.height);
+  float nearest = std::numeric_limits<float>::infinity();
+  for (int v = 0; v < regen.num_vertices(); ++v)
+    nearest = std::min(nearest, (regen.V.row(v).transpose() - e[0].worst_at).norm());
+  CHECK(nearest < 1e-4f);
 }
 
 TEST_CASE("oracle: PCA of true points reconstructs a rank-2 motion exactly with 2 modes",

@@ -315,6 +315,8 @@ TEST_CASE(
   std::vector<std::vector<int>> gaps(tracks.size());
   gaps[67] = {7, 8, 9};
   for (int f : gaps[67]) tracks[67].px[f] += Eigen::Vector2f(6.0f * f, -4.0f);
+  const std::vector<Track> before = tracks;
+  const std::vector<std::vector<int>> gaps_before = gaps;
   std::vector<std::vector<int>> rejected_bad;
   TrackOptions o;
   o.slip_weight = 1.0f;
@@ -339,6 +341,23 @@ TEST_CASE(
   }
   CHECK(rejected == 0);
   CHECK(worst < 0.3f);
+
+  // A weight of 0.6 (a departure of 2.5 px at the threshold of 1.5 px):
+  // track 23's departure of 2.4 px ranks it above the steady tracks but keeps
+  // it; track 34 slipping 1.5 px (a departure of 3 px) is rejected.
+  std::vector<Track> d = before;
+  std::vector<std::vector<int>> dgaps = gaps_before;
+  d[34].px[5].y() += 1.5f;
+  TrackOptions o6;
+  o6.slip_weight = 0.6f;
+  REQUIRE(o6.max_error == Approx(1.5f));
+  reject_slips(d, &dgaps, nullptr, o6);
+  CHECK(d[23].status == TrackStatus::Kept);
+  CHECK(d[23].error == Approx(0.6f * 2.4f).margin(0.05f));
+  CHECK(d[34].status == TrackStatus::Rejected);
+  CHECK(d[34].error == Approx(0.6f * 3.0f).margin(0.05f));
+  CHECK(d[45].error == Approx(0.36f).margin(0.05f));
+  CHECK(d[12].error == Approx(0.2f));  // steady: as it was
 }
 
 TEST_CASE("hold on capture: a landmark carried off the capture goes back onto it, weak there",
