@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <unordered_map>
 
@@ -13,7 +14,7 @@
 
 namespace hf::geom {
 
-UvTriangleIndex::UvTriangleIndex(const Mesh& scan, int W, int H) : mesh_(&scan) {
+UvTriangleIndex::UvTriangleIndex(const Mesh& scan, int W, int H) : mesh_(&scan), width_(W) {
   if (!scan.has_uv())
     throw Error(
         "landmark lifting: the scan mesh has no texture coordinates; landmarks cannot be "
@@ -181,6 +182,26 @@ Eigen::Vector3f fit_from_neighbours(const Mesh& scan,
   return X.row(0).transpose().cast<float>();
 }
 
+// Whether px, farther than `out` from every scan vertex, is off the scan's
+// edge rather than in a hole inside it: along at least 2 of 8 directions
+// there is no scan within 6 times `out` (at most `limit`), where a hole
+// inside the scan ends on every side.
+bool off_the_edge(const UvTriangleIndex& index, const Eigen::Vector2f& px, float out, float limit) {
+  int open = 0;
+  for (int k = 0; k < 8; ++k) {
+    const float a = static_cast<float>(k) * std::numbers::pi_v<float> / 4.0f;
+    const Eigen::Vector2f d(std::cos(a), std::sin(a));
+    bool hit = false;
+    for (float s : {1.5f, 2.0f, 3.0f, 4.0f, 6.0f})
+      if (index.locate(px + std::min(s * out, limit) * d).face >= 0) {
+        hit = true;
+        break;
+      }
+    open += hit ? 0 : 1;
+  }
+  return open >= 2;
+}
+
 }  // namespace
 
 LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const MatX2f& px,
@@ -206,7 +227,13 @@ LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const 
                   std::to_string(p.y()) + ") has no scan surface within " +
                   std::to_string(static_cast<int>(options.max_search_px)) +
                   " px; check the tracking of this frame.");
-    r.xyz.row(i) = fit_from_neighbours(scan, nb, p).transpose();
+    // Off the scan's edge: no farther out than max_outside_px.
+    Eigen::Vector2f at = p;
+    const float reach = options.max_outside_px * static_cast<float>(index.width()) / 512.0f;
+    const float out = (nb.front().second - p).norm();
+    if (out > reach && off_the_edge(index, p, out, options.max_search_px))
+      at = nb.front().second + (p - nb.front().second) * (reach / out);
+    r.xyz.row(i) = fit_from_neighbours(scan, nb, at).transpose();
     r.status[i] = LiftStatus::InHole;
   }
   return r;

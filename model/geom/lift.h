@@ -34,9 +34,11 @@ class UvTriangleIndex {
                                                           float max_radius_px) const;
 
   const Eigen::Vector2f& corner_px(int face, int k) const { return corner_px_[3 * face + k]; }
+  int width() const { return width_; }  // the texture's, px
 
  private:
   const Mesh* mesh_;
+  int width_ = 0;
   std::vector<Eigen::Vector2f> corner_px_;  // 3 per face
   Eigen::Vector2f origin_;
   float cell_ = 1.f;
@@ -51,6 +53,13 @@ struct LiftOptions {
   // they lie to one side of it).
   int fit_points = 24;
   float max_search_px = 200.f;
+  // A landmark off the scan's edge (no scan beyond it in some directions) is lifted
+  // as if it stood no farther beyond the nearest scan vertex than this (px of
+  // a 512 px wide texture, in proportion above), along the way to it: an
+  // affine fit extrapolated 40-60 px past the edge put a landmark under a
+  // dropped jaw 216 mm from the scan (the texture still shows the neck there,
+  // the scan does not), and the model's surface 55 mm off around it.
+  float max_outside_px = 4.f;
 };
 
 struct LiftResult {

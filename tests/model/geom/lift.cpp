@@ -49,6 +49,35 @@ TEST_CASE("lift: a landmark in a hole is fitted from the surrounding surface and
   CHECK_THROWS_AS(lift_landmarks(scan, ortho.size, ortho.size, lost, tight), hf::Error);
 }
 
+TEST_CASE("lift: a landmark far off the scan's edge is held near the edge, not extrapolated",
+          "[geom][lift]") {
+  // The scan stops at x = 0 (4.27 px a mm); landmarks 0.3 mm (1.3 px) and
+  // 12 mm (51 px) beyond its edge, where the surface curves up steeply.
+  auto f = [](float x, float y) { return 0.05f * x * x + 0.5f * x + 0.01f * y * y; };
+  test::OrthoUV ortho;
+  auto cut = [](float x, float) { return x > 0.f; };
+  Mesh scan = test::height_field_mesh(f, 40, 1.f, ortho, cut);
+  MatX2f xy(2, 2);
+  xy << 0.3f, 5.f, 12.f, 5.f;
+  LiftResult r = lift_landmarks(scan, ortho.size, ortho.size, test::to_pixels(xy, ortho));
+  CHECK(r.status[0] == LiftStatus::InHole);
+  CHECK(r.status[1] == LiftStatus::InHole);
+  // Within reach: fitted at its own pixel (the affine fit of the edge).
+  CHECK(std::abs(r.xyz(0, 0) - 0.3f) < 0.05f);
+  CHECK(std::abs(r.xyz(0, 1) - 5.f) < 0.05f);
+  // Far off: 4 px (0.94 mm) beyond the nearest vertex, on the way to it,
+  // where an affine fit at its own pixel would stand 12 mm out (the surface
+  // there is 13 mm higher still).
+  CHECK(r.xyz(1, 0) == Approx(4.f * 120.f / 512.f).margin(0.05f));
+  CHECK(std::abs(r.xyz(1, 1) - 5.f) < 0.05f);
+  CHECK(std::abs(r.xyz(1, 2) - f(r.xyz(1, 0), 5.f)) < 0.3f);
+  // With the hold off, the old extrapolation.
+  LiftOptions free;
+  free.max_outside_px = 1e9f;
+  LiftResult e = lift_landmarks(scan, ortho.size, ortho.size, test::to_pixels(xy, ortho), free);
+  CHECK(e.xyz(1, 0) == Approx(12.f).margin(0.05f));
+}
+
 TEST_CASE("lift: triangles across the cylindrical seam are not matched", "[geom][lift]") {
   Mesh m;
   m.V.resize(3, 3);
