@@ -87,8 +87,8 @@ struct TrackOptions {
   // near the mouth change (docs/tracking.md, section 3b). At 0.6 (rejected
   // above a departure of 2.5 px, ranked below it) the gentle AUCs pass 0.9
   // too (0.913, 0.907) and the realistic seeds lose 0-2 % of their true
-  // points, but the models still fold more (201: 6.7 -> 8.4 a frame, 9 -> 20
-  // frames above their clean surface; 601's surface error 0.55 -> 0.84 mm).
+  // points, but the models still fold more (201: 6.6 -> 8.3 a frame, 8 -> 19
+  // frames above their clean surface; 601's worst frame 150 -> 304).
   float slip_weight = 0.0f;
   float max_gap_fraction = 0.3f;  // 0.3 on seeds 201-203 of the realistic performance (survival
                                   // 64-78 %, p95 1.04-1.08 px)
