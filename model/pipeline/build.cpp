@@ -401,8 +401,8 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   const std::size_t F = face.size();
   const std::uint64_t frames_key =
       Hasher()
-          .add(std::string_view(
-              "frame 5"))  // 2-4: unfolded on the lifted triangles; 5: held near the scan's edge
+          // 2-4: unfolded on the lifted triangles; 5: held near the scan's edge.
+          .add(std::string_view("frame 5"))
           .add(topology_key(topo))
           .add(encode_options_key(eo))
           .add(o.border_band_px)

@@ -26,6 +26,7 @@
 #include <opencv2/video/tracking.hpp>
 #include <regex>
 
+#include "model/geom/coarse.h"
 #include "model/geom/lift.h"
 #include "model/scan/ground_truth.h"
 #include "model/scan/mesh_io.h"
@@ -396,16 +397,16 @@ void report_accuracy() {
           for (int face = 0; face < mesh0.num_faces(); ++face) {
             const Eigen::Vector2f a = index0.corner_px(face, 0), b = index0.corner_px(face, 1),
                                   c = index0.corner_px(face, 2);
-            const float det = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-            if (std::abs(det) < 1e-12f || (b - a).cwiseAbs().maxCoeff() > size.width / 2) continue;
-            const float l1 = ((p - a).x() * (c - a).y() - (p - a).y() * (c - a).x()) / det;
-            const float l2 = ((b - a).x() * (p - a).y() - (b - a).y() * (p - a).x()) / det;
-            if (l1 < -1e-4f || l2 < -1e-4f || l1 + l2 > 1 + 1e-4f) continue;
+            Eigen::Vector3f l;
+            if ((a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).x() > size.width / 2 ||
+                !hf::geom::barycentric_2d(p, a, b, c, l) || l.minCoeff() < -1e-4f)
+              continue;  // across the seam, degenerate, or not containing p
             float r = 0;
             for (int v = 0; v < 3; ++v)
-              r += Eigen::Vector2f(mesh0.V(mesh0.F(face, v), 0), mesh0.V(mesh0.F(face, v), 2))
+              r += Eigen::Vector2f(mesh0.V(mesh0.F(face, v), 0) - cyl.cx,
+                                   mesh0.V(mesh0.F(face, v), 2) - cyl.cz)
                        .norm();
-            if (r > outer) outer = r, hit[k] = {face, Eigen::Vector3f(1 - l1 - l2, l1, l2)};
+            if (r > outer) outer = r, hit[k] = {face, l};
           }
         }
         std::fprintf(csv, "name,frame,x,y,true_x,true_y,weak\n");
