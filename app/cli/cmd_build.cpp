@@ -181,6 +181,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
         {"landmarks", s.landmarks},
         {"steiner_vertices", s.steiner},
         {"steiner_from_cache", s.steiner_from_cache},
+        {"surface_flips", s.surface_flips},
         {"max_height_mm", {{"before", s.max_height_before_mm}, {"after", s.max_height_after_mm}}},
         {"triangles", s.triangles},
         {"image_size", s.image_size},
@@ -239,6 +240,10 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
           "  %d coarse vertices added where the surface stood off the coarse mesh (largest median "
           "|height| %.1f -> %.1f mm)\n",
           s.steiner, s.max_height_before_mm, s.max_height_after_mm);
+    if (s.surface_flips > 0)
+      std::printf(
+          "  %d coarse edges flipped where the texture foreshortens the face (under the chin)\n",
+          s.surface_flips);
     for (const auto& t : s.times) std::printf("  %-18s %7.1f s\n", t.stage.c_str(), t.seconds);
   }
   return kOk;

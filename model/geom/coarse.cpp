@@ -122,6 +122,19 @@ std::pair<float, float> angle_range_deg(const Eigen::Vector2f& a, const Eigen::V
   return range;
 }
 
+// Each triangle rotated to start at its smallest index, the list sorted.
+void canonical_order(std::vector<Eigen::Vector3i>& tris) {
+  for (auto& t : tris) {
+    int m = 0;
+    if (t[1] < t[m]) m = 1;
+    if (t[2] < t[m]) m = 2;
+    t = Eigen::Vector3i(t[m], t[(m + 1) % 3], t[(m + 2) % 3]);
+  }
+  std::sort(tris.begin(), tris.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+}
+
 }  // namespace
 
 MatX2f procrustes_mean(const std::vector<MatX2f>& frames, const std::vector<ValidMask>& valid,
@@ -249,17 +262,8 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
     if (c > 0) std::swap(id[1], id[2]);  // counter-clockwise as viewed, y down (see header)
     tris.emplace_back(id[0], id[1], id[2]);
   }
-  // Canonical order (each triangle rotated to start at its smallest index,
-  // list sorted) so that the result does not depend on Subdiv2D's internals.
-  for (auto& t : tris) {
-    int m = 0;
-    if (t[1] < t[m]) m = 1;
-    if (t[2] < t[m]) m = 2;
-    t = Eigen::Vector3i(t[m], t[(m + 1) % 3], t[(m + 2) % 3]);
-  }
-  std::sort(tris.begin(), tris.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-  });
+  // Canonical order, so that the result does not depend on Subdiv2D's internals.
+  canonical_order(tris);
 
   std::vector<char> keep(tris.size(), 1);
   // Coverage: a triangle whose centroid is off the face goes, wherever it is.
@@ -355,6 +359,99 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
   for (int i = 0; i < L; ++i)
     topo.mean_img.row(i) = (P(i).cwiseProduct(topo.img_scale) + topo.img_offset).transpose();
   return topo;
+}
+
+int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface,
+                    const SurfaceFlipOptions& options) {
+  const int V = topology.num_landmarks();
+  for (std::size_t s = 0; s < surface.size(); ++s)
+    if (surface[s].rows() != V)
+      throw Error("flip_to_surface: surface " + std::to_string(s) + " has " +
+                  std::to_string(surface[s].rows()) + " vertices, the topology " +
+                  std::to_string(V));
+  if (surface.empty() || topology.triangles.rows() == 0) return 0;
+  constexpr float kDeg = 180.f / std::numbers::pi_v<float>;
+  auto img = [&](int i) { return Eigen::Vector2f(topology.mean_img.row(i).transpose()); };
+  auto cross2 = [](const Eigen::Vector2f& u, const Eigen::Vector2f& v) {
+    return u.x() * v.y() - u.y() * v.x();
+  };
+  // The angle at o in the 3D triangle (o, p, q) of frame X, deg.
+  auto angle_at = [&](const MatX3f& X, int o, int p, int q) {
+    const Eigen::Vector3f u = X.row(p) - X.row(o), v = X.row(q) - X.row(o);
+    const float nu = u.norm(), nv = v.norm();
+    return nu > 0 && nv > 0 ? std::acos(std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f)) * kDeg : 180.f;
+  };
+  // The median over the frames of the angles opposite edge (a, b), at c and
+  // d: an edge is flipped where it fails on the face in most frames (the
+  // widest openings' filled landmarks are guesses, and a few frames must not
+  // decide).
+  std::vector<float> sums(surface.size());
+  auto opposite_angles = [&](int a, int b, int c, int d) {
+    for (std::size_t f = 0; f < surface.size(); ++f)
+      sums[f] = angle_at(surface[f], c, a, b) + angle_at(surface[f], d, b, a);
+    const std::size_t m = sums.size() / 2;
+    std::nth_element(sums.begin(), sums.begin() + static_cast<std::ptrdiff_t>(m), sums.end());
+    return sums[m];
+  };
+  std::vector<Eigen::Vector3i> tris(static_cast<std::size_t>(topology.triangles.rows()));
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    tris[t] = topology.triangles.row(static_cast<Eigen::Index>(t)).transpose();
+  // The image's orientation of the triangles (all share it).
+  float sign = 0;
+  for (const auto& t : tris) {
+    const float a = cross2(img(t[1]) - img(t[0]), img(t[2]) - img(t[0]));
+    if (a != 0) {
+      sign = a > 0 ? 1.f : -1.f;
+      break;
+    }
+  }
+  if (sign == 0) return 0;
+  auto valid_in_image = [&](int a, int b, int c) {
+    if (sign * cross2(img(b) - img(a), img(c) - img(a)) <= 0) return false;
+    return angle_range_deg(img(a), img(b), img(c)).first >= options.min_image_angle_deg;
+  };
+  int flips = 0;
+  const int max_flips = options.max_flips_per_triangle * static_cast<int>(tris.size());
+  while (flips < max_flips) {
+    // Interior edges: directed edge (a, b) of triangle t -> t.
+    std::map<std::pair<int, int>, int> directed;
+    for (std::size_t t = 0; t < tris.size(); ++t)
+      for (int e = 0; e < 3; ++e)
+        directed[{tris[t][e], tris[t][(e + 1) % 3]}] = static_cast<int>(t);
+    float worst = 180.f + options.min_gain_deg;
+    int best_t1 = -1, best_t2 = -1, best_e1 = 0, best_e2 = 0;
+    for (const auto& [edge, t1] : directed) {
+      const auto [a, b] = edge;
+      if (a > b) continue;  // each undirected edge once
+      const auto it = directed.find({b, a});
+      if (it == directed.end()) continue;  // on the boundary
+      const int t2 = it->second;
+      int e1 = 0, e2 = 0;
+      while (tris[static_cast<std::size_t>(t1)][e1] != a) ++e1;
+      while (tris[static_cast<std::size_t>(t2)][e2] != b) ++e2;
+      const int c = tris[static_cast<std::size_t>(t1)][(e1 + 2) % 3];
+      const int d = tris[static_cast<std::size_t>(t2)][(e2 + 2) % 3];
+      const float opposite = opposite_angles(a, b, c, d);
+      if (opposite <= worst) continue;
+      // The new triangles (a, d, c) and (d, b, c) must be faces in the image.
+      if (!valid_in_image(a, d, c) || !valid_in_image(d, b, c)) continue;
+      worst = opposite;
+      best_t1 = t1, best_t2 = t2, best_e1 = e1, best_e2 = e2;
+    }
+    if (best_t1 < 0) break;
+    Eigen::Vector3i& T1 = tris[static_cast<std::size_t>(best_t1)];
+    Eigen::Vector3i& T2 = tris[static_cast<std::size_t>(best_t2)];
+    const int a = T1[best_e1], b = T1[(best_e1 + 1) % 3], c = T1[(best_e1 + 2) % 3];
+    const int d = T2[(best_e2 + 2) % 3];
+    T1 = Eigen::Vector3i(a, d, c);
+    T2 = Eigen::Vector3i(d, b, c);
+    ++flips;
+  }
+  if (flips == 0) return 0;
+  canonical_order(tris);
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    topology.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
+  return flips;
 }
 
 std::vector<std::vector<int>> vertex_rings(const MatX3i& triangles, int num_vertices) {

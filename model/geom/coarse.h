@@ -86,6 +86,31 @@ CoarseTopology build_coarse_topology(const std::vector<MatX2f>& frames,
 CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptions& options = {},
                                       const ValidMask& include = {});
 
+// Flips the topology's interior edges toward the Delaunay condition on the
+// face itself: `surface` holds the coarse vertices lifted to 3D in one or
+// more frames (#V x 3 mm each, V = topology.num_landmarks()). The image's
+// space stands for the face where the face looks at the cylinder's axis, not
+// under the chin, which the texture foreshortens: there the image's Delaunay
+// triangles are obtuse slivers on the face (largest angle 137-142 deg), and
+// the level-of-detail grid inside them folds along the chin's lower edge in
+// every frame (docs/geometry.md, "Topology"). An edge is flipped where its
+// two opposite angles on the face sum to more than 180 + min_gain_deg in
+// the median frame (the widest openings' filled landmarks are guesses: a few
+// frames must not decide), the worst first, and only where both new
+// triangles keep the image's orientation with a smallest image angle of at
+// least min_image_angle_deg (the height image must still sample them). The
+// margin leaves near-ties alone: only clear slivers change. Triangles are
+// left in the canonical order of triangulate_mean_shape. Deterministic.
+// Returns the number of flips.
+struct SurfaceFlipOptions {
+  float min_gain_deg = 20.f;
+  float min_image_angle_deg = 4.f;
+  int max_flips_per_triangle =
+      4;  // in all, times the triangles: a bound, never reached in practice
+};
+int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface,
+                    const SurfaceFlipOptions& options = {});
+
 // Each vertex's one-ring (its neighbours over the triangles, sorted).
 std::vector<std::vector<int>> vertex_rings(const MatX3i& triangles, int num_vertices);
 

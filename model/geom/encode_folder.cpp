@@ -1,5 +1,6 @@
 #include "model/geom/encode_folder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
 #include "model/geom/geom_io.h"
+#include "model/geom/lift.h"
 #include "model/geom/lod.h"
 #include "model/geom/mask.h"
 #include "model/scan/mesh_io.h"
@@ -46,6 +48,26 @@ Mesh coarse_mesh(const CoarseTopology& topo, const MatX3f& shape3d) {
 
 }  // namespace
 
+int flip_to_folder(CoarseTopology& topology, const ScanFolder& folder,
+                   const std::vector<MatX2f>& px, int samples) {
+  const int N = static_cast<int>(px.size());
+  if (N == 0 || samples < 1) return 0;
+  const int S = std::min(samples, N);
+  const cv::Size tex = folder.texture_size();
+  std::vector<MatX3f> surface;
+  for (int s = 0; s < S; ++s) {
+    const int f = S == 1 ? 0 : s * (N - 1) / (S - 1);
+    const Frame frame = folder.read_frame(f);
+    try {
+      surface.push_back(
+          lift_landmarks(frame.mesh, tex.width, tex.height, px[static_cast<std::size_t>(f)]).xyz);
+    } catch (const Error& e) {
+      throw Error(frame.files.mesh.string() + " (frame " + std::to_string(f) + "): " + e.what());
+    }
+  }
+  return flip_to_surface(topology, surface);
+}
+
 FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<MatX2f>& px,
                                   const std::vector<ValidMask>& valid,
                                   const std::vector<std::string>& names, const fs::path& out_dir,
@@ -82,7 +104,14 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
   TopologyOptions topt = o.topology;
   Frame f0 = folder.read_frame(0);
   if (topt.coverage.empty()) topt.coverage = scan_coverage(f0.mesh, tex.width, tex.height);
-  const CoarseTopology topo = build_coarse_topology(px, valid, topt);
+  CoarseTopology topo = build_coarse_topology(px, valid, topt);
+  // Flipped to the face's Delaunay where the texture foreshortens it, as the build does.
+  {
+    std::vector<MatX2f> completed;
+    for (int f = 0; f < N; ++f)
+      completed.push_back(complete_landmarks(px[f], valid_of(f), topo.mean_px));
+    flip_to_folder(topo, folder, completed);
+  }
   const TexelMap map = build_texel_map(topo);
   EncodeOptions eo = o.encode;
   if (folder.has_mask())

@@ -12,6 +12,7 @@
 
 #include "model/core/atomic_file.h"
 #include "model/core/error.h"
+#include "model/geom/encode_folder.h"
 #include "model/geom/lift.h"
 #include "model/geom/mask.h"
 #include "model/ingest/convert.h"
@@ -246,9 +247,10 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
   progress.step("topology", 0.0);
   geom::TopologyOptions topt = o.topology;
+  const Frame first = folder.read_frame(0);
   if (topt.coverage.empty())  // coarse triangles off the scanned region are dropped
-    topt.coverage = geom::scan_coverage(folder.read_frame(0).mesh, folder.texture_size().width,
-                                        folder.texture_size().height);
+    topt.coverage =
+        geom::scan_coverage(first.mesh, folder.texture_size().width, folder.texture_size().height);
   // Steiner vertices where the surface stands far off the coarse mesh
   // (model/geom/refine.h): measured on a few frames spread over the
   // sequence. Their weights over the landmarks are cached by landmark names,
@@ -335,13 +337,17 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   {
     // The options that shape the topology, as one more "name".
     Hasher h;
-    // ("2": triangulated in the image's space, obtuse hull slivers peeled.)
-    h.add(std::string_view("topology options 2")).add(topt.image_size).add(topt.margin_fraction);
+    // ("2": triangulated in the image's space, obtuse hull slivers peeled;
+    // "3": edges flipped to the face's Delaunay, geom::flip_to_folder.)
+    h.add(std::string_view("topology options 3")).add(topt.image_size).add(topt.margin_fraction);
     h.add(topt.min_angle_deg).add(topt.max_angle_deg).add(topt.max_edge_factor).add(topt.placement);
     h.add(topt.coverage);
     names.push_back("options " + hex(h.value()));
   }
   geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, topt);
+  // Under the chin the texture foreshortens the face, and the image's
+  // triangles are slivers on it: flipped to the face's own Delaunay.
+  sum.surface_flips = geom::flip_to_folder(topo, folder, px);
   if (auto cached = cache.load_topology(names);
       cached && cached->image_size == topo.image_size &&
       cached->ray_smoothing == topo.ray_smoothing && cached->ray_base == topo.ray_base &&

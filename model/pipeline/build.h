@@ -60,6 +60,7 @@ struct BuildSummary {
   int frames = 0, landmarks = 0, triangles = 0, image_size = 0, texels = 0;
   int steiner = 0;                  // coarse vertices added by the refinement
   bool steiner_from_cache = false;  // their weights came from the build cache
+  int surface_flips = 0;            // coarse edges flipped to the face's Delaunay (flip_to_surface)
   // What an unfolding step did: the frames where it moved filled landmarks,
   // the triangle-frames it left folded, and those frames (ascending: where
   // to correct the landmarks).

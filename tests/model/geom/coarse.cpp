@@ -146,6 +146,91 @@ TEST_CASE("coarse topology: Delaunay, consistently oriented, placed in the image
   CHECK(delaunay_violations(uni.mean_img, uni.triangles) == 0);
 }
 
+TEST_CASE("coarse topology: edges flipped to the face's Delaunay where the texture foreshortens it",
+          "[geom][coarse]") {
+  // The lower half of the face stands 4 times taller than the texture shows
+  // it (a chin's underside seen from the cylinder's axis): the image's
+  // Delaunay triangles there are obtuse slivers on the face.
+  MatX2f px = test::jittered_disc(100, 20, 5, 4);
+  px.array() += 300.f;
+  TopologyOptions opt;
+  opt.image_size = 256;
+  opt.placement = TopologyOptions::Placement::Uniform;
+  const CoarseTopology before = triangulate_mean_shape(px, opt);
+  const float cy = 300.f;
+  MatX2f face = px;  // the face, flat, in mm
+  for (Eigen::Index i = 0; i < px.rows(); ++i)
+    if (px(i, 1) > cy) face(i, 1) = cy + 4.f * (px(i, 1) - cy);
+  MatX3f surface = MatX3f::Zero(px.rows(), 3);
+  surface.leftCols(2) = face;
+  // The largest sum of the two angles opposite an interior edge, on the face
+  // (more than 180 degrees: not Delaunay there).
+  auto worst_opposite = [&](const MatX3i& T) {
+    std::map<std::pair<int, int>, int> apex;  // directed edge -> the third corner
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      for (int e = 0; e < 3; ++e) apex[{T(t, e), T(t, (e + 1) % 3)}] = T(t, (e + 2) % 3);
+    auto angle = [&](int o, int p, int q) {
+      const Eigen::Vector2f u = face.row(p) - face.row(o), v = face.row(q) - face.row(o);
+      return std::acos(u.normalized().dot(v.normalized())) * 57.29578f;
+    };
+    float worst = 0;
+    for (const auto& [e, c] : apex)
+      if (const auto it = apex.find({e.second, e.first}); it != apex.end())
+        worst = std::max(worst, angle(c, e.first, e.second) + angle(it->second, e.first, e.second));
+    return worst;
+  };
+  REQUIRE(delaunay_violations(face, before.triangles) > 10);
+  REQUIRE(worst_opposite(before.triangles) > 240.f);
+
+  CoarseTopology topo = before;
+  const int flips = flip_to_surface(topo, {surface});
+  CHECK(flips > 10);
+  // Still a triangulation of the same landmarks, oriented as before, every
+  // triangle a face in the image.
+  REQUIRE(topo.num_triangles() == before.num_triangles());
+  CHECK((topo.used.array() == before.used.array()).all());
+  std::map<std::pair<int, int>, int> edges;
+  for (Eigen::Index t = 0; t < topo.triangles.rows(); ++t) {
+    const MatX3i& T = topo.triangles;
+    CHECK(cross_px(topo.mean_img, T(t, 0), T(t, 1), T(t, 2)) < 0);
+    for (int e = 0; e < 3; ++e) CHECK(++edges[{T(t, e), T(t, (e + 1) % 3)}] == 1);
+  }
+  // No edge left whose opposite angles sum to more than 180 + 20 degrees
+  // (the default's margin), and with a margin of 5 degrees, nearly Delaunay.
+  CHECK(worst_opposite(topo.triangles) <= 200.f + 1e-3f);
+  CoarseTopology finer = before;
+  SurfaceFlipOptions fine;
+  fine.min_gain_deg = 5.f;
+  CHECK(flip_to_surface(finer, {surface}, fine) > flips);
+  CHECK(worst_opposite(finer.triangles) <= 185.f + 1e-3f);
+  // A frame where the edges are fine does not outvote two where they fail
+  // (the median decides), nor two the one.
+  CoarseTopology voted = before;
+  MatX3f image = MatX3f::Zero(px.rows(), 3);
+  image.leftCols(2) = px;
+  CHECK(flip_to_surface(voted, {surface, image, surface}) == flips);
+  CHECK(voted.triangles == topo.triangles);
+  voted = before;
+  CHECK(flip_to_surface(voted, {image, surface, image}) == 0);
+  // The upper half, where the image is the face, is left alone.
+  const auto upper = [&](const MatX3i& T) {
+    std::set<std::array<int, 3>> out;
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      if (px(T(t, 0), 1) < cy - 25 && px(T(t, 1), 1) < cy - 25 && px(T(t, 2), 1) < cy - 25)
+        out.insert({T(t, 0), T(t, 1), T(t, 2)});
+    return out;
+  };
+  CHECK(!upper(before.triangles).empty());
+  CHECK(upper(topo.triangles) == upper(before.triangles));
+
+  // Where the image is the face everywhere, nothing flips.
+  CoarseTopology same = before;
+  CHECK(flip_to_surface(same, {image}) == 0);
+  CHECK(same.triangles == before.triangles);
+  // A surface of the wrong size is an error.
+  CHECK_THROWS_AS(flip_to_surface(same, {MatX3f::Zero(3, 3)}), Error);
+}
+
 TEST_CASE("coarse topology: boundary slivers are peeled, the interior is kept", "[geom][coarse]") {
   // A sheared grid plus a bottom row whose odd points sit 1 px inside the
   // line of the even ones: Delaunay puts flat slivers (even, odd, even) on the hull.
