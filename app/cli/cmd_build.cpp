@@ -65,7 +65,8 @@ const char* kHelp =
     "                            [--weights S,H,T] [--similarity] [--memory-limit GIB] [--scratch "
     "DIR]\n"
     "                            [--cache DIR | --no-cache] [--steiner N]\n"
-    "                            [--ray-smoothing N] [--ray-base pn|linear] [--border PX]\n\n"
+    "                            [--ray-smoothing N] [--ray-base pn|linear] [--border PX]\n"
+    "                            [--no-surface-flips]\n\n"
     "Builds the appearance model of a scan folder: tracks the landmarks on the\n"
     "textures (or loads --tracks), triangulates the coarse mesh on their mean shape,\n"
     "encodes every frame (coarse 3D shape, shape-free texture, height image; one\n"
@@ -104,6 +105,9 @@ const char* kHelp =
     "  --border PX         landmarks along the scanned face's edge, PX in (default 3;\n"
     "                      0: none), moving with their tracked neighbours, so\n"
     "                      the coarse mesh reaches the edge (docs/tracking.md)\n"
+    "  --no-surface-flips  keep the coarse triangles Delaunay in the mean-shape image\n"
+    "                      everywhere (by default edges are flipped where the texture\n"
+    "                      foreshortens the face, under the chin: docs/geometry.md)\n"
     "  --cache DIR         the build cache folder (default MODEL_DIR.cache)\n"
     "  --no-cache          neither read nor write the build cache: redo everything\n";
 
@@ -112,7 +116,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
          {"-o", "--tracks", "--save-tracks", "--resolution", "--modes", "--variance", "--weights",
           "--memory-limit", "--scratch", "--cache", "--steiner", "--ray-smoothing", "--ray-base",
           "--border"},
-         {"--similarity", "--no-cache"});
+         {"--similarity", "--no-cache", "--no-surface-flips"});
   if (a.positional().size() > 1) throw UsageError("build takes one SCAN_DIR");
   std::filesystem::path scan = a.positional_at(0, "SCAN_DIR");
   std::filesystem::path out = a.get_or("-o", "");
@@ -156,6 +160,7 @@ int run(const std::vector<std::string>& argv, const Globals& g) {
   o.refine.max_vertices = a.get_int("--steiner", o.refine.max_vertices);
   if (o.refine.max_vertices < 0 || o.refine.max_vertices > 2000)
     throw UsageError("--steiner must be between 0 and 2000");
+  if (a.has("--no-surface-flips")) o.topology.surface_flips = false;
   o.topology.ray_smoothing = a.get_int("--ray-smoothing", o.topology.ray_smoothing);
   if (a.has("--ray-base") &&
       !geom::ray_base_from_string(a.get_or("--ray-base", ""), &o.topology.ray_base))

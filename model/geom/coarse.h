@@ -66,6 +66,9 @@ struct TopologyOptions {
   // "Ray directions").
   int ray_smoothing = kDefaultRaySmoothing;
   RayBase ray_base = kDefaultRayBase;
+  // Whether the build and `encode` flip the edges to the face's Delaunay
+  // (flip_to_surface, through flip_to_folder in encode_folder.h).
+  bool surface_flips = true;
 };
 
 // Builds the topology from per-frame landmark pixels: Procrustes mean,

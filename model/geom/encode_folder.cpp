@@ -106,7 +106,7 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
   if (topt.coverage.empty()) topt.coverage = scan_coverage(f0.mesh, tex.width, tex.height);
   CoarseTopology topo = build_coarse_topology(px, valid, topt);
   // Flipped to the face's Delaunay where the texture foreshortens it, as the build does.
-  {
+  if (topt.surface_flips) {
     std::vector<MatX2f> completed;
     for (int f = 0; f < N; ++f)
       completed.push_back(complete_landmarks(px[f], valid_of(f), topo.mean_px));

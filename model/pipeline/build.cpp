@@ -341,13 +341,14 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     // "3": edges flipped to the face's Delaunay, geom::flip_to_folder.)
     h.add(std::string_view("topology options 3")).add(topt.image_size).add(topt.margin_fraction);
     h.add(topt.min_angle_deg).add(topt.max_angle_deg).add(topt.max_edge_factor).add(topt.placement);
+    h.add(topt.surface_flips);
     h.add(topt.coverage);
     names.push_back("options " + hex(h.value()));
   }
   geom::CoarseTopology topo = geom::build_coarse_topology(px, {}, topt);
   // Under the chin the texture foreshortens the face, and the image's
   // triangles are slivers on it: flipped to the face's own Delaunay.
-  sum.surface_flips = geom::flip_to_folder(topo, folder, px);
+  if (topt.surface_flips) sum.surface_flips = geom::flip_to_folder(topo, folder, px);
   if (auto cached = cache.load_topology(names);
       cached && cached->image_size == topo.image_size &&
       cached->ray_smoothing == topo.ray_smoothing && cached->ray_base == topo.ray_base &&

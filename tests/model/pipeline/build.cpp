@@ -109,6 +109,9 @@ TEST_CASE("pipeline: builds a model from a scan folder and known tracks", "[pca]
     CHECK(u->triangles_left == 0);
     CHECK(u->frames_left.empty());
   }
+  // An orthographic texture of a nearly flat face: the image's triangles are
+  // the face's Delaunay already, and no edge is flipped (flip_to_folder).
+  CHECK(s.surface_flips == 0);
   CHECK(std::find(stages.begin(), stages.end(), "encoding") != stages.end());
   CHECK(std::find(stages.begin(), stages.end(), "Gram matrix") != stages.end());
   CHECK(std::find(stages.begin(), stages.end(), "renderer data") != stages.end());
