@@ -435,6 +435,11 @@ int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface
       if (opposite <= worst) continue;
       // The new triangles (a, d, c) and (d, b, c) must be faces in the image.
       if (!valid_in_image(a, d, c) || !valid_in_image(d, b, c)) continue;
+      // ... and the new edge (c, d) must not fail badly in any frame.
+      bool fails = false;
+      for (const MatX3f& X : surface)
+        fails = fails || angle_at(X, a, d, c) + angle_at(X, b, c, d) > 180.f + options.max_new_deg;
+      if (fails) continue;
       worst = opposite;
       best_t1 = t1, best_t2 = t2, best_e1 = e1, best_e2 = e2;
     }

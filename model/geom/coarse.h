@@ -96,20 +96,27 @@ CoarseTopology triangulate_mean_shape(const MatX2f& mean_px, const TopologyOptio
 // under the chin, which the texture foreshortens: there the image's Delaunay
 // triangles are obtuse slivers on the face (largest angle 137-142 deg), and
 // the level-of-detail grid inside them folds along the chin's lower edge in
-// every frame (docs/geometry.md, "Topology"). An edge is flipped where its
-// two opposite angles on the face sum to more than 180 + min_gain_deg in
-// the median frame (the widest openings' filled landmarks are guesses: a few
-// frames must not decide), the worst first, and only where both new
-// triangles keep the image's orientation with a smallest image angle of at
-// least min_image_angle_deg (the height image must still sample them). The
-// margin leaves near-ties alone: only clear slivers change. Triangles are
-// left in the canonical order of triangulate_mean_shape. Deterministic.
-// Returns the number of flips.
+// every frame (docs/geometry.md, "Topology"). An edge is flipped, the worst
+// first, where
+// - its two opposite angles on the face sum to more than 180 + min_gain_deg
+//   in the median frame (the widest openings' filled landmarks are guesses:
+//   a few frames must not decide; the margin leaves near-ties alone, so only
+//   clear slivers change),
+// - the new edge's two opposite angles sum to less than 180 + max_new_deg in
+//   every frame (the jaw's widest opening must not fold along it; a bound
+//   of 20 there blocked the very flips that mattered), and
+// - both new triangles keep the image's orientation with a smallest image
+//   angle of at least min_image_angle_deg (the height image must still
+//   sample them).
+// Triangles are left in the canonical order of triangulate_mean_shape.
+// Deterministic. Returns the number of flips.
 struct SurfaceFlipOptions {
   float min_gain_deg = 20.f;
+  float max_new_deg = 40.f;
   float min_image_angle_deg = 4.f;
-  int max_flips_per_triangle =
-      4;  // in all, times the triangles: a bound, never reached in practice
+  // At most this many flips in all, times the triangles: a bound, never
+  // reached in practice.
+  int max_flips_per_triangle = 4;
 };
 int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface,
                     const SurfaceFlipOptions& options = {});

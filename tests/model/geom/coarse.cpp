@@ -165,20 +165,29 @@ TEST_CASE("coarse topology: edges flipped to the face's Delaunay where the textu
   surface.leftCols(2) = face;
   // The largest sum of the two angles opposite an interior edge, on the face
   // (more than 180 degrees: not Delaunay there).
-  auto worst_opposite = [&](const MatX3i& T) {
+  // Over the edges of T not in `old` (all when it is empty), in the plane P.
+  auto worst_opposite_in = [&](const MatX3i& T, const MatX2f& P, const MatX3i& old) {
+    std::set<std::pair<int, int>> kept;
+    for (Eigen::Index t = 0; t < old.rows(); ++t)
+      for (int e = 0; e < 3; ++e)
+        kept.insert(
+            {std::min(old(t, e), old(t, (e + 1) % 3)), std::max(old(t, e), old(t, (e + 1) % 3))});
     std::map<std::pair<int, int>, int> apex;  // directed edge -> the third corner
     for (Eigen::Index t = 0; t < T.rows(); ++t)
       for (int e = 0; e < 3; ++e) apex[{T(t, e), T(t, (e + 1) % 3)}] = T(t, (e + 2) % 3);
     auto angle = [&](int o, int p, int q) {
-      const Eigen::Vector2f u = face.row(p) - face.row(o), v = face.row(q) - face.row(o);
+      const Eigen::Vector2f u = P.row(p) - P.row(o), v = P.row(q) - P.row(o);
       return std::acos(u.normalized().dot(v.normalized())) * 57.29578f;
     };
     float worst = 0;
     for (const auto& [e, c] : apex)
-      if (const auto it = apex.find({e.second, e.first}); it != apex.end())
+      if (const auto it = apex.find({e.second, e.first});
+          it != apex.end() &&
+          !kept.count({std::min(e.first, e.second), std::max(e.first, e.second)}))
         worst = std::max(worst, angle(c, e.first, e.second) + angle(it->second, e.first, e.second));
     return worst;
   };
+  auto worst_opposite = [&](const MatX3i& T) { return worst_opposite_in(T, face, MatX3i()); };
   REQUIRE(delaunay_violations(face, before.triangles) > 10);
   REQUIRE(worst_opposite(before.triangles) > 240.f);
 
@@ -204,14 +213,20 @@ TEST_CASE("coarse topology: edges flipped to the face's Delaunay where the textu
   CHECK(flip_to_surface(finer, {surface}, fine) > flips);
   CHECK(worst_opposite(finer.triangles) <= 185.f + 1e-3f);
   // A frame where the edges are fine does not outvote two where they fail
-  // (the median decides), nor two the one.
-  CoarseTopology voted = before;
+  // (the median decides)...
   MatX3f image = MatX3f::Zero(px.rows(), 3);
   image.leftCols(2) = px;
-  CHECK(flip_to_surface(voted, {surface, image, surface}) == flips);
-  CHECK(voted.triangles == topo.triangles);
-  voted = before;
+  CoarseTopology voted = before;
   CHECK(flip_to_surface(voted, {image, surface, image}) == 0);
+  // ... but no edge is made that fails by more than 40 degrees in any frame:
+  // in the image's own plane some of the face's edges would, and only the
+  // others are flipped.
+  voted = before;
+  const int agreed = flip_to_surface(voted, {surface, image, surface});
+  CHECK(agreed > 0);
+  CHECK(agreed < flips);
+  CHECK(worst_opposite_in(voted.triangles, px, before.triangles) <= 220.f + 1e-3f);
+  CHECK(worst_opposite_in(topo.triangles, px, before.triangles) > 220.f);
   // The upper half, where the image is the face, is left alone.
   const auto upper = [&](const MatX3i& T) {
     std::set<std::array<int, 3>> out;
