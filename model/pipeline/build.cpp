@@ -247,10 +247,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   // 2. Coarse topology on the mean 2D shape, its texel map and the model's mask.
   progress.step("topology", 0.0);
   geom::TopologyOptions topt = o.topology;
-  const Frame first = folder.read_frame(0);
   if (topt.coverage.empty())  // coarse triangles off the scanned region are dropped
-    topt.coverage =
-        geom::scan_coverage(first.mesh, folder.texture_size().width, folder.texture_size().height);
+    topt.coverage = geom::scan_coverage(folder.read_frame(0).mesh, folder.texture_size().width,
+                                        folder.texture_size().height);
   // Steiner vertices where the surface stands far off the coarse mesh
   // (model/geom/refine.h): measured on a few frames spread over the
   // sequence. Their weights over the landmarks are cached by landmark names,
