@@ -104,6 +104,13 @@ float cross2(const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
 
+// The angle between u and v, degrees (both non-zero).
+template <int D>
+float angle_deg(const Eigen::Matrix<float, D, 1>& u, const Eigen::Matrix<float, D, 1>& v) {
+  return std::acos(std::clamp(u.dot(v) / (u.norm() * v.norm()), -1.f, 1.f)) * 180.f /
+         std::numbers::pi_v<float>;
+}
+
 // The smallest and the largest angle of triangle abc, degrees; a degenerate
 // triangle (a corner on another) is {0, 180}, a sliver by either measure.
 std::pair<float, float> angle_range_deg(const Eigen::Vector2f& a, const Eigen::Vector2f& b,
@@ -112,10 +119,8 @@ std::pair<float, float> angle_range_deg(const Eigen::Vector2f& a, const Eigen::V
   std::pair<float, float> range{180.f, 0.f};
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector2f u = P[(k + 1) % 3] - P[k], v = P[(k + 2) % 3] - P[k];
-    const float nu = u.norm(), nv = v.norm();
-    if (nu <= 0 || nv <= 0) return {0.f, 180.f};
-    const float ang =
-        std::acos(std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f)) * 180.f / std::numbers::pi_v<float>;
+    if (u.norm() <= 0 || v.norm() <= 0) return {0.f, 180.f};
+    const float ang = angle_deg(u, v);
     range.first = std::min(range.first, ang);
     range.second = std::max(range.second, ang);
   }
@@ -370,7 +375,6 @@ int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface
                   std::to_string(surface[s].rows()) + " vertices, the topology " +
                   std::to_string(V));
   if (surface.empty() || topology.triangles.rows() == 0) return 0;
-  constexpr float kDeg = 180.f / std::numbers::pi_v<float>;
   auto img = [&](int i) { return Eigen::Vector2f(topology.mean_img.row(i).transpose()); };
   auto cross2 = [](const Eigen::Vector2f& u, const Eigen::Vector2f& v) {
     return u.x() * v.y() - u.y() * v.x();
@@ -378,8 +382,7 @@ int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface
   // The angle at o in the 3D triangle (o, p, q) of frame X, deg.
   auto angle_at = [&](const MatX3f& X, int o, int p, int q) {
     const Eigen::Vector3f u = X.row(p) - X.row(o), v = X.row(q) - X.row(o);
-    const float nu = u.norm(), nv = v.norm();
-    return nu > 0 && nv > 0 ? std::acos(std::clamp(u.dot(v) / (nu * nv), -1.f, 1.f)) * kDeg : 180.f;
+    return u.norm() > 0 && v.norm() > 0 ? angle_deg(u, v) : 180.f;
   };
   // The median over the frames of the angles opposite edge (a, b), at c and
   // d: an edge is flipped where it fails on the face in most frames (the
@@ -411,7 +414,9 @@ int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface
     return angle_range_deg(img(a), img(b), img(c)).first >= options.min_image_angle_deg;
   };
   int flips = 0;
-  const int max_flips = options.max_flips_per_triangle * static_cast<int>(tris.size());
+  // A bound on the flips, never reached in practice: each one makes the
+  // mesh more Delaunay on the median face.
+  const int max_flips = 4 * static_cast<int>(tris.size());
   while (flips < max_flips) {
     // Interior edges: directed edge (a, b) of triangle t -> t.
     std::map<std::pair<int, int>, int> directed;

@@ -114,9 +114,6 @@ struct SurfaceFlipOptions {
   float min_gain_deg = 20.f;
   float max_new_deg = 40.f;
   float min_image_angle_deg = 4.f;
-  // At most this many flips in all, times the triangles: a bound, never
-  // reached in practice.
-  int max_flips_per_triangle = 4;
 };
 int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface,
                     const SurfaceFlipOptions& options = {});

@@ -48,19 +48,26 @@ Mesh coarse_mesh(const CoarseTopology& topo, const MatX3f& shape3d) {
 
 }  // namespace
 
+std::vector<int> spread_frames(int n, int samples) {
+  const int S = std::max(1, std::min(samples, n));
+  std::vector<int> out;
+  for (int s = 0; s < S; ++s) out.push_back(S == 1 ? 0 : s * (n - 1) / (S - 1));
+  return out;
+}
+
 int flip_to_folder(CoarseTopology& topology, const ScanFolder& folder,
-                   const std::vector<MatX2f>& px, int samples) {
-  const int N = static_cast<int>(px.size());
-  if (N == 0 || samples < 1) return 0;
-  const int S = std::min(samples, N);
+                   const std::vector<MatX2f>& px, const std::vector<ValidMask>& valid,
+                   int samples) {
+  if (px.empty() || samples < 1) return 0;
   const cv::Size tex = folder.texture_size();
   std::vector<MatX3f> surface;
-  for (int s = 0; s < S; ++s) {
-    const int f = S == 1 ? 0 : s * (N - 1) / (S - 1);
+  for (const int f : spread_frames(static_cast<int>(px.size()), samples)) {
+    const std::size_t i = static_cast<std::size_t>(f);
     const Frame frame = folder.read_frame(f);
     try {
-      surface.push_back(
-          lift_landmarks(frame.mesh, tex.width, tex.height, px[static_cast<std::size_t>(f)]).xyz);
+      const MatX2f at =
+          valid.empty() ? px[i] : complete_landmarks(px[i], valid[i], topology.mean_px);
+      surface.push_back(lift_landmarks(frame.mesh, tex.width, tex.height, at).xyz);
     } catch (const Error& e) {
       throw Error(frame.files.mesh.string() + " (frame " + std::to_string(f) + "): " + e.what());
     }
@@ -106,12 +113,7 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
   if (topt.coverage.empty()) topt.coverage = scan_coverage(f0.mesh, tex.width, tex.height);
   CoarseTopology topo = build_coarse_topology(px, valid, topt);
   // Flipped to the face's Delaunay where the texture foreshortens it, as the build does.
-  if (topt.surface_flips) {
-    std::vector<MatX2f> completed;
-    for (int f = 0; f < N; ++f)
-      completed.push_back(complete_landmarks(px[f], valid_of(f), topo.mean_px));
-    flip_to_folder(topo, folder, completed);
-  }
+  if (topt.surface_flips) flip_to_folder(topo, folder, px, valid);
   const TexelMap map = build_texel_map(topo);
   EncodeOptions eo = o.encode;
   if (folder.has_mask())

@@ -32,13 +32,19 @@ struct FolderEncodeSummary {
   double seconds = 0.0;
 };
 
-// flip_to_surface (coarse.h) on the face of `samples` frames spread over the
-// folder (frame 0 and the last among them): px holds each frame's coarse
-// vertex pixels (#V x 2, completed), lifted onto that frame's scan. The
-// build and `encode` both flip this way. Returns the number of flips.
+// `samples` frame indices spread evenly over n frames, the first and the
+// last among them (just 0 when samples or n is 1).
+std::vector<int> spread_frames(int n, int samples);
+
+// flip_to_surface (coarse.h) on the face of the spread_frames of the folder:
+// px holds each frame's coarse vertex pixels (#V x 2), lifted onto that
+// frame's scan; with `valid` (per frame, as encode_folder takes it) lost
+// landmarks are completed first (complete_landmarks). The build and
+// `encode` both flip this way. Returns the number of flips.
 inline constexpr int kSurfaceFlipSamples = 12;
 int flip_to_folder(CoarseTopology& topology, const ScanFolder& folder,
-                   const std::vector<MatX2f>& px, int samples = kSurfaceFlipSamples);
+                   const std::vector<MatX2f>& px, const std::vector<ValidMask>& valid = {},
+                   int samples = kSurfaceFlipSamples);
 
 // Encodes every frame of `folder` into `out_dir` (created if needed).
 //   px     one #L x 2 array of landmark pixels per frame (the folder's frames

@@ -292,15 +292,12 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       }
     }
     if (!weights) {
-      const int S = std::max(1, std::min(o.refine_samples, N));
       std::vector<Frame> frames;
       std::vector<geom::RefineSample> samples;
-      for (int s = 0; s < S; ++s)
-        frames.push_back(folder.read_frame(S == 1 ? 0 : s * (N - 1) / (S - 1)));
-      for (int s = 0; s < S; ++s)
-        samples.push_back({&frames[static_cast<std::size_t>(s)].mesh,
-                           &frames[static_cast<std::size_t>(s)].texture,
-                           frames[static_cast<std::size_t>(s)].index});
+      for (const int f : geom::spread_frames(N, o.refine_samples))
+        frames.push_back(folder.read_frame(f));
+      for (std::size_t s = 0; s < frames.size(); ++s)
+        samples.push_back({&frames[s].mesh, &frames[s].texture, frames[s].index});
       const geom::Refinement ref =
           geom::refine_coarse_vertices(px, samples, folder.read_mask(), topt, o.encode, o.refine);
       weights = ref.weights;
