@@ -182,6 +182,64 @@ Eigen::Vector3f fit_from_neighbours(const Mesh& scan,
   return X.row(0).transpose().cast<float>();
 }
 
+// The connected piece of the scan each vertex belongs to (faces joining
+// vertices; union-find, the smaller index as root, so the ids depend on the
+// mesh alone), and each piece's size in vertices.
+struct ScanPieces {
+  std::vector<int> of;    // per vertex, its piece (the root's index)
+  std::vector<int> size;  // per root, its piece's vertex count
+};
+ScanPieces scan_pieces(const Mesh& scan) {
+  ScanPieces p;
+  const std::size_t n = static_cast<std::size_t>(scan.V.rows());
+  p.of.resize(n);
+  for (std::size_t v = 0; v < n; ++v) p.of[v] = static_cast<int>(v);
+  auto find = [&](int a) {
+    while (p.of[static_cast<std::size_t>(a)] != a) {
+      int& up = p.of[static_cast<std::size_t>(a)];
+      up = p.of[static_cast<std::size_t>(up)];  // path halving
+      a = up;
+    }
+    return a;
+  };
+  for (int f = 0; f < scan.num_faces(); ++f)
+    for (int k = 1; k < 3; ++k) {
+      const int a = find(scan.F(f, 0)), b = find(scan.F(f, k));
+      if (a != b) p.of[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  p.size.assign(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    p.of[v] = find(p.of[v]);
+    ++p.size[static_cast<std::size_t>(p.of[v])];
+  }
+  return p;
+}
+
+// A landmark in a hole is fitted from one piece of the scan: of the pieces
+// among its neighbours, the largest (on a tie, the lower id); the nearest
+// `keep` of its vertices. Through a hole in the skin a texture can also show
+// what lies behind it, and a cylindrical one the inside of the mouth (teeth,
+// tongue: pieces of their own) at every angle, since it lies near the axis.
+// A fit across both put a coarse vertex beside the ear 20 mm inside the head
+// in every other frame (realistic seed 202, frames 35-39: the mouth's inside
+// 5-8 mm from the axis, the skin 38-60 mm), and its triangles folded. What
+// is one piece with the skin (an eye's socket behind the lids) stays in:
+// there a layer deeper than the skin around it can be the right one (an eye
+// corner hidden behind the nose of a turned head, seed 701).
+void keep_largest_piece(std::vector<std::pair<int, Eigen::Vector2f>>& nb, const ScanPieces& pieces,
+                        int keep) {
+  int best = -1;
+  for (const auto& e : nb) {
+    const int id = pieces.of[static_cast<std::size_t>(e.first)];
+    const int n = pieces.size[static_cast<std::size_t>(id)];
+    const int m = best < 0 ? -1 : pieces.size[static_cast<std::size_t>(best)];
+    if (n > m || (n == m && id < best)) best = id;
+  }
+  std::erase_if(
+      nb, [&](const auto& e) { return pieces.of[static_cast<std::size_t>(e.first)] != best; });
+  if (static_cast<int>(nb.size()) > keep) nb.resize(static_cast<std::size_t>(keep));
+}
+
 // Whether px, farther than `out` from every scan vertex, is off the scan's
 // edge rather than in a hole inside it: along at least 2 of 8 directions
 // there is no scan within 6 times `out` (at most `limit`), where a hole
@@ -211,6 +269,7 @@ LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const 
   r.xyz.resize(L, 3);
   r.status.assign(L, LiftStatus::OnSurface);
   r.face = VecXi::Constant(L, -1);
+  ScanPieces pieces;  // found at the first landmark in a hole
   for (int i = 0; i < L; ++i) {
     const Eigen::Vector2f p = px.row(i).transpose();
     UvTriangleIndex::Hit h = index.locate(p);
@@ -221,7 +280,12 @@ LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const 
       r.face(i) = h.face;
       continue;
     }
-    auto nb = index.neighbours(p, options.fit_points, options.max_search_px);
+    // Twice as many as the fit takes: those on other pieces are dropped.
+    auto nb = index.neighbours(p, 2 * options.fit_points, options.max_search_px);
+    if (!nb.empty()) {
+      if (pieces.of.empty()) pieces = scan_pieces(scan);
+      keep_largest_piece(nb, pieces, options.fit_points);
+    }
     if (nb.empty())
       throw Error("landmark " + std::to_string(i) + " at pixel (" + std::to_string(p.x()) + ", " +
                   std::to_string(p.y()) + ") has no scan surface within " +

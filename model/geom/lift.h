@@ -50,7 +50,9 @@ class UvTriangleIndex {
 struct LiftOptions {
   // Landmarks in holes: a weighted least-squares fit of pixel -> 3D over the
   // nearest scan vertices (quadratic when they surround the point, affine when
-  // they lie to one side of it).
+  // they lie to one side of it), all on one connected piece of the scan: the
+  // largest of those holding the nearest 2 * fit_points (through a hole in
+  // the skin the texture can show the inside of the mouth, a piece of its own).
   int fit_points = 24;
   float max_search_px = 200.f;
   // A landmark off the scan's edge (no scan beyond it in some directions) is lifted

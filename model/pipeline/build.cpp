@@ -334,8 +334,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     // The options that shape the topology, as one more "name".
     Hasher h;
     // ("2": triangulated in the image's space, obtuse hull slivers peeled;
-    // "3": edges flipped to the face's Delaunay, geom::flip_to_folder.)
-    h.add(std::string_view("topology options 3")).add(topt.image_size).add(topt.margin_fraction);
+    // "3": edges flipped to the face's Delaunay, geom::flip_to_folder; "4":
+    // their landmarks in holes lifted from one piece of the scan.)
+    h.add(std::string_view("topology options 4")).add(topt.image_size).add(topt.margin_fraction);
     h.add(topt.min_angle_deg).add(topt.max_angle_deg).add(topt.max_edge_factor).add(topt.placement);
     h.add(topt.surface_flips);
     h.add(topt.coverage);

@@ -163,9 +163,11 @@ std::uint64_t track_options_key(const track::TrackOptions& o) {
 std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
   Hasher h;
   // 2: the heights relaxed where the rebuilt surface folds (untangle); 3: and
-  // the shape-free texture filled where its source is the background.
-  h.add(std::string_view("encode options 3"));
-  h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.height.bound_mm);
+  // the shape-free texture filled where its source is the background; 4: and
+  // the landmarks in holes lifted from one piece of the scan.
+  h.add(std::string_view("encode options 4"));
+  h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.lift.max_outside_px);
+  h.add(o.height.bound_mm);
   const geom::HeightProcessOptions& p = o.process;
   h.add(p.fill_outside).add(p.fill_iterations).add(p.denoise).add(p.gaussian_sigma_px);
   h.add(p.bilateral_sigma_px)

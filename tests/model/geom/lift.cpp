@@ -1,7 +1,11 @@
 #include "model/geom/lift.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <functional>
+#include <numbers>
 
+#include "model/core/cylinder.h"
 #include "model/core/error.h"
 #include "tests/model/geom/fixtures.h"
 
@@ -76,6 +80,106 @@ TEST_CASE("lift: a landmark far off the scan's edge is held near the edge, not e
   free.max_outside_px = 1e9f;
   LiftResult e = lift_landmarks(scan, ortho.size, ortho.size, test::to_pixels(xy, ortho), free);
   CHECK(e.xyz(1, 0) == Approx(12.f).margin(0.05f));
+}
+
+namespace {
+
+// A grid patch of the surface at distance r(angle, y) from a cylinder's
+// axis, angles a0..a1 (radians), y in [y0, y1], UVs the cylinder's
+// projection; `drop` leaves out the grid vertices it holds (a hole).
+Mesh cylinder_patch(const Cylinder& cyl, float a0, float a1, float y0, float y1, int n,
+                    const std::function<float(float, float)>& r,
+                    const std::function<bool(float, float)>& drop = nullptr) {
+  Mesh m;
+  std::vector<int> id(static_cast<std::size_t>(n * n), -1);
+  std::vector<Eigen::Vector3f> v;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const float a = a0 + (a1 - a0) * static_cast<float>(j) / static_cast<float>(n - 1);
+      const float y = y0 + (y1 - y0) * static_cast<float>(i) / static_cast<float>(n - 1);
+      if (drop && drop(a, y)) continue;
+      id[static_cast<std::size_t>(i * n + j)] = static_cast<int>(v.size());
+      v.emplace_back(cyl.cx + r(a, y) * std::sin(a), y, cyl.cz + r(a, y) * std::cos(a));
+    }
+  m.V.resize(static_cast<Eigen::Index>(v.size()), 3);
+  m.UV.resize(m.V.rows(), 2);
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const auto e = static_cast<Eigen::Index>(k);
+    m.V.row(e) = v[k].transpose();
+    m.UV.row(e) = cyl.uv(v[k]).transpose();
+  }
+  std::vector<Eigen::Vector3i> f;
+  for (int i = 0; i + 1 < n; ++i)
+    for (int j = 0; j + 1 < n; ++j) {
+      const int a = id[static_cast<std::size_t>(i * n + j)],
+                b = id[static_cast<std::size_t>(i * n + j + 1)],
+                c = id[static_cast<std::size_t>((i + 1) * n + j)],
+                d = id[static_cast<std::size_t>((i + 1) * n + j + 1)];
+      if (a >= 0 && b >= 0 && d >= 0) f.emplace_back(a, b, d);
+      if (a >= 0 && d >= 0 && c >= 0) f.emplace_back(a, d, c);
+    }
+  m.F.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k)
+    m.F.row(static_cast<Eigen::Index>(k)) = f[k].transpose();
+  m.FUV = m.F;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "lift: in a hole of a cylindrical texture, the outer layer of the scan, not what lies behind",
+    "[geom][lift]") {
+  // A cheek 60 mm from the axis (rising to 66 mm across the patch) with a
+  // hole 12 degrees wide and 12 mm tall, and behind it, 8 mm from the axis,
+  // the inside of a mouth: near the axis it spans every angle of the hole's
+  // texels, so its vertices lie among the hole's nearest in the texture.
+  // It covers the hole's upper half; the landmarks lie below it, in the
+  // hole of both.
+  const Cylinder cyl{0.f, 0.f, -60.f, 60.f};
+  const int W = 512;
+  const float deg = std::numbers::pi_v<float> / 180.f;
+  auto cheek_r = [&](float a, float y) { return 60.f + 6.f * a / (30 * deg) + 0.02f * y; };
+  auto in_hole = [&](float a, float y) { return std::abs(a) < 6 * deg && std::abs(y) < 6.f; };
+  const Mesh cheek = cylinder_patch(cyl, -30 * deg, 30 * deg, -30.f, 30.f, 61, cheek_r, in_hole);
+  const Mesh mouth =
+      cylinder_patch(cyl, -60 * deg, 60 * deg, 2.5f, 9.f, 25, [](float, float) { return 8.f; });
+  Mesh scan;
+  scan.V.resize(cheek.V.rows() + mouth.V.rows(), 3);
+  scan.V << cheek.V, mouth.V;
+  scan.UV.resize(scan.V.rows(), 2);
+  scan.UV << cheek.UV, mouth.UV;
+  scan.F.resize(cheek.F.rows() + mouth.F.rows(), 3);
+  scan.F << cheek.F, (mouth.F.array() + static_cast<int>(cheek.V.rows())).matrix();
+  scan.FUV = scan.F;
+  // Landmarks in the hole: the hole's centre and two points off it.
+  MatX2f px(3, 2);
+  const std::vector<Eigen::Vector2f> ay{{0.f, 0.f}, {3 * deg, 2.f}, {-4 * deg, 0.5f}};
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    const float a = ay[static_cast<std::size_t>(i)].x(), y = ay[static_cast<std::size_t>(i)].y();
+    const Eigen::Vector3f p(cyl.cx + 10.f * std::sin(a), y, cyl.cz + 10.f * std::cos(a));
+    px.row(i) = cyl.pixel(p, W, W).transpose();
+  }
+  // Its own piece: left out of the fit.
+  const LiftResult apart = lift_landmarks(scan, W, W, px);
+  // Joined to the cheek by one triangle at the patch's corner (one piece, as
+  // an eye's socket is with the lids): in the fit, as before.
+  Mesh joined = scan;
+  joined.F.conservativeResize(joined.F.rows() + 1, 3);
+  joined.F.row(joined.F.rows() - 1) << 0, static_cast<int>(cheek.V.rows()),
+      static_cast<int>(cheek.V.rows()) + 1;
+  joined.FUV = joined.F;
+  const LiftResult one = lift_landmarks(joined, W, W, px);
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    const float a = ay[static_cast<std::size_t>(i)].x(), y = ay[static_cast<std::size_t>(i)].y();
+    const Eigen::Vector3f truth = cyl.point(px.row(i).transpose(), W, W, cheek_r(a, y));
+    const float err = (apart.xyz.row(i).transpose() - truth).norm();
+    const float mixed = (one.xyz.row(i).transpose() - truth).norm();
+    INFO("landmark " << i << ": " << err << " mm off, " << mixed << " with the pieces joined");
+    CHECK(apart.status[static_cast<std::size_t>(i)] == LiftStatus::InHole);
+    CHECK(err < 0.5f);
+    CHECK(mixed > 5.f);
+  }
 }
 
 TEST_CASE("lift: triangles across the cylindrical seam are not matched", "[geom][lift]") {
