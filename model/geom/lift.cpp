@@ -324,8 +324,17 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
     throw Error("unfold lifted frame: " + std::to_string(px.rows()) + " positions and " +
                 std::to_string(movable.size()) + " flags for " + std::to_string(L) + " landmarks");
   // The turned triangles of a configuration.
+  // A proposal that puts a corner where no scan is near (an affine
+  // prediction carried across the back of a turned head, seed 7801 at
+  // 1024²: 200 px from any surface) counts as worse than every other.
   auto turned = [&](const MatX2f& P, std::vector<char>& out) {
-    const MatX3f xyz = lift_landmarks(index, scan, P).xyz;
+    MatX3f xyz;
+    try {
+      xyz = lift_landmarks(index, scan, P).xyz;
+    } catch (const Error&) {
+      std::fill(out.begin(), out.end(), 1);
+      return std::pair<int, double>(static_cast<int>(T.rows()) + 1, 0.0);
+    }
     const MatX3f N = ray_normals(topology, xyz);
     int n = 0;
     for (Eigen::Index t = 0; t < T.rows(); ++t) {

@@ -453,14 +453,18 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       // filled corners moved back, judged on the lifted triangles.
       MatX2f pf = px[f];
       const std::vector<char>& movable = movable_in[static_cast<std::size_t>(f)];
-      if (std::find(movable.begin(), movable.end(), 1) != movable.end()) {
-        const geom::UvTriangleIndex index(fr.mesh, fr.texture.cols, fr.texture.rows);
-        const MatX2f before = pf;
-        const int left = geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
-        if (V > L) pf.bottomRows(V - L) = steiner_weights * pf.topRows(L);
-        sum.unfolded_3d.add(f, (pf - before).cwiseAbs().maxCoeff() > 0.f, left);
+      try {
+        if (std::find(movable.begin(), movable.end(), 1) != movable.end()) {
+          const geom::UvTriangleIndex index(fr.mesh, fr.texture.cols, fr.texture.rows);
+          const MatX2f before = pf;
+          const int left = geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
+          if (V > L) pf.bottomRows(V - L) = steiner_weights * pf.topRows(L);
+          sum.unfolded_3d.add(f, (pf - before).cwiseAbs().maxCoeff() > 0.f, left);
+        }
+        e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
+      } catch (const Error& err) {
+        throw Error(fr.files.mesh.string() + " (frame " + std::to_string(f) + "): " + err.what());
       }
-      e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
       ++sum.frames_encoded;
       if (save_frames) {
         row.resize(4 * F);

@@ -241,6 +241,17 @@ TEST_CASE("lift: filled landmarks that turn lifted triangles over are moved back
   std::fill(movable.begin(), movable.end(), 1);
   CHECK(unfold_lifted_frame(index, scan, same, topo, movable) == 0);
   CHECK(same == truth);
+  // A fill carried 250 px off the scan (no surface within the lift's 200 px):
+  // no configuration that leaves it there counts, and it is moved back
+  // instead of the frame failing (a proposal carried across the back of a
+  // turned head did so, seed 7801 at 1024²).
+  MatX2f off = truth;
+  off(mid, 0) = static_cast<float>(ortho.size) + 250.f;
+  std::fill(movable.begin(), movable.end(), 0);
+  movable[static_cast<std::size_t>(mid)] = 1;
+  CHECK_THROWS_AS(lift_landmarks(index, scan, off), hf::Error);
+  CHECK(unfold_lifted_frame(index, scan, off, topo, movable) == 0);
+  CHECK((off.row(mid) - truth.row(mid)).norm() < 0.05f);
 }
 
 TEST_CASE("lift: a filled corner on another sheet of the capture is pulled inward",
