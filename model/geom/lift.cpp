@@ -323,10 +323,10 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
   if (px.rows() != L || static_cast<int>(movable.size()) != L)
     throw Error("unfold lifted frame: " + std::to_string(px.rows()) + " positions and " +
                 std::to_string(movable.size()) + " flags for " + std::to_string(L) + " landmarks");
-  // The turned triangles of a configuration.
-  // A proposal that puts a corner where no scan is near (an affine
-  // prediction carried across the back of a turned head, seed 7801 at
-  // 1024²: 200 px from any surface) counts as worse than every other.
+  // The turned triangles of a configuration. One that puts a corner where no
+  // scan is near (an affine prediction carried across the back of a turned
+  // head, seed 7801 at 1024²: 200 px from any surface) counts as worse than
+  // every other.
   auto turned = [&](const MatX2f& P, std::vector<char>& out) {
     MatX3f xyz;
     try {
