@@ -376,9 +376,6 @@ int flip_to_surface(CoarseTopology& topology, const std::vector<MatX3f>& surface
                   std::to_string(V));
   if (surface.empty() || topology.triangles.rows() == 0) return 0;
   auto img = [&](int i) { return Eigen::Vector2f(topology.mean_img.row(i).transpose()); };
-  auto cross2 = [](const Eigen::Vector2f& u, const Eigen::Vector2f& v) {
-    return u.x() * v.y() - u.y() * v.x();
-  };
   // The angle at o in the 3D triangle (o, p, q) of frame X, deg.
   auto angle_at = [&](const MatX3f& X, int o, int p, int q) {
     const Eigen::Vector3f u = X.row(p) - X.row(o), v = X.row(q) - X.row(o);

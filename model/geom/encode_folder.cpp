@@ -69,7 +69,7 @@ int flip_to_folder(CoarseTopology& topology, const ScanFolder& folder,
           valid.empty() ? px[i] : complete_landmarks(px[i], valid[i], topology.mean_px);
       surface.push_back(lift_landmarks(frame.mesh, tex.width, tex.height, at).xyz);
     } catch (const Error& e) {
-      throw Error(frame.files.mesh.string() + " (frame " + std::to_string(f) + "): " + e.what());
+      throw Error(in_frame(frame, e.what()));
     }
   }
   return flip_to_surface(topology, surface);
@@ -136,7 +136,7 @@ FolderEncodeSummary encode_folder(const ScanFolder& folder, const std::vector<Ma
     } catch (const Cancelled&) {
       throw;
     } catch (const Error& err) {
-      throw Error(fr.files.mesh.string() + " (frame " + std::to_string(f) + "): " + err.what());
+      throw Error(in_frame(fr, err.what()));
     }
     e.frame = fr.files.number;
     write_encoded_frame(out_dir, e);

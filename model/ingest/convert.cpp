@@ -70,7 +70,7 @@ IngestSummary convert_to_cylindrical(const fs::path& scan_dir, const fs::path& o
     } catch (const Cancelled&) {
       throw;
     } catch (const Error& e) {
-      throw Error(fr.files.mesh.string() + " (frame " + std::to_string(i) + "): " + e.what());
+      throw Error(in_frame(fr, e.what()));
     }
     if (i == 0) {
       first_atlas = fr.mesh;

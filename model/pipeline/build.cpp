@@ -463,7 +463,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
         }
         e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
       } catch (const Error& err) {
-        throw Error(fr.files.mesh.string() + " (frame " + std::to_string(f) + "): " + err.what());
+        throw Error(in_frame(fr, err.what()));
       }
       ++sum.frames_encoded;
       if (save_frames) {

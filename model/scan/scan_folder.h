@@ -43,6 +43,13 @@ struct Frame {
   cv::Mat texture;  // CV_8UC3, BGR, rows = height; empty for a Cameras folder
 };
 
+// "MESH (frame N): what": an error met while working on a frame, naming the
+// frame's mesh file and its position in the sequence.
+inline std::string in_frame(const Frame& frame, std::string_view what) {
+  return frame.files.mesh.string() + " (frame " + std::to_string(frame.index) +
+         "): " + std::string(what);
+}
+
 class ScanFolder {
  public:
   // Lists and validates the folder. Throws hf::Error when it is not a scan

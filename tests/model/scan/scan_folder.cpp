@@ -121,6 +121,10 @@ TEST_CASE("scan folder: lists frames by number and resolves their textures", "[s
     CHECK(fr.texture.size() == cv::Size(32, 16));
   }
   CHECK(s.read_texture(3).at<cv::Vec3b>(0, 0)[0] == 7);
+  // An error in a frame names its mesh file and its position (frame 3 is
+  // the file numbered 10).
+  CHECK(hf::in_frame(s.read_frame(3), "no surface") ==
+        s.frame_files(3).mesh.string() + " (frame 3): no surface");
 }
 
 TEST_CASE("scan folder: reads sequence.json, landmarks and the mask", "[scan_folder]") {
