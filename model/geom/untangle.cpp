@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -39,8 +40,9 @@ int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap&
   };
   const double cos_max =
       std::cos(static_cast<double>(options.max_bend_deg) * 3.14159265358979323846 / 180.0);
-  // Whether the surface folds around texel (i, j) at some sampling step.
-  auto folds_at = [&](int i, int j) {
+  // The finest sampling step at which the surface folds around texel (i, j),
+  // 0 where it folds at none.
+  auto fold_step = [&](int i, int j) {
     const Eigen::Vector3d p = point(i, j);
     for (int step : {1, 2, 4, 8}) {
       // The fan of four triangles to the east, south, west and north
@@ -63,45 +65,54 @@ int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap&
       }
       for (int k = 0; k < 4; ++k) {
         const int m = (k + 1) % 4;
-        if (has[k] && has[m] && n[k].dot(n[m]) < cos_max) return true;
+        if (has[k] && has[m] && n[k].dot(n[m]) < cos_max) return step;
       }
     }
-    return false;
+    return 0;
   };
   // Texels to check: all in the first round, then only those near a texel
   // that changed (the widest fan reaches 8 texels).
   cv::Mat active = (tri >= 0);
   const cv::Mat outside = (tri < 0);
-  cv::Mat folded(R, C, CV_8UC1);
+  cv::Mat folded(R, C, CV_8UC1);  // the step each texel is averaged at, 0: not folded
   const cv::Mat reach = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * 8 + 1, 2 * 8 + 1));
   int updates = 0;
   for (int round = 0; round < options.rounds; ++round) {
     folded.setTo(0);
     tbb::parallel_for(0, R, [&](int i) {
       for (int j = 0; j < C; ++j)
-        if (active.at<uint8_t>(i, j) && inside(i, j) && folds_at(i, j))
-          folded.at<uint8_t>(i, j) = 255;
+        if (active.at<uint8_t>(i, j) && inside(i, j))
+          folded.at<uint8_t>(i, j) =
+              static_cast<uint8_t>(std::min(fold_step(i, j), options.max_average_step));
     });
     const int count = cv::countNonZero(folded);
     if (count == 0) break;
-    // The texels just outside the face next to a folded one move with it:
-    // the bilinear samples at the face's border read them.
+    // The texels just outside the face next to a folded one move with it
+    // (step 1): the bilinear samples at the face's border read them.
+    const cv::Mat any = folded > 0;
     cv::Mat update;
-    cv::dilate(folded, update, cv::Mat());
+    cv::dilate(any, update, cv::Mat());
     update &= outside;
-    update |= folded;
+    update /= 255;
+    cv::max(update, folded, update);
     cv::Mat next = height.clone();
     tbb::parallel_for(0, R, [&](int i) {
       for (int j = 0; j < C; ++j) {
-        if (!update.at<uint8_t>(i, j)) continue;
+        const int st = update.at<uint8_t>(i, j);
+        if (st == 0) continue;
         double sum = 0;
         int n = 0;
-        const int di[4] = {0, 1, 0, -1}, dj[4] = {1, 0, -1, 0};
-        for (int k = 0; k < 4; ++k) {
-          const int y = i + di[k], x = j + dj[k];
-          if (y >= 0 && x >= 0 && y < R && x < C) {
-            sum += height.at<float>(y, x);
-            ++n;
+        // The cross of arms st texels long: the four neighbours at every
+        // distance up to st (those at st alone would leave the odd and even
+        // texels apart, a zigzag of their own).
+        for (int d = 1; d <= st; ++d) {
+          const int di[4] = {0, d, 0, -d}, dj[4] = {d, 0, -d, 0};
+          for (int k = 0; k < 4; ++k) {
+            const int y = i + di[k], x = j + dj[k];
+            if (y >= 0 && x >= 0 && y < R && x < C) {
+              sum += height.at<float>(y, x);
+              ++n;
+            }
           }
         }
         if (n > 0) next.at<float>(i, j) = static_cast<float>(sum / n);
@@ -109,7 +120,7 @@ int relax_folds(cv::Mat& height, const CoarseTopology& topology, const TexelMap&
     });
     height = next;
     updates += count;
-    cv::dilate(folded, active, reach);
+    cv::dilate(any, active, reach);
   }
   return updates;
 }

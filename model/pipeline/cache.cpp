@@ -164,8 +164,9 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
   Hasher h;
   // 2: the heights relaxed where the rebuilt surface folds (untangle); 3: and
   // the shape-free texture filled where its source is the background; 4: and
-  // the landmarks in holes lifted from one piece of the scan.
-  h.add(std::string_view("encode options 4"));
+  // the landmarks in holes lifted from one piece of the scan; 5: and the
+  // relaxation averaged at the step its fold is seen at.
+  h.add(std::string_view("encode options 5"));
   h.add(o.lift.fit_points).add(o.lift.max_search_px).add(o.lift.max_outside_px);
   h.add(o.height.bound_mm);
   const geom::HeightProcessOptions& p = o.process;
@@ -175,7 +176,7 @@ std::uint64_t encode_options_key(const geom::EncodeOptions& o) {
       .add(p.detail)
       .add(p.detail_gain_mm)
       .add(p.detail_sigma_px);
-  h.add(o.untangle.rounds).add(o.untangle.max_bend_deg);
+  h.add(o.untangle.rounds).add(o.untangle.max_bend_deg).add(o.untangle.max_average_step);
   return h.value();
 }
 

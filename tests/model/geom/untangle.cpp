@@ -47,22 +47,23 @@ TEST_CASE("untangle: a thin ridge that folds the mesh is relaxed, the rest left"
   int before = 0;
   for (int level : {8, 16, 32}) before += folds_at(c, level, h);
   REQUIRE(before > 0);
+  UntangleOptions o;
+  o.rounds = 20;
   cv::Mat relaxed = h.clone();
-  const int updates = relax_folds(relaxed, c.topo, c.map, c.shape3d);
+  const int updates = relax_folds(relaxed, c.topo, c.map, c.shape3d, o);
   CHECK(updates > 0);
   for (int level : {8, 16, 32}) CHECK(folds_at(c, level, relaxed) == 0);
-  // Texels more than the relaxation can reach (rounds x 1 texel) from the
-  // ridge keep their heights exactly.
-  const UntangleOptions o;
+  // Texels more than the relaxation can reach (rounds x max_average_step
+  // texels) from the ridge keep their heights exactly.
   double far = 0;
   for (int i = 0; i < 128; ++i)
     for (int j = 0; j < 128; ++j)
-      if (std::abs(j - 64) > o.rounds)
+      if (std::abs(j - 64) > o.rounds * o.max_average_step)
         far = std::max(far, double(std::abs(relaxed.at<float>(i, j))));
   CHECK(far == 0.0);
   // Deterministic: the same input gives the same heights.
   cv::Mat again = h.clone();
-  relax_folds(again, c.topo, c.map, c.shape3d);
+  relax_folds(again, c.topo, c.map, c.shape3d, o);
   CHECK(cv::norm(again, relaxed, cv::NORM_INF) == 0.0);
 }
 
@@ -75,4 +76,33 @@ TEST_CASE("untangle: a smooth height image is left as it is", "[geom][lod]") {
   cv::Mat relaxed = h.clone();
   CHECK(relax_folds(relaxed, c.topo, c.map, c.shape3d) == 0);
   CHECK(cv::norm(relaxed, h, cv::NORM_INF) == 0.0);
+}
+
+TEST_CASE("untangle: a corrugation two texels wide is averaged at the step it folds at",
+          "[geom][lod]") {
+  const Case c = sphere_cap();
+  // Columns of 2 mm high, two texels wide, two apart: the surface folds at
+  // every column's side, and the nearest four neighbours of each folded
+  // texel hold one of its own height and one of the other.
+  cv::Mat h(128, 128, CV_32FC1, cv::Scalar(0));
+  for (int j = 40; j < 88; ++j)
+    if ((j / 2) % 2) h(cv::Rect(j, 44, 1, 40)).setTo(2.f);
+  int before = 0;
+  for (int level : {8, 16, 32}) before += folds_at(c, level, h);
+  REQUIRE(before > 100);
+  auto left = [&](int max_step) {
+    UntangleOptions o;
+    o.max_average_step = max_step;
+    cv::Mat r = h.clone();
+    relax_folds(r, c.topo, c.map, c.shape3d, o);
+    int n = 0;
+    for (int level : {8, 16, 32}) n += folds_at(c, level, r);
+    return n;
+  };
+  const int nearest = left(1), stepped = left(UntangleOptions{}.max_average_step);
+  WARN("folded edges at L = 8, 16 and 32: " << before << " before, " << nearest
+                                            << " after the nearest neighbours' mean, " << stepped
+                                            << " after the default");
+  CHECK(nearest > 0);  // measured: 52
+  CHECK(stepped == 0);
 }
