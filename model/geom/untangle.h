@@ -22,7 +22,7 @@ struct UntangleOptions {
   // less than their clean surfaces on average (seed 7501: 12.4 -> 10.1
   // folded edges a frame with 10 rounds, the clean surfaces 10.6; 7601:
   // 10.1 -> 9.2, clean 9.6). With max_average_step 2, 80 (docs/geometry.md,
-  // "Folds left in the widest openings").
+  // "The relaxation averaged at the step a fold is seen at").
   int rounds = 80;
   // A texel is folded where the rebuilt surface, sampled every s texels
   // (s = 1, 2, 4, 8), bends by more than this between two neighbouring
