@@ -43,7 +43,8 @@ void fill_background(cv::Mat& shape_free, const cv::Mat& texture, const TexelMap
 EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f& px,
                           const CoarseTopology& topology, const TexelMap& texel_map,
                           const EncodeOptions& options, const ValidMask& valid,
-                          EncodeTimings* timings, const Progress& progress) {
+                          EncodeTimings* timings, const Progress& progress,
+                          const Unturn3d& unturn) {
   using clock = std::chrono::steady_clock;
   const auto t_start = clock::now();
   if (px.rows() != topology.num_landmarks())
@@ -69,6 +70,13 @@ EncodedFrame encode_frame(const Mesh& scan, const cv::Mat& texture, const MatX2f
   enc.status = lift.status;
   for (Eigen::Index i = 0; i < valid.size(); ++i)
     if (!valid(i)) enc.status[static_cast<size_t>(i)] = LiftStatus::NotTracked;
+  if (!unturn.movable.empty()) {
+    const MatX3f lifted = enc.shape3d;
+    unturn_in_3d(enc.shape3d, topology, unturn.movable, unturn.reference);
+    for (Eigen::Index i = 0; i < lifted.rows(); ++i)
+      if (enc.shape3d.row(i) != lifted.row(i))
+        enc.status[static_cast<size_t>(i)] = LiftStatus::OffScan;
+  }
   t.lift_ms = ms_since(t0);
   progress.step("encode", 0.1);
 

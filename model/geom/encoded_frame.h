@@ -88,6 +88,8 @@ enum class LiftStatus : std::uint8_t {
   InHole,      // in a hole of the scan: fitted from the surrounding surface
   NotTracked,  // lost by the tracker in this frame: its pixel position was predicted
                // from its neighbours, then lifted
+  OffScan,     // filled in this frame and moved off the scan in 3D, where its lift
+               // turned a coarse triangle over on the face (unturn_in_3d, lift.h)
 };
 
 // One scan frame in the mean-shape image space.

@@ -130,6 +130,7 @@ void write_encoded_frame(const fs::path& dir, const EncodedFrame& enc) {
   for (LiftStatus s : enc.status)
     st.push_back(s == LiftStatus::OnSurface ? "on_surface"
                  : s == LiftStatus::InHole  ? "in_hole"
+                 : s == LiftStatus::OffScan ? "off_scan"
                                             : "not_tracked");
   j["status"] = st;
   j["height_png"] = {{"scale_mm", kHeightScaleMm}, {"offset_mm", kHeightOffsetMm}};
@@ -163,6 +164,7 @@ EncodedFrame read_encoded_frame(const fs::path& dir, int frame) {
       const std::string v = s.get<std::string>();
       enc.status.push_back(v == "on_surface" ? LiftStatus::OnSurface
                            : v == "in_hole"  ? LiftStatus::InHole
+                           : v == "off_scan" ? LiftStatus::OffScan
                                              : LiftStatus::NotTracked);
     }
     if (j.contains("height_png")) {

@@ -9,6 +9,7 @@
 
 #include "model/core/cylinder.h"
 #include "model/core/error.h"
+#include "model/core/rigid.h"
 #include "model/geom/coarse.h"
 #include "model/geom/surface.h"
 
@@ -315,6 +316,52 @@ constexpr float kInward = 0.5f;
 
 }  // namespace
 
+namespace {
+
+// ray_normals(topology, xyz) for many shapes of one topology: its stencil
+// built once.
+class RayDirections {
+ public:
+  explicit RayDirections(const CoarseTopology& topology) : topology_(topology) {
+    if (topology.ray_smoothing > 0)
+      stencil_ =
+          ray_normal_stencil(topology.triangles, topology.num_landmarks(), topology.ray_smoothing);
+  }
+  MatX3f operator()(const MatX3f& xyz) const {
+    return topology_.ray_smoothing == 0 ? ray_normals(topology_, xyz)
+                                        : ray_normals(stencil_, topology_.triangles, xyz);
+  }
+
+ private:
+  const CoarseTopology& topology_;
+  NormalStencil stencil_;
+};
+
+int turned_on_face(const CoarseTopology& topology, const RayDirections& rays, const MatX3f& xyz,
+                   float min_cos, std::vector<char>& out) {
+  const MatX3i& T = topology.triangles;
+  out.assign(static_cast<std::size_t>(T.rows()), 0);
+  const MatX3f N = rays(xyz);
+  int n = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    const Eigen::Vector3f a = xyz.row(T(t, 0)), b = xyz.row(T(t, 1)), c = xyz.row(T(t, 2));
+    const Eigen::Vector3f face = (b - a).cross(c - a);
+    const Eigen::Vector3f ray = (N.row(T(t, 0)) + N.row(T(t, 1)) + N.row(T(t, 2))).transpose();
+    const float len = face.norm() * ray.norm();
+    const bool bad = len > 0 && face.dot(ray) < min_cos * len;
+    out[static_cast<std::size_t>(t)] = bad;
+    n += bad;
+  }
+  return n;
+}
+
+}  // namespace
+
+int turned_on_face(const CoarseTopology& topology, const MatX3f& xyz, float min_cos,
+                   std::vector<char>& out) {
+  return turned_on_face(topology, RayDirections(topology), xyz, min_cos, out);
+}
+
 int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
                         const CoarseTopology& topology, const std::vector<char>& movable,
                         float min_cos, int rounds) {
@@ -327,6 +374,7 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
   // scan is near (an affine prediction carried across the back of a turned
   // head, seed 7801 at 1024²: 200 px from any surface) counts as worse than
   // every other.
+  const RayDirections rays(topology);
   auto turned = [&](const MatX2f& P, std::vector<char>& out) {
     MatX3f xyz;
     try {
@@ -335,18 +383,7 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
       std::fill(out.begin(), out.end(), 1);
       return std::pair<int, double>(static_cast<int>(T.rows()) + 1, 0.0);
     }
-    const MatX3f N = ray_normals(topology, xyz);
-    int n = 0;
-    for (Eigen::Index t = 0; t < T.rows(); ++t) {
-      const Eigen::Vector3f a = xyz.row(T(t, 0)), b = xyz.row(T(t, 1)), c = xyz.row(T(t, 2));
-      const Eigen::Vector3f face = (b - a).cross(c - a);
-      const Eigen::Vector3f ray = (N.row(T(t, 0)) + N.row(T(t, 1)) + N.row(T(t, 2))).transpose();
-      const float len = face.norm() * ray.norm();
-      const bool bad = len > 0 && face.dot(ray) < min_cos * len;
-      out[static_cast<std::size_t>(t)] = bad;
-      n += bad;
-    }
-    return std::pair<int, double>(n, 0.0);
+    return std::pair<int, double>(turned_on_face(topology, rays, xyz, min_cos, out), 0.0);
   };
   const std::vector<std::vector<int>> ring = vertex_rings(T, L);
   // Where the nearest matched landmarks put each filled one (a whole cluster
@@ -381,6 +418,89 @@ int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& 
   };
   std::vector<char> bad;
   return unfold_rounds(px, T, movable, turned, {by_ring, by_matched, inward}, rounds, bad);
+}
+
+int unturn_in_3d(MatX3f& xyz, const CoarseTopology& topology, const std::vector<char>& movable,
+                 const MatX3f& reference, float min_cos, int rounds) {
+  const MatX3i& T = topology.triangles;
+  const int L = static_cast<int>(xyz.rows());
+  if (static_cast<int>(movable.size()) != L || (reference.size() != 0 && reference.rows() != L))
+    throw Error("unturn in 3d: " + std::to_string(L) + " positions, " +
+                std::to_string(movable.size()) + " flags and " + std::to_string(reference.rows()) +
+                " reference positions");
+  const RayDirections rays(topology);
+  std::vector<char> bad, trial;
+  int turned = turned_on_face(topology, rays, xyz, min_cos, bad);
+  if (turned == 0) return 0;
+  const std::vector<std::vector<int>> ring = vertex_rings(T, L);
+  // The fixed vertices within two rings of vertex i: the skin around it,
+  // whose motion since the reference frame it follows.
+  auto fixed_near = [&](int i) {
+    std::vector<int> near;
+    for (int j : ring[static_cast<std::size_t>(i)]) {
+      near.push_back(j);
+      for (int k : ring[static_cast<std::size_t>(j)]) near.push_back(k);
+    }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    std::erase_if(near, [&](int j) { return j == i || movable[static_cast<std::size_t>(j)]; });
+    return near;
+  };
+  auto in_turned = [&](int i) {
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      if (bad[static_cast<std::size_t>(t)] && (T(t, 0) == i || T(t, 1) == i || T(t, 2) == i))
+        return true;
+    return false;
+  };
+  for (int round = 0; round < rounds && turned > 0; ++round) {
+    bool moved = false;
+    // Gauss-Seidel in vertex order: deterministic.
+    for (int i = 0; i < L && turned > 0; ++i) {
+      if (!movable[static_cast<std::size_t>(i)] || !in_turned(i)) continue;
+      const Eigen::Vector3f at = xyz.row(i).transpose();
+      std::vector<Eigen::Vector3f> proposals;
+      const std::vector<int> near = fixed_near(i);
+      if (reference.size() != 0 && near.size() >= 3) {
+        Eigen::MatrixX3d from(static_cast<Eigen::Index>(near.size()), 3), to(from.rows(), 3);
+        for (std::size_t k = 0; k < near.size(); ++k) {
+          from.row(static_cast<Eigen::Index>(k)) = reference.row(near[k]).cast<double>();
+          to.row(static_cast<Eigen::Index>(k)) = xyz.row(near[k]).cast<double>();
+        }
+        const Pose motion = umeyama(from, to, Scaling::Rigid);
+        const Eigen::Vector3f rigid =
+            (motion.R * reference.row(i).transpose().cast<double>() + motion.t).cast<float>();
+        proposals.push_back(rigid);
+      }
+      const std::vector<int>& r = ring[static_cast<std::size_t>(i)];
+      if (!r.empty()) {
+        Eigen::Vector3f c = Eigen::Vector3f::Zero();
+        for (int j : r) c += xyz.row(j).transpose();
+        c /= static_cast<float>(r.size());
+        proposals.push_back(c);
+      }
+      // Each proposal, and a quarter and half of the way to it: the least
+      // move that turns the most back keeps the vertex nearest the scan.
+      int best = turned;
+      Eigen::Vector3f best_at = at;
+      float best_move = 0.f;
+      for (const Eigen::Vector3f& p : proposals)
+        for (const float part : {0.25f, 0.5f, 1.f}) {
+          const Eigen::Vector3f q = at + part * (p - at);
+          xyz.row(i) = q.transpose();
+          const int n = turned_on_face(topology, rays, xyz, min_cos, trial);
+          const float move = (q - at).norm();
+          if (n < best || (n == best && best < turned && move < best_move))
+            best = n, best_at = q, best_move = move;
+        }
+      xyz.row(i) = best_at.transpose();
+      if (best < turned) {
+        turned = turned_on_face(topology, rays, xyz, min_cos, bad);
+        moved = true;
+      }
+    }
+    if (!moved) break;
+  }
+  return turned;
 }
 
 MatX2f complete_landmarks(const MatX2f& px, const ValidMask& valid, const MatX2f& mean_px,

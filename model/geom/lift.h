@@ -78,6 +78,10 @@ LiftResult lift_landmarks(const UvTriangleIndex& index, const Mesh& scan, const 
 LiftResult lift_landmarks(const Mesh& scan, int texture_width, int texture_height, const MatX2f& px,
                           const LiftOptions& options = {});
 
+// The cosine below which a lifted coarse triangle counts as turned over on the
+// face (turned_on_face): its normal more than 78 degrees from its rays.
+inline constexpr float kTurnedCos = 0.2f;
+
 // The lifted counterpart of unfold_coarse_frame (coarse.h): a coarse triangle
 // whose lifted 3D normal turns from its corners' ray directions
 // (ray_normals; cosine below min_cos) is turned over on the face although its
@@ -93,7 +97,33 @@ LiftResult lift_landmarks(const Mesh& scan, int texture_width, int texture_heigh
 // still turned.
 int unfold_lifted_frame(const UvTriangleIndex& index, const Mesh& scan, MatX2f& px,
                         const CoarseTopology& topology, const std::vector<char>& movable,
-                        float min_cos = 0.2f, int rounds = 10);
+                        float min_cos = kTurnedCos, int rounds = 10);
+
+// The coarse triangles of one frame's lifted shape turned over on the face:
+// a triangle whose normal turns from its corners' ray directions
+// (ray_normals; the cosine of its angle to their sum below min_cos). out[t]
+// flags each; returns how many.
+int turned_on_face(const CoarseTopology& topology, const MatX3f& xyz, float min_cos,
+                   std::vector<char>& out);
+
+// What unfold_lifted_frame leaves turned over, moved in 3D. Under a jaw
+// dropped wide, the underside of the chin turns away from the cylinder's
+// axis: the texture holds only the outer layer, and a filled landmark there,
+// lifted through it, lands on the front of the chin or on the neck wherever
+// its pixel goes (seed 202, frame 64: 15-54 mm from its true place), and
+// its coarse triangles turn over. Each movable corner (movable[i]) of a
+// turned triangle, in vertex order, tries two proposals: the rigid motion
+// since `reference` (another frame's lifted shape) of the fixed vertices
+// within two rings of it, applied to its reference position, and its
+// one-ring's centre; and a quarter and half of the way to each. It takes the
+// one that leaves the fewest triangles turned, the least move among those
+// (the nearest the scan), when that is fewer than now; in rounds, until
+// none is turned, none moves, or `rounds` have passed. An empty `reference`
+// leaves out the rigid proposal. A moved vertex is off the scan; heights are
+// measured from where it is. Deterministic. Returns the triangles still
+// turned.
+int unturn_in_3d(MatX3f& xyz, const CoarseTopology& topology, const std::vector<char>& movable,
+                 const MatX3f& reference, float min_cos = kTurnedCos, int rounds = 10);
 
 // Pixel positions for landmarks lost by the tracker: each invalid landmark is
 // placed by the affine map, fitted from the mean shape to this frame, of its

@@ -1,7 +1,5 @@
 #include "model/pca/procrustes.h"
 
-#include <Eigen/LU>
-#include <Eigen/SVD>
 #include <cmath>
 #include <string>
 
@@ -17,49 +15,7 @@ double rms_between(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
   return std::sqrt((a - b).squaredNorm() / static_cast<double>(a.rows()));
 }
 
-Pose umeyama_d(const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, Scaling scaling) {
-  const double n = static_cast<double>(src.rows());
-  Eigen::RowVector3d mu_s = src.colwise().mean();
-  Eigen::RowVector3d mu_d = dst.colwise().mean();
-  Eigen::MatrixX3d xs = src.rowwise() - mu_s;
-  Eigen::MatrixX3d xd = dst.rowwise() - mu_d;
-  Eigen::Matrix3d cov = xd.transpose() * xs / n;  // Sigma_xy of Umeyama (dst x src)
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d d = Eigen::Vector3d::Ones();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) d(2) = -1.0;
-  Pose p;
-  p.R = svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
-  double var_s = xs.squaredNorm() / n;
-  if (scaling == Scaling::Similarity && var_s > 0)
-    p.scale = svd.singularValues().dot(d) / var_s;
-  else
-    p.scale = 1.0;
-  p.t = mu_d.transpose() - p.scale * p.R * mu_s.transpose();
-  return p;
-}
-
-Eigen::MatrixX3d apply_d(const Pose& p, const Eigen::MatrixX3d& x) {
-  return ((p.scale * x * p.R.transpose()).rowwise() + p.t.transpose());
-}
-
 }  // namespace
-
-MatX3f Pose::apply(const MatX3f& model_points) const {
-  return apply_d(*this, model_points.cast<double>()).cast<float>();
-}
-
-MatX3f Pose::remove(const MatX3f& frame_points) const {
-  Eigen::MatrixX3d x = frame_points.cast<double>();
-  Eigen::MatrixX3d y = ((x.rowwise() - t.transpose()) * R) / scale;
-  return y.cast<float>();
-}
-
-Pose umeyama(const MatX3f& src, const MatX3f& dst, Scaling scaling) {
-  if (src.rows() != dst.rows() || src.rows() < 3)
-    throw Error("Procrustes alignment needs two shapes of at least 3 equal-numbered points (got " +
-                std::to_string(src.rows()) + " and " + std::to_string(dst.rows()) + ")");
-  return umeyama_d(to_double(src), to_double(dst), scaling);
-}
 
 Alignment align_shapes(const std::vector<MatX3f>& shapes, const AlignOptions& options) {
   if (shapes.empty()) throw Error("Procrustes alignment: no shapes to align");
@@ -87,16 +43,16 @@ Alignment align_shapes(const std::vector<MatX3f>& shapes, const AlignOptions& op
     Eigen::MatrixX3d sum = Eigen::MatrixX3d::Zero(L, 3);
     for (size_t i = 0; i < x.size(); ++i) {
       // Pose maps model -> frame, so fit frame <- mean; aligned = pose^-1(frame).
-      Pose to_model = umeyama_d(x[i], mean, options.scaling);
-      aligned[i] = apply_d(to_model, x[i]);
+      Pose to_model = umeyama(x[i], mean, options.scaling);
+      aligned[i] = to_model.apply(x[i]);
       sum += aligned[i];
     }
     Eigen::MatrixX3d next = sum / static_cast<double>(x.size());
     // Fix the gauge: bring the new mean back onto the old one (rigidly) and
     // keep its size, so the model frame stays frame 0's, centred.
     next = next.rowwise() - next.colwise().mean();
-    Pose g = umeyama_d(next, mean, Scaling::Rigid);
-    next = apply_d(g, next);
+    Pose g = umeyama(next, mean, Scaling::Rigid);
+    next = g.apply(next);
     next = next.rowwise() - next.colwise().mean();
     if (options.scaling == Scaling::Similarity && next.norm() > 0) next *= size0 / next.norm();
     double moved = rms_between(next, mean);
@@ -108,8 +64,8 @@ Alignment align_shapes(const std::vector<MatX3f>& shapes, const AlignOptions& op
   out.aligned.resize(x.size());
   double se = 0.0;
   for (size_t i = 0; i < x.size(); ++i) {
-    Pose to_model = umeyama_d(x[i], mean, options.scaling);
-    Eigen::MatrixX3d a = apply_d(to_model, x[i]);
+    Pose to_model = umeyama(x[i], mean, options.scaling);
+    Eigen::MatrixX3d a = to_model.apply(x[i]);
     // Invert: frame = s R a + t  with  a = s' R' x + t'.
     Pose p;
     p.R = to_model.R.transpose();

@@ -8,29 +8,15 @@
 #include <vector>
 
 #include "model/core/mesh.h"
+#include "model/core/rigid.h"
 
 namespace hf::pca {
 
-// A frame's pose: x_frame = scale * R * x_model + t (mm). R is a proper
-// rotation (det +1); scale is 1 for rigid alignment.
-struct Pose {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  double scale = 1.0;
-
-  // Applies the pose to #L x 3 points in model coordinates (mm).
-  MatX3f apply(const MatX3f& model_points) const;
-  // The inverse: frame coordinates back to model coordinates.
-  MatX3f remove(const MatX3f& frame_points) const;
-};
-
-enum class Scaling { Rigid, Similarity };
-
-// Umeyama: the pose minimising sum_i |dst_i - (s R src_i + t)|^2 over
-// rotations R (reflections excluded), translations t and, with
-// Scaling::Similarity, scales s > 0. src, dst: #L x 3, same order, L >= 3.
-// Degenerate input (all points coincident) gives the identity rotation.
-Pose umeyama(const MatX3f& src, const MatX3f& dst, Scaling scaling);
+// A frame's pose (x_frame = scale * R * x_model + t) and Umeyama's
+// closed-form fit of one: model/core/rigid.h.
+using hf::Pose;
+using hf::Scaling;
+using hf::umeyama;
 
 struct AlignOptions {
   Scaling scaling = Scaling::Rigid;

@@ -403,15 +403,15 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   pca::ModelBuilder builder(topo, mask, o.pca, N);
   const std::vector<int> face = face_texels(tm, o.border_band_px);
   const std::size_t F = face.size();
-  const std::uint64_t frames_key =
-      Hasher()
-          // 2-4: unfolded on the lifted triangles; 5: held near the scan's edge.
-          .add(std::string_view("frame 5"))
-          .add(topology_key(topo))
-          .add(encode_options_key(eo))
-          .add(o.border_band_px)
-          .file_stamp(folder.dir() / "sequence.json")
-          .value();
+  // 2-4: unfolded on the lifted triangles; 5: held near the scan's edge;
+  // 6: unturned in 3D from frame 0's shape.
+  const std::uint64_t frames_key = Hasher()
+                                       .add(std::string_view("frame 6"))
+                                       .add(topology_key(topo))
+                                       .add(encode_options_key(eo))
+                                       .add(o.border_band_px)
+                                       .file_stamp(folder.dir() / "sequence.json")
+                                       .value();
   bool save_frames = cache.enabled();
   if (save_frames) {
     // The cache's frames take 16 F bytes each: skip them (not an error) when
@@ -431,6 +431,9 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
   }
   std::vector<float> row;
   MatX3f shape;
+  // Frame 0's lifted shape: where the filled landmarks of later frames were
+  // (mostly) matched, for their moves in 3D (geom::unturn_in_3d).
+  geom::Unturn3d unturn;
   for (int f = 0; f < N; ++f) {
     progress.step("encoding", static_cast<double>(f) / N);
     const FrameFiles& files = folder.frame_files(f);
@@ -440,6 +443,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
                                   .file_stamp(files.texture)
                                   .add(f)
                                   .add_matrix(px[f])
+                                  .add_matrix(unturn.reference)
                                   .value();
     geom::EncodedFrame e;
     if (cache.load_frame(f, key, V, F, shape, row)) {
@@ -450,18 +454,28 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
     } else {
       Frame fr = folder.read_frame(f);
       // Triangles turned over on the face though not in the texture: their
-      // filled corners moved back, judged on the lifted triangles.
+      // filled corners moved back, judged on the lifted triangles; what is
+      // still turned, those corners moved in 3D, off the scan.
       MatX2f pf = px[f];
       const std::vector<char>& movable = movable_in[static_cast<std::size_t>(f)];
       try {
         if (std::find(movable.begin(), movable.end(), 1) != movable.end()) {
           const geom::UvTriangleIndex index(fr.mesh, fr.texture.cols, fr.texture.rows);
           const MatX2f before = pf;
-          const int left = geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
+          geom::unfold_lifted_frame(index, fr.mesh, pf, topo, movable);
           if (V > L) pf.bottomRows(V - L) = steiner_weights * pf.topRows(L);
-          sum.unfolded_3d.add(f, (pf - before).cwiseAbs().maxCoeff() > 0.f, left);
+          unturn.movable = movable;
+          e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo, {}, nullptr, no_progress(),
+                                 unturn);
+          std::vector<char> turned;
+          const bool moved =
+              (pf - before).cwiseAbs().maxCoeff() > 0.f ||
+              std::count(e.status.begin(), e.status.end(), geom::LiftStatus::OffScan) > 0;
+          sum.unfolded_3d.add(f, moved,
+                              geom::turned_on_face(topo, e.shape3d, geom::kTurnedCos, turned));
+        } else {
+          e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
         }
-        e = geom::encode_frame(fr.mesh, fr.texture, pf, topo, tm, eo);
       } catch (const Error& err) {
         throw Error(in_frame(fr, err.what()));
       }
@@ -479,6 +493,7 @@ BuildSummary build_model(const fs::path& scan_dir, const fs::path& model_dir, co
       }
     }
     e.frame = f;
+    if (f == 0) unturn.reference = e.shape3d;
     builder.add(e);
   }
   progress.step("encoding", 1.0);

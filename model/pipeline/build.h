@@ -74,8 +74,8 @@ struct BuildSummary {
     }
   };
   // In the texture (geom::unfold_coarse_frame, every frame), and on the
-  // lifted 3D triangles (geom::unfold_lifted_frame; frames encoded in this
-  // build only).
+  // lifted 3D triangles (geom::unfold_lifted_frame, then geom::unturn_in_3d;
+  // frames encoded in this build only).
   Unfolding unfolded_2d, unfolded_3d;
   float max_height_before_mm = 0, max_height_after_mm = 0;  // its effect (median |height|)
   int modes = 0, rank = 0;

@@ -54,6 +54,7 @@ TEST_CASE("geom io: topology and encoded frames survive a round trip", "[geom][i
   enc.status.assign(topo.num_landmarks(), LiftStatus::OnSurface);
   enc.status[2] = LiftStatus::InHole;
   enc.status[3] = LiftStatus::NotTracked;
+  enc.status[4] = LiftStatus::OffScan;
   enc.texture = cv::Mat(64, 64, CV_32FC3);
   cv::randu(enc.texture, 0.0, 1.0);
   enc.height = cv::Mat(64, 64, CV_32FC1);

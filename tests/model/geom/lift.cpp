@@ -315,3 +315,66 @@ TEST_CASE("lift: a filled corner on another sheet of the capture is pulled inwar
   for (Eigen::Index i = 0; i < px.rows(); ++i)
     if (i != h) CHECK(px.row(i) == truth.row(i));
 }
+
+TEST_CASE("lift: a fill its lift turns over on the face moves in 3D with the skin around it",
+          "[geom][lift]") {
+  // Landmarks on a 10 mm grid inside 40 mm on a sphere cap, nudged by a fixed
+  // formula (the same triangulation from every compiler): the reference
+  // frame. The frame is the same turned by 25 degrees and moved (the head
+  // turned), but for the fill nearest the centre, which its lift put 30 mm
+  // to the side, across its ring (the outer layer a hidden fill is lifted
+  // through): its triangles turn over on the face.
+  test::OrthoUV ortho;
+  std::vector<Eigen::Vector2f> pts;
+  for (int gy = -4; gy <= 4; ++gy)
+    for (int gx = -4; gx <= 4; ++gx) {
+      const Eigen::Vector2f p(10.f * gx, 10.f * gy);
+      if (p.norm() > 40.f) continue;
+      const float k = static_cast<float>(pts.size());
+      pts.push_back(p + Eigen::Vector2f(0.7f * std::sin(1.7f * k), 0.7f * std::cos(2.3f * k)));
+    }
+  const Eigen::Index L = static_cast<Eigen::Index>(pts.size());
+  MatX2f xy(L, 2);
+  MatX3f reference(L, 3);
+  Eigen::Index mid = 0;
+  for (Eigen::Index i = 0; i < L; ++i) {
+    const Eigen::Vector2f& p = pts[static_cast<std::size_t>(i)];
+    xy.row(i) = p.transpose();
+    reference.row(i) << p.x(), p.y(), test::sphere_z(p.x(), p.y());
+    if (p.norm() < pts[static_cast<std::size_t>(mid)].norm()) mid = i;
+  }
+  const CoarseTopology topo = triangulate_mean_shape(test::to_pixels(xy, ortho));
+  const Eigen::Matrix3f R =
+      Eigen::AngleAxisf(0.44f, Eigen::Vector3f(0.3f, 1.f, 0.2f).normalized()).toRotationMatrix();
+  const Eigen::RowVector3f t(5.f, -3.f, 10.f);
+  const MatX3f moved = (reference * R.transpose()).rowwise() + t;
+  MatX3f lifted = moved;
+  lifted.row(mid) += (R * Eigen::Vector3f(25.f, 18.f, 0.f)).transpose();
+  std::vector<char> bad;
+  REQUIRE(turned_on_face(topo, moved, kTurnedCos, bad) == 0);
+  const int before = turned_on_face(topo, lifted, kTurnedCos, bad);
+  REQUIRE(before > 0);
+
+  // Matched: nothing moves, the triangles are reported.
+  std::vector<char> movable(static_cast<std::size_t>(L), 0);
+  MatX3f xyz = lifted;
+  CHECK(unturn_in_3d(xyz, topo, movable, reference) == before);
+  CHECK(xyz == lifted);
+  // Filled in this frame: the rigid motion of its neighbours puts it back.
+  movable[static_cast<std::size_t>(mid)] = 1;
+  CHECK(unturn_in_3d(xyz, topo, movable, reference) == 0);
+  CHECK((xyz.row(mid) - moved.row(mid)).norm() < 1e-3f);
+  for (Eigen::Index i = 0; i < L; ++i)
+    if (i != mid) CHECK(xyz.row(i) == lifted.row(i));
+  // Without a reference frame, its ring's centre: on the face again, 2.7 mm
+  // from its place (the nudged ring is not centred on it).
+  xyz = lifted;
+  CHECK(unturn_in_3d(xyz, topo, movable, MatX3f()) == 0);
+  CHECK((xyz.row(mid) - moved.row(mid)).norm() < 3.5f);
+  // Nothing turned: nothing moves, even where everything may.
+  std::fill(movable.begin(), movable.end(), 1);
+  xyz = moved;
+  CHECK(unturn_in_3d(xyz, topo, movable, reference) == 0);
+  CHECK(xyz == moved);
+  CHECK_THROWS_AS(unturn_in_3d(xyz, topo, std::vector<char>(3, 1), reference), hf::Error);
+}
