@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include "model/core/mesh.h"
 #include "model/geom/coarse.h"
@@ -79,6 +80,21 @@ inline MatX2f jittered_disc(float radius, float spacing, float jitter, unsigned 
   for (size_t i = 0; i < pts.size(); ++i)
     out.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
   return out;
+}
+
+// Landmarks on a 10 mm grid inside 40 mm (mm, (x, y)), each nudged by a fixed
+// formula: no random numbers, so the same triangulation from every compiler
+// and standard library.
+inline std::vector<Eigen::Vector2f> nudged_grid() {
+  std::vector<Eigen::Vector2f> pts;
+  for (int gy = -4; gy <= 4; ++gy)
+    for (int gx = -4; gx <= 4; ++gx) {
+      const Eigen::Vector2f p(10.f * gx, 10.f * gy);
+      if (p.norm() > 40.f) continue;
+      const float k = static_cast<float>(pts.size());
+      pts.push_back(p + Eigen::Vector2f(0.7f * std::sin(1.7f * k), 0.7f * std::cos(2.3f * k)));
+    }
+  return pts;
 }
 
 // Landmark pixels of (x, y) positions under the orthographic projection.

@@ -263,18 +263,10 @@ TEST_CASE("lift: a filled corner on another sheet of the capture is pulled inwar
   // shape, so its ring's prediction and the matched landmarks' put it back
   // where it is; only moving it toward its ring's centre takes it back onto
   // the face.
-  // Landmarks on a 10 mm grid inside 40 mm, nudged by a fixed formula (no
-  // random numbers: the same triangulation from every compiler), and one more,
-  // h, 8 mm right of the grid's rightmost; the other sheet starts halfway.
+  // Landmarks on the nudged grid, and one more, h, 8 mm right of the grid's
+  // rightmost; the other sheet starts halfway.
   test::OrthoUV ortho;
-  std::vector<Eigen::Vector2f> pts;
-  for (int gy = -4; gy <= 4; ++gy)
-    for (int gx = -4; gx <= 4; ++gx) {
-      const Eigen::Vector2f p(10.f * gx, 10.f * gy);
-      if (p.norm() > 40.f) continue;
-      const float k = static_cast<float>(pts.size());
-      pts.push_back(p + Eigen::Vector2f(0.7f * std::sin(1.7f * k), 0.7f * std::cos(2.3f * k)));
-    }
+  std::vector<Eigen::Vector2f> pts = test::nudged_grid();
   const Eigen::Index h = static_cast<Eigen::Index>(pts.size());
   pts.emplace_back(48.f, 1.f);
   MatX2f xy(static_cast<Eigen::Index>(pts.size()), 2);
@@ -318,21 +310,12 @@ TEST_CASE("lift: a filled corner on another sheet of the capture is pulled inwar
 
 TEST_CASE("lift: a fill its lift turns over on the face moves in 3D with the skin around it",
           "[geom][lift]") {
-  // Landmarks on a 10 mm grid inside 40 mm on a sphere cap, nudged by a fixed
-  // formula (the same triangulation from every compiler): the reference
-  // frame. The frame is the same turned by 25 degrees and moved (the head
-  // turned), but for the fill nearest the centre, which its lift put 30 mm
-  // to the side, across its ring (the outer layer a hidden fill is lifted
-  // through): its triangles turn over on the face.
+  // The nudged grid of landmarks on a sphere cap: the reference frame. The frame is the same turned
+  // by 25 degrees and moved (the head turned), but for the fill nearest the centre, which its lift
+  // put 30 mm to the side, across its ring (the outer layer a hidden fill is lifted through): its
+  // triangles turn over on the face.
   test::OrthoUV ortho;
-  std::vector<Eigen::Vector2f> pts;
-  for (int gy = -4; gy <= 4; ++gy)
-    for (int gx = -4; gx <= 4; ++gx) {
-      const Eigen::Vector2f p(10.f * gx, 10.f * gy);
-      if (p.norm() > 40.f) continue;
-      const float k = static_cast<float>(pts.size());
-      pts.push_back(p + Eigen::Vector2f(0.7f * std::sin(1.7f * k), 0.7f * std::cos(2.3f * k)));
-    }
+  const std::vector<Eigen::Vector2f> pts = test::nudged_grid();
   const Eigen::Index L = static_cast<Eigen::Index>(pts.size());
   MatX2f xy(L, 2);
   MatX3f reference(L, 3);
