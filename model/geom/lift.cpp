@@ -314,10 +314,6 @@ namespace {
 // How far toward its ring's centre the third proposal moves a corner.
 constexpr float kInward = 0.5f;
 
-}  // namespace
-
-namespace {
-
 // ray_normals(topology, xyz) for many shapes of one topology: its stencil
 // built once.
 class RayDirections {
